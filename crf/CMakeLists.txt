@@ -1,0 +1,6 @@
+# The linear-chain CRF library: data model, features, inference, training, models, evaluation.
+file(GLOB EXPLICA_CRF_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/*/*.cpp)
+add_library(explica_crf STATIC ${EXPLICA_CRF_SOURCES})
+target_include_directories(explica_crf PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(explica_crf PUBLIC explica_formats Eigen3::Eigen SuiteSparse::cholmod Threads::Threads
+  PRIVATE explica_warnings)

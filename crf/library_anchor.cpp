@@ -1,0 +1,1 @@
+namespace explica::crf { int crf_library_anchor = 0; }

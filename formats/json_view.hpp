@@ -1,0 +1,95 @@
+#pragma once
+// Records as JSON (`explica records cat`, label import/export, reports).  Field order follows
+// the schema, so the JSON of the same record is the same text.
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "formats/binary_codec.hpp"
+#include "formats/schema.hpp"
+
+namespace explica::formats {
+
+using Json = nlohmann::ordered_json;
+
+class JsonEncoder {
+ public:
+  explicit JsonEncoder(Json& out) : out_(out) {}
+
+  template <class T>
+  void operator()(std::string_view name, const T& value) {
+    out_[std::string(name)] = to_json(value);
+  }
+
+  template <class T>
+  static Json to_json(const T& value) {
+    if constexpr (std::floating_point<T>) {
+      if (!std::isfinite(value)) return Json(nullptr);  // JSON has no NaN; null means "not defined"
+      return Json(value);
+    } else if constexpr (ScalarField<T> || std::same_as<T, std::string>) {
+      return Json(value);
+    } else if constexpr (is_vector<T>::value) {
+      Json array = Json::array();
+      for (const auto& element : value) array.push_back(to_json(element));
+      return array;
+    } else {
+      Json object = Json::object();
+      JsonEncoder nested(object);
+      T::fields(value, nested);
+      return object;
+    }
+  }
+
+ private:
+  Json& out_;
+};
+
+class JsonDecoder {
+ public:
+  explicit JsonDecoder(const Json& in) : in_(in) {}
+
+  template <class T>
+  void operator()(std::string_view name, T& value) {
+    const auto it = in_.find(std::string(name));
+    if (it == in_.end()) return;  // absent fields keep their defaults
+    from_json(*it, value, name);
+  }
+
+  template <class T>
+  static void from_json(const Json& j, T& value, std::string_view name = "") {
+    try {
+      if constexpr (std::floating_point<T>) {
+        value = j.is_null() ? std::numeric_limits<T>::quiet_NaN() : j.get<T>();
+      } else if constexpr (ScalarField<T> || std::same_as<T, std::string>) {
+        value = j.get<T>();
+      } else if constexpr (is_vector<T>::value) {
+        if (!j.is_array()) throw DecodeError("expected an array");
+        value.resize(j.size());
+        for (std::size_t i = 0; i < j.size(); ++i) from_json(j[i], value[i], name);
+      } else {
+        if (!j.is_object()) throw DecodeError("expected an object");
+        JsonDecoder nested(j);
+        T::fields(value, nested);
+      }
+    } catch (const nlohmann::json::exception& e) {
+      throw DecodeError("field '" + std::string(name) + "': " + e.what());
+    }
+  }
+
+ private:
+  const Json& in_;
+};
+
+template <Structured R>
+Json to_json(const R& record) {
+  return JsonEncoder::to_json(record);
+}
+
+template <Structured R>
+R from_json(const Json& j) {
+  R record{};
+  JsonDecoder::from_json(j, record);
+  return record;
+}
+
+}  // namespace explica::formats

@@ -1,0 +1,133 @@
+#include "formats/record_file_writer.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <system_error>
+
+#include "formats/binary_codec.hpp"
+#include "formats/crc32c.hpp"
+
+namespace explica::formats {
+namespace {
+
+void append_u32(std::string& out, std::uint32_t value) {
+  char bytes[4];
+  std::memcpy(bytes, &value, 4);
+  out.append(bytes, 4);
+}
+
+[[noreturn]] void throw_errno(const std::string& what, const std::filesystem::path& path) {
+  throw std::system_error(errno, std::generic_category(), what + " " + path.string());
+}
+
+std::filesystem::path temporary_beside(const std::filesystem::path& target) {
+  static std::atomic<unsigned> counter{0};
+  auto name = target.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
+              std::to_string(counter.fetch_add(1));
+  return target.parent_path() / name;
+}
+
+void fsync_directory(const std::filesystem::path& dir) {
+  const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY);
+  if (fd < 0) return;  // some filesystems do not allow it; the rename itself has happened
+  ::fsync(fd);
+  ::close(fd);
+}
+
+}  // namespace
+
+RecordFileWriter::RecordFileWriter(std::filesystem::path path, FileHeader header, RecordFileWriterOptions options)
+    : path_(std::move(path)), temporary_(temporary_beside(path_)), options_(options) {
+  fd_ = ::open(temporary_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw_errno("cannot create", temporary_);
+  cctx_ = ZSTD_createCCtx();
+  ZSTD_CCtx_setParameter(cctx_, ZSTD_c_compressionLevel, options_.compression_level);
+  ZSTD_CCtx_setParameter(cctx_, ZSTD_c_checksumFlag, 1);
+  frame_.reserve(options_.frame_bytes + 64 * 1024);
+  header.format_version = kRecordFileFormatVersion;
+  write_skippable(kHeaderFrameMagic, kHeaderTag, encode_record(header));
+}
+
+RecordFileWriter::~RecordFileWriter() {
+  if (!finished_) abandon();
+  ZSTD_freeCCtx(cctx_);
+}
+
+void RecordFileWriter::append(std::string_view payload) {
+  if (finished_) throw std::logic_error("append to a committed record file");
+  if (payload.size() > kMaxRecordBytes) throw std::length_error("record larger than 1 GiB");
+  const auto length = static_cast<std::uint32_t>(payload.size());
+  const std::size_t start = frame_.size();
+  append_u32(frame_, length);
+  append_u32(frame_, mask_crc(crc32c(frame_.data() + start, 4)));
+  frame_.append(payload);
+  append_u32(frame_, mask_crc(crc32c(payload)));
+  content_hasher_.update(frame_.data() + start, 4);
+  content_hasher_.update(payload);
+  ++footer_.record_count;
+  footer_.payload_bytes += payload.size();
+  if (frame_.size() >= options_.frame_bytes) flush_frame();
+}
+
+void RecordFileWriter::flush_frame() {
+  if (frame_.empty()) return;
+  compressed_.resize(ZSTD_compressBound(frame_.size()));
+  const std::size_t n = ZSTD_compress2(cctx_, compressed_.data(), compressed_.size(), frame_.data(), frame_.size());
+  if (ZSTD_isError(n)) throw std::runtime_error(std::string("zstd: ") + ZSTD_getErrorName(n));
+  write_bytes(std::string_view(compressed_.data(), n));
+  frame_.clear();
+}
+
+void RecordFileWriter::write_bytes(std::string_view bytes) {
+  file_hasher_.update(bytes);
+  while (!bytes.empty()) {
+    const ssize_t n = ::write(fd_, bytes.data(), bytes.size());
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      throw_errno("cannot write", temporary_);
+    }
+    bytes.remove_prefix(static_cast<std::size_t>(n));
+  }
+}
+
+void RecordFileWriter::write_skippable(std::uint32_t magic, std::string_view tag, const std::string& encoded) {
+  std::string content(tag);
+  content += encoded;
+  append_u32(content, mask_crc(crc32c(content)));
+  std::string frame;
+  append_u32(frame, magic);
+  append_u32(frame, static_cast<std::uint32_t>(content.size()));
+  frame += content;
+  write_bytes(frame);
+}
+
+FileFooter RecordFileWriter::commit() {
+  if (finished_) throw std::logic_error("record file committed twice");
+  flush_frame();
+  footer_.content_hash = content_hasher_.hex_digest();
+  footer_.file_hash = file_hasher_.hex_digest();
+  write_skippable(kFooterFrameMagic, kFooterTag, encode_record(footer_));
+  if (::fsync(fd_) != 0) throw_errno("cannot fsync", temporary_);
+  if (::close(fd_) != 0) {
+    fd_ = -1;
+    throw_errno("cannot close", temporary_);
+  }
+  fd_ = -1;
+  if (::rename(temporary_.c_str(), path_.c_str()) != 0) throw_errno("cannot rename into", path_);
+  fsync_directory(path_.parent_path());
+  finished_ = true;
+  return footer_;
+}
+
+void RecordFileWriter::abandon() {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  if (!finished_) ::unlink(temporary_.c_str());
+  finished_ = true;
+}
+
+}  // namespace explica::formats

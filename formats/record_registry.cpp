@@ -1,0 +1,60 @@
+#include "formats/record_registry.hpp"
+
+#include <map>
+#include <memory>
+#include <mutex>
+
+#include "formats/records.hpp"
+
+namespace explica::formats {
+namespace {
+
+struct Registry {
+  std::mutex mutex;
+  std::map<std::string, std::unique_ptr<RecordTypeInfo>, std::less<>> types;
+};
+
+Registry& registry() {
+  static Registry* r = [] {
+    auto* created = new Registry;
+    auto add = [created]<class R>(R*) {
+      auto info = std::make_unique<RecordTypeInfo>(RecordTypeInfo{
+          std::string(R::type_name), R::schema_version, schema_hash<R>(), schema_text<R>(),
+          [](std::string_view payload) { return to_json(decode_record<R>(payload)); }});
+      created->types.emplace(info->name, std::move(info));
+    };
+    add(static_cast<Problem*>(nullptr));
+    add(static_cast<Plan*>(nullptr));
+    add(static_cast<LabeledPlan*>(nullptr));
+    add(static_cast<FeatureSequence*>(nullptr));
+    add(static_cast<Score*>(nullptr));
+    return created;
+  }();
+  return *r;
+}
+
+}  // namespace
+
+void add_record_type_info(RecordTypeInfo info) {
+  auto& r = registry();
+  std::lock_guard lock(r.mutex);
+  auto name = info.name;
+  r.types[name] = std::make_unique<RecordTypeInfo>(std::move(info));
+}
+
+const RecordTypeInfo* find_record_type(std::string_view name) {
+  auto& r = registry();
+  std::lock_guard lock(r.mutex);
+  const auto it = r.types.find(name);
+  return it == r.types.end() ? nullptr : it->second.get();
+}
+
+std::vector<const RecordTypeInfo*> record_types() {
+  auto& r = registry();
+  std::lock_guard lock(r.mutex);
+  std::vector<const RecordTypeInfo*> out;
+  for (const auto& [name, info] : r.types) out.push_back(info.get());
+  return out;
+}
+
+}  // namespace explica::formats

@@ -1,0 +1,34 @@
+#pragma once
+// Record types known at run time, by name: `explica records cat/verify` decode any file with it.
+// The built-in types of records.hpp are always there; other layers add theirs (the CRF model)
+// with add_record_type<R>() before use.
+#include <functional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "formats/binary_codec.hpp"
+#include "formats/json_view.hpp"
+#include "formats/schema.hpp"
+
+namespace explica::formats {
+
+struct RecordTypeInfo {
+  std::string name;
+  std::uint32_t schema_version = 0;
+  std::uint64_t schema_hash = 0;
+  std::string schema_text;
+  std::function<Json(std::string_view payload)> payload_to_json;  // throws DecodeError
+};
+
+void add_record_type_info(RecordTypeInfo info);
+const RecordTypeInfo* find_record_type(std::string_view name);
+std::vector<const RecordTypeInfo*> record_types();
+
+template <RecordType R>
+void add_record_type() {
+  add_record_type_info(RecordTypeInfo{std::string(R::type_name), R::schema_version, schema_hash<R>(), schema_text<R>(),
+                                      [](std::string_view payload) { return to_json(decode_record<R>(payload)); }});
+}
+
+}  // namespace explica::formats

@@ -1,0 +1,16 @@
+# The runner library: transports (record files, DDS), pipeline definitions, dataset versioning.
+add_library(explica_pipelines STATIC
+  command_registry.cpp
+)
+target_include_directories(explica_pipelines PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(explica_pipelines PUBLIC explica_stages explica_formats CLI11::CLI11 fmt::fmt
+  PRIVATE explica_warnings)
+
+# One file per command family; each registers itself (command_registry.hpp), so the list is a glob.
+file(GLOB EXPLICA_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp)
+add_executable(explica main.cpp ${EXPLICA_COMMAND_SOURCES})
+target_compile_definitions(explica PRIVATE EXPLICA_VERSION_TEXT="${EXPLICA_WRITER_VERSION}")
+target_link_libraries(explica PRIVATE explica_pipelines explica_stages explica_planner explica_crf
+  explica_formats explica_warnings)
+# The binary lands at the top of the build tree: build/explica.
+set_target_properties(explica PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

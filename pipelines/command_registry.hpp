@@ -1,0 +1,52 @@
+#pragma once
+// Each commands/*.cpp file installs its subcommands into the one `explica` binary through a
+// static CommandRegistration, so adding a command touches no shared file.
+//
+// Exit codes, the same for every subcommand:
+//   0  success
+//   1  a negative answer: invalid plan, unsolvable task, a verify that found a problem, ...
+//   2  bad usage or bad input (unreadable file, corrupt records, PDDL error)
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <stdexcept>
+#include <string>
+
+namespace explica::cli {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitNegative = 1;
+inline constexpr int kExitBadInput = 2;
+
+// Thrown by command code for bad usage or bad input; main prints it and exits 2.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// A subcommand's action returns its exit code.
+using CommandAction = std::function<int()>;
+
+struct CommandContext {
+  CLI::App& app;
+  // Call from a subcommand's callback: records the exit code main returns.
+  void finish_with(int code) { *exit_code = code; }
+  int* exit_code;
+};
+
+using CommandInstaller = std::function<void(CLI::App& app, int& exit_code)>;
+
+class CommandRegistration {
+ public:
+  // `order` sorts the subcommands in --help (records 10, plan 20, crf 30, stages 40, run 50).
+  CommandRegistration(int order, CommandInstaller installer);
+};
+
+void install_all_commands(CLI::App& app, int& exit_code);
+
+// Helper for the usual case: a subcommand whose callback runs `action` and keeps its exit code.
+inline void on_run(CLI::App* sub, int& exit_code, CommandAction action) {
+  sub->callback([&exit_code, action = std::move(action)] { exit_code = action(); });
+}
+
+}  // namespace explica::cli

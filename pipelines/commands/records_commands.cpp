@@ -1,0 +1,129 @@
+// explica records cat|verify|stat|schema: look inside record files.
+#include <fmt/core.h>
+
+#include <iostream>
+#include <string>
+
+#include "formats/record_file_reader.hpp"
+#include "formats/record_registry.hpp"
+#include "pipelines/command_registry.hpp"
+
+namespace explica::cli {
+namespace {
+
+using formats::RecordFileError;
+using formats::RecordFileReader;
+
+const formats::RecordTypeInfo& known_type(const RecordFileReader& reader) {
+  const auto* info = formats::find_record_type(reader.header().record_type);
+  if (!info) reader.fail("unknown record type '" + reader.header().record_type + "'", false);
+  if (info->schema_version != reader.header().schema_version)
+    reader.fail("unknown schema version " + std::to_string(reader.header().schema_version) + " of " + info->name +
+                    " (this build reads version " + std::to_string(info->schema_version) + ")",
+                false);
+  if (info->schema_hash != reader.header().schema_hash)
+    reader.fail("schema hash of " + info->name + " differs from this build's", false);
+  return *info;
+}
+
+// Reads every record, decoding each with its schema; throws on the first defect.
+template <class OnRecord>
+void read_all(RecordFileReader& reader, OnRecord&& on_record) {
+  const auto& info = known_type(reader);
+  std::string_view payload;
+  while (reader.next(payload)) {
+    formats::Json json;
+    try {
+      json = info.payload_to_json(payload);
+    } catch (const formats::DecodeError& e) {
+      reader.fail(std::string("does not decode as ") + info.name + ": " + e.what());
+    }
+    on_record(json);
+  }
+}
+
+int cat(const std::string& path) {
+  RecordFileReader reader(path);
+  std::ios::sync_with_stdio(false);
+  read_all(reader, [](const formats::Json& json) { std::cout << json.dump() << '\n'; });
+  std::cout.flush();
+  return kExitOk;
+}
+
+int verify(const std::string& path) {
+  try {
+    RecordFileReader reader(path);
+    read_all(reader, [](const formats::Json&) {});
+    fmt::print("{}: ok, {} {} records, content {}\n", path, reader.footer().record_count,
+               reader.header().record_type, reader.footer().content_hash);
+    return kExitOk;
+  } catch (const RecordFileError& e) {
+    fmt::print(stderr, "explica: {}\n", e.what());
+    return kExitBadInput;
+  }
+}
+
+int stat(const std::string& path, bool as_json) {
+  auto [header, footer] = RecordFileReader::read_header_and_footer(path);
+  formats::Json j;
+  j["path"] = path;
+  j["record_type"] = header.record_type;
+  j["schema_version"] = header.schema_version;
+  j["schema_hash"] = fmt::format("{:016x}", header.schema_hash);
+  j["writer_version"] = header.writer_version;
+  j["record_count"] = footer.record_count;
+  j["payload_bytes"] = footer.payload_bytes;
+  j["content_hash"] = footer.content_hash;
+  j["parameters"] = formats::Json::parse(header.parameters.empty() ? "{}" : header.parameters, nullptr, false);
+  if (as_json) {
+    std::cout << j.dump() << '\n';
+  } else {
+    fmt::print("path            {}\nrecord type     {} (schema version {}, hash {:016x})\nwriter          {}\n"
+               "records         {}\npayload bytes   {}\ncontent hash    {}\nparameters      {}\n",
+               path, header.record_type, header.schema_version, header.schema_hash, header.writer_version,
+               footer.record_count, footer.payload_bytes, footer.content_hash, header.parameters);
+  }
+  return kExitOk;
+}
+
+int schema(const std::string& type) {
+  if (type.empty()) {
+    for (const auto* info : formats::record_types())
+      fmt::print("{:<18} version {}  hash {:016x}\n", info->name, info->schema_version, info->schema_hash);
+    return kExitOk;
+  }
+  const auto* info = formats::find_record_type(type);
+  if (!info) throw InputError("unknown record type '" + type + "' (explica records schema lists them)");
+  fmt::print("{}", info->schema_text);
+  return kExitOk;
+}
+
+const CommandRegistration registration(10, [](CLI::App& app, int& exit_code) {
+  auto* records = app.add_subcommand("records", "Inspect typed record files (cat, verify, stat, schema)");
+  records->require_subcommand(1);
+
+  auto path = std::make_shared<std::string>();
+  auto* cat_cmd = records->add_subcommand("cat", "Print every record as one JSON line (exit 2 on any defect)");
+  cat_cmd->add_option("FILE", *path, "record file")->required();
+  on_run(cat_cmd, exit_code, [path] { return cat(*path); });
+
+  auto* verify_cmd = records->add_subcommand(
+      "verify", "Check framing, checksums, schema, record count and content hash; exit 0 if sound, 2 if not");
+  verify_cmd->add_option("FILE", *path, "record file")->required();
+  on_run(verify_cmd, exit_code, [path] { return verify(*path); });
+
+  auto json = std::make_shared<bool>(false);
+  auto* stat_cmd = records->add_subcommand(
+      "stat", "Print type, schema, writer, record count and content hash from the header and end marker");
+  stat_cmd->add_option("FILE", *path, "record file")->required();
+  stat_cmd->add_flag("--json", *json, "one JSON object instead of text");
+  on_run(stat_cmd, exit_code, [path, json] { return stat(*path, *json); });
+
+  auto type = std::make_shared<std::string>();
+  auto* schema_cmd = records->add_subcommand("schema", "List the record types, or print one type's schema (IDL)");
+  schema_cmd->add_option("TYPE", *type, "record type name");
+  on_run(schema_cmd, exit_code, [type] { return schema(*type); });
+});
+
+}  // namespace
+}  // namespace explica::cli

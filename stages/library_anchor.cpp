@@ -1,0 +1,1 @@
+namespace explica::stages { int stages_library_anchor = 0; }

@@ -1,0 +1,31 @@
+include(GoogleTest)
+
+# One test binary per layer: tests/<layer>/*_test.cpp.  ctest lists every test case separately.
+function(explica_layer_tests layer)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*_test.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(${layer}_tests ${sources})
+  target_link_libraries(${layer}_tests PRIVATE ${ARGN} GTest::gtest_main GTest::gmock explica_warnings)
+  target_include_directories(${layer}_tests PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(${layer}_tests PRIVATE
+    EXPLICA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    EXPLICA_SHARED_DIR="${EXPLICA_SHARED_DIR}"
+    EXPLICA_BINARY="$<TARGET_FILE:explica>")
+  add_dependencies(${layer}_tests explica)
+  gtest_discover_tests(${layer}_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "EXPLICA_SHARED_DIR=${EXPLICA_SHARED_DIR}")
+endfunction()
+
+# The shared benchmark data and anchors live beside the checkout (../shared).
+get_filename_component(EXPLICA_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" ABSOLUTE)
+set(EXPLICA_SHARED_DIR "${EXPLICA_SHARED_DIR}" CACHE PATH "explica's shared data: paper, anchors, benchmarks, dds config")
+
+explica_layer_tests(formats explica_formats)
+explica_layer_tests(planner explica_planner explica_formats)
+explica_layer_tests(crf explica_crf explica_formats)
+explica_layer_tests(stages explica_stages explica_planner explica_crf explica_formats)
+explica_layer_tests(pipelines explica_pipelines explica_stages explica_planner explica_crf explica_formats)
+
+add_subdirectory(bench)

@@ -1,0 +1,11 @@
+# Benchmarks print figures and ratios; they are built with the project but never run by ctest.
+# Run one with: build/tests/bench/<name> (see each file's header for its arguments).
+file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+foreach(source ${bench_sources})
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE explica_pipelines explica_stages explica_planner explica_crf
+    explica_formats benchmark::benchmark fmt::fmt explica_warnings)
+  target_compile_definitions(${name} PRIVATE EXPLICA_SHARED_DIR="${EXPLICA_SHARED_DIR}"
+    EXPLICA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()
