@@ -1,1 +1,0 @@
-namespace explica::crf { int crf_library_anchor = 0; }
