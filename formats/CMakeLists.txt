@@ -6,6 +6,7 @@ add_library(explica_formats STATIC
   record_file_reader.cpp
   record_file_stream.cpp
   record_registry.cpp
+  label_files.cpp
 )
 target_include_directories(explica_formats PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(explica_formats PRIVATE EXPLICA_WRITER_VERSION="${EXPLICA_WRITER_VERSION}")
@@ -14,3 +15,4 @@ target_link_libraries(explica_formats
   PRIVATE explica_warnings PkgConfig::ZSTD PkgConfig::XXHASH)
 # The reader and writer headers name zstd types.
 target_include_directories(explica_formats PUBLIC ${ZSTD_INCLUDE_DIRS})
+add_subdirectory(dds)

@@ -1,0 +1,221 @@
+#include "crf/chain_inference.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace explica::crf {
+
+SequenceView sequence_view(const Dataset& data, std::size_t sequence) {
+  const auto first = data.sequence_begin[sequence];
+  const auto length = data.sequence_begin[sequence + 1] - first;
+  return SequenceView{std::span<const std::uint64_t>(data.item_begin).subspan(first, length + 1),
+                      data.attribute_ids.data(), data.values.empty() ? nullptr : data.values.data()};
+}
+
+TransitionTables make_transition_tables(const FeatureIndex& index, std::span<const double> weights) {
+  TransitionTables t;
+  const std::uint32_t L = index.label_count;
+  t.labels = L;
+  const double* w = weights.data() + index.transition_offset();
+  t.log_transition.assign(w, w + std::size_t{L} * L);
+  t.log_transition_transposed.resize(std::size_t{L} * L);
+  for (std::uint32_t i = 0; i < L; ++i)
+    for (std::uint32_t j = 0; j < L; ++j) t.log_transition_transposed[j * L + i] = t.log_transition[i * L + j];
+  auto exp_of = [](const std::vector<double>& v) {
+    std::vector<double> e(v.size());
+    for (std::size_t k = 0; k < v.size(); ++k) e[k] = std::exp(v[k]);
+    return e;
+  };
+  t.transition = exp_of(t.log_transition);
+  t.transition_transposed = exp_of(t.log_transition_transposed);
+  t.log_start.assign(weights.begin() + index.start_offset(), weights.begin() + index.start_offset() + L);
+  t.log_end.assign(weights.begin() + index.end_offset(), weights.begin() + index.end_offset() + L);
+  t.start = exp_of(t.log_start);
+  t.end = exp_of(t.log_end);
+  return t;
+}
+
+void Workspace::reserve(std::size_t length, std::uint32_t labels) {
+  const std::size_t n = length * labels;
+  if (scores.size() < n) {
+    scores.resize(n);
+    exp_scores.resize(n);
+    alpha.resize(n);
+    beta.resize(n);
+    marginals.resize(n);
+    backpointers.resize(n);
+  }
+  if (row_max.size() < length) {
+    row_max.resize(length);
+    norm.resize(length);
+  }
+  if (scratch.size() < labels) scratch.resize(labels);
+}
+
+void compute_state_scores(const FeatureIndex& index, std::span<const double> weights, const SequenceView& sequence,
+                          std::span<double> scores) {
+  const std::uint32_t L = index.label_count;
+  const std::size_t T = sequence.length();
+  std::fill(scores.begin(), scores.begin() + T * L, 0.0);
+  const std::uint32_t* begin = index.attribute_begin.data();
+  const std::uint32_t* label = index.feature_label.data();
+  const double* w = weights.data();
+  const std::size_t attributes = index.attribute_count();
+  for (std::size_t t = 0; t < T; ++t) {
+    double* row = scores.data() + t * L;
+    for (auto k = sequence.item_begin[t]; k < sequence.item_begin[t + 1]; ++k) {
+      const std::uint32_t a = sequence.attribute_ids[k];
+      if (a >= attributes) continue;  // an attribute the features do not cover
+      const double v = sequence.values ? sequence.values[k] : 1.0;
+      for (std::uint32_t p = begin[a]; p < begin[a + 1]; ++p) row[label[p]] += w[p] * v;
+    }
+  }
+}
+
+namespace {
+
+// exp(score - row max) per item; the maxima go to ws.row_max.
+void exponentiate_scores(std::size_t T, std::uint32_t L, Workspace& ws) {
+  for (std::size_t t = 0; t < T; ++t) {
+    const double* s = ws.scores.data() + t * L;
+    double* e = ws.exp_scores.data() + t * L;
+    const double m = *std::max_element(s, s + L);
+    ws.row_max[t] = m;
+    for (std::uint32_t j = 0; j < L; ++j) e[j] = std::exp(s[j] - m);
+  }
+}
+
+// Normalised forward vectors into ws.alpha, normalisers into ws.norm; returns log Z.
+double forward(const TransitionTables& tables, std::size_t T, Workspace& ws) {
+  const std::uint32_t L = tables.labels;
+  double log_z = 0;
+  for (std::size_t t = 0; t < T; ++t) {
+    double* a = ws.alpha.data() + t * L;
+    const double* e = ws.exp_scores.data() + t * L;
+    if (t == 0) {
+      for (std::uint32_t j = 0; j < L; ++j) a[j] = tables.start[j] * e[j];
+    } else {
+      const double* prev = a - L;
+      std::fill(a, a + L, 0.0);
+      for (std::uint32_t i = 0; i < L; ++i) {
+        const double pi = prev[i];
+        const double* row = tables.transition.data() + std::size_t{i} * L;
+        for (std::uint32_t j = 0; j < L; ++j) a[j] += pi * row[j];
+      }
+      for (std::uint32_t j = 0; j < L; ++j) a[j] *= e[j];
+    }
+    double sum = 0;
+    for (std::uint32_t j = 0; j < L; ++j) sum += a[j];
+    const double inv = 1.0 / sum;
+    for (std::uint32_t j = 0; j < L; ++j) a[j] *= inv;
+    ws.norm[t] = sum;
+    log_z += ws.row_max[t] + std::log(sum);
+  }
+  const double* last = ws.alpha.data() + (T - 1) * L;
+  double z_end = 0;
+  for (std::uint32_t i = 0; i < L; ++i) z_end += last[i] * tables.end[i];
+  ws.scratch[0] = z_end;
+  return log_z + std::log(z_end);
+}
+
+}  // namespace
+
+double log_partition(const TransitionTables& tables, std::size_t length, Workspace& ws) {
+  if (length == 0) return 0.0;
+  exponentiate_scores(length, tables.labels, ws);
+  return forward(tables, length, ws);
+}
+
+double forward_backward(const TransitionTables& tables, std::size_t T, Workspace& ws,
+                        std::span<double> pair_sums) {
+  if (T == 0) return 0.0;
+  const std::uint32_t L = tables.labels;
+  exponentiate_scores(T, L, ws);
+  const double log_z = forward(tables, T, ws);
+  const double z_end = ws.scratch[0];
+  double* last_beta = ws.beta.data() + (T - 1) * L;
+  for (std::uint32_t i = 0; i < L; ++i) last_beta[i] = tables.end[i] / z_end;
+  double* tmp = ws.scratch.data();
+  for (std::size_t t = T - 1; t-- > 0;) {
+    const double* next_beta = ws.beta.data() + (t + 1) * L;
+    const double* e = ws.exp_scores.data() + (t + 1) * L;
+    const double inv = 1.0 / ws.norm[t + 1];
+    for (std::uint32_t j = 0; j < L; ++j) tmp[j] = e[j] * next_beta[j] * inv;
+    double* b = ws.beta.data() + t * L;
+    std::fill(b, b + L, 0.0);
+    for (std::uint32_t j = 0; j < L; ++j) {
+      const double tj = tmp[j];
+      const double* column = tables.transition_transposed.data() + std::size_t{j} * L;
+      for (std::uint32_t i = 0; i < L; ++i) b[i] += column[i] * tj;
+    }
+    if (!pair_sums.empty()) {
+      const double* a = ws.alpha.data() + t * L;
+      for (std::uint32_t i = 0; i < L; ++i) {
+        const double ai = a[i];
+        double* row = pair_sums.data() + std::size_t{i} * L;
+        for (std::uint32_t j = 0; j < L; ++j) row[j] += ai * tmp[j];
+      }
+    }
+  }
+  const std::size_t n = T * L;
+  for (std::size_t k = 0; k < n; ++k) ws.marginals[k] = ws.alpha[k] * ws.beta[k];
+  return log_z;
+}
+
+void viterbi_first(const TransitionTables& tables, const double* scores_row, double* first) {
+  for (std::uint32_t j = 0; j < tables.labels; ++j) first[j] = tables.log_start[j] + scores_row[j];
+}
+
+void viterbi_step(const TransitionTables& tables, const double* previous, const double* scores_row, double* next,
+                  std::uint32_t* back) {
+  const std::uint32_t L = tables.labels;
+  for (std::uint32_t j = 0; j < L; ++j) {
+    next[j] = -std::numeric_limits<double>::infinity();
+    back[j] = 0;
+  }
+  for (std::uint32_t i = 0; i < L; ++i) {
+    const double pi = previous[i];
+    const double* row = tables.log_transition.data() + std::size_t{i} * L;
+    for (std::uint32_t j = 0; j < L; ++j) {
+      const double candidate = pi + row[j];
+      if (candidate > next[j]) {
+        next[j] = candidate;
+        back[j] = i;
+      }
+    }
+  }
+  for (std::uint32_t j = 0; j < L; ++j) next[j] += scores_row[j];
+}
+
+std::pair<std::uint32_t, double> viterbi_final(const TransitionTables& tables, const double* last) {
+  std::uint32_t best = 0;
+  double best_score = -std::numeric_limits<double>::infinity();
+  for (std::uint32_t i = 0; i < tables.labels; ++i) {
+    const double v = last[i] + tables.log_end[i];
+    if (v > best_score) {
+      best_score = v;
+      best = i;
+    }
+  }
+  return {best, best_score};
+}
+
+double viterbi(const TransitionTables& tables, std::size_t T, Workspace& ws, std::span<std::uint32_t> labels) {
+  if (T == 0) return 0.0;
+  const std::uint32_t L = tables.labels;
+  double* delta = ws.alpha.data();  // alpha's memory is free during decoding
+  viterbi_first(tables, ws.scores.data(), delta);
+  for (std::size_t t = 1; t < T; ++t)
+    viterbi_step(tables, delta + (t - 1) * L, ws.scores.data() + t * L, delta + t * L,
+                 ws.backpointers.data() + t * L);
+  auto [y, score] = viterbi_final(tables, delta + (T - 1) * L);
+  labels[T - 1] = y;
+  for (std::size_t t = T - 1; t > 0; --t) {
+    y = ws.backpointers[t * L + y];
+    labels[t - 1] = y;
+  }
+  return score;
+}
+
+}  // namespace explica::crf

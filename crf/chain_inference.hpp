@@ -1,0 +1,82 @@
+#pragma once
+// Inference on one linear chain: state scores (the sparse kernel X * W), scaled
+// forward-backward (log partition, label marginals, pair marginals) and Viterbi.
+//
+// Stability: forward vectors are renormalised at every item and state scores are shifted by
+// their per-item maximum before exponentiation, so sequences of any length neither overflow
+// nor underflow (log Z is accumulated in log space).
+//
+// All functions are reentrant: a Workspace holds the scratch memory of one caller (one thread),
+// TransitionTables is read-only once built and may be shared by any number of threads.
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "crf/feature_index.hpp"
+
+namespace explica::crf {
+
+// A view of consecutive items in CSR form: item t's attributes are
+// attribute_ids[item_begin[t] .. item_begin[t+1]), values likewise (values == nullptr: all 1).
+struct SequenceView {
+  std::span<const std::uint64_t> item_begin;  // length + 1 entries, absolute offsets
+  const std::uint32_t* attribute_ids = nullptr;
+  const double* values = nullptr;
+  std::size_t length() const { return item_begin.empty() ? 0 : item_begin.size() - 1; }
+};
+
+SequenceView sequence_view(const Dataset& data, std::size_t sequence);
+
+// Transition weights in the forms the recursions want, computed once per weight vector.
+struct TransitionTables {
+  std::uint32_t labels = 0;
+  std::vector<double> log_transition;             // [i*L + j]
+  std::vector<double> log_transition_transposed;  // [j*L + i]
+  std::vector<double> transition;                 // exp, [i*L + j]
+  std::vector<double> transition_transposed;      // exp, [j*L + i]
+  std::vector<double> log_start, log_end, start, end;
+};
+
+TransitionTables make_transition_tables(const FeatureIndex& index, std::span<const double> weights);
+
+struct Workspace {
+  std::vector<double> scores;       // T x L state scores
+  std::vector<double> exp_scores;   // T x L, exp(score - row max)
+  std::vector<double> row_max;      // T
+  std::vector<double> alpha;        // T x L, normalised forward vectors
+  std::vector<double> beta;         // T x L, scaled backward vectors
+  std::vector<double> norm;         // T, forward normalisers
+  std::vector<double> marginals;    // T x L, P(y_t = j)
+  std::vector<double> scratch;      // L
+  std::vector<std::uint32_t> backpointers;  // T x L
+  void reserve(std::size_t length, std::uint32_t labels);
+};
+
+// scores[t*L + y] = sum over item t's attributes a of value * w[feature (a, y)].
+void compute_state_scores(const FeatureIndex& index, std::span<const double> weights, const SequenceView& sequence,
+                          std::span<double> scores);
+
+// Runs forward-backward on ws.scores (already computed, length T) and returns log Z.  Fills
+// ws.marginals; when pair_marginal_sums is not empty (size L*L), adds to entry i*L+j the sum
+// over t of P(y_t = i, y_{t+1} = j) divided by exp(transition weight i->j) — the caller
+// multiplies by the transition table once for many sequences (see chain_objective.cpp).
+double forward_backward(const TransitionTables& tables, std::size_t length, Workspace& ws,
+                        std::span<double> pair_marginal_sums_unscaled = {});
+
+// Log Z only (forward pass), on ws.scores.
+double log_partition(const TransitionTables& tables, std::size_t length, Workspace& ws);
+
+// One Viterbi step: next[j] = scores_row[j] + max_i (previous[i] + log_transition[i][j]),
+// back[j] = the smallest maximising i.  Shared by whole-sequence Viterbi and ChainState so that
+// incremental and from-scratch decoding perform the same arithmetic.
+void viterbi_step(const TransitionTables& tables, const double* previous, const double* scores_row, double* next,
+                  std::uint32_t* back);
+// The first Viterbi vector: start[j] + scores_row[j].
+void viterbi_first(const TransitionTables& tables, const double* scores_row, double* first);
+// The label maximising last[i] + end[i] (smallest on ties) and that score.
+std::pair<std::uint32_t, double> viterbi_final(const TransitionTables& tables, const double* last);
+
+// Best label sequence for ws.scores; returns its score (unnormalised log potential).
+double viterbi(const TransitionTables& tables, std::size_t length, Workspace& ws, std::span<std::uint32_t> labels);
+
+}  // namespace explica::crf

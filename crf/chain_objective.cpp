@@ -1,0 +1,115 @@
+#include "crf/chain_objective.hpp"
+
+#include <algorithm>
+#include <thread>
+
+namespace explica::crf {
+
+ChainObjective::ChainObjective(const Dataset& data, std::vector<std::uint32_t> sequences, const FeatureIndex& index,
+                               double c2, unsigned threads)
+    : data_(data), sequences_(std::move(sequences)), index_(index), c2_(c2), threads_(std::max(1u, threads)) {
+  const std::uint32_t L = index_.label_count;
+  observed_.assign(index_.feature_count(), 0.0);
+  std::size_t longest = 0;
+  std::uint64_t items = 0;
+  for (const auto s : sequences_) {
+    const auto first = data_.sequence_begin[s], last = data_.sequence_begin[s + 1];
+    longest = std::max<std::size_t>(longest, last - first);
+    items += last - first;
+    for (auto i = first; i < last; ++i) {
+      const std::uint32_t y = data_.item_labels[i];
+      for (auto k = data_.item_begin[i]; k < data_.item_begin[i + 1]; ++k) {
+        const auto f = index_.state_feature(data_.attribute_ids[k], y);
+        if (f >= 0) observed_[static_cast<std::size_t>(f)] += data_.value_at(k);
+      }
+      if (i == first) observed_[index_.start_offset() + y] += 1;
+      else observed_[index_.transition_offset() + std::size_t{data_.item_labels[i - 1]} * L + y] += 1;
+      if (i + 1 == last) observed_[index_.end_offset() + y] += 1;
+    }
+  }
+  const std::size_t block_count = std::max<std::size_t>(4, threads_);
+  blocks_.resize(block_count);
+  // Item-balanced contiguous cut: block b ends at the first sequence where the running item
+  // count reaches (b+1)/B of the total.
+  std::size_t position = 0;
+  std::uint64_t running = 0;
+  for (std::size_t b = 0; b < block_count; ++b) {
+    blocks_[b].first = position;
+    const std::uint64_t target = items * (b + 1) / block_count;
+    while (position < sequences_.size() && (running < target || b + 1 == block_count)) {
+      running += data_.sequence_length(sequences_[position]);
+      ++position;
+    }
+    blocks_[b].last = position;
+    blocks_[b].gradient.assign(index_.feature_count(), 0.0);
+  }
+  workspaces_.resize(threads_);
+  for (auto& ws : workspaces_) ws.reserve(longest, L);
+}
+
+void ChainObjective::run_block(Block& block, std::span<const double> w, const TransitionTables& tables,
+                               Workspace& ws) const {
+  const std::uint32_t L = index_.label_count;
+  std::fill(block.gradient.begin(), block.gradient.end(), 0.0);
+  block.log_z = 0;
+  double* g = block.gradient.data();
+  std::span<double> pair_sums(g + index_.transition_offset(), std::size_t{L} * L);
+  const std::uint32_t* begin = index_.attribute_begin.data();
+  const std::uint32_t* label = index_.feature_label.data();
+  for (std::size_t n = block.first; n < block.last; ++n) {
+    const std::uint32_t s = sequences_[n];
+    const SequenceView view = sequence_view(data_, s);
+    const std::size_t T = view.length();
+    compute_state_scores(index_, w, view, ws.scores);
+    block.log_z += forward_backward(tables, T, ws, pair_sums);
+    for (std::size_t t = 0; t < T; ++t) {
+      const double* p = ws.marginals.data() + t * L;
+      for (auto k = view.item_begin[t]; k < view.item_begin[t + 1]; ++k) {
+        const std::uint32_t a = view.attribute_ids[k];
+        const double v = view.values ? view.values[k] : 1.0;
+        for (std::uint32_t f = begin[a]; f < begin[a + 1]; ++f) g[f] += v * p[label[f]];
+      }
+    }
+    const double* first = ws.marginals.data();
+    const double* last = ws.marginals.data() + (T - 1) * L;
+    for (std::uint32_t j = 0; j < L; ++j) {
+      g[index_.start_offset() + j] += first[j];
+      g[index_.end_offset() + j] += last[j];
+    }
+  }
+}
+
+double ChainObjective::evaluate(std::span<const double> w, std::span<double> gradient) {
+  const TransitionTables tables = make_transition_tables(index_, w);
+  const std::size_t B = blocks_.size();
+  auto work = [&](unsigned worker) {
+    for (std::size_t b = worker; b < B; b += threads_) run_block(blocks_[b], w, tables, workspaces_[worker]);
+  };
+  if (threads_ == 1) {
+    work(0);
+  } else {
+    std::vector<std::jthread> pool;
+    for (unsigned t = 1; t < threads_; ++t) pool.emplace_back(work, t);
+    work(0);
+  }
+  const std::size_t F = index_.feature_count();
+  const std::uint32_t L = index_.label_count;
+  double log_z = 0;
+  std::fill(gradient.begin(), gradient.end(), 0.0);
+  for (const auto& block : blocks_) {
+    log_z += block.log_z;
+    const double* g = block.gradient.data();
+    for (std::size_t f = 0; f < F; ++f) gradient[f] += g[f];
+  }
+  // The blocks summed pair marginals without the transition factor; apply it once here.
+  for (std::size_t k = 0; k < std::size_t{L} * L; ++k) gradient[index_.transition_offset() + k] *= tables.transition[k];
+  double observed_score = 0, norm2 = 0;
+  for (std::size_t f = 0; f < F; ++f) {
+    observed_score += w[f] * observed_[f];
+    norm2 += w[f] * w[f];
+    gradient[f] += 2.0 * c2_ * w[f] - observed_[f];
+  }
+  return log_z - observed_score + c2_ * norm2;
+}
+
+}  // namespace explica::crf

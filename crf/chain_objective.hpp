@@ -1,0 +1,55 @@
+#pragma once
+// The training objective of a linear-chain CRF over a set of sequences:
+//   f(w) = sum over sequences of -log p(y | x; w)  +  c2 * ||w||^2     (CRFsuite's definition)
+//   grad = E_model[features] - observed features  +  2 * c2 * w
+// The L1 term of OWL-QN is not part of f; the optimiser adds it (crf/quasi_newton.hpp).
+//
+// Parallel and deterministic: sequences are cut into fixed, item-balanced reduction blocks
+// (max(4, threads) of them); each block's sums are computed by whichever thread takes it and the
+// blocks are added in block order.  For 1 to 4 threads the block cut is the same, so f and its
+// gradient (and so the trained model) are bit-identical for any thread count up to 4.
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "crf/chain_inference.hpp"
+#include "crf/dataset.hpp"
+#include "crf/feature_index.hpp"
+
+namespace explica::crf {
+
+class ChainObjective {
+ public:
+  ChainObjective(const Dataset& data, std::vector<std::uint32_t> sequences, const FeatureIndex& index, double c2,
+                 unsigned threads);
+  std::size_t dimension() const { return index_.feature_count(); }
+  // Returns f(w) and writes its gradient.
+  double evaluate(std::span<const double> w, std::span<double> gradient);
+  // Gauss-Newton/Fisher-type products need the data too.
+  const Dataset& data() const { return data_; }
+  const FeatureIndex& index() const { return index_; }
+  const std::vector<std::uint32_t>& sequences() const { return sequences_; }
+  double c2() const { return c2_; }
+  unsigned threads() const { return threads_; }
+  // Observed feature counts (the empirical expectation), fixed for the data.
+  const std::vector<double>& observed() const { return observed_; }
+
+ private:
+  struct Block {
+    std::size_t first = 0, last = 0;  // range in sequences_
+    std::vector<double> gradient;      // expected counts of this block (state part and pair sums)
+    double log_z = 0;
+  };
+  void run_block(Block& block, std::span<const double> w, const TransitionTables& tables, Workspace& ws) const;
+
+  const Dataset& data_;
+  std::vector<std::uint32_t> sequences_;
+  const FeatureIndex& index_;
+  double c2_;
+  unsigned threads_;
+  std::vector<double> observed_;
+  std::vector<Block> blocks_;
+  std::vector<Workspace> workspaces_;
+};
+
+}  // namespace explica::crf

@@ -1,0 +1,103 @@
+#include "crf/chain_state.hpp"
+
+#include <cmath>
+
+namespace explica::crf {
+
+std::span<const double> ChainState::viterbi_scores() const {
+  if (!last_) return {};
+  return last_->viterbi;
+}
+
+double ChainState::prefix_log_partition(const Model& model) const {
+  if (!last_) return 0;
+  double z = 0;
+  for (std::uint32_t i = 0; i < model.label_count(); ++i) z += last_->forward[i] * model.tables().end[i];
+  return last_->log_forward_scale + std::log(z);
+}
+
+ChainState start_chain(const Model&) { return ChainState(); }
+
+ChainState extend(const Model& model, const ChainState& state, std::span<const AttributeValue> item) {
+  const std::uint32_t L = model.label_count();
+  const TransitionTables& tables = model.tables();
+  EncodedSequence one;
+  one.add_item(item);
+  std::vector<double> scores;
+  model.state_scores(one, scores);
+
+  auto step = std::make_shared<ChainStep>();
+  step->previous = state.last();
+  step->viterbi.resize(L);
+  step->forward.assign(L, 0.0);
+  step->length = state.length() + 1;
+  if (!state.last()) {
+    viterbi_first(tables, scores.data(), step->viterbi.data());
+    for (std::uint32_t j = 0; j < L; ++j) step->forward[j] = tables.start[j] * std::exp(scores[j]);
+  } else {
+    const ChainStep& prev = *state.last();
+    step->backpointers.resize(L);
+    viterbi_step(tables, prev.viterbi.data(), scores.data(), step->viterbi.data(), step->backpointers.data());
+    for (std::uint32_t i = 0; i < L; ++i)
+      for (std::uint32_t j = 0; j < L; ++j) step->forward[j] += prev.forward[i] * tables.transition[i * L + j];
+    for (std::uint32_t j = 0; j < L; ++j) step->forward[j] *= std::exp(scores[j]);
+    step->log_forward_scale = prev.log_forward_scale;
+  }
+  double sum = 0;
+  for (const double v : step->forward) sum += v;
+  for (auto& v : step->forward) v /= sum;
+  step->log_forward_scale += std::log(sum);
+  return ChainState(std::move(step));
+}
+
+ChainState extend(const Model& model, const ChainState& state, const EncodedSequence& items) {
+  ChainState s = state;
+  std::vector<AttributeValue> item;
+  for (std::size_t t = 0; t < items.length(); ++t) {
+    item.clear();
+    for (auto k = items.item_begin[t]; k < items.item_begin[t + 1]; ++k)
+      item.push_back({items.attribute_ids[k], items.values[k]});
+    s = extend(model, s, item);
+  }
+  return s;
+}
+
+std::vector<std::uint32_t> viterbi_from(const Model& model, const ChainState& state, const EncodedSequence& suffix) {
+  const std::uint32_t L = model.label_count();
+  const TransitionTables& tables = model.tables();
+  const std::size_t P = state.length(), S = suffix.length();
+  std::vector<std::uint32_t> labels(P + S);
+  if (P + S == 0) return labels;
+  std::vector<double> scores;
+  model.state_scores(suffix, scores);
+  // delta[t] for suffix items, backpointers for suffix items.
+  std::vector<double> delta(S * L);
+  std::vector<std::uint32_t> back(S * L);
+  for (std::size_t t = 0; t < S; ++t) {
+    if (t == 0 && P == 0) viterbi_first(tables, scores.data(), delta.data());
+    else {
+      const double* previous = t == 0 ? state.last()->viterbi.data() : delta.data() + (t - 1) * L;
+      viterbi_step(tables, previous, scores.data() + t * L, delta.data() + t * L, back.data() + t * L);
+    }
+  }
+  const double* final_vector = S > 0 ? delta.data() + (S - 1) * L : state.last()->viterbi.data();
+  std::uint32_t y = viterbi_final(tables, final_vector).first;
+  labels[P + S - 1] = y;
+  for (std::size_t t = S; t-- > 1;) {
+    y = back[t * L + y];
+    labels[P + t - 1] = y;
+  }
+  if (S > 0 && P > 0) {
+    y = back[y];  // suffix item 0 points into the prefix's last item
+    labels[P - 1] = y;
+  }
+  const ChainStep* step = state.last().get();
+  for (std::size_t t = P; t-- > 1;) {
+    y = step->backpointers[y];
+    labels[t - 1] = y;
+    step = step->previous.get();
+  }
+  return labels;
+}
+
+}  // namespace explica::crf

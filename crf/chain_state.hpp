@@ -1,0 +1,57 @@
+#pragma once
+// Incremental decoding of a growing prefix (FF-EXPD keeps one ChainState per search node).
+//
+//   ChainState s = start_chain(model);               // empty prefix
+//   s = extend(model, s, item_attributes);            // O(L^2) per item; s's old value stays valid
+//   std::vector<std::uint32_t> y = viterbi_from(model, s, suffix);   // O(|suffix| L^2 + prefix)
+//
+// viterbi_from returns labels for the whole prefix + suffix and equals crf::Model::tag on the
+// concatenated sequence exactly (same arithmetic, same tie-breaking), because the state keeps
+// the Viterbi vector and the backpointers of every prefix item: the prefix's best path may
+// change once the suffix is known.  States share their prefix steps (immutable, reference
+// counted), so extending a node's state for each child costs one step, not a copy of the
+// prefix.  A ChainState is tied to the Model that made it and must not outlive it.
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "crf/model.hpp"
+
+namespace explica::crf {
+
+struct ChainStep {
+  std::shared_ptr<const ChainStep> previous;
+  std::vector<double> viterbi;              // best log score of a prefix path ending in each label
+  std::vector<std::uint32_t> backpointers;  // best previous label, per label (unused for item 0)
+  std::vector<double> forward;              // normalised forward vector
+  double log_forward_scale = 0;             // log of the forward normaliser product: log Z(prefix) = this + log sum(forward * end)
+  std::size_t length = 0;                   // items in the prefix including this one
+};
+
+class ChainState {
+ public:
+  ChainState() = default;
+  std::size_t length() const { return last_ ? last_->length : 0; }
+  bool empty() const { return !last_; }
+  // Viterbi vector after the prefix (empty for the empty prefix).
+  std::span<const double> viterbi_scores() const;
+  // log of the sum over label paths of the prefix's potentials, END transition included, i.e.
+  // the prefix's log partition function if it were the whole sequence.
+  double prefix_log_partition(const Model& model) const;
+  const std::shared_ptr<const ChainStep>& last() const { return last_; }
+
+ private:
+  explicit ChainState(std::shared_ptr<const ChainStep> last) : last_(std::move(last)) {}
+  std::shared_ptr<const ChainStep> last_;
+  friend ChainState extend(const Model&, const ChainState&, std::span<const AttributeValue>);
+};
+
+ChainState start_chain(const Model& model);
+// The state after one more item (attribute ids of the model, e.g. from Model::encode_item).
+ChainState extend(const Model& model, const ChainState& state, std::span<const AttributeValue> item);
+ChainState extend(const Model& model, const ChainState& state, const EncodedSequence& items);
+// Best labels of prefix + suffix.
+std::vector<std::uint32_t> viterbi_from(const Model& model, const ChainState& state, const EncodedSequence& suffix);
+
+}  // namespace explica::crf

@@ -1,0 +1,50 @@
+#pragma once
+// CRF models on disk: one CrfModel record in the project's record-file format (versioned by
+// schema, framed with CRC32C, content-hashed; formats/record_file_format.hpp).  A corrupt or
+// inconsistent file throws (formats::RecordFileError / ModelFileError); it never loads as a
+// different model.  `explica records verify|cat` read it once add_record_type<CrfModel>() ran.
+#include <cstdint>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "crf/model.hpp"
+#include "formats/records.hpp"
+
+namespace explica::crf {
+
+struct CrfModel {
+  static constexpr std::string_view type_name = "CrfModel";
+  static constexpr std::uint32_t schema_version = 1;
+  std::vector<std::string> labels;
+  std::vector<std::string> attributes;
+  std::vector<std::uint32_t> attribute_feature_begin;  // size attributes + 1 (crf/feature_index.hpp)
+  std::vector<std::uint32_t> feature_label;            // one per state feature
+  std::vector<double> weights;                         // state, transition, START, END weights
+  std::vector<formats::KeyValue> training;             // how it was trained (options, iterations, objective)
+  template <class Self, class V>
+  static void fields(Self& self, V& v) {
+    v("labels", self.labels);
+    v("attributes", self.attributes);
+    v("attribute_feature_begin", self.attribute_feature_begin);
+    v("feature_label", self.feature_label);
+    v("weights", self.weights);
+    v("training", self.training);
+  }
+};
+
+class ModelFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+CrfModel to_record(const Model& model, std::vector<formats::KeyValue> training = {});
+// Checks every invariant of the feature layout; throws ModelFileError.
+Model from_record(CrfModel record);
+
+void save_model(const std::filesystem::path& path, const Model& model, std::vector<formats::KeyValue> training = {});
+Model load_model(const std::filesystem::path& path, std::vector<formats::KeyValue>* training = nullptr);
+
+}  // namespace explica::crf

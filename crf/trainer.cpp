@@ -1,0 +1,162 @@
+#include "crf/trainer.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <fmt/core.h>
+#include <stdexcept>
+
+#include "crf/chain_objective.hpp"
+#include "crf/newton_trainer.hpp"
+#include "crf/quasi_newton.hpp"
+
+namespace explica::crf {
+namespace {
+
+std::vector<double> initial_weights(const Dataset& data, const FeatureIndex& index, const Model* initial) {
+  std::vector<double> w(index.feature_count(), 0.0);
+  if (!initial) return w;
+  const std::uint32_t L = index.label_count;
+  std::vector<std::int64_t> label_in_model(L, -1);
+  for (std::uint32_t y = 0; y < L; ++y)
+    if (auto id = initial->labels().find(data.labels.name(y))) label_in_model[y] = *id;
+  const FeatureIndex& old = initial->index();
+  const auto& old_w = initial->weights();
+  for (std::uint32_t a = 0; a < index.attribute_count(); ++a) {
+    if (index.attribute_begin[a] == index.attribute_begin[a + 1]) continue;
+    auto old_a = initial->attributes().find(data.attributes.name(a));
+    if (!old_a) continue;
+    for (auto p = index.attribute_begin[a]; p < index.attribute_begin[a + 1]; ++p) {
+      const auto y = label_in_model[index.feature_label[p]];
+      if (y < 0) continue;
+      const auto f = old.state_feature(*old_a, static_cast<std::uint32_t>(y));
+      if (f >= 0) w[p] = old_w[static_cast<std::size_t>(f)];
+    }
+  }
+  const std::uint32_t old_L = old.label_count;
+  for (std::uint32_t i = 0; i < L; ++i) {
+    if (label_in_model[i] < 0) continue;
+    const auto oi = static_cast<std::size_t>(label_in_model[i]);
+    w[index.start_offset() + i] = old_w[old.start_offset() + oi];
+    w[index.end_offset() + i] = old_w[old.end_offset() + oi];
+    for (std::uint32_t j = 0; j < L; ++j)
+      if (label_in_model[j] >= 0)
+        w[index.transition_offset() + std::size_t{i} * L + j] =
+            old_w[old.transition_offset() + oi * old_L + static_cast<std::size_t>(label_in_model[j])];
+  }
+  return w;
+}
+
+template <class T>
+T parse_number(const std::string& name, const std::string& value) {
+  T out{};
+  const auto* end = value.data() + value.size();
+  auto [ptr, ec] = std::from_chars(value.data(), end, out);
+  if (ec != std::errc() || ptr != end) throw std::invalid_argument("option " + name + ": not a number: '" + value + "'");
+  return out;
+}
+
+}  // namespace
+
+std::vector<formats::KeyValue> TrainingReport::key_values(const TrainerOptions& o) const {
+  return {{"algorithm", algorithm},
+          {"c1", fmt::format("{}", o.c1)},
+          {"c2", fmt::format("{}", o.c2)},
+          {"num_memories", fmt::format("{}", o.memory)},
+          {"period", fmt::format("{}", o.period)},
+          {"delta", fmt::format("{}", o.delta)},
+          {"epsilon", fmt::format("{}", o.epsilon)},
+          {"max_iterations", fmt::format("{}", o.max_iterations)},
+          {"feature.possible_states", o.features.all_state_pairs ? "1" : "0"},
+          {"sequences", fmt::format("{}", sequences)},
+          {"items", fmt::format("{}", items)},
+          {"features", fmt::format("{}", features)},
+          {"active_features", fmt::format("{}", active_features)},
+          {"iterations", fmt::format("{}", iterations)},
+          {"evaluations", fmt::format("{}", evaluations)},
+          {"objective", fmt::format("{:.17g}", objective)},
+          {"stop_reason", stop_reason}};
+}
+
+Model train(const Dataset& data, std::span<const std::uint32_t> sequences, const TrainerOptions& options,
+            const Model* initial, TrainingReport* report) {
+  if (data.labels.size() == 0) throw std::invalid_argument("cannot train a CRF without labeled items");
+  FeatureIndex index = build_feature_index(data, sequences, options.features);
+  std::vector<double> w = initial_weights(data, index, initial);
+  ChainObjective objective(data, std::vector<std::uint32_t>(sequences.begin(), sequences.end()), index, options.c2,
+                           options.threads);
+  TrainingReport local;
+  local.features = index.feature_count();
+  local.sequences = sequences.size();
+  for (const auto s : sequences) local.items += data.sequence_length(s);
+  auto progress = [&](const IterationInfo& info) {
+    if (!options.on_iteration) return true;
+    TrainingProgress p;
+    p.iteration = info.iteration;
+    p.objective = info.objective;
+    p.improvement = info.improvement;
+    p.gradient_norm = info.gradient_norm;
+    p.evaluations = info.evaluations;
+    p.active_features = info.active;
+    return options.on_iteration(p);
+  };
+  if (options.algorithm == Algorithm::newton) {
+    if (options.c1 > 0) throw std::invalid_argument("the Newton trainer supports L2 only (c1 must be 0)");
+    NewtonOptions newton;
+    newton.max_iterations = options.max_iterations;
+    newton.period = options.period;
+    newton.delta = options.delta;
+    newton.epsilon = options.epsilon;
+    const auto r = minimize_newton(objective, w, newton, progress);
+    local.algorithm = "newton";
+    local.iterations = r.iterations;
+    local.evaluations = r.evaluations;
+    local.objective = r.objective;
+    local.stop_reason = r.stop_reason;
+  } else {
+    QuasiNewtonOptions qn;
+    qn.memory = options.memory;
+    qn.c1 = options.c1;
+    qn.max_iterations = options.max_iterations;
+    qn.period = options.period;
+    qn.delta = options.delta;
+    qn.epsilon = options.epsilon;
+    qn.max_line_search = options.max_line_search;
+    auto f = [&](std::span<const double> x, std::span<double> g) { return objective.evaluate(x, g); };
+    const auto r = minimize_quasi_newton(f, w, qn, progress);
+    local.algorithm = options.c1 > 0 ? "owlqn" : "lbfgs";
+    local.iterations = r.iterations;
+    local.evaluations = r.evaluations;
+    local.objective = r.objective;
+    local.stop_reason = r.stop_reason;
+  }
+  Model model(data.attributes, data.labels, std::move(index), std::move(w));
+  local.active_features = model.active_features();
+  if (report) *report = local;
+  return model;
+}
+
+void set_trainer_option(TrainerOptions& o, const std::string& name, const std::string& value) {
+  if (name == "c1") o.c1 = parse_number<double>(name, value);
+  else if (name == "c2") o.c2 = parse_number<double>(name, value);
+  else if (name == "num_memories") o.memory = parse_number<int>(name, value);
+  else if (name == "max_iterations") o.max_iterations = parse_number<int>(name, value);
+  else if (name == "period") o.period = parse_number<int>(name, value);
+  else if (name == "delta") o.delta = parse_number<double>(name, value);
+  else if (name == "epsilon") o.epsilon = parse_number<double>(name, value);
+  else if (name == "max_linesearch") o.max_line_search = parse_number<int>(name, value);
+  else if (name == "feature.possible_states") o.features.all_state_pairs = parse_number<int>(name, value) != 0;
+  else if (name == "algorithm") {
+    if (value == "lbfgs") o.algorithm = Algorithm::lbfgs;
+    else if (value == "newton") o.algorithm = Algorithm::newton;
+    else throw std::invalid_argument("option algorithm: expected lbfgs or newton, got '" + value + "'");
+  } else {
+    throw std::invalid_argument("unknown trainer option '" + name +
+                                "' (known: c1 c2 num_memories max_iterations period delta epsilon max_linesearch "
+                                "feature.possible_states algorithm)");
+  }
+  if (o.c1 < 0 || o.c2 < 0) throw std::invalid_argument("c1 and c2 must be >= 0");
+  if (o.memory < 1 || o.period < 1 || o.max_line_search < 1 || o.max_iterations < 0)
+    throw std::invalid_argument("option " + name + ": out of range");
+}
+
+}  // namespace explica::crf

@@ -1,0 +1,76 @@
+#pragma once
+// Training a CRF on (a subset of) a data set.
+//
+//   crf::TrainerOptions options;            // CRFsuite's defaults: L-BFGS, c2 = 1, m = 6,
+//   options.threads = 2;                    //   period 10, delta 1e-5
+//   crf::TrainingReport report;
+//   crf::Model model = crf::train(data, crf::all_sequences(data), options, nullptr, &report);
+//
+// Resuming: pass a previous model as `initial`; weights of features it shares with the new
+// feature set (same attribute and label names) start from its values, the rest from 0.
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "crf/dataset.hpp"
+#include "crf/feature_index.hpp"
+#include "crf/model.hpp"
+#include "formats/records.hpp"
+
+namespace explica::crf {
+
+enum class Algorithm {
+  lbfgs,   // L-BFGS (L2), OWL-QN when c1 > 0
+  newton,  // truncated Newton-CG with a CHOLMOD-factored sparse Fisher preconditioner (crf/newton_trainer.hpp)
+};
+
+struct TrainingProgress {
+  int iteration = 0;
+  double objective = 0;
+  double improvement = 0;  // relative, over the stopping window (NaN until it fills)
+  double gradient_norm = 0;
+  int evaluations = 0;
+  std::size_t active_features = 0;
+};
+
+struct TrainerOptions {
+  Algorithm algorithm = Algorithm::lbfgs;
+  double c1 = 0;
+  double c2 = 1;
+  int memory = 6;
+  int max_iterations = 0;  // 0: until a stopping rule fires
+  int period = 10;
+  double delta = 1e-5;
+  double epsilon = 1e-5;
+  int max_line_search = 20;
+  unsigned threads = 1;
+  FeatureOptions features;
+  // Called after every iteration; return false to stop early (the model so far is kept).
+  std::function<bool(const TrainingProgress&)> on_iteration;
+};
+
+struct TrainingReport {
+  std::string algorithm;
+  int iterations = 0;
+  int evaluations = 0;
+  double objective = 0;
+  std::string stop_reason;
+  std::size_t features = 0;
+  std::size_t active_features = 0;
+  std::size_t sequences = 0;
+  std::size_t items = 0;
+  // What goes into a model file's `training` list: options and outcome, no times.
+  std::vector<formats::KeyValue> key_values(const TrainerOptions& options) const;
+};
+
+Model train(const Dataset& data, std::span<const std::uint32_t> sequences, const TrainerOptions& options,
+            const Model* initial = nullptr, TrainingReport* report = nullptr);
+
+// Sets one option from its CRFsuite-style name: c1, c2, num_memories, max_iterations, period,
+// delta, epsilon, max_linesearch, feature.possible_states (0/1), algorithm (lbfgs|newton).
+// Throws std::invalid_argument for an unknown name or a bad value.
+void set_trainer_option(TrainerOptions& options, const std::string& name, const std::string& value);
+
+}  // namespace explica::crf

@@ -1,0 +1,69 @@
+#pragma once
+// Human label files: how annotators' (current, next) labels come in and go out.
+//
+// JSON Lines, one plan a line (the documented exchange format):
+//   {"plan_id": "p1", "labels": [{"current": ["START"], "next": ["C"]}, {"current": ["C"], "next": ["S"]},
+//                                {"current": [], "next": []}]}
+// Entry 0 is a_0 (the null START action); an empty list is ∅; a list of several tasks is a
+// multi-label.  Blank lines are skipped; keys other than plan_id and labels (and, per step,
+// current and next) are ignored so that annotation tools may add their own.
+//
+// CSV, for spreadsheets: a header row `plan_id,step,current,next`, then one row per step;
+// step counts 0, 1, 2, ... within a plan and a plan's rows are contiguous; a label's tasks are
+// joined by '|' and ∅ is an empty cell.  Fields are quoted as RFC 4180 says when they hold a
+// comma, a quote or a line break.
+//
+// Readers throw LabelFileError naming file:line.  A plan_id may appear only once per file.
+#include <filesystem>
+#include <iosfwd>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "formats/records.hpp"
+
+namespace explica::formats {
+
+struct PlanLabels {
+  std::string plan_id;
+  std::vector<StepLabel> labels;  // entry 0 is a_0
+  friend bool operator==(const PlanLabels& a, const PlanLabels& b) {
+    if (a.plan_id != b.plan_id || a.labels.size() != b.labels.size()) return false;
+    for (std::size_t i = 0; i < a.labels.size(); ++i)
+      if (a.labels[i].current != b.labels[i].current || a.labels[i].next != b.labels[i].next) return false;
+    return true;
+  }
+};
+
+enum class LabelFileFormat { json_lines, csv };
+
+class LabelFileError : public std::runtime_error {
+ public:
+  LabelFileError(const std::string& source, std::size_t line, const std::string& message)
+      : std::runtime_error(source + ":" + std::to_string(line) + ": " + message) {}
+};
+
+// "jsonl"/"json" or "csv"; throws std::invalid_argument otherwise.
+LabelFileFormat label_file_format_named(std::string_view name);
+// From the extension: .csv is CSV, anything else JSON Lines.
+LabelFileFormat label_file_format_of(const std::filesystem::path& path);
+
+// `source_name` names the stream in error messages (a file path, "<stdin>").
+std::vector<PlanLabels> read_label_json_lines(std::istream& in, const std::string& source_name);
+std::vector<PlanLabels> read_label_csv(std::istream& in, const std::string& source_name);
+std::vector<PlanLabels> read_labels(std::istream& in, LabelFileFormat format, const std::string& source_name);
+std::vector<PlanLabels> read_label_file(const std::filesystem::path& path, LabelFileFormat format);
+std::vector<PlanLabels> read_label_file(const std::filesystem::path& path);  // format from the extension
+
+// One compact JSON object per line, keys in the order plan_id, labels (current, next).
+std::string label_json_line(const PlanLabels& plan);
+void write_label_json_lines(std::ostream& out, const std::vector<PlanLabels>& plans);
+void write_label_csv_header(std::ostream& out);
+void write_label_csv_rows(std::ostream& out, const PlanLabels& plan);
+void write_label_csv(std::ostream& out, const std::vector<PlanLabels>& plans);
+void write_labels(std::ostream& out, const std::vector<PlanLabels>& plans, LabelFileFormat format);
+// Writes to `path` + ".tmp" and renames, so a failed export leaves no half file.
+void write_label_file(const std::filesystem::path& path, const std::vector<PlanLabels>& plans, LabelFileFormat format);
+
+}  // namespace explica::formats

@@ -1,0 +1,188 @@
+#include "pipelines/dds/dds_topics.hpp"
+
+#include <fmt/core.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <mutex>
+
+#include "pipelines/dds/dds_error.hpp"
+#include "pipelines/dds/termination_signals.hpp"
+
+namespace explica::dds {
+
+dds_entity_t checked(dds_entity_t result, const std::string& what) {
+  if (result < 0) throw DdsTransportError(fmt::format("DDS: {} failed: {}", what, dds_strretcode(result)));
+  return result;
+}
+
+std::string control_topic_name(const std::string& topic) { return topic + "__control"; }
+
+const char* default_cyclone_config_path() { return EXPLICA_DDS_DEFAULT_CONFIG; }
+
+void ensure_cyclone_config() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    const char* uri = std::getenv("CYCLONEDDS_URI");
+    if (uri && *uri) return;
+    if (!std::filesystem::exists(default_cyclone_config_path()))
+      throw DdsTransportError(fmt::format("CYCLONEDDS_URI is not set and explica's default config {} is missing",
+                                          default_cyclone_config_path()));
+    ::setenv("CYCLONEDDS_URI", (std::string("file://") + default_cyclone_config_path()).c_str(), 0);
+  });
+}
+
+Participant::Participant(std::uint32_t domain_id) {
+  if (domain_id > kMaxDomainId)
+    throw DdsTransportError(fmt::format("DDS domain id {} is out of range 0..{}", domain_id, kMaxDomainId));
+  ensure_cyclone_config();
+  handle_ = checked(dds_create_participant(domain_id, nullptr, nullptr),
+                    fmt::format("creating a participant on domain {} (config {})", domain_id,
+                                std::getenv("CYCLONEDDS_URI") ? std::getenv("CYCLONEDDS_URI") : "default"));
+}
+
+Participant::~Participant() {
+  if (handle_ > 0) dds_delete(handle_);
+}
+
+StreamTopics create_stream_topics(dds_entity_t participant, const std::string& topic) {
+  if (topic.empty()) throw DdsTransportError("DDS: empty topic name");
+  StreamTopics topics;
+  topics.data = checked(dds_create_topic(participant, &explica_dds_RecordSample_desc, topic.c_str(), nullptr, nullptr),
+                        "creating data topic '" + topic + "'");
+  const std::string control = control_topic_name(topic);
+  topics.control =
+      checked(dds_create_topic(participant, &explica_dds_StreamControl_desc, control.c_str(), nullptr, nullptr),
+              "creating control topic '" + control + "'");
+  return topics;
+}
+
+namespace {
+
+class Qos {
+ public:
+  Qos() : qos_(dds_create_qos()) {}
+  ~Qos() { dds_delete_qos(qos_); }
+  Qos(const Qos&) = delete;
+  Qos& operator=(const Qos&) = delete;
+  dds_qos_t* get() const { return qos_; }
+
+ private:
+  dds_qos_t* qos_;
+};
+
+// dds_write blocks at most this long when the history cache is full, then the writer loop
+// checks for signals and vanished readers and tries again.
+constexpr dds_duration_t kMaxBlockingTime = DDS_MSECS(500);
+
+void set_data_qos(const Qos& qos) {
+  dds_qset_reliability(qos.get(), DDS_RELIABILITY_RELIABLE, kMaxBlockingTime);
+  dds_qset_durability(qos.get(), DDS_DURABILITY_VOLATILE);
+  dds_qset_history(qos.get(), DDS_HISTORY_KEEP_ALL, 0);
+}
+
+void set_control_qos(const Qos& qos) {
+  dds_qset_reliability(qos.get(), DDS_RELIABILITY_RELIABLE, kMaxBlockingTime);
+  dds_qset_durability(qos.get(), DDS_DURABILITY_TRANSIENT_LOCAL);
+  dds_qset_history(qos.get(), DDS_HISTORY_KEEP_ALL, 0);
+}
+
+}  // namespace
+
+dds_entity_t create_data_writer(dds_entity_t participant, dds_entity_t topic) {
+  Qos qos;
+  set_data_qos(qos);
+  return checked(dds_create_writer(participant, topic, qos.get(), nullptr), "creating the data writer");
+}
+
+dds_entity_t create_data_reader(dds_entity_t participant, dds_entity_t topic) {
+  Qos qos;
+  set_data_qos(qos);
+  return checked(dds_create_reader(participant, topic, qos.get(), nullptr), "creating the data reader");
+}
+
+dds_entity_t create_control_writer(dds_entity_t participant, dds_entity_t topic) {
+  Qos qos;
+  set_control_qos(qos);
+  return checked(dds_create_writer(participant, topic, qos.get(), nullptr), "creating the control writer");
+}
+
+dds_entity_t create_control_reader(dds_entity_t participant, dds_entity_t topic) {
+  Qos qos;
+  set_control_qos(qos);
+  return checked(dds_create_reader(participant, topic, qos.get(), nullptr), "creating the control reader");
+}
+
+namespace {
+char* text(const std::string& s) { return const_cast<char*>(s.c_str()); }
+}  // namespace
+
+explica_dds_StreamControl header_sample(const std::string& stream, const formats::FileHeader& header) {
+  static const std::string empty;
+  explica_dds_StreamControl sample{};
+  sample.stream = text(stream);
+  sample.kind = explica_dds_CONTROL_HEADER;
+  sample.record_type = text(header.record_type);
+  sample.schema_version = header.schema_version;
+  sample.schema_hash = header.schema_hash;
+  sample.schema_text = text(header.schema_text);
+  sample.writer_version = text(header.writer_version);
+  sample.parameters = text(header.parameters);
+  sample.content_hash = text(empty);
+  return sample;
+}
+
+explica_dds_StreamControl end_sample(const std::string& stream, const formats::FileFooter& end) {
+  static const std::string empty;
+  explica_dds_StreamControl sample{};
+  sample.stream = text(stream);
+  sample.kind = explica_dds_CONTROL_END;
+  sample.record_type = text(empty);
+  sample.schema_text = text(empty);
+  sample.writer_version = text(empty);
+  sample.parameters = text(empty);
+  sample.record_count = end.record_count;
+  sample.payload_bytes = end.payload_bytes;
+  sample.content_hash = text(end.content_hash);
+  return sample;
+}
+
+formats::FileHeader header_from_sample(const explica_dds_StreamControl& sample) {
+  formats::FileHeader header;
+  header.record_type = sample.record_type;
+  header.schema_version = sample.schema_version;
+  header.schema_hash = sample.schema_hash;
+  header.schema_text = sample.schema_text;
+  header.writer_version = sample.writer_version;
+  header.parameters = sample.parameters;
+  return header;
+}
+
+formats::FileFooter end_from_sample(const explica_dds_StreamControl& sample) {
+  formats::FileFooter end;
+  end.record_count = sample.record_count;
+  end.payload_bytes = sample.payload_bytes;
+  end.content_hash = sample.content_hash;
+  return end;
+}
+
+void wait_for_acks(dds_entity_t writer, std::chrono::milliseconds timeout, const std::string& what) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    const dds_return_t rc = dds_wait_for_acks(writer, DDS_MSECS(kPollInterval.count()));
+    if (rc == DDS_RETCODE_OK) return;
+    if (rc != DDS_RETCODE_TIMEOUT) checked(rc, "waiting for acknowledgements of " + what);
+    throw_if_terminated();
+    if (std::chrono::steady_clock::now() >= deadline)
+      throw DdsTransportError(fmt::format("DDS: the readers did not acknowledge {} within {} ms", what, timeout.count()));
+  }
+}
+
+void publish_control(dds_entity_t writer, const explica_dds_StreamControl& sample, std::chrono::milliseconds ack_timeout,
+                     const std::string& what) {
+  checked(dds_write(writer, &sample), "publishing " + what);
+  wait_for_acks(writer, ack_timeout, what);
+}
+
+}  // namespace explica::dds

@@ -1,0 +1,520 @@
+// PDDL domain and problem parser over located s-expressions.  Unsupported constructs are named
+// in the error ("'forall' is not supported ..."), never silently skipped.
+#include <algorithm>
+#include <charconv>
+#include <set>
+
+#include "planner/pddl/model.hpp"
+
+namespace explica::planner {
+
+const PredicateSignature* Domain::find_predicate(const std::string& predicate) const {
+  for (const auto& p : predicates)
+    if (p.name == predicate) return &p;
+  return nullptr;
+}
+
+bool Domain::is_subtype(const std::string& type, const std::string& ancestor) const {
+  if (ancestor == "object") return true;
+  std::string t = type;
+  for (int guard = 0; guard < 1000 && !t.empty(); ++guard) {
+    if (t == ancestor) return true;
+    auto it = type_parent.find(t);
+    if (it == type_parent.end()) return false;
+    t = it->second;
+  }
+  return false;
+}
+
+std::string format_atom(const std::string& name, const std::vector<std::string>& args) {
+  std::string s = "(" + name;
+  for (const auto& a : args) s += " " + a;
+  return s + ")";
+}
+
+namespace {
+
+const std::set<std::string, std::less<>> kSupportedRequirements = {
+    ":strips", ":typing", ":negative-preconditions", ":equality", ":action-costs"};
+
+// Constructs we know and reject with their name, so a user learns what to rewrite.
+const std::set<std::string, std::less<>> kUnsupportedConnectives = {
+    "or", "imply", "exists", "forall", "when", "either", "decrease", "assign", "scale-up", "scale-down",
+    "<", ">", "<=", ">=", "+", "-", "*", "/", "at", "over", "preference"};
+
+class ParserBase {
+ public:
+  explicit ParserBase(const std::string& file) : file_(file) {}
+
+ protected:
+  SourceLocation at(const SExpr& e) const { return {file_, e.line, e.column}; }
+  [[noreturn]] void fail(const SExpr& e, const std::string& message) const { throw PddlError(at(e), message); }
+  void warn(std::vector<std::string>& out, const SExpr& e, const std::string& message) const {
+    out.push_back(at(e).str() + ": warning: " + message);
+  }
+
+  const SExpr& expect_list(const SExpr& e, const std::string& what) const {
+    if (!e.is_list) fail(e, "expected " + what + ", found '" + e.atom + "'");
+    return e;
+  }
+  const std::string& expect_name(const SExpr& e, const std::string& what) const {
+    if (e.is_list) fail(e, "expected " + what + ", found a list");
+    if (e.atom.empty() || e.atom[0] == '?' || e.atom[0] == ':') fail(e, "expected " + what + ", found '" + e.atom + "'");
+    return e.atom;
+  }
+
+  [[noreturn]] void unsupported(const SExpr& e, std::string_view construct, std::string_view where) const {
+    fail(e, "'" + std::string(construct) + "' is not supported in " + std::string(where) +
+                " (explica supports :strips :typing :negative-preconditions :equality :action-costs)");
+  }
+
+  // `a b - t c` -> [(a,t),(b,t),(c,object)].  `on_type` resolves (and checks) each type name.
+  template <class ResolveType>
+  std::vector<TypedName> typed_list(const SExpr& list, std::size_t first, bool variables, ResolveType&& on_type) const {
+    std::vector<TypedName> out;
+    std::size_t pending_from = 0;
+    for (std::size_t i = first; i < list.items.size(); ++i) {
+      const SExpr& item = list.items[i];
+      if (item.is_atom("-")) {
+        if (i + 1 >= list.items.size()) fail(item, "expected a type name after '-'");
+        const SExpr& type = list.items[i + 1];
+        if (type.is_list) {
+          if (type.head() == "either") unsupported(type, "either", "type declarations");
+          fail(type, "expected a type name after '-'");
+        }
+        if (pending_from == out.size()) fail(item, "'-' " + type.atom + " has no names before it");
+        std::string resolved = on_type(type);
+        for (std::size_t k = pending_from; k < out.size(); ++k) out[k].type = resolved;
+        pending_from = out.size();
+        ++i;
+        continue;
+      }
+      if (item.is_list) fail(item, std::string("expected a ") + (variables ? "variable" : "name") + ", found a list");
+      if (variables && item.atom[0] != '?') fail(item, "expected a variable (?name), found '" + item.atom + "'");
+      if (!variables && (item.atom[0] == '?' || item.atom[0] == ':'))
+        fail(item, "expected a name, found '" + item.atom + "'");
+      out.push_back({item.atom, "object"});
+    }
+    return out;
+  }
+
+  const std::string& file_;
+};
+
+class DomainParser : ParserBase {
+ public:
+  using ParserBase::ParserBase;
+
+  Domain parse(const SExpr& root) {
+    d_.file = file_;
+    if (root.head() != "define") fail(root, "expected (define (domain NAME) ...)");
+    if (root.items.size() < 2 || root.items[1].head() != "domain" || root.items[1].items.size() != 2)
+      fail(root.items.size() < 2 ? root : root.items[1], "expected (domain NAME) after define");
+    d_.name = expect_name(root.items[1].items[1], "a domain name");
+    d_.type_parent["object"] = "";
+    // Sections may come in any order in real files, but types must be known before use: read them first.
+    for (std::size_t i = 2; i < root.items.size(); ++i)
+      if (root.items[i].head() == ":types") parse_types(root.items[i]);
+    for (std::size_t i = 2; i < root.items.size(); ++i) {
+      const SExpr& section = expect_list(root.items[i], "a domain section such as (:predicates ...)");
+      std::string_view key = section.head();
+      if (key == ":requirements") parse_requirements(section);
+      else if (key == ":types") continue;
+      else if (key == ":constants") parse_constants(section);
+      else if (key == ":predicates") parse_predicates(section);
+      else if (key == ":functions") parse_functions(section);
+      else if (key == ":action") parse_action(section);
+      else if (key == ":derived" || key == ":durative-action" || key == ":axiom")
+        unsupported(section, key, "domains");
+      else fail(section, "unknown domain section '" + std::string(key) + "'");
+    }
+    return std::move(d_);
+  }
+
+ private:
+  void parse_requirements(const SExpr& s) {
+    for (std::size_t i = 1; i < s.items.size(); ++i) {
+      const std::string& r = expect_name_or_key(s.items[i]);
+      d_.requirements.push_back(r);
+      if (!kSupportedRequirements.count(r))
+        warn(d_.warnings, s.items[i], "requirement " + r + " is not supported; constructs that need it will be rejected");
+    }
+  }
+  const std::string& expect_name_or_key(const SExpr& e) const {
+    if (e.is_list) fail(e, "expected a requirement such as :strips, found a list");
+    return e.atom;
+  }
+
+  void parse_types(const SExpr& s) {
+    d_.has_types_section = true;
+    auto types = typed_list(s, 1, false, [&](const SExpr& t) {
+      if (!d_.type_parent.count(t.atom)) d_.type_parent[t.atom] = "object";
+      return t.atom;
+    });
+    for (const auto& t : types) {
+      if (t.name == "object") continue;
+      d_.type_parent[t.name] = t.type;
+    }
+  }
+
+  std::string resolve_type(const SExpr& t) {
+    if (d_.type_parent.count(t.atom)) return t.atom;
+    if (!d_.has_types_section) {
+      warn(d_.warnings, t, "type '" + t.atom + "' used but the domain has no :types section; treated as object");
+      return "object";
+    }
+    fail(t, "undefined type '" + t.atom + "' (not declared in :types)");
+  }
+
+  void parse_constants(const SExpr& s) {
+    auto cs = typed_list(s, 1, false, [&](const SExpr& t) { return resolve_type(t); });
+    d_.constants.insert(d_.constants.end(), cs.begin(), cs.end());
+  }
+
+  void parse_predicates(const SExpr& s) {
+    for (std::size_t i = 1; i < s.items.size(); ++i) {
+      const SExpr& p = expect_list(s.items[i], "a predicate declaration (name ?x ...)");
+      if (p.items.empty()) fail(p, "empty predicate declaration");
+      PredicateSignature sig;
+      sig.name = expect_name(p.items[0], "a predicate name");
+      if (d_.find_predicate(sig.name)) fail(p, "predicate '" + sig.name + "' declared twice");
+      for (auto& v : typed_list(p, 1, true, [&](const SExpr& t) { return resolve_type(t); }))
+        sig.parameter_types.push_back(v.type);
+      d_.predicates.push_back(std::move(sig));
+    }
+  }
+
+  void parse_functions(const SExpr& s) {
+    for (std::size_t i = 1; i < s.items.size(); ++i) {
+      const SExpr& f = s.items[i];
+      if (f.is_atom("-")) {
+        if (i + 1 >= s.items.size() || !s.items[i + 1].is_atom("number"))
+          fail(f, "only numeric functions (- number) are supported");
+        ++i;
+        continue;
+      }
+      expect_list(f, "a function declaration (name ?x ...)");
+      if (f.items.empty()) fail(f, "empty function declaration");
+      std::string name = expect_name(f.items[0], "a function name");
+      auto params = typed_list(f, 1, true, [&](const SExpr& t) { return resolve_type(t); });
+      d_.function_arity[name] = static_cast<int>(params.size());
+    }
+  }
+
+  Term term(const SExpr& e, const ActionSchema& a) const {
+    if (e.is_list) fail(e, "expected a variable or constant, found a list");
+    Term t;
+    if (e.atom[0] == '?') {
+      for (std::size_t k = 0; k < a.parameters.size(); ++k)
+        if (a.parameters[k].name == e.atom) t.parameter = static_cast<int>(k);
+      if (t.parameter < 0) fail(e, "undefined variable '" + e.atom + "' (not a parameter of action '" + a.name + "')");
+      return t;
+    }
+    bool known = std::any_of(d_.constants.begin(), d_.constants.end(), [&](const TypedName& c) { return c.name == e.atom; });
+    if (!known) fail(e, "undefined constant '" + e.atom + "' in action '" + a.name + "' (not declared in :constants)");
+    t.constant = e.atom;
+    return t;
+  }
+
+  Atom atom(const SExpr& e, const ActionSchema& a, std::string_view where) const {
+    expect_list(e, "an atom (predicate args...)");
+    if (e.items.empty()) fail(e, "empty atom");
+    if (e.items[0].is_list) fail(e, "expected a predicate name");
+    const std::string& name = e.items[0].atom;
+    if (!d_.find_predicate(name) && kUnsupportedConnectives.count(name)) unsupported(e, name, where);
+    Atom out;
+    out.predicate = name;
+    out.where = at(e);
+    std::size_t arity = e.items.size() - 1;
+    if (name == "=") {
+      if (arity != 2) fail(e, "equality '=' takes 2 arguments, found " + std::to_string(arity));
+    } else {
+      const PredicateSignature* sig = d_.find_predicate(name);
+      if (!sig) {
+        if (d_.function_arity.count(name)) unsupported(e, "numeric fluent '" + name + "'", where);
+        fail(e, "undefined predicate '" + name + "'");
+      }
+      if (sig->parameter_types.size() != arity)
+        fail(e, "predicate '" + name + "' has arity " + std::to_string(sig->parameter_types.size()) + ", used with " +
+                    std::to_string(arity) + " argument" + (arity == 1 ? "" : "s"));
+    }
+    for (std::size_t k = 1; k < e.items.size(); ++k) out.args.push_back(term(e.items[k], a));
+    return out;
+  }
+
+  void condition(const SExpr& e, ActionSchema& a, std::vector<Literal>& out) const {
+    expect_list(e, "a condition");
+    if (e.items.empty()) return;  // () is the empty precondition
+    std::string_view h = e.head();
+    if (h == "and") {
+      for (std::size_t k = 1; k < e.items.size(); ++k) condition(e.items[k], a, out);
+    } else if (h == "not") {
+      if (e.items.size() != 2) fail(e, "'not' takes exactly one atom");
+      const SExpr& inner = e.items[1];
+      std::string inner_head(inner.head());
+      if (inner.is_list && (inner_head == "and" || inner_head == "not" ||
+                            (!d_.find_predicate(inner_head) && kUnsupportedConnectives.count(inner_head))))
+        unsupported(inner, "not (" + std::string(inner.head()) + " ...)", "preconditions");
+      out.push_back({atom(inner, a, "preconditions"), true});
+    } else {
+      out.push_back({atom(e, a, "preconditions"), false});
+    }
+  }
+
+  void effect(const SExpr& e, ActionSchema& a) const {
+    expect_list(e, "an effect");
+    if (e.items.empty()) return;
+    std::string_view h = e.head();
+    if (h == "and") {
+      for (std::size_t k = 1; k < e.items.size(); ++k) effect(e.items[k], a);
+    } else if (h == "not") {
+      if (e.items.size() != 2) fail(e, "'not' takes exactly one atom");
+      Atom x = atom(e.items[1], a, "effects");
+      if (x.predicate == "=") fail(e, "equality cannot be an effect");
+      a.delete_effects.push_back(std::move(x));
+    } else if (h == "increase") {
+      cost_effect(e, a);
+    } else {
+      Atom x = atom(e, a, "effects");
+      if (x.predicate == "=") fail(e, "equality cannot be an effect");
+      a.add_effects.push_back(std::move(x));
+    }
+  }
+
+  void cost_effect(const SExpr& e, ActionSchema& a) const {
+    if (e.items.size() != 3) fail(e, "expected (increase (total-cost) VALUE)");
+    const SExpr& target = e.items[1];
+    if (!(target.is_list && target.items.size() == 1 && target.items[0].is_atom("total-cost")))
+      unsupported(target, "increase of a numeric fluent other than (total-cost)", "effects");
+    if (a.cost.present) fail(e, "action '" + a.name + "' increases total-cost twice");
+    a.cost.present = true;
+    const SExpr& value = e.items[2];
+    if (!value.is_list) {
+      a.cost.constant = parse_cost_number(value);
+      return;
+    }
+    if (value.items.empty() || value.items[0].is_list) fail(value, "expected a cost function term (f args...)");
+    const std::string& f = value.items[0].atom;
+    if (kUnsupportedConnectives.count(f)) unsupported(value, "arithmetic '" + f + "'", "cost expressions");
+    auto it = d_.function_arity.find(f);
+    if (it == d_.function_arity.end()) fail(value, "undefined function '" + f + "' (not declared in :functions)");
+    if (static_cast<std::size_t>(it->second) != value.items.size() - 1)
+      fail(value, "function '" + f + "' has arity " + std::to_string(it->second) + ", used with " +
+                      std::to_string(value.items.size() - 1));
+    Atom fa;
+    fa.predicate = f;
+    fa.where = at(value);
+    for (std::size_t k = 1; k < value.items.size(); ++k) fa.args.push_back(term(value.items[k], a));
+    a.cost.function = std::move(fa);
+  }
+
+  std::int64_t parse_cost_number(const SExpr& v) const {
+    std::string s = v.atom;
+    if (auto dot = s.find('.'); dot != std::string::npos && s.find_first_not_of('0', dot + 1) == std::string::npos)
+      s.resize(dot);
+    std::int64_t n = 0;
+    auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), n);
+    if (ec != std::errc() || p != s.data() + s.size() || n < 0)
+      fail(v, "expected a non-negative integer action cost, found '" + v.atom + "'");
+    return n;
+  }
+
+  void parse_action(const SExpr& s) {
+    ActionSchema a;
+    a.where = at(s);
+    if (s.items.size() < 2) fail(s, "expected an action name after :action");
+    a.name = expect_name(s.items[1], "an action name");
+    for (const auto& other : d_.actions)
+      if (other.name == a.name) fail(s.items[1], "action '" + a.name + "' defined twice");
+    for (std::size_t i = 2; i < s.items.size(); ++i) {
+      const SExpr& key = s.items[i];
+      if (key.is_list) fail(key, "expected :parameters, :precondition or :effect");
+      if (i + 1 >= s.items.size()) fail(key, "expected a value after " + key.atom);
+      const SExpr& value = s.items[++i];
+      if (key.atom == ":parameters") {
+        expect_list(value, "a parameter list");
+        a.parameters = typed_list(value, 0, true, [&](const SExpr& t) { return resolve_type(t); });
+      } else if (key.atom == ":precondition") {
+        condition(value, a, a.precondition);
+      } else if (key.atom == ":effect") {
+        effect(value, a);
+      } else {
+        fail(key, "unknown action keyword '" + key.atom + "' (expected :parameters, :precondition or :effect)");
+      }
+    }
+    d_.actions.push_back(std::move(a));
+  }
+
+  Domain d_;
+};
+
+class ProblemParser : ParserBase {
+ public:
+  ProblemParser(const std::string& file, const Domain& domain) : ParserBase(file), d_(domain) {}
+
+  Problem parse(const SExpr& root) {
+    p_.file = file_;
+    if (root.head() != "define") fail(root, "expected (define (problem NAME) ...)");
+    if (root.items.size() < 2 || root.items[1].head() != "problem" || root.items[1].items.size() != 2)
+      fail(root.items.size() < 2 ? root : root.items[1], "expected (problem NAME) after define");
+    p_.name = expect_name(root.items[1].items[1], "a problem name");
+    for (const auto& c : d_.constants) declare(c);
+    // Objects first: init and goal may precede :objects in sloppy files.
+    for (std::size_t i = 2; i < root.items.size(); ++i)
+      if (root.items[i].head() == ":objects") parse_objects(root.items[i]);
+    bool has_goal = false;
+    for (std::size_t i = 2; i < root.items.size(); ++i) {
+      const SExpr& section = expect_list(root.items[i], "a problem section such as (:init ...)");
+      std::string_view key = section.head();
+      if (key == ":domain") {
+        if (section.items.size() != 2) fail(section, "expected (:domain NAME)");
+        p_.domain_name = expect_name(section.items[1], "a domain name");
+        if (p_.domain_name != d_.name)
+          warn(p_.warnings, section.items[1], "problem names domain '" + p_.domain_name + "' but the domain is '" + d_.name + "'");
+      } else if (key == ":objects") {
+        continue;
+      } else if (key == ":requirements") {
+        continue;
+      } else if (key == ":init") {
+        parse_init(section);
+      } else if (key == ":goal") {
+        if (section.items.size() != 2) fail(section, "expected (:goal CONDITION)");
+        goal(section.items[1]);
+        has_goal = true;
+      } else if (key == ":metric") {
+        parse_metric(section);
+      } else if (key == ":constraints") {
+        unsupported(section, ":constraints", "problems");
+      } else {
+        fail(section, "unknown problem section '" + std::string(key) + "'");
+      }
+    }
+    if (!has_goal) fail(root, "problem '" + p_.name + "' has no (:goal ...)");
+    return std::move(p_);
+  }
+
+ private:
+  void declare(const TypedName& o) {
+    auto [it, inserted] = object_types_.emplace(o.name, o.type);
+    if (inserted) {
+      p_.objects.push_back(o);
+      return;
+    }
+    // A redeclaration (an object repeating a constant) keeps the later, more specific type.
+    it->second = o.type;
+    for (auto& existing : p_.objects)
+      if (existing.name == o.name) existing.type = o.type;
+  }
+
+  void parse_objects(const SExpr& s) {
+    auto objs = typed_list(s, 1, false, [&](const SExpr& t) -> std::string {
+      if (d_.type_parent.count(t.atom)) return t.atom;
+      if (!d_.has_types_section) {
+        warn(p_.warnings, t, "type '" + t.atom + "' but the domain has no :types section; treated as object");
+        return "object";
+      }
+      fail(t, "undefined type '" + t.atom + "' (not declared in the domain's :types)");
+    });
+    for (const auto& o : objs) declare(o);
+  }
+
+  GroundAtom ground_atom(const SExpr& e, std::string_view where) const {
+    expect_list(e, "an atom (predicate objects...)");
+    if (e.items.empty()) fail(e, "empty atom");
+    if (e.items[0].is_list) fail(e, "expected a predicate name");
+    GroundAtom a;
+    a.predicate = e.items[0].atom;
+    a.where = at(e);
+    if (!d_.find_predicate(a.predicate) && kUnsupportedConnectives.count(a.predicate)) unsupported(e, a.predicate, where);
+    std::size_t arity = e.items.size() - 1;
+    if (a.predicate == "=") {
+      if (arity != 2) fail(e, "equality '=' takes 2 arguments");
+    } else {
+      const PredicateSignature* sig = d_.find_predicate(a.predicate);
+      if (!sig) fail(e, "undefined predicate '" + a.predicate + "'");
+      if (sig->parameter_types.size() != arity)
+        fail(e, "predicate '" + a.predicate + "' has arity " + std::to_string(sig->parameter_types.size()) +
+                    ", used with " + std::to_string(arity) + " argument" + (arity == 1 ? "" : "s"));
+    }
+    for (std::size_t k = 1; k < e.items.size(); ++k) a.args.push_back(object(e.items[k]));
+    return a;
+  }
+
+  std::string object(const SExpr& e) const {
+    if (e.is_list) fail(e, "expected an object name, found a list");
+    if (e.atom[0] == '?') fail(e, "variable '" + e.atom + "' in a ground atom");
+    if (!object_types_.count(e.atom)) fail(e, "undefined object '" + e.atom + "' (not in :objects or :constants)");
+    return e.atom;
+  }
+
+  void parse_init(const SExpr& s) {
+    for (std::size_t i = 1; i < s.items.size(); ++i) {
+      const SExpr& e = expect_list(s.items[i], "an initial atom");
+      if (e.head() == "=") {
+        if (e.items.size() != 3 || !e.items[1].is_list || e.items[1].items.empty())
+          fail(e, "expected (= (function args...) NUMBER)");
+        const SExpr& f = e.items[1];
+        std::string name = expect_name(f.items[0], "a function name");
+        auto it = d_.function_arity.find(name);
+        if (it == d_.function_arity.end()) fail(f, "undefined function '" + name + "'");
+        if (static_cast<std::size_t>(it->second) != f.items.size() - 1)
+          fail(f, "function '" + name + "' has arity " + std::to_string(it->second) + ", used with " +
+                      std::to_string(f.items.size() - 1));
+        std::vector<std::string> args;
+        for (std::size_t k = 1; k < f.items.size(); ++k) args.push_back(object(f.items[k]));
+        const SExpr& v = e.items[2];
+        if (v.is_list) fail(v, "expected a number");
+        std::string text = v.atom;
+        if (auto dot = text.find('.'); dot != std::string::npos && text.find_first_not_of('0', dot + 1) == std::string::npos)
+          text.resize(dot);
+        std::int64_t n = 0;
+        auto [p, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
+        if (ec != std::errc() || p != text.data() + text.size() || n < 0)
+          fail(v, "expected a non-negative integer value, found '" + v.atom + "'");
+        p_.function_values[format_atom(name, args)] = n;
+        continue;
+      }
+      if (e.head() == "not") continue;  // closed world: a negative initial literal says nothing new
+      p_.init.push_back(ground_atom(e, "the initial state"));
+    }
+  }
+
+  void goal(const SExpr& e) {
+    expect_list(e, "a goal condition");
+    if (e.items.empty()) return;
+    std::string_view h = e.head();
+    if (h == "and") {
+      for (std::size_t k = 1; k < e.items.size(); ++k) goal(e.items[k]);
+    } else if (h == "not") {
+      if (e.items.size() != 2) fail(e, "'not' takes exactly one atom");
+      p_.goal.push_back({ground_atom(e.items[1], "goals"), true});
+    } else {
+      p_.goal.push_back({ground_atom(e, "goals"), false});
+    }
+  }
+
+  void parse_metric(const SExpr& s) {
+    if (s.items.size() == 3 && s.items[1].is_atom("minimize") && s.items[2].is_list && s.items[2].items.size() == 1 &&
+        s.items[2].items[0].is_atom("total-cost")) {
+      p_.minimize_total_cost = true;
+      return;
+    }
+    unsupported(s, "a metric other than (minimize (total-cost))", "problems");
+  }
+
+  const Domain& d_;
+  Problem p_;
+  std::map<std::string, std::string> object_types_;
+};
+
+}  // namespace
+
+Domain parse_domain(std::string_view text, const std::string& file) {
+  return DomainParser(file).parse(parse_sexpr(text, file));
+}
+
+Problem parse_problem(std::string_view text, const std::string& file, const Domain& domain) {
+  return ProblemParser(file, domain).parse(parse_sexpr(text, file));
+}
+
+}  // namespace explica::planner

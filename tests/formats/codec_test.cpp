@@ -1,0 +1,97 @@
+#include <gtest/gtest.h>
+
+#include "formats/binary_codec.hpp"
+#include "formats/json_view.hpp"
+#include "formats/record_registry.hpp"
+#include "tests/formats/test_records.hpp"
+
+namespace explica::formats {
+namespace {
+
+// Equality through the codec itself would be circular; compare the JSON views instead, which
+// come from a separate visitor.
+template <class R>
+void expect_round_trip(const R& record) {
+  const std::string bytes = encode_record(record);
+  const R decoded = decode_record<R>(bytes);
+  EXPECT_EQ(to_json(decoded).dump(), to_json(record).dump());
+  EXPECT_EQ(encode_record(decoded), bytes);
+  const R from_text = from_json<R>(to_json(record));
+  EXPECT_EQ(encode_record(from_text), bytes);
+}
+
+TEST(Codec, EveryRecordTypeRoundTrips) {
+  for (int i = 0; i < 5; ++i) {
+    expect_round_trip(test::sample_problem(i));
+    expect_round_trip(test::sample_plan(i));
+    expect_round_trip(test::sample_labeled_plan(i));
+    expect_round_trip(test::sample_feature_sequence(i));
+    expect_round_trip(test::sample_score(i));
+  }
+}
+
+TEST(Codec, EmptyRecordsRoundTrip) {
+  expect_round_trip(Problem{});
+  expect_round_trip(Plan{});
+  expect_round_trip(LabeledPlan{});
+  expect_round_trip(FeatureSequence{});
+  // Undefined scores (NaN) stay undefined: JSON null in, NaN out.
+  const Score undefined{};
+  const Score back = from_json<Score>(to_json(undefined));
+  EXPECT_TRUE(std::isnan(back.theta_true));
+}
+
+TEST(Codec, TruncatedPayloadIsAnErrorNamingTheField) {
+  const std::string bytes = encode_record(test::sample_plan(3));
+  for (std::size_t cut = 0; cut < bytes.size(); ++cut) {
+    EXPECT_THROW(decode_record<Plan>(std::string_view(bytes).substr(0, cut)), DecodeError) << "cut at " << cut;
+  }
+  try {
+    decode_record<Plan>(std::string_view(bytes).substr(0, 2));
+    FAIL();
+  } catch (const DecodeError& e) {
+    EXPECT_NE(std::string(e.what()).find("plan_id"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Codec, TrailingBytesAreAnError) {
+  std::string bytes = encode_record(test::sample_score(1));
+  bytes.push_back('x');
+  EXPECT_THROW(decode_record<Score>(bytes), DecodeError);
+}
+
+TEST(Codec, AbsurdLengthDoesNotAllocate) {
+  std::string bytes = encode_record(Problem{});
+  bytes[0] = '\xff';
+  bytes[1] = '\xff';
+  bytes[2] = '\xff';
+  bytes[3] = '\x7f';
+  EXPECT_THROW(decode_record<Problem>(bytes), DecodeError);
+}
+
+TEST(Schema, HashesAreStableAndDistinct) {
+  // A changed hash means the schema changed: bump the record's schema_version with it.
+  EXPECT_NE(schema_hash<Problem>(), schema_hash<Plan>());
+  EXPECT_NE(schema_hash<Plan>(), schema_hash<LabeledPlan>());
+  EXPECT_EQ(schema_hash<Problem>(), schema_hash_of(schema_text<Problem>()));
+  const std::string text = schema_text<LabeledPlan>();
+  // Nested types precede their users, each once.
+  EXPECT_LT(text.find("struct Problem {"), text.find("struct Plan {"));
+  EXPECT_EQ(text.find("struct Problem {"), text.rfind("struct Problem {"));
+  EXPECT_NE(text.find("sequence<StepLabel> labels;"), std::string::npos);
+}
+
+TEST(Registry, KnowsTheBuiltInTypes) {
+  for (const char* name : {"Problem", "Plan", "LabeledPlan", "FeatureSequence", "Score"}) {
+    const auto* info = find_record_type(name);
+    ASSERT_NE(info, nullptr) << name;
+    EXPECT_EQ(info->schema_version, 1u);
+  }
+  const auto* plan = find_record_type("Plan");
+  const Json j = plan->payload_to_json(encode_record(test::sample_plan(2)));
+  EXPECT_EQ(j["plan_id"], "plan-2");
+  EXPECT_EQ(j["problem"]["problem_id"], "rover-2");
+}
+
+}  // namespace
+}  // namespace explica::formats
