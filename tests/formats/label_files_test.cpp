@@ -97,7 +97,7 @@ TEST(LabelFileErrors, NameFileAndLine) {
   EXPECT_EQ(error_of("plan_id,step,current,next\np,0,START\n", csv), "labels.txt:2: expected 4 fields, found 3");
   EXPECT_EQ(error_of("plan_id,step,current,next\np,0,C||S,\n", csv), "labels.txt:2: empty task name in label 'C||S'");
   EXPECT_EQ(error_of("plan_id,step,current,next\n\"multi\nline\",0,START,\np,0,\"x\n", csv),
-            "labels.txt:5: unterminated quoted field");
+            "labels.txt:4: unterminated quoted field");
 }
 
 TEST(LabelFiles, FileRoundTripPicksTheFormatFromTheExtension) {
