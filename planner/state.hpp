@@ -32,6 +32,19 @@ class State {
   std::vector<std::uint64_t> words_;
 };
 
+// Calls on_fact(FactId) for every fact that holds, ascending, without allocating.
+template <class OnFact>
+void for_each_fact(const State& s, OnFact&& on_fact) {
+  const auto& words = s.words();
+  for (std::size_t w = 0; w < words.size(); ++w) {
+    std::uint64_t bits = words[w];
+    while (bits) {
+      on_fact(static_cast<FactId>(w * 64 + static_cast<std::size_t>(__builtin_ctzll(bits))));
+      bits &= bits - 1;
+    }
+  }
+}
+
 // XXH3 over packed words: the hash every state table uses (stable across runs and machines).
 std::uint64_t hash_state_words(const std::uint64_t* words, std::size_t num_words);
 

@@ -75,6 +75,12 @@ class Task {
 
   // --- goals
   const Goal& goal() const { return goal_; }
+  // A copy of this task that must reach `goal` instead (e.g. the human's public goal G).
+  Task with_goal(Goal goal) const {
+    Task t = *this;
+    t.goal_ = std::move(goal);
+    return t;
+  }
   // Builds a goal from atoms "(p a b)"; static-true atoms are dropped, impossible ones flagged.
   Goal make_goal(const std::vector<std::string>& atoms, const std::vector<std::string>& negated_atoms = {}) const;
 

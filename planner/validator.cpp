@@ -83,11 +83,12 @@ PlanValidation validate_plan(const Task& task, const std::vector<std::string>& s
     v.cost += task.op(*o).cost;
     task.apply_in_place(*o, s);
   }
-  for (const auto& lit : task.problem().goal) {
-    const std::string atom = format_atom(lit.atom.predicate, lit.atom.args);
-    bool truth = lit.atom.predicate == "=" ? lit.atom.args[0] == lit.atom.args[1] : holds(task, atom, s);
-    if (truth == lit.negated) v.unmet_goals.push_back(literal_name(atom, lit.negated));
-  }
+  const Goal& goal = task.goal();
+  for (FactId f : goal.facts)
+    if (!s.test(f)) v.unmet_goals.push_back(task.fact_name(f));
+  for (FactId f : goal.negated)
+    if (s.test(f)) v.unmet_goals.push_back(literal_name(task.fact_name(f), true));
+  v.unmet_goals.insert(v.unmet_goals.end(), goal.impossible_atoms.begin(), goal.impossible_atoms.end());
   if (!v.unmet_goals.empty()) {
     v.reason = "goal not reached after " + std::to_string(steps.size()) + " steps: unmet";
     for (const auto& g : v.unmet_goals) v.reason += " " + g;

@@ -1,0 +1,151 @@
+#include "planner/heuristics/lm_cut.hpp"
+
+#include <algorithm>
+#include <functional>
+
+namespace explica::planner {
+
+LmCut::LmCut(const Task& task) : task_(task) {
+  const auto num_facts = static_cast<std::int32_t>(task.num_facts());
+  init_prop_ = num_facts;
+  goal_prop_ = num_facts + 1;
+  const std::size_t num_props = task.num_facts() + 2;
+  precondition_of_.resize(num_props);
+  achievers_.resize(num_props);
+  for (OperatorId o = 0; o < static_cast<OperatorId>(task.num_operators()); ++o) {
+    const Operator& op = task.op(o);
+    RelaxedOp r;
+    r.pre.assign(op.pre.begin(), op.pre.end());
+    if (r.pre.empty()) r.pre.push_back(init_prop_);  // every operator needs a trigger
+    r.eff.assign(op.add.begin(), op.add.end());
+    r.base_cost = op.cost;
+    ops_.push_back(std::move(r));
+  }
+  goal_op_ = static_cast<std::int32_t>(ops_.size());
+  ops_.emplace_back();  // its preconditions are the goal of each call
+  ops_.back().eff.push_back(goal_prop_);
+  for (std::size_t o = 0; o < ops_.size(); ++o) {
+    for (auto p : ops_[o].pre) precondition_of_[static_cast<std::size_t>(p)].push_back(static_cast<std::int32_t>(o));
+    for (auto e : ops_[o].eff) achievers_[static_cast<std::size_t>(e)].push_back(static_cast<std::int32_t>(o));
+  }
+  prop_cost_.assign(num_props, kInfiniteCost);
+  in_zone_.assign(num_props, 0);
+  reached_.assign(num_props, 0);
+  in_cut_.assign(ops_.size(), 0);
+}
+
+void LmCut::push(std::int32_t prop, std::int64_t cost) {
+  auto& c = prop_cost_[static_cast<std::size_t>(prop)];
+  if (cost >= c) return;
+  c = cost;
+  heap_.emplace_back(cost, prop);
+  std::push_heap(heap_.begin(), heap_.end(), std::greater<>());
+}
+
+void LmCut::enqueue_state(const State& s) {
+  push(init_prop_, 0);
+  for_each_fact(s, [&](FactId f) { push(f, 0); });
+}
+
+void LmCut::hmax_exploration(const State& s) {
+  std::fill(prop_cost_.begin(), prop_cost_.end(), kInfiniteCost);
+  for (auto& op : ops_) {
+    op.unsatisfied = static_cast<std::int32_t>(op.pre.size());
+    op.supporter = -1;
+  }
+  heap_.clear();
+  enqueue_state(s);
+  while (!heap_.empty()) {
+    std::pop_heap(heap_.begin(), heap_.end(), std::greater<>());
+    auto [c, p] = heap_.back();
+    heap_.pop_back();
+    if (c > prop_cost_[static_cast<std::size_t>(p)]) continue;
+    for (auto o : precondition_of_[static_cast<std::size_t>(p)]) {
+      RelaxedOp& op = ops_[static_cast<std::size_t>(o)];
+      if (--op.unsatisfied == 0) {
+        op.supporter = p;  // popped last, so a most costly precondition
+        for (auto e : op.eff) push(e, c + op.cost);
+      }
+    }
+  }
+}
+
+std::int64_t LmCut::value(const State& s, const Goal* goal) {
+  const Goal& g = goal ? *goal : task_.goal();
+  if (g.impossible) return kInfiniteCost;
+  if (g.facts.empty()) return 0;
+  // Point the goal operator at this call's goal.
+  RelaxedOp& goal_op = ops_[static_cast<std::size_t>(goal_op_)];
+  for (auto p : goal_op.pre) {
+    auto& list = precondition_of_[static_cast<std::size_t>(p)];
+    list.erase(std::remove(list.begin(), list.end(), goal_op_), list.end());
+  }
+  goal_op.pre.assign(g.facts.begin(), g.facts.end());
+  for (auto p : goal_op.pre) precondition_of_[static_cast<std::size_t>(p)].push_back(goal_op_);
+  for (auto& op : ops_) op.cost = op.base_cost;
+
+  std::int64_t h = 0;
+  for (;;) {
+    hmax_exploration(s);
+    const std::int64_t goal_cost = prop_cost_[static_cast<std::size_t>(goal_prop_)];
+    if (goal_cost == kInfiniteCost) return kInfiniteCost;
+    if (goal_cost == 0) return h;
+    // Goal zone: props from which the goal is reached through zero-cost supporters.
+    std::fill(in_zone_.begin(), in_zone_.end(), 0);
+    stack_.clear();
+    stack_.push_back(goal_prop_);
+    in_zone_[static_cast<std::size_t>(goal_prop_)] = 1;
+    while (!stack_.empty()) {
+      auto p = stack_.back();
+      stack_.pop_back();
+      for (auto o : achievers_[static_cast<std::size_t>(p)]) {
+        const RelaxedOp& op = ops_[static_cast<std::size_t>(o)];
+        if (op.cost != 0 || op.supporter < 0) continue;
+        if (!in_zone_[static_cast<std::size_t>(op.supporter)]) {
+          in_zone_[static_cast<std::size_t>(op.supporter)] = 1;
+          stack_.push_back(op.supporter);
+        }
+      }
+    }
+    // Forward from the state through supporters, stopping at operators that enter the zone: the cut.
+    std::fill(reached_.begin(), reached_.end(), 0);
+    cut_.clear();
+    stack_.clear();
+    auto reach = [&](std::int32_t p) {
+      if (!reached_[static_cast<std::size_t>(p)] && !in_zone_[static_cast<std::size_t>(p)]) {
+        reached_[static_cast<std::size_t>(p)] = 1;
+        stack_.push_back(p);
+      }
+    };
+    reach(init_prop_);
+    for_each_fact(s, [&](FactId f) { reach(f); });
+    while (!stack_.empty()) {
+      auto p = stack_.back();
+      stack_.pop_back();
+      for (auto o : precondition_of_[static_cast<std::size_t>(p)]) {
+        const RelaxedOp& op = ops_[static_cast<std::size_t>(o)];
+        if (op.supporter != p) continue;
+        bool enters_zone = false;
+        for (auto e : op.eff) enters_zone |= in_zone_[static_cast<std::size_t>(e)] != 0;
+        if (enters_zone) {
+          if (!in_cut_[static_cast<std::size_t>(o)]) {
+            in_cut_[static_cast<std::size_t>(o)] = 1;
+            cut_.push_back(o);
+          }
+        } else {
+          for (auto e : op.eff) reach(e);
+        }
+      }
+    }
+    std::int64_t cut_cost = kInfiniteCost;
+    for (auto o : cut_) cut_cost = std::min(cut_cost, ops_[static_cast<std::size_t>(o)].cost);
+    for (auto o : cut_) {
+      ops_[static_cast<std::size_t>(o)].cost -= cut_cost;
+      in_cut_[static_cast<std::size_t>(o)] = 0;
+    }
+    if (cut_.empty() || cut_cost <= 0) return h;  // cannot happen with a sound zone; avoids looping forever
+    h += cut_cost;
+  }
+}
+
+}  // namespace explica::planner

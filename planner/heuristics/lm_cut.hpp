@@ -1,0 +1,38 @@
+#pragma once
+// LM-cut (Helmert & Domshlak 2009): the admissible heuristic of the cost-optimal configuration.
+// One object per thread (scratch arrays are reused); optional alternative goal as elsewhere.
+#include <cstdint>
+#include <vector>
+
+#include "planner/heuristics/relaxed_exploration.hpp"
+
+namespace explica::planner {
+
+class LmCut {
+ public:
+  explicit LmCut(const Task& task);
+  // Sum of the cut costs; kInfiniteCost for a relaxed dead end.
+  std::int64_t value(const State& s, const Goal* goal = nullptr);
+
+ private:
+  struct RelaxedOp {
+    std::vector<std::int32_t> pre, eff;
+    std::int64_t base_cost = 0, cost = 0;
+    std::int32_t unsatisfied = 0;
+    std::int32_t supporter = -1;
+  };
+  void hmax_exploration(const State& s);
+  void push(std::int32_t prop, std::int64_t cost);
+  void enqueue_state(const State& s);
+
+  const Task& task_;
+  std::int32_t init_prop_, goal_prop_, goal_op_;
+  std::vector<RelaxedOp> ops_;
+  std::vector<std::vector<std::int32_t>> precondition_of_, achievers_;
+  std::vector<std::int64_t> prop_cost_;
+  std::vector<char> in_zone_, reached_, in_cut_;
+  std::vector<std::pair<std::int64_t, std::int32_t>> heap_;
+  std::vector<std::int32_t> stack_, cut_;
+};
+
+}  // namespace explica::planner

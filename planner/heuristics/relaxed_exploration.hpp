@@ -1,0 +1,57 @@
+#pragma once
+// Delete-relaxation heuristics: h_max, h_add and h_FF (Hoffmann & Nebel 2001) with helpful actions.
+//
+// One object per thread: it keeps scratch arrays between calls so that an evaluation allocates
+// nothing.  Every function takes an optional alternative goal (e.g. the human's public goal G);
+// nullptr means the task's goal.  Negative preconditions and negative goals are ignored, as the
+// delete relaxation does, so the values stay admissible (h_max) or informative (h_add, h_FF).
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "planner/task.hpp"
+
+namespace explica::planner {
+
+inline constexpr std::int64_t kInfiniteCost = std::numeric_limits<std::int64_t>::max() / 4;
+
+struct RelaxedPlan {
+  std::int64_t cost = 0;              // sum of operator costs: the h_FF value
+  std::vector<OperatorId> operators;  // every precondition is achieved earlier or true in the state
+  std::vector<OperatorId> helpful;    // FF's helpful actions, ascending
+};
+
+class RelaxedExploration {
+ public:
+  explicit RelaxedExploration(const Task& task);
+
+  std::int64_t h_max(const State& s, const Goal* goal = nullptr);
+  std::int64_t h_add(const State& s, const Goal* goal = nullptr);
+  // h_FF from h_add best supporters (Fast Downward's variant; ties go to the lower operator id).
+  // Fills `plan` (may be nullptr) with the relaxed plan and, when want_helpful, FF's helpful
+  // actions: operators applicable in `s` that add a fact the relaxed plan needs and `s` lacks
+  // (the subgoals FF places at layer 1).  Returns kInfiniteCost for a relaxed dead end.
+  std::int64_t h_ff(const State& s, const Goal* goal, RelaxedPlan* plan, bool want_helpful = true);
+
+  // Cost of a fact after the last call (kInfiniteCost when not reached before the search stopped).
+  std::int64_t fact_cost(FactId f) const { return fact_cost_[static_cast<std::size_t>(f)]; }
+
+ private:
+  enum class Combine { max, add };
+  // Dijkstra-style exploration; stops once every goal fact is settled.  Returns false when some
+  // goal fact is unreachable.
+  bool explore(const State& s, const Goal& goal, Combine combine);
+  void trigger(OperatorId o, std::int64_t precondition_cost);
+  void collect(FactId f, const State& s, RelaxedPlan& plan);
+
+  const Task& task_;
+  std::vector<std::vector<OperatorId>> precondition_of_, achievers_;
+  std::vector<OperatorId> without_preconditions_;
+  std::vector<std::int64_t> fact_cost_, op_accumulated_;
+  std::vector<OperatorId> supporter_;
+  std::vector<std::int32_t> op_unsatisfied_;
+  std::vector<char> settled_, goal_mark_, needed_, op_marked_;
+  std::vector<std::pair<std::int64_t, FactId>> heap_;
+};
+
+}  // namespace explica::planner
