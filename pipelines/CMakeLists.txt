@@ -14,3 +14,5 @@ target_link_libraries(explica PRIVATE explica_pipelines explica_stages explica_p
   explica_formats explica_warnings)
 # The binary lands at the top of the build tree: build/explica.
 set_target_properties(explica PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+add_subdirectory(dds)
+target_link_libraries(explica_pipelines PUBLIC explica_dds)

@@ -1,0 +1,166 @@
+// explica dds send|receive: carry a record file's records between processes (or machines) as a
+// DDS stream, verified end to end by record count and content hash.
+#include <fmt/core.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "formats/record_file_reader.hpp"
+#include "formats/record_file_writer.hpp"
+#include "formats/record_registry.hpp"
+#include "pipelines/command_registry.hpp"
+#include "pipelines/dds/dds_error.hpp"
+#include "pipelines/dds/dds_stream_reader.hpp"
+#include "pipelines/dds/dds_stream_writer.hpp"
+#include "pipelines/dds/termination_signals.hpp"
+
+namespace explica::cli {
+namespace {
+
+struct DdsArguments {
+  std::string topic;
+  std::string stream;
+  std::uint32_t domain = 0;
+  double timeout_seconds = 30;
+};
+
+std::uint32_t default_domain() {
+  const char* text = std::getenv("EXPLICA_DDS_DOMAIN");
+  return text && *text ? static_cast<std::uint32_t>(std::strtoul(text, nullptr, 10)) : 0;
+}
+
+dds::DdsStreamOptions options_from(const DdsArguments& arguments) {
+  dds::DdsStreamOptions options;
+  options.topic = arguments.topic;
+  options.stream = arguments.stream;
+  options.domain_id = arguments.domain;
+  options.discovery_timeout = std::chrono::milliseconds(static_cast<std::int64_t>(arguments.timeout_seconds * 1000));
+  options.ack_timeout = std::max(options.ack_timeout, options.discovery_timeout);
+  return options;
+}
+
+// Refuses a stream (or file) whose type or schema this build cannot decode.
+void check_known_schema(const formats::FileHeader& header, const std::string& where) {
+  const auto* info = formats::find_record_type(header.record_type);
+  if (!info) throw InputError(where + ": unknown record type '" + header.record_type + "'");
+  if (info->schema_version != header.schema_version || info->schema_hash != header.schema_hash)
+    throw InputError(fmt::format("{}: {} schema version {} hash {:016x} is not this build's (version {} hash {:016x})",
+                                 where, header.record_type, header.schema_version, header.schema_hash,
+                                 info->schema_version, info->schema_hash));
+}
+
+int send(const std::string& path, const DdsArguments& arguments, std::uint32_t readers, double max_rate) {
+  dds::TerminationSignalScope signals;
+  formats::RecordFileReader file(path);
+  check_known_schema(file.header(), path);
+  auto options = options_from(arguments);
+  options.readers = readers;
+  fmt::print(stderr, "explica dds send: waiting for {} reader(s) on topic '{}', domain {}\n", readers, options.topic,
+             options.domain_id);
+  dds::DdsStreamWriter writer(options, file.header());
+  fmt::print(stderr, "explica dds send: {} reader(s) matched, publishing {} records\n", writer.matched_readers(),
+             file.header().record_type);
+  const auto start = std::chrono::steady_clock::now();
+  std::string_view payload;
+  while (file.next(payload)) {
+    writer.write(payload);
+    if (max_rate > 0) {
+      const auto due = start + std::chrono::duration<double>(static_cast<double>(writer.records_written()) / max_rate);
+      std::this_thread::sleep_until(due);
+    }
+  }
+  // The file's own end marker was verified by file.next(); both hash the same bytes the same way.
+  const formats::FileFooter end = writer.finish();
+  if (end.content_hash != file.footer().content_hash)
+    throw dds::DdsTransportError("sent content hash " + end.content_hash + " differs from the file's " +
+                                 file.footer().content_hash);
+  fmt::print("sent {} {} records on topic '{}' (domain {}), content {}\n", end.record_count,
+             file.header().record_type, options.topic, options.domain_id, end.content_hash);
+  return kExitOk;
+}
+
+int receive(const std::string& output, const DdsArguments& arguments) {
+  dds::TerminationSignalScope signals;
+  dds::DdsStreamReader reader(options_from(arguments));
+  formats::FileHeader header = reader.header();
+  check_known_schema(header, "DDS topic '" + arguments.topic + "'");
+  // The schema text is this build's (equal hash = equal text); the rest is the sender's.
+  header.schema_text = formats::find_record_type(header.record_type)->schema_text;
+  // The writer commits by rename only after the end marker verified; any failure before
+  // leaves no output file.
+  formats::RecordFileWriter file(output, header);
+  std::string_view payload;
+  while (reader.next(payload)) file.append(payload);
+  const formats::FileFooter footer = file.commit();
+  fmt::print("received {} {} records on topic '{}' (domain {}) into {}, content {}{}\n", footer.record_count,
+             header.record_type, arguments.topic, arguments.domain, output, footer.content_hash,
+             reader.duplicates_dropped() ? fmt::format(" ({} duplicates dropped)", reader.duplicates_dropped()) : "");
+  return kExitOk;
+}
+
+void add_common_options(CLI::App* command, DdsArguments& arguments) {
+  command->add_option("--topic", arguments.topic, "DDS topic of the stream (its control topic is TOPIC__control)")
+      ->required();
+  command->add_option("--stream", arguments.stream, "stream (shard) key within the topic; default: the topic name");
+  command
+      ->add_option("--domain", arguments.domain,
+                   "DDS domain id, 0..230 (default: $EXPLICA_DDS_DOMAIN, else 0); sender and receiver must agree")
+      ->check(CLI::Range(0u, dds::kMaxDomainId));
+  command->add_option("--timeout", arguments.timeout_seconds,
+                      "seconds to wait for the other side to appear (default 30)")
+      ->check(CLI::PositiveNumber);
+}
+
+// Wraps an action so that transport failures exit 2 with the message, like bad input.
+int run_reporting(const std::function<int()>& action) {
+  try {
+    return action();
+  } catch (const dds::DdsTransportError& e) {
+    fmt::print(stderr, "explica: {}\n", e.what());
+    return kExitBadInput;
+  }
+}
+
+const CommandRegistration registration(60, [](CLI::App& app, int& exit_code) {
+  auto* dds_cmd = app.add_subcommand(
+      "dds",
+      "Carry record streams between processes over DDS (Cyclone, config from $CYCLONEDDS_URI, "
+      "default: explica's loopback config)");
+  dds_cmd->require_subcommand(1);
+
+  auto send_arguments = std::make_shared<DdsArguments>();
+  send_arguments->domain = default_domain();
+  auto path = std::make_shared<std::string>();
+  auto readers = std::make_shared<std::uint32_t>(1);
+  auto max_rate = std::make_shared<double>(0);
+  auto* send_cmd = dds_cmd->add_subcommand(
+      "send",
+      "Publish a record file's records as a stream: waits for the readers, sends header, records and end marker "
+      "(count + content hash), returns once every reader acknowledged all. Exit 0 ok, 2 bad input or transport "
+      "failure (no reader in time, a reader vanished, signal)");
+  send_cmd->add_option("FILE", *path, "record file to publish")->required()->check(CLI::ExistingFile);
+  add_common_options(send_cmd, *send_arguments);
+  send_cmd->add_option("--readers", *readers, "matched readers to wait for before publishing (default 1)");
+  send_cmd->add_option("--max-rate", *max_rate, "publish at most this many records per second (default: no limit)")
+      ->check(CLI::NonNegativeNumber);
+  on_run(send_cmd, exit_code,
+         [=] { return run_reporting([&] { return send(*path, *send_arguments, *readers, *max_rate); }); });
+
+  auto receive_arguments = std::make_shared<DdsArguments>();
+  receive_arguments->domain = default_domain();
+  auto output = std::make_shared<std::string>();
+  auto* receive_cmd = dds_cmd->add_subcommand(
+      "receive",
+      "Receive one stream into a record file, in record order, duplicates dropped; the file is written only if the "
+      "end marker's count and content hash match (then it has the sender's content hash). Exit 0 ok, 2 bad input "
+      "or transport failure (no sender in time, sender vanished before its end marker, mismatch, signal)");
+  add_common_options(receive_cmd, *receive_arguments);
+  receive_cmd->add_option("-o,--output", *output, "record file to write")->required();
+  on_run(receive_cmd, exit_code, [=] { return run_reporting([&] { return receive(*output, *receive_arguments); }); });
+});
+
+}  // namespace
+}  // namespace explica::cli

@@ -1,0 +1,287 @@
+// DdsRecordSink / DdsRecordSource in one process (two participants, one domain): round trip,
+// reordering and duplicate dropping, and every way a stream must fail instead of being
+// accepted as a prefix.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <random>
+#include <thread>
+
+#include "formats/binary_codec.hpp"
+#include "formats/content_hash.hpp"
+#include "formats/record_file_stream.hpp"
+#include "formats/records.hpp"
+#include "pipelines/dds/dds_record_stream.hpp"
+#include "pipelines/dds/dds_topics.hpp"
+
+namespace explica::dds {
+namespace {
+
+namespace fs = std::filesystem;
+using formats::Problem;
+
+Problem make_problem(int i) {
+  Problem p;
+  p.problem_id = "rover-" + std::to_string(i);
+  p.group_id = "g" + std::to_string(i / 5);
+  p.domain_name = "rover";
+  p.domain_pddl = "(define (domain rover) (:requirements :strips))";
+  p.problem_pddl = std::string(static_cast<std::size_t>(50 + i % 200), 'x');
+  p.public_goal = {"(stored l3)"};
+  p.hidden_goal = {"(visited l" + std::to_string(i % 16) + ")"};
+  p.seed = static_cast<std::uint64_t>(i);
+  return p;
+}
+
+std::uint32_t random_domain() { return 1 + std::random_device{}() % 200; }
+
+DdsStreamOptions options_for(const std::string& topic) {
+  DdsStreamOptions options;
+  options.topic = topic;
+  options.domain_id = random_domain();
+  options.discovery_timeout = std::chrono::seconds(10);
+  options.ack_timeout = std::chrono::seconds(10);
+  return options;
+}
+
+class DdsRecordStream : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const std::string config = std::string("file://") + EXPLICA_SOURCE_DIR + "/formats/dds/cyclonedds-loopback.xml";
+    ::setenv("CYCLONEDDS_URI", config.c_str(), 1);
+  }
+};
+
+// The content hash a record file of these records would carry.
+std::string file_content_hash(const std::vector<Problem>& problems) {
+  const fs::path path = fs::temp_directory_path() / ("explica-dds-hash-" + std::to_string(::getpid()) + ".rec");
+  formats::RecordFileSink<Problem> sink(path, "{}");
+  for (const auto& p : problems) sink.put(p);
+  sink.close();
+  const std::string hash = sink.footer().content_hash;
+  fs::remove(path);
+  return hash;
+}
+
+TEST_F(DdsRecordStream, SinkToSourceRoundTripsEveryRecordInOrder) {
+  std::vector<Problem> sent;
+  for (int i = 0; i < 700; ++i) sent.push_back(make_problem(i));
+  const auto options = options_for("roundtrip");
+  formats::FileFooter sink_end;
+  std::exception_ptr writer_error;
+  std::thread writer([&] {
+    try {
+      DdsRecordSink<Problem> sink(options, R"({"stage":"generate"})");
+      for (const auto& p : sent) sink.put(p);
+      sink.close();
+      sink_end = sink.end();
+    } catch (...) {
+      writer_error = std::current_exception();
+    }
+  });
+  DdsRecordSource<Problem> source(options);
+  EXPECT_EQ(source.header().parameters, R"({"stage":"generate"})");
+  std::vector<Problem> received;
+  Problem p;
+  while (source.next(p)) received.push_back(p);
+  writer.join();
+  if (writer_error) std::rethrow_exception(writer_error);
+  ASSERT_EQ(received.size(), sent.size());
+  for (std::size_t i = 0; i < sent.size(); ++i)
+    ASSERT_EQ(formats::encode_record(received[i]), formats::encode_record(sent[i])) << "record " << i;
+  EXPECT_EQ(source.end().record_count, sent.size());
+  EXPECT_EQ(source.end().content_hash, file_content_hash(sent));
+  EXPECT_EQ(sink_end.content_hash, source.end().content_hash);
+  EXPECT_EQ(source.duplicates_dropped(), 0u);
+}
+
+// Publishes hand-made samples with the transport's own topics and QoS, the way a restarted or
+// faulty writer would.
+class RawStreamWriter {
+ public:
+  explicit RawStreamWriter(const DdsStreamOptions& options) : options_(options), participant_(options.domain_id) {
+    topics_ = create_stream_topics(participant_.handle(), options.topic);
+    control_ = create_control_writer(participant_.handle(), topics_.control);
+    data_ = create_data_writer(participant_.handle(), topics_.data);
+    for (int i = 0; i < 1000 && matched() == 0; ++i) dds_sleepfor(DDS_MSECS(10));
+    if (matched() == 0) throw std::runtime_error("no reader matched the raw writer");
+  }
+  void header(std::uint64_t schema_hash = formats::schema_hash<Problem>()) {
+    header_ = formats::header_for<Problem>("{}");
+    header_.schema_hash = schema_hash;
+    publish_control(control_, header_sample(options_.stream_key(), header_), std::chrono::seconds(10), "header");
+  }
+  void record(std::uint64_t index, const std::string& payload, std::uint64_t schema_hash = formats::schema_hash<Problem>()) {
+    explica_dds_RecordSample sample{};
+    sample.stream = const_cast<char*>(options_.stream_key().c_str());
+    sample.record_index = index;
+    sample.schema_hash = schema_hash;
+    sample.payload._buffer = reinterpret_cast<std::uint8_t*>(const_cast<char*>(payload.data()));
+    sample.payload._length = sample.payload._maximum = static_cast<std::uint32_t>(payload.size());
+    checked(dds_write(data_, &sample), "raw write");
+  }
+  void flush() { wait_for_acks(data_, std::chrono::seconds(10), "raw records"); }
+  void end(std::uint64_t count, std::uint64_t payload_bytes, const std::string& content_hash) {
+    flush();
+    end_.record_count = count;
+    end_.payload_bytes = payload_bytes;
+    end_.content_hash = content_hash;
+    publish_control(control_, end_sample(options_.stream_key(), end_), std::chrono::seconds(10), "end");
+  }
+
+ private:
+  std::uint32_t matched() {
+    dds_publication_matched_status_t a{}, b{};
+    dds_get_publication_matched_status(data_, &a);
+    dds_get_publication_matched_status(control_, &b);
+    return std::min(a.current_count, b.current_count);
+  }
+  DdsStreamOptions options_;
+  Participant participant_;
+  StreamTopics topics_;
+  dds_entity_t control_ = 0, data_ = 0;
+  formats::FileHeader header_;
+  formats::FileFooter end_;
+};
+
+struct Expected {
+  std::string hash;
+  std::uint64_t bytes = 0;
+};
+Expected expected_for(const std::vector<std::string>& payloads) {
+  formats::ContentHasher hasher;
+  Expected e;
+  for (const auto& p : payloads) {
+    const auto n = static_cast<std::uint32_t>(p.size());
+    hasher.update(&n, sizeof n);
+    hasher.update(p);
+    e.bytes += p.size();
+  }
+  e.hash = hasher.hex_digest();
+  return e;
+}
+
+// Runs `publish` on a thread against a source on the main thread; returns what was read, and
+// rethrows what the source threw.
+template <class Publish>
+std::vector<Problem> read_while(const DdsStreamOptions& options, Publish publish, std::uint64_t* duplicates = nullptr) {
+  DdsStreamReader reader(options);  // matched before the raw writer publishes anything
+  std::exception_ptr writer_error;
+  std::thread writer([&] {
+    try {
+      publish();
+    } catch (...) {
+      writer_error = std::current_exception();
+    }
+  });
+  std::vector<Problem> received;
+  try {
+    check_stream_header<Problem>(reader.header(), options);
+    std::string_view payload;
+    while (reader.next(payload)) received.push_back(formats::decode_record<Problem>(payload));
+  } catch (...) {
+    writer.join();
+    throw;
+  }
+  writer.join();
+  if (writer_error) std::rethrow_exception(writer_error);
+  if (duplicates) *duplicates = reader.duplicates_dropped();
+  return received;
+}
+
+TEST_F(DdsRecordStream, ReordersAndDropsDuplicatesOfARepeatedHistory) {
+  const auto options = options_for("duplicates");
+  std::vector<std::string> payloads;
+  for (int i = 0; i < 5; ++i) payloads.push_back(formats::encode_record(make_problem(i)));
+  const Expected expected = expected_for(payloads);
+  std::uint64_t duplicates = 0;
+  const auto received = read_while(
+      options,
+      [&] {
+        RawStreamWriter raw(options);
+        raw.header();
+        for (std::uint64_t index : {0, 1, 1, 3, 2, 0, 4, 3}) raw.record(index, payloads[index]);
+        raw.end(5, expected.bytes, expected.hash);
+      },
+      &duplicates);
+  ASSERT_EQ(received.size(), 5u);
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(received[static_cast<std::size_t>(i)].problem_id, "rover-" + std::to_string(i));
+  EXPECT_EQ(duplicates, 3u);
+}
+
+TEST_F(DdsRecordStream, EndMarkerWithAnotherContentHashIsAnError) {
+  const auto options = options_for("badhash");
+  std::vector<std::string> payloads = {formats::encode_record(make_problem(0)), formats::encode_record(make_problem(1))};
+  Expected expected = expected_for(payloads);
+  expected.hash[0] = expected.hash[0] == '0' ? '1' : '0';
+  try {
+    read_while(options, [&] {
+      RawStreamWriter raw(options);
+      raw.header();
+      raw.record(0, payloads[0]);
+      raw.record(1, payloads[1]);
+      raw.end(2, expected.bytes, expected.hash);
+    });
+    FAIL() << "a stream whose content hash differs from its end marker was accepted";
+  } catch (const DdsTransportError& e) {
+    EXPECT_NE(std::string(e.what()).find("end marker mismatch"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(DdsRecordStream, StreamOfAnUnknownSchemaIsRefused) {
+  const auto options = options_for("badschema");
+  try {
+    read_while(options, [&] {
+      RawStreamWriter raw(options);
+      raw.header(formats::schema_hash<Problem>() ^ 1);
+    });
+    FAIL() << "a stream with an unknown schema hash was accepted";
+  } catch (const DdsTransportError& e) {
+    EXPECT_NE(std::string(e.what()).find("this reader expects Problem"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(DdsRecordStream, RecordWithAnotherSchemaHashThanTheHeaderIsAnError) {
+  const auto options = options_for("mixedschema");
+  try {
+    read_while(options, [&] {
+      RawStreamWriter raw(options);
+      raw.header();
+      raw.record(0, formats::encode_record(make_problem(0)), 42);
+      raw.end(1, 0, "");
+    });
+    FAIL() << "a record of another schema was accepted";
+  } catch (const DdsTransportError& e) {
+    EXPECT_NE(std::string(e.what()).find("carries schema hash"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(DdsRecordStream, WriterThatLeavesBeforeItsEndMarkerIsAnError) {
+  const auto options = options_for("vanished");
+  try {
+    read_while(options, [&] {
+      RawStreamWriter raw(options);
+      raw.header();
+      for (std::uint64_t i = 0; i < 3; ++i) raw.record(i, formats::encode_record(make_problem(static_cast<int>(i))));
+      raw.flush();  // then the participant is deleted without an end marker
+    });
+    FAIL() << "a stream without an end marker was accepted";
+  } catch (const DdsTransportError& e) {
+    EXPECT_NE(std::string(e.what()).find("vanished after"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(DdsRecordStream, SinkWithoutItsReadersGivesUpAfterTheTimeout) {
+  auto options = options_for("lonely");
+  options.discovery_timeout = std::chrono::milliseconds(300);
+  try {
+    DdsRecordSink<Problem> sink(options, "{}");
+    FAIL() << "a sink published without its reader";
+  } catch (const DdsTransportError& e) {
+    EXPECT_NE(std::string(e.what()).find("0 of 1 readers matched"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace explica::dds
