@@ -6,6 +6,7 @@ add_library(explica_formats STATIC
   record_file_reader.cpp
   record_file_stream.cpp
   record_registry.cpp
+  dataset_manifest.cpp
   label_files.cpp
 )
 target_include_directories(explica_formats PUBLIC ${PROJECT_SOURCE_DIR})

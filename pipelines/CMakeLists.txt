@@ -1,10 +1,19 @@
-# The runner library: transports (record files, DDS), pipeline definitions, dataset versioning.
+# The runner library: endpoints (record files, DDS), stage catalog and adapters, pipeline
+# definitions, dataset versioning.
+file(GLOB EXPLICA_ADAPTER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stage_adapters/*.cpp)
 add_library(explica_pipelines STATIC
   command_registry.cpp
+  endpoint.cpp
+  stage_catalog.cpp
+  pipeline_definition.cpp
+  pipeline_runner.cpp
+  dds_endpoints_unavailable.cpp
+  ${EXPLICA_ADAPTER_SOURCES}
 )
 target_include_directories(explica_pipelines PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(explica_pipelines PRIVATE EXPLICA_SOURCE_TREE="${PROJECT_SOURCE_DIR}")
 target_link_libraries(explica_pipelines PUBLIC explica_stages explica_formats CLI11::CLI11 fmt::fmt
-  PRIVATE explica_warnings)
+  tomlplusplus::tomlplusplus PRIVATE explica_warnings)
 
 # One file per command family; each registers itself (command_registry.hpp), so the list is a glob.
 file(GLOB EXPLICA_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp)

@@ -1,0 +1,124 @@
+// explica run | status | stage | stages: pipelines, dataset versioning, single stages.
+#include <fmt/core.h>
+
+#include "pipelines/command_registry.hpp"
+#include "pipelines/pipeline_runner.hpp"
+#include "pipelines/stage_catalog.hpp"
+
+namespace explica::cli {
+namespace {
+
+using namespace explica::pipelines;
+
+struct RunArguments {
+  std::vector<std::string> pipelines;
+  std::vector<std::string> overrides;
+  std::vector<std::string> only;
+  std::string output_dir;
+  bool force = false;
+  bool dry_run = false;
+};
+
+PipelineDefinition load(const std::string& name, const RunArguments& a) {
+  PipelineDefinition p = load_pipeline(resolve_pipeline_path(name));
+  if (!a.output_dir.empty()) p.output_dir = a.output_dir;
+  for (const auto& o : a.overrides) apply_override(p, o);
+  return p;
+}
+
+int run(const RunArguments& a) {
+  for (const auto& name : a.pipelines) {
+    const PipelineDefinition p = load(name, a);
+    fmt::print(stderr, "pipeline {}: {} steps, output in {}\n", p.name, p.steps.size(), p.output_dir.string());
+    const int ran = run_pipeline(p, RunOptions{a.force, a.only, a.dry_run});
+    fmt::print(stderr, "pipeline {}: {} of {} steps ran, the rest were up to date\n", p.name, ran, p.steps.size());
+  }
+  return kExitOk;
+}
+
+int status(const RunArguments& a) {
+  bool all_fresh = true;
+  for (const auto& name : a.pipelines) {
+    const PipelineDefinition p = load(name, a);
+    for (const auto& s : pipeline_status(p)) {
+      const char* state = s.state == StepState::Fresh ? "fresh" : s.state == StepState::Stale ? "stale"
+                        : s.state == StepState::Missing ? "missing" : "blocked";
+      fmt::print("{:<10} {:<8} {}\n", s.id, state, s.reason);
+      all_fresh = all_fresh && s.state == StepState::Fresh;
+    }
+  }
+  return all_fresh ? kExitOk : kExitNegative;
+}
+
+struct StageArguments {
+  std::string kind;
+  std::vector<std::string> inputs;      // role=endpoint
+  std::string output;
+  std::vector<std::string> parameters;  // key=value
+};
+
+int stage(const StageArguments& a) {
+  std::map<std::string, std::string> inputs;
+  for (const auto& text : a.inputs) {
+    const auto eq = text.find('=');
+    if (eq == std::string::npos) throw InputError("--in wants ROLE=FILE or ROLE=dds://TOPIC, got '" + text + "'");
+    inputs[text.substr(0, eq)] = text.substr(eq + 1);
+  }
+  nlohmann::json parameters = nlohmann::json::object();
+  for (const auto& text : a.parameters) {
+    const auto eq = text.find('=');
+    if (eq == std::string::npos) throw InputError("-p wants KEY=VALUE, got '" + text + "'");
+    const std::string value = text.substr(eq + 1);
+    const auto parsed = nlohmann::json::parse(value, nullptr, false);
+    parameters[text.substr(0, eq)] = parsed.is_discarded() ? nlohmann::json(value) : parsed;
+  }
+  run_single_stage(a.kind, inputs, a.output, parameters);
+  return kExitOk;
+}
+
+int list_stages() {
+  for (const auto* kind : stage_kinds()) {
+    std::string inputs;
+    for (const auto& r : kind->inputs) inputs += (inputs.empty() ? "" : ", ") + r.role + ":" + r.record_type + (r.optional ? "?" : "");
+    fmt::print("{:<12} v{}  ({}) -> {}\n    {}\n", kind->name, kind->version, inputs, kind->output_type, kind->summary);
+    if (!kind->parameters_help.empty()) fmt::print("{}\n", kind->parameters_help);
+  }
+  return kExitOk;
+}
+
+const CommandRegistration registration(50, [](CLI::App& app, int& exit_code) {
+  auto a = std::make_shared<RunArguments>();
+  auto* run_cmd = app.add_subcommand(
+      "run", "Run pipelines (pipelines/NAME.toml): every step whose parameters, stage version or inputs changed "
+             "since its output was made, and nothing else");
+  run_cmd->add_option("PIPELINE", a->pipelines, "pipeline name or .toml path")->required();
+  run_cmd->add_option("--set", a->overrides, "override a parameter: STEP.PARAMETER=VALUE (repeatable)");
+  run_cmd->add_option("--only", a->only, "run only these step ids");
+  run_cmd->add_option("--out", a->output_dir, "output folder instead of the pipeline's output_dir");
+  run_cmd->add_flag("--force", a->force, "rerun every step even when up to date");
+  run_cmd->add_flag("--dry-run", a->dry_run, "print what would run, run nothing");
+  on_run(run_cmd, exit_code, [a] { return run(*a); });
+
+  auto* status_cmd = app.add_subcommand(
+      "status", "Show which steps of a pipeline's dataset are fresh, stale or missing (exit 1 if any is not fresh)");
+  status_cmd->add_option("PIPELINE", a->pipelines, "pipeline name or .toml path")->required();
+  status_cmd->add_option("--set", a->overrides, "as for run");
+  status_cmd->add_option("--out", a->output_dir, "as for run");
+  on_run(status_cmd, exit_code, [a] { return status(*a); });
+
+  auto s = std::make_shared<StageArguments>();
+  auto* stage_cmd = app.add_subcommand(
+      "stage", "Run one stage on explicit endpoints: record files or dds://TOPIC streams (for distributing a "
+               "pipeline's stages across processes or machines)");
+  stage_cmd->add_option("KIND", s->kind, "stage kind (explica stages lists them)")->required();
+  stage_cmd->add_option("--in", s->inputs, "ROLE=FILE or ROLE=dds://TOPIC (repeatable)");
+  stage_cmd->add_option("-o,--out", s->output, "FILE or dds://TOPIC")->required();
+  stage_cmd->add_option("-p,--param", s->parameters, "KEY=VALUE stage parameter (repeatable)");
+  on_run(stage_cmd, exit_code, [s] { return stage(*s); });
+
+  auto* stages_cmd = app.add_subcommand("stages", "List the stage kinds with their inputs, output and parameters");
+  on_run(stages_cmd, exit_code, [] { return list_stages(); });
+});
+
+}  // namespace
+}  // namespace explica::cli

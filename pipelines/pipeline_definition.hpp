@@ -1,0 +1,51 @@
+#pragma once
+// A pipeline definition (pipelines/NAME.toml): its steps in order, each a stage kind with its
+// parameters (seeds included), its inputs (earlier steps' outputs, or files) and its output file.
+//
+//   name = "quickstart"
+//   output_dir = "out/quickstart"          # relative to the working directory
+//   [[steps]]
+//   id = "problems"
+//   stage = "generate"
+//   output = "problems.rec"                # relative to output_dir
+//   parameters = { domain = "rover", count = 40, seed = 7 }
+//   [[steps]]
+//   id = "plans"
+//   stage = "solve"
+//   inputs = { problems = "problems" }     # role = step id, or "file:PATH" (relative to the .toml)
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "formats/json_view.hpp"
+
+namespace explica::pipelines {
+
+struct StepDefinition {
+  std::string id;
+  std::string stage;
+  std::map<std::string, std::string> inputs;  // role -> step id or "file:PATH"
+  std::string output;
+  nlohmann::json parameters;                  // canonical (sorted keys)
+};
+
+struct PipelineDefinition {
+  std::string name;
+  std::string description;
+  std::filesystem::path source;  // the .toml it came from
+  std::filesystem::path output_dir;
+  std::vector<StepDefinition> steps;
+
+  const StepDefinition* find(const std::string& id) const;
+};
+
+// NAME, NAME.toml or a path; looked up as given, then under pipelines/ of the working directory
+// and of the source tree.
+std::filesystem::path resolve_pipeline_path(const std::string& name);
+PipelineDefinition load_pipeline(const std::filesystem::path& path);
+
+// "--set step.key=value" overrides; value parsed as TOML/JSON scalar when it looks like one.
+void apply_override(PipelineDefinition& pipeline, const std::string& assignment);
+
+}  // namespace explica::pipelines

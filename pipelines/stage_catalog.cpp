@@ -1,0 +1,41 @@
+#include "pipelines/stage_catalog.hpp"
+
+#include "pipelines/stage_adapters.hpp"
+
+namespace explica::pipelines {
+namespace {
+
+std::map<std::string, StageKind>& catalog() {
+  static std::map<std::string, StageKind>* kinds = [] {
+    auto* created = new std::map<std::string, StageKind>;
+    for (auto& kind : builtin_stage_kinds()) created->emplace(kind.name, std::move(kind));
+    return created;
+  }();
+  return *kinds;
+}
+
+}  // namespace
+
+const Endpoint& StageRun::input(const std::string& role) const {
+  const auto it = inputs.find(role);
+  if (it == inputs.end()) throw cli::InputError("stage needs an input '" + role + "'");
+  return it->second;
+}
+
+void add_stage_kind(StageKind kind) {
+  auto name = kind.name;
+  catalog()[name] = std::move(kind);
+}
+
+const StageKind* find_stage_kind(const std::string& name) {
+  const auto it = catalog().find(name);
+  return it == catalog().end() ? nullptr : &it->second;
+}
+
+std::vector<const StageKind*> stage_kinds() {
+  std::vector<const StageKind*> out;
+  for (const auto& [name, kind] : catalog()) out.push_back(&kind);
+  return out;
+}
+
+}  // namespace explica::pipelines

@@ -1,0 +1,44 @@
+#pragma once
+// The stage kinds the runner knows: name, version (bump it when a stage's output for the same
+// input changes, so datasets made by the old one count as stale), typed inputs and output, and
+// an adapter that reads parameters, opens endpoints and calls the pure stage function.
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "formats/json_view.hpp"
+#include "pipelines/endpoint.hpp"
+#include "pipelines/stage_parameters.hpp"
+
+namespace explica::pipelines {
+
+struct StageRun {
+  std::map<std::string, Endpoint> inputs;  // role -> endpoint
+  Endpoint output;
+  StageParameters parameters;
+  std::string header_parameters;  // canonical JSON stamped into the output's header
+  const Endpoint& input(const std::string& role) const;
+};
+
+struct StageInputRole {
+  std::string role;
+  std::string record_type;
+  bool optional = false;
+};
+
+struct StageKind {
+  std::string name;
+  int version = 1;
+  std::string summary;
+  std::vector<StageInputRole> inputs;
+  std::string output_type;
+  std::string parameters_help;  // one line per parameter: "name (default): meaning"
+  std::function<void(StageRun&)> run;
+};
+
+void add_stage_kind(StageKind kind);
+const StageKind* find_stage_kind(const std::string& name);
+std::vector<const StageKind*> stage_kinds();
+
+}  // namespace explica::pipelines

@@ -1,0 +1,71 @@
+#pragma once
+// Reads a stage's parameters from its JSON object with defaults, and refuses keys that no one
+// read: a misspelt parameter in a pipeline is an error, not a silently ignored setting.
+#include <set>
+#include <string>
+
+#include "formats/json_view.hpp"
+#include "pipelines/command_registry.hpp"
+
+namespace explica::pipelines {
+
+class StageParameters {
+ public:
+  StageParameters(std::string stage, formats::Json values) : stage_(std::move(stage)), values_(std::move(values)) {
+    if (values_.is_null()) values_ = formats::Json::object();
+    if (!values_.is_object()) throw cli::InputError("parameters of stage " + stage_ + " must be a table");
+  }
+
+  template <class T>
+  T get(const std::string& key, T fallback) {
+    read_.insert(key);
+    const auto it = values_.find(key);
+    if (it == values_.end()) return fallback;
+    return convert<T>(key, *it);
+  }
+
+  template <class T>
+  T require(const std::string& key) {
+    read_.insert(key);
+    const auto it = values_.find(key);
+    if (it == values_.end()) throw cli::InputError("stage " + stage_ + " needs parameter '" + key + "'");
+    return convert<T>(key, *it);
+  }
+
+  bool has(const std::string& key) const { return values_.contains(key); }
+
+  // Call after reading: throws on any key that was not read.
+  void finish() const {
+    for (const auto& [key, value] : values_.items())
+      if (!read_.count(key)) throw cli::InputError("stage " + stage_ + " has no parameter '" + key + "'");
+  }
+
+  const formats::Json& values() const { return values_; }
+
+ private:
+  template <class T>
+  T convert(const std::string& key, const formats::Json& value) const {
+    try {
+      if constexpr (std::is_same_v<T, std::string>) {
+        if (value.is_string()) return value.get<std::string>();
+        return value.dump();
+      } else if constexpr (std::is_same_v<T, bool>) {
+        if (value.is_string()) return value.get<std::string>() == "true";
+        return value.get<bool>();
+      } else if constexpr (std::is_arithmetic_v<T>) {
+        if (value.is_string()) return static_cast<T>(std::stod(value.get<std::string>()));
+        return value.get<T>();
+      } else {
+        return value.get<T>();
+      }
+    } catch (const std::exception& e) {
+      throw cli::InputError("stage " + stage_ + ", parameter '" + key + "': " + e.what());
+    }
+  }
+
+  std::string stage_;
+  formats::Json values_;
+  std::set<std::string> read_;
+};
+
+}  // namespace explica::pipelines
