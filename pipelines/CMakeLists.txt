@@ -7,7 +7,7 @@ add_library(explica_pipelines STATIC
   stage_catalog.cpp
   pipeline_definition.cpp
   pipeline_runner.cpp
-  dds_endpoints_unavailable.cpp
+  dds_endpoints.cpp
   ${EXPLICA_ADAPTER_SOURCES}
 )
 target_include_directories(explica_pipelines PUBLIC ${PROJECT_SOURCE_DIR})
