@@ -13,6 +13,7 @@
 #include "formats/record_registry.hpp"
 #include "pipelines/command_registry.hpp"
 #include "pipelines/dds/dds_error.hpp"
+#include "pipelines/dds/dds_stream_options.hpp"
 #include "pipelines/dds/dds_stream_reader.hpp"
 #include "pipelines/dds/dds_stream_writer.hpp"
 #include "pipelines/dds/termination_signals.hpp"
@@ -20,25 +21,27 @@
 namespace explica::cli {
 namespace {
 
+// Command-line values; unset ones fall back to the environment (options_from_environment).
 struct DdsArguments {
   std::string topic;
   std::string stream;
   std::uint32_t domain = 0;
   double timeout_seconds = 30;
+  std::uint32_t readers = 1;
+  CLI::Option* domain_option = nullptr;
+  CLI::Option* timeout_option = nullptr;
+  CLI::Option* readers_option = nullptr;
 };
 
-std::uint32_t default_domain() {
-  const char* text = std::getenv("EXPLICA_DDS_DOMAIN");
-  return text && *text ? static_cast<std::uint32_t>(std::strtoul(text, nullptr, 10)) : 0;
-}
-
 dds::DdsStreamOptions options_from(const DdsArguments& arguments) {
-  dds::DdsStreamOptions options;
-  options.topic = arguments.topic;
+  dds::DdsStreamOptions options = dds::options_from_environment(arguments.topic);
   options.stream = arguments.stream;
-  options.domain_id = arguments.domain;
-  options.discovery_timeout = std::chrono::milliseconds(static_cast<std::int64_t>(arguments.timeout_seconds * 1000));
-  options.ack_timeout = std::max(options.ack_timeout, options.discovery_timeout);
+  if (arguments.domain_option && arguments.domain_option->count() > 0) options.domain_id = arguments.domain;
+  if (arguments.readers_option && arguments.readers_option->count() > 0) options.readers = arguments.readers;
+  if (arguments.timeout_option && arguments.timeout_option->count() > 0) {
+    options.discovery_timeout = std::chrono::milliseconds(static_cast<std::int64_t>(arguments.timeout_seconds * 1000));
+    options.ack_timeout = std::max(options.ack_timeout, options.discovery_timeout);
+  }
   return options;
 }
 
@@ -52,13 +55,12 @@ void check_known_schema(const formats::FileHeader& header, const std::string& wh
                                  info->schema_version, info->schema_hash));
 }
 
-int send(const std::string& path, const DdsArguments& arguments, std::uint32_t readers, double max_rate) {
+int send(const std::string& path, const DdsArguments& arguments, double max_rate) {
   dds::TerminationSignalScope signals;
   formats::RecordFileReader file(path);
   check_known_schema(file.header(), path);
-  auto options = options_from(arguments);
-  options.readers = readers;
-  fmt::print(stderr, "explica dds send: waiting for {} reader(s) on topic '{}', domain {}\n", readers, options.topic,
+  const auto options = options_from(arguments);
+  fmt::print(stderr, "explica dds send: waiting for {} reader(s) on topic '{}', domain {}\n", options.readers, options.topic,
              options.domain_id);
   dds::DdsStreamWriter writer(options, file.header());
   fmt::print(stderr, "explica dds send: {} reader(s) matched, publishing {} records\n", writer.matched_readers(),
@@ -84,7 +86,8 @@ int send(const std::string& path, const DdsArguments& arguments, std::uint32_t r
 
 int receive(const std::string& output, const DdsArguments& arguments) {
   dds::TerminationSignalScope signals;
-  dds::DdsStreamReader reader(options_from(arguments));
+  const auto options = options_from(arguments);
+  dds::DdsStreamReader reader(options);
   formats::FileHeader header = reader.header();
   check_known_schema(header, "DDS topic '" + arguments.topic + "'");
   // The schema text is this build's (equal hash = equal text); the rest is the sender's.
@@ -96,7 +99,7 @@ int receive(const std::string& output, const DdsArguments& arguments) {
   while (reader.next(payload)) file.append(payload);
   const formats::FileFooter footer = file.commit();
   fmt::print("received {} {} records on topic '{}' (domain {}) into {}, content {}{}\n", footer.record_count,
-             header.record_type, arguments.topic, arguments.domain, output, footer.content_hash,
+             header.record_type, options.topic, options.domain_id, output, footer.content_hash,
              reader.duplicates_dropped() ? fmt::format(" ({} duplicates dropped)", reader.duplicates_dropped()) : "");
   return kExitOk;
 }
@@ -105,13 +108,16 @@ void add_common_options(CLI::App* command, DdsArguments& arguments) {
   command->add_option("--topic", arguments.topic, "DDS topic of the stream (its control topic is TOPIC__control)")
       ->required();
   command->add_option("--stream", arguments.stream, "stream (shard) key within the topic; default: the topic name");
-  command
-      ->add_option("--domain", arguments.domain,
-                   "DDS domain id, 0..230 (default: $EXPLICA_DDS_DOMAIN, else 0); sender and receiver must agree")
-      ->check(CLI::Range(0u, dds::kMaxDomainId));
-  command->add_option("--timeout", arguments.timeout_seconds,
-                      "seconds to wait for the other side to appear (default 30)")
-      ->check(CLI::PositiveNumber);
+  arguments.domain_option =
+      command
+          ->add_option("--domain", arguments.domain,
+                       "DDS domain id, 0..230 (default: $EXPLICA_DDS_DOMAIN, else 0); sender and receiver must agree")
+          ->check(CLI::Range(0u, dds::kMaxDomainId));
+  arguments.timeout_option =
+      command
+          ->add_option("--timeout", arguments.timeout_seconds,
+                       "seconds to wait for the other side to appear (default: $EXPLICA_DDS_TIMEOUT, else 30)")
+          ->check(CLI::PositiveNumber);
 }
 
 // Wraps an action so that transport failures exit 2 with the message, like bad input.
@@ -132,9 +138,7 @@ const CommandRegistration registration(60, [](CLI::App& app, int& exit_code) {
   dds_cmd->require_subcommand(1);
 
   auto send_arguments = std::make_shared<DdsArguments>();
-  send_arguments->domain = default_domain();
   auto path = std::make_shared<std::string>();
-  auto readers = std::make_shared<std::uint32_t>(1);
   auto max_rate = std::make_shared<double>(0);
   auto* send_cmd = dds_cmd->add_subcommand(
       "send",
@@ -143,14 +147,15 @@ const CommandRegistration registration(60, [](CLI::App& app, int& exit_code) {
       "failure (no reader in time, a reader vanished, signal)");
   send_cmd->add_option("FILE", *path, "record file to publish")->required()->check(CLI::ExistingFile);
   add_common_options(send_cmd, *send_arguments);
-  send_cmd->add_option("--readers", *readers, "matched readers to wait for before publishing (default 1)");
+  send_arguments->readers_option = send_cmd->add_option(
+      "--readers", send_arguments->readers,
+      "matched readers to wait for before publishing (default: $EXPLICA_DDS_READERS, else 1)");
   send_cmd->add_option("--max-rate", *max_rate, "publish at most this many records per second (default: no limit)")
       ->check(CLI::NonNegativeNumber);
   on_run(send_cmd, exit_code,
-         [=] { return run_reporting([&] { return send(*path, *send_arguments, *readers, *max_rate); }); });
+         [=] { return run_reporting([&] { return send(*path, *send_arguments, *max_rate); }); });
 
   auto receive_arguments = std::make_shared<DdsArguments>();
-  receive_arguments->domain = default_domain();
   auto output = std::make_shared<std::string>();
   auto* receive_cmd = dds_cmd->add_subcommand(
       "receive",

@@ -21,6 +21,12 @@ struct DdsStreamOptions {
 
 std::string control_topic_name(const std::string& topic);
 
+// Options for `topic` with the defaults a pipeline's processes share through the environment:
+// EXPLICA_DDS_DOMAIN (domain id, default 0), EXPLICA_DDS_READERS (readers a writer waits for,
+// default 1), EXPLICA_DDS_TIMEOUT (seconds to wait for the other side, default 30).  Throws
+// DdsTransportError on a malformed value.
+DdsStreamOptions options_from_environment(std::string topic);
+
 // Domain ids Cyclone maps to UDP ports (7400 + 250 * id + ...) without overflowing 65535.
 inline constexpr std::uint32_t kMaxDomainId = 230;
 

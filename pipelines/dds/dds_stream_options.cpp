@@ -1,0 +1,42 @@
+#include "pipelines/dds/dds_stream_options.hpp"
+
+#include <fmt/core.h>
+
+#include <charconv>
+#include <cstdlib>
+#include <string_view>
+
+#include "pipelines/dds/dds_error.hpp"
+
+namespace explica::dds {
+namespace {
+
+template <class T>
+T environment_value(const char* name, T fallback) {
+  const char* text = std::getenv(name);
+  if (!text || !*text) return fallback;
+  const std::string_view view(text);
+  T value{};
+  const auto [end, error] = std::from_chars(view.data(), view.data() + view.size(), value);
+  if (error != std::errc() || end != view.data() + view.size())
+    throw DdsTransportError(fmt::format("environment variable {}='{}' is not a number", name, text));
+  return value;
+}
+
+}  // namespace
+
+DdsStreamOptions options_from_environment(std::string topic) {
+  DdsStreamOptions options;
+  options.topic = std::move(topic);
+  options.domain_id = environment_value<std::uint32_t>("EXPLICA_DDS_DOMAIN", 0);
+  if (options.domain_id > kMaxDomainId)
+    throw DdsTransportError(fmt::format("EXPLICA_DDS_DOMAIN={} is out of range 0..{}", options.domain_id, kMaxDomainId));
+  options.readers = environment_value<std::uint32_t>("EXPLICA_DDS_READERS", 1);
+  const double seconds = environment_value<double>("EXPLICA_DDS_TIMEOUT", 30.0);
+  if (!(seconds > 0)) throw DdsTransportError("EXPLICA_DDS_TIMEOUT must be a positive number of seconds");
+  options.discovery_timeout = std::chrono::milliseconds(static_cast<std::int64_t>(seconds * 1000));
+  options.ack_timeout = std::max(options.ack_timeout, options.discovery_timeout);
+  return options;
+}
+
+}  // namespace explica::dds
