@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "formats/json_view.hpp"
 #include "formats/record_file_stream.hpp"
 
 namespace explica::crf {

@@ -1,0 +1,109 @@
+#include "crf/crfsuite_text.hpp"
+
+#include <charconv>
+#include <fmt/core.h>
+#include <fstream>
+
+namespace explica::crf {
+
+std::vector<NamedAttribute> TextItem::attributes() const {
+  std::vector<NamedAttribute> out;
+  out.reserve(names.size());
+  for (std::size_t i = 0; i < names.size(); ++i) out.push_back({names[i], values[i]});
+  return out;
+}
+
+namespace {
+
+void parse_field(std::string_view field, TextItem& item, const std::string& source, std::size_t line) {
+  // Find the last ':' that is not escaped.
+  std::size_t colon = std::string_view::npos;
+  for (std::size_t i = 0; i < field.size(); ++i) {
+    if (field[i] == '\\') ++i;
+    else if (field[i] == ':') colon = i;
+  }
+  std::string name;
+  const std::string_view raw = field.substr(0, colon);
+  name.reserve(raw.size());
+  for (std::size_t i = 0; i < raw.size(); ++i) {
+    if (raw[i] == '\\' && i + 1 < raw.size()) ++i;
+    name.push_back(raw[i]);
+  }
+  double value = 1.0;
+  if (colon != std::string_view::npos) {
+    const std::string_view text = field.substr(colon + 1);
+    auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+    if (ec != std::errc() || ptr != text.data() + text.size())
+      throw DataFormatError(fmt::format("{}:{}: attribute '{}' has a value that is not a number: '{}'", source, line,
+                                        name, text));
+  }
+  item.names.push_back(std::move(name));
+  item.values.push_back(value);
+}
+
+}  // namespace
+
+void read_crfsuite_text(std::istream& in, const std::string& source_name,
+                        const std::function<void(const std::vector<TextItem>&)>& on_sequence) {
+  std::vector<TextItem> sequence;
+  std::string line;
+  std::size_t line_number = 0;
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) {
+      if (!sequence.empty()) on_sequence(sequence);
+      sequence.clear();
+      continue;
+    }
+    TextItem item;
+    std::size_t start = 0;
+    bool first = true;
+    while (start <= line.size()) {
+      auto tab = line.find('\t', start);
+      if (tab == std::string::npos) tab = line.size();
+      const std::string_view field(line.data() + start, tab - start);
+      if (first) item.label = std::string(field);
+      else if (!field.empty()) parse_field(field, item, source_name, line_number);
+      first = false;
+      start = tab + 1;
+    }
+    sequence.push_back(std::move(item));
+  }
+  if (in.bad()) throw DataFormatError(source_name + ": read error");
+  if (!sequence.empty()) on_sequence(sequence);
+}
+
+void read_crfsuite_file(const std::filesystem::path& path,
+                        const std::function<void(const std::vector<TextItem>&)>& on_sequence) {
+  std::ifstream in(path);
+  if (!in) throw DataFormatError(path.string() + ": cannot open");
+  read_crfsuite_text(in, path.string(), on_sequence);
+}
+
+void add_crfsuite_file(DatasetBuilder& builder, const std::filesystem::path& path) {
+  std::size_t n = 0;
+  const std::string stem = path.filename().string();
+  read_crfsuite_file(path, [&](const std::vector<TextItem>& items) {
+    for (const auto& item : items) {
+      const auto attributes = item.attributes();
+      builder.add_item(attributes, item.label);
+    }
+    builder.end_sequence(fmt::format("{}:{}", stem, n++));
+  });
+}
+
+std::string format_crfsuite_item(const std::string& label, const std::vector<NamedAttribute>& attributes) {
+  std::string out = label;
+  for (const auto& a : attributes) {
+    out += '\t';
+    for (const char c : a.name) {
+      if (c == ':' || c == '\\') out += '\\';
+      out += c;
+    }
+    if (a.value != 1.0) out += fmt::format(":{}", a.value);
+  }
+  return out;
+}
+
+}  // namespace explica::crf

@@ -1,0 +1,45 @@
+#pragma once
+// CRFsuite's text data format, for training and tagging:
+//   LABEL<TAB>attribute[:value]<TAB>attribute[:value]...     one item a line
+//   (blank line)                                              between sequences
+// A value follows the last unescaped ':'; inside names "\:" is ':' and "\\" is '\' (CRFsuite's
+// escaping).  A missing value is 1.  The label field may be empty when tagging.
+#include <cstddef>
+#include <filesystem>
+#include <functional>
+#include <istream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "crf/dataset.hpp"
+
+namespace explica::crf {
+
+class DataFormatError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct TextItem {
+  std::string label;
+  std::vector<std::string> names;
+  std::vector<double> values;
+  // The item's attributes as views into names (valid while the item lives).
+  std::vector<NamedAttribute> attributes() const;
+};
+
+// Calls on_sequence for every sequence, in file order.  Throws DataFormatError naming
+// `source_name` and the line.
+void read_crfsuite_text(std::istream& in, const std::string& source_name,
+                        const std::function<void(const std::vector<TextItem>&)>& on_sequence);
+void read_crfsuite_file(const std::filesystem::path& path,
+                        const std::function<void(const std::vector<TextItem>&)>& on_sequence);
+
+// Adds every sequence of the file to a builder (sequence ids "<file>:<n>", each its own group).
+void add_crfsuite_file(DatasetBuilder& builder, const std::filesystem::path& path);
+
+// One item line in the format (escaping names).
+std::string format_crfsuite_item(const std::string& label, const std::vector<NamedAttribute>& attributes);
+
+}  // namespace explica::crf

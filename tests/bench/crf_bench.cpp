@@ -1,0 +1,176 @@
+// CoNLL-2000 chunking with the 19 standard templates, against the anchors of
+// ../shared/anchors/README.md (CRFsuite: 159 iterations, objective 13,139.4, 0.47 CPU s/iteration,
+// 202 MB, chunk F1 93.61, token accuracy 95.97, tagging 0.155 M tokens/s).
+//
+//   build-*/tests/bench/crf_bench [--threads-full N] [--probe-iterations K] [--algorithm lbfgs|newton]
+//                                 [--max-iterations N] [--sentences N] [--model-out PATH]
+//
+// 1. trains to convergence on N threads (default 1), printing progress, CPU seconds (getrusage,
+//    all threads) and wall seconds; 2. re-runs the first K iterations (default 20) on 1 and 2
+//    threads to give per-iteration CPU and wall time and to check the objectives are
+//    bit-identical; 3. tags the test set with the model loaded (Viterbi only, then with string
+//    lookup of every attribute), and scores it with conlleval's chunk F1 and token accuracy;
+//    4. saves and reloads the model, timing the load.  The machine is shared, so wall times are
+//    noisy: compare CPU seconds.
+#include <fmt/core.h>
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "crf/chain_objective.hpp"
+#include "crf/conll2000_chunking.hpp"
+#include "crf/metrics.hpp"
+#include "crf/model_file.hpp"
+#include "crf/trainer.hpp"
+
+using namespace explica::crf;
+
+namespace {
+
+double cpu_seconds() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+         1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+}
+
+double peak_rss_mb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return double(usage.ru_maxrss) / 1024.0;
+}
+
+double wall_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+struct Probe {
+  double cpu_per_iteration = 0, wall_per_iteration = 0;
+  std::vector<double> objectives;
+};
+
+Probe probe(const Dataset& train, const TrainerOptions& base, unsigned threads, int iterations) {
+  TrainerOptions o = base;
+  o.threads = threads;
+  o.max_iterations = iterations;
+  Probe p;
+  o.on_iteration = [&](const TrainingProgress& progress) {
+    p.objectives.push_back(progress.objective);
+    return true;
+  };
+  const double c0 = cpu_seconds(), w0 = wall_seconds();
+  TrainingReport report;
+  Model m = explica::crf::train(train, all_sequences(train), o, nullptr, &report);
+  p.cpu_per_iteration = (cpu_seconds() - c0) / report.iterations;
+  p.wall_per_iteration = (wall_seconds() - w0) / report.iterations;
+  return p;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  unsigned full_threads = 1;
+  int probe_iterations = 20;
+  std::size_t sentences = 0;
+  std::string model_out = "/tmp/crf_bench_conll2000.model";
+  TrainerOptions options;  // CRFsuite defaults: L-BFGS, c2 = 1, m = 6, period 10, delta 1e-5
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string flag = argv[i], value = argv[i + 1];
+    if (flag == "--threads-full") full_threads = static_cast<unsigned>(std::stoul(value));
+    else if (flag == "--probe-iterations") probe_iterations = std::stoi(value);
+    else if (flag == "--sentences") sentences = std::stoul(value);
+    else if (flag == "--model-out") model_out = value;
+    else set_trainer_option(options, flag.substr(2), value);
+  }
+  const std::string dir = std::string(EXPLICA_SHARED_DIR) + "/benchmarks/conll2000/";
+  double c0 = cpu_seconds(), w0 = wall_seconds();
+  Dataset train = read_conll2000_dataset(dir + "train.txt", sentences);
+  fmt::print("read train: {} sentences, {} tokens, {} attributes, {} labels ({:.2f} CPU s)\n", train.sequence_count(),
+             train.item_count(), train.attributes.size(), train.labels.size(), cpu_seconds() - c0);
+
+  // 1. Full training.
+  options.threads = full_threads;
+  options.on_iteration = [&, start = wall_seconds()](const TrainingProgress& p) {
+    if (p.iteration % 10 == 0 || p.iteration < 3)
+      fmt::print("  iter {:4d}  objective {:.4f}  improvement {:.3g}  evaluations {}  {:.1f} s\n", p.iteration,
+                 p.objective, p.improvement, p.evaluations, wall_seconds() - start);
+    std::fflush(stdout);
+    return true;
+  };
+  c0 = cpu_seconds();
+  w0 = wall_seconds();
+  TrainingReport report;
+  Model model = explica::crf::train(train, all_sequences(train), options, nullptr, &report);
+  const double train_cpu = cpu_seconds() - c0, train_wall = wall_seconds() - w0;
+  fmt::print("trained ({}, {} thread(s)): {} features, {} iterations, {} evaluations, stop: {}\n", report.algorithm,
+             full_threads, report.features, report.iterations, report.evaluations, report.stop_reason);
+  fmt::print("  final objective {:.2f}  (CRFsuite 13139.4: {:+.3f} %)\n", report.objective,
+             100.0 * (report.objective - 13139.4) / 13139.4);
+  fmt::print("  train CPU {:.1f} s, wall {:.1f} s, CPU s/iteration {:.3f} (CRFsuite 0.47), CPU s/evaluation {:.3f}\n",
+             train_cpu, train_wall, train_cpu / report.iterations, train_cpu / report.evaluations);
+
+  // 3. Test set.
+  std::vector<std::vector<TextItem>> test;
+  read_conll2000(dir + "test.txt", [&](const std::vector<ConllToken>& s) { test.push_back(conll2000_items(s)); });
+  std::vector<EncodedSequence> encoded(test.size());
+  std::size_t test_tokens = 0;
+  c0 = cpu_seconds();
+  for (std::size_t s = 0; s < test.size(); ++s) {
+    for (const auto& item : test[s]) {
+      const auto attributes = item.attributes();
+      model.encode_item(attributes, encoded[s]);
+    }
+    test_tokens += test[s].size();
+  }
+  const double encode_cpu = cpu_seconds() - c0;
+  TaggingEvaluator evaluator;
+  std::vector<std::uint32_t> labels;
+  std::vector<std::vector<std::uint32_t>> predicted(test.size());
+  c0 = cpu_seconds();
+  for (int repeat = 0; repeat < 5; ++repeat)
+    for (std::size_t s = 0; s < test.size(); ++s) model.tag(encoded[s], predicted[s]);
+  const double tag_cpu = (cpu_seconds() - c0) / 5;
+  for (std::size_t s = 0; s < test.size(); ++s) {
+    std::vector<std::string> gold, guess;
+    for (std::size_t t = 0; t < test[s].size(); ++t) {
+      gold.push_back(test[s][t].label);
+      guess.push_back(model.label_name(predicted[s][t]));
+    }
+    evaluator.add(gold, guess);
+  }
+  const auto& chunks = evaluator.chunks();
+  fmt::print("test: {} sentences, {} tokens\n", test.size(), test_tokens);
+  fmt::print("  chunk F1 {:.2f} (P {:.2f}, R {:.2f}; CRFsuite 93.61, goal >= 93.5)\n", 100 * chunks.f1(),
+             100 * chunks.precision(), 100 * chunks.recall());
+  fmt::print("  token accuracy {:.2f} (CRFsuite 95.97, goal >= 95.9)\n", 100 * evaluator.accuracy());
+  fmt::print("  tagging {:.3f} M tokens/s Viterbi on encoded items, {:.3f} M tokens/s including attribute lookup "
+             "(CRFsuite 0.155, goal >= 0.3)\n",
+             test_tokens / tag_cpu / 1e6, test_tokens / (tag_cpu + encode_cpu) / 1e6);
+
+  // 4. Model file.
+  c0 = cpu_seconds();
+  save_model(model_out, model, report.key_values(options));
+  const double save_cpu = cpu_seconds() - c0;
+  w0 = wall_seconds();
+  Model loaded = load_model(model_out);
+  fmt::print("model file {}: save {:.3f} CPU s, load {:.1f} ms wall, identical weights: {}\n", model_out, save_cpu,
+             1000 * (wall_seconds() - w0), loaded.weights() == model.weights() ? "yes" : "NO");
+  fmt::print("peak RSS after full training and tagging {:.0f} MB (CRFsuite 202, goal <= 250)\n", peak_rss_mb());
+
+  // 2. Per-iteration cost on 1 and 2 threads.
+  if (probe_iterations > 0) {
+    TrainerOptions base = options;
+    base.on_iteration = nullptr;
+    const Probe one = probe(train, base, 1, probe_iterations);
+    const Probe two = probe(train, base, 2, probe_iterations);
+    fmt::print("first {} iterations: 1 thread {:.3f} CPU s/iteration ({:.3f} wall); 2 threads {:.3f} CPU s/iteration, "
+               "{:.3f} wall s/iteration (goals 0.40 CPU, 0.25 wall)\n",
+               probe_iterations, one.cpu_per_iteration, one.wall_per_iteration, two.cpu_per_iteration,
+               two.wall_per_iteration);
+    fmt::print("objectives on 1 and 2 threads bit-identical: {}\n", one.objectives == two.objectives ? "yes" : "NO");
+  }
+  return 0;
+}

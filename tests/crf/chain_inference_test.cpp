@@ -1,0 +1,128 @@
+// Forward-backward, marginals and Viterbi against brute-force enumeration of every label path.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "crf/chain_inference.hpp"
+#include "crf/model.hpp"
+#include "crf_test_support.hpp"
+
+namespace explica::crf {
+namespace {
+
+using testing::all_label_paths;
+using testing::random_dataset;
+using testing::random_model;
+
+double log_sum_exp(const std::vector<double>& v) {
+  double m = -std::numeric_limits<double>::infinity();
+  for (double x : v) m = std::max(m, x);
+  double s = 0;
+  for (double x : v) s += std::exp(x - m);
+  return m + std::log(s);
+}
+
+class BruteForce : public ::testing::TestWithParam<int> {};
+
+TEST_P(BruteForce, PartitionMarginalsAndViterbiMatchEnumeration) {
+  const int seed = GetParam();
+  const Dataset data = random_dataset(seed, 6, 5, 7, 3, /*real_values=*/seed % 2 == 0);
+  const Model model = random_model(data, seed + 100, 1.5);
+  const std::uint32_t L = model.label_count();
+  for (std::size_t s = 0; s < data.sequence_count(); ++s) {
+    const EncodedSequence seq = model.encode(data, s);
+    const std::size_t T = seq.length();
+    const auto paths = all_label_paths(T, L);
+    std::vector<double> scores;
+    for (const auto& y : paths) scores.push_back(model.path_score(seq, y));
+    const double log_z = log_sum_exp(scores);
+    EXPECT_NEAR(model.log_partition(seq), log_z, 1e-9 * std::max(1.0, std::abs(log_z)));
+
+    std::vector<double> brute_marginals(T * L, 0.0);
+    std::size_t best = 0;
+    for (std::size_t p = 0; p < paths.size(); ++p) {
+      const double prob = std::exp(scores[p] - log_z);
+      for (std::size_t t = 0; t < T; ++t) brute_marginals[t * L + paths[p][t]] += prob;
+      if (scores[p] > scores[best]) best = p;
+    }
+    const auto marginals = model.marginals(seq);
+    for (std::size_t k = 0; k < T * L; ++k) EXPECT_NEAR(marginals[k], brute_marginals[k], 1e-10);
+
+    double viterbi_score = 0;
+    const auto decoded = model.tag(seq, &viterbi_score);
+    EXPECT_EQ(decoded, paths[best]);
+    EXPECT_NEAR(viterbi_score, scores[best], 1e-9);
+    EXPECT_NEAR(model.log_probability(seq, decoded), scores[best] - log_z, 1e-9);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(RandomModels, BruteForce, ::testing::Values(1, 2, 3, 4, 5, 6));
+
+TEST(ForwardBackward, PairMarginalsMatchEnumeration) {
+  const Dataset data = random_dataset(11, 3, 4, 5, 3, true);
+  const Model model = random_model(data, 12, 1.0);
+  const std::uint32_t L = model.label_count();
+  for (std::size_t s = 0; s < data.sequence_count(); ++s) {
+    const EncodedSequence seq = model.encode(data, s);
+    const std::size_t T = seq.length();
+    const auto paths = all_label_paths(T, L);
+    std::vector<double> scores;
+    for (const auto& y : paths) scores.push_back(model.path_score(seq, y));
+    const double log_z = log_sum_exp(scores);
+    std::vector<double> brute(L * L, 0.0);
+    for (std::size_t p = 0; p < paths.size(); ++p)
+      for (std::size_t t = 0; t + 1 < T; ++t) brute[paths[p][t] * L + paths[p][t + 1]] += std::exp(scores[p] - log_z);
+
+    Workspace ws;
+    ws.reserve(T, L);
+    compute_state_scores(model.index(), model.weights(), seq.view(), ws.scores);
+    std::vector<double> pair_sums(L * L, 0.0);
+    forward_backward(model.tables(), T, ws, pair_sums);
+    for (std::size_t k = 0; k < L * L; ++k) EXPECT_NEAR(pair_sums[k] * model.tables().transition[k], brute[k], 1e-10);
+  }
+}
+
+TEST(ForwardBackward, StableOnThousandsOfItems) {
+  // One long sequence with large weights: unscaled recursions would overflow after a few
+  // hundred items.
+  DatasetBuilder builder;
+  for (int t = 0; t < 5000; ++t) {
+    std::vector<NamedAttribute> item{{"a" + std::to_string(t % 7), 1.0}, {"b", 3.0}};
+    builder.add_item(item, "y" + std::to_string(t % 4));
+  }
+  const Dataset data = builder.finish();
+  const Model model = random_model(data, 7, 4.0);
+  const EncodedSequence seq = model.encode(data, 0);
+  const double log_z = model.log_partition(seq);
+  EXPECT_TRUE(std::isfinite(log_z));
+  const auto marginals = model.marginals(seq);
+  const std::uint32_t L = model.label_count();
+  for (std::size_t t = 0; t < seq.length(); t += 499) {
+    double sum = 0;
+    for (std::uint32_t j = 0; j < L; ++j) {
+      EXPECT_TRUE(std::isfinite(marginals[t * L + j]));
+      sum += marginals[t * L + j];
+    }
+    EXPECT_NEAR(sum, 1.0, 1e-9);
+  }
+  const auto best = model.tag(seq);
+  const double lp = model.log_probability(seq, best);
+  EXPECT_LE(lp, 0.0);
+  EXPECT_TRUE(std::isfinite(lp));
+}
+
+TEST(Model, UnknownAttributesAreIgnored) {
+  const Dataset data = random_dataset(3, 2, 3, 4, 2, false);
+  const Model model = random_model(data, 4);
+  EncodedSequence with_unknown, without;
+  std::vector<NamedAttribute> item{{"a1", 1.0}, {"never-seen", 1.0}};
+  std::vector<NamedAttribute> clean{{"a1", 1.0}};
+  model.encode_item(item, with_unknown);
+  model.encode_item(clean, without);
+  EXPECT_EQ(model.tag(with_unknown), model.tag(without));
+  EXPECT_EQ(with_unknown.attribute_ids, without.attribute_ids);
+}
+
+}  // namespace
+}  // namespace explica::crf

@@ -1,0 +1,78 @@
+// The training objective: gradient against central finite differences, and bit-identical
+// results for any thread count.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "crf/chain_objective.hpp"
+#include "crf_test_support.hpp"
+
+namespace explica::crf {
+namespace {
+
+using testing::random_dataset;
+using testing::random_weights;
+
+class GradientCheck : public ::testing::TestWithParam<bool> {};
+
+TEST_P(GradientCheck, MatchesFiniteDifferences) {
+  const bool all_pairs = GetParam();
+  const Dataset data = random_dataset(21, 12, 6, 6, 3, /*real_values=*/true);
+  FeatureOptions features;
+  features.all_state_pairs = all_pairs;
+  const FeatureIndex index = build_feature_index(data, all_sequences(data), features);
+  ChainObjective objective(data, all_sequences(data), index, /*c2=*/0.3, /*threads=*/1);
+  std::vector<double> w = random_weights(22, objective.dimension(), 0.5);
+  std::vector<double> g(w.size()), scratch(w.size());
+  objective.evaluate(w, g);
+  for (std::size_t f = 0; f < w.size(); ++f) {
+    const double h = 1e-5;
+    const double saved = w[f];
+    w[f] = saved + h;
+    const double up = objective.evaluate(w, scratch);
+    w[f] = saved - h;
+    const double down = objective.evaluate(w, scratch);
+    w[f] = saved;
+    EXPECT_NEAR(g[f], (up - down) / (2 * h), 1e-5 * std::max(1.0, std::abs(g[f]))) << "feature " << f;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(SeenAndAllPairs, GradientCheck, ::testing::Values(false, true));
+
+TEST(ChainObjective, ValueIsNegativeLogLikelihoodPlusL2) {
+  const Dataset data = random_dataset(5, 4, 4, 5, 3, false);
+  const FeatureIndex index = build_feature_index(data, all_sequences(data), {});
+  std::vector<double> w(index.feature_count(), 0.0);
+  std::vector<double> g(w.size());
+  ChainObjective objective(data, all_sequences(data), index, 2.0, 1);
+  // At w = 0 every path is equally likely: NLL = items * log L.
+  const double f = objective.evaluate(w, g);
+  EXPECT_NEAR(f, double(data.item_count()) * std::log(double(data.labels.size())), 1e-9);
+  // The L2 term is c2 * |w|^2 (CRFsuite's definition).
+  w.assign(w.size(), 0.0);
+  w[0] = 3.0;
+  ChainObjective zero_data(data, {}, index, 2.0, 1);
+  EXPECT_NEAR(zero_data.evaluate(w, g), 2.0 * 9.0, 1e-12);
+  EXPECT_NEAR(g[0], 2 * 2.0 * 3.0, 1e-12);
+}
+
+TEST(ChainObjective, SameBitsForOneToFourThreads) {
+  const Dataset data = random_dataset(8, 40, 7, 9, 4, true);
+  const FeatureIndex index = build_feature_index(data, all_sequences(data), {});
+  const std::vector<double> w = random_weights(9, index.feature_count(), 0.7);
+  std::vector<double> reference_gradient(w.size());
+  ChainObjective one(data, all_sequences(data), index, 1.0, 1);
+  const double reference = one.evaluate(w, reference_gradient);
+  for (unsigned threads : {2u, 3u, 4u}) {
+    ChainObjective many(data, all_sequences(data), index, 1.0, threads);
+    std::vector<double> gradient(w.size());
+    const double value = many.evaluate(w, gradient);
+    EXPECT_EQ(std::memcmp(&value, &reference, sizeof value), 0) << threads << " threads";
+    EXPECT_EQ(std::memcmp(gradient.data(), reference_gradient.data(), gradient.size() * sizeof(double)), 0)
+        << threads << " threads";
+  }
+}
+
+}  // namespace
+}  // namespace explica::crf

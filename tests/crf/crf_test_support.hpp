@@ -1,0 +1,70 @@
+#pragma once
+// Small random CRFs and data sets for the crf tests.
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "crf/dataset.hpp"
+#include "crf/feature_index.hpp"
+#include "crf/model.hpp"
+
+namespace explica::crf::testing {
+
+// `sequences` sequences of lengths 1..max_length over `attributes` attribute names and
+// `labels` labels, items with 1-3 attributes, real values when `real_values`.
+inline Dataset random_dataset(std::uint32_t seed, std::size_t sequences, std::size_t max_length,
+                              std::size_t attributes, std::size_t labels, bool real_values) {
+  std::mt19937 rng(seed);
+  DatasetBuilder builder;
+  std::vector<std::string> names;
+  for (std::size_t a = 0; a < attributes; ++a) names.push_back("a" + std::to_string(a));
+  for (std::size_t s = 0; s < sequences; ++s) {
+    const std::size_t length = 1 + rng() % max_length;
+    for (std::size_t t = 0; t < length; ++t) {
+      std::vector<NamedAttribute> item;
+      const std::size_t k = 1 + rng() % 3;
+      for (std::size_t i = 0; i < k; ++i) {
+        const double v = real_values ? std::uniform_real_distribution<double>(-1.5, 2.0)(rng) : 1.0;
+        item.push_back({names[rng() % attributes], v});
+      }
+      builder.add_item(item, "y" + std::to_string(rng() % labels));
+    }
+    builder.end_sequence({}, "g" + std::to_string(s % 5));
+  }
+  return builder.finish();
+}
+
+inline std::vector<double> random_weights(std::uint32_t seed, std::size_t n, double scale = 1.0) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> normal(0.0, scale);
+  std::vector<double> w(n);
+  for (auto& x : w) x = normal(rng);
+  return w;
+}
+
+// A model over all (attribute, label) pairs of `data`, with random weights.
+inline Model random_model(const Dataset& data, std::uint32_t seed, double scale = 1.0) {
+  FeatureOptions all;
+  all.all_state_pairs = true;
+  FeatureIndex index = build_feature_index(data, all_sequences(data), all);
+  std::vector<double> w = random_weights(seed, index.feature_count(), scale);
+  return Model(data.attributes, data.labels, std::move(index), std::move(w));
+}
+
+// Every label sequence of length T over L labels.
+inline std::vector<std::vector<std::uint32_t>> all_label_paths(std::size_t T, std::uint32_t L) {
+  std::size_t total = 1;
+  for (std::size_t t = 0; t < T; ++t) total *= L;
+  std::vector<std::vector<std::uint32_t>> paths(total, std::vector<std::uint32_t>(T));
+  for (std::size_t index = 0; index < total; ++index) {
+    std::size_t rest = index;
+    for (std::size_t t = T; t-- > 0;) {
+      paths[index][t] = static_cast<std::uint32_t>(rest % L);
+      rest /= L;
+    }
+  }
+  return paths;
+}
+
+}  // namespace explica::crf::testing

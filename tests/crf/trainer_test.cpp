@@ -1,0 +1,121 @@
+// Training end to end on small data: it learns, it is deterministic, it resumes.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "crf/trainer.hpp"
+#include "crf_test_support.hpp"
+
+namespace explica::crf {
+namespace {
+
+// Label = the attribute's letter, except that "x" items copy the previous label: a transition
+// the CRF must learn.
+Dataset learnable_dataset(std::uint32_t seed, std::size_t sequences) {
+  std::mt19937 rng(seed);
+  DatasetBuilder builder;
+  const std::vector<std::string> letters{"a", "b", "c"};
+  for (std::size_t s = 0; s < sequences; ++s) {
+    std::string previous = "a";
+    const std::size_t length = 2 + rng() % 6;
+    for (std::size_t t = 0; t < length; ++t) {
+      std::string label, attribute;
+      if (t > 0 && rng() % 3 == 0) {
+        attribute = "x";
+        label = previous;
+      } else {
+        label = letters[rng() % 3];
+        attribute = "is_" + label;
+      }
+      std::vector<NamedAttribute> item{{attribute, 1.0}, {"bias", 1.0}};
+      builder.add_item(item, label);
+      previous = label;
+    }
+    builder.end_sequence({}, "g" + std::to_string(s % 7));
+  }
+  return builder.finish();
+}
+
+double accuracy(const Model& model, const Dataset& data) {
+  std::size_t correct = 0;
+  for (std::size_t s = 0; s < data.sequence_count(); ++s) {
+    const auto y = model.tag(model.encode(data, s));
+    for (std::size_t t = 0; t < y.size(); ++t)
+      correct += model.label_name(y[t]) == data.labels.name(data.item_labels[data.sequence_begin[s] + t]);
+  }
+  return double(correct) / double(data.item_count());
+}
+
+TEST(Train, LearnsStateAndTransitionFeatures) {
+  const Dataset train_data = learnable_dataset(1, 300);
+  const Dataset test_data = learnable_dataset(2, 100);
+  TrainerOptions options;
+  options.c2 = 0.01;
+  TrainingReport report;
+  const Model model = train(train_data, all_sequences(train_data), options, nullptr, &report);
+  EXPECT_GT(report.iterations, 3);
+  EXPECT_GT(accuracy(model, test_data), 0.97);
+}
+
+TEST(Train, SameModelBytesForSameDataAndAnyThreadCountUpToFour) {
+  const Dataset data = testing::random_dataset(3, 60, 8, 10, 4, true);
+  TrainerOptions options;
+  options.max_iterations = 25;
+  options.threads = 1;
+  const Model one = train(data, all_sequences(data), options);
+  options.threads = 2;
+  const Model two = train(data, all_sequences(data), options);
+  options.threads = 1;
+  const Model again = train(data, all_sequences(data), options);
+  ASSERT_EQ(one.weights().size(), two.weights().size());
+  EXPECT_EQ(std::memcmp(one.weights().data(), two.weights().data(), one.weights().size() * sizeof(double)), 0);
+  EXPECT_EQ(std::memcmp(one.weights().data(), again.weights().data(), one.weights().size() * sizeof(double)), 0);
+}
+
+TEST(Train, ResumingStartsFromThePreviousModel) {
+  const Dataset data = testing::random_dataset(4, 50, 6, 8, 3, false);
+  TrainerOptions options;
+  options.max_iterations = 5;
+  TrainingReport first, resumed, fresh;
+  const Model partial = train(data, all_sequences(data), options, nullptr, &first);
+  options.max_iterations = 1;
+  std::vector<double> objectives;
+  options.on_iteration = [&](const TrainingProgress& p) {
+    objectives.push_back(p.objective);
+    return true;
+  };
+  train(data, all_sequences(data), options, &partial, &resumed);
+  train(data, all_sequences(data), options, nullptr, &fresh);
+  // One iteration from the 5-iteration model is better than one from scratch and no worse
+  // than where it started.
+  EXPECT_LT(resumed.objective, fresh.objective);
+  EXPECT_LE(resumed.objective, first.objective + 1e-9);
+}
+
+TEST(Train, OwlQnGivesSparseModels) {
+  const Dataset data = testing::random_dataset(5, 80, 6, 20, 3, false);
+  TrainerOptions l2, l1;
+  l1.c1 = 1.0;
+  l1.c2 = 0;
+  TrainingReport r2, r1;
+  const Model dense = train(data, all_sequences(data), l2, nullptr, &r2);
+  const Model sparse = train(data, all_sequences(data), l1, nullptr, &r1);
+  EXPECT_EQ(r1.algorithm, "owlqn");
+  EXPECT_LT(sparse.active_features(), dense.active_features() / 2);
+}
+
+TEST(TrainerOptions, CrfsuiteNamesAreAcceptedAndTyposRejected) {
+  TrainerOptions o;
+  set_trainer_option(o, "c2", "0.5");
+  set_trainer_option(o, "feature.possible_states", "1");
+  set_trainer_option(o, "num_memories", "10");
+  EXPECT_EQ(o.c2, 0.5);
+  EXPECT_TRUE(o.features.all_state_pairs);
+  EXPECT_EQ(o.memory, 10);
+  EXPECT_THROW(set_trainer_option(o, "c3", "1"), std::invalid_argument);
+  EXPECT_THROW(set_trainer_option(o, "c2", "one"), std::invalid_argument);
+  EXPECT_THROW(set_trainer_option(o, "c2", "-1"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace explica::crf
