@@ -1,12 +1,30 @@
 #pragma once
-// The stage adapters compiled into the runner, in the order `explica stages` lists them.
+// The stage adapters compiled into the runner, in the order `explica stages` lists them.  Each
+// reads its parameters (refusing unknown ones), opens its endpoints and calls the pure stage.
 #include <vector>
 
+#include "pipelines/progress.hpp"
 #include "pipelines/stage_catalog.hpp"
 
 namespace explica::pipelines {
 
 using StageKindFactory = StageKind (*)();
 std::vector<StageKindFactory> adapter_factories();
+
+StageKind solve_stage_kind();
+StageKind permute_stage_kind();
+StageKind featurize_stage_kind();
+StageKind train_stage_kind();
+StageKind score_stage_kind();
+
+// The output sink of a run, wrapped so that long stages show progress.
+template <class R>
+std::unique_ptr<formats::RecordSink<R>> progress_sink(const StageRun& run, const std::string& label,
+                                                      std::optional<std::uint64_t> expected) {
+  return std::make_unique<ProgressSink<R>>(open_sink<R>(run.output, run.header_parameters), label, expected);
+}
+
+// Record count of a file input, for progress (nullopt for a stream).
+std::optional<std::uint64_t> expected_records(const Endpoint& input);
 
 }  // namespace explica::pipelines

@@ -1,0 +1,31 @@
+#include "pipelines/stage_adapters/adapter_list.hpp"
+#include "stages/permute.hpp"
+
+namespace explica::pipelines {
+
+StageKind permute_stage_kind() {
+  StageKind k;
+  k.name = "permute";
+  k.version = 1;
+  k.summary = "k object-name permutations per labeled plan (within types; labels unchanged; group kept)";
+  k.inputs = {{"plans", "LabeledPlan"}};
+  k.output_type = "LabeledPlan";
+  k.parameters_help = "    per_plan (10): k;  seed (1);  keep_original (true)";
+  k.run = [](StageRun& run) {
+    auto& p = run.parameters;
+    stages::PermuteParameters s;
+    s.per_plan = p.get<std::uint32_t>("per_plan", 10);
+    s.seed = p.get<std::uint64_t>("seed", 1);
+    s.keep_original = p.get<bool>("keep_original", true);
+    p.finish();
+    const Endpoint& in = run.input("plans");
+    auto source = open_source<formats::LabeledPlan>(in);
+    const auto n = expected_records(in);
+    auto sink = progress_sink<formats::LabeledPlan>(
+        run, "permute", n ? std::optional<std::uint64_t>(*n * (s.per_plan + (s.keep_original ? 1 : 0))) : std::nullopt);
+    stages::permute(*source, *sink, s);
+  };
+  return k;
+}
+
+}  // namespace explica::pipelines

@@ -1,0 +1,44 @@
+#include "crf/model_file.hpp"
+#include "formats/record_file_reader.hpp"
+#include "pipelines/stage_adapters/adapter_list.hpp"
+#include "stages/score.hpp"
+#include "stages/train.hpp"
+
+namespace explica::pipelines {
+
+StageKind score_stage_kind() {
+  StageKind k;
+  k.name = "score";
+  k.version = 1;
+  k.summary = "label plans with a CRF model: predicted labels, θ, β, and θ*, β* from the plans' own labels";
+  k.inputs = {{"plans", "LabeledPlan"}, {"model", "CrfModel"}};
+  k.output_type = "Score";
+  k.parameters_help =
+      "    explicability (eq6), predictability (eq7): the measures F_θ, F_β\n"
+      "    (templates and label scheme come from the model file)";
+  k.run = [](StageRun& run) {
+    auto& p = run.parameters;
+    stages::ScoreParameters s;
+    s.explicability = p.get<std::string>("explicability", "eq6");
+    s.predictability = p.get<std::string>("predictability", "eq7");
+    p.finish();
+    const Endpoint& model_in = run.input("model");
+    if (!model_in.is_file()) throw cli::InputError("score reads its model from a file");
+    std::vector<formats::KeyValue> training;
+    const crf::Model model = crf::load_model(model_in.location, &training);
+    try {
+      s.templates = stages::FeatureTemplates::parse(stages::provenance_value(training, "templates", "paper"));
+      s.scheme = stages::parse_label_scheme(stages::provenance_value(training, "label_scheme", "pair"));
+    } catch (const std::invalid_argument& e) {
+      throw cli::InputError(model_in.location + ": " + e.what());
+    }
+    s.model_id = formats::RecordFileReader::read_header_and_footer(model_in.location).second.content_hash;
+    const Endpoint& in = run.input("plans");
+    auto source = open_source<formats::LabeledPlan>(in);
+    auto sink = progress_sink<formats::Score>(run, "score", expected_records(in));
+    stages::score(*source, model, *sink, s);
+  };
+  return k;
+}
+
+}  // namespace explica::pipelines

@@ -1,0 +1,37 @@
+#include "pipelines/stage_adapters/adapter_list.hpp"
+#include "stages/solve.hpp"
+
+namespace explica::pipelines {
+
+StageKind solve_stage_kind() {
+  StageKind k;
+  k.name = "solve";
+  k.version = 1;
+  k.summary = "plan every problem (FF, GBFS or A*), one worker per core, output in input order";
+  k.inputs = {{"problems", "Problem"}};
+  k.output_type = "Plan";
+  k.parameters_help =
+      "    search (ff): ff | gbfs | astar;  heuristic (search's default): ff | add | max | lmcut | blind\n"
+      "    max_expansions (0 = none), max_evaluations (0), time_limit seconds (0; not reproducible), memory_mb (0)\n"
+      "    threads (0 = one per core), public_goal (false): plan for the human's goal G instead of G'";
+  k.run = [](StageRun& run) {
+    auto& p = run.parameters;
+    stages::SolveParameters s;
+    s.search = p.get<std::string>("search", "ff");
+    s.heuristic = p.get<std::string>("heuristic", "");
+    s.limits.max_expansions = p.get<std::uint64_t>("max_expansions", 0);
+    s.limits.max_evaluations = p.get<std::uint64_t>("max_evaluations", 0);
+    s.limits.time_seconds = p.get<double>("time_limit", 0);
+    s.limits.memory_mb = p.get<std::size_t>("memory_mb", 0);
+    s.threads = p.get<unsigned>("threads", 0);
+    s.public_goal = p.get<bool>("public_goal", false);
+    p.finish();
+    const Endpoint& in = run.input("problems");
+    auto source = open_source<formats::Problem>(in);
+    auto sink = progress_sink<formats::Plan>(run, "solve", expected_records(in));
+    stages::solve(*source, *sink, s);
+  };
+  return k;
+}
+
+}  // namespace explica::pipelines

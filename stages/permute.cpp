@@ -1,0 +1,104 @@
+#include "stages/permute.hpp"
+
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "formats/content_hash.hpp"
+#include "planner/pddl/model.hpp"
+#include "planner/pddl/problem_writer.hpp"
+#include "stages/rover/portable_random.hpp"
+
+namespace explica::stages {
+namespace {
+
+using Renaming = std::map<std::string, std::string>;
+
+bool is_name_char(char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_'; }
+
+// Renames whole name tokens inside free text (attribute values such as a layout in JSON).
+std::string rename_tokens(const std::string& text, const Renaming& rename) {
+  std::string out;
+  std::size_t i = 0;
+  while (i < text.size()) {
+    if (!is_name_char(text[i])) {
+      out += text[i++];
+      continue;
+    }
+    std::size_t j = i;
+    while (j < text.size() && is_name_char(text[j])) ++j;
+    const std::string token = text.substr(i, j - i);
+    const auto it = rename.find(token);
+    out += it == rename.end() ? token : it->second;
+    i = j;
+  }
+  return out;
+}
+
+std::uint64_t permutation_count(const std::map<std::string, std::vector<std::string>>& by_type, std::uint64_t cap) {
+  std::uint64_t n = 1;
+  for (const auto& [type, names] : by_type)
+    for (std::uint64_t k = 2; k <= names.size(); ++k) {
+      n *= k;
+      if (n > cap) return cap + 1;
+    }
+  return n;
+}
+
+formats::LabeledPlan renamed_copy(const formats::LabeledPlan& source, const planner::Problem& parsed,
+                                  const Renaming& rename, std::uint32_t index) {
+  formats::LabeledPlan copy = source;
+  formats::Problem& p = copy.plan.problem;
+  const std::string source_id = source.plan.problem.problem_id;
+  p.problem_id = source_id + "~p" + std::to_string(index);
+  if (p.group_id.empty()) p.group_id = source_id;
+  p.problem_pddl = planner::write_problem(parsed, rename);
+  for (auto& atom : p.public_goal) atom = planner::rename_atom_text(atom, rename);
+  for (auto& atom : p.hidden_goal) atom = planner::rename_atom_text(atom, rename);
+  for (auto& kv : p.attributes) kv.value = rename_tokens(kv.value, rename);
+  for (auto& action : copy.plan.actions) action = planner::rename_atom_text(action, rename);
+  const std::string& suffix = source.plan.plan_id.substr(std::min(source.plan.plan_id.size(), source_id.size()));
+  copy.plan.plan_id = p.problem_id + suffix;
+  return copy;
+}
+
+}  // namespace
+
+void permute(formats::RecordSource<formats::LabeledPlan>& plans, formats::RecordSink<formats::LabeledPlan>& out,
+             const PermuteParameters& parameters) {
+  formats::LabeledPlan source;
+  while (plans.next(source)) {
+    const auto& problem = source.plan.problem;
+    planner::Problem parsed;
+    try {
+      const planner::Domain domain = planner::parse_domain(problem.domain_pddl, problem.domain_name + "/domain.pddl");
+      parsed = planner::parse_problem(problem.problem_pddl, problem.problem_id + ".pddl", domain);
+    } catch (const std::exception& e) {
+      throw std::runtime_error("plan " + source.plan.plan_id + ": " + e.what());
+    }
+    std::map<std::string, std::vector<std::string>> by_type;
+    for (const auto& o : parsed.objects) by_type[o.type].push_back(o.name);
+
+    if (parameters.keep_original) out.put(source);
+    const std::uint64_t available = permutation_count(by_type, parameters.per_plan) - 1;  // minus the identity
+    const std::uint64_t wanted = std::min<std::uint64_t>(parameters.per_plan, available);
+    std::mt19937_64 rng(rover::derived_seed(parameters.seed, formats::hash64(source.plan.plan_id)));
+    std::set<Renaming> seen;
+    seen.insert(Renaming{});  // the identity, stored as "nothing renamed"
+    std::uint32_t written = 0;
+    while (written < wanted) {
+      Renaming rename;
+      for (const auto& [type, names] : by_type) {
+        std::vector<std::string> shuffled = names;
+        rover::portable_shuffle(shuffled, rng);
+        for (std::size_t k = 0; k < names.size(); ++k)
+          if (names[k] != shuffled[k]) rename.emplace(names[k], shuffled[k]);
+      }
+      if (!seen.insert(rename).second) continue;
+      out.put(renamed_copy(source, parsed, rename, ++written));
+    }
+  }
+  out.close();
+}
+
+}  // namespace explica::stages

@@ -1,0 +1,86 @@
+#pragma once
+// Observations of a plan for the CRF (paper §IV.A), one item per action a_0 .. a_N.
+//
+// Templates, chosen by name:
+//   action         a=navigate                 the action's name            (paper)
+//   action_args    aa=(navigate l0 l1)        the ground action            (paper)
+//   state          s=(at l1)                  fluent atoms after a_0..a_i  (paper)
+//   added/deleted  add=(at l1) del=(at l0)    what the action changed
+//   lifted         la=(navigate * G) ls=(at G) goals_left=2
+//                  objects named in the public goal G become G, the others *: invariant under
+//                  renaming objects, so a model trained on permuted names generalises
+//   goal_progress  hff=fell|same|rose          h_FF to the public goal G before vs after a_i
+// "paper" = action,action_args,state; "ours" = every template.
+// a_0 is the null START action: its item has a=START and the initial state's features.
+// FF-EXPD featurizes a relaxed-plan suffix with action-only items (action, action_args, and
+// the lifted action when lifted is on), since a relaxed plan has no real states.
+#include <memory>
+#include <string>
+#include <string_view>
+#include <unordered_set>
+#include <vector>
+
+#include "formats/records.hpp"
+#include "planner/heuristics/relaxed_exploration.hpp"
+#include "planner/task.hpp"
+
+namespace explica::stages {
+
+struct FeatureTemplates {
+  bool action = true;
+  bool action_args = true;
+  bool state = true;
+  bool added = false;
+  bool deleted = false;
+  bool lifted = false;
+  bool goal_progress = false;
+
+  // "paper", "ours", or a comma list of template names; throws std::invalid_argument.
+  static FeatureTemplates parse(std::string_view spec);
+  std::string spec() const;  // canonical comma list, stored in FeatureSequence::templates
+};
+
+class PlanStepError : public std::runtime_error {
+ public:
+  PlanStepError(std::size_t step, const std::string& what)
+      : std::runtime_error("step " + std::to_string(step) + ": " + what), step_(step) {}
+  std::size_t step() const { return step_; }
+
+ private:
+  std::size_t step_;
+};
+
+class PlanFeaturizer {
+ public:
+  // `public_goal`: the human's goal G as atoms; the task's own goal is the robot's G'.
+  PlanFeaturizer(const planner::Task& task, const std::vector<std::string>& public_goal, FeatureTemplates templates);
+
+  // Items for a_0 .. a_N.  Throws PlanStepError for an unknown or inapplicable action.
+  std::vector<formats::FeatureItem> featurize(const std::vector<std::string>& actions);
+  std::vector<formats::FeatureItem> featurize(const std::vector<planner::OperatorId>& plan);
+
+  formats::FeatureItem start_item(const planner::State& initial);
+  formats::FeatureItem step_item(const planner::State& before, planner::OperatorId op, const planner::State& after);
+  formats::FeatureItem action_only_item(planner::OperatorId op) const;
+
+  const FeatureTemplates& templates() const { return templates_; }
+  const planner::Goal& public_goal() const { return public_goal_; }
+  std::int64_t public_goal_distance(const planner::State& s);  // h_FF to G
+
+ private:
+  void add_state_features(const planner::State& s, formats::FeatureItem& item);
+  std::string lifted(std::string_view ground_atom) const;
+  void add(formats::FeatureItem& item, std::string name) const;
+
+  const planner::Task& task_;
+  FeatureTemplates templates_;
+  planner::Goal public_goal_;
+  std::unordered_set<std::string> goal_objects_;
+  std::unique_ptr<planner::RelaxedExploration> exploration_;
+  std::int64_t last_distance_ = -1;  // h_FF of the state before the step being featurized
+};
+
+// "(navigate l0 l1)" -> "navigate"
+std::string_view action_name_of(std::string_view ground_action);
+
+}  // namespace explica::stages

@@ -1,0 +1,57 @@
+#include "stages/score.hpp"
+
+#include "stages/featurize.hpp"
+#include "stages/measures/label_measures.hpp"
+#include "stages/task_cache.hpp"
+
+namespace explica::stages {
+
+std::vector<formats::StepLabel> predict_labels(const crf::Model& model, const std::vector<formats::FeatureItem>& items,
+                                               LabelScheme scheme) {
+  crf::EncodedSequence encoded;
+  std::vector<crf::NamedAttribute> named;
+  for (const auto& item : items) {
+    named.clear();
+    for (const auto& a : item.attributes) named.push_back({a.name, a.value});
+    model.encode_item(named, encoded);
+  }
+  const std::vector<std::uint32_t> y = model.tag(encoded);
+  std::vector<formats::StepLabel> labels;
+  labels.reserve(y.size());
+  for (auto id : y) labels.push_back(decode_step_label(model.label_name(id), scheme));
+  return labels;
+}
+
+void score(formats::RecordSource<formats::LabeledPlan>& plans, const crf::Model& model,
+           formats::RecordSink<formats::Score>& out, const ScoreParameters& parameters) {
+  const auto theta = measures::make_explicability_measure(parameters.explicability);
+  const auto beta = measures::make_predictability_measure(parameters.predictability);
+  TaskCache tasks;
+  FeaturizeParameters featurize_parameters{parameters.templates, parameters.scheme};
+  formats::LabeledPlan plan;
+  while (plans.next(plan)) {
+    const auto task = tasks.get(plan.plan.problem);
+    formats::LabeledPlan unlabeled;
+    unlabeled.plan = plan.plan;
+    const formats::FeatureSequence sequence = featurize_plan(unlabeled, *task, featurize_parameters);
+    formats::Score s;
+    s.plan_id = plan.plan.plan_id;
+    s.group_id = plan.plan.problem.group_id.empty() ? plan.plan.problem.problem_id : plan.plan.problem.group_id;
+    for (const auto& kv : plan.plan.problem.attributes)
+      if (kv.key == "candidate_set") s.candidate_set = kv.value;
+    s.model = parameters.model_id;
+    s.predicted = predict_labels(model, sequence.items, parameters.scheme);
+    s.theta = (*theta)(s.predicted);
+    s.beta = (*beta)(s.predicted);
+    if (!plan.labels.empty()) {
+      s.theta_true = (*theta)(plan.labels);
+      s.beta_true = (*beta)(plan.labels);
+    }
+    s.plan_length = plan.plan.actions.size();
+    s.plan_cost = plan.plan.cost;
+    out.put(s);
+  }
+  out.close();
+}
+
+}  // namespace explica::stages
