@@ -9,8 +9,8 @@
 namespace explica::crf {
 namespace {
 
-// Label = the attribute's letter, except that "x" items copy the previous label: a transition
-// the CRF must learn.
+// Label = the attribute's letter, except that an "x" item is labelled X after an "a" and Y
+// otherwise: only the transition weights can tell X from Y.
 Dataset learnable_dataset(std::uint32_t seed, std::size_t sequences) {
   std::mt19937 rng(seed);
   DatasetBuilder builder;
@@ -22,7 +22,7 @@ Dataset learnable_dataset(std::uint32_t seed, std::size_t sequences) {
       std::string label, attribute;
       if (t > 0 && rng() % 3 == 0) {
         attribute = "x";
-        label = previous;
+        label = previous == "a" ? "X" : "Y";
       } else {
         label = letters[rng() % 3];
         attribute = "is_" + label;
@@ -54,6 +54,7 @@ TEST(Train, LearnsStateAndTransitionFeatures) {
   TrainingReport report;
   const Model model = train(train_data, all_sequences(train_data), options, nullptr, &report);
   EXPECT_GT(report.iterations, 3);
+  EXPECT_GT(accuracy(model, train_data), 0.97) << report.iterations << " iterations, stop " << report.stop_reason;
   EXPECT_GT(accuracy(model, test_data), 0.97);
 }
 
