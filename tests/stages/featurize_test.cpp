@@ -1,0 +1,96 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "formats/memory_stream.hpp"
+#include "stages/featurize.hpp"
+#include "stages/task_cache.hpp"
+#include "tests/stages/rover_corpus.hpp"
+
+namespace explica::stages {
+namespace {
+
+bool has(const formats::FeatureItem& item, const std::string& name) {
+  return std::any_of(item.attributes.begin(), item.attributes.end(), [&](const auto& a) { return a.name == name; });
+}
+
+TEST(Featurize, OneItemPerActionStartingWithStart) {
+  auto corpus = test::rover_corpus(3, 11);
+  formats::VectorSource<formats::LabeledPlan> in(corpus);
+  formats::VectorSink<formats::FeatureSequence> out;
+  featurize(in, out, {FeatureTemplates::parse("paper"), LabelScheme::Pair});
+  ASSERT_TRUE(out.closed);
+  ASSERT_EQ(out.records.size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k) {
+    const auto& seq = out.records[k];
+    const auto& plan = corpus[k];
+    ASSERT_EQ(seq.items.size(), plan.plan.actions.size() + 1);
+    EXPECT_EQ(seq.sequence_id, plan.plan.plan_id);
+    EXPECT_EQ(seq.templates, "action,action_args,state");
+    EXPECT_TRUE(has(seq.items[0], "a=START"));
+    EXPECT_EQ(seq.items[0].label.rfind("START>", 0), 0u) << seq.items[0].label;
+    for (std::size_t i = 1; i < seq.items.size(); ++i) {
+      EXPECT_TRUE(has(seq.items[i], "aa=" + plan.plan.actions[i - 1]));
+      EXPECT_EQ(seq.items[i].label, encode_step_label(plan.labels[i], LabelScheme::Pair));
+    }
+  }
+}
+
+TEST(Featurize, StateFeaturesFollowThePrefix) {
+  auto corpus = test::rover_corpus(1, 5);
+  const auto& plan = corpus[0];
+  TaskCache cache;
+  const auto task = cache.get(plan.plan.problem);
+  const auto seq = featurize_plan(plan, *task, {FeatureTemplates::parse("paper"), LabelScheme::Pair});
+  // After a navigate to X, the state holds (at X) and no longer the previous position.
+  for (std::size_t i = 1; i < seq.items.size(); ++i) {
+    const std::string& action = plan.plan.actions[i - 1];
+    if (action.rfind("(navigate ", 0) != 0) continue;
+    const auto from = action.substr(10, action.find(' ', 10) - 10);
+    const auto to = action.substr(action.find(' ', 10) + 1, action.size() - action.find(' ', 10) - 2);
+    EXPECT_TRUE(has(seq.items[i], "s=(at " + to + ")")) << action;
+    EXPECT_FALSE(has(seq.items[i], "s=(at " + from + ")")) << action;
+  }
+}
+
+TEST(Featurize, OursAddsLiftedAndGoalProgress) {
+  auto corpus = test::rover_corpus(1, 7);
+  TaskCache cache;
+  const auto task = cache.get(corpus[0].plan.problem);
+  const auto seq = featurize_plan(corpus[0], *task, {FeatureTemplates::parse("ours"), LabelScheme::Pair});
+  EXPECT_EQ(FeatureTemplates::parse("ours").spec(), "action,action_args,state,added,deleted,lifted,goal_progress");
+  int fell = 0;
+  for (std::size_t i = 1; i < seq.items.size(); ++i) {
+    fell += has(seq.items[i], "hff=fell");
+    const bool one_of = has(seq.items[i], "hff=fell") || has(seq.items[i], "hff=same") || has(seq.items[i], "hff=rose");
+    EXPECT_TRUE(one_of) << "item " << i;
+  }
+  EXPECT_GT(fell, 0);  // an FF plan for G' does bring G nearer somewhere
+  EXPECT_TRUE(has(seq.items.back(), "hff=zero"));  // G' includes G: the plan ends with G reached
+}
+
+TEST(Featurize, MismatchedLabelsAndBadActionsAreErrors) {
+  auto corpus = test::rover_corpus(1, 3);
+  TaskCache cache;
+  const auto task = cache.get(corpus[0].plan.problem);
+  auto short_labels = corpus[0];
+  short_labels.labels.pop_back();
+  EXPECT_THROW(featurize_plan(short_labels, *task, {}), std::runtime_error);
+  auto bad = corpus[0];
+  bad.plan.actions.insert(bad.plan.actions.begin(), bad.plan.actions.back());
+  bad.labels.push_back({});
+  try {
+    featurize_plan(bad, *task, {});
+    FAIL() << "an inapplicable first step was featurized";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("step 1"), std::string::npos) << e.what();
+  }
+}
+
+TEST(FeatureTemplates, UnknownNameIsRefused) {
+  EXPECT_THROW(FeatureTemplates::parse("action,colour"), std::invalid_argument);
+  EXPECT_EQ(FeatureTemplates::parse("state,action").spec(), "action,state");
+}
+
+}  // namespace
+}  // namespace explica::stages
