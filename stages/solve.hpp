@@ -1,0 +1,34 @@
+#pragma once
+// The solve stage: Problem records in, Plan records out, in input order, one worker thread per
+// core.  Plan.plan_id = problem_id + "/" + configuration name ("ff", "gbfs-ff", "astar-lmcut");
+// Plan.status is "solved", "unsolvable" or "limit"; statistics count expansions, evaluations and
+// generated states.  wall_seconds stays 0 unless record_wall_time is set, so that output records
+// are byte-reproducible (use expansion/evaluation limits, not time limits, for reproducible runs).
+// Streams: at most a few records per worker are held at once.
+#include <cstdint>
+#include <string>
+
+#include "formats/record_stream.hpp"
+#include "formats/records.hpp"
+#include "planner/search/search.hpp"
+
+namespace explica::stages {
+
+struct SolveParameters {
+  std::string search = "ff";          // ff | gbfs | astar
+  std::string heuristic;              // "" = the search's default (ff; lmcut for astar)
+  planner::SearchLimits limits;       // per problem
+  unsigned threads = 0;               // 0 = hardware threads
+  bool record_wall_time = false;
+  bool public_goal = false;           // plan for Problem.public_goal (the human's G) instead of the PDDL goal
+};
+
+// Throws std::invalid_argument for a bad configuration and std::runtime_error naming the problem
+// for a PDDL error in a record.
+void solve(formats::RecordSource<formats::Problem>& problems, formats::RecordSink<formats::Plan>& plans,
+           const SolveParameters& parameters);
+
+// Solves one problem record (what each worker runs).
+formats::Plan solve_problem(const formats::Problem& problem, const SolveParameters& parameters);
+
+}  // namespace explica::stages
