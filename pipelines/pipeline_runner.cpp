@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 
 #include "formats/content_hash.hpp"
 #include "formats/dataset_manifest.hpp"
@@ -23,6 +24,7 @@ struct ResolvedStep {
   fs::path output;
   std::string run_id;
   nlohmann::json identity;  // what the run id hashes; also stamped into the output header
+  nlohmann::json parameters;  // as given to the stage (file parameters resolved)
 };
 
 fs::path manifest_path(const PipelineDefinition& p) { return p.output_dir / "manifest.json"; }
@@ -55,6 +57,19 @@ ResolvedStep resolve(const PipelineDefinition& p, const StepDefinition& step) {
   }
   r.identity = {{"stage", r.kind->name}, {"stage_version", r.kind->version}, {"parameters", step.parameters},
                 {"inputs", inputs}};
+  // Parameters naming a file ("labels_file") are inputs too: their content joins the run id, and
+  // the stage gets the path resolved against the pipeline's folder.
+  r.parameters = step.parameters;
+  for (auto& [key, value] : r.parameters.items()) {
+    if (key.size() < 5 || key.compare(key.size() - 5, 5, "_file") != 0 || !value.is_string()) continue;
+    fs::path file = value.get<std::string>();
+    if (file.is_relative()) file = p.source.parent_path() / file;
+    std::ifstream in(file, std::ios::binary);
+    if (!in) throw cli::InputError("step " + step.id + ": cannot read " + key + " " + file.string());
+    const std::string bytes{std::istreambuf_iterator<char>(in), {}};
+    r.identity["files"][key] = formats::content_hash_hex(bytes);
+    value = file.string();
+  }
   if (all_inputs_exist) r.run_id = formats::content_hash_hex(r.identity.dump());
   return r;
 }
@@ -95,7 +110,7 @@ StepStatus status_of(const ResolvedStep& r, const formats::DatasetManifest& m) {
 }
 
 void execute(const PipelineDefinition& p, const ResolvedStep& r, formats::DatasetManifest& manifest) {
-  StageRun run{{}, Endpoint{Endpoint::Kind::File, r.output.string()}, StageParameters(r.kind->name, r.step->parameters), ""};
+  StageRun run{{}, Endpoint{Endpoint::Kind::File, r.output.string()}, StageParameters(r.kind->name, r.parameters), ""};
   for (const auto& [role, path] : r.inputs) run.inputs[role] = Endpoint{Endpoint::Kind::File, path.string()};
   nlohmann::json header = r.identity;
   header["pipeline"] = p.name;

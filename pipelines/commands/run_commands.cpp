@@ -43,7 +43,7 @@ int status(const RunArguments& a) {
     for (const auto& s : pipeline_status(p)) {
       const char* state = s.state == StepState::Fresh ? "fresh" : s.state == StepState::Stale ? "stale"
                         : s.state == StepState::Missing ? "missing" : "blocked";
-      fmt::print("{:<10} {:<8} {}\n", s.id, state, s.reason);
+      fmt::print("{:<24} {:<8} {}\n", s.id, state, s.reason);
       all_fresh = all_fresh && s.state == StepState::Fresh;
     }
   }

@@ -11,7 +11,9 @@ namespace explica::pipelines {
 using StageKindFactory = StageKind (*)();
 std::vector<StageKindFactory> adapter_factories();
 
+StageKind generate_stage_kind();
 StageKind solve_stage_kind();
+StageKind label_stage_kind();
 StageKind permute_stage_kind();
 StageKind featurize_stage_kind();
 StageKind train_stage_kind();
