@@ -6,8 +6,13 @@
 namespace explica::crf {
 
 ChainObjective::ChainObjective(const Dataset& data, std::vector<std::uint32_t> sequences, const FeatureIndex& index,
-                               double c2, unsigned threads)
-    : data_(data), sequences_(std::move(sequences)), index_(index), c2_(c2), threads_(std::max(1u, threads)) {
+                               double c2, unsigned threads, std::vector<std::uint32_t> disabled)
+    : data_(data),
+      sequences_(std::move(sequences)),
+      index_(index),
+      c2_(c2),
+      threads_(std::max(1u, threads)),
+      disabled_(std::move(disabled)) {
   const std::uint32_t L = index_.label_count;
   observed_.assign(index_.feature_count(), 0.0);
   std::size_t longest = 0;
@@ -109,6 +114,7 @@ double ChainObjective::evaluate(std::span<const double> w, std::span<double> gra
     norm2 += w[f] * w[f];
     gradient[f] += 2.0 * c2_ * w[f] - observed_[f];
   }
+  for (const auto f : disabled_) gradient[f] = 0;
   return log_z - observed_score + c2_ * norm2;
 }
 

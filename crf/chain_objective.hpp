@@ -20,8 +20,10 @@ namespace explica::crf {
 
 class ChainObjective {
  public:
+  // `disabled` (crf/feature_index.hpp disabled_features) get a zero gradient, so an optimiser
+  // started with them at 0 keeps them there.
   ChainObjective(const Dataset& data, std::vector<std::uint32_t> sequences, const FeatureIndex& index, double c2,
-                 unsigned threads);
+                 unsigned threads, std::vector<std::uint32_t> disabled = {});
   std::size_t dimension() const { return index_.feature_count(); }
   // Returns f(w) and writes its gradient.
   double evaluate(std::span<const double> w, std::span<double> gradient);
@@ -33,6 +35,7 @@ class ChainObjective {
   unsigned threads() const { return threads_; }
   // Observed feature counts (the empirical expectation), fixed for the data.
   const std::vector<double>& observed() const { return observed_; }
+  const std::vector<std::uint32_t>& disabled() const { return disabled_; }
 
  private:
   struct Block {
@@ -48,6 +51,7 @@ class ChainObjective {
   double c2_;
   unsigned threads_;
   std::vector<double> observed_;
+  std::vector<std::uint32_t> disabled_;
   std::vector<Block> blocks_;
   std::vector<Workspace> workspaces_;
 };

@@ -13,6 +13,24 @@ std::int64_t FeatureIndex::state_feature(std::uint32_t attribute, std::uint32_t 
   return it - feature_label.begin();
 }
 
+std::vector<std::uint32_t> disabled_features(const Dataset& data, std::span<const std::uint32_t> sequences,
+                                             const FeatureIndex& index, const FeatureOptions& options) {
+  std::vector<std::uint32_t> disabled;
+  const std::uint32_t L = index.label_count;
+  if (!options.all_transitions) {
+    std::vector<char> seen(std::size_t{L} * L, 0);
+    for (const auto s : sequences)
+      for (auto i = data.sequence_begin[s] + 1; i < data.sequence_begin[s + 1]; ++i)
+        seen[std::size_t{data.item_labels[i - 1]} * L + data.item_labels[i]] = 1;
+    for (std::size_t k = 0; k < seen.size(); ++k)
+      if (!seen[k]) disabled.push_back(static_cast<std::uint32_t>(index.transition_offset() + k));
+  }
+  if (!options.start_end_transitions)
+    for (std::size_t k = index.start_offset(); k < index.feature_count(); ++k)
+      disabled.push_back(static_cast<std::uint32_t>(k));
+  return disabled;
+}
+
 FeatureIndex build_feature_index(const Dataset& data, std::span<const std::uint32_t> sequences,
                                  const FeatureOptions& options) {
   FeatureIndex index;

@@ -22,6 +22,11 @@ struct FeatureOptions {
   // CRFsuite's feature.possible_states: every (attribute, label) pair rather than only the pairs
   // seen in the training data (its default, and ours).
   bool all_state_pairs = false;
+  // START -> label and label -> END transition features (CRFsuite has none).
+  bool start_end_transitions = true;
+  // Every label -> label transition; false: only transitions seen in training, CRFsuite's
+  // default (feature.possible_transitions=0).
+  bool all_transitions = true;
 };
 
 struct FeatureIndex {
@@ -38,6 +43,11 @@ struct FeatureIndex {
   // The state feature of (attribute, label), or -1 when there is none.
   std::int64_t state_feature(std::uint32_t attribute, std::uint32_t label) const;
 };
+
+// Weight ids that `options` switch off (unseen transitions, START/END): training keeps them at
+// 0, so they exist in the layout but contribute nothing.  Ascending.
+std::vector<std::uint32_t> disabled_features(const Dataset& data, std::span<const std::uint32_t> sequences,
+                                             const FeatureIndex& index, const FeatureOptions& options);
 
 // Features over the attributes and labels of `data`, from the items of `sequences` only (the
 // training part when cross-validating).  Deterministic: same data, same index.

@@ -67,6 +67,8 @@ std::vector<formats::KeyValue> TrainingReport::key_values(const TrainerOptions& 
           {"epsilon", fmt::format("{}", o.epsilon)},
           {"max_iterations", fmt::format("{}", o.max_iterations)},
           {"feature.possible_states", o.features.all_state_pairs ? "1" : "0"},
+          {"feature.possible_transitions", o.features.all_transitions ? "1" : "0"},
+          {"feature.start_end", o.features.start_end_transitions ? "1" : "0"},
           {"sequences", fmt::format("{}", sequences)},
           {"items", fmt::format("{}", items)},
           {"features", fmt::format("{}", features)},
@@ -82,10 +84,13 @@ Model train(const Dataset& data, std::span<const std::uint32_t> sequences, const
   if (data.labels.size() == 0) throw std::invalid_argument("cannot train a CRF without labeled items");
   FeatureIndex index = build_feature_index(data, sequences, options.features);
   std::vector<double> w = initial_weights(data, index, initial);
+  std::vector<std::uint32_t> disabled = disabled_features(data, sequences, index, options.features);
+  for (const auto f : disabled) w[f] = 0;
+  const std::size_t disabled_count = disabled.size();
   ChainObjective objective(data, std::vector<std::uint32_t>(sequences.begin(), sequences.end()), index, options.c2,
-                           options.threads);
+                           options.threads, std::move(disabled));
   TrainingReport local;
-  local.features = index.feature_count();
+  local.features = index.feature_count() - disabled_count;
   local.sequences = sequences.size();
   for (const auto s : sequences) local.items += data.sequence_length(s);
   auto progress = [&](const IterationInfo& info) {
@@ -145,6 +150,8 @@ void set_trainer_option(TrainerOptions& o, const std::string& name, const std::s
   else if (name == "epsilon") o.epsilon = parse_number<double>(name, value);
   else if (name == "max_linesearch") o.max_line_search = parse_number<int>(name, value);
   else if (name == "feature.possible_states") o.features.all_state_pairs = parse_number<int>(name, value) != 0;
+  else if (name == "feature.possible_transitions") o.features.all_transitions = parse_number<int>(name, value) != 0;
+  else if (name == "feature.start_end") o.features.start_end_transitions = parse_number<int>(name, value) != 0;
   else if (name == "algorithm") {
     if (value == "lbfgs") o.algorithm = Algorithm::lbfgs;
     else if (value == "newton") o.algorithm = Algorithm::newton;
@@ -152,7 +159,7 @@ void set_trainer_option(TrainerOptions& o, const std::string& name, const std::s
   } else {
     throw std::invalid_argument("unknown trainer option '" + name +
                                 "' (known: c1 c2 num_memories max_iterations period delta epsilon max_linesearch "
-                                "feature.possible_states algorithm)");
+                                "feature.possible_states feature.possible_transitions feature.start_end algorithm)");
   }
   if (o.c1 < 0 || o.c2 < 0) throw std::invalid_argument("c1 and c2 must be >= 0");
   if (o.memory < 1 || o.period < 1 || o.max_line_search < 1 || o.max_iterations < 0)

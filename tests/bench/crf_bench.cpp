@@ -105,10 +105,12 @@ int main(int argc, char** argv) {
   TrainingReport report;
   Model model = explica::crf::train(train, all_sequences(train), options, nullptr, &report);
   const double train_cpu = cpu_seconds() - c0, train_wall = wall_seconds() - w0;
+  const double training_rss = peak_rss_mb();
   fmt::print("trained ({}, {} thread(s)): {} features, {} iterations, {} evaluations, stop: {}\n", report.algorithm,
              full_threads, report.features, report.iterations, report.evaluations, report.stop_reason);
   fmt::print("  final objective {:.2f}  (CRFsuite 13139.4: {:+.3f} %)\n", report.objective,
              100.0 * (report.objective - 13139.4) / 13139.4);
+  fmt::print("  peak RSS after reading the data and training {:.0f} MB (CRFsuite 202, goal <= 250)\n", training_rss);
   fmt::print("  train CPU {:.1f} s, wall {:.1f} s, CPU s/iteration {:.3f} (CRFsuite 0.47), CPU s/evaluation {:.3f}\n",
              train_cpu, train_wall, train_cpu / report.iterations, train_cpu / report.evaluations);
 
@@ -158,7 +160,7 @@ int main(int argc, char** argv) {
   Model loaded = load_model(model_out);
   fmt::print("model file {}: save {:.3f} CPU s, load {:.1f} ms wall, identical weights: {}\n", model_out, save_cpu,
              1000 * (wall_seconds() - w0), loaded.weights() == model.weights() ? "yes" : "NO");
-  fmt::print("peak RSS after full training and tagging {:.0f} MB (CRFsuite 202, goal <= 250)\n", peak_rss_mb());
+  fmt::print("peak RSS with the test set, a saved and a reloaded model also in memory {:.0f} MB\n", peak_rss_mb());
 
   // 2. Per-iteration cost on 1 and 2 threads.
   if (probe_iterations > 0) {

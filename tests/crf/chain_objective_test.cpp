@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "crf/chain_objective.hpp"
+#include "crf/feature_index.hpp"
 #include "crf_test_support.hpp"
 
 namespace explica::crf {
@@ -72,6 +73,26 @@ TEST(ChainObjective, SameBitsForOneToFourThreads) {
     EXPECT_EQ(std::memcmp(gradient.data(), reference_gradient.data(), gradient.size() * sizeof(double)), 0)
         << threads << " threads";
   }
+}
+
+}  // namespace
+}  // namespace explica::crf
+
+namespace explica::crf {
+namespace {
+
+TEST(ChainObjective, DisabledFeaturesGetNoGradient) {
+  const Dataset data = testing::random_dataset(12, 10, 5, 6, 4, false);
+  FeatureOptions crfsuite_like;
+  crfsuite_like.all_transitions = false;
+  crfsuite_like.start_end_transitions = false;
+  const FeatureIndex index = build_feature_index(data, all_sequences(data), crfsuite_like);
+  const auto disabled = disabled_features(data, all_sequences(data), index, crfsuite_like);
+  EXPECT_GE(disabled.size(), 2u * index.label_count);
+  ChainObjective objective(data, all_sequences(data), index, 1.0, 1, disabled);
+  std::vector<double> w(index.feature_count(), 0.0), g(w.size());
+  objective.evaluate(w, g);
+  for (const auto f : disabled) EXPECT_EQ(g[f], 0.0) << f;
 }
 
 }  // namespace

@@ -213,6 +213,19 @@ TEST_F(DdsCommands, KilledSenderMakesTheReceiverFailAndLeaveNoFile) {
     EXPECT_EQ(entry.path().string().find("partial"), std::string::npos) << "left behind: " << entry.path();
 }
 
+TEST_F(DdsCommands, KilledReceiverMakesTheSenderFail) {
+  const fs::path source = write_file<formats::Problem>("problems.rec", 4000, make_problem);
+  ExplicaProcess receiver(receive_args("deaf", dir_ / "deaf.rec"), dir_ / "receiver");
+  auto arguments = send_args(source, "deaf");
+  arguments.insert(arguments.end(), {"--max-rate", "1000"});
+  ExplicaProcess sender(arguments, dir_ / "sender");
+  ASSERT_TRUE(sender.wait_for_stderr("publishing", std::chrono::seconds(20))) << sender.errors();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  receiver.kill_hard();
+  EXPECT_EQ(sender.wait(std::chrono::seconds(15)), 2) << sender.errors();
+  EXPECT_NE(sender.errors().find("a reader vanished"), std::string::npos) << sender.errors();
+}
+
 TEST_F(DdsCommands, SenderWithoutReceiverFailsAfterItsTimeout) {
   const fs::path source = write_file<formats::Problem>("problems.rec", 10, make_problem);
   auto arguments = send_args(source, "nobody");

@@ -234,7 +234,7 @@ TEST(RoverGenerator, PortableDrawsGiveFixedNumbers) {
   std::vector<std::uint64_t> draws;
   for (int k = 0; k < 8; ++k) draws.push_back(uniform_below(rng, 10));
   EXPECT_EQ(draws, (std::vector<std::uint64_t>{6, 4, 0, 2, 1, 8, 6, 4}));
-  EXPECT_EQ(layout_to_json(RoverProblemGenerator({}, 1).layout(0)), R"({"width":4,"height":4,"rover":12,"resources":[11,9,4],"storage":[15,3,8],"observations":[0,1,6],"hidden":[7,2,14]})");
+  EXPECT_EQ(layout_to_json(RoverProblemGenerator({}, 1).layout(0)), R"({"width":4,"height":4,"rover":12,"resources":[11,9,4],"storage":[15,3,8],"observations":[0,1,6],"hidden":[7,2,14],"cell_names":["l0","l1","l2","l3","l4","l5","l6","l7","l8","l9","l10","l11","l12","l13","l14","l15"]})");
 }
 
 TEST(RoverGenerator, VariantsShareThePublicLayout) {
