@@ -7,6 +7,8 @@ add_library(explica_pipelines STATIC
   stage_catalog.cpp
   pipeline_definition.cpp
   pipeline_runner.cpp
+  reports.cpp
+  report_prediction.cpp
   dds_endpoints.cpp
   ${EXPLICA_ADAPTER_SOURCES}
 )

@@ -7,6 +7,7 @@
 #include "formats/records.hpp"
 #include "pipelines/dds/dds_record_stream.hpp"
 #include "pipelines/endpoint.hpp"
+#include "stages/select.hpp"
 
 namespace explica::pipelines {
 namespace {
@@ -64,5 +65,6 @@ EXPLICA_DDS_ENDPOINTS(formats::Plan)
 EXPLICA_DDS_ENDPOINTS(formats::LabeledPlan)
 EXPLICA_DDS_ENDPOINTS(formats::FeatureSequence)
 EXPLICA_DDS_ENDPOINTS(formats::Score)
+EXPLICA_DDS_ENDPOINTS(stages::Selection)
 
 }  // namespace explica::pipelines

@@ -2,6 +2,8 @@
 
 #include <toml++/toml.h>
 
+#include <functional>
+
 #include "pipelines/command_registry.hpp"
 #include "pipelines/stage_catalog.hpp"
 
@@ -33,6 +35,88 @@ nlohmann::json to_json(const toml::node& node) {
 std::string where(const std::filesystem::path& file, const toml::node& node) {
   const auto& s = node.source().begin;
   return file.string() + ":" + std::to_string(s.line) + ":" + std::to_string(s.column);
+}
+
+// `foreach = { level = [1, 2], templates = ["paper", "ours"] }` makes one step per combination,
+// with "{level}" and "{templates}" replaced in every string of the step; a string that is just
+// "{level}" takes the value itself (so numbers stay numbers).
+std::vector<nlohmann::json> expand_foreach(const nlohmann::json& step, const std::string& location) {
+  if (!step.contains("foreach")) return {step};
+  const nlohmann::json& loops = step["foreach"];
+  if (!loops.is_object() || loops.empty()) throw cli::InputError(location + ": foreach must be a table of arrays");
+  std::vector<nlohmann::json> combos{nlohmann::json::object()};
+  for (const auto& [name, values] : loops.items()) {
+    if (!values.is_array() || values.empty()) throw cli::InputError(location + ": foreach." + name + " must be a non-empty array");
+    std::vector<nlohmann::json> next;
+    for (const auto& combo : combos)
+      for (const auto& value : values) {
+        nlohmann::json c = combo;
+        c[name] = value;
+        next.push_back(c);
+      }
+    combos = std::move(next);
+  }
+  std::vector<nlohmann::json> out;
+  for (const auto& combo : combos) {
+    std::function<nlohmann::json(const nlohmann::json&)> substitute = [&](const nlohmann::json& j) -> nlohmann::json {
+      if (j.is_string()) {
+        std::string text = j.get<std::string>();
+        for (const auto& [name, value] : combo.items()) {
+          const std::string placeholder = "{" + name + "}";
+          if (text == placeholder) return value;
+          const std::string replacement = value.is_string() ? value.get<std::string>() : value.dump();
+          for (auto pos = text.find(placeholder); pos != std::string::npos; pos = text.find(placeholder, pos + replacement.size()))
+            text.replace(pos, placeholder.size(), replacement);
+        }
+        return text;
+      }
+      if (j.is_object()) {
+        nlohmann::json o = nlohmann::json::object();
+        for (const auto& [k, v] : j.items()) o[substitute(k).get<std::string>()] = substitute(v);
+        return o;
+      }
+      if (j.is_array()) {
+        nlohmann::json a = nlohmann::json::array();
+        for (const auto& v : j) a.push_back(substitute(v));
+        return a;
+      }
+      return j;
+    };
+    nlohmann::json expanded = step;
+    expanded.erase("foreach");
+    out.push_back(substitute(expanded));
+  }
+  return out;
+}
+
+StepDefinition step_from_json(const PipelineDefinition& p, const nlohmann::json& j, const std::string& location) {
+  StepDefinition step;
+  step.id = j.value("id", "");
+  step.stage = j.value("stage", "");
+  if (step.id.empty() || step.stage.empty()) throw cli::InputError(location + ": a step needs id and stage");
+  if (p.find(step.id)) throw cli::InputError(location + ": step id '" + step.id + "' used twice");
+  const StageKind* kind = find_stage_kind(step.stage);
+  if (!kind) throw cli::InputError(location + ": unknown stage '" + step.stage + "' (explica stages lists them)");
+  step.output = j.value("output", step.id + ".rec");
+  step.parameters = j.value("parameters", nlohmann::json::object());
+  const nlohmann::json inputs = j.value("inputs", nlohmann::json::object());
+  for (const auto& [role, value] : inputs.items()) {
+    if (!value.is_string()) throw cli::InputError(location + ": input '" + role + "' must be a string");
+    const std::string text = value.get<std::string>();
+    if (text.rfind("file:", 0) != 0 && !p.find(text))
+      throw cli::InputError(location + ": step " + step.id + ": input '" + role + "' names step '" + text +
+                            "', which is not an earlier step");
+    step.inputs.emplace(role, text);
+  }
+  for (const auto& role : kind->inputs)
+    if (!role.optional && !step.inputs.count(role.role))
+      throw cli::InputError(location + ": step " + step.id + ": stage " + kind->name + " needs input '" + role.role + "'");
+  for (const auto& [role, source] : step.inputs) {
+    bool known = false;
+    for (const auto& r : kind->inputs) known = known || r.role == role;
+    if (!known) throw cli::InputError(location + ": step " + step.id + ": stage " + kind->name + " has no input '" + role + "'");
+  }
+  return step;
 }
 
 }  // namespace
@@ -72,37 +156,28 @@ PipelineDefinition load_pipeline(const std::filesystem::path& path) {
   const auto* steps = table["steps"].as_array();
   if (!steps || steps->empty()) throw cli::InputError(path.string() + ": a pipeline needs [[steps]]");
   for (const auto& node : *steps) {
-    const auto* t = node.as_table();
-    if (!t) throw cli::InputError(where(path, node) + ": each [[steps]] entry is a table");
-    StepDefinition step;
-    step.id = (*t)["id"].value_or(std::string{});
-    step.stage = (*t)["stage"].value_or(std::string{});
-    if (step.id.empty() || step.stage.empty()) throw cli::InputError(where(path, node) + ": a step needs id and stage");
-    if (p.find(step.id)) throw cli::InputError(where(path, node) + ": step id '" + step.id + "' used twice");
-    const StageKind* kind = find_stage_kind(step.stage);
-    if (!kind) throw cli::InputError(where(path, node) + ": unknown stage '" + step.stage + "' (explica stages lists them)");
-    step.output = (*t)["output"].value_or(step.id + ".rec");
-    if (const auto* params = (*t)["parameters"].as_table()) step.parameters = to_json(*params);
-    else step.parameters = nlohmann::json::object();
-    if (const auto* inputs = (*t)["inputs"].as_table()) {
-      for (const auto& [role, value] : *inputs) {
-        const auto text = value.value<std::string>();
-        if (!text) throw cli::InputError(where(path, value) + ": input '" + std::string(role.str()) + "' must be a string");
-        if (text->rfind("file:", 0) != 0 && !p.find(*text))
-          throw cli::InputError(where(path, value) + ": input '" + std::string(role.str()) + "' names step '" + *text +
-                                "', which is not an earlier step");
-        step.inputs.emplace(std::string(role.str()), *text);
+    if (!node.as_table()) throw cli::InputError(where(path, node) + ": each [[steps]] entry is a table");
+    for (const auto& expanded : expand_foreach(to_json(node), where(path, node)))
+      p.steps.push_back(step_from_json(p, expanded, where(path, node)));
+  }
+  if (const auto* reports = table["reports"].as_array()) {
+    for (const auto& node : *reports) {
+      if (!node.as_table()) throw cli::InputError(where(path, node) + ": each [[reports]] entry is a table");
+      const nlohmann::json j = to_json(node);
+      ReportDefinition r;
+      r.id = j.value("id", "");
+      r.kind = j.value("kind", "");
+      r.title = j.value("title", r.id);
+      if (r.id.empty() || r.kind.empty()) throw cli::InputError(where(path, node) + ": a report needs id and kind");
+      const nlohmann::json inputs = j.value("inputs", nlohmann::json::object());
+      for (const auto& [label, source] : inputs.items()) {
+        if (!source.is_string() || !p.find(source.get<std::string>()))
+          throw cli::InputError(where(path, node) + ": report input '" + label + "' must name a step");
+        r.inputs.emplace_back(label, source.get<std::string>());
       }
+      r.options = j.value("options", nlohmann::json::object());
+      p.reports.push_back(std::move(r));
     }
-    for (const auto& role : kind->inputs)
-      if (!role.optional && !step.inputs.count(role.role))
-        throw cli::InputError(where(path, node) + ": stage " + kind->name + " needs input '" + role.role + "'");
-    for (const auto& [role, source] : step.inputs) {
-      bool known = false;
-      for (const auto& r : kind->inputs) known = known || r.role == role;
-      if (!known) throw cli::InputError(where(path, node) + ": stage " + kind->name + " has no input '" + role + "'");
-    }
-    p.steps.push_back(std::move(step));
   }
   return p;
 }

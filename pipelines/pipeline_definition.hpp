@@ -13,6 +13,14 @@
 //   id = "plans"
 //   stage = "solve"
 //   inputs = { problems = "problems" }     # role = step id, or "file:PATH" (relative to the .toml)
+//   [[steps]]                              # one step per value: plans_1, plans_2, ...
+//   id = "plans_{level}"
+//   foreach = { level = [1, 2] }
+//   ...
+//   [[reports]]
+//   id = "fig3"
+//   kind = "prediction_ratio"
+//   inputs = { "1" = "scores_1", "2" = "scores_2" }
 #include <filesystem>
 #include <map>
 #include <string>
@@ -30,12 +38,22 @@ struct StepDefinition {
   nlohmann::json parameters;                  // canonical (sorted keys)
 };
 
+// A report drawn after the steps ran (pipelines/reports.hpp): tables, plots and a page.
+struct ReportDefinition {
+  std::string id;
+  std::string kind;   // prediction_ratio, selection, synthesis, plan_cost, blocks, summary
+  std::string title;
+  std::vector<std::pair<std::string, std::string>> inputs;  // label (e.g. the level) -> step id
+  nlohmann::json options;
+};
+
 struct PipelineDefinition {
   std::string name;
   std::string description;
   std::filesystem::path source;  // the .toml it came from
   std::filesystem::path output_dir;
   std::vector<StepDefinition> steps;
+  std::vector<ReportDefinition> reports;
 
   const StepDefinition* find(const std::string& id) const;
 };

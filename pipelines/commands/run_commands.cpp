@@ -3,6 +3,7 @@
 
 #include "pipelines/command_registry.hpp"
 #include "pipelines/pipeline_runner.hpp"
+#include "pipelines/reports.hpp"
 #include "pipelines/stage_catalog.hpp"
 
 namespace explica::cli {
@@ -31,6 +32,7 @@ int run(const RunArguments& a) {
     const PipelineDefinition p = load(name, a);
     fmt::print(stderr, "pipeline {}: {} steps, output in {}\n", p.name, p.steps.size(), p.output_dir.string());
     const int ran = run_pipeline(p, RunOptions{a.force, a.only, a.dry_run});
+    if (!a.dry_run && a.only.empty()) write_reports(p);
     fmt::print(stderr, "pipeline {}: {} of {} steps ran, the rest were up to date\n", p.name, ran, p.steps.size());
   }
   return kExitOk;

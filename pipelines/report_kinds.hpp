@@ -1,0 +1,26 @@
+#pragma once
+// One function per report kind; each returns its Markdown section and writes its CSV and plots.
+#include <filesystem>
+#include <string>
+
+#include "pipelines/pipeline_definition.hpp"
+
+namespace explica::pipelines {
+
+struct ReportContext {
+  const PipelineDefinition& pipeline;
+  const ReportDefinition& report;
+  std::filesystem::path directory;  // out/NAME/report
+
+  std::filesystem::path input_path(const std::string& step_id) const;
+  void write_csv(const std::string& name, const std::string& text) const;
+  // Draws `name`.png and `name`.svg with gnuplot; returns the Markdown that shows it.
+  std::string plot(const std::string& name, const std::string& gnuplot_body) const;
+};
+
+// Per input: plans, mean predicted and ground-truth θ and β, plan length.
+std::string write_summary_report(const ReportContext& context);
+// Fig. 3: θ_CRF/θ* and β_CRF/β* per level (inputs "SERIES/LEVEL" or "LEVEL").
+std::string write_prediction_ratio_report(const ReportContext& context);
+
+}  // namespace explica::pipelines

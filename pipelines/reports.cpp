@@ -1,0 +1,82 @@
+#include "pipelines/reports.hpp"
+
+#include <fmt/core.h>
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <sstream>
+
+#include "formats/record_file_stream.hpp"
+#include "formats/records.hpp"
+#include "pipelines/command_registry.hpp"
+#include "pipelines/report_kinds.hpp"
+
+namespace explica::pipelines {
+namespace fs = std::filesystem;
+
+namespace {
+
+using ReportWriter = std::function<std::string(const ReportContext&)>;
+
+const std::map<std::string, ReportWriter>& report_kinds() {
+  static const std::map<std::string, ReportWriter> kinds = {
+      {"summary", write_summary_report},
+      {"prediction_ratio", write_prediction_ratio_report},
+  };
+  return kinds;
+}
+
+}  // namespace
+
+fs::path ReportContext::input_path(const std::string& step_id) const {
+  const StepDefinition* step = pipeline.find(step_id);
+  if (!step) throw cli::InputError("report " + report.id + ": no step " + step_id);
+  return pipeline.output_dir / step->output;
+}
+
+void ReportContext::write_csv(const std::string& name, const std::string& text) const {
+  std::ofstream(directory / name) << text;
+}
+
+std::string ReportContext::plot(const std::string& name, const std::string& gnuplot_body) const {
+  const std::string script_path = (directory / (name + ".gp")).string();
+  std::ofstream script(script_path);
+  script << "set datafile separator ','\nset key outside right top\nset grid\n"
+         << "set terminal pngcairo size 900,540 font 'sans,11'\nset output '" << (directory / (name + ".png")).string()
+         << "'\n" << gnuplot_body << "\nset terminal svg size 900,540 font 'sans,11'\nset output '"
+         << (directory / (name + ".svg")).string() << "'\nreplot\n";
+  script.close();
+  const std::string command = "gnuplot " + script_path + " 2>" + (directory / (name + ".gnuplot.log")).string();
+  if (std::system(("command -v gnuplot >/dev/null 2>&1 && " + command).c_str()) != 0) {
+    fmt::print(stderr, "[{}] no plot: gnuplot missing or failed (see {}.gnuplot.log)\n", report.id, name);
+    return "_(plot not drawn: gnuplot is missing or failed)_\n";
+  }
+  return fmt::format("![{0}](report/{1}.png)  ([SVG](report/{1}.svg))\n", report.title, name);
+}
+
+fs::path write_reports(const PipelineDefinition& pipeline) {
+  const fs::path page = pipeline.output_dir / "report.md";
+  if (pipeline.reports.empty()) return {};
+  const fs::path directory = pipeline.output_dir / "report";
+  fs::create_directories(directory);
+  std::ostringstream md;
+  md << "# " << pipeline.name << "\n\n" << pipeline.description << "\n\n"
+     << "Made by `explica run " << pipeline.source.string() << "`; every table below is a CSV in `report/`.\n\n";
+  for (const auto& report : pipeline.reports) {
+    const auto it = report_kinds().find(report.kind);
+    if (it == report_kinds().end()) throw cli::InputError("report " + report.id + ": unknown kind '" + report.kind + "'");
+    fmt::print(stderr, "[report {}] {}\n", report.id, report.title);
+    md << "## " << report.title << "\n\n" << it->second(ReportContext{pipeline, report, directory}) << "\n";
+  }
+  const std::string temporary = page.string() + ".tmp";
+  std::ofstream(temporary) << md.str();
+  fs::rename(temporary, page);
+  fmt::print(stderr, "report: {}\n", page.string());
+  return page;
+}
+
+}  // namespace explica::pipelines
