@@ -23,7 +23,9 @@ SearchResult solve_task(const Task& task, const PlannerConfig& config) {
     own_goal.goal.reset();
     return solve_task(task.with_goal(*config.goal), own_goal);
   }
-  auto evaluator = make_evaluator(h, task);
+  auto evaluator = config.search == "ff" && h == "ff" && task.unit_cost()
+                       ? std::make_unique<FfEvaluator>(task, std::nullopt, FfEvaluator::Extraction::layered)
+                       : make_evaluator(h, task);
   if (config.search == "ff") {
     EhcOptions o;
     o.limits = config.limits;

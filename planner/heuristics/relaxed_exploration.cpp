@@ -25,9 +25,9 @@ RelaxedExploration::RelaxedExploration(const Task& task)
   }
 }
 
-void RelaxedExploration::trigger(OperatorId o, std::int64_t precondition_cost) {
+void RelaxedExploration::trigger(OperatorId o, std::int64_t precondition_cost, bool unit_cost) {
   const Operator& op = task_.op(o);
-  const std::int64_t cost = precondition_cost + op.cost;
+  const std::int64_t cost = precondition_cost + (unit_cost ? 1 : op.cost);
   for (FactId f : op.add) {
     auto& c = fact_cost_[static_cast<std::size_t>(f)];
     if (cost < c) {
@@ -39,7 +39,7 @@ void RelaxedExploration::trigger(OperatorId o, std::int64_t precondition_cost) {
   }
 }
 
-bool RelaxedExploration::explore(const State& s, const Goal& goal, Combine combine) {
+bool RelaxedExploration::explore(const State& s, const Goal& goal, Combine combine, bool unit_cost) {
   std::fill(fact_cost_.begin(), fact_cost_.end(), kInfiniteCost);
   std::fill(supporter_.begin(), supporter_.end(), kNoOperator);
   std::fill(settled_.begin(), settled_.end(), 0);
@@ -57,7 +57,7 @@ bool RelaxedExploration::explore(const State& s, const Goal& goal, Combine combi
     heap_.emplace_back(0, f);
   });
   std::make_heap(heap_.begin(), heap_.end(), std::greater<>());
-  for (OperatorId o : without_preconditions_) trigger(o, 0);
+  for (OperatorId o : without_preconditions_) trigger(o, 0, unit_cost);
   while (!heap_.empty() && open_goals > 0) {
     std::pop_heap(heap_.begin(), heap_.end(), std::greater<>());
     auto [c, f] = heap_.back();
@@ -69,7 +69,7 @@ bool RelaxedExploration::explore(const State& s, const Goal& goal, Combine combi
     for (OperatorId o : precondition_of_[fi]) {
       auto oi = static_cast<std::size_t>(o);
       op_accumulated_[oi] = combine == Combine::add ? op_accumulated_[oi] + c : std::max(op_accumulated_[oi], c);
-      if (--op_unsatisfied_[oi] == 0) trigger(o, op_accumulated_[oi]);
+      if (--op_unsatisfied_[oi] == 0) trigger(o, op_accumulated_[oi], unit_cost);
     }
   }
   for (FactId g : goal.facts) goal_mark_[static_cast<std::size_t>(g)] = 0;
@@ -131,6 +131,77 @@ std::int64_t RelaxedExploration::h_ff(const State& s, const Goal* goal, RelaxedP
   }
   std::sort(plan.helpful.begin(), plan.helpful.end());
   plan.helpful.erase(std::unique(plan.helpful.begin(), plan.helpful.end()), plan.helpful.end());
+  return plan.cost;
+}
+
+}  // namespace explica::planner
+
+namespace explica::planner {
+
+std::int64_t RelaxedExploration::h_ff_layered(const State& s, const Goal* goal, RelaxedPlan* out, bool want_helpful) {
+  const Goal& g = goal ? *goal : task_.goal();
+  RelaxedPlan local;
+  RelaxedPlan& plan = out ? *out : local;
+  plan.cost = 0;
+  plan.operators.clear();
+  plan.helpful.clear();
+  if (g.impossible || !explore(s, g, Combine::max, true)) {
+    plan.cost = kInfiniteCost;
+    return kInfiniteCost;
+  }
+  // fact_cost_ is now the fact's first layer; an operator's layer is its costliest precondition's.
+  auto layer = [&](FactId f) { return fact_cost_[static_cast<std::size_t>(f)]; };
+  auto op_layer = [&](OperatorId o) { return op_accumulated_[static_cast<std::size_t>(o)]; };
+  std::int64_t top = 0;
+  for (FactId f : g.facts) top = std::max(top, layer(f));
+  if (goals_at_layer_.size() < static_cast<std::size_t>(top) + 1) goals_at_layer_.resize(static_cast<std::size_t>(top) + 1);
+  for (auto& l : goals_at_layer_) l.clear();
+  true_at_.assign(task_.num_facts(), -1);
+  auto add_goal = [&](FactId f) {
+    auto fi = static_cast<std::size_t>(f);
+    std::int64_t l = layer(f);
+    if (l == 0 || needed_[fi]) return;
+    needed_[fi] = 1;
+    goals_at_layer_[static_cast<std::size_t>(l)].push_back(f);
+  };
+  for (FactId f : g.facts) add_goal(f);
+  chosen_.clear();
+  for (std::int64_t i = top; i >= 1; --i) {
+    for (std::size_t k = 0; k < goals_at_layer_[static_cast<std::size_t>(i)].size(); ++k) {
+      FactId f = goals_at_layer_[static_cast<std::size_t>(i)][k];
+      const std::int64_t marked = true_at_[static_cast<std::size_t>(f)];
+      if (marked == i || marked == i + 1) continue;  // added by an operator already chosen
+      OperatorId best = kNoOperator;
+      std::int64_t best_difficulty = kInfiniteCost;
+      for (OperatorId o : achievers_[static_cast<std::size_t>(f)]) {
+        if (op_unsatisfied_[static_cast<std::size_t>(o)] != 0 || op_layer(o) != i - 1) continue;
+        std::int64_t difficulty = 0;
+        for (FactId p : task_.op(o).pre) difficulty += layer(p);
+        if (difficulty < best_difficulty) best_difficulty = difficulty, best = o;
+      }
+      if (best == kNoOperator || op_marked_[static_cast<std::size_t>(best)]) continue;
+      op_marked_[static_cast<std::size_t>(best)] = 1;
+      chosen_.emplace_back(i - 1, best);
+      for (FactId p : task_.op(best).pre)
+        if (true_at_[static_cast<std::size_t>(p)] != i - 1 && true_at_[static_cast<std::size_t>(p)] != i) add_goal(p);
+      for (FactId a : task_.op(best).add) true_at_[static_cast<std::size_t>(a)] = i;
+    }
+  }
+  std::stable_sort(chosen_.begin(), chosen_.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (auto [l, o] : chosen_) {
+    plan.operators.push_back(o);
+    op_marked_[static_cast<std::size_t>(o)] = 0;
+  }
+  plan.cost = static_cast<std::int64_t>(plan.operators.size());
+  if (want_helpful && top >= 1) {
+    for (FactId f : goals_at_layer_[1])
+      for (OperatorId a : achievers_[static_cast<std::size_t>(f)])
+        if (op_unsatisfied_[static_cast<std::size_t>(a)] == 0 && op_layer(a) == 0 && task_.applicable(a, s)) plan.helpful.push_back(a);
+    std::sort(plan.helpful.begin(), plan.helpful.end());
+    plan.helpful.erase(std::unique(plan.helpful.begin(), plan.helpful.end()), plan.helpful.end());
+  }
+  for (std::int64_t i = 1; i <= top; ++i)
+    for (FactId f : goals_at_layer_[static_cast<std::size_t>(i)]) needed_[static_cast<std::size_t>(f)] = 0;
   return plan.cost;
 }
 

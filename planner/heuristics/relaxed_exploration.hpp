@@ -33,6 +33,12 @@ class RelaxedExploration {
   // (the subgoals FF places at layer 1).  Returns kInfiniteCost for a relaxed dead end.
   std::int64_t h_ff(const State& s, const Goal* goal, RelaxedPlan* plan, bool want_helpful = true);
 
+  // FF 2.3's own relaxed plan: unit-cost planning-graph layers, each goal achieved at its first
+  // layer by the achiever of least difficulty (sum of precondition layers), facts added by chosen
+  // operators marked true at that layer and the one below; helpful actions = operators applicable in
+  // `s` that add a subgoal at layer 1.  Ignores action costs (plan->cost counts operators).
+  std::int64_t h_ff_layered(const State& s, const Goal* goal, RelaxedPlan* plan, bool want_helpful = true);
+
   // Cost of a fact after the last call (kInfiniteCost when not reached before the search stopped).
   std::int64_t fact_cost(FactId f) const { return fact_cost_[static_cast<std::size_t>(f)]; }
 
@@ -40,8 +46,8 @@ class RelaxedExploration {
   enum class Combine { max, add };
   // Dijkstra-style exploration; stops once every goal fact is settled.  Returns false when some
   // goal fact is unreachable.
-  bool explore(const State& s, const Goal& goal, Combine combine);
-  void trigger(OperatorId o, std::int64_t precondition_cost);
+  bool explore(const State& s, const Goal& goal, Combine combine, bool unit_cost = false);
+  void trigger(OperatorId o, std::int64_t precondition_cost, bool unit_cost);
   void collect(FactId f, const State& s, RelaxedPlan& plan);
 
   const Task& task_;
@@ -52,6 +58,9 @@ class RelaxedExploration {
   std::vector<std::int32_t> op_unsatisfied_;
   std::vector<char> settled_, goal_mark_, needed_, op_marked_;
   std::vector<std::pair<std::int64_t, FactId>> heap_;
+  std::vector<std::vector<FactId>> goals_at_layer_;
+  std::vector<std::int64_t> true_at_;  // layer i: marked true at layers i and i - 1 (FF's TRUE marks)
+  std::vector<std::pair<std::int64_t, OperatorId>> chosen_;
 };
 
 }  // namespace explica::planner

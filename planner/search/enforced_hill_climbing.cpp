@@ -77,7 +77,13 @@ SearchResult enforced_hill_climbing(const Task& task, Evaluator& evaluator, cons
     current_node.depth = paths.committed.size();
     paths.nodes.push_back(current_node);
     std::int64_t found = -1;
-    for (std::size_t i = 0; i < paths.nodes.size() && found < 0; ++i) {
+    const std::uint64_t evaluations_before = guard.counters.evaluations;
+    bool plateau_too_large = false;
+    for (std::size_t i = 0; i < paths.nodes.size() && found < 0 && !plateau_too_large; ++i) {
+      if (options.max_plateau_evaluations && guard.counters.evaluations - evaluations_before >= options.max_plateau_evaluations) {
+        plateau_too_large = true;
+        break;
+      }
       if (auto why = guard.exceeded(seen.memory_bytes() + paths.nodes.capacity() * sizeof(PlateauNode) + pool.capacity() * 4)) {
         result.limit_reached = *why;
         return done(SearchStatus::limit);
@@ -117,7 +123,8 @@ SearchResult enforced_hill_climbing(const Task& task, Evaluator& evaluator, cons
     }
     if (found < 0) {
       if (!options.fallback) {
-        result.note = "enforced hill climbing failed at h=" + std::to_string(current_node.h);
+        result.note = "enforced hill climbing failed at h=" + std::to_string(current_node.h) +
+                      (plateau_too_large ? " (plateau evaluation budget)" : "");
         // Incomplete: failing EHC proves nothing, so it is a limit, not unsolvability.
         result.limit_reached = "ehc-failed";
         return done(SearchStatus::limit);
@@ -125,7 +132,8 @@ SearchResult enforced_hill_climbing(const Task& task, Evaluator& evaluator, cons
       GbfsOptions fallback;
       fallback.limits = options.limits;
       SearchResult r = detail::greedy_best_first(task, evaluator, fallback, guard);
-      r.note = "enforced hill climbing failed at h=" + std::to_string(current_node.h) + "; best-first search from the start";
+      r.note = "enforced hill climbing failed at h=" + std::to_string(current_node.h) +
+               (plateau_too_large ? " (plateau evaluation budget)" : "") + "; best-first search from the start";
       r.initial_h = result.initial_h;
       return r;
     }

@@ -95,7 +95,11 @@ class Evaluator {
 // plan of the latest evaluation (for evaluators that build on it, like FF-EXPD's suffix).
 class FfEvaluator : public Evaluator {
  public:
-  explicit FfEvaluator(const Task& task, std::optional<Goal> goal = std::nullopt);
+  // best_supporters: Fast Downward's h_FF (h_add supporters, cost-aware); layered: FF 2.3's
+  // planning-graph extraction (unit cost), which the "ff" configuration uses on unit-cost tasks.
+  enum class Extraction { best_supporters, layered };
+  explicit FfEvaluator(const Task& task, std::optional<Goal> goal = std::nullopt,
+                       Extraction extraction = Extraction::best_supporters);
   void evaluate(const EvaluationContext& context, Evaluation& out) override;
   bool provides_preferred() const override { return true; }
   std::string name() const override { return "ff"; }
@@ -104,6 +108,7 @@ class FfEvaluator : public Evaluator {
  private:
   RelaxedExploration exploration_;
   std::optional<Goal> goal_;
+  Extraction extraction_;
   RelaxedPlan plan_;
 };
 

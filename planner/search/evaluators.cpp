@@ -10,10 +10,12 @@ namespace {
 const Goal* goal_or_null(const std::optional<Goal>& g) { return g ? &*g : nullptr; }
 }  // namespace
 
-FfEvaluator::FfEvaluator(const Task& task, std::optional<Goal> goal) : exploration_(task), goal_(std::move(goal)) {}
+FfEvaluator::FfEvaluator(const Task& task, std::optional<Goal> goal, Extraction extraction)
+    : exploration_(task), goal_(std::move(goal)), extraction_(extraction) {}
 
 void FfEvaluator::evaluate(const EvaluationContext& c, Evaluation& out) {
-  out.value = exploration_.h_ff(c.state, goal_or_null(goal_), &plan_, true);
+  out.value = extraction_ == Extraction::layered ? exploration_.h_ff_layered(c.state, goal_or_null(goal_), &plan_, true)
+                                                 : exploration_.h_ff(c.state, goal_or_null(goal_), &plan_, true);
   out.preferred.assign(plan_.helpful.begin(), plan_.helpful.end());
 }
 

@@ -48,6 +48,11 @@ struct EhcOptions {
   SearchLimits limits;
   bool helpful_actions_only = true;  // FF: expand only helpful actions during EHC
   bool fallback = true;              // FF: complete best-first search when EHC fails
+  // One breadth-first search evaluating more states than this counts as EHC failing (0: never, as
+  // in FF 2.3).  The default keeps FF's behaviour on ordinary plateaus and bounds the huge ones
+  // (FF 2.3 spent 146,624 evaluations on one plateau of blocks 9-0), after which the complete
+  // best-first fallback is far quicker.  Deterministic.
+  std::uint64_t max_plateau_evaluations = 100000;
 };
 
 struct GbfsOptions {
