@@ -6,7 +6,6 @@
 #include <stdexcept>
 
 #include "crf/chain_objective.hpp"
-#include "crf/newton_trainer.hpp"
 #include "crf/quasi_newton.hpp"
 
 namespace explica::crf {
@@ -104,20 +103,7 @@ Model train(const Dataset& data, std::span<const std::uint32_t> sequences, const
     p.active_features = info.active;
     return options.on_iteration(p);
   };
-  if (options.algorithm == Algorithm::newton) {
-    if (options.c1 > 0) throw std::invalid_argument("the Newton trainer supports L2 only (c1 must be 0)");
-    NewtonOptions newton;
-    newton.max_iterations = options.max_iterations;
-    newton.period = options.period;
-    newton.delta = options.delta;
-    newton.epsilon = options.epsilon;
-    const auto r = minimize_newton(objective, w, newton, progress);
-    local.algorithm = "newton";
-    local.iterations = r.iterations;
-    local.evaluations = r.evaluations;
-    local.objective = r.objective;
-    local.stop_reason = r.stop_reason;
-  } else {
+  {
     QuasiNewtonOptions qn;
     qn.memory = options.memory;
     qn.c1 = options.c1;
@@ -154,8 +140,7 @@ void set_trainer_option(TrainerOptions& o, const std::string& name, const std::s
   else if (name == "feature.start_end") o.features.start_end_transitions = parse_number<int>(name, value) != 0;
   else if (name == "algorithm") {
     if (value == "lbfgs") o.algorithm = Algorithm::lbfgs;
-    else if (value == "newton") o.algorithm = Algorithm::newton;
-    else throw std::invalid_argument("option algorithm: expected lbfgs or newton, got '" + value + "'");
+    else throw std::invalid_argument("option algorithm: only lbfgs is available (got '" + value + "')");
   } else {
     throw std::invalid_argument("unknown trainer option '" + name +
                                 "' (known: c1 c2 num_memories max_iterations period delta epsilon max_linesearch "

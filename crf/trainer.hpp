@@ -21,9 +21,9 @@
 
 namespace explica::crf {
 
+// The only trainer so far; the SuiteSparse Newton-type trainer is not built yet.
 enum class Algorithm {
-  lbfgs,   // L-BFGS (L2), OWL-QN when c1 > 0
-  newton,  // truncated Newton-CG with a CHOLMOD-factored sparse Fisher preconditioner (crf/newton_trainer.hpp)
+  lbfgs,  // L-BFGS (L2), OWL-QN when c1 > 0
 };
 
 struct TrainingProgress {
@@ -71,7 +71,7 @@ Model train(const Dataset& data, std::span<const std::uint32_t> sequences, const
 // Sets one option from its CRFsuite-style name: c1, c2, num_memories, max_iterations, period,
 // delta, epsilon, max_linesearch, feature.possible_states (0/1: all attribute x label pairs),
 // feature.possible_transitions (0/1: all label pairs, default 1), feature.start_end (0/1, default
-// 1), algorithm (lbfgs|newton).  CRFsuite's feature set is feature.possible_transitions=0
+// 1), algorithm (lbfgs).  CRFsuite's feature set is feature.possible_transitions=0
 // feature.start_end=0.
 // Throws std::invalid_argument for an unknown name or a bad value.
 void set_trainer_option(TrainerOptions& options, const std::string& name, const std::string& value);
