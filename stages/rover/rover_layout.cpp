@@ -88,7 +88,11 @@ std::string layout_to_json(const RoverLayout& layout) {
   j["storage"] = layout.storage;
   j["observations"] = layout.observations;
   j["hidden"] = layout.hidden;
-  if (!layout.cell_names.empty()) j["cell_names"] = layout.cell_names;
+  // Names always written: a name permutation that rewrites attribute values token by token
+  // (stages/permute) then keeps the layout pointing at the renamed objects.
+  std::vector<std::string> names;
+  for (int c = 0; c < layout.cell_count(); ++c) names.push_back(layout.cell_name(c));
+  j["cell_names"] = names;
   return j.dump();
 }
 

@@ -3,9 +3,16 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <unistd.h>
 #include <random>
 #include <set>
 
+#include "formats/label_files.hpp"
 #include "stages/measures/label_measures.hpp"
 
 namespace explica::stages::measures {
@@ -162,6 +169,60 @@ TEST(MeasuresAgainstBruteForce, RandomSingleAndMultiLabelSequences) {
     ASSERT_DOUBLE_EQ(theta(labels), brute_theta(labels)) << "trial " << trial;
     ASSERT_DOUBLE_EQ(beta(labels), brute_beta(labels)) << "trial " << trial;
   }
+}
+
+}  // namespace
+}  // namespace explica::stages::measures
+
+// `explica measure` end to end: random label files, both formats, against the brute force.
+namespace explica::stages::measures {
+namespace {
+
+std::string run_command(const std::string& command) {
+  std::string output;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return output;
+  char buffer[4096];
+  std::size_t n;
+  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) output.append(buffer, n);
+  pclose(pipe);
+  return output;
+}
+
+TEST(MeasureCommand, AgreesWithTheBruteForceOnRandomLabelFiles) {
+  std::mt19937_64 rng(6);
+  std::vector<formats::PlanLabels> plans;
+  for (int p = 0; p < 300; ++p) {
+    formats::PlanLabels plan{"plan-" + std::to_string(p), {}};
+    const std::size_t n = rng() % 15;
+    plan.labels.resize(n + 1);
+    plan.labels[0] = {{"START"}, random_label(rng, false)};
+    for (std::size_t i = 1; i <= n; ++i) plan.labels[i] = {random_label(rng, p % 3 == 0), random_label(rng, false)};
+    plans.push_back(std::move(plan));
+  }
+  const auto dir = std::filesystem::temp_directory_path() / ("explica_measure_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  for (const char* name : {"labels.jsonl", "labels.csv"}) {
+    const auto path = dir / name;
+    formats::write_label_file(path, plans, formats::label_file_format_of(path));
+    const std::string output = run_command(std::string(EXPLICA_BINARY) + " measure " + path.string());
+    std::istringstream lines(output);
+    std::string line;
+    std::size_t k = 0;
+    while (std::getline(lines, line)) {
+      ASSERT_LT(k, plans.size());
+      const auto j = nlohmann::json::parse(line);
+      EXPECT_EQ(j.at("plan_id"), plans[k].plan_id);
+      EXPECT_DOUBLE_EQ(j.at("theta").get<double>(), brute_theta(plans[k].labels)) << line;
+      EXPECT_DOUBLE_EQ(j.at("beta").get<double>(), brute_beta(plans[k].labels)) << line;
+      ++k;
+    }
+    EXPECT_EQ(k, plans.size()) << name;
+  }
+  const std::string csv = run_command(std::string(EXPLICA_BINARY) + " measure --print csv " + (dir / "labels.jsonl").string());
+  EXPECT_EQ(csv.rfind("plan_id,theta,beta\nplan-0,", 0), 0u) << csv.substr(0, 80);
+  EXPECT_NE(std::system((std::string(EXPLICA_BINARY) + " measure " + (dir / "missing.jsonl").string() + " 2>/dev/null").c_str()), 0);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -1,0 +1,13 @@
+(define (problem test-02)
+  (:domain heavy-blocks)
+  (:objects b1 b2 b3 - block h2 h3 - level)
+  (:init
+    (handempty) (tower-level h3)
+    (= (total-cost) 0)
+    (next h1 h2) (next h2 h3)
+    (ontable b3) (level-of b3 h1) (on b1 b3) (level-of b1 h2) (clear b1)
+    (ontable b2) (level-of b2 h1) (clear b2)
+    (= (lift-cost b1) 1) (= (lift-cost b2) 4) (= (lift-cost b3) 1)
+  )
+  (:goal (tower-built))
+  (:metric minimize (total-cost)))

@@ -1,0 +1,13 @@
+(define (problem test-03)
+  (:domain heavy-blocks)
+  (:objects b1 b2 b3 b4 b5 - block h2 h3 h4 h5 - level)
+  (:init
+    (handempty) (tower-level h4)
+    (= (total-cost) 0)
+    (next h1 h2) (next h2 h3) (next h3 h4) (next h4 h5)
+    (ontable b2) (level-of b2 h1) (on b3 b2) (level-of b3 h2) (on b4 b3) (level-of b4 h3) (clear b4)
+    (ontable b1) (level-of b1 h1) (on b5 b1) (level-of b5 h2) (clear b5)
+    (= (lift-cost b1) 1) (= (lift-cost b2) 1) (= (lift-cost b3) 1) (= (lift-cost b4) 1) (= (lift-cost b5) 4)
+  )
+  (:goal (tower-built))
+  (:metric minimize (total-cost)))

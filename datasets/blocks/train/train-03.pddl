@@ -1,0 +1,13 @@
+(define (problem train-03)
+  (:domain heavy-blocks)
+  (:objects b1 b2 b3 b4 - block h2 h3 h4 - level)
+  (:init
+    (handempty) (tower-level h3)
+    (= (total-cost) 0)
+    (next h1 h2) (next h2 h3) (next h3 h4)
+    (ontable b2) (level-of b2 h1) (on b3 b2) (level-of b3 h2) (clear b3)
+    (ontable b4) (level-of b4 h1) (on b1 b4) (level-of b1 h2) (clear b1)
+    (= (lift-cost b1) 4) (= (lift-cost b2) 1) (= (lift-cost b3) 1) (= (lift-cost b4) 1)
+  )
+  (:goal (tower-built))
+  (:metric minimize (total-cost)))

@@ -1,0 +1,56 @@
+#pragma once
+// The label stage: Plan records in, LabeledPlan records out (same order), labels by a named
+// labeler:
+//   "rover-oracle"         the rover ground truth L* (stages/rover/rover_labeler.hpp); the plan's
+//                          problem must carry the "rover.layout" attribute
+//   "blocks-uniform-cost"  the blocks simulated human (stages/blocks/blocks_labeler.hpp); needs
+//                          "blocks.layout"
+//   "import:<source>"      labels given by people, matched by plan_id; the caller reads the file
+//                          (formats/label_files.hpp) and passes the labels in `imported` — a
+//                          stage opens no files.  LabeledPlan.labeler = "human:<source>".
+// Plans whose status is not "solved" have no plan to label and are skipped.  A plan with an
+// inapplicable action, or imported labels whose count is not actions + 1, is an error naming
+// the plan (std::invalid_argument).
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "formats/record_stream.hpp"
+#include "formats/records.hpp"
+
+namespace explica::stages {
+
+struct LabelParameters {
+  std::string labeler = "rover-oracle";
+  std::map<std::string, std::vector<formats::StepLabel>> imported;  // plan_id -> labels, for "import:"
+  bool skip_plans_without_imported_labels = false;  // else such a plan is an error
+};
+
+struct LabelSummary {
+  std::uint64_t labeled = 0;
+  std::uint64_t skipped_unsolved = 0;
+  std::uint64_t skipped_without_labels = 0;
+};
+
+// One labeler, reusable across plans (the rover and blocks labelers cache exact distances per
+// layout).  The score stage uses it for the ground truth θ*, β*.
+class PlanLabeler {
+ public:
+  virtual ~PlanLabeler() = default;
+  virtual const std::string& name() const = 0;  // what LabeledPlan.labeler records
+  // labels[0] is a_0; size = plan.actions.size() + 1.  Throws std::invalid_argument.
+  virtual std::vector<formats::StepLabel> label(const formats::Plan& plan) = 0;
+  // False when an import has no labels for this plan.
+  virtual bool has_labels_for(const formats::Plan&) const { return true; }
+};
+
+// Throws std::invalid_argument for an unknown labeler name.
+std::unique_ptr<PlanLabeler> make_plan_labeler(const LabelParameters& parameters);
+std::vector<std::string> plan_labeler_names();  // "rover-oracle", "blocks-uniform-cost", "import:<source>"
+
+LabelSummary label(formats::RecordSource<formats::Plan>& plans, formats::RecordSink<formats::LabeledPlan>& out,
+                   const LabelParameters& parameters);
+
+}  // namespace explica::stages
