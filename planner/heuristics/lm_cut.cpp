@@ -64,8 +64,41 @@ void LmCut::hmax_exploration(const State& s) {
       RelaxedOp& op = ops_[static_cast<std::size_t>(o)];
       if (--op.unsatisfied == 0) {
         op.supporter = p;  // popped last, so a most costly precondition
+        op.supporter_cost = c;
         for (auto e : op.eff) push(e, c + op.cost);
       }
+    }
+  }
+}
+
+void LmCut::set_supporter_to_costliest(RelaxedOp& op) {
+  std::int64_t best = -1;
+  for (auto p : op.pre) {
+    std::int64_t c = prop_cost_[static_cast<std::size_t>(p)];
+    if (c > best) best = c, op.supporter = p;
+  }
+  op.supporter_cost = best;
+}
+
+void LmCut::hmax_incremental() {
+  heap_.clear();
+  for (auto o : cut_) {
+    const RelaxedOp& op = ops_[static_cast<std::size_t>(o)];
+    for (auto e : op.eff) push(e, op.supporter_cost + op.cost);
+  }
+  while (!heap_.empty()) {
+    std::pop_heap(heap_.begin(), heap_.end(), std::greater<>());
+    auto [c, p] = heap_.back();
+    heap_.pop_back();
+    if (c != prop_cost_[static_cast<std::size_t>(p)]) continue;
+    for (auto o : precondition_of_[static_cast<std::size_t>(p)]) {
+      RelaxedOp& op = ops_[static_cast<std::size_t>(o)];
+      if (op.supporter != p) continue;
+      const std::int64_t old_cost = op.supporter_cost;
+      if (old_cost <= c) continue;
+      set_supporter_to_costliest(op);
+      if (op.supporter_cost != old_cost)
+        for (auto e : op.eff) push(e, op.supporter_cost + op.cost);
     }
   }
 }
@@ -85,16 +118,18 @@ std::int64_t LmCut::value(const State& s, const Goal* goal) {
   for (auto& op : ops_) op.cost = op.base_cost;
 
   std::int64_t h = 0;
+  hmax_exploration(s);
   for (;;) {
-    hmax_exploration(s);
     const std::int64_t goal_cost = prop_cost_[static_cast<std::size_t>(goal_prop_)];
     if (goal_cost == kInfiniteCost) return kInfiniteCost;
     if (goal_cost == 0) return h;
     // Goal zone: props from which the goal is reached through zero-cost supporters.
-    std::fill(in_zone_.begin(), in_zone_.end(), 0);
+    for (auto p : zone_list_) in_zone_[static_cast<std::size_t>(p)] = 0;
+    zone_list_.clear();
     stack_.clear();
     stack_.push_back(goal_prop_);
     in_zone_[static_cast<std::size_t>(goal_prop_)] = 1;
+    zone_list_.push_back(goal_prop_);
     while (!stack_.empty()) {
       auto p = stack_.back();
       stack_.pop_back();
@@ -103,17 +138,20 @@ std::int64_t LmCut::value(const State& s, const Goal* goal) {
         if (op.cost != 0 || op.supporter < 0) continue;
         if (!in_zone_[static_cast<std::size_t>(op.supporter)]) {
           in_zone_[static_cast<std::size_t>(op.supporter)] = 1;
+          zone_list_.push_back(op.supporter);
           stack_.push_back(op.supporter);
         }
       }
     }
     // Forward from the state through supporters, stopping at operators that enter the zone: the cut.
-    std::fill(reached_.begin(), reached_.end(), 0);
+    for (auto p : reached_list_) reached_[static_cast<std::size_t>(p)] = 0;
+    reached_list_.clear();
     cut_.clear();
     stack_.clear();
     auto reach = [&](std::int32_t p) {
       if (!reached_[static_cast<std::size_t>(p)] && !in_zone_[static_cast<std::size_t>(p)]) {
         reached_[static_cast<std::size_t>(p)] = 1;
+        reached_list_.push_back(p);
         stack_.push_back(p);
       }
     };
@@ -145,6 +183,7 @@ std::int64_t LmCut::value(const State& s, const Goal* goal) {
     }
     if (cut_.empty() || cut_cost <= 0) return h;  // cannot happen with a sound zone; avoids looping forever
     h += cut_cost;
+    hmax_incremental();
   }
 }
 

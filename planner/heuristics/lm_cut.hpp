@@ -20,8 +20,12 @@ class LmCut {
     std::int64_t base_cost = 0, cost = 0;
     std::int32_t unsatisfied = 0;
     std::int32_t supporter = -1;
+    std::int64_t supporter_cost = 0;
   };
   void hmax_exploration(const State& s);
+  // After a cut lowered operator costs, only costs downstream of the cut can drop: repair them.
+  void hmax_incremental();
+  void set_supporter_to_costliest(RelaxedOp& op);
   void push(std::int32_t prop, std::int64_t cost);
   void enqueue_state(const State& s);
 
@@ -32,7 +36,7 @@ class LmCut {
   std::vector<std::int64_t> prop_cost_;
   std::vector<char> in_zone_, reached_, in_cut_;
   std::vector<std::pair<std::int64_t, std::int32_t>> heap_;
-  std::vector<std::int32_t> stack_, cut_;
+  std::vector<std::int32_t> stack_, cut_, zone_list_, reached_list_;
 };
 
 }  // namespace explica::planner
