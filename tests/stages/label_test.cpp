@@ -2,6 +2,9 @@
 #include <gtest/gtest.h>
 
 #include "formats/memory_stream.hpp"
+
+#include <algorithm>
+#include <fstream>
 #include "stages/blocks/blocks_generator.hpp"
 #include "stages/blocks/blocks_solver.hpp"
 #include "stages/label.hpp"
@@ -96,6 +99,56 @@ TEST(LabelStage, UnknownLabelerIsRejected) {
   LabelParameters parameters;
   parameters.labeler = "oracle";
   EXPECT_THROW(make_plan_labeler(parameters), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace explica::stages
+
+// The commands end to end: label, export to CSV, import back, measure both.
+#include <cstdio>
+#include <filesystem>
+#include <unistd.h>
+
+#include "formats/record_file_stream.hpp"
+
+namespace explica::stages {
+namespace {
+
+std::string command_output(const std::string& command) {
+  std::string output;
+  FILE* pipe = popen((command + " 2>/dev/null").c_str(), "r");
+  if (!pipe) return output;
+  char buffer[4096];
+  std::size_t n;
+  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) output.append(buffer, n);
+  pclose(pipe);
+  return output;
+}
+
+TEST(LabelCommands, LabelExportImportMeasureRoundTrip) {
+  const auto dir = std::filesystem::temp_directory_path() / ("explica_label_cmd_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  {
+    formats::RecordFileSink<formats::Plan> sink(dir / "plans.rec", "{}");
+    for (std::uint64_t k = 0; k < 5; ++k) sink.put(rover_plan(k));
+    sink.close();
+  }
+  const std::string e = std::string(EXPLICA_BINARY) + " ";
+  const std::string d = dir.string() + "/";
+  ASSERT_EQ(std::system((e + "label " + d + "plans.rec -o " + d + "labeled.rec 2>/dev/null").c_str()), 0);
+  ASSERT_EQ(std::system((e + "labels export " + d + "labeled.rec -o " + d + "labels.csv").c_str()), 0);
+  ASSERT_EQ(std::system((e + "labels import " + d + "plans.rec " + d + "labels.csv -o " + d + "imported.rec 2>/dev/null").c_str()), 0);
+  const std::string direct = command_output(e + "measure " + d + "labeled.rec");
+  EXPECT_EQ(std::count(direct.begin(), direct.end(), '\n'), 5);
+  EXPECT_EQ(command_output(e + "measure " + d + "imported.rec"), direct);
+  EXPECT_EQ(command_output(e + "measure " + d + "labels.csv"), direct);
+  // A label file that does not fit the plans is bad input (exit 2).
+  ASSERT_EQ(std::system((e + "labels export " + d + "labeled.rec -o " + d + "labels.jsonl").c_str()), 0);
+  std::string text = command_output("head -n 2 " + d + "labels.jsonl");
+  { std::ofstream(dir / "short.jsonl") << text; }
+  const int status = std::system((e + "labels import " + d + "plans.rec " + d + "short.jsonl -o " + d + "x.rec 2>/dev/null").c_str());
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
