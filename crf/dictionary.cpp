@@ -1,16 +1,21 @@
 #include "crf/dictionary.hpp"
 
-#include <stdexcept>
+#include <xxhash.h>
 
-#include "formats/content_hash.hpp"
+#include <stdexcept>
 
 namespace explica::crf {
 
-std::size_t Dictionary::probe(std::string_view name, std::uint64_t hash) const {
+Dictionary::Hash128 Dictionary::hash_of(std::string_view name) {
+  const XXH128_hash_t h = XXH3_128bits(name.data(), name.size());
+  return Hash128{h.low64, h.high64};
+}
+
+std::size_t Dictionary::probe(const Hash128& hash) const {
   const std::size_t mask = slots_.size() - 1;
-  for (std::size_t i = static_cast<std::size_t>(hash) & mask;; i = (i + 1) & mask) {
+  for (std::size_t i = static_cast<std::size_t>(hash.low) & mask;; i = (i + 1) & mask) {
     const Slot& s = slots_[i];
-    if (s.id == kEmpty || (s.hash == hash && names_[s.id] == name)) return i;
+    if (s.id == kEmpty || s.hash == hash) return i;
   }
 }
 
@@ -18,20 +23,21 @@ void Dictionary::grow(std::size_t capacity) {
   std::size_t size = 16;
   while (size < 2 * capacity) size *= 2;
   if (size <= slots_.size()) return;
+  std::vector<Slot> old = std::move(slots_);
   slots_.assign(size, Slot{});
   const std::size_t mask = size - 1;
-  for (std::uint32_t id = 0; id < names_.size(); ++id) {
-    const std::uint64_t hash = formats::hash64(names_[id]);
-    std::size_t i = static_cast<std::size_t>(hash) & mask;
+  for (const Slot& s : old) {
+    if (s.id == kEmpty) continue;
+    std::size_t i = static_cast<std::size_t>(s.hash.low) & mask;
     while (slots_[i].id != kEmpty) i = (i + 1) & mask;
-    slots_[i] = Slot{hash, id};
+    slots_[i] = s;
   }
 }
 
 std::uint32_t Dictionary::intern(std::string_view name) {
-  if (2 * (names_.size() + 1) > slots_.size()) grow(2 * (names_.size() + 1));
-  const std::uint64_t hash = formats::hash64(name);
-  const std::size_t i = probe(name, hash);
+  if (2 * (names_.size() + 1) > slots_.size()) grow(names_.size() + 1);
+  const Hash128 hash = hash_of(name);
+  const std::size_t i = probe(hash);
   if (slots_[i].id != kEmpty) return slots_[i].id;
   const auto id = static_cast<std::uint32_t>(names_.size());
   names_.emplace_back(name);
@@ -41,7 +47,7 @@ std::uint32_t Dictionary::intern(std::string_view name) {
 
 std::optional<std::uint32_t> Dictionary::find(std::string_view name) const {
   if (slots_.empty()) return std::nullopt;
-  const std::size_t i = probe(name, formats::hash64(name));
+  const std::size_t i = probe(hash_of(name));
   if (slots_[i].id == kEmpty) return std::nullopt;
   return slots_[i].id;
 }
@@ -53,12 +59,14 @@ void Dictionary::reserve(std::size_t n) {
 
 Dictionary Dictionary::from_names(std::vector<std::string> names) {
   Dictionary d;
+  d.grow(names.size());
+  for (std::uint32_t id = 0; id < names.size(); ++id) {
+    const Hash128 hash = hash_of(names[id]);
+    const std::size_t i = d.probe(hash);
+    if (d.slots_[i].id != kEmpty) throw std::invalid_argument("duplicate name in a dictionary: " + names[id]);
+    d.slots_[i] = Slot{hash, id};
+  }
   d.names_ = std::move(names);
-  d.grow(d.names_.size());
-  // grow() placed every name; a duplicate shows as an earlier id found for a later name.
-  for (std::uint32_t id = 0; id < d.names_.size(); ++id)
-    if (const std::size_t i = d.probe(d.names_[id], formats::hash64(d.names_[id])); d.slots_[i].id != id)
-      throw std::invalid_argument("duplicate name in a dictionary: " + d.names_[id]);
   return d;
 }
 

@@ -3,8 +3,10 @@
 // first insertion, so that the same data always gets the same ids.
 //
 // Lookups are on the tagging hot path (every attribute of every item), so the index is an
-// open-addressing table of (64-bit hash, id) pairs beside the names: one probe is usually one
-// cache line plus the string compare, and the names are stored once.
+// open-addressing table of (128-bit XXH3 hash, id) slots beside the names, and a name is known
+// by its 128-bit hash: a probe touches one cache line and never the string itself.  Two names
+// with the same 128-bit hash (odds ~n^2 / 2^129, the same odds the project accepts for its
+// content hashes) would share an id; nothing else is approximate.
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -26,13 +28,18 @@ class Dictionary {
   static Dictionary from_names(std::vector<std::string> names);  // throws std::invalid_argument on duplicates
 
  private:
+  struct Hash128 {
+    std::uint64_t low = 0, high = 0;
+    bool operator==(const Hash128&) const = default;
+  };
   struct Slot {
-    std::uint64_t hash = 0;
+    Hash128 hash;
     std::uint32_t id = kEmpty;
   };
+  static Hash128 hash_of(std::string_view name);
   static constexpr std::uint32_t kEmpty = 0xffffffffu;
   // The slot holding `name`, or the empty slot where it would go.
-  std::size_t probe(std::string_view name, std::uint64_t hash) const;
+  std::size_t probe(const Hash128& hash) const;
   void grow(std::size_t capacity);
   std::vector<std::string> names_;
   std::vector<Slot> slots_;  // size a power of two, at most half full

@@ -69,57 +69,12 @@ Probe probe(const Dataset& train, const TrainerOptions& base, unsigned threads, 
   return p;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  unsigned full_threads = 1;
-  int probe_iterations = 20;
-  std::size_t sentences = 0;
-  std::string model_out = "/tmp/crf_bench_conll2000.model";
-  TrainerOptions options;  // CRFsuite defaults: L-BFGS, c2 = 1, m = 6, period 10, delta 1e-5
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string flag = argv[i], value = argv[i + 1];
-    if (flag == "--threads-full") full_threads = static_cast<unsigned>(std::stoul(value));
-    else if (flag == "--probe-iterations") probe_iterations = std::stoi(value);
-    else if (flag == "--sentences") sentences = std::stoul(value);
-    else if (flag == "--model-out") model_out = value;
-    else set_trainer_option(options, flag.substr(2), value);
-  }
-  const std::string dir = std::string(EXPLICA_SHARED_DIR) + "/benchmarks/conll2000/";
-  double c0 = cpu_seconds(), w0 = wall_seconds();
-  Dataset train = read_conll2000_dataset(dir + "train.txt", sentences);
-  fmt::print("read train: {} sentences, {} tokens, {} attributes, {} labels ({:.2f} CPU s)\n", train.sequence_count(),
-             train.item_count(), train.attributes.size(), train.labels.size(), cpu_seconds() - c0);
-
-  // 1. Full training.
-  options.threads = full_threads;
-  options.on_iteration = [&, start = wall_seconds()](const TrainingProgress& p) {
-    if (p.iteration % 10 == 0 || p.iteration < 3)
-      fmt::print("  iter {:4d}  objective {:.4f}  improvement {:.3g}  evaluations {}  {:.1f} s\n", p.iteration,
-                 p.objective, p.improvement, p.evaluations, wall_seconds() - start);
-    std::fflush(stdout);
-    return true;
-  };
-  c0 = cpu_seconds();
-  w0 = wall_seconds();
-  TrainingReport report;
-  Model model = explica::crf::train(train, all_sequences(train), options, nullptr, &report);
-  const double train_cpu = cpu_seconds() - c0, train_wall = wall_seconds() - w0;
-  const double training_rss = peak_rss_mb();
-  fmt::print("trained ({}, {} thread(s)): {} features, {} iterations, {} evaluations, stop: {}\n", report.algorithm,
-             full_threads, report.features, report.iterations, report.evaluations, report.stop_reason);
-  fmt::print("  final objective {:.2f}  (CRFsuite 13139.4: {:+.3f} %)\n", report.objective,
-             100.0 * (report.objective - 13139.4) / 13139.4);
-  fmt::print("  peak RSS after reading the data and training {:.0f} MB (CRFsuite 202, goal <= 250)\n", training_rss);
-  fmt::print("  train CPU {:.1f} s, wall {:.1f} s, CPU s/iteration {:.3f} (CRFsuite 0.47), CPU s/evaluation {:.3f}\n",
-             train_cpu, train_wall, train_cpu / report.iterations, train_cpu / report.evaluations);
-
-  // 3. Test set.
+void measure_tagging(const Model& model, const std::string& dir) {
   std::vector<std::vector<TextItem>> test;
   read_conll2000(dir + "test.txt", [&](const std::vector<ConllToken>& s) { test.push_back(conll2000_items(s)); });
   std::vector<EncodedSequence> encoded(test.size());
   std::size_t test_tokens = 0;
-  c0 = cpu_seconds();
+  double c0 = cpu_seconds();
   for (std::size_t s = 0; s < test.size(); ++s) {
     for (const auto& item : test[s]) {
       const auto attributes = item.attributes();
@@ -151,6 +106,66 @@ int main(int argc, char** argv) {
   fmt::print("  tagging {:.3f} M tokens/s Viterbi on encoded items, {:.3f} M tokens/s including attribute lookup "
              "(CRFsuite 0.155, goal >= 0.3)\n",
              test_tokens / tag_cpu / 1e6, test_tokens / (tag_cpu + encode_cpu) / 1e6);
+
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  unsigned full_threads = 1;
+  int probe_iterations = 20;
+  std::size_t sentences = 0;
+  std::string model_out = "/tmp/crf_bench_conll2000.model";
+  std::string model_in;  // --model-in: skip training, measure tagging with this model
+  TrainerOptions options;  // CRFsuite defaults: L-BFGS, c2 = 1, m = 6, period 10, delta 1e-5
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string flag = argv[i], value = argv[i + 1];
+    if (flag == "--threads-full") full_threads = static_cast<unsigned>(std::stoul(value));
+    else if (flag == "--probe-iterations") probe_iterations = std::stoi(value);
+    else if (flag == "--sentences") sentences = std::stoul(value);
+    else if (flag == "--model-out") model_out = value;
+    else if (flag == "--model-in") model_in = value;
+    else set_trainer_option(options, flag.substr(2), value);
+  }
+  const std::string dir = std::string(EXPLICA_SHARED_DIR) + "/benchmarks/conll2000/";
+  if (!model_in.empty()) {
+    const double load_start = wall_seconds(), load_cpu = cpu_seconds();
+    const Model model = load_model(model_in);
+    fmt::print("loaded {} in {:.1f} ms wall, {:.1f} ms CPU\n", model_in, 1000 * (wall_seconds() - load_start),
+               1000 * (cpu_seconds() - load_cpu));
+    measure_tagging(model, dir);
+    fmt::print("peak RSS {:.0f} MB\n", peak_rss_mb());
+    return 0;
+  }
+  double c0 = cpu_seconds(), w0 = wall_seconds();
+  Dataset train = read_conll2000_dataset(dir + "train.txt", sentences);
+  fmt::print("read train: {} sentences, {} tokens, {} attributes, {} labels ({:.2f} CPU s)\n", train.sequence_count(),
+             train.item_count(), train.attributes.size(), train.labels.size(), cpu_seconds() - c0);
+
+  // 1. Full training.
+  options.threads = full_threads;
+  options.on_iteration = [&, start = wall_seconds()](const TrainingProgress& p) {
+    if (p.iteration % 10 == 0 || p.iteration < 3)
+      fmt::print("  iter {:4d}  objective {:.4f}  improvement {:.3g}  evaluations {}  {:.1f} s\n", p.iteration,
+                 p.objective, p.improvement, p.evaluations, wall_seconds() - start);
+    std::fflush(stdout);
+    return true;
+  };
+  c0 = cpu_seconds();
+  w0 = wall_seconds();
+  TrainingReport report;
+  Model model = explica::crf::train(train, all_sequences(train), options, nullptr, &report);
+  const double train_cpu = cpu_seconds() - c0, train_wall = wall_seconds() - w0;
+  const double training_rss = peak_rss_mb();
+  fmt::print("trained ({}, {} thread(s)): {} features, {} iterations, {} evaluations, stop: {}\n", report.algorithm,
+             full_threads, report.features, report.iterations, report.evaluations, report.stop_reason);
+  fmt::print("  final objective {:.2f}  (CRFsuite 13139.4: {:+.3f} %)\n", report.objective,
+             100.0 * (report.objective - 13139.4) / 13139.4);
+  fmt::print("  peak RSS after reading the data and training {:.0f} MB (CRFsuite 202, goal <= 250)\n", training_rss);
+  fmt::print("  train CPU {:.1f} s, wall {:.1f} s, CPU s/iteration {:.3f} (CRFsuite 0.47), CPU s/evaluation {:.3f}\n",
+             train_cpu, train_wall, train_cpu / report.iterations, train_cpu / report.evaluations);
+
+  measure_tagging(model, dir);
 
   // 4. Model file.
   c0 = cpu_seconds();
