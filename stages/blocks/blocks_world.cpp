@@ -29,7 +29,6 @@ std::vector<std::string> tokens_of(std::string_view text) {
   return tokens;
 }
 
-std::string level_name(int level) { return "h" + std::to_string(level); }
 
 }  // namespace
 
@@ -37,6 +36,19 @@ int BlocksLayout::block_named(std::string_view name) const {
   const std::string wanted = lower(name);
   for (int b = 0; b < block_count(); ++b)
     if (lower(names[static_cast<std::size_t>(b)]) == wanted) return b;
+  return -1;
+}
+
+std::string BlocksLayout::level_name(int level) const {
+  if (level == 1) return "h1";  // a domain constant: never renamed
+  if (!level_names.empty()) return level_names.at(static_cast<std::size_t>(level - 2));
+  return "h" + std::to_string(level);
+}
+
+int BlocksLayout::level_named(std::string_view name) const {
+  const std::string wanted = lower(name);
+  for (int l = 1; l <= block_count(); ++l)
+    if (lower(level_name(l)) == wanted) return l;
   return -1;
 }
 
@@ -65,6 +77,14 @@ void BlocksLayout::check() const {
   if (tower_height < 1 || tower_height > block_count())
     throw std::invalid_argument("blocks layout: tower height must be 1..number of blocks");
   if (heavy_lift_cost < 0 || light_lift_cost < 0) throw std::invalid_argument("blocks layout: negative cost");
+  if (!level_names.empty()) {
+    if (static_cast<int>(level_names.size()) != block_count() - 1)
+      throw std::invalid_argument("blocks layout: level_names must name levels 2..number of blocks");
+    std::set<std::string> levels;
+    for (const auto& n : level_names) levels.insert(lower(n));
+    levels.insert("h1");
+    if (levels.size() != level_names.size() + 1) throw std::invalid_argument("blocks layout: two levels share a name");
+  }
 }
 
 std::string layout_to_json(const BlocksLayout& layout) {
@@ -75,6 +95,11 @@ std::string layout_to_json(const BlocksLayout& layout) {
   j["tower_height"] = layout.tower_height;
   j["heavy_lift_cost"] = layout.heavy_lift_cost;
   j["light_lift_cost"] = layout.light_lift_cost;
+  // Written always, like the block names: a name permutation that renames level objects
+  // (stages/permute rewrites attribute values token by token) keeps the layout right.
+  std::vector<std::string> levels;
+  for (int l = 2; l <= layout.block_count(); ++l) levels.push_back(layout.level_name(l));
+  j["level_names"] = levels;
   return j.dump();
 }
 
@@ -88,6 +113,7 @@ BlocksLayout layout_from_json(std::string_view text) {
     layout.tower_height = j.at("tower_height").get<int>();
     layout.heavy_lift_cost = j.value("heavy_lift_cost", 4);
     layout.light_lift_cost = j.value("light_lift_cost", 1);
+    layout.level_names = j.value("level_names", std::vector<std::string>{});
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(std::string("blocks layout: ") + e.what());
   }
@@ -110,11 +136,11 @@ std::string problem_pddl(const BlocksLayout& layout, std::string_view problem_na
   for (const auto& name : layout.names) text += " " + name;
   text += " - block";
   if (n > 1) {
-    for (int l = 2; l <= n; ++l) text += " " + level_name(l);
+    for (int l = 2; l <= n; ++l) text += " " + layout.level_name(l);
     text += " - level";
   }
-  text += ")\n  (:init\n    (handempty) (tower-level " + level_name(layout.tower_height) + ")\n    (= (total-cost) 0)\n   ";
-  for (int l = 1; l < n; ++l) text += " (next " + level_name(l) + " " + level_name(l + 1) + ")";
+  text += ")\n  (:init\n    (handempty) (tower-level " + layout.level_name(layout.tower_height) + ")\n    (= (total-cost) 0)\n   ";
+  for (int l = 1; l < n; ++l) text += " (next " + layout.level_name(l) + " " + layout.level_name(l + 1) + ")";
   text += "\n";
   for (const auto& stack : layout.stacks) {
     text += "   ";
@@ -122,7 +148,7 @@ std::string problem_pddl(const BlocksLayout& layout, std::string_view problem_na
       const std::string& name = layout.names[static_cast<std::size_t>(stack[k])];
       if (k == 0) text += " (ontable " + name + ")";
       else text += " (on " + name + " " + layout.names[static_cast<std::size_t>(stack[k - 1])] + ")";
-      text += " (level-of " + name + " " + level_name(static_cast<int>(k) + 1) + ")";
+      text += " (level-of " + name + " " + layout.level_name(static_cast<int>(k) + 1) + ")";
     }
     text += " (clear " + layout.names[static_cast<std::size_t>(stack.back())] + ")\n";
   }
@@ -182,14 +208,8 @@ BlocksAction parse_action(const BlocksLayout& layout, std::string_view text) {
     return b;
   };
   auto level = [&](std::size_t k) {
-    const std::string& t = tokens[k];
-    int l = 0;
-    if (t.size() < 2 || t[0] != 'h' || t[1] == '0') throw fail("unknown level '" + t + "'");
-    for (char ch : t.substr(1)) {
-      if (ch < '0' || ch > '9' || l > layout.block_count()) throw fail("unknown level '" + t + "'");
-      l = l * 10 + (ch - '0');
-    }
-    if (l < 1 || l > layout.block_count()) throw fail("unknown level '" + t + "'");
+    const int l = layout.level_named(tokens[k]);
+    if (l < 1) throw fail("unknown level '" + tokens[k] + "'");
     return l;
   };
   auto arity = [&](std::size_t n) {
@@ -215,11 +235,11 @@ std::string action_text(const BlocksLayout& layout, const BlocksAction& a) {
     case BlocksActionKind::pick_up: return "(pick-up " + x + ")";
     case BlocksActionKind::put_down: return "(put-down " + x + ")";
     case BlocksActionKind::unstack:
-      return "(unstack " + x + " " + layout.names[static_cast<std::size_t>(a.other)] + " " + level_name(a.level) + ")";
+      return "(unstack " + x + " " + layout.names[static_cast<std::size_t>(a.other)] + " " + layout.level_name(a.level) + ")";
     case BlocksActionKind::stack:
-      return "(stack " + x + " " + layout.names[static_cast<std::size_t>(a.other)] + " " + level_name(a.level) + " " +
-             level_name(a.level + 1) + ")";
-    case BlocksActionKind::declare_tower: return "(declare-tower " + x + " " + level_name(a.level) + ")";
+      return "(stack " + x + " " + layout.names[static_cast<std::size_t>(a.other)] + " " + layout.level_name(a.level) + " " +
+             layout.level_name(a.level + 1) + ")";
+    case BlocksActionKind::declare_tower: return "(declare-tower " + x + " " + layout.level_name(a.level) + ")";
   }
   return {};
 }
@@ -249,17 +269,17 @@ std::string inapplicability(const BlocksLayout& layout, const BlocksState& s, co
       if (under != a.other) return x + " is not on " + layout.names[static_cast<std::size_t>(a.other)];
       if (!s.clear(a.block)) return x + " is not clear";
       if (s.held() >= 0) return "the hand is not empty";
-      if (s.level(a.block) != a.level) return x + " is not at level " + level_name(a.level);
+      if (s.level(a.block) != a.level) return x + " is not at level " + layout.level_name(a.level);
       return {};
     case BlocksActionKind::stack:
       if (under != BlocksState::kHeld) return x + " is not held";
       if (a.other == a.block || !s.clear(a.other)) return layout.names[static_cast<std::size_t>(a.other)] + " is not clear";
-      if (s.level(a.other) != a.level) return layout.names[static_cast<std::size_t>(a.other)] + " is not at level " + level_name(a.level);
-      if (a.level + 1 > layout.block_count()) return "no level above " + level_name(a.level);
+      if (s.level(a.other) != a.level) return layout.names[static_cast<std::size_t>(a.other)] + " is not at level " + layout.level_name(a.level);
+      if (a.level + 1 > layout.block_count()) return "no level above " + layout.level_name(a.level);
       return {};
     case BlocksActionKind::declare_tower:
-      if (a.level != layout.tower_height) return level_name(a.level) + " is not the tower level";
-      if (s.level(a.block) != a.level) return x + " is not at level " + level_name(a.level);
+      if (a.level != layout.tower_height) return layout.level_name(a.level) + " is not the tower level";
+      if (s.level(a.block) != a.level) return x + " is not at level " + layout.level_name(a.level);
       return {};
   }
   return "unknown action";

@@ -4,8 +4,9 @@
 // and the semantics of datasets/blocks/domain.pddl, with an error naming the unmet precondition
 // when an action does not apply.
 //
-// Block i is called names[i] in the PDDL; level objects are h1 .. h<n> (h1 = on the table,
-// a domain constant), so a permutation of block names only rewrites `names`.
+// Block i is called names[i] in the PDDL; level l is h1 (on the table, a domain constant) or
+// level_names[l - 2] ("h<l>" when empty), so a permutation of object names only rewrites
+// `names` and `level_names`.
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -28,9 +29,12 @@ struct BlocksLayout {
   int tower_height = 3;                  // the goal: some block at this level
   int heavy_lift_cost = 4;               // pick-up / unstack of a heavy block
   int light_lift_cost = 1;               // ... of a light one; put-down and stack cost 1
+  std::vector<std::string> level_names;  // levels 2..n; empty = "h2".."h<n>"
 
   int block_count() const { return static_cast<int>(names.size()); }
   int block_named(std::string_view name) const;  // -1 when unknown (case-insensitive)
+  std::string level_name(int level) const;       // level 1..n
+  int level_named(std::string_view name) const;  // -1 when unknown (case-insensitive)
   bool is_heavy(int block) const;
   int lift_cost(int block) const { return is_heavy(block) ? heavy_lift_cost : light_lift_cost; }
   // Throws std::invalid_argument unless every block is in exactly one stack, names are distinct, ...

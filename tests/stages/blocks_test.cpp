@@ -100,6 +100,29 @@ TEST(BlocksSimulator, RejectsInapplicableActions) {
   EXPECT_EQ(error_of({"(PICK-UP A)", "(STACK A B H2 H3)"}), "no error");
 }
 
+TEST(BlocksWorld, RenamedBlocksAndLevelsGiveTheSameLabels) {
+  // What a name permutation does (stages/permute renames every object, levels included, and
+  // the layout attribute token by token): the labels must not change.
+  const auto layout = figure_seven_layout();
+  BlocksLayout renamed = layout_from_json(layout_to_json(layout));
+  renamed.names = {"z", "x", "y"};
+  renamed.level_names = {"h3", "h2"};
+  renamed.check();
+  const auto original = cost_optimal_plan(layout)->actions;
+  std::vector<std::string> plan;
+  for (const auto& text : original) plan.push_back(action_text(renamed, parse_action(layout, text)));
+  EXPECT_EQ(plan[1], "(stack x z h1 h3)");
+  BlocksDistanceCache cache;
+  const auto a = label_blocks_plan(layout, original, cache);
+  const auto b = label_blocks_plan(renamed, plan, cache);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].current, b[i].current);
+  EXPECT_EQ(layout_from_json(layout_to_json(renamed)).level_names, renamed.level_names);
+  // The renamed problem still parses and the renamed plan still validates.
+  const auto task = task_of(renamed, "renamed");
+  EXPECT_TRUE(planner::validate_plan(task, plan).valid) << planner::validate_plan(task, plan).reason;
+}
+
 TEST(BlocksWorld, OurSemanticsEqualThePlannersOnRandomWalks) {
   BlocksProblemGenerator generator({}, 99);
   for (std::uint64_t k = 0; k < 10; ++k) {
