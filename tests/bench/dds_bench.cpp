@@ -34,6 +34,7 @@ struct SideResult {
   double seconds = 0;
   std::uint64_t records = 0;
   std::uint64_t payload_bytes = 0;
+  double cpu_seconds = 0;  // user + system of the whole process, discovery included
   long peak_rss_kb = 0;
   int ok = 0;
 };
@@ -42,6 +43,13 @@ long peak_rss_kb() {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   return usage.ru_maxrss;
+}
+
+double cpu_seconds() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+         static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) / 1e6;
 }
 
 explica::formats::Problem problem_of_size(std::uint64_t i, std::size_t bytes) {
@@ -75,6 +83,7 @@ SideResult receive(const DdsStreamOptions& options, bool typed) {
     }
   }
   r.seconds = std::chrono::duration<double>(Clock::now() - first).count();
+  r.cpu_seconds = cpu_seconds();
   r.peak_rss_kb = peak_rss_kb();
   r.ok = 1;
   return r;
@@ -82,6 +91,7 @@ SideResult receive(const DdsStreamOptions& options, bool typed) {
 
 SideResult send(const DdsStreamOptions& options, bool typed, std::uint64_t records, std::size_t bytes) {
   SideResult r;
+  const double cpu_before = cpu_seconds();  // this process also ran the earlier runs
   if (typed) {
     explica::dds::DdsRecordSink<explica::formats::Problem> sink(options, "{}");
     std::vector<explica::formats::Problem> problems;  // built before timing: the codec is timed, not the builder
@@ -100,6 +110,7 @@ SideResult send(const DdsStreamOptions& options, bool typed, std::uint64_t recor
     r.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   }
   r.records = records;
+  r.cpu_seconds = cpu_seconds() - cpu_before;
   r.peak_rss_kb = peak_rss_kb();
   r.ok = 1;
   return r;
@@ -110,8 +121,11 @@ void print_side(const char* side, const SideResult& r) {
     fmt::print("  {:<9} FAILED\n", side);
     return;
   }
-  fmt::print("  {:<9} {:>9} records {:>7.3f} s  {:>8.1f} k records/s  {:>7.1f} MB/s  peak RSS {:>6.1f} MB\n", side,
-             r.records, r.seconds, r.records / r.seconds / 1e3, r.payload_bytes / r.seconds / 1e6, r.peak_rss_kb / 1024.0);
+  fmt::print(
+      "  {:<9} {:>9} records {:>7.3f} s wall  {:>8.1f} k records/s  {:>7.1f} MB/s  {:>6.2f} CPU s ({:.1f} us/record)  "
+      "peak RSS {:>6.1f} MB\n",
+      side, r.records, r.seconds, r.records / r.seconds / 1e3, r.payload_bytes / r.seconds / 1e6, r.cpu_seconds,
+      r.cpu_seconds / r.records * 1e6, r.peak_rss_kb / 1024.0);
 }
 
 // The receiver runs in a child forked before this process touches DDS (Cyclone's threads do
