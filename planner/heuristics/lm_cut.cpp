@@ -32,12 +32,51 @@ LmCut::LmCut(const Task& task) : task_(task) {
   in_zone_.assign(num_props, 0);
   reached_.assign(num_props, 0);
   in_cut_.assign(ops_.size(), 0);
+  std::int64_t max_cost = 0;
+  for (const auto& op : task.operators()) max_cost = std::max(max_cost, op.cost);
+  const std::int64_t bound = (max_cost + 1) * static_cast<std::int64_t>(num_props + 1);
+  use_buckets_ = bound <= (std::int64_t{1} << 20);
+  if (use_buckets_) buckets_.resize(static_cast<std::size_t>(bound) + 1);
+}
+
+void LmCut::clear_queue() {
+  heap_.clear();
+  if (bucket_count_) {
+    for (auto& b : buckets_) b.clear();
+  }
+  bucket_pos_ = 0;
+  bucket_count_ = 0;
+}
+
+bool LmCut::pop(std::int64_t& cost, std::int32_t& prop) {
+  if (use_buckets_) {
+    if (bucket_count_ == 0) return false;
+    while (buckets_[bucket_pos_].empty()) ++bucket_pos_;
+    cost = static_cast<std::int64_t>(bucket_pos_);
+    prop = buckets_[bucket_pos_].back();
+    buckets_[bucket_pos_].pop_back();
+    --bucket_count_;
+    return true;
+  }
+  if (heap_.empty()) return false;
+  std::pop_heap(heap_.begin(), heap_.end(), std::greater<>());
+  cost = heap_.back().first;
+  prop = heap_.back().second;
+  heap_.pop_back();
+  return true;
 }
 
 void LmCut::push(std::int32_t prop, std::int64_t cost) {
   auto& c = prop_cost_[static_cast<std::size_t>(prop)];
   if (cost >= c) return;
   c = cost;
+  if (use_buckets_) {
+    auto b = static_cast<std::size_t>(cost);
+    buckets_[b].push_back(prop);
+    if (b < bucket_pos_) bucket_pos_ = b;
+    ++bucket_count_;
+    return;
+  }
   heap_.emplace_back(cost, prop);
   std::push_heap(heap_.begin(), heap_.end(), std::greater<>());
 }
@@ -53,12 +92,11 @@ void LmCut::hmax_exploration(const State& s) {
     op.unsatisfied = static_cast<std::int32_t>(op.pre.size());
     op.supporter = -1;
   }
-  heap_.clear();
+  clear_queue();
   enqueue_state(s);
-  while (!heap_.empty()) {
-    std::pop_heap(heap_.begin(), heap_.end(), std::greater<>());
-    auto [c, p] = heap_.back();
-    heap_.pop_back();
+  std::int64_t c;
+  std::int32_t p;
+  while (pop(c, p)) {
     if (c > prop_cost_[static_cast<std::size_t>(p)]) continue;
     for (auto o : precondition_of_[static_cast<std::size_t>(p)]) {
       RelaxedOp& op = ops_[static_cast<std::size_t>(o)];
@@ -81,15 +119,14 @@ void LmCut::set_supporter_to_costliest(RelaxedOp& op) {
 }
 
 void LmCut::hmax_incremental() {
-  heap_.clear();
+  clear_queue();
   for (auto o : cut_) {
     const RelaxedOp& op = ops_[static_cast<std::size_t>(o)];
     for (auto e : op.eff) push(e, op.supporter_cost + op.cost);
   }
-  while (!heap_.empty()) {
-    std::pop_heap(heap_.begin(), heap_.end(), std::greater<>());
-    auto [c, p] = heap_.back();
-    heap_.pop_back();
+  std::int64_t c;
+  std::int32_t p;
+  while (pop(c, p)) {
     if (c != prop_cost_[static_cast<std::size_t>(p)]) continue;
     for (auto o : precondition_of_[static_cast<std::size_t>(p)]) {
       RelaxedOp& op = ops_[static_cast<std::size_t>(o)];

@@ -36,6 +36,12 @@ class LmCut {
   std::vector<std::int64_t> prop_cost_;
   std::vector<char> in_zone_, reached_, in_cut_;
   std::vector<std::pair<std::int64_t, std::int32_t>> heap_;
+  // Bucket queue by cost, used when h_max values are provably small (max cost x facts <= 2^20).
+  bool use_buckets_ = false;
+  std::vector<std::vector<std::int32_t>> buckets_;
+  std::size_t bucket_pos_ = 0, bucket_count_ = 0;
+  bool pop(std::int64_t& cost, std::int32_t& prop);
+  void clear_queue();
   std::vector<std::int32_t> stack_, cut_, zone_list_, reached_list_;
 };
 

@@ -1,0 +1,107 @@
+// Planner benchmark: per task of blocks, rovers, gripper and elevators, for the FF, GBFS and A*
+// configurations: wall time, expansions, evaluations, evaluations/s, plan length and cost, with
+// the anchor figures of ../shared/anchors/README.md beside them, then coverage per domain.
+//
+//   planner_bench [--time-limit S (60)] [--config ff|gbfs|astar (all)] [--domain blocks|rovers|gripper|elevators (all)]
+//
+// Times are wall seconds inside the process (grounding + search), on a shared machine: compare
+// ratios and coverage, not single times.  Every plan is checked by the validator.
+#include <fmt/core.h>
+
+#include <chrono>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "planner/planner.hpp"
+#include "planner/validator.hpp"
+
+namespace {
+
+using namespace explica::planner;
+
+struct Domain {
+  std::string name, dir;
+  std::vector<std::string> problems;
+  std::map<std::string, std::string> anchor_coverage;  // config -> "11/12 (FF 2.3)"
+};
+
+std::vector<Domain> domains() {
+  Domain blocks{"blocks", "blocks", {}, {{"ff", "FF 2.3 11/12"}, {"gbfs", "FD GBFS 12/12"}, {"astar", "FD A* LM-cut 9/12"}}};
+  for (int i = 4; i <= 15; ++i) blocks.problems.push_back("probBLOCKS-" + std::to_string(i) + "-0.pddl");
+  Domain rovers{"rovers", "rovers", {}, {{"ff", "FF 2.3 10/10"}, {"gbfs", "FD GBFS 10/10"}, {"astar", "FD A* LM-cut 5/10"}}};
+  for (int i = 1; i <= 10; ++i) rovers.problems.push_back(fmt::format("p{:02d}.pddl", i));
+  Domain gripper{"gripper", "gripper", {}, {{"ff", "FF 2.3 10/10"}, {"gbfs", "FD GBFS 10/10"}, {"astar", "FD A* LM-cut 6/10"}}};
+  for (int i = 1; i <= 10; ++i) gripper.problems.push_back(fmt::format("prob{:02d}.pddl", i));
+  Domain elevators{"elevators", "elevators-opt08-strips", {},
+                   {{"ff", "FF 2.3 0/5 (no costs)"}, {"gbfs", "FD GBFS 5/5"}, {"astar", "FD A* LM-cut 5/5"}}};
+  for (int i = 1; i <= 5; ++i) elevators.problems.push_back(fmt::format("p{:02d}.pddl", i));
+  return {blocks, rovers, gripper, elevators};
+}
+
+// Optimal costs (A* LM-cut) from the anchors.
+const std::map<std::string, int> kOptimal = {
+    {"blocks/probBLOCKS-4-0.pddl", 6},   {"blocks/probBLOCKS-5-0.pddl", 12},  {"blocks/probBLOCKS-6-0.pddl", 12},
+    {"blocks/probBLOCKS-7-0.pddl", 20},  {"blocks/probBLOCKS-8-0.pddl", 18},  {"blocks/probBLOCKS-9-0.pddl", 30},
+    {"blocks/probBLOCKS-10-0.pddl", 34}, {"blocks/probBLOCKS-11-0.pddl", 32}, {"blocks/probBLOCKS-12-0.pddl", 34},
+    {"rovers/p01.pddl", 10},             {"rovers/p02.pddl", 8},              {"rovers/p03.pddl", 11},
+    {"rovers/p04.pddl", 8},              {"rovers/p05.pddl", 22},             {"gripper/prob01.pddl", 11},
+    {"gripper/prob02.pddl", 17},         {"gripper/prob03.pddl", 23},         {"gripper/prob04.pddl", 29},
+    {"gripper/prob05.pddl", 35},         {"gripper/prob06.pddl", 41},         {"elevators/p01.pddl", 42},
+    {"elevators/p02.pddl", 26},          {"elevators/p03.pddl", 55},          {"elevators/p04.pddl", 40},
+    {"elevators/p05.pddl", 55}};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  double time_limit = 60;
+  std::string only_config, only_domain;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    std::string a = argv[i];
+    if (a == "--time-limit") time_limit = std::stod(argv[i + 1]);
+    else if (a == "--config") only_config = argv[i + 1];
+    else if (a == "--domain") only_domain = argv[i + 1];
+  }
+  const std::string ipc = std::string(EXPLICA_SHARED_DIR) + "/benchmarks/ipc/";
+  fmt::print("Anchors: FF 2.3 0.06-0.2 s per small task, FD 0.35 s; FD A* LM-cut blocks 10-0: 248,336 expansions in 42 s "
+             "(5,913 expansions/s)\n\n");
+  fmt::print("{:<6} {:<10} {:<22} {:>8} {:>9} {:>10} {:>11} {:>11} {:>6} {:>6} {:>8} {:>6}\n", "config", "domain", "task",
+             "status", "wall s", "expansions", "evaluations", "eval/s", "length", "cost", "optimal", "valid");
+  std::map<std::pair<std::string, std::string>, std::pair<int, int>> coverage;
+  for (std::string config : {"ff", "gbfs", "astar"}) {
+    if (!only_config.empty() && config != only_config) continue;
+    for (const auto& d : domains()) {
+      if (!only_domain.empty() && d.name != only_domain) continue;
+      for (const auto& p : d.problems) {
+        const auto start = std::chrono::steady_clock::now();
+        Task task = load_task_files(ipc + d.dir + "/domain.pddl", ipc + d.dir + "/" + p);
+        PlannerConfig c;
+        c.search = config;
+        c.limits.time_seconds = time_limit;
+        SearchResult r = solve_task(task, c);
+        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        bool solved = r.status == SearchStatus::solved;
+        bool valid = solved && validate_plan(task, operator_names(task, r.plan)).valid;
+        auto opt = kOptimal.find(d.name + "/" + p);
+        auto& cov = coverage[{config, d.name}];
+        cov.first += valid ? 1 : 0;
+        cov.second += 1;
+        fmt::print("{:<6} {:<10} {:<22} {:>8} {:>9.3f} {:>10} {:>11} {:>11.0f} {:>6} {:>6} {:>8} {:>6}\n", config, d.name, p,
+                   to_string(r.status), wall, r.counters.expansions, r.counters.evaluations,
+                   r.counters.wall_seconds > 0 ? static_cast<double>(r.counters.evaluations) / r.counters.wall_seconds : 0.0,
+                   solved ? std::to_string(r.plan.size()) : "-", solved ? std::to_string(r.cost) : "-",
+                   opt == kOptimal.end() ? "-" : std::to_string(opt->second), solved ? (valid ? "yes" : "NO") : "-");
+        std::fflush(stdout);
+      }
+    }
+  }
+  fmt::print("\nCoverage within {} s (ours vs anchor):\n", time_limit);
+  for (const auto& d : domains())
+    for (std::string config : {"ff", "gbfs", "astar"}) {
+      auto it = coverage.find({config, d.name});
+      if (it == coverage.end()) continue;
+      fmt::print("  {:<6} {:<10} {:>2}/{:<2}   anchor {}\n", config, d.name, it->second.first, it->second.second,
+                 d.anchor_coverage.at(config));
+    }
+  return 0;
+}
