@@ -18,6 +18,8 @@ StageKind permute_stage_kind();
 StageKind featurize_stage_kind();
 StageKind train_stage_kind();
 StageKind score_stage_kind();
+StageKind select_stage_kind();
+StageKind synthesize_stage_kind();
 
 // The output sink of a run, wrapped so that long stages show progress.
 template <class R>

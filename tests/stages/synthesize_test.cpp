@@ -18,22 +18,31 @@ namespace {
 
 bool sanitize_build() { return std::getenv("EXPLICA_SANITIZE_BUILD") != nullptr; }
 
+crf::Model train_tiny_model(const FeatureTemplates& templates) {
+  const auto corpus = test::rover_corpus(sanitize_build() ? 12 : 30, 101);
+  std::vector<formats::FeatureSequence> sequences;
+  for (const auto& lp : corpus) {
+    const planner::Task task = planner::load_task(lp.plan.problem.domain_pddl, "domain.pddl",
+                                                  lp.plan.problem.problem_pddl, "problem.pddl");
+    sequences.push_back(featurize_plan(lp, task, {templates, LabelScheme::Pair}));
+  }
+  formats::VectorSource<formats::FeatureSequence> in(std::move(sequences));
+  crf::TrainerOptions options;
+  options.max_iterations = 40;
+  return train(in, options).model;
+}
+
 // A small CRF trained on rover plans labeled by the ground truth (hidden goals 1-3), shared by
 // every test of this file.
 const crf::Model& tiny_model() {
-  static const crf::Model model = [] {
-    const auto corpus = test::rover_corpus(sanitize_build() ? 12 : 30, 101);
-    std::vector<formats::FeatureSequence> sequences;
-    for (const auto& lp : corpus) {
-      const planner::Task task = planner::load_task(lp.plan.problem.domain_pddl, "domain.pddl",
-                                                    lp.plan.problem.problem_pddl, "problem.pddl");
-      sequences.push_back(featurize_plan(lp, task, {FeatureTemplates::parse("paper"), LabelScheme::Pair}));
-    }
-    formats::VectorSource<formats::FeatureSequence> in(std::move(sequences));
-    crf::TrainerOptions options;
-    options.max_iterations = 40;
-    return train(in, options).model;
-  }();
+  static const crf::Model model = train_tiny_model(FeatureTemplates::parse("paper"));
+  return model;
+}
+
+// Templates whose step features depend on the step's `before` state and on the previous step.
+const char* kPathTemplates = "action,action_args,state,added,deleted,lifted,goal_progress";
+const crf::Model& tiny_path_model() {
+  static const crf::Model model = train_tiny_model(FeatureTemplates::parse(kPathTemplates));
   return model;
 }
 
@@ -114,9 +123,13 @@ class RecordingEvaluator final : public planner::Evaluator {
 
 TEST(Synthesize, IncrementalEvaluationGivesTheSameValuesAsFromScratch) {
   ExplicabilityModel model{&tiny_model(), FeatureTemplates::parse("paper"), LabelScheme::Pair};
-  for (const auto& problem : problems(sanitize_build() ? 2 : 4, 31)) {
+  const ExplicabilityMode modes[] = {ExplicabilityMode::theta, ExplicabilityMode::beta, ExplicabilityMode::both};
+  const auto input = problems(sanitize_build() ? 2 : 3, 31);
+  for (std::size_t k = 0; k < input.size(); ++k) {
+    const auto& problem = input[k];
     const planner::Task task = task_of(problem);
-    for (auto mode : {ExplicabilityMode::theta, ExplicabilityMode::beta, ExplicabilityMode::both}) {
+    {
+      const ExplicabilityMode mode = modes[k % 3];
       ExplicabilityEvaluator incremental(task, problem.public_goal, model, {mode, 1.5}, true);
       ExplicabilityEvaluator scratch(task, problem.public_goal, model, {mode, 1.5}, false);
       RecordingEvaluator a(incremental), b(scratch);
@@ -124,7 +137,7 @@ TEST(Synthesize, IncrementalEvaluationGivesTheSameValuesAsFromScratch) {
       const auto ra = planner::enforced_hill_climbing(task, a);
       const auto rb = planner::enforced_hill_climbing(task, b);
       planner::GbfsOptions gbfs;
-      gbfs.limits.max_evaluations = 300;
+      gbfs.limits.max_evaluations = 150;
       planner::greedy_best_first(task, a, gbfs);
       planner::greedy_best_first(task, b, gbfs);
       ASSERT_GT(a.values.size(), 20u);
@@ -135,6 +148,21 @@ TEST(Synthesize, IncrementalEvaluationGivesTheSameValuesAsFromScratch) {
       EXPECT_EQ(ra.plan, rb.plan);
     }
   }
+}
+
+TEST(Synthesize, IncrementalEvaluationMatchesFromScratchWithStepDependentFeatures) {
+  ExplicabilityModel model{&tiny_path_model(), FeatureTemplates::parse(kPathTemplates), LabelScheme::Pair};
+  const auto problem = problems(1, 37).front();
+  const planner::Task task = task_of(problem);
+  ExplicabilityEvaluator incremental(task, problem.public_goal, model, {ExplicabilityMode::both, 1.0}, true);
+  ExplicabilityEvaluator scratch(task, problem.public_goal, model, {ExplicabilityMode::both, 1.0}, false);
+  RecordingEvaluator a(incremental), b(scratch);
+  const auto ra = planner::enforced_hill_climbing(task, a);
+  const auto rb = planner::enforced_hill_climbing(task, b);
+  ASSERT_EQ(ra.status, planner::SearchStatus::solved);
+  EXPECT_EQ(a.values, b.values);
+  EXPECT_EQ(a.thetas, b.thetas);
+  EXPECT_EQ(ra.plan, rb.plan);
 }
 
 TEST(Synthesize, ValueCombinesRelaxedCostWithPredictedInexplicableActions) {

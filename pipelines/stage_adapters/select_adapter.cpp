@@ -1,0 +1,53 @@
+#include "pipelines/stage_adapters/adapter_list.hpp"
+#include "stages/select.hpp"
+
+namespace explica::pipelines {
+namespace {
+
+std::vector<std::string> comma_list(const std::string& text) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const auto comma = text.find(',', start);
+    std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    if (!item.empty()) out.push_back(std::move(item));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
+StageKind select_stage_kind() {
+  stages::register_selection_record();
+  StageKind k;
+  k.name = "select";
+  k.version = 1;
+  k.summary = "choose one plan per candidate set: EXPD-SELECT (predicted θ/β), ORACLE-SELECT (θ*/β*), RAND-SELECT";
+  k.inputs = {{"scores", "Score"}};
+  k.output_type = "Selection";
+  k.parameters_help =
+      "    by (theta): theta | beta | theta,beta — what expd and oracle maximise\n"
+      "    methods (expd,oracle,rand): any of expd, oracle, rand;  seed (1): rand's seed\n"
+      "    (a set's candidates must arrive contiguously; ties: shorter plan, lower cost, smaller plan_id)";
+  k.run = [](StageRun& run) {
+    auto& p = run.parameters;
+    stages::SelectParameters s;
+    s.by = comma_list(p.get<std::string>("by", "theta"));
+    s.methods = comma_list(p.get<std::string>("methods", "expd,oracle,rand"));
+    s.seed = p.get<std::uint64_t>("seed", 1);
+    p.finish();
+    const Endpoint& in = run.input("scores");
+    auto source = open_source<formats::Score>(in);
+    auto sink = progress_sink<stages::Selection>(run, "select", std::nullopt);
+    try {
+      stages::select(*source, *sink, s);
+    } catch (const std::invalid_argument& e) {
+      throw cli::InputError(std::string("select: ") + e.what());
+    }
+  };
+  return k;
+}
+
+}  // namespace explica::pipelines

@@ -1,0 +1,60 @@
+#include "crf/model_file.hpp"
+#include "pipelines/stage_adapters/adapter_list.hpp"
+#include "stages/synthesize.hpp"
+#include "stages/train.hpp"
+
+namespace explica::pipelines {
+
+StageKind synthesize_stage_kind() {
+  StageKind k;
+  k.name = "synthesize";
+  k.version = 1;
+  k.summary = "FF-EXPD: plan every problem for its full goal G' with h = h_FF + α · predicted inexplicable actions";
+  k.inputs = {{"problems", "Problem"}, {"model", "CrfModel"}};
+  k.output_type = "Plan";
+  k.parameters_help =
+      "    mode (theta): theta | beta | both — what the CRF term penalises;  alpha (1): its weight in plan steps\n"
+      "      (h = 1000·h_FF + round(1000·α·penalty), penalty = N(1−θ), (N+1)(1−β) or their mean; α = 0 is FF)\n"
+      "    explicability (eq6), predictability (eq7): the measures F_θ, F_β\n"
+      "    max_expansions (0 = none), max_evaluations (0), time_limit seconds (0; not reproducible), memory_mb (0)\n"
+      "    threads (0 = one per core)  (templates and label scheme come from the model file)";
+  k.run = [](StageRun& run) {
+    auto& p = run.parameters;
+    stages::SynthesizeParameters s;
+    try {
+      s.objective.mode = stages::parse_explicability_mode(p.get<std::string>("mode", "theta"));
+    } catch (const std::invalid_argument& e) {
+      throw cli::InputError(std::string("synthesize: ") + e.what());
+    }
+    s.objective.alpha = p.get<double>("alpha", 1.0);
+    s.explicability = p.get<std::string>("explicability", "eq6");
+    s.predictability = p.get<std::string>("predictability", "eq7");
+    s.limits.max_expansions = p.get<std::uint64_t>("max_expansions", 0);
+    s.limits.max_evaluations = p.get<std::uint64_t>("max_evaluations", 0);
+    s.limits.time_seconds = p.get<double>("time_limit", 0);
+    s.limits.memory_mb = p.get<std::size_t>("memory_mb", 0);
+    s.threads = p.get<unsigned>("threads", 0);
+    p.finish();
+    const Endpoint& model_in = run.input("model");
+    if (!model_in.is_file()) throw cli::InputError("synthesize reads its model from a file");
+    std::vector<formats::KeyValue> training;
+    const crf::Model model = crf::load_model(model_in.location, &training);
+    try {
+      s.templates = stages::FeatureTemplates::parse(stages::provenance_value(training, "templates", "paper"));
+      s.scheme = stages::parse_label_scheme(stages::provenance_value(training, "label_scheme", "pair"));
+    } catch (const std::invalid_argument& e) {
+      throw cli::InputError(model_in.location + ": " + e.what());
+    }
+    const Endpoint& in = run.input("problems");
+    auto source = open_source<formats::Problem>(in);
+    auto sink = progress_sink<formats::Plan>(run, "synthesize", expected_records(in));
+    try {
+      stages::synthesize(*source, model, *sink, s);
+    } catch (const std::invalid_argument& e) {
+      throw cli::InputError(std::string("synthesize: ") + e.what());
+    }
+  };
+  return k;
+}
+
+}  // namespace explica::pipelines

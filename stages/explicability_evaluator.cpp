@@ -1,0 +1,194 @@
+#include "stages/explicability_evaluator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "stages/score.hpp"
+
+namespace explica::stages {
+
+ExplicabilityMode parse_explicability_mode(std::string_view name) {
+  if (name == "theta") return ExplicabilityMode::theta;
+  if (name == "beta") return ExplicabilityMode::beta;
+  if (name == "both") return ExplicabilityMode::both;
+  throw std::invalid_argument("mode must be theta, beta or both, not '" + std::string(name) + "'");
+}
+
+const char* to_string(ExplicabilityMode mode) {
+  switch (mode) {
+    case ExplicabilityMode::theta: return "theta";
+    case ExplicabilityMode::beta: return "beta";
+    case ExplicabilityMode::both: return "both";
+  }
+  return "?";
+}
+
+std::int64_t combine_value(std::int64_t h_cost, double theta, double beta, std::size_t actions,
+                           const ExplicabilityObjective& objective) {
+  if (h_cost >= planner::kInfiniteCost) return planner::kInfiniteCost;
+  const double n = static_cast<double>(actions);
+  const double penalty_theta = n * (1.0 - theta);
+  const double penalty_beta = (n + 1.0) * (1.0 - beta);
+  double penalty = 0;
+  switch (objective.mode) {
+    case ExplicabilityMode::theta: penalty = penalty_theta; break;
+    case ExplicabilityMode::beta: penalty = penalty_beta; break;
+    case ExplicabilityMode::both: penalty = 0.5 * (penalty_theta + penalty_beta); break;
+  }
+  const double learned = static_cast<double>(kValueScale) * objective.alpha * penalty;
+  return kValueScale * h_cost + static_cast<std::int64_t>(std::llround(learned));
+}
+
+// What a search node keeps: the CRF chain of its prefix (sharing the ancestors' steps) and its
+// state, the `before` of its children's step features.
+struct ExplicabilityEvaluator::PrefixChain final : planner::NodeData {
+  crf::ChainState chain;
+  planner::State state;
+};
+
+ExplicabilityEvaluator::ExplicabilityEvaluator(const planner::Task& task, const std::vector<std::string>& public_goal,
+                                               const ExplicabilityModel& model, ExplicabilityObjective objective,
+                                               bool incremental)
+    : task_(task),
+      model_(model),
+      objective_(objective),
+      incremental_(incremental),
+      // The relaxed plans of the "ff" configuration (planner::solve_task), so α = 0 is FF exactly.
+      ff_(task, std::nullopt,
+          task.unit_cost() ? planner::FfEvaluator::Extraction::layered : planner::FfEvaluator::Extraction::best_supporters),
+      featurizer_(task, public_goal, model.templates),
+      theta_(measures::make_explicability_measure(model.explicability)),
+      beta_(measures::make_predictability_measure(model.predictability)) {
+  if (!model_.model) throw std::invalid_argument("FF-EXPD needs a CRF model");
+  if (!(objective_.alpha >= 0)) throw std::invalid_argument("alpha must be >= 0");
+  eq6_eq7_ = theta_->name() == "eq6" && beta_->name() == "eq7";
+  const std::uint32_t L = model_.model->label_count();
+  empty_set_ = intern_label_set({});
+  start_set_ = intern_label_set({std::string(measures::kStartLabel)});
+  for (std::uint32_t y = 0; y < L; ++y) {
+    formats::StepLabel label = decode_step_label(model_.model->label_name(y), model_.scheme);
+    current_set_.push_back(intern_label_set(label.current));
+    next_set_.push_back(intern_label_set(label.next));
+    std::vector<std::string> current = label.current;
+    std::sort(current.begin(), current.end());
+    current.erase(std::unique(current.begin(), current.end()), current.end());
+    current_single_.push_back(current.size() == 1 ? 1 : 0);
+    decoded_.push_back(std::move(label));
+  }
+  action_only_.resize(task.num_operators());
+  action_only_known_.assign(task.num_operators(), 0);
+}
+
+std::uint32_t ExplicabilityEvaluator::intern_label_set(std::vector<std::string> set) {
+  std::sort(set.begin(), set.end());
+  set.erase(std::unique(set.begin(), set.end()), set.end());
+  for (std::uint32_t k = 0; k < interned_sets_.size(); ++k)
+    if (interned_sets_[k] == set) return k;
+  interned_sets_.push_back(std::move(set));
+  return static_cast<std::uint32_t>(interned_sets_.size() - 1);
+}
+
+void ExplicabilityEvaluator::encode(const formats::FeatureItem& item) {
+  named_.clear();
+  for (const auto& a : item.attributes) named_.push_back({a.name, a.value});
+  encoded_.clear();
+  model_.model->encode_item(named_, encoded_);
+  item_.clear();
+  for (std::size_t k = 0; k < encoded_.attribute_ids.size(); ++k)
+    item_.push_back({encoded_.attribute_ids[k], encoded_.values[k]});
+}
+
+const std::vector<crf::AttributeValue>& ExplicabilityEvaluator::action_only_encoding(planner::OperatorId op) {
+  const auto o = static_cast<std::size_t>(op);
+  if (!action_only_known_[o]) {
+    encode(featurizer_.action_only_item(op));
+    action_only_[o] = item_;
+    action_only_known_[o] = 1;
+  }
+  return action_only_[o];
+}
+
+void ExplicabilityEvaluator::measure_labels(const std::vector<std::uint32_t>& y) {
+  const std::size_t n = y.empty() ? 0 : y.size() - 1;
+  last_.actions = n;
+  if (!eq6_eq7_) {
+    labels_.resize(y.size());
+    for (std::size_t i = 0; i < y.size(); ++i) labels_[i] = decoded_[y[i]];
+    last_.theta = (*theta_)(labels_);
+    last_.beta = (*beta_)(labels_);
+    return;
+  }
+  // Eq. 6 and Eq. 7 exactly as stages/measures computes them, on interned label sets.
+  if (n == 0) {
+    last_.theta = last_.beta = 1.0;
+    return;
+  }
+  std::size_t explicable = 0;
+  for (std::size_t i = 1; i <= n; ++i)
+    if (current_set_[y[i]] != empty_set_) ++explicable;
+  last_.theta = static_cast<double>(explicable) / static_cast<double>(n);
+
+  cur_.resize(n + 1);
+  nxt_.resize(n + 1);
+  single_.resize(n + 1);
+  for (std::size_t i = 0; i <= n; ++i) {
+    cur_[i] = i == 0 ? start_set_ : current_set_[y[i]];
+    single_[i] = i == 0 ? 1 : current_single_[y[i]];
+    nxt_[i] = next_set_[y[i]];
+  }
+  next_empty_from_.assign(n + 2, 1);
+  for (std::size_t k = n + 1; k-- > 0;) next_empty_from_[k] = next_empty_from_[k + 1] && nxt_[k] == empty_set_;
+  first_change_.assign(n + 1, n);
+  for (std::size_t i = n; i-- > 0;) first_change_[i] = cur_[i + 1] != cur_[i] ? i + 1 : first_change_[i + 1];
+  std::size_t predictable = 0;
+  for (std::size_t i = 0; i <= n; ++i) {
+    if (!single_[i]) continue;
+    if (nxt_[i] == cur_[first_change_[i]] || next_empty_from_[i]) ++predictable;
+  }
+  last_.beta = static_cast<double>(predictable) / static_cast<double>(n + 1);
+}
+
+void ExplicabilityEvaluator::evaluate_incrementally(const planner::EvaluationContext& c,
+                                                    const planner::RelaxedPlan& relaxed, planner::Evaluation& out) {
+  const crf::Model& model = *model_.model;
+  auto node = std::make_shared<PrefixChain>();
+  const auto* parent = static_cast<const PrefixChain*>(c.parent_data);
+  if (!parent || c.via == planner::kNoOperator) {
+    encode(featurizer_.start_item(c.state));
+    node->chain = crf::extend(model, crf::start_chain(model), item_);
+  } else {
+    // goal_progress compares h_FF(G) before and after the step; the featurizer remembers the
+    // "before" of its previous call, which in a search is another node, so reset it here.
+    if (model_.templates.goal_progress) featurizer_.start_item(parent->state);
+    encode(featurizer_.step_item(parent->state, c.via, c.state));
+    node->chain = crf::extend(model, parent->chain, item_);
+  }
+  node->state = c.state;
+  suffix_.clear();
+  for (planner::OperatorId op : relaxed.operators) suffix_.add_item(action_only_encoding(op));
+  measure_labels(crf::viterbi_from(model, node->chain, suffix_));
+  out.data = std::move(node);
+}
+
+void ExplicabilityEvaluator::evaluate_from_scratch(const planner::EvaluationContext& c,
+                                                   const planner::RelaxedPlan& relaxed) {
+  std::vector<formats::FeatureItem> items = featurizer_.featurize(c.prefix());
+  for (planner::OperatorId op : relaxed.operators) items.push_back(featurizer_.action_only_item(op));
+  const std::vector<formats::StepLabel> labels = predict_labels(*model_.model, items, model_.scheme);
+  last_.actions = labels.size() - 1;
+  last_.theta = (*theta_)(labels);
+  last_.beta = (*beta_)(labels);
+}
+
+void ExplicabilityEvaluator::evaluate(const planner::EvaluationContext& c, planner::Evaluation& out) {
+  ff_.evaluate(c, out);
+  last_.h_cost = out.value;
+  if (out.value >= planner::kInfiniteCost) return;
+  const planner::RelaxedPlan& relaxed = ff_.last_relaxed_plan();
+  if (incremental_) evaluate_incrementally(c, relaxed, out);
+  else evaluate_from_scratch(c, relaxed);
+  out.value = combine_value(out.value, last_.theta, last_.beta, last_.actions, objective_);
+}
+
+}  // namespace explica::stages

@@ -1,0 +1,126 @@
+#pragma once
+// FF-EXPD's heuristic (paper Algorithm 1, lines 8-14): h = f(θ, β, h_cost) for a search node n,
+// with θ and β predicted by the CRF on π̄ = (the plan prefix to n, full plan and state features)
+// ⊕ (n's relaxed plan to the robot's goal G', action-only features).
+//
+// The combination f (the paper leaves it open).  With N = |π̄| real actions,
+//   penalty_θ = N (1 − θ)          the predicted number of inexplicable actions in π̄,
+//   penalty_β = (N + 1) (1 − β)    the predicted number of unpredictable ones,
+//   penalty   = penalty_θ (mode theta), penalty_β (beta), their mean (both),
+//   h         = kValueScale · h_FF + round(kValueScale · α · penalty).
+// So α prices one inexplicable (unpredictable) action in plan steps: α = 1 trades one step of
+// plan length for one action the human can explain.  A count rather than a fraction keeps the
+// learned term from fading as the relaxed plan shrinks near the goal.  The hook's values are
+// integers; kValueScale gives the real-valued term a resolution of 1/1000 step and, since it
+// multiplies h_FF exactly, α = 0 orders nodes exactly as plain FF does (same plan).
+//
+// Incremental evaluation (DESIGN §5): each node keeps the CRF chain state of its prefix
+// (crf::ChainState, shared with its ancestors) and its state; a child costs one featurized step,
+// one chain extend and a Viterbi pass over the relaxed suffix — O(suffix), not O(plan).
+// Constructed with incremental = false, the evaluator recomputes everything from the path (context.prefix()) with
+// the featurizer and the CRF's own tagger, the reference the incremental path must equal.
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+#include <vector>
+
+#include "crf/chain_state.hpp"
+#include "crf/model.hpp"
+#include "planner/search/evaluator.hpp"
+#include "planner/task.hpp"
+#include "stages/label_encoding.hpp"
+#include "stages/measures/label_measures.hpp"
+#include "stages/plan_features.hpp"
+
+namespace explica::stages {
+
+enum class ExplicabilityMode { theta, beta, both };
+ExplicabilityMode parse_explicability_mode(std::string_view name);  // theta | beta | both; throws std::invalid_argument
+const char* to_string(ExplicabilityMode mode);
+
+inline constexpr std::int64_t kValueScale = 1000;
+
+struct ExplicabilityObjective {
+  ExplicabilityMode mode = ExplicabilityMode::theta;
+  double alpha = 1.0;  // >= 0
+};
+
+// f above.  `actions` = N, the real actions of π̄.
+std::int64_t combine_value(std::int64_t h_cost, double theta, double beta, std::size_t actions,
+                           const ExplicabilityObjective& objective);
+
+struct ExplicabilityModel {
+  const crf::Model* model = nullptr;  // shared read-only; must outlive the evaluator
+  FeatureTemplates templates;         // those the model was trained with
+  LabelScheme scheme = LabelScheme::Pair;
+  std::string explicability = "eq6";
+  std::string predictability = "eq7";
+};
+
+// What the latest evaluation predicted for π̄.
+struct PredictedExplicability {
+  double theta = 1.0;
+  double beta = 1.0;
+  std::size_t actions = 0;  // N = prefix + relaxed suffix
+  std::int64_t h_cost = 0;  // h_FF to G'
+};
+
+class ExplicabilityEvaluator final : public planner::Evaluator {
+ public:
+  // `public_goal` (G) is what the featurizer sees; the task's goal (G') is what h_FF and the
+  // relaxed suffix aim at.  Throws std::invalid_argument for an unknown measure name.
+  ExplicabilityEvaluator(const planner::Task& task, const std::vector<std::string>& public_goal,
+                         const ExplicabilityModel& model, ExplicabilityObjective objective, bool incremental = true);
+
+  void evaluate(const planner::EvaluationContext& context, planner::Evaluation& out) override;
+  bool provides_preferred() const override { return true; }
+  std::string name() const override { return "ff-expd"; }
+
+  const PredictedExplicability& last() const { return last_; }
+
+ private:
+  struct PrefixChain;
+  void evaluate_incrementally(const planner::EvaluationContext& context, const planner::RelaxedPlan& relaxed,
+                              planner::Evaluation& out);
+  void evaluate_from_scratch(const planner::EvaluationContext& context, const planner::RelaxedPlan& relaxed);
+  void encode(const formats::FeatureItem& item);
+  const std::vector<crf::AttributeValue>& action_only_encoding(planner::OperatorId op);
+  std::uint32_t intern_label_set(std::vector<std::string> set);
+  void measure_labels(const std::vector<std::uint32_t>& labels);
+
+  const planner::Task& task_;
+  ExplicabilityModel model_;
+  ExplicabilityObjective objective_;
+  bool incremental_;
+  bool eq6_eq7_;  // the default measures run on label ids without decoding
+  planner::FfEvaluator ff_;
+  PlanFeaturizer featurizer_;
+  std::unique_ptr<measures::ExplicabilityMeasure> theta_;
+  std::unique_ptr<measures::PredictabilityMeasure> beta_;
+  PredictedExplicability last_;
+
+  // Per CRF label: its decoded step label, and its current/next sets as interned ids.
+  std::vector<formats::StepLabel> decoded_;
+  std::vector<std::uint32_t> current_set_, next_set_;
+  std::vector<char> current_single_;
+  std::uint32_t start_set_ = 0, empty_set_ = 0;
+  std::vector<std::vector<std::string>> interned_sets_;
+
+  // Encodings of action-only items by operator, filled on first use.
+  std::vector<std::vector<crf::AttributeValue>> action_only_;
+  std::vector<char> action_only_known_;
+
+  // Scratch, reused across evaluations.
+  std::vector<crf::NamedAttribute> named_;
+  crf::EncodedSequence encoded_, suffix_;
+  std::vector<crf::AttributeValue> item_;
+  std::vector<formats::StepLabel> labels_;
+  std::vector<std::uint32_t> cur_, nxt_;
+  std::vector<char> single_, next_empty_from_;
+  std::vector<std::size_t> first_change_;
+};
+
+}  // namespace explica::stages

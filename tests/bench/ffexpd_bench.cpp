@@ -1,0 +1,174 @@
+// FF-EXPD's cost per node evaluation beside plain FF's, on the same generated rover problems
+// (issue 6 goal: an FF-EXPD evaluation costs <= 3x a plain FF one), and the plan-length ratio.
+//
+//   build-*/tests/bench/ffexpd_bench [--problems N (20)] [--max-hidden H (6)] [--train N (200)]
+//                                    [--alpha A (1)] [--mode theta|beta|both (theta)] [--seed S (1)]
+//                                    [--repeat R (3)] [--model PATH (train one; else load it)]
+//
+// 1. trains a CRF on N rover plans (FF plans for G', hidden goals 1-3, ground-truth labels,
+//    the paper's templates, pair labels) or loads one; 2. per problem, runs plain FF and
+//    FF-EXPD (incremental, and once from scratch for the ratio the incremental state saves),
+//    R times each (plain FF = the "ff" configuration: layered relaxed plans on these unit-cost tasks), taking CPU time per evaluation (getrusage); 3. prints evaluations, plan
+//    lengths, predicted θ/β of each plan, evaluations/s and the cost ratio.  One thread: the
+//    machine is shared, so compare CPU seconds, not wall time.
+#include <fmt/core.h>
+#include <sys/resource.h>
+
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "crf/model_file.hpp"
+#include "formats/memory_stream.hpp"
+#include "planner/planner.hpp"
+#include "planner/validator.hpp"
+#include "stages/explicability_evaluator.hpp"
+#include "stages/featurize.hpp"
+#include "stages/measures/label_measures.hpp"
+#include "stages/rover/rover_generator.hpp"
+#include "stages/rover/rover_labeler.hpp"
+#include "stages/score.hpp"
+#include "stages/solve.hpp"
+#include "stages/train.hpp"
+
+using namespace explica;
+
+namespace {
+
+double cpu_seconds() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+         1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+}
+
+crf::Model train_model(int count, std::uint64_t seed) {
+  stages::rover::RoverGeneratorParameters parameters;
+  parameters.max_hidden = 3;
+  stages::rover::RoverProblemGenerator generator(parameters, seed);
+  stages::rover::RoverDistanceCache cache;
+  stages::SolveParameters solve;
+  std::vector<formats::FeatureSequence> sequences;
+  for (int i = 0; i < count; ++i) {
+    formats::LabeledPlan lp;
+    lp.plan = stages::solve_problem(generator.problem(static_cast<std::uint64_t>(i)), solve);
+    if (lp.plan.status != "solved") continue;
+    lp.labels = stages::rover::label_rover_plan(generator.layout(static_cast<std::uint64_t>(i)), lp.plan.actions, cache);
+    const auto task = planner::load_task(lp.plan.problem.domain_pddl, "d", lp.plan.problem.problem_pddl, "p");
+    sequences.push_back(stages::featurize_plan(lp, task, {stages::FeatureTemplates::parse("paper"),
+                                                          stages::LabelScheme::Pair}));
+  }
+  formats::VectorSource<formats::FeatureSequence> in(std::move(sequences));
+  crf::TrainerOptions options;
+  options.max_iterations = 100;
+  return stages::train(in, options).model;
+}
+
+struct Run {
+  std::vector<planner::OperatorId> plan;
+  std::uint64_t evaluations = 0;
+  double cpu = 0;
+};
+
+template <class MakeEvaluator>
+Run run_ehc(const planner::Task& task, MakeEvaluator make, int repeat) {
+  Run best;
+  for (int r = 0; r < repeat; ++r) {
+    auto evaluator = make();
+    const double t0 = cpu_seconds();
+    const auto result = planner::enforced_hill_climbing(task, *evaluator);
+    const double t = cpu_seconds() - t0;
+    if (r == 0 || t < best.cpu) best = {result.plan, result.counters.evaluations, t};
+  }
+  return best;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int problems = 20, max_hidden = 6, train_count = 200, repeat = 3;
+  double alpha = 1.0;
+  std::string mode = "theta", model_path;
+  std::uint64_t seed = 1;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string flag = argv[i], value = argv[i + 1];
+    if (flag == "--problems") problems = std::stoi(value);
+    else if (flag == "--max-hidden") max_hidden = std::stoi(value);
+    else if (flag == "--train") train_count = std::stoi(value);
+    else if (flag == "--alpha") alpha = std::stod(value);
+    else if (flag == "--mode") mode = value;
+    else if (flag == "--seed") seed = std::stoull(value);
+    else if (flag == "--repeat") repeat = std::stoi(value);
+    else if (flag == "--model") model_path = value;
+    else {
+      fmt::print(stderr, "unknown flag {}\n", flag);
+      return 2;
+    }
+  }
+  const double t_train = cpu_seconds();
+  const crf::Model model = model_path.empty() ? train_model(train_count, seed + 1000) : crf::load_model(model_path);
+  fmt::print("model: {} labels, {} active features ({:.1f} CPU s to {})\n", model.label_count(),
+             model.active_features(), cpu_seconds() - t_train, model_path.empty() ? "train" : "load");
+
+  const stages::ExplicabilityModel m{&model, stages::FeatureTemplates::parse("paper"), stages::LabelScheme::Pair};
+  const stages::ExplicabilityObjective objective{stages::parse_explicability_mode(mode), alpha};
+  stages::rover::RoverGeneratorParameters parameters;
+  parameters.max_hidden = max_hidden;
+  stages::rover::RoverProblemGenerator generator(parameters, seed);
+
+  std::uint64_t ff_evals = 0, expd_evals = 0, scratch_evals = 0;
+  double ff_cpu = 0, expd_cpu = 0, scratch_cpu = 0, theta_ff = 0, theta_expd = 0, beta_ff = 0, beta_expd = 0;
+  std::size_t ff_length = 0, expd_length = 0;
+  int solved = 0;
+  fmt::print("{:>10} {:>7} {:>7} {:>6} {:>6} {:>7} {:>7} {:>9} {:>9}\n", "problem", "ff_ev", "expd_ev", "ff_len",
+             "ex_len", "θ_ff", "θ_expd", "ff_us/ev", "ex_us/ev");
+  for (int k = 0; k < problems; ++k) {
+    const formats::Problem problem = generator.problem(static_cast<std::uint64_t>(k));
+    const auto task = planner::load_task(problem.domain_pddl, "d", problem.problem_pddl, "p");
+    const Run ff = run_ehc(task, [&] { return std::make_unique<planner::FfEvaluator>(task, std::nullopt, planner::FfEvaluator::Extraction::layered); }, repeat);
+    const Run expd = run_ehc(task, [&] {
+      return std::make_unique<stages::ExplicabilityEvaluator>(task, problem.public_goal, m, objective, true);
+    }, repeat);
+    const Run scratch = run_ehc(task, [&] {
+      return std::make_unique<stages::ExplicabilityEvaluator>(task, problem.public_goal, m, objective, false);
+    }, 1);
+    if (ff.plan.empty() || expd.plan.empty() || !planner::validate_plan(task, planner::operator_names(task, expd.plan)).valid) {
+      fmt::print("{:>10} unsolved or invalid\n", problem.problem_id);
+      continue;
+    }
+    ++solved;
+    stages::PlanFeaturizer featurizer(task, problem.public_goal, m.templates);
+    const auto labels_ff = stages::predict_labels(model, featurizer.featurize(ff.plan), m.scheme);
+    const auto labels_expd = stages::predict_labels(model, featurizer.featurize(expd.plan), m.scheme);
+    const double tf = stages::measures::explicability(labels_ff), te = stages::measures::explicability(labels_expd);
+    theta_ff += tf;
+    theta_expd += te;
+    beta_ff += stages::measures::predictability(labels_ff);
+    beta_expd += stages::measures::predictability(labels_expd);
+    ff_length += ff.plan.size();
+    expd_length += expd.plan.size();
+    ff_evals += ff.evaluations;
+    expd_evals += expd.evaluations;
+    scratch_evals += scratch.evaluations;
+    ff_cpu += ff.cpu;
+    expd_cpu += expd.cpu;
+    scratch_cpu += scratch.cpu;
+    fmt::print("{:>10} {:>7} {:>7} {:>6} {:>6} {:>7.3f} {:>7.3f} {:>9.2f} {:>9.2f}\n", problem.problem_id,
+               ff.evaluations, expd.evaluations, ff.plan.size(), expd.plan.size(), tf, te,
+               1e6 * ff.cpu / double(ff.evaluations), 1e6 * expd.cpu / double(expd.evaluations));
+  }
+  if (!solved) return 1;
+  const double ff_rate = double(ff_evals) / ff_cpu, expd_rate = double(expd_evals) / expd_cpu;
+  const double scratch_rate = double(scratch_evals) / scratch_cpu;
+  fmt::print("\nsolved {} of {} (mode {}, alpha {:g}, max hidden {})\n", solved, problems, mode, alpha, max_hidden);
+  fmt::print("plain FF:            {:>10.0f} evaluations/CPU s  ({:.2f} us each)\n", ff_rate, 1e6 / ff_rate);
+  fmt::print("FF-EXPD incremental: {:>10.0f} evaluations/CPU s  ({:.2f} us each)\n", expd_rate, 1e6 / expd_rate);
+  fmt::print("FF-EXPD from scratch:{:>10.0f} evaluations/CPU s  ({:.2f} us each)\n", scratch_rate, 1e6 / scratch_rate);
+  fmt::print("cost of an FF-EXPD evaluation / plain FF: {:.2f}x (goal <= 3x); from scratch / incremental: {:.2f}x\n",
+             ff_rate / expd_rate, expd_rate / scratch_rate);
+  fmt::print("plan length FF-EXPD / FF: {:.3f} ({} vs {} actions)\n", double(expd_length) / double(ff_length),
+             expd_length, ff_length);
+  fmt::print("mean predicted θ: FF {:.3f}, FF-EXPD {:.3f};  β: FF {:.3f}, FF-EXPD {:.3f}\n", theta_ff / solved,
+             theta_expd / solved, beta_ff / solved, beta_expd / solved);
+  return 0;
+}
