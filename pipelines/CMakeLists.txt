@@ -9,6 +9,7 @@ add_library(explica_pipelines STATIC
   pipeline_runner.cpp
   reports.cpp
   report_prediction.cpp
+  report_selection.cpp
   dds_endpoints.cpp
   ${EXPLICA_ADAPTER_SOURCES}
 )

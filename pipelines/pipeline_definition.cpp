@@ -149,13 +149,19 @@ PipelineDefinition load_pipeline(const std::filesystem::path& path) {
                           std::to_string(e.source().begin.column) + ": " + std::string(e.description()));
   }
   PipelineDefinition p;
+  // include = "other.toml": start from that pipeline's steps and dataset folder, so a pipeline can
+  // report on another's data (cost reports on fig6's plans) without repeating or rerunning it.
+  if (const auto include = table["include"].value<std::string>()) {
+    p = load_pipeline(path.parent_path() / *include);
+    p.reports.clear();
+  }
   p.source = path;
   p.name = table["name"].value_or(path.stem().string());
-  p.description = table["description"].value_or(std::string{});
-  p.output_dir = table["output_dir"].value_or("out/" + p.name);
+  p.description = table["description"].value_or(p.description);
+  p.output_dir = table["output_dir"].value_or(p.output_dir.empty() ? "out/" + p.name : p.output_dir.string());
   const auto* steps = table["steps"].as_array();
-  if (!steps || steps->empty()) throw cli::InputError(path.string() + ": a pipeline needs [[steps]]");
-  for (const auto& node : *steps) {
+  if ((!steps || steps->empty()) && p.steps.empty()) throw cli::InputError(path.string() + ": a pipeline needs [[steps]]");
+  if (steps) for (const auto& node : *steps) {
     if (!node.as_table()) throw cli::InputError(where(path, node) + ": each [[steps]] entry is a table");
     for (const auto& expanded : expand_foreach(to_json(node), where(path, node)))
       p.steps.push_back(step_from_json(p, expanded, where(path, node)));

@@ -23,4 +23,11 @@ std::string write_summary_report(const ReportContext& context);
 // Fig. 3: θ_CRF/θ* and β_CRF/β* per level (inputs "SERIES/LEVEL" or "LEVEL").
 std::string write_prediction_ratio_report(const ReportContext& context);
 
+// Fig. 4: the ground truth of the plan EXPD-, RAND- and ORACLE-SELECT chose (inputs "theta/LEVEL",
+// "beta/LEVEL": Selection records), with paired t-tests.
+std::string write_selection_report(const ReportContext& context);
+// Figs. 5, 6, the plan-length table and the blocks study: baseline vs FF-EXPD plans of the same
+// problems (inputs "baseline/TRIAL", "expd/TRIAL": Score records), with paired t-tests.
+std::string write_synthesis_report(const ReportContext& context);
+
 }  // namespace explica::pipelines

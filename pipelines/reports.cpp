@@ -26,6 +26,8 @@ const std::map<std::string, ReportWriter>& report_kinds() {
   static const std::map<std::string, ReportWriter> kinds = {
       {"summary", write_summary_report},
       {"prediction_ratio", write_prediction_ratio_report},
+      {"selection", write_selection_report},
+      {"synthesis", write_synthesis_report},
   };
   return kinds;
 }
