@@ -10,11 +10,28 @@
 //                  objects named in the public goal G become G, the others *: invariant under
 //                  renaming objects, so a model trained on permuted names generalises
 //   goal_progress  hff=fell|same|rose          h_FF to the public goal G before vs after a_i
+//   optimal_progress  opt=fell|same|rose  opt=fell&a=navigate
+//                  the exact optimal plan cost to G (planner::ExactGoalDistance) before vs
+//                  after a_i: the first rule of an explicability judgement, exactly
+//   targets        near=load next=unload guess=load>unload opt=fell&near=load
+//                  Tasks, found from the task structure alone: a schema is a mover when its
+//                  effects feed its own preconditions (navigate); a target of state s is an
+//                  operator of another schema that is relevant to the unachieved part of G in s
+//                  (backward from G) and whose false preconditions movers alone can make true;
+//                  its distance is the h_add cost of its preconditions.  near = the schema of the
+//                  target, among those of s_{i-1} that a_i brought nearer, closest after a_i
+//                  (tie when the closest are of several schemas, none when a_i brought none
+//                  nearer).  next = the schema of the closest target once the current one is done:
+//                  a_i itself when it is not a mover, else each closest near target reached by
+//                  movers alone and applied.  guess = current>next, current being a_i's schema
+//                  (or near for a mover), none when the optimal (else h_FF) cost to G did not fall.
+//                  START gets next= from the initial state.
 // "paper" = action,action_args,state; "ours" = every template.
 // a_0 is the null START action: its item has a=START and the initial state's features.
 // FF-EXPD featurizes a relaxed-plan suffix with action-only items (action, action_args, and
 // the lifted action when lifted is on), since a relaxed plan has no real states.
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <unordered_set>
@@ -22,6 +39,7 @@
 
 #include "formats/records.hpp"
 #include "planner/heuristics/relaxed_exploration.hpp"
+#include "planner/search/exact_goal_distance.hpp"
 #include "planner/task.hpp"
 
 namespace explica::stages {
@@ -34,6 +52,8 @@ struct FeatureTemplates {
   bool deleted = false;
   bool lifted = false;
   bool goal_progress = false;
+  bool optimal_progress = false;
+  bool targets = false;
 
   // "paper", "ours", or a comma list of template names; throws std::invalid_argument.
   static FeatureTemplates parse(std::string_view spec);
@@ -68,7 +88,22 @@ class PlanFeaturizer {
   std::int64_t public_goal_distance(const planner::State& s);  // h_FF to G
 
  private:
+  struct Target {
+    planner::OperatorId op;
+    std::int64_t cost;
+  };
   void add_state_features(const planner::State& s, formats::FeatureItem& item);
+  // Targets of `s` (see the header comment) with their distances in `s`.
+  std::vector<Target> targets_of(const planner::State& s);
+  // h_add cost of each operator's preconditions in `s`.
+  std::vector<std::int64_t> precondition_costs(const planner::State& s, const std::vector<Target>& targets);
+  // Schema name of the cheapest targets, "tie" when several schemas share the least cost, "none".
+  std::string closest_schema(const std::vector<Target>& targets) const;
+  // The state after reaching `op` with movers alone from `s` and applying it; nullopt if unreachable.
+  std::optional<planner::State> done_state(const planner::State& s, planner::OperatorId op);
+  std::int64_t optimal_distance(const planner::State& s);
+  void add_target_features(const planner::State& before, planner::OperatorId op, const planner::State& after,
+                           bool fell, formats::FeatureItem& item);
   std::string lifted(std::string_view ground_atom) const;
   void add(formats::FeatureItem& item, std::string name) const;
 
@@ -78,6 +113,12 @@ class PlanFeaturizer {
   std::unordered_set<std::string> goal_objects_;
   std::unique_ptr<planner::RelaxedExploration> exploration_;
   std::int64_t last_distance_ = -1;  // h_FF of the state before the step being featurized
+  std::unique_ptr<planner::ExactGoalDistance> exact_;
+  std::vector<std::int32_t> schema_of_;     // per operator, index into schema_names_
+  std::vector<std::string> schema_names_;
+  std::vector<char> schema_is_mover_;
+  std::vector<char> mover_adds_;            // per fact: some mover operator adds it
+  std::vector<std::vector<planner::OperatorId>> achievers_;  // per fact
 };
 
 // "(navigate l0 l1)" -> "navigate"

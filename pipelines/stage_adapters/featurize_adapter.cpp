@@ -6,7 +6,7 @@ namespace explica::pipelines {
 StageKind featurize_stage_kind() {
   StageKind k;
   k.name = "featurize";
-  k.version = 1;
+  k.version = 2;
   k.summary = "labeled plans -> CRF feature sequences (one item per action, a_0 = START)";
   k.inputs = {{"plans", "LabeledPlan"}};
   k.output_type = "FeatureSequence";

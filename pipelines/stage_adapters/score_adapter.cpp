@@ -9,7 +9,7 @@ namespace explica::pipelines {
 StageKind score_stage_kind() {
   StageKind k;
   k.name = "score";
-  k.version = 1;
+  k.version = 2;
   k.summary = "label plans with a CRF model: predicted labels, θ, β, and θ*, β* from the plans' own labels";
   k.inputs = {{"plans", "LabeledPlan"}, {"model", "CrfModel"}};
   k.output_type = "Score";

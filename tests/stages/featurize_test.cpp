@@ -1,8 +1,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <map>
 
 #include "formats/memory_stream.hpp"
+#include "planner/heuristics/lm_cut.hpp"
+#include "planner/search/exact_goal_distance.hpp"
 #include "stages/featurize.hpp"
 #include "stages/task_cache.hpp"
 #include "tests/stages/rover_corpus.hpp"
@@ -58,7 +61,7 @@ TEST(Featurize, OursAddsLiftedAndGoalProgress) {
   TaskCache cache;
   const auto task = cache.get(corpus[0].plan.problem);
   const auto seq = featurize_plan(corpus[0], *task, {FeatureTemplates::parse("ours"), LabelScheme::Pair});
-  EXPECT_EQ(FeatureTemplates::parse("ours").spec(), "action,action_args,state,added,deleted,lifted,goal_progress");
+  EXPECT_EQ(FeatureTemplates::parse("ours").spec(), "action,action_args,state,added,deleted,lifted,goal_progress,optimal_progress,targets");
   int fell = 0;
   for (std::size_t i = 1; i < seq.items.size(); ++i) {
     fell += has(seq.items[i], "hff=fell");
@@ -67,6 +70,76 @@ TEST(Featurize, OursAddsLiftedAndGoalProgress) {
   }
   EXPECT_GT(fell, 0);  // an FF plan for G' does bring G nearer somewhere
   EXPECT_TRUE(has(seq.items.back(), "hff=zero"));  // G' includes G: the plan ends with G reached
+}
+
+// The rover labeler's first rule (∅ unless the exact optimal cost to G falls) is what
+// optimal_progress computes, from the task alone (a fall can still be ∅: a tie between tasks).
+TEST(Featurize, OptimalProgressFollowsTheLabelersFirstRule) {
+  auto corpus = test::rover_corpus(6, 13);
+  TaskCache cache;
+  for (const auto& plan : corpus) {
+    const auto task = cache.get(plan.plan.problem);
+    const auto seq = featurize_plan(plan, *task, {FeatureTemplates::parse("optimal_progress"), LabelScheme::Pair});
+    for (std::size_t i = 1; i < seq.items.size(); ++i)
+      if (!plan.labels[i].current.empty())
+        EXPECT_TRUE(has(seq.items[i], "opt=fell"))
+          << plan.plan.plan_id << " step " << i << " " << plan.plan.actions[i - 1];
+  }
+}
+
+TEST(ExactGoalDistance, MatchesAStarWithLmCutAndIgnoresIrrelevantFacts) {
+  auto corpus = test::rover_corpus(3, 17);
+  TaskCache cache;
+  for (const auto& plan : corpus) {
+    const auto task = cache.get(plan.plan.problem);
+    PlanFeaturizer featurizer(*task, plan.plan.problem.public_goal, FeatureTemplates::parse("paper"));
+    planner::ExactGoalDistance exact(*task, featurizer.public_goal());
+    planner::LmCut lm_cut(*task);
+    planner::State s = task->initial_state();
+    // Every prefix state: the enumerated distance is never below LM-cut (admissible) and
+    // decreases by at most one per unit-cost step.
+    std::int64_t last = exact.distance(s);
+    EXPECT_GE(last, lm_cut.value(s, &featurizer.public_goal()));
+    for (const auto& a : plan.plan.actions) {
+      s = task->successor(*task->find_operator(a), s);
+      const std::int64_t d = exact.distance(s);
+      EXPECT_GE(d, lm_cut.value(s, &featurizer.public_goal()));
+      EXPECT_GE(d, last - 1) << a;
+      last = d;
+    }
+    EXPECT_EQ(last, 0);  // the plan reaches G' and so G
+    for (std::size_t f = 0; f < task->num_facts(); ++f)
+      if (task->fact_name(static_cast<planner::FactId>(f)).rfind("(visited ", 0) == 0)
+        EXPECT_FALSE(exact.relevant_facts()[f]) << task->fact_name(static_cast<planner::FactId>(f));
+  }
+}
+
+// targets' guess is current>next by the task structure; on rover plans it should mostly agree
+// with the ground truth's labels (the rest is what the CRF learns).
+TEST(Featurize, TargetsGuessMostlyAgreesWithTheRoverLabels) {
+  auto corpus = test::rover_corpus(6, 19);
+  TaskCache cache;
+  const std::map<std::string, std::string> task_of{
+      {"load", "COLLECT"}, {"unload", "STORE"}, {"observe", "OBSERVE"}, {"none", ""}, {"tie", ""}};  // the labeler says ∅ on ties
+  int agree = 0, total = 0;
+  for (const auto& plan : corpus) {
+    const auto task = cache.get(plan.plan.problem);
+    const auto seq = featurize_plan(plan, *task, {FeatureTemplates::parse("targets"), LabelScheme::Pair});
+    for (std::size_t i = 1; i < seq.items.size(); ++i) {
+      std::string guess;
+      for (const auto& a : seq.items[i].attributes)
+        if (a.name.rfind("guess=", 0) == 0) guess = a.name.substr(6);
+      ASSERT_FALSE(guess.empty()) << "item " << i;
+      const auto cut = guess.find('>');
+      const auto cur = task_of.at(guess.substr(0, cut)), nxt = task_of.at(guess.substr(cut + 1));
+      const auto& label = plan.labels[i];
+      const std::string want_cur = label.current.empty() ? "" : label.current.front();
+      const std::string want_next = label.next.empty() ? "" : label.next.front();
+      agree += (cur == want_cur && nxt == want_next);
+      ++total;
+    }
+  }
+  EXPECT_GE(agree, total * 9 / 10) << agree << " of " << total;
 }
 
 TEST(Featurize, MismatchedLabelsAndBadActionsAreErrors) {
