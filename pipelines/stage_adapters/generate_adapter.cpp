@@ -1,4 +1,9 @@
+#include <fstream>
+
+#include "formats/json_view.hpp"
 #include "pipelines/stage_adapters/adapter_list.hpp"
+#include "stages/blocks/blocks_generator.hpp"
+#include "stages/blocks/blocks_world.hpp"
 #include "stages/generate.hpp"
 
 namespace explica::pipelines {
@@ -14,7 +19,8 @@ StageKind generate_stage_kind() {
       "    domain (rover): rover | blocks;  count (100);  seed (1);  first_index (0)\n"
       "    rover: width (4), height (4), min_hidden (1), max_hidden (3), variants_per_layout (1),\n"
       "           min/max_resources (1/3), min/max_storage (1/3), min/max_observations (1/3)\n"
-      "    blocks: min_height (3), max_height (3), min/max_extra_blocks (0/2), min/max_heavy (1/2), heavy_lift_cost (4)";
+      "    blocks: min_height (3), max_height (3), min/max_extra_blocks (0/2), min/max_heavy (1/2), heavy_lift_cost (4)\n"
+      "    manifest_file + split (train|test): the committed blocks sets (datasets/blocks/manifest.json) instead";
   k.run = [](StageRun& run) {
     auto& p = run.parameters;
     stages::GenerateParameters s;
@@ -42,7 +48,24 @@ StageKind generate_stage_kind() {
     b.min_heavy = p.get<int>("min_heavy", b.min_heavy);
     b.max_heavy = p.get<int>("max_heavy", b.max_heavy);
     b.heavy_lift_cost = p.get<int>("heavy_lift_cost", b.heavy_lift_cost);
+    const std::string manifest = p.get<std::string>("manifest_file", "");
+    const std::string split = p.get<std::string>("split", "");
     p.finish();
+    if (!manifest.empty()) {
+      std::ifstream in(manifest);
+      if (!in) throw cli::InputError("generate: cannot read " + manifest);
+      const auto j = formats::Json::parse(in, nullptr, false);
+      if (j.is_discarded() || !j.contains("problems")) throw cli::InputError(manifest + ": not a blocks manifest");
+      auto sink = open_sink<formats::Problem>(run.output, run.header_parameters);
+      for (const auto& entry : j["problems"]) {
+        if (!split.empty() && entry.value("split", "") != split) continue;
+        const auto layout = stages::blocks::layout_from_json(entry.at("layout").dump());
+        sink->put(stages::blocks::blocks_problem(layout, entry.at("problem_id").get<std::string>(),
+                                                 entry.at("generator_seed").get<std::uint64_t>()));
+      }
+      sink->close();
+      return;
+    }
     auto sink = progress_sink<formats::Problem>(run, "generate", s.count);
     try {
       stages::generate(*sink, s);
