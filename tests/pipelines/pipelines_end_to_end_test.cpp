@@ -1,0 +1,137 @@
+// Every pipeline of pipelines/ end to end at a tiny scale (--set shrinks the counts): it must
+// write its record files, its CSV tables and its report page, and a second run must rerun nothing.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "formats/record_file_stream.hpp"
+#include "formats/records.hpp"
+#include "tests/pipelines/command_runner.hpp"
+
+namespace explica {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string slurp(const fs::path& path) {
+  std::ifstream in(path);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class PipelineEndToEnd : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    out_ = fs::temp_directory_path() / ("explica-pipeline-" + std::to_string(::getpid()) + "-" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(out_);
+  }
+  void TearDown() override { fs::remove_all(out_); }
+
+  std::string pipeline(const std::string& name) const { return std::string(EXPLICA_SOURCE_DIR) + "/pipelines/" + name + ".toml"; }
+
+  // Runs the pipeline twice; checks the report and that the second run was all cached.
+  void run_twice(const std::string& name, const std::string& sets, const std::vector<std::string>& csvs,
+                 const std::string& report_text) {
+    const std::string args = pipeline(name) + " --out " + out_.string() + " " + sets;
+    const auto first = test::run_explica("run " + args);
+    ASSERT_EQ(first.exit_code, 0) << first.output;
+    const std::string page = slurp(out_ / "report.md");
+    EXPECT_NE(page.find(report_text), std::string::npos) << page;
+    for (const auto& csv : csvs) {
+      const std::string table = slurp(out_ / "report" / csv);
+      EXPECT_GT(std::count(table.begin(), table.end(), '\n'), 1) << csv << " has no rows";
+    }
+    const auto second = test::run_explica("run " + args);
+    ASSERT_EQ(second.exit_code, 0) << second.output;
+    EXPECT_NE(second.output.find(": 0 of "), std::string::npos) << "second run reran steps:\n" << second.output;
+    EXPECT_EQ(test::run_explica("status " + args).exit_code, 0);
+  }
+
+  static std::string each(const std::string& pattern, int count, const std::string& value) {
+    std::string out;
+    for (int k = 1; k <= count; ++k) {
+      std::string id = pattern;
+      id.replace(id.find('#'), 1, std::to_string(k));
+      out += " --set " + id + "=" + value;
+    }
+    return out;
+  }
+
+  static bool sanitized() { return std::getenv("EXPLICA_SANITIZE_BUILD") != nullptr; }
+
+  fs::path out_;
+};
+
+TEST_F(PipelineEndToEnd, Quickstart) {
+  run_twice("quickstart", "--set train_problems.count=20 --set test_problems.count=6", {"quickstart.csv", "ratio.csv"},
+            "Predicted and ground-truth");
+  // A changed parameter makes that step and what depends on it stale, and only those.
+  const auto status = test::run_explica("status " + pipeline("quickstart") + " --out " + out_.string() +
+                                        " --set train_problems.count=20 --set test_problems.count=6 --set model.c2=2");
+  EXPECT_EQ(status.exit_code, 1);
+  EXPECT_NE(status.output.find("model                    stale"), std::string::npos) << status.output;
+  EXPECT_NE(status.output.find("train_features           fresh"), std::string::npos) << status.output;
+}
+
+TEST_F(PipelineEndToEnd, Fig3) {
+  if (sanitized()) GTEST_SKIP() << "Release only (slow under the sanitizers)";
+  run_twice("fig3", "--set train_problems.count=30" + each("test_problems_#.count", 6, "3"), {"fig3.csv"}, "Fig. 3");
+}
+
+TEST_F(PipelineEndToEnd, Fig4) {
+  if (sanitized()) GTEST_SKIP() << "Release only (slow under the sanitizers)";
+  run_twice("fig4", "--set train_problems.count=30" + each("candidates_#.count", 6, "40"), {"fig4.csv"}, "EXPD-SELECT");
+}
+
+TEST_F(PipelineEndToEnd, Fig5) {
+  if (sanitized()) GTEST_SKIP() << "Release only (slow under the sanitizers)";
+  run_twice("fig5", "--set train_problems.count=30" + each("problems_#.count", 6, "3"), {"fig5.csv"}, "FF-EXPD");
+}
+
+TEST_F(PipelineEndToEnd, Fig6AndCostOnTheSameData) {
+  if (sanitized()) GTEST_SKIP() << "Release only (slow under the sanitizers)";
+  const std::string sets = "--set train_problems.count=30" + each("problems_#.count", 6, "3");
+  run_twice("fig6", sets, {"fig6.csv"}, "FF-EXPD");
+  run_twice("cost", sets, {"cost.csv"}, "Plan length");
+}
+
+TEST_F(PipelineEndToEnd, Blocks) {
+  if (sanitized()) GTEST_SKIP() << "Release only (slow under the sanitizers)";
+  run_twice("blocks", "--set train_permuted.per_plan=3", {"blocks.csv"}, "OPT");
+}
+
+TEST(ScoreCommand, PrintsEveryStepAndThetaBeta) {
+  // Train a small model through the quickstart, then score one of its test plans from PDDL files.
+  const fs::path out = fs::temp_directory_path() / ("explica-score-" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string pipeline = std::string(EXPLICA_SOURCE_DIR) + "/pipelines/quickstart.toml";
+  ASSERT_EQ(test::run_explica("run " + pipeline + " --out " + out.string() +
+                              " --set train_problems.count=20 --set test_problems.count=2 --only train_problems "
+                              "--only train_plans --only train_labeled --only train_features --only model")
+                .exit_code,
+            0);
+  formats::RecordFileSource<formats::Problem> problems(out / "train_problems.rec");
+  formats::Problem first;
+  ASSERT_TRUE(problems.next(first));
+  const fs::path domain = out / "domain.pddl", problem = out / "p.pddl", plan = out / "p.plan";
+  std::ofstream(domain) << first.domain_pddl;
+  std::ofstream(problem) << first.problem_pddl;
+  const auto planned = test::run_explica("plan " + domain.string() + " " + problem.string() + " -o " + plan.string());
+  ASSERT_EQ(planned.exit_code, 0) << planned.output;
+  const auto r = test::run_explica("score " + domain.string() + " " + problem.string() + " " + plan.string() + " --model " +
+                                   (out / "model.rec").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("(START)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("theta "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("beta "), std::string::npos) << r.output;
+  fs::remove_all(out);
+}
+
+}  // namespace
+}  // namespace explica
