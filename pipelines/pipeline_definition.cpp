@@ -154,11 +154,13 @@ PipelineDefinition load_pipeline(const std::filesystem::path& path) {
   if (const auto include = table["include"].value<std::string>()) {
     p = load_pipeline(path.parent_path() / *include);
     p.reports.clear();
+    p.report_page.clear();
   }
   p.source = path;
   p.name = table["name"].value_or(path.stem().string());
   p.description = table["description"].value_or(p.description);
   p.output_dir = table["output_dir"].value_or(p.output_dir.empty() ? "out/" + p.name : p.output_dir.string());
+  if (p.report_page.empty()) p.report_page = p.name + "-report.md";
   const auto* steps = table["steps"].as_array();
   if ((!steps || steps->empty()) && p.steps.empty()) throw cli::InputError(path.string() + ": a pipeline needs [[steps]]");
   if (steps) for (const auto& node : *steps) {

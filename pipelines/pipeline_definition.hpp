@@ -52,6 +52,7 @@ struct PipelineDefinition {
   std::string description;
   std::filesystem::path source;  // the .toml it came from
   std::filesystem::path output_dir;
+  std::string report_page = "report.md";  // in output_dir; NAME-report.md when the folder is another pipeline's
   std::vector<StepDefinition> steps;
   std::vector<ReportDefinition> reports;
 

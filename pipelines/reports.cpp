@@ -61,7 +61,7 @@ std::string ReportContext::plot(const std::string& name, const std::string& gnup
 }
 
 fs::path write_reports(const PipelineDefinition& pipeline) {
-  const fs::path page = pipeline.output_dir / "report.md";
+  const fs::path page = pipeline.output_dir / pipeline.report_page;
   if (pipeline.reports.empty()) return {};
   const fs::path directory = pipeline.output_dir / "report";
   fs::create_directories(directory);

@@ -37,11 +37,11 @@ class PipelineEndToEnd : public ::testing::Test {
 
   // Runs the pipeline twice; checks the report and that the second run was all cached.
   void run_twice(const std::string& name, const std::string& sets, const std::vector<std::string>& csvs,
-                 const std::string& report_text) {
+                 const std::string& report_text, const std::string& page_name = "report.md") {
     const std::string args = pipeline(name) + " --out " + out_.string() + " " + sets;
     const auto first = test::run_explica("run " + args);
     ASSERT_EQ(first.exit_code, 0) << first.output;
-    const std::string page = slurp(out_ / "report.md");
+    const std::string page = slurp(out_ / page_name);
     EXPECT_NE(page.find(report_text), std::string::npos) << page;
     for (const auto& csv : csvs) {
       const std::string table = slurp(out_ / "report" / csv);
@@ -98,7 +98,9 @@ TEST_F(PipelineEndToEnd, Fig6AndCostOnTheSameData) {
   if (sanitized()) GTEST_SKIP() << "Release only (slow under the sanitizers)";
   const std::string sets = "--set train_problems.count=30" + each("problems_#.count", 6, "3");
   run_twice("fig6", sets, {"fig6.csv"}, "FF-EXPD");
-  run_twice("cost", sets, {"cost.csv"}, "Plan length");
+  run_twice("cost", sets, {"cost.csv"}, "Plan length", "cost-report.md");
+  // cost reports on fig6's data: its page sits beside fig6's, which it leaves alone.
+  EXPECT_NE(slurp(out_ / "report.md").find("Fig. 6"), std::string::npos);
 }
 
 TEST_F(PipelineEndToEnd, Blocks) {
