@@ -77,7 +77,8 @@ PlanFeaturizer::PlanFeaturizer(const planner::Task& task, const std::vector<std:
                                FeatureTemplates templates)
     : task_(task), templates_(templates), public_goal_(task.make_goal(public_goal)) {
   for (const auto& atom : public_goal) {
-    const auto parts = split_atom(planner::Task::normalize_name(atom));
+    const std::string normalized = planner::Task::normalize_name(atom);  // split_atom views into it
+    const auto parts = split_atom(normalized);
     for (std::size_t k = 1; k < parts.size(); ++k) goal_objects_.emplace(parts[k]);
   }
   if (templates_.goal_progress || templates_.targets)

@@ -88,7 +88,8 @@ TEST(ForwardBackward, StableOnThousandsOfItems) {
   // hundred items.
   DatasetBuilder builder;
   for (int t = 0; t < 5000; ++t) {
-    std::vector<NamedAttribute> item{{"a" + std::to_string(t % 7), 1.0}, {"b", 3.0}};
+    const std::string a = "a" + std::to_string(t % 7);  // NamedAttribute holds a view: keep the name alive
+    std::vector<NamedAttribute> item{{a, 1.0}, {"b", 3.0}};
     builder.add_item(item, "y" + std::to_string(t % 4));
   }
   const Dataset data = builder.finish();
