@@ -14,8 +14,14 @@ function(explica_layer_tests layer)
     EXPLICA_SHARED_DIR="${EXPLICA_SHARED_DIR}"
     EXPLICA_BINARY="$<TARGET_FILE:explica>")
   add_dependencies(${layer}_tests explica)
+  # The pipelines layer holds the DDS tests, which pick random domain ids: they must not run at
+  # the same time as each other, or two may meet on one domain and topic.
+  set(lock "")
+  if(layer STREQUAL "pipelines")
+    set(lock RESOURCE_LOCK explica_dds)
+  endif()
   gtest_discover_tests(${layer}_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "EXPLICA_SHARED_DIR=${EXPLICA_SHARED_DIR}")
+    PROPERTIES ENVIRONMENT "EXPLICA_SHARED_DIR=${EXPLICA_SHARED_DIR}" ${lock})
 endfunction()
 
 # The shared benchmark data and anchors live beside the checkout (../shared).
