@@ -207,7 +207,10 @@ TEST_F(DdsRecordStream, ReordersAndDropsDuplicatesOfARepeatedHistory) {
       &duplicates);
   ASSERT_EQ(received.size(), 5u);
   for (int i = 0; i < 5; ++i) EXPECT_EQ(received[static_cast<std::size_t>(i)].problem_id, "rover-" + std::to_string(i));
-  EXPECT_EQ(duplicates, 3u);
+  // 1, 0 and the last 3 repeat; the trailing 3 comes after record 4, so a reader that already
+  // holds all five records and the end marker may finish before it arrives.
+  EXPECT_GE(duplicates, 2u);
+  EXPECT_LE(duplicates, 3u);
 }
 
 TEST_F(DdsRecordStream, EndMarkerWithAnotherContentHashIsAnError) {
