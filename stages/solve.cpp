@@ -1,4 +1,5 @@
 #include "stages/solve.hpp"
+#include "stages/ordered_parallel_map.hpp"
 
 #include <condition_variable>
 #include <deque>
@@ -43,102 +44,12 @@ formats::Plan solve_problem(const formats::Problem& problem, const SolveParamete
   return plan;
 }
 
-namespace {
-
-struct Job {
-  formats::Problem problem;
-  formats::Plan plan;
-  bool done = false;
-  std::exception_ptr error;
-};
-
-}  // namespace
-
 void solve(formats::RecordSource<formats::Problem>& problems, formats::RecordSink<formats::Plan>& plans,
            const SolveParameters& parameters) {
   if (parameters.search != "ff" && parameters.search != "gbfs" && parameters.search != "astar")
     throw std::invalid_argument("unknown search '" + parameters.search + "' (expected ff, gbfs or astar)");
-  const unsigned workers = parameters.threads ? parameters.threads : std::max(1u, std::thread::hardware_concurrency());
-  const std::size_t window_capacity = 2 * static_cast<std::size_t>(workers);
-
-  std::mutex mutex;
-  std::condition_variable work_ready, job_done;
-  std::deque<std::unique_ptr<Job>> window;  // jobs in input order; front is the next to emit
-  std::uint64_t window_base = 0;            // input index of window.front()
-  std::uint64_t next_job = 0;               // input index of the next job to start
-  bool stopping = false;
-
-  auto worker = [&] {
-    for (;;) {
-      Job* job = nullptr;
-      {
-        std::unique_lock lock(mutex);
-        work_ready.wait(lock, [&] { return stopping || next_job < window_base + window.size(); });
-        if (stopping) return;
-        job = window[static_cast<std::size_t>(next_job - window_base)].get();
-        ++next_job;
-      }
-      try {
-        job->plan = solve_problem(job->problem, parameters);
-      } catch (...) {
-        job->error = std::current_exception();
-      }
-      {
-        std::lock_guard lock(mutex);
-        job->done = true;
-      }
-      job_done.notify_all();
-    }
-  };
-
-  std::vector<std::thread> threads;
-  auto stop_all = [&] {
-    {
-      std::lock_guard lock(mutex);
-      stopping = true;
-    }
-    work_ready.notify_all();
-    for (auto& t : threads) t.join();
-    threads.clear();
-  };
-  for (unsigned i = 0; i < workers; ++i) threads.emplace_back(worker);
-
-  try {
-    bool input_done = false;
-    for (;;) {
-      while (!input_done) {
-        {
-          std::lock_guard lock(mutex);
-          if (window.size() >= window_capacity) break;
-        }
-        auto job = std::make_unique<Job>();
-        if (!problems.next(job->problem)) {
-          input_done = true;
-          break;
-        }
-        {
-          std::lock_guard lock(mutex);
-          window.push_back(std::move(job));
-        }
-        work_ready.notify_one();
-      }
-      std::unique_ptr<Job> front;
-      {
-        std::unique_lock lock(mutex);
-        if (window.empty()) break;
-        job_done.wait(lock, [&] { return window.front()->done; });
-        front = std::move(window.front());
-        window.pop_front();
-        ++window_base;
-      }
-      if (front->error) std::rethrow_exception(front->error);
-      plans.put(front->plan);
-    }
-  } catch (...) {
-    stop_all();
-    throw;
-  }
-  stop_all();
+  ordered_parallel_map(problems, plans, parameters.threads,
+                       [&](const formats::Problem& problem) { return solve_problem(problem, parameters); });
   plans.close();
 }
 

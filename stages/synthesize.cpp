@@ -1,4 +1,5 @@
 #include "stages/synthesize.hpp"
+#include "stages/ordered_parallel_map.hpp"
 
 #include <condition_variable>
 #include <cstdio>
@@ -53,13 +54,6 @@ formats::Plan synthesize_plan(const formats::Problem& problem, const crf::Model&
 
 namespace {
 
-struct Job {
-  formats::Problem problem;
-  formats::Plan plan;
-  bool done = false;
-  std::exception_ptr error;
-};
-
 void check(const SynthesizeParameters& p) {
   if (!(p.objective.alpha >= 0)) throw std::invalid_argument("alpha must be >= 0");
   measures::make_explicability_measure(p.explicability);
@@ -68,91 +62,11 @@ void check(const SynthesizeParameters& p) {
 
 }  // namespace
 
-// The worker pool of the solve stage: a window of jobs in input order, emitted from the front.
 void synthesize(formats::RecordSource<formats::Problem>& problems, const crf::Model& model,
                 formats::RecordSink<formats::Plan>& plans, const SynthesizeParameters& parameters) {
   check(parameters);
-  const unsigned workers = parameters.threads ? parameters.threads : std::max(1u, std::thread::hardware_concurrency());
-  const std::size_t window_capacity = 2 * static_cast<std::size_t>(workers);
-
-  std::mutex mutex;
-  std::condition_variable work_ready, job_done;
-  std::deque<std::unique_ptr<Job>> window;
-  std::uint64_t window_base = 0;
-  std::uint64_t next_job = 0;
-  bool stopping = false;
-
-  auto worker = [&] {
-    for (;;) {
-      Job* job = nullptr;
-      {
-        std::unique_lock lock(mutex);
-        work_ready.wait(lock, [&] { return stopping || next_job < window_base + window.size(); });
-        if (stopping) return;
-        job = window[static_cast<std::size_t>(next_job - window_base)].get();
-        ++next_job;
-      }
-      try {
-        job->plan = synthesize_plan(job->problem, model, parameters);
-      } catch (...) {
-        job->error = std::current_exception();
-      }
-      {
-        std::lock_guard lock(mutex);
-        job->done = true;
-      }
-      job_done.notify_all();
-    }
-  };
-
-  std::vector<std::thread> threads;
-  auto stop_all = [&] {
-    {
-      std::lock_guard lock(mutex);
-      stopping = true;
-    }
-    work_ready.notify_all();
-    for (auto& t : threads) t.join();
-    threads.clear();
-  };
-  for (unsigned i = 0; i < workers; ++i) threads.emplace_back(worker);
-
-  try {
-    bool input_done = false;
-    for (;;) {
-      while (!input_done) {
-        {
-          std::lock_guard lock(mutex);
-          if (window.size() >= window_capacity) break;
-        }
-        auto job = std::make_unique<Job>();
-        if (!problems.next(job->problem)) {
-          input_done = true;
-          break;
-        }
-        {
-          std::lock_guard lock(mutex);
-          window.push_back(std::move(job));
-        }
-        work_ready.notify_one();
-      }
-      std::unique_ptr<Job> front;
-      {
-        std::unique_lock lock(mutex);
-        if (window.empty()) break;
-        job_done.wait(lock, [&] { return window.front()->done; });
-        front = std::move(window.front());
-        window.pop_front();
-        ++window_base;
-      }
-      if (front->error) std::rethrow_exception(front->error);
-      plans.put(front->plan);
-    }
-  } catch (...) {
-    stop_all();
-    throw;
-  }
-  stop_all();
+  ordered_parallel_map(problems, plans, parameters.threads,
+                       [&](const formats::Problem& problem) { return synthesize_plan(problem, model, parameters); });
   plans.close();
 }
 
