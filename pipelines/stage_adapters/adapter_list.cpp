@@ -1,6 +1,8 @@
 #include "pipelines/stage_adapters/adapter_list.hpp"
 
+#include "crf/model_file.hpp"
 #include "formats/record_file_reader.hpp"
+#include "stages/train.hpp"
 
 namespace explica::pipelines {
 
@@ -16,6 +18,22 @@ std::optional<std::uint64_t> expected_records(const Endpoint& input) {
   } catch (const formats::RecordFileError&) {
     return std::nullopt;  // the stage's own read reports the defect
   }
+}
+
+ModelInput load_model_input(const StageRun& run, const std::string& stage) {
+  const Endpoint& model_in = run.input("model");
+  if (!model_in.is_file()) throw cli::InputError(stage + " reads its model from a file");
+  std::vector<formats::KeyValue> training;
+  ModelInput m;
+  m.model = crf::load_model(model_in.location, &training);
+  try {
+    m.templates = stages::FeatureTemplates::parse(stages::provenance_value(training, "templates", "paper"));
+    m.scheme = stages::parse_label_scheme(stages::provenance_value(training, "label_scheme", "pair"));
+  } catch (const std::invalid_argument& e) {
+    throw cli::InputError(model_in.location + ": " + e.what());
+  }
+  m.id = formats::RecordFileReader::read_header_and_footer(model_in.location).second.content_hash;
+  return m;
 }
 
 }  // namespace explica::pipelines

@@ -3,7 +3,10 @@
 // reads its parameters (refusing unknown ones), opens its endpoints and calls the pure stage.
 #include <vector>
 
+#include "crf/model.hpp"
 #include "pipelines/progress.hpp"
+#include "stages/label_encoding.hpp"
+#include "stages/plan_features.hpp"
 #include "pipelines/stage_catalog.hpp"
 
 namespace explica::pipelines {
@@ -27,6 +30,16 @@ std::unique_ptr<formats::RecordSink<R>> progress_sink(const StageRun& run, const
                                                       std::optional<std::uint64_t> expected) {
   return std::make_unique<ProgressSink<R>>(open_sink<R>(run.output, run.header_parameters), label, expected);
 }
+
+// A stage's model input: the CRF and how its training sequences were made (templates, label
+// scheme), which scoring and FF-EXPD must repeat; `id` is the model file's content hash.
+struct ModelInput {
+  crf::Model model;
+  stages::FeatureTemplates templates;
+  stages::LabelScheme scheme = stages::LabelScheme::Pair;
+  std::string id;
+};
+ModelInput load_model_input(const StageRun& run, const std::string& stage);
 
 // Record count of a file input, for progress (nullopt for a stream).
 std::optional<std::uint64_t> expected_records(const Endpoint& input);

@@ -22,21 +22,14 @@ StageKind score_stage_kind() {
     s.explicability = p.get<std::string>("explicability", "eq6");
     s.predictability = p.get<std::string>("predictability", "eq7");
     p.finish();
-    const Endpoint& model_in = run.input("model");
-    if (!model_in.is_file()) throw cli::InputError("score reads its model from a file");
-    std::vector<formats::KeyValue> training;
-    const crf::Model model = crf::load_model(model_in.location, &training);
-    try {
-      s.templates = stages::FeatureTemplates::parse(stages::provenance_value(training, "templates", "paper"));
-      s.scheme = stages::parse_label_scheme(stages::provenance_value(training, "label_scheme", "pair"));
-    } catch (const std::invalid_argument& e) {
-      throw cli::InputError(model_in.location + ": " + e.what());
-    }
-    s.model_id = formats::RecordFileReader::read_header_and_footer(model_in.location).second.content_hash;
+    const ModelInput m = load_model_input(run, "score");
+    s.templates = m.templates;
+    s.scheme = m.scheme;
+    s.model_id = m.id;
     const Endpoint& in = run.input("plans");
     auto source = open_source<formats::LabeledPlan>(in);
     auto sink = progress_sink<formats::Score>(run, "score", expected_records(in));
-    stages::score(*source, model, *sink, s);
+    stages::score(*source, m.model, *sink, s);
   };
   return k;
 }

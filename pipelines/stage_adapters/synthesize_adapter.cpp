@@ -35,21 +35,14 @@ StageKind synthesize_stage_kind() {
     s.limits.memory_mb = p.get<std::size_t>("memory_mb", 0);
     s.threads = p.get<unsigned>("threads", 0);
     p.finish();
-    const Endpoint& model_in = run.input("model");
-    if (!model_in.is_file()) throw cli::InputError("synthesize reads its model from a file");
-    std::vector<formats::KeyValue> training;
-    const crf::Model model = crf::load_model(model_in.location, &training);
-    try {
-      s.templates = stages::FeatureTemplates::parse(stages::provenance_value(training, "templates", "paper"));
-      s.scheme = stages::parse_label_scheme(stages::provenance_value(training, "label_scheme", "pair"));
-    } catch (const std::invalid_argument& e) {
-      throw cli::InputError(model_in.location + ": " + e.what());
-    }
+    const ModelInput m = load_model_input(run, "synthesize");
+    s.templates = m.templates;
+    s.scheme = m.scheme;
     const Endpoint& in = run.input("problems");
     auto source = open_source<formats::Problem>(in);
     auto sink = progress_sink<formats::Plan>(run, "synthesize", expected_records(in));
     try {
-      stages::synthesize(*source, model, *sink, s);
+      stages::synthesize(*source, m.model, *sink, s);
     } catch (const std::invalid_argument& e) {
       throw cli::InputError(std::string("synthesize: ") + e.what());
     }
