@@ -72,8 +72,8 @@ CrossValidationResult cross_validate(const Dataset& data, const CrossValidationO
       gold.clear();
       guess.clear();
       for (std::size_t t = 0; t < predicted.size(); ++t) {
-        gold.push_back(data.labels.name(data.item_labels[data.sequence_begin[s] + t]));
-        guess.push_back(model.label_name(predicted[t]));
+        gold.emplace_back(data.labels.name(data.item_labels[data.sequence_begin[s] + t]));
+        guess.emplace_back(model.label_name(predicted[t]));
       }
       evaluator.add(gold, guess);
       groups.push_back(data.group_ids[s]);

@@ -1,6 +1,7 @@
 #include "crf/model.hpp"
 
 #include <algorithm>
+#include <array>
 #include <stdexcept>
 
 namespace explica::crf {
@@ -37,10 +38,18 @@ Model::Model(Dictionary attributes, Dictionary labels, FeatureIndex index, std::
 }
 
 void Model::encode_item(std::span<const NamedAttribute> attributes, EncodedSequence& into) const {
-  for (const auto& a : attributes) {
-    if (auto id = attributes_.find(a.name)) {
-      into.attribute_ids.push_back(*id);
-      into.values.push_back(a.value);
+  // In chunks on the stack, so that Dictionary::find_all overlaps the table reads of a chunk.
+  constexpr std::size_t kChunk = 32;
+  std::array<std::string_view, kChunk> names;
+  std::array<std::uint32_t, kChunk> ids;
+  for (std::size_t first = 0; first < attributes.size(); first += kChunk) {
+    const std::size_t n = std::min(kChunk, attributes.size() - first);
+    for (std::size_t k = 0; k < n; ++k) names[k] = attributes[first + k].name;
+    attributes_.find_all(std::span(names.data(), n), std::span(ids.data(), n));
+    for (std::size_t k = 0; k < n; ++k) {
+      if (ids[k] == Dictionary::kUnknown) continue;
+      into.attribute_ids.push_back(ids[k]);
+      into.values.push_back(attributes[first + k].value);
     }
   }
   into.item_begin.push_back(into.attribute_ids.size());

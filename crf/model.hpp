@@ -45,7 +45,7 @@ class Model {
   const std::vector<double>& weights() const { return weights_; }
   const TransitionTables& tables() const { return tables_; }
   std::uint32_t label_count() const { return index_.label_count; }
-  const std::string& label_name(std::uint32_t id) const { return labels_.name(id); }
+  std::string_view label_name(std::uint32_t id) const { return labels_.name(id); }
 
   // Appends one item, translating names to ids; attributes the model does not know are dropped.
   void encode_item(std::span<const NamedAttribute> attributes, EncodedSequence& into) const;

@@ -10,7 +10,8 @@ namespace explica::crf {
 CrfModel to_record(const Model& model, std::vector<formats::KeyValue> training) {
   CrfModel r;
   r.labels = model.labels().names();
-  r.attributes = model.attributes().names();
+  r.attribute_names = model.attributes().packed_names();
+  r.attribute_name_ends = model.attributes().name_ends();
   r.attribute_feature_begin = model.index().attribute_begin;
   r.feature_label = model.index().feature_label;
   r.weights = model.weights();
@@ -20,7 +21,7 @@ CrfModel to_record(const Model& model, std::vector<formats::KeyValue> training) 
 
 Model from_record(CrfModel r) {
   auto fail = [](const std::string& what) { throw ModelFileError("CRF model: " + what); };
-  const std::size_t A = r.attributes.size(), L = r.labels.size(), S = r.feature_label.size();
+  const std::size_t A = r.attribute_name_ends.size(), L = r.labels.size(), S = r.feature_label.size();
   if (r.attribute_feature_begin.size() != A + 1) fail("attribute_feature_begin must have one entry per attribute + 1");
   if (r.attribute_feature_begin.front() != 0 || r.attribute_feature_begin.back() != S)
     fail("attribute_feature_begin does not span the state features");
@@ -40,7 +41,8 @@ Model from_record(CrfModel r) {
   index.attribute_begin = std::move(r.attribute_feature_begin);
   index.feature_label = std::move(r.feature_label);
   try {
-    return Model(Dictionary::from_names(std::move(r.attributes)), Dictionary::from_names(std::move(r.labels)),
+    return Model(Dictionary::from_packed(std::move(r.attribute_names), std::move(r.attribute_name_ends)),
+                 Dictionary::from_names(r.labels),
                  std::move(index), std::move(r.weights));
   } catch (const std::invalid_argument& e) {
     fail(e.what());
@@ -56,12 +58,63 @@ void save_model(const std::filesystem::path& path, const Model& model, std::vect
   sink.close();
 }
 
-Model load_model(const std::filesystem::path& path, std::vector<formats::KeyValue>* training) {
-  formats::RecordFileSource<CrfModel> source(path);
-  CrfModel record;
+namespace {
+
+// The version 1 layout (one string per attribute name), read so that older models still load.
+struct CrfModelV1 {
+  static constexpr std::string_view type_name = "CrfModel";
+  static constexpr std::uint32_t schema_version = 1;
+  std::vector<std::string> labels;
+  std::vector<std::string> attributes;
+  std::vector<std::uint32_t> attribute_feature_begin;
+  std::vector<std::uint32_t> feature_label;
+  std::vector<double> weights;
+  std::vector<formats::KeyValue> training;
+  template <class Self, class V>
+  static void fields(Self& self, V& v) {
+    v("labels", self.labels);
+    v("attributes", self.attributes);
+    v("attribute_feature_begin", self.attribute_feature_begin);
+    v("feature_label", self.feature_label);
+    v("weights", self.weights);
+    v("training", self.training);
+  }
+};
+
+CrfModel upgrade(CrfModelV1 old) {
+  CrfModel r;
+  r.labels = std::move(old.labels);
+  for (const auto& name : old.attributes) {
+    r.attribute_names += name;
+    r.attribute_name_ends.push_back(static_cast<std::uint32_t>(r.attribute_names.size()));
+  }
+  r.attribute_feature_begin = std::move(old.attribute_feature_begin);
+  r.feature_label = std::move(old.feature_label);
+  r.weights = std::move(old.weights);
+  r.training = std::move(old.training);
+  return r;
+}
+
+template <class R>
+R read_single_record(const std::filesystem::path& path) {
+  formats::RecordFileSource<R> source(path);
+  R record;
   if (!source.next(record)) throw ModelFileError(path.string() + ": holds no CrfModel record");
-  CrfModel extra;
+  R extra;
   if (source.next(extra)) throw ModelFileError(path.string() + ": holds more than one CrfModel record");
+  return record;
+}
+
+std::uint32_t schema_version_of(const std::filesystem::path& path) {
+  const formats::RecordFileReader reader(path);
+  return reader.header().record_type == CrfModel::type_name ? reader.header().schema_version : 0;
+}
+
+}  // namespace
+
+Model load_model(const std::filesystem::path& path, std::vector<formats::KeyValue>* training) {
+  CrfModel record = schema_version_of(path) == CrfModelV1::schema_version ? upgrade(read_single_record<CrfModelV1>(path))
+                                                                          : read_single_record<CrfModel>(path);
   if (training) *training = record.training;
   try {
     return from_record(std::move(record));

@@ -15,11 +15,15 @@
 
 namespace explica::crf {
 
+// Version 2 packs the attribute names into one string (crf/dictionary.hpp's layout), so that
+// loading a model allocates once for them instead of once per name; version 1 files (one string
+// per attribute) still load.
 struct CrfModel {
   static constexpr std::string_view type_name = "CrfModel";
-  static constexpr std::uint32_t schema_version = 1;
+  static constexpr std::uint32_t schema_version = 2;
   std::vector<std::string> labels;
-  std::vector<std::string> attributes;
+  std::string attribute_names;                        // every attribute name's bytes, in id order
+  std::vector<std::uint32_t> attribute_name_ends;     // where each name ends in attribute_names
   std::vector<std::uint32_t> attribute_feature_begin;  // size attributes + 1 (crf/feature_index.hpp)
   std::vector<std::uint32_t> feature_label;            // one per state feature
   std::vector<double> weights;                         // state, transition, START, END weights
@@ -27,7 +31,8 @@ struct CrfModel {
   template <class Self, class V>
   static void fields(Self& self, V& v) {
     v("labels", self.labels);
-    v("attributes", self.attributes);
+    v("attribute_names", self.attribute_names);
+    v("attribute_name_ends", self.attribute_name_ends);
     v("attribute_feature_begin", self.attribute_feature_begin);
     v("feature_label", self.feature_label);
     v("weights", self.weights);

@@ -40,7 +40,13 @@ class BinaryEncoder {
       out_.append(value);
     } else if constexpr (is_vector<T>::value) {
       put_length(value.size());
-      for (const auto& element : value) put(element);
+      if constexpr (ScalarField<typename T::value_type> && !std::same_as<typename T::value_type, bool>) {
+        // The same bytes as element by element (little-endian host), in one copy.
+        if (!value.empty())
+          out_.append(reinterpret_cast<const char*>(value.data()), value.size() * sizeof(typename T::value_type));
+      } else {
+        for (const auto& element : value) put(element);
+      }
     } else {
       T::fields(value, *this);
     }
@@ -80,10 +86,18 @@ class BinaryDecoder {
       value.assign(in_.data() + pos_, n);
       pos_ += n;
     } else if constexpr (is_vector<T>::value) {
-      // Every element takes at least one byte, which bounds a corrupt count before allocating.
-      const std::uint32_t n = get_length(1);
-      value.resize(n);
-      for (auto& element : value) get(element);
+      using Element = typename T::value_type;
+      if constexpr (ScalarField<Element> && !std::same_as<Element, bool>) {
+        const std::uint32_t n = get_length(sizeof(Element));
+        value.resize(n);
+        if (n) std::memcpy(value.data(), in_.data() + pos_, n * sizeof(Element));
+        pos_ += n * sizeof(Element);
+      } else {
+        // Every element takes at least one byte, which bounds a corrupt count before allocating.
+        const std::uint32_t n = get_length(1);
+        value.resize(n);
+        for (auto& element : value) get(element);
+      }
     } else {
       T::fields(value, *this);
     }

@@ -145,6 +145,15 @@ bool RecordFileReader::decode_next_frame() {
   ZSTD_DCtx_reset(dctx_, ZSTD_reset_session_only);
   std::size_t produced = 0;
   std::size_t capacity = 0;
+  // Our writer declares each frame's size (ZSTD_compress2 does); sizing the buffer once spares a
+  // large record the copies of repeated doubling.  zstd itself checks the declared size.
+  ensure_input(18);  // ZSTD_FRAMEHEADERSIZE_MAX (only declared for static linking)
+  const unsigned long long declared =
+      ZSTD_getFrameContentSize(input_.data() + input_pos_, input_.size() - input_pos_);
+  if (declared != ZSTD_CONTENTSIZE_UNKNOWN && declared != ZSTD_CONTENTSIZE_ERROR && declared <= 2ull * kMaxRecordBytes) {
+    capacity = static_cast<std::size_t>(declared) + ZSTD_DStreamOutSize();
+    frame_.resize(capacity);
+  }
   for (;;) {
     if (input_pos_ == input_.size() && !fill()) fail("file ends inside a compressed frame");
     if (capacity - produced < ZSTD_DStreamOutSize()) {

@@ -136,7 +136,7 @@ int run_tag(const TagArguments& args) {
   auto emit = [&](const crf::EncodedSequence& encoded, const std::vector<std::string>& gold_labels) {
     model.tag(encoded, labels);
     guess.clear();
-    for (const auto y : labels) guess.push_back(model.label_name(y));
+    for (const auto y : labels) guess.emplace_back(model.label_name(y));
     if (!args.quiet) {
       for (const auto& g : guess) {
         out += g;

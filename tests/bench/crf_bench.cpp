@@ -94,7 +94,7 @@ void measure_tagging(const Model& model, const std::string& dir) {
     std::vector<std::string> gold, guess;
     for (std::size_t t = 0; t < test[s].size(); ++t) {
       gold.push_back(test[s][t].label);
-      guess.push_back(model.label_name(predicted[s][t]));
+      guess.emplace_back(model.label_name(predicted[s][t]));
     }
     evaluator.add(gold, guess);
   }

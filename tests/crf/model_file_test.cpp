@@ -93,5 +93,62 @@ TEST(ModelFile, WrongRecordTypeIsRejected) {
   EXPECT_ANY_THROW(load_model(temp_path("does_not_exist.model")));
 }
 
+// The layout models had before schema version 2, as an older explica wrote them.
+struct CrfModelVersion1 {
+  static constexpr std::string_view type_name = "CrfModel";
+  static constexpr std::uint32_t schema_version = 1;
+  std::vector<std::string> labels, attributes;
+  std::vector<std::uint32_t> attribute_feature_begin, feature_label;
+  std::vector<double> weights;
+  std::vector<formats::KeyValue> training;
+  template <class Self, class V>
+  static void fields(Self& self, V& v) {
+    v("labels", self.labels);
+    v("attributes", self.attributes);
+    v("attribute_feature_begin", self.attribute_feature_begin);
+    v("feature_label", self.feature_label);
+    v("weights", self.weights);
+    v("training", self.training);
+  }
+};
+
+TEST(ModelFile, VersionOneModelsStillLoadAndTagTheSame) {
+  const Dataset data = testing::random_dataset(45, 8, 4, 10, 3, true);
+  const Model model = testing::random_model(data, 46);
+  CrfModelVersion1 old;
+  old.labels = model.labels().names();
+  old.attributes = model.attributes().names();
+  old.attribute_feature_begin = model.index().attribute_begin;
+  old.feature_label = model.index().feature_label;
+  old.weights = model.weights();
+  old.training = {{"c2", "0.5"}};
+  const fs::path path = temp_path("version1.model");
+  {
+    formats::RecordFileSink<CrfModelVersion1> sink(path, "{}");
+    sink.put(old);
+    sink.close();
+  }
+  std::vector<formats::KeyValue> training;
+  const Model loaded = load_model(path, &training);
+  EXPECT_EQ(loaded.attributes().names(), model.attributes().names());
+  EXPECT_EQ(loaded.weights(), model.weights());
+  ASSERT_EQ(training.size(), 1u);
+  EXPECT_EQ(training[0].value, "0.5");
+  for (std::size_t s = 0; s < data.sequence_count(); ++s)
+    EXPECT_EQ(loaded.tag(loaded.encode(data, s)), model.tag(model.encode(data, s)));
+  fs::remove(path);
+}
+
+TEST(ModelFile, PackedNamesThatDoNotSpanTheirBytesAreRejected) {
+  const Dataset data = testing::random_dataset(47, 3, 3, 4, 2, false);
+  const Model model = testing::random_model(data, 48);
+  CrfModel r = to_record(model);
+  r.attribute_name_ends.back() += 1;
+  EXPECT_THROW(from_record(r), ModelFileError);
+  r = to_record(model);
+  std::swap(r.attribute_name_ends.front(), r.attribute_name_ends.back());
+  EXPECT_THROW(from_record(r), ModelFileError);
+}
+
 }  // namespace
 }  // namespace explica::crf
