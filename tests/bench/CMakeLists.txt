@@ -9,3 +9,6 @@ foreach(source ${bench_sources})
   target_compile_definitions(${name} PRIVATE EXPLICA_SHARED_DIR="${EXPLICA_SHARED_DIR}"
     EXPLICA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+# planner_bench also times whole `explica plan` processes (start-up included).
+target_compile_definitions(planner_bench PRIVATE EXPLICA_BINARY="$<TARGET_FILE:explica>")
+add_dependencies(planner_bench explica)

@@ -3,11 +3,19 @@
 // the anchor figures of ../shared/anchors/README.md beside them, then coverage per domain.
 //
 //   planner_bench [--time-limit S (60)] [--config ff|gbfs|astar (all)] [--domain blocks|rovers|gripper|elevators (all)]
+//                 [--process-runs N (15)]
 //
 // Times are wall seconds inside the process (grounding + search), on a shared machine: compare
-// ratios and coverage, not single times.  Every plan is checked by the validator.
+// ratios and coverage, not single times.  Every plan is checked by the validator.  Then the
+// first task of each domain is solved by whole `explica plan` processes, --process-runs times
+// each, to report process wall time (parse, ground, search, write the plan, exit) against the
+// issue's goal of 0.05 s and the anchors (FF 2.3 0.06-0.2 s, Fast Downward 0.35 s).
+#include <fcntl.h>
 #include <fmt/core.h>
+#include <spawn.h>
+#include <sys/wait.h>
 
+#include <algorithm>
 #include <chrono>
 #include <map>
 #include <string>
@@ -51,16 +59,39 @@ const std::map<std::string, int> kOptimal = {
     {"elevators/p02.pddl", 26},          {"elevators/p03.pddl", 55},          {"elevators/p04.pddl", 40},
     {"elevators/p05.pddl", 55}};
 
+// Wall seconds of one `explica plan DOMAIN PROBLEM -o /dev/null` process; negative if it failed.
+double process_wall_seconds(const std::string& domain, const std::string& problem) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
+  std::vector<std::string> args = {EXPLICA_BINARY, "plan", domain, problem, "-o", "/dev/null"};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const auto start = std::chrono::steady_clock::now();
+  pid_t pid = 0;
+  const int spawned = posix_spawn(&pid, EXPLICA_BINARY, &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (spawned != 0) return -1;
+  int status = 0;
+  waitpid(pid, &status, 0);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? wall : -1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   double time_limit = 60;
   std::string only_config, only_domain;
+  int process_runs = 15;
   for (int i = 1; i + 1 < argc; i += 2) {
     std::string a = argv[i];
     if (a == "--time-limit") time_limit = std::stod(argv[i + 1]);
     else if (a == "--config") only_config = argv[i + 1];
     else if (a == "--domain") only_domain = argv[i + 1];
+    else if (a == "--process-runs") process_runs = std::stoi(argv[i + 1]);
   }
   const std::string ipc = std::string(EXPLICA_SHARED_DIR) + "/benchmarks/ipc/";
   fmt::print("Anchors: FF 2.3 0.06-0.2 s per small task, FD 0.35 s; FD A* LM-cut blocks 10-0: 248,336 expansions in 42 s "
@@ -103,5 +134,22 @@ int main(int argc, char** argv) {
       fmt::print("  {:<6} {:<10} {:>2}/{:<2}   anchor {}\n", config, d.name, it->second.first, it->second.second,
                  d.anchor_coverage.at(config));
     }
+  if (process_runs > 0) {
+    fmt::print("\nWhole `explica plan` processes (default FF configuration), {} runs each: wall s median / min "
+               "(goal < 0.05; FF 2.3 0.06-0.2, Fast Downward 0.35)\n",
+               process_runs);
+    for (const auto& d : domains()) {
+      if (!only_domain.empty() && d.name != only_domain) continue;
+      std::vector<double> walls;
+      for (int run = 0; run < process_runs; ++run)
+        walls.push_back(process_wall_seconds(ipc + d.dir + "/domain.pddl", ipc + d.dir + "/" + d.problems.front()));
+      std::sort(walls.begin(), walls.end());
+      if (walls.front() < 0) {
+        fmt::print("  {:<10} {:<22} FAILED (explica plan did not exit 0)\n", d.name, d.problems.front());
+        continue;
+      }
+      fmt::print("  {:<10} {:<22} {:.3f} / {:.3f}\n", d.name, d.problems.front(), walls[walls.size() / 2], walls.front());
+    }
+  }
   return 0;
 }
