@@ -7,7 +7,7 @@
 #include "formats/content_hash.hpp"
 #include "planner/pddl/model.hpp"
 #include "planner/pddl/problem_writer.hpp"
-#include "stages/rover/portable_random.hpp"
+#include "stages/portable_random.hpp"
 
 namespace explica::stages {
 namespace {
@@ -82,7 +82,7 @@ void permute(formats::RecordSource<formats::LabeledPlan>& plans, formats::Record
     if (parameters.keep_original) out.put(source);
     const std::uint64_t available = permutation_count(by_type, parameters.per_plan) - 1;  // minus the identity
     const std::uint64_t wanted = std::min<std::uint64_t>(parameters.per_plan, available);
-    std::mt19937_64 rng(rover::derived_seed(parameters.seed, formats::hash64(source.plan.plan_id)));
+    std::mt19937_64 rng(derived_seed(parameters.seed, formats::hash64(source.plan.plan_id)));
     std::set<Renaming> seen;
     seen.insert(Renaming{});  // the identity, stored as "nothing renamed"
     std::uint32_t written = 0;
@@ -90,7 +90,7 @@ void permute(formats::RecordSource<formats::LabeledPlan>& plans, formats::Record
       Renaming rename;
       for (const auto& [type, names] : by_type) {
         std::vector<std::string> shuffled = names;
-        rover::portable_shuffle(shuffled, rng);
+        portable_shuffle(shuffled, rng);
         for (std::size_t k = 0; k < names.size(); ++k)
           if (names[k] != shuffled[k]) rename.emplace(names[k], shuffled[k]);
       }

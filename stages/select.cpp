@@ -8,7 +8,7 @@
 
 #include "formats/content_hash.hpp"
 #include "formats/record_registry.hpp"
-#include "stages/rover/portable_random.hpp"
+#include "stages/portable_random.hpp"
 
 namespace explica::stages {
 namespace {
@@ -96,9 +96,9 @@ std::vector<Selection> select_from_set(const std::vector<formats::Score>& candid
     }
   }
   if (wants(parameters, "rand")) {
-    const std::uint64_t seed = rover::derived_seed(parameters.seed, formats::hash64(sorted.front().candidate_set));
+    const std::uint64_t seed = derived_seed(parameters.seed, formats::hash64(sorted.front().candidate_set));
     std::mt19937_64 rng(seed);
-    Selection s = selection_of(sorted[static_cast<std::size_t>(rover::uniform_below(rng, n))], "rand", "", n);
+    Selection s = selection_of(sorted[static_cast<std::size_t>(uniform_below(rng, n))], "rand", "", n);
     s.seed = seed;
     out.push_back(std::move(s));
   }

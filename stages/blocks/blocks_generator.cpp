@@ -5,13 +5,9 @@
 #include <random>
 
 #include "stages/blocks/blocks_solver.hpp"
-#include "stages/rover/portable_random.hpp"
+#include "stages/portable_random.hpp"
 
 namespace explica::stages::blocks {
-
-using rover::derived_seed;
-using rover::portable_shuffle;
-using rover::uniform_between;
 
 void BlocksGeneratorParameters::check() const {
   if (min_height < 1 || max_height < min_height) throw std::invalid_argument("blocks generator: empty height range");

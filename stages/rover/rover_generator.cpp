@@ -5,7 +5,7 @@
 #include <random>
 #include <stdexcept>
 
-#include "stages/rover/portable_random.hpp"
+#include "stages/portable_random.hpp"
 
 namespace explica::stages::rover {
 namespace {

@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "stages/measures/label_measures.hpp"
-#include "stages/rover/portable_random.hpp"
+#include "stages/portable_random.hpp"
 #include "stages/rover/rover_generator.hpp"
 #include "stages/rover/rover_labeler.hpp"
 #include "stages/rover/rover_simulator.hpp"

@@ -5,7 +5,7 @@
 #include <random>
 #include <vector>
 
-namespace explica::stages::rover {
+namespace explica::stages {
 
 // Uniform in [0, n), n > 0: rejection of the low 2^64 mod n values, then modulo (no bias).
 inline std::uint64_t uniform_below(std::mt19937_64& rng, std::uint64_t n) {
@@ -37,4 +37,4 @@ inline std::uint64_t derived_seed(std::uint64_t seed, std::uint64_t index) {
   return z ^ (z >> 31);
 }
 
-}  // namespace explica::stages::rover
+}  // namespace explica::stages
