@@ -1,5 +1,6 @@
 #include "formats/record_file_reader.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 
@@ -47,6 +48,9 @@ RecordFileReader::RecordFileReader(std::filesystem::path path)
   file_ = std::fopen(path_.c_str(), "rb");
   if (!file_) throw RecordFileError(path_string_, -1, 0, std::string("cannot open: ") + std::strerror(errno));
   dctx_ = ZSTD_createDCtx();
+  std::error_code size_error;
+  file_size_ = std::filesystem::file_size(path_, size_error);
+  if (size_error) file_size_ = 0;  // e.g. a pipe: read in whole chunks
   try {
     read_header_frame();
   } catch (...) {
@@ -72,9 +76,12 @@ bool RecordFileReader::fill() {
     input_file_offset_ += input_pos_;
     input_pos_ = 0;
   }
+  // Small files (a plan model, a manifest's inputs) should not pay for clearing a 1 MiB chunk.
+  const std::uint64_t unread = file_size_ > input_file_offset_ + input_.size() ? file_size_ - input_file_offset_ - input_.size() : 0;
+  const std::size_t chunk = static_cast<std::size_t>(std::clamp<std::uint64_t>(unread, 4096, kReadChunk));
   const std::size_t old = input_.size();
-  input_.resize(old + kReadChunk);
-  const std::size_t n = std::fread(input_.data() + old, 1, kReadChunk, file_);
+  input_.resize(old + chunk);
+  const std::size_t n = std::fread(input_.data() + old, 1, chunk, file_);
   input_.resize(old + n);
   if (n == 0 && std::ferror(file_)) fail(std::string("read error: ") + std::strerror(errno), false);
   return n > 0;

@@ -52,6 +52,7 @@ class RecordFileReader {
   std::string input_;
   std::size_t input_pos_ = 0;
   std::uint64_t input_file_offset_ = 0;  // file offset of input_[0]
+  std::uint64_t file_size_ = 0;          // at open; only sizes the read chunks
   std::string frame_;
   std::size_t frame_pos_ = 0;
   std::uint64_t frame_file_offset_ = 0;
