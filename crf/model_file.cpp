@@ -60,28 +60,7 @@ void save_model(const std::filesystem::path& path, const Model& model, std::vect
 
 namespace {
 
-// The version 1 layout (one string per attribute name), read so that older models still load.
-struct CrfModelV1 {
-  static constexpr std::string_view type_name = "CrfModel";
-  static constexpr std::uint32_t schema_version = 1;
-  std::vector<std::string> labels;
-  std::vector<std::string> attributes;
-  std::vector<std::uint32_t> attribute_feature_begin;
-  std::vector<std::uint32_t> feature_label;
-  std::vector<double> weights;
-  std::vector<formats::KeyValue> training;
-  template <class Self, class V>
-  static void fields(Self& self, V& v) {
-    v("labels", self.labels);
-    v("attributes", self.attributes);
-    v("attribute_feature_begin", self.attribute_feature_begin);
-    v("feature_label", self.feature_label);
-    v("weights", self.weights);
-    v("training", self.training);
-  }
-};
-
-CrfModel upgrade(CrfModelV1 old) {
+CrfModel upgrade(CrfModelVersion1 old) {
   CrfModel r;
   r.labels = std::move(old.labels);
   for (const auto& name : old.attributes) {
@@ -113,8 +92,9 @@ std::uint32_t schema_version_of(const std::filesystem::path& path) {
 }  // namespace
 
 Model load_model(const std::filesystem::path& path, std::vector<formats::KeyValue>* training) {
-  CrfModel record = schema_version_of(path) == CrfModelV1::schema_version ? upgrade(read_single_record<CrfModelV1>(path))
-                                                                          : read_single_record<CrfModel>(path);
+  CrfModel record = schema_version_of(path) == CrfModelVersion1::schema_version
+                        ? upgrade(read_single_record<CrfModelVersion1>(path))
+                        : read_single_record<CrfModel>(path);
   if (training) *training = record.training;
   try {
     return from_record(std::move(record));

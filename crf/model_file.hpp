@@ -40,6 +40,27 @@ struct CrfModel {
   }
 };
 
+// The version 1 layout (one string per attribute name): load_model still reads it.
+struct CrfModelVersion1 {
+  static constexpr std::string_view type_name = "CrfModel";
+  static constexpr std::uint32_t schema_version = 1;
+  std::vector<std::string> labels;
+  std::vector<std::string> attributes;
+  std::vector<std::uint32_t> attribute_feature_begin;
+  std::vector<std::uint32_t> feature_label;
+  std::vector<double> weights;
+  std::vector<formats::KeyValue> training;
+  template <class Self, class V>
+  static void fields(Self& self, V& v) {
+    v("labels", self.labels);
+    v("attributes", self.attributes);
+    v("attribute_feature_begin", self.attribute_feature_begin);
+    v("feature_label", self.feature_label);
+    v("weights", self.weights);
+    v("training", self.training);
+  }
+};
+
 class ModelFileError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;

@@ -93,25 +93,6 @@ TEST(ModelFile, WrongRecordTypeIsRejected) {
   EXPECT_ANY_THROW(load_model(temp_path("does_not_exist.model")));
 }
 
-// The layout models had before schema version 2, as an older explica wrote them.
-struct CrfModelVersion1 {
-  static constexpr std::string_view type_name = "CrfModel";
-  static constexpr std::uint32_t schema_version = 1;
-  std::vector<std::string> labels, attributes;
-  std::vector<std::uint32_t> attribute_feature_begin, feature_label;
-  std::vector<double> weights;
-  std::vector<formats::KeyValue> training;
-  template <class Self, class V>
-  static void fields(Self& self, V& v) {
-    v("labels", self.labels);
-    v("attributes", self.attributes);
-    v("attribute_feature_begin", self.attribute_feature_begin);
-    v("feature_label", self.feature_label);
-    v("weights", self.weights);
-    v("training", self.training);
-  }
-};
-
 TEST(ModelFile, VersionOneModelsStillLoadAndTagTheSame) {
   const Dataset data = testing::random_dataset(45, 8, 4, 10, 3, true);
   const Model model = testing::random_model(data, 46);
