@@ -5,22 +5,58 @@
 
 namespace explica::crf {
 
-ChainObjective::ChainObjective(const Dataset& data, std::vector<std::uint32_t> sequences, const FeatureIndex& index,
-                               double c2, unsigned threads, std::vector<std::uint32_t> disabled)
+std::vector<ReductionBlock> reduction_blocks(const Dataset& data, std::span<const std::uint32_t> sequences,
+                                             unsigned threads) {
+  std::uint64_t items = 0;
+  for (const auto s : sequences) items += data.sequence_length(s);
+  std::vector<ReductionBlock> blocks(std::max<std::size_t>(4, threads));
+  const std::size_t count = blocks.size();
+  std::size_t position = 0;
+  std::uint64_t running = 0;
+  for (std::size_t b = 0; b < count; ++b) {
+    blocks[b].first = position;
+    const std::uint64_t target = items * (b + 1) / count;
+    while (position < sequences.size() && (running < target || b + 1 == count)) {
+      running += data.sequence_length(sequences[position]);
+      ++position;
+    }
+    blocks[b].last = position;
+  }
+  return blocks;
+}
+
+void run_reduction_blocks(std::size_t blocks, unsigned threads, const std::function<void(std::size_t, unsigned)>& work) {
+  threads = std::max(1u, threads);
+  auto worker = [&](unsigned id) {
+    for (std::size_t b = id; b < blocks; b += threads) work(b, id);
+  };
+  if (threads == 1) {
+    worker(0);
+    return;
+  }
+  std::vector<std::jthread> pool;
+  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker, t);
+  worker(0);
+}
+
+ChainSums::ChainSums(const Dataset& data, std::vector<std::uint32_t> sequences, const FeatureIndex& index, double c2,
+                     unsigned threads, std::vector<std::uint32_t> disabled)
     : data_(data),
       sequences_(std::move(sequences)),
       index_(index),
       c2_(c2),
       threads_(std::max(1u, threads)),
-      disabled_(std::move(disabled)) {
+      disabled_(std::move(disabled)) {}
+
+ChainObjective::ChainObjective(const Dataset& data, std::vector<std::uint32_t> sequences, const FeatureIndex& index,
+                               double c2, unsigned threads, std::vector<std::uint32_t> disabled)
+    : ChainSums(data, std::move(sequences), index, c2, threads, std::move(disabled)) {
   const std::uint32_t L = index_.label_count;
   observed_.assign(index_.feature_count(), 0.0);
   std::size_t longest = 0;
-  std::uint64_t items = 0;
   for (const auto s : sequences_) {
     const auto first = data_.sequence_begin[s], last = data_.sequence_begin[s + 1];
     longest = std::max<std::size_t>(longest, last - first);
-    items += last - first;
     for (auto i = first; i < last; ++i) {
       const std::uint32_t y = data_.item_labels[i];
       for (auto k = data_.item_begin[i]; k < data_.item_begin[i + 1]; ++k) {
@@ -32,20 +68,11 @@ ChainObjective::ChainObjective(const Dataset& data, std::vector<std::uint32_t> s
       if (i + 1 == last) observed_[index_.end_offset() + y] += 1;
     }
   }
-  const std::size_t block_count = std::max<std::size_t>(4, threads_);
-  blocks_.resize(block_count);
-  // Item-balanced contiguous cut: block b ends at the first sequence where the running item
-  // count reaches (b+1)/B of the total.
-  std::size_t position = 0;
-  std::uint64_t running = 0;
-  for (std::size_t b = 0; b < block_count; ++b) {
-    blocks_[b].first = position;
-    const std::uint64_t target = items * (b + 1) / block_count;
-    while (position < sequences_.size() && (running < target || b + 1 == block_count)) {
-      running += data_.sequence_length(sequences_[position]);
-      ++position;
-    }
-    blocks_[b].last = position;
+  const auto cut = reduction_blocks(data_, sequences_, threads_);
+  blocks_.resize(cut.size());
+  for (std::size_t b = 0; b < cut.size(); ++b) {
+    blocks_[b].first = cut[b].first;
+    blocks_[b].last = cut[b].last;
     blocks_[b].gradient.assign(index_.feature_count(), 0.0);
   }
   workspaces_.resize(threads_);
@@ -86,17 +113,9 @@ void ChainObjective::run_block(Block& block, std::span<const double> w, const Tr
 
 double ChainObjective::evaluate(std::span<const double> w, std::span<double> gradient) {
   const TransitionTables tables = make_transition_tables(index_, w);
-  const std::size_t B = blocks_.size();
-  auto work = [&](unsigned worker) {
-    for (std::size_t b = worker; b < B; b += threads_) run_block(blocks_[b], w, tables, workspaces_[worker]);
-  };
-  if (threads_ == 1) {
-    work(0);
-  } else {
-    std::vector<std::jthread> pool;
-    for (unsigned t = 1; t < threads_; ++t) pool.emplace_back(work, t);
-    work(0);
-  }
+  run_reduction_blocks(blocks_.size(), threads_, [&](std::size_t b, unsigned worker) {
+    run_block(blocks_[b], w, tables, workspaces_[worker]);
+  });
   const std::size_t F = index_.feature_count();
   const std::uint32_t L = index_.label_count;
   double log_z = 0;

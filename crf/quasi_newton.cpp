@@ -5,13 +5,16 @@
 #include <limits>
 
 namespace explica::crf {
-namespace {
 
-double dot(std::span<const double> a, std::span<const double> b) {
+double dot_product(std::span<const double> a, std::span<const double> b) {
   double s = 0;
   for (std::size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
   return s;
 }
+
+namespace {
+
+double dot(std::span<const double> a, std::span<const double> b) { return dot_product(a, b); }
 
 double l1_norm(std::span<const double> x) {
   double s = 0;
@@ -31,6 +34,29 @@ void pseudo_gradient(std::span<const double> x, std::span<const double> g, doubl
 }
 
 }  // namespace
+
+StoppingRules::StoppingRules(int period, double delta, double epsilon, int max_iterations, double initial_objective)
+    : window_(std::max(1, period), initial_objective), delta_(delta), epsilon_(epsilon), max_iterations_(max_iterations) {}
+
+std::string StoppingRules::after_iteration(IterationInfo& info, std::span<const double> x,
+                                           const std::function<bool(const IterationInfo&)>& on_iteration) {
+  const int k = info.iteration;
+  const double f = info.objective;
+  info.active = static_cast<std::size_t>(std::count_if(x.begin(), x.end(), [](double v) { return v != 0; }));
+  const int period = static_cast<int>(window_.size());
+  info.improvement = std::numeric_limits<double>::quiet_NaN();
+  bool stop_delta = false;
+  if (period <= k) {
+    info.improvement = (window_[k % period] - f) / f;
+    stop_delta = std::abs(info.improvement) < delta_;
+  }
+  window_[k % period] = f;
+  if (on_iteration && !on_iteration(info)) return "callback";
+  if (info.gradient_norm / std::max(1.0, std::sqrt(dot(x, x))) <= epsilon_) return "epsilon";
+  if (stop_delta) return "delta";
+  if (max_iterations_ > 0 && k >= max_iterations_) return "max_iterations";
+  return {};
+}
 
 QuasiNewtonResult minimize_quasi_newton(const ObjectiveFunction& f, std::vector<double>& x,
                                         const QuasiNewtonOptions& options,
@@ -58,7 +84,7 @@ QuasiNewtonResult minimize_quasi_newton(const ObjectiveFunction& f, std::vector<
     pseudo_gradient(x, g, c1, pg);
     steer = pg;
   }
-  std::vector<double> window(std::max(1, options.period), fx);
+  StoppingRules stopping(options.period, options.delta, options.epsilon, options.max_iterations, fx);
   auto norm_of = [](std::span<const double> v) { return std::sqrt(dot(v, v)); };
   if (norm_of(steer) / std::max(1.0, norm_of(x)) <= options.epsilon) {
     result.objective = fx;
@@ -133,31 +159,8 @@ QuasiNewtonResult minimize_quasi_newton(const ObjectiveFunction& f, std::vector<
     info.gradient_norm = norm_of(steer);
     info.step = step;
     info.evaluations = result.evaluations;
-    info.active = static_cast<std::size_t>(std::count_if(x.begin(), x.end(), [](double v) { return v != 0; }));
-    const int period = static_cast<int>(window.size());
-    info.improvement = std::numeric_limits<double>::quiet_NaN();
-    bool stop_delta = false;
-    if (period <= k) {
-      info.improvement = (window[k % period] - fx) / fx;
-      stop_delta = std::abs(info.improvement) < options.delta;
-    }
-    window[k % period] = fx;
-    if (on_iteration && !on_iteration(info)) {
-      result.stop_reason = "callback";
-      break;
-    }
-    if (info.gradient_norm / std::max(1.0, norm_of(x)) <= options.epsilon) {
-      result.stop_reason = "epsilon";
-      break;
-    }
-    if (stop_delta) {
-      result.stop_reason = "delta";
-      break;
-    }
-    if (options.max_iterations > 0 && k >= options.max_iterations) {
-      result.stop_reason = "max_iterations";
-      break;
-    }
+    result.stop_reason = stopping.after_iteration(info, x, on_iteration);
+    if (!result.stop_reason.empty()) break;
 
     if (ys > 1e-12 * std::max(1.0, yy)) {
       rho[newest] = 1.0 / ys;

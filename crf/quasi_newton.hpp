@@ -45,6 +45,26 @@ struct QuasiNewtonResult {
   std::string stop_reason;  // "delta", "epsilon", "max_iterations", "line_search", "callback"
 };
 
+// a . b, in index order (the optimisers' one inner product, so their sums round alike).
+double dot_product(std::span<const double> a, std::span<const double> b);
+
+// CRFsuite's stopping rules as L-BFGS applies them after an accepted iteration (shared with the
+// trust-region Newton trainer, crf/trust_region_newton.hpp).  after_iteration takes info with
+// iteration, objective, gradient_norm, step and evaluations filled in, adds improvement and
+// active, calls on_iteration, and returns why to stop ("callback", "epsilon", "delta",
+// "max_iterations", tested in that order) or an empty string to go on.
+class StoppingRules {
+ public:
+  StoppingRules(int period, double delta, double epsilon, int max_iterations, double initial_objective);
+  std::string after_iteration(IterationInfo& info, std::span<const double> x,
+                              const std::function<bool(const IterationInfo&)>& on_iteration);
+
+ private:
+  std::vector<double> window_;
+  double delta_, epsilon_;
+  int max_iterations_;
+};
+
 // Minimises from x (overwritten with the result).  `on_iteration` returning false stops.
 QuasiNewtonResult minimize_quasi_newton(const ObjectiveFunction& f, std::vector<double>& x,
                                         const QuasiNewtonOptions& options,

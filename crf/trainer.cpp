@@ -3,10 +3,14 @@
 #include <charconv>
 #include <cmath>
 #include <fmt/core.h>
+#include <memory>
 #include <stdexcept>
 
+#include "crf/chain_hessian.hpp"
 #include "crf/chain_objective.hpp"
 #include "crf/quasi_newton.hpp"
+#include "crf/sparse_fisher_preconditioner.hpp"
+#include "crf/trust_region_newton.hpp"
 
 namespace explica::crf {
 namespace {
@@ -45,6 +49,32 @@ std::vector<double> initial_weights(const Dataset& data, const FeatureIndex& ind
   return w;
 }
 
+void check_smooth(const TrainerOptions& options) {
+  if (options.algorithm == Algorithm::newton && options.c1 > 0)
+    throw std::invalid_argument(
+        "algorithm newton needs a smooth objective, but c1 > 0 adds an L1 term: use algorithm=lbfgs (OWL-QN) "
+        "for L1, or c1=0");
+}
+
+// The stopping options both optimisers share.
+template <class OptimiserOptions>
+OptimiserOptions stopping_options(const TrainerOptions& o) {
+  OptimiserOptions out;
+  out.max_iterations = o.max_iterations;
+  out.period = o.period;
+  out.delta = o.delta;
+  out.epsilon = o.epsilon;
+  return out;
+}
+
+template <class Result>
+void record_outcome(const Result& r, TrainingReport& report) {
+  report.iterations = r.iterations;
+  report.evaluations = r.evaluations;
+  report.objective = r.objective;
+  report.stop_reason = r.stop_reason;
+}
+
 template <class T>
 T parse_number(const std::string& name, const std::string& value) {
   T out{};
@@ -57,7 +87,7 @@ T parse_number(const std::string& name, const std::string& value) {
 }  // namespace
 
 std::vector<formats::KeyValue> TrainingReport::key_values(const TrainerOptions& o) const {
-  return {{"algorithm", algorithm},
+  std::vector<formats::KeyValue> out{{"algorithm", algorithm},
           {"c1", fmt::format("{}", o.c1)},
           {"c2", fmt::format("{}", o.c2)},
           {"num_memories", fmt::format("{}", o.memory)},
@@ -76,18 +106,25 @@ std::vector<formats::KeyValue> TrainingReport::key_values(const TrainerOptions& 
           {"evaluations", fmt::format("{}", evaluations)},
           {"objective", fmt::format("{:.17g}", objective)},
           {"stop_reason", stop_reason}};
+  if (algorithm == "newton") {
+    out.push_back({"cg_tolerance", fmt::format("{}", o.cg_tolerance)});
+    out.push_back({"preconditioner", o.preconditioner ? "cholmod" : "none"});
+    out.push_back({"hessian_products", fmt::format("{}", hessian_products)});
+  }
+  return out;
 }
 
 Model train(const Dataset& data, std::span<const std::uint32_t> sequences, const TrainerOptions& options,
             const Model* initial, TrainingReport* report) {
   if (data.labels.size() == 0) throw std::invalid_argument("cannot train a CRF without labeled items");
+  check_smooth(options);
   FeatureIndex index = build_feature_index(data, sequences, options.features);
   std::vector<double> w = initial_weights(data, index, initial);
   std::vector<std::uint32_t> disabled = disabled_features(data, sequences, index, options.features);
   for (const auto f : disabled) w[f] = 0;
   const std::size_t disabled_count = disabled.size();
-  ChainObjective objective(data, std::vector<std::uint32_t>(sequences.begin(), sequences.end()), index, options.c2,
-                           options.threads, std::move(disabled));
+  std::vector<std::uint32_t> sequence_list(sequences.begin(), sequences.end());
+  ChainObjective objective(data, sequence_list, index, options.c2, options.threads, disabled);
   TrainingReport local;
   local.features = index.feature_count() - disabled_count;
   local.sequences = sequences.size();
@@ -103,22 +140,35 @@ Model train(const Dataset& data, std::span<const std::uint32_t> sequences, const
     p.active_features = info.active;
     return options.on_iteration(p);
   };
-  {
-    QuasiNewtonOptions qn;
+  auto f = [&](std::span<const double> x, std::span<double> g) { return objective.evaluate(x, g); };
+  if (options.algorithm == Algorithm::newton) {
+    ChainHessian hessian(data, std::move(sequence_list), index, options.c2, options.threads, std::move(disabled));
+    std::unique_ptr<SparseFisherPreconditioner> fisher;
+    if (options.preconditioner) fisher = std::make_unique<SparseFisherPreconditioner>(hessian);
+    TrustRegionProblem problem;
+    problem.objective = f;
+    problem.set_point = [&](std::span<const double> x) {
+      hessian.set_point(x);
+      if (fisher) fisher->factorize();
+    };
+    problem.hessian_product = [&](std::span<const double> v, std::span<double> hv) { hessian.multiply(v, hv); };
+    if (fisher) problem.precondition = [&](std::span<const double> r, std::span<double> z) { fisher->solve(r, z); };
+    auto tr = stopping_options<TrustRegionOptions>(options);
+    tr.cg_tolerance = options.cg_tolerance;
+    const auto r = minimize_trust_region_newton(problem, w, tr, progress);
+    local.algorithm = "newton";
+    record_outcome(r, local);
+    local.hessian_products = r.hessian_products;
+    if (fisher)
+      local.preconditioner_seconds = fisher->statistics().assemble_seconds + fisher->statistics().factorize_seconds;
+  } else {
+    auto qn = stopping_options<QuasiNewtonOptions>(options);
     qn.memory = options.memory;
     qn.c1 = options.c1;
-    qn.max_iterations = options.max_iterations;
-    qn.period = options.period;
-    qn.delta = options.delta;
-    qn.epsilon = options.epsilon;
     qn.max_line_search = options.max_line_search;
-    auto f = [&](std::span<const double> x, std::span<double> g) { return objective.evaluate(x, g); };
     const auto r = minimize_quasi_newton(f, w, qn, progress);
     local.algorithm = options.c1 > 0 ? "owlqn" : "lbfgs";
-    local.iterations = r.iterations;
-    local.evaluations = r.evaluations;
-    local.objective = r.objective;
-    local.stop_reason = r.stop_reason;
+    record_outcome(r, local);
   }
   Model model(data.attributes, data.labels, std::move(index), std::move(w));
   local.active_features = model.active_features();
@@ -126,7 +176,8 @@ Model train(const Dataset& data, std::span<const std::uint32_t> sequences, const
   return model;
 }
 
-void set_trainer_option(TrainerOptions& o, const std::string& name, const std::string& value) {
+void set_trainer_option(TrainerOptions& options, const std::string& name, const std::string& value) {
+  TrainerOptions o = options;  // committed only when valid
   if (name == "c1") o.c1 = parse_number<double>(name, value);
   else if (name == "c2") o.c2 = parse_number<double>(name, value);
   else if (name == "num_memories") o.memory = parse_number<int>(name, value);
@@ -138,17 +189,27 @@ void set_trainer_option(TrainerOptions& o, const std::string& name, const std::s
   else if (name == "feature.possible_states") o.features.all_state_pairs = parse_number<int>(name, value) != 0;
   else if (name == "feature.possible_transitions") o.features.all_transitions = parse_number<int>(name, value) != 0;
   else if (name == "feature.start_end") o.features.start_end_transitions = parse_number<int>(name, value) != 0;
-  else if (name == "algorithm") {
+  else if (name == "cg_tolerance") o.cg_tolerance = parse_number<double>(name, value);
+  else if (name == "preconditioner") {
+    if (value == "cholmod") o.preconditioner = true;
+    else if (value == "none") o.preconditioner = false;
+    else throw std::invalid_argument("option preconditioner: cholmod or none (got '" + value + "')");
+  } else if (name == "algorithm") {
     if (value == "lbfgs") o.algorithm = Algorithm::lbfgs;
-    else throw std::invalid_argument("option algorithm: only lbfgs is available (got '" + value + "')");
+    else if (value == "newton") o.algorithm = Algorithm::newton;
+    else throw std::invalid_argument("option algorithm: lbfgs or newton (got '" + value + "')");
   } else {
     throw std::invalid_argument("unknown trainer option '" + name +
                                 "' (known: c1 c2 num_memories max_iterations period delta epsilon max_linesearch "
-                                "feature.possible_states feature.possible_transitions feature.start_end algorithm)");
+                                "feature.possible_states feature.possible_transitions feature.start_end algorithm "
+                                "cg_tolerance preconditioner)");
   }
   if (o.c1 < 0 || o.c2 < 0) throw std::invalid_argument("c1 and c2 must be >= 0");
-  if (o.memory < 1 || o.period < 1 || o.max_line_search < 1 || o.max_iterations < 0)
+  if (o.memory < 1 || o.period < 1 || o.max_line_search < 1 || o.max_iterations < 0 || !(o.cg_tolerance > 0) ||
+      !(o.cg_tolerance < 1))
     throw std::invalid_argument("option " + name + ": out of range");
+  check_smooth(o);
+  options = std::move(o);
 }
 
 }  // namespace explica::crf

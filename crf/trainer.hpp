@@ -21,9 +21,13 @@
 
 namespace explica::crf {
 
-// The only trainer so far; the SuiteSparse Newton-type trainer is not built yet.
+// L-BFGS stays the default: the Newton trainer reaches L-BFGS's final objective later on every
+// corpus measured (CoNLL-2000 84 vs 54 CPU s, the fig3 plan corpus 8.6 vs 6.1 s; crf/README.md).
 enum class Algorithm {
-  lbfgs,  // L-BFGS (L2), OWL-QN when c1 > 0
+  lbfgs,   // L-BFGS (L2), OWL-QN when c1 > 0 (crf/quasi_newton.hpp)
+  newton,  // trust-region Newton: exact Hessian-vector products (crf/chain_hessian.hpp), CG
+           // preconditioned by a CHOLMOD-factored sparse Fisher matrix
+           // (crf/sparse_fisher_preconditioner.hpp, crf/trust_region_newton.hpp); L2 only
 };
 
 struct TrainingProgress {
@@ -45,6 +49,8 @@ struct TrainerOptions {
   double delta = 1e-5;
   double epsilon = 1e-5;
   int max_line_search = 20;
+  double cg_tolerance = 0.1;  // newton: CG stops at this fraction of the initial (preconditioned) residual
+  bool preconditioner = true; // newton: CHOLMOD Fisher preconditioner (false: plain truncated CG)
   unsigned threads = 1;
   FeatureOptions features;
   // Called after every iteration; return false to stop early (the model so far is kept).
@@ -55,6 +61,8 @@ struct TrainingReport {
   std::string algorithm;
   int iterations = 0;
   int evaluations = 0;
+  int hessian_products = 0;  // newton: CG iterations in all
+  double preconditioner_seconds = 0;  // newton: CPU s assembling and factoring the CHOLMOD preconditioner
   double objective = 0;
   std::string stop_reason;
   std::size_t features = 0;
@@ -71,9 +79,12 @@ Model train(const Dataset& data, std::span<const std::uint32_t> sequences, const
 // Sets one option from its CRFsuite-style name: c1, c2, num_memories, max_iterations, period,
 // delta, epsilon, max_linesearch, feature.possible_states (0/1: all attribute x label pairs),
 // feature.possible_transitions (0/1: all label pairs, default 1), feature.start_end (0/1, default
-// 1), algorithm (lbfgs).  CRFsuite's feature set is feature.possible_transitions=0
+// 1), algorithm (lbfgs | newton), and for newton cg_tolerance (0.1) and preconditioner
+// (cholmod | none).  CRFsuite's feature set is feature.possible_transitions=0
 // feature.start_end=0.
-// Throws std::invalid_argument for an unknown name or a bad value.
+// Throws std::invalid_argument for an unknown name or a bad value, and for algorithm newton
+// with c1 > 0 (Newton needs a smooth objective; L1 is OWL-QN's, algorithm lbfgs); `options` are
+// then left as they were.
 void set_trainer_option(TrainerOptions& options, const std::string& name, const std::string& value);
 
 }  // namespace explica::crf

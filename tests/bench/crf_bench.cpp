@@ -3,10 +3,18 @@
 // 202 MB, chunk F1 93.61, token accuracy 95.97, tagging 0.155 M tokens/s).
 //
 //   build-*/tests/bench/crf_bench [--threads-full N] [--probe-iterations K] [--algorithm lbfgs|newton]
-//                                 [--max-iterations N] [--sentences N] [--model-out PATH]
+//                                 [--max_iterations N] [--sentences N] [--model-out PATH]
+//                                 [--reference-objective F] [--fill-in-study 1] [--OPTION VALUE ...]
+//
+// Any other --OPTION VALUE is a trainer option (crf/trainer.hpp set_trainer_option), e.g.
+// --feature.possible_transitions 0 --feature.start_end 0 for CRFsuite's feature set.
 //
 // 1. trains to convergence on N threads (default 1), printing progress, CPU seconds (getrusage,
-//    all threads) and wall seconds; 2. re-runs the first K iterations (default 20) on 1 and 2
+//    all threads) and wall seconds, and the CPU and wall seconds at which the objective first came
+//    within 0.1 % of, and reached, the reference objective F (default: this run's final one; give
+//    L-BFGS's to compare trainers); --fill-in-study 1 first measures the Newton trainer's Fisher
+//    preconditioner (block diagonal by attribute) and what cholmod_analyze predicts with
+//    cross-attribute blocks; 2. re-runs the first K iterations (default 20) on 1 and 2
 //    threads to give per-iteration CPU and wall time and to check the objectives are
 //    bit-identical; 3. tags the test set with the model loaded (Viterbi only, then with string
 //    lookup of every attribute), and scores it with conlleval's chunk F1 and token accuracy;
@@ -20,10 +28,12 @@
 #include <string>
 #include <vector>
 
+#include "crf/chain_hessian.hpp"
 #include "crf/chain_objective.hpp"
 #include "crf/conll2000_chunking.hpp"
 #include "crf/metrics.hpp"
 #include "crf/model_file.hpp"
+#include "crf/sparse_fisher_preconditioner.hpp"
 #include "crf/trainer.hpp"
 
 using namespace explica::crf;
@@ -67,6 +77,49 @@ Probe probe(const Dataset& train, const TrainerOptions& base, unsigned threads, 
   p.cpu_per_iteration = (cpu_seconds() - c0) / report.iterations;
   p.wall_per_iteration = (wall_seconds() - w0) / report.iterations;
   return p;
+}
+
+// Where the objective stood after each iteration, for the time to reach a reference objective.
+struct TrajectoryPoint {
+  int iteration = 0;
+  double objective = 0, cpu = 0, wall = 0;
+};
+
+void print_time_to(const std::vector<TrajectoryPoint>& trajectory, double reference) {
+  auto first_within = [&](double factor) -> const TrajectoryPoint* {
+    for (const auto& p : trajectory)
+      if (p.objective <= reference * factor) return &p;
+    return nullptr;
+  };
+  for (const auto& [name, factor] : {std::pair{"within 0.1 % of", 1.001}, std::pair{"at or below", 1.0}}) {
+    if (const TrajectoryPoint* p = first_within(factor))
+      fmt::print("  {} the reference objective {:.2f}: iteration {}, {:.1f} CPU s, {:.1f} wall s\n", name, reference,
+                 p->iteration, p->cpu, p->wall);
+    else
+      fmt::print("  {} the reference objective {:.2f}: never\n", name, reference);
+  }
+}
+
+// The Newton trainer's preconditioner on this data at w = 0, and the cross-attribute alternative.
+void fill_in_study(const Dataset& train, const TrainerOptions& options) {
+  const auto sequences = all_sequences(train);
+  const FeatureIndex index = build_feature_index(train, sequences, options.features);
+  const auto disabled = disabled_features(train, sequences, index, options.features);
+  ChainHessian hessian(train, sequences, index, options.c2, options.threads, disabled);
+  SparseFisherPreconditioner fisher(hessian);
+  hessian.set_point(std::vector<double>(index.feature_count(), 0.0));
+  fisher.factorize();
+  const auto& st = fisher.statistics();
+  fmt::print("Fisher preconditioner, block diagonal by attribute: {} features, nnz(M) {} (lower), nnz(L) {:.0f}, "
+             "dense transition block {}; analyze {:.2f} CPU s, assemble {:.2f} CPU s, factorize {:.3f} CPU s\n",
+             st.dimension, st.matrix_nonzeros, st.factor_nonzeros, st.transition_block, st.analyze_seconds,
+             st.assemble_seconds, st.factorize_seconds);
+  const auto cross = analyze_cross_attribute_fill_in(train, sequences, index);
+  fmt::print("with cross-attribute blocks (same-item couplings): nnz(A) {}, predicted nnz(L) {:.4g} ({:.1f} GB as "
+             "doubles + ints), {:.3g} flops per factorization; analyze {:.1f} CPU s\n",
+             cross.incidence_nonzeros, cross.factor_nonzeros, cross.factor_nonzeros * 12 / 1e9, cross.factor_flops,
+             cross.analyze_seconds);
+  std::fflush(stdout);
 }
 
 void measure_tagging(const Model& model, const std::string& dir) {
@@ -117,6 +170,8 @@ int main(int argc, char** argv) {
   std::size_t sentences = 0;
   std::string model_out = "/tmp/crf_bench_conll2000.model";
   std::string model_in;  // --model-in: skip training, measure tagging with this model
+  double reference_objective = 0;  // --reference-objective: 0 = this run's final objective
+  bool study = false;
   TrainerOptions options;  // CRFsuite defaults: L-BFGS, c2 = 1, m = 6, period 10, delta 1e-5
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i], value = argv[i + 1];
@@ -125,6 +180,8 @@ int main(int argc, char** argv) {
     else if (flag == "--sentences") sentences = std::stoul(value);
     else if (flag == "--model-out") model_out = value;
     else if (flag == "--model-in") model_in = value;
+    else if (flag == "--reference-objective") reference_objective = std::stod(value);
+    else if (flag == "--fill-in-study") study = value != "0";
     else set_trainer_option(options, flag.substr(2), value);
   }
   const std::string dir = std::string(EXPLICA_SHARED_DIR) + "/benchmarks/conll2000/";
@@ -144,26 +201,34 @@ int main(int argc, char** argv) {
 
   // 1. Full training.
   options.threads = full_threads;
-  options.on_iteration = [&, start = wall_seconds()](const TrainingProgress& p) {
-    if (p.iteration % 10 == 0 || p.iteration < 3)
+  if (study) fill_in_study(train, options);
+  std::vector<TrajectoryPoint> trajectory;
+  const bool newton = options.algorithm == Algorithm::newton;
+  c0 = cpu_seconds();
+  w0 = wall_seconds();
+  options.on_iteration = [&](const TrainingProgress& p) {
+    trajectory.push_back({p.iteration, p.objective, cpu_seconds() - c0, wall_seconds() - w0});
+    if (newton || p.iteration % 10 == 0 || p.iteration < 3)
       fmt::print("  iter {:4d}  objective {:.4f}  improvement {:.3g}  evaluations {}  {:.1f} s\n", p.iteration,
-                 p.objective, p.improvement, p.evaluations, wall_seconds() - start);
+                 p.objective, p.improvement, p.evaluations, wall_seconds() - w0);
     std::fflush(stdout);
     return true;
   };
-  c0 = cpu_seconds();
-  w0 = wall_seconds();
   TrainingReport report;
   Model model = explica::crf::train(train, all_sequences(train), options, nullptr, &report);
   const double train_cpu = cpu_seconds() - c0, train_wall = wall_seconds() - w0;
   const double training_rss = peak_rss_mb();
-  fmt::print("trained ({}, {} thread(s)): {} features, {} iterations, {} evaluations, stop: {}\n", report.algorithm,
-             full_threads, report.features, report.iterations, report.evaluations, report.stop_reason);
+  fmt::print("trained ({}, {} thread(s)): {} features, {} iterations, {} evaluations, {} Hessian-vector products, "
+             "stop: {}\n",
+             report.algorithm, full_threads, report.features, report.iterations, report.evaluations,
+             report.hessian_products, report.stop_reason);
   fmt::print("  final objective {:.2f}  (CRFsuite 13139.4: {:+.3f} %)\n", report.objective,
              100.0 * (report.objective - 13139.4) / 13139.4);
   fmt::print("  peak RSS after reading the data and training {:.0f} MB (CRFsuite 202, goal <= 250)\n", training_rss);
   fmt::print("  train CPU {:.1f} s, wall {:.1f} s, CPU s/iteration {:.3f} (CRFsuite 0.47), CPU s/evaluation {:.3f}\n",
              train_cpu, train_wall, train_cpu / report.iterations, train_cpu / report.evaluations);
+  if (newton) fmt::print("  of which the CHOLMOD preconditioner (assemble + factorize) {:.1f} CPU s\n", report.preconditioner_seconds);
+  print_time_to(trajectory, reference_objective > 0 ? reference_objective : report.objective);
 
   measure_tagging(model, dir);
 

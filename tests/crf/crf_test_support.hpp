@@ -2,6 +2,7 @@
 // Small random CRFs and data sets for the crf tests.
 #include <cstdint>
 #include <random>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,14 @@ inline Model random_model(const Dataset& data, std::uint32_t seed, double scale 
   FeatureIndex index = build_feature_index(data, all_sequences(data), all);
   std::vector<double> w = random_weights(seed, index.feature_count(), scale);
   return Model(data.attributes, data.labels, std::move(index), std::move(w));
+}
+
+// Rosenbrock's function (1 - x0)^2 + 100 (x1 - x0^2)^2 and its gradient; minimum 0 at (1, 1).
+inline double rosenbrock(std::span<const double> x, std::span<double> g) {
+  const double a = 1 - x[0], b = x[1] - x[0] * x[0];
+  g[0] = -2 * a - 400 * x[0] * b;
+  g[1] = 200 * b;
+  return a * a + 100 * b * b;
 }
 
 // Every label sequence of length T over L labels.

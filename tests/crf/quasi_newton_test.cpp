@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "crf/quasi_newton.hpp"
+#include "crf_test_support.hpp"
 
 namespace explica::crf {
 namespace {
@@ -41,18 +42,12 @@ TEST(Lbfgs, FindsTheMinimumOfAQuadratic) {
 }
 
 TEST(Lbfgs, MinimisesRosenbrock) {
-  auto rosenbrock = [](std::span<const double> x, std::span<double> g) {
-    const double a = 1 - x[0], b = x[1] - x[0] * x[0];
-    g[0] = -2 * a - 400 * x[0] * b;
-    g[1] = 200 * b;
-    return a * a + 100 * b * b;
-  };
   std::vector<double> x{-1.2, 1.0};
   QuasiNewtonOptions options;
   options.delta = 0;
   options.epsilon = 1e-9;
   options.max_iterations = 1000;
-  minimize_quasi_newton(rosenbrock, x, options);
+  minimize_quasi_newton(testing::rosenbrock, x, options);
   EXPECT_NEAR(x[0], 1.0, 1e-5);
   EXPECT_NEAR(x[1], 1.0, 1e-5);
 }
