@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <ostream>
 
 #include "crf/chain_hessian.hpp"
 #include "crf/chain_objective.hpp"
@@ -35,6 +36,8 @@ struct FeatureCase {
   const char* name;
   FeatureOptions features;
 };
+
+void PrintTo(const FeatureCase& c, std::ostream* out) { *out << c.name; }
 
 FeatureOptions make_features(bool all_states, bool all_transitions, bool start_end) {
   FeatureOptions f;
