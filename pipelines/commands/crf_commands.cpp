@@ -292,7 +292,8 @@ constexpr const char* kParameterHelp =
     "objective = NLL + c2*|w|^2), num_memories (6), max_iterations (0 = none), period (10), delta (1e-5: stop when "
     "(f[k-period]-f[k])/f[k] < delta), epsilon (1e-5), max_linesearch (20), feature.possible_states (0: only "
     "attribute/label pairs seen in training), feature.possible_transitions (1), feature.start_end (1), "
-    "algorithm (lbfgs, the only one so far)";
+    "algorithm (lbfgs, the default and the faster on every corpus measured; newton: trust-region Newton, L2 only), "
+    "for newton cg_tolerance (0.1) and preconditioner (cholmod | none)";
 
 const CommandRegistration registration(30, [](CLI::App& app, int& exit_code) {
   formats::add_record_type<crf::CrfModel>();
