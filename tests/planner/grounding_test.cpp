@@ -31,7 +31,8 @@ TEST(Grounding, ElevatorsCostsComeFromStaticCostFunctions) {
   ASSERT_TRUE(op.has_value());
   EXPECT_EQ(t.op(*op).cost, 6);  // (= (travel-slow n2 n3) 6)
   auto board = t.find_operator("(board p0 fast0 n0 n0 n1)");
-  if (board) EXPECT_EQ(t.op(*board).cost, 0);  // no increase: cost 0 under the metric
+  ASSERT_TRUE(board.has_value());
+  EXPECT_EQ(t.op(*board).cost, 0);  // no increase: cost 0 under the metric
 }
 
 TEST(Grounding, NegativePreconditionsAreKept) {

@@ -102,7 +102,7 @@ INSTANTIATE_TEST_SUITE_P(
                    "p.pddl:2:9", "arity 1, used with 2 arguments"},
         BrokenCase{"no_goal", kSmall, "(define (problem p) (:domain d) (:objects o - t) (:init (p o)))", "p.pddl:1:1",
                    "has no (:goal"}),
-    [](const auto& info) { return info.param.name; });
+    [](const auto& case_info) { return case_info.param.name; });
 
 }  // namespace
 }  // namespace explica::planner

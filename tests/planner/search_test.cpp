@@ -56,8 +56,8 @@ TEST_P(SmallTasks, AstarLmCutFindsTheOptimalCost) {
   EXPECT_TRUE(validate_plan(task, operator_names(task, r.plan)).valid);
 }
 
-INSTANTIATE_TEST_SUITE_P(Ipc, SmallTasks, ::testing::ValuesIn(kSmallTasks), [](const auto& info) {
-  std::string n = info.param.dir + "_" + info.param.file;
+INSTANTIATE_TEST_SUITE_P(Ipc, SmallTasks, ::testing::ValuesIn(kSmallTasks), [](const auto& case_info) {
+  std::string n = case_info.param.dir + "_" + case_info.param.file;
   for (auto& c : n)
     if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
   return n;

@@ -81,9 +81,10 @@ TEST(Featurize, OptimalProgressFollowsTheLabelersFirstRule) {
     const auto task = cache.get(plan.plan.problem);
     const auto seq = featurize_plan(plan, *task, {FeatureTemplates::parse("optimal_progress"), LabelScheme::Pair});
     for (std::size_t i = 1; i < seq.items.size(); ++i)
-      if (!plan.labels[i].current.empty())
+      if (!plan.labels[i].current.empty()) {
         EXPECT_TRUE(has(seq.items[i], "opt=fell"))
-          << plan.plan.plan_id << " step " << i << " " << plan.plan.actions[i - 1];
+            << plan.plan.plan_id << " step " << i << " " << plan.plan.actions[i - 1];
+      }
   }
 }
 
@@ -109,8 +110,9 @@ TEST(ExactGoalDistance, MatchesAStarWithLmCutAndIgnoresIrrelevantFacts) {
     }
     EXPECT_EQ(last, 0);  // the plan reaches G' and so G
     for (std::size_t f = 0; f < task->num_facts(); ++f)
-      if (task->fact_name(static_cast<planner::FactId>(f)).rfind("(visited ", 0) == 0)
+      if (task->fact_name(static_cast<planner::FactId>(f)).rfind("(visited ", 0) == 0) {
         EXPECT_FALSE(exact.relevant_facts()[f]) << task->fact_name(static_cast<planner::FactId>(f));
+      }
   }
 }
 

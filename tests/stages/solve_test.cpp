@@ -80,7 +80,9 @@ TEST(SolveStage, LimitsAndBadInput) {
   params.search = "astar";
   params.limits.max_expansions = 1;
   for (const auto& p : run(params))
-    if (p.actions.size() > 1) EXPECT_EQ(p.status, "limit") << p.plan_id;
+    if (p.actions.size() > 1) {
+      EXPECT_EQ(p.status, "limit") << p.plan_id;
+    }
   formats::Problem broken = problems()[0];
   broken.problem_pddl = "(define (problem x) (:domain rover) (:init (nonsense)) (:goal (nonsense)))";
   formats::VectorSource<formats::Problem> source({broken});
