@@ -1,18 +1,34 @@
 #include "stages/solve.hpp"
-#include "stages/ordered_parallel_map.hpp"
 
-#include <condition_variable>
-#include <deque>
-#include <exception>
-#include <memory>
-#include <mutex>
 #include <stdexcept>
-#include <thread>
 
 #include "planner/planner.hpp"
-#include "planner/validator.hpp"
+#include "planner/validator.hpp"  // operator_names
+#include "stages/ordered_parallel_map.hpp"
 
 namespace explica::stages {
+
+planner::Task load_problem_task(const formats::Problem& problem) {
+  try {
+    return planner::load_task(problem.domain_pddl, problem.problem_id + "/domain.pddl", problem.problem_pddl,
+                              problem.problem_id + "/problem.pddl");
+  } catch (const planner::PddlError& e) {
+    throw std::runtime_error("problem " + problem.problem_id + ": " + e.what());
+  }
+}
+
+void record_search_result(const planner::Task& task, const planner::SearchResult& result, bool record_wall_time,
+                          formats::Plan& plan) {
+  plan.status = planner::to_string(result.status);
+  if (result.status == planner::SearchStatus::solved) {
+    plan.actions = planner::operator_names(task, result.plan);
+    plan.cost = static_cast<double>(result.cost);
+  }
+  plan.statistics.expansions = result.counters.expansions;
+  plan.statistics.evaluations = result.counters.evaluations;
+  plan.statistics.generated = result.counters.generated;
+  if (record_wall_time) plan.statistics.wall_seconds = result.counters.wall_seconds;
+}
 
 formats::Plan solve_problem(const formats::Problem& problem, const SolveParameters& parameters) {
   planner::PlannerConfig config;
@@ -23,24 +39,9 @@ formats::Plan solve_problem(const formats::Problem& problem, const SolveParamete
   plan.plan_id = problem.problem_id + "/" + config.name();
   plan.problem = problem;
   plan.planner = config.name();
-  std::optional<planner::Task> task;
-  try {
-    task = planner::load_task(problem.domain_pddl, problem.problem_id + "/domain.pddl", problem.problem_pddl,
-                              problem.problem_id + "/problem.pddl");
-  } catch (const planner::PddlError& e) {
-    throw std::runtime_error("problem " + problem.problem_id + ": " + e.what());
-  }
-  if (parameters.public_goal) config.goal = task->make_goal(problem.public_goal);
-  planner::SearchResult r = planner::solve_task(*task, config);
-  plan.status = planner::to_string(r.status);
-  if (r.status == planner::SearchStatus::solved) {
-    plan.actions = planner::operator_names(*task, r.plan);
-    plan.cost = static_cast<double>(r.cost);
-  }
-  plan.statistics.expansions = r.counters.expansions;
-  plan.statistics.evaluations = r.counters.evaluations;
-  plan.statistics.generated = r.counters.generated;
-  if (parameters.record_wall_time) plan.statistics.wall_seconds = r.counters.wall_seconds;
+  const planner::Task task = load_problem_task(problem);
+  if (parameters.public_goal) config.goal = task.make_goal(problem.public_goal);
+  record_search_result(task, planner::solve_task(task, config), parameters.record_wall_time, plan);
   return plan;
 }
 

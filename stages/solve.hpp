@@ -11,6 +11,7 @@
 #include "formats/record_stream.hpp"
 #include "formats/records.hpp"
 #include "planner/search/search.hpp"
+#include "planner/task.hpp"
 
 namespace explica::stages {
 
@@ -30,5 +31,12 @@ void solve(formats::RecordSource<formats::Problem>& problems, formats::RecordSin
 
 // Solves one problem record (what each worker runs).
 formats::Plan solve_problem(const formats::Problem& problem, const SolveParameters& parameters);
+
+// What solve and synthesize share.  The task of a problem record; throws std::runtime_error
+// naming the problem for a PDDL error.
+planner::Task load_problem_task(const formats::Problem& problem);
+// A search's outcome in a Plan record: status, actions and cost when solved, the counters.
+void record_search_result(const planner::Task& task, const planner::SearchResult& result, bool record_wall_time,
+                          formats::Plan& plan);
 
 }  // namespace explica::stages

@@ -1,17 +1,11 @@
 #include "stages/synthesize.hpp"
-#include "stages/ordered_parallel_map.hpp"
 
-#include <condition_variable>
 #include <cstdio>
-#include <deque>
-#include <exception>
-#include <mutex>
-#include <optional>
 #include <stdexcept>
-#include <thread>
 
 #include "planner/planner.hpp"
-#include "planner/validator.hpp"
+#include "stages/ordered_parallel_map.hpp"
+#include "stages/solve.hpp"
 
 namespace explica::stages {
 
@@ -27,28 +21,14 @@ formats::Plan synthesize_plan(const formats::Problem& problem, const crf::Model&
   plan.planner = parameters.planner_name();
   plan.plan_id = problem.problem_id + "/" + plan.planner;
   plan.problem = problem;
-  std::optional<planner::Task> task;
-  try {
-    task = planner::load_task(problem.domain_pddl, problem.problem_id + "/domain.pddl", problem.problem_pddl,
-                              problem.problem_id + "/problem.pddl");
-  } catch (const planner::PddlError& e) {
-    throw std::runtime_error("problem " + problem.problem_id + ": " + e.what());
-  }
+  const planner::Task task = load_problem_task(problem);
   ExplicabilityModel m{&model, parameters.templates, parameters.scheme, parameters.explicability,
                        parameters.predictability};
-  ExplicabilityEvaluator evaluator(*task, problem.public_goal, m, parameters.objective, parameters.incremental);
+  ExplicabilityEvaluator evaluator(task, problem.public_goal, m, parameters.objective, parameters.incremental);
   planner::EhcOptions options;
   options.limits = parameters.limits;
-  planner::SearchResult r = planner::enforced_hill_climbing(*task, evaluator, options);
-  plan.status = planner::to_string(r.status);
-  if (r.status == planner::SearchStatus::solved) {
-    plan.actions = planner::operator_names(*task, r.plan);
-    plan.cost = static_cast<double>(r.cost);
-  }
-  plan.statistics.expansions = r.counters.expansions;
-  plan.statistics.evaluations = r.counters.evaluations;
-  plan.statistics.generated = r.counters.generated;
-  if (parameters.record_wall_time) plan.statistics.wall_seconds = r.counters.wall_seconds;
+  record_search_result(task, planner::enforced_hill_climbing(task, evaluator, options), parameters.record_wall_time,
+                       plan);
   return plan;
 }
 
