@@ -11,7 +11,8 @@ namespace {
 
 struct Registry {
   std::mutex mutex;
-  std::map<std::string, std::unique_ptr<RecordTypeInfo>, std::less<>> types;
+  // name -> schema version -> type: a build can still read the older versions it keeps.
+  std::map<std::string, std::map<std::uint32_t, std::unique_ptr<RecordTypeInfo>>, std::less<>> types;
 };
 
 Registry& registry() {
@@ -21,7 +22,8 @@ Registry& registry() {
       auto info = std::make_unique<RecordTypeInfo>(RecordTypeInfo{
           std::string(R::type_name), R::schema_version, schema_hash<R>(), schema_text<R>(),
           [](std::string_view payload) { return to_json(decode_record<R>(payload)); }});
-      created->types.emplace(info->name, std::move(info));
+      const std::uint32_t version = info->schema_version;
+      created->types[info->name].emplace(version, std::move(info));
     };
     add(static_cast<Problem*>(nullptr));
     add(static_cast<Plan*>(nullptr));
@@ -39,21 +41,32 @@ void add_record_type_info(RecordTypeInfo info) {
   auto& r = registry();
   std::lock_guard lock(r.mutex);
   auto name = info.name;
-  r.types[name] = std::make_unique<RecordTypeInfo>(std::move(info));
+  const std::uint32_t version = info.schema_version;
+  r.types[name][version] = std::make_unique<RecordTypeInfo>(std::move(info));
 }
 
 const RecordTypeInfo* find_record_type(std::string_view name) {
   auto& r = registry();
   std::lock_guard lock(r.mutex);
   const auto it = r.types.find(name);
-  return it == r.types.end() ? nullptr : it->second.get();
+  return it == r.types.end() || it->second.empty() ? nullptr : it->second.rbegin()->second.get();
+}
+
+const RecordTypeInfo* find_record_type(std::string_view name, std::uint32_t schema_version) {
+  auto& r = registry();
+  std::lock_guard lock(r.mutex);
+  const auto it = r.types.find(name);
+  if (it == r.types.end()) return nullptr;
+  const auto version = it->second.find(schema_version);
+  return version == it->second.end() ? nullptr : version->second.get();
 }
 
 std::vector<const RecordTypeInfo*> record_types() {
   auto& r = registry();
   std::lock_guard lock(r.mutex);
   std::vector<const RecordTypeInfo*> out;
-  for (const auto& [name, info] : r.types) out.push_back(info.get());
+  for (const auto& [name, versions] : r.types)
+    for (const auto& [version, info] : versions) out.push_back(info.get());
   return out;
 }
 

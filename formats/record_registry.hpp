@@ -1,7 +1,7 @@
 #pragma once
 // Record types known at run time, by name: `explica records cat/verify` decode any file with it.
 // The built-in types of records.hpp are always there; other layers add theirs (the CRF model)
-// with add_record_type<R>() before use.
+// with add_record_type<R>() before use, and the older schema versions they still read.
 #include <functional>
 #include <string>
 #include <string_view>
@@ -22,7 +22,11 @@ struct RecordTypeInfo {
 };
 
 void add_record_type_info(RecordTypeInfo info);
+// The newest schema version of a type, or nullptr.
 const RecordTypeInfo* find_record_type(std::string_view name);
+// Exactly this version (older ones are registered where a build still reads them), or nullptr.
+const RecordTypeInfo* find_record_type(std::string_view name, std::uint32_t schema_version);
+// Every type and version, by name then version.
 std::vector<const RecordTypeInfo*> record_types();
 
 template <RecordType R>

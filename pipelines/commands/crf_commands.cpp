@@ -297,6 +297,7 @@ constexpr const char* kParameterHelp =
 
 const CommandRegistration registration(30, [](CLI::App& app, int& exit_code) {
   formats::add_record_type<crf::CrfModel>();
+  formats::add_record_type<crf::CrfModelVersion1>();  // models written before schema 2 still verify and cat
 
   auto train_args = std::make_shared<TrainArguments>();
   auto* train = app.add_subcommand(

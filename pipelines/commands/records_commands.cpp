@@ -15,11 +15,12 @@ using formats::RecordFileError;
 using formats::RecordFileReader;
 
 const formats::RecordTypeInfo& known_type(const RecordFileReader& reader) {
-  const auto* info = formats::find_record_type(reader.header().record_type);
-  if (!info) reader.fail("unknown record type '" + reader.header().record_type + "'", false);
-  if (info->schema_version != reader.header().schema_version)
-    reader.fail("unknown schema version " + std::to_string(reader.header().schema_version) + " of " + info->name +
-                    " (this build reads version " + std::to_string(info->schema_version) + ")",
+  const auto* newest = formats::find_record_type(reader.header().record_type);
+  if (!newest) reader.fail("unknown record type '" + reader.header().record_type + "'", false);
+  const auto* info = formats::find_record_type(reader.header().record_type, reader.header().schema_version);
+  if (!info)
+    reader.fail("unknown schema version " + std::to_string(reader.header().schema_version) + " of " + newest->name +
+                    " (this build reads version " + std::to_string(newest->schema_version) + ")",
                 false);
   if (info->schema_hash != reader.header().schema_hash)
     reader.fail("schema hash of " + info->name + " differs from this build's", false);

@@ -93,5 +93,32 @@ TEST(Registry, KnowsTheBuiltInTypes) {
   EXPECT_EQ(j["problem"]["problem_id"], "rover-2");
 }
 
+struct VersionedV1 {
+  static constexpr std::string_view type_name = "RegistryTestVersioned";
+  static constexpr std::uint32_t schema_version = 1;
+  std::string text;
+  template <class Self, class V>
+  static void fields(Self& self, V& v) { v("text", self.text); }
+};
+struct VersionedV2 {
+  static constexpr std::string_view type_name = "RegistryTestVersioned";
+  static constexpr std::uint32_t schema_version = 2;
+  std::vector<std::string> texts;
+  template <class Self, class V>
+  static void fields(Self& self, V& v) { v("texts", self.texts); }
+};
+
+TEST(Registry, KeepsOlderSchemaVersionsBesideTheNewest) {
+  add_record_type<VersionedV2>();
+  add_record_type<VersionedV1>();  // registration order does not decide which is newest
+  ASSERT_NE(find_record_type("RegistryTestVersioned"), nullptr);
+  EXPECT_EQ(find_record_type("RegistryTestVersioned")->schema_version, 2u);
+  const auto* old = find_record_type("RegistryTestVersioned", 1);
+  ASSERT_NE(old, nullptr);
+  EXPECT_EQ(old->payload_to_json(encode_record(VersionedV1{"kept"}))["text"], "kept");
+  EXPECT_EQ(find_record_type("RegistryTestVersioned", 3), nullptr);
+  EXPECT_EQ(find_record_type("NoSuchType", 1), nullptr);
+}
+
 }  // namespace
 }  // namespace explica::formats
