@@ -1,5 +1,5 @@
 #pragma once
-// Runs the explica binary as a user would, capturing exit code and output.
+// Runs the explica binary (or any shell command) as a user would, capturing exit code and output.
 #include <sys/wait.h>
 
 #include <array>
@@ -13,8 +13,8 @@ struct CommandResult {
   std::string output;  // stdout and stderr together
 };
 
-inline CommandResult run_explica(const std::string& arguments) {
-  const std::string command = std::string(EXPLICA_BINARY) + " " + arguments + " 2>&1";
+// `command` goes to /bin/sh as it is; output is its standard output.
+inline CommandResult run_shell(const std::string& command) {
   CommandResult result;
   FILE* pipe = ::popen(command.c_str(), "r");
   if (!pipe) return result;
@@ -25,5 +25,13 @@ inline CommandResult run_explica(const std::string& arguments) {
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;
 }
+
+// stdout and stderr of `explica ARGUMENTS` together.
+inline CommandResult run_explica(const std::string& arguments) {
+  return run_shell(std::string(EXPLICA_BINARY) + " " + arguments + " 2>&1");
+}
+
+// Only the standard output of a command (its diagnostics discarded).
+inline std::string shell_stdout(const std::string& command) { return run_shell(command + " 2>/dev/null").output; }
 
 }  // namespace explica::test

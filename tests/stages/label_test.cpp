@@ -110,20 +110,10 @@ TEST(LabelStage, UnknownLabelerIsRejected) {
 #include <unistd.h>
 
 #include "formats/record_file_stream.hpp"
+#include "tests/pipelines/command_runner.hpp"
 
 namespace explica::stages {
 namespace {
-
-std::string command_output(const std::string& command) {
-  std::string output;
-  FILE* pipe = popen((command + " 2>/dev/null").c_str(), "r");
-  if (!pipe) return output;
-  char buffer[4096];
-  std::size_t n;
-  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) output.append(buffer, n);
-  pclose(pipe);
-  return output;
-}
 
 TEST(LabelCommands, LabelExportImportMeasureRoundTrip) {
   const auto dir = std::filesystem::temp_directory_path() / ("explica_label_cmd_" + std::to_string(::getpid()));
@@ -138,13 +128,13 @@ TEST(LabelCommands, LabelExportImportMeasureRoundTrip) {
   ASSERT_EQ(std::system((e + "label " + d + "plans.rec -o " + d + "labeled.rec 2>/dev/null").c_str()), 0);
   ASSERT_EQ(std::system((e + "labels export " + d + "labeled.rec -o " + d + "labels.csv").c_str()), 0);
   ASSERT_EQ(std::system((e + "labels import " + d + "plans.rec " + d + "labels.csv -o " + d + "imported.rec 2>/dev/null").c_str()), 0);
-  const std::string direct = command_output(e + "measure " + d + "labeled.rec");
+  const std::string direct = test::shell_stdout(e + "measure " + d + "labeled.rec");
   EXPECT_EQ(std::count(direct.begin(), direct.end(), '\n'), 5);
-  EXPECT_EQ(command_output(e + "measure " + d + "imported.rec"), direct);
-  EXPECT_EQ(command_output(e + "measure " + d + "labels.csv"), direct);
+  EXPECT_EQ(test::shell_stdout(e + "measure " + d + "imported.rec"), direct);
+  EXPECT_EQ(test::shell_stdout(e + "measure " + d + "labels.csv"), direct);
   // A label file that does not fit the plans is bad input (exit 2).
   ASSERT_EQ(std::system((e + "labels export " + d + "labeled.rec -o " + d + "labels.jsonl").c_str()), 0);
-  std::string text = command_output("head -n 2 " + d + "labels.jsonl");
+  std::string text = test::shell_stdout("head -n 2 " + d + "labels.jsonl");
   { std::ofstream(dir / "short.jsonl") << text; }
   const int status = std::system((e + "labels import " + d + "plans.rec " + d + "short.jsonl -o " + d + "x.rec 2>/dev/null").c_str());
   EXPECT_EQ(WEXITSTATUS(status), 2);

@@ -14,6 +14,7 @@
 
 #include "formats/label_files.hpp"
 #include "stages/measures/label_measures.hpp"
+#include "tests/pipelines/command_runner.hpp"
 
 namespace explica::stages::measures {
 namespace {
@@ -178,17 +179,6 @@ TEST(MeasuresAgainstBruteForce, RandomSingleAndMultiLabelSequences) {
 namespace explica::stages::measures {
 namespace {
 
-std::string run_command(const std::string& command) {
-  std::string output;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return output;
-  char buffer[4096];
-  std::size_t n;
-  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) output.append(buffer, n);
-  pclose(pipe);
-  return output;
-}
-
 TEST(MeasureCommand, AgreesWithTheBruteForceOnRandomLabelFiles) {
   std::mt19937_64 rng(6);
   std::vector<formats::PlanLabels> plans;
@@ -205,7 +195,7 @@ TEST(MeasureCommand, AgreesWithTheBruteForceOnRandomLabelFiles) {
   for (const char* name : {"labels.jsonl", "labels.csv"}) {
     const auto path = dir / name;
     formats::write_label_file(path, plans, formats::label_file_format_of(path));
-    const std::string output = run_command(std::string(EXPLICA_BINARY) + " measure " + path.string());
+    const std::string output = test::shell_stdout(std::string(EXPLICA_BINARY) + " measure " + path.string());
     std::istringstream lines(output);
     std::string line;
     std::size_t k = 0;
@@ -219,7 +209,7 @@ TEST(MeasureCommand, AgreesWithTheBruteForceOnRandomLabelFiles) {
     }
     EXPECT_EQ(k, plans.size()) << name;
   }
-  const std::string csv = run_command(std::string(EXPLICA_BINARY) + " measure --print csv " + (dir / "labels.jsonl").string());
+  const std::string csv = test::shell_stdout(std::string(EXPLICA_BINARY) + " measure --print csv " + (dir / "labels.jsonl").string());
   EXPECT_EQ(csv.rfind("plan_id,theta,beta\nplan-0,", 0), 0u) << csv.substr(0, 80);
   EXPECT_NE(std::system((std::string(EXPLICA_BINARY) + " measure " + (dir / "missing.jsonl").string() + " 2>/dev/null").c_str()), 0);
   std::filesystem::remove_all(dir);
