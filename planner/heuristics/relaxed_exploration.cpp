@@ -105,17 +105,23 @@ void RelaxedExploration::collect(FactId f, const State& s, RelaxedPlan& plan) {
   }
 }
 
+bool RelaxedExploration::start_relaxed_plan(const State& s, const Goal& goal, Combine combine, bool unit_cost,
+                                            RelaxedPlan& plan) {
+  plan.cost = 0;
+  plan.operators.clear();
+  plan.helpful.clear();
+  if (goal.impossible || !explore(s, goal, combine, unit_cost)) {
+    plan.cost = kInfiniteCost;
+    return false;
+  }
+  return true;
+}
+
 std::int64_t RelaxedExploration::h_ff(const State& s, const Goal* goal, RelaxedPlan* out, bool want_helpful) {
   const Goal& g = goal ? *goal : task_.goal();
   RelaxedPlan local;
   RelaxedPlan& plan = out ? *out : local;
-  plan.cost = 0;
-  plan.operators.clear();
-  plan.helpful.clear();
-  if (g.impossible || !explore(s, g, Combine::add)) {
-    plan.cost = kInfiniteCost;
-    return kInfiniteCost;
-  }
+  if (!start_relaxed_plan(s, g, Combine::add, false, plan)) return kInfiniteCost;
   for (FactId f : g.facts) collect(f, s, plan);
   for (OperatorId o : plan.operators) {
     for (FactId f : task_.op(o).add) {
@@ -134,21 +140,11 @@ std::int64_t RelaxedExploration::h_ff(const State& s, const Goal* goal, RelaxedP
   return plan.cost;
 }
 
-}  // namespace explica::planner
-
-namespace explica::planner {
-
 std::int64_t RelaxedExploration::h_ff_layered(const State& s, const Goal* goal, RelaxedPlan* out, bool want_helpful) {
   const Goal& g = goal ? *goal : task_.goal();
   RelaxedPlan local;
   RelaxedPlan& plan = out ? *out : local;
-  plan.cost = 0;
-  plan.operators.clear();
-  plan.helpful.clear();
-  if (g.impossible || !explore(s, g, Combine::max, true)) {
-    plan.cost = kInfiniteCost;
-    return kInfiniteCost;
-  }
+  if (!start_relaxed_plan(s, g, Combine::max, true, plan)) return kInfiniteCost;
   // fact_cost_ is now the fact's first layer; an operator's layer is its costliest precondition's.
   auto layer = [&](FactId f) { return fact_cost_[static_cast<std::size_t>(f)]; };
   auto op_layer = [&](OperatorId o) { return op_accumulated_[static_cast<std::size_t>(o)]; };

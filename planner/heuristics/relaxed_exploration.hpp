@@ -49,6 +49,9 @@ class RelaxedExploration {
   bool explore(const State& s, const Goal& goal, Combine combine, bool unit_cost = false);
   void trigger(OperatorId o, std::int64_t precondition_cost, bool unit_cost);
   void collect(FactId f, const State& s, RelaxedPlan& plan);
+  // The start both relaxed-plan extractions share: an empty plan, then the exploration towards
+  // the goal; false (plan cost infinite) when the goal is relaxed-unreachable.
+  bool start_relaxed_plan(const State& s, const Goal& goal, Combine combine, bool unit_cost, RelaxedPlan& plan);
 
   const Task& task_;
   std::vector<std::vector<OperatorId>> precondition_of_, achievers_;
