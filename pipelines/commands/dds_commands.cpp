@@ -87,6 +87,9 @@ int send(const std::string& path, const DdsArguments& arguments, double max_rate
 int receive(const std::string& output, const DdsArguments& arguments) {
   dds::TerminationSignalScope signals;
   const auto options = options_from(arguments);
+  // Printed once the signal handler is in place: from here on SIGINT/SIGTERM end the wait cleanly.
+  fmt::print(stderr, "explica dds receive: waiting for a stream on topic '{}', domain {}\n", options.topic,
+             options.domain_id);
   dds::DdsStreamReader reader(options);
   formats::FileHeader header = reader.header();
   check_known_schema(header, "DDS topic '" + arguments.topic + "'");

@@ -248,7 +248,8 @@ TEST_F(DdsCommands, ReceiverWithoutSenderFailsAfterItsTimeoutAndLeavesNoFile) {
 TEST_F(DdsCommands, SigtermStopsAWaitingReceiverCleanly) {
   const fs::path out = dir_ / "stopped.rec";
   ExplicaProcess receiver(receive_args("stopped", out), dir_ / "receiver");
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  // A fixed sleep raced the handler's installation under the sanitizers' slower start-up.
+  ASSERT_TRUE(receiver.wait_for_stderr("waiting for a stream", std::chrono::seconds(20))) << receiver.errors();
   receiver.send_signal(SIGTERM);  // not SIGKILL: the point is the handler
   EXPECT_EQ(receiver.wait(std::chrono::seconds(10)), 2);
   EXPECT_NE(receiver.errors().find("interrupted by SIGTERM"), std::string::npos) << receiver.errors();
