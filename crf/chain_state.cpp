@@ -1,6 +1,7 @@
 #include "crf/chain_state.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 namespace explica::crf {
 
@@ -16,15 +17,27 @@ double ChainState::prefix_log_partition(const Model& model) const {
   return last_->log_forward_scale + std::log(z);
 }
 
+namespace {
+// Per-thread scratch: extend and viterbi_from run once per search node.
+struct ChainScratch {
+  std::vector<double> scores;
+  std::vector<double> delta;
+  std::vector<std::uint32_t> back;
+};
+ChainScratch& thread_scratch() {
+  thread_local ChainScratch scratch;
+  return scratch;
+}
+}  // namespace
+
 ChainState start_chain(const Model&) { return ChainState(); }
 
 ChainState extend(const Model& model, const ChainState& state, std::span<const AttributeValue> item) {
   const std::uint32_t L = model.label_count();
   const TransitionTables& tables = model.tables();
-  EncodedSequence one;
-  one.add_item(item);
-  std::vector<double> scores;
-  model.state_scores(one, scores);
+  std::vector<double>& scores = thread_scratch().scores;
+  scores.resize(L);
+  model.item_scores(item, scores);
 
   auto step = std::make_shared<ChainStep>();
   step->previous = state.last();
@@ -63,24 +76,36 @@ ChainState extend(const Model& model, const ChainState& state, const EncodedSequ
 }
 
 std::vector<std::uint32_t> viterbi_from(const Model& model, const ChainState& state, const EncodedSequence& suffix) {
-  const std::uint32_t L = model.label_count();
-  const TransitionTables& tables = model.tables();
-  const std::size_t P = state.length(), S = suffix.length();
-  std::vector<std::uint32_t> labels(P + S);
-  if (P + S == 0) return labels;
   std::vector<double> scores;
   model.state_scores(suffix, scores);
-  // delta[t] for suffix items, backpointers for suffix items.
-  std::vector<double> delta(S * L);
-  std::vector<std::uint32_t> back(S * L);
+  std::vector<std::uint32_t> labels;
+  viterbi_from(model, state, scores, labels);
+  return labels;
+}
+
+void viterbi_from(const Model& model, const ChainState& state, std::span<const double> suffix_scores,
+                  std::vector<std::uint32_t>& labels) {
+  const std::uint32_t L = model.label_count();
+  const TransitionTables& tables = model.tables();
+  if (suffix_scores.size() % L != 0) throw std::invalid_argument("viterbi_from: suffix scores are not rows of L");
+  const std::size_t P = state.length(), S = suffix_scores.size() / L;
+  labels.resize(P + S);
+  if (P + S == 0) return;
+  const double* scores = suffix_scores.data();
+  // delta[t] and backpointers for suffix items.
+  ChainScratch& scratch = thread_scratch();
+  scratch.delta.resize(S * L);
+  scratch.back.resize(S * L);
+  double* delta = scratch.delta.data();
+  std::uint32_t* back = scratch.back.data();
   for (std::size_t t = 0; t < S; ++t) {
-    if (t == 0 && P == 0) viterbi_first(tables, scores.data(), delta.data());
+    if (t == 0 && P == 0) viterbi_first(tables, scores, delta);
     else {
-      const double* previous = t == 0 ? state.last()->viterbi.data() : delta.data() + (t - 1) * L;
-      viterbi_step(tables, previous, scores.data() + t * L, delta.data() + t * L, back.data() + t * L);
+      const double* previous = t == 0 ? state.last()->viterbi.data() : delta + (t - 1) * L;
+      viterbi_step(tables, previous, scores + t * L, delta + t * L, back + t * L);
     }
   }
-  const double* final_vector = S > 0 ? delta.data() + (S - 1) * L : state.last()->viterbi.data();
+  const double* final_vector = S > 0 ? delta + (S - 1) * L : state.last()->viterbi.data();
   std::uint32_t y = viterbi_final(tables, final_vector).first;
   labels[P + S - 1] = y;
   for (std::size_t t = S; t-- > 1;) {
@@ -97,7 +122,6 @@ std::vector<std::uint32_t> viterbi_from(const Model& model, const ChainState& st
     labels[t - 1] = y;
     step = step->previous.get();
   }
-  return labels;
 }
 
 }  // namespace explica::crf

@@ -53,5 +53,10 @@ ChainState extend(const Model& model, const ChainState& state, std::span<const A
 ChainState extend(const Model& model, const ChainState& state, const EncodedSequence& items);
 // Best labels of prefix + suffix.
 std::vector<std::uint32_t> viterbi_from(const Model& model, const ChainState& state, const EncodedSequence& suffix);
+// The same on the suffix's state scores (|suffix| x L, row-major, e.g. rows of Model::item_scores
+// cached by the caller), into `labels`; no allocation once `labels` and the thread's scratch
+// have grown to the longest suffix.
+void viterbi_from(const Model& model, const ChainState& state, std::span<const double> suffix_scores,
+                  std::vector<std::uint32_t>& labels);
 
 }  // namespace explica::crf

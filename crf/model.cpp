@@ -87,6 +87,19 @@ void Model::state_scores(const EncodedSequence& sequence, std::vector<double>& s
   compute_state_scores(index_, weights_, sequence.view(), scores);
 }
 
+void Model::item_scores(std::span<const AttributeValue> item, std::span<double> row) const {
+  if (row.size() != label_count()) throw std::invalid_argument("item_scores: one score per label expected");
+  std::fill(row.begin(), row.end(), 0.0);
+  const std::uint32_t* begin = index_.attribute_begin.data();
+  const std::uint32_t* label = index_.feature_label.data();
+  const double* w = weights_.data();
+  const std::size_t attributes = index_.attribute_count();
+  for (const AttributeValue& a : item) {
+    if (a.id >= attributes) continue;
+    for (std::uint32_t p = begin[a.id]; p < begin[a.id + 1]; ++p) row[label[p]] += w[p] * a.value;
+  }
+}
+
 void Model::tag(const EncodedSequence& sequence, std::vector<std::uint32_t>& labels) const {
   const std::size_t T = sequence.length();
   labels.resize(T);

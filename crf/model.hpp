@@ -64,6 +64,9 @@ class Model {
   double path_score(const EncodedSequence& sequence, std::span<const std::uint32_t> labels) const;
   // State scores (T x L) for a sequence: the per-item part of every path score.
   void state_scores(const EncodedSequence& sequence, std::vector<double>& scores) const;
+  // One item's row of state scores (row.size() == label_count()), the same sums in the same
+  // order as state_scores, so a caller may cache rows of recurring items bit for bit.
+  void item_scores(std::span<const AttributeValue> item, std::span<double> row) const;
 
   // Non-zero weights.
   std::size_t active_features() const;
