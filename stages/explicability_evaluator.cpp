@@ -78,6 +78,20 @@ ExplicabilityEvaluator::ExplicabilityEvaluator(const planner::Task& task, const 
   }
   action_only_.resize(task.num_operators());
   action_only_known_.assign(task.num_operators(), 0);
+  action_only_scores_.resize(task.num_operators() * L);
+  action_only_scored_.assign(task.num_operators(), 0);
+  cached_steps_ = featurizer_.step_items_decompose();
+  if (cached_steps_) {
+    const crf::Dictionary& names = model_.model->attributes();
+    const auto id_of = [&](const std::string& name) { return names.find(name).value_or(crf::Dictionary::kUnknown); };
+    for (std::size_t f = 0; f < task.num_facts(); ++f) {
+      const auto fact = static_cast<planner::FactId>(f);
+      state_ids_.push_back(model_.templates.state ? id_of(featurizer_.state_attribute(fact)) : crf::Dictionary::kUnknown);
+      added_ids_.push_back(model_.templates.added ? id_of(featurizer_.added_attribute(fact)) : crf::Dictionary::kUnknown);
+      deleted_ids_.push_back(model_.templates.deleted ? id_of(featurizer_.deleted_attribute(fact))
+                                                      : crf::Dictionary::kUnknown);
+    }
+  }
 }
 
 std::uint32_t ExplicabilityEvaluator::intern_label_set(std::vector<std::string> set) {
@@ -107,6 +121,37 @@ const std::vector<crf::AttributeValue>& ExplicabilityEvaluator::action_only_enco
     action_only_known_[o] = 1;
   }
   return action_only_[o];
+}
+
+std::span<const double> ExplicabilityEvaluator::action_only_scores(planner::OperatorId op) {
+  const auto o = static_cast<std::size_t>(op);
+  const std::size_t L = model_.model->label_count();
+  const std::span<double> row(action_only_scores_.data() + o * L, L);
+  if (!action_only_scored_[o]) {
+    model_.model->item_scores(action_only_encoding(op), row);
+    action_only_scored_[o] = 1;
+  }
+  return row;
+}
+
+void ExplicabilityEvaluator::encode_step(const planner::State& before, planner::OperatorId op,
+                                         const planner::State& after) {
+  if (!cached_steps_) {
+    encode(featurizer_.step_item(before, op, after));
+    return;
+  }
+  item_ = action_only_encoding(op);
+  const auto push = [&](std::uint32_t id) {
+    if (id != crf::Dictionary::kUnknown) item_.push_back({id, 1.0});
+  };
+  const planner::Operator& o = task_.op(op);
+  if (model_.templates.added)
+    for (auto f : o.add)
+      if (!before.test(f)) push(added_ids_[static_cast<std::size_t>(f)]);
+  if (model_.templates.deleted)
+    for (auto f : o.del)
+      if (before.test(f) && !after.test(f)) push(deleted_ids_[static_cast<std::size_t>(f)]);
+  if (model_.templates.state) for_each_fact(after, [&](planner::FactId f) { push(state_ids_[static_cast<std::size_t>(f)]); });
 }
 
 void ExplicabilityEvaluator::measure_labels(const std::vector<std::uint32_t>& y) {
@@ -161,13 +206,16 @@ void ExplicabilityEvaluator::evaluate_incrementally(const planner::EvaluationCon
     // goal_progress compares h_FF(G) before and after the step; the featurizer remembers the
     // "before" of its previous call, which in a search is another node, so reset it here.
     if (model_.templates.goal_progress) featurizer_.start_item(parent->state);
-    encode(featurizer_.step_item(parent->state, c.via, c.state));
+    encode_step(parent->state, c.via, c.state);
     node->chain = crf::extend(model, parent->chain, item_);
   }
   node->state = c.state;
-  suffix_.clear();
-  for (planner::OperatorId op : relaxed.operators) suffix_.add_item(action_only_encoding(op));
-  measure_labels(crf::viterbi_from(model, node->chain, suffix_));
+  const std::size_t L = model.label_count();
+  suffix_scores_.resize(relaxed.operators.size() * L);
+  for (std::size_t t = 0; t < relaxed.operators.size(); ++t)
+    std::ranges::copy(action_only_scores(relaxed.operators[t]), suffix_scores_.begin() + static_cast<std::ptrdiff_t>(t * L));
+  crf::viterbi_from(model, node->chain, suffix_scores_, path_);
+  measure_labels(path_);
   out.data = std::move(node);
 }
 

@@ -16,7 +16,10 @@
 //
 // Incremental evaluation (DESIGN §5): each node keeps the CRF chain state of its prefix
 // (crf::ChainState, shared with its ancestors) and its state; a child costs one featurized step,
-// one chain extend and a Viterbi pass over the relaxed suffix — O(suffix), not O(plan).
+// one chain extend and a Viterbi pass over the relaxed suffix — O(suffix), not O(plan).  The
+// suffix's state-score rows are cached per operator, and with templates whose step items
+// decompose (PlanFeaturizer::step_items_decompose: the paper's) a step is encoded from model ids
+// cached per operator and fact, without building attribute names.
 // Constructed with incremental = false, the evaluator recomputes everything from the path (context.prefix()) with
 // the featurizer and the CRF's own tagger, the reference the incremental path must equal.
 #include <cstdint>
@@ -87,7 +90,11 @@ class ExplicabilityEvaluator final : public planner::Evaluator {
                               planner::Evaluation& out);
   void evaluate_from_scratch(const planner::EvaluationContext& context, const planner::RelaxedPlan& relaxed);
   void encode(const formats::FeatureItem& item);
+  // The step's item in model ids into item_: from the caches below when the featurizer's step
+  // items decompose (the same attributes in the same order as encode(step_item(...))).
+  void encode_step(const planner::State& before, planner::OperatorId op, const planner::State& after);
   const std::vector<crf::AttributeValue>& action_only_encoding(planner::OperatorId op);
+  std::span<const double> action_only_scores(planner::OperatorId op);
   std::uint32_t intern_label_set(std::vector<std::string> set);
   void measure_labels(const std::vector<std::uint32_t>& labels);
 
@@ -109,16 +116,23 @@ class ExplicabilityEvaluator final : public planner::Evaluator {
   std::uint32_t start_set_ = 0, empty_set_ = 0;
   std::vector<std::vector<std::string>> interned_sets_;
 
-  // Encodings of action-only items by operator, filled on first use.
+  // Encodings of action-only items by operator and their state-score rows, filled on first use.
   std::vector<std::vector<crf::AttributeValue>> action_only_;
   std::vector<char> action_only_known_;
+  std::vector<double> action_only_scores_;  // num_operators x L
+  std::vector<char> action_only_scored_;
+  // Model ids of each fact's state / added / deleted attribute (Dictionary::kUnknown when the
+  // model has none), when step items decompose.
+  bool cached_steps_ = false;
+  std::vector<std::uint32_t> state_ids_, added_ids_, deleted_ids_;
 
   // Scratch, reused across evaluations.
   std::vector<crf::NamedAttribute> named_;
-  crf::EncodedSequence encoded_, suffix_;
+  crf::EncodedSequence encoded_;
+  std::vector<double> suffix_scores_;
   std::vector<crf::AttributeValue> item_;
   std::vector<formats::StepLabel> labels_;
-  std::vector<std::uint32_t> cur_, nxt_;
+  std::vector<std::uint32_t> path_, cur_, nxt_;
   std::vector<char> single_, next_empty_from_;
   std::vector<std::size_t> first_change_;
 };

@@ -270,12 +270,10 @@ std::int64_t PlanFeaturizer::public_goal_distance(const planner::State& s) {
 
 void PlanFeaturizer::add_state_features(const planner::State& s, formats::FeatureItem& item) {
   if (!templates_.state && !templates_.lifted) return;
-  const auto atoms = task_.atoms(s);
-  if (templates_.state)
-    for (const auto& atom : atoms) add(item, "s=" + atom);
+  if (templates_.state) for_each_fact(s, [&](planner::FactId f) { add(item, state_attribute(f)); });
   if (templates_.lifted) {
     std::vector<std::string> lifted_atoms;
-    for (const auto& atom : atoms) lifted_atoms.push_back("ls=" + lifted(atom));
+    for_each_fact(s, [&](planner::FactId f) { lifted_atoms.push_back("ls=" + lifted(task_.fact_name(f))); });
     std::sort(lifted_atoms.begin(), lifted_atoms.end());
     lifted_atoms.erase(std::unique(lifted_atoms.begin(), lifted_atoms.end()), lifted_atoms.end());
     for (auto& a : lifted_atoms) add(item, std::move(a));
@@ -303,6 +301,10 @@ formats::FeatureItem PlanFeaturizer::action_only_item(planner::OperatorId op) co
   return item;
 }
 
+bool PlanFeaturizer::step_items_decompose() const {
+  return !templates_.lifted && !templates_.goal_progress && !templates_.optimal_progress && !templates_.targets;
+}
+
 formats::FeatureItem PlanFeaturizer::step_item(const planner::State& before, planner::OperatorId op,
                                                const planner::State& after) {
   formats::FeatureItem item = action_only_item(op);
@@ -311,13 +313,13 @@ formats::FeatureItem PlanFeaturizer::step_item(const planner::State& before, pla
     if (templates_.added)
       for (auto f : o.add)
         if (!before.test(f)) {
-          add(item, "add=" + task_.fact_name(f));
+          add(item, added_attribute(f));
           if (templates_.lifted) add(item, "ladd=" + lifted(task_.fact_name(f)));
         }
     if (templates_.deleted)
       for (auto f : o.del)
         if (before.test(f) && !after.test(f)) {
-          add(item, "del=" + task_.fact_name(f));
+          add(item, deleted_attribute(f));
           if (templates_.lifted) add(item, "ldel=" + lifted(task_.fact_name(f)));
         }
   }

@@ -83,6 +83,16 @@ class PlanFeaturizer {
   formats::FeatureItem step_item(const planner::State& before, planner::OperatorId op, const planner::State& after);
   formats::FeatureItem action_only_item(planner::OperatorId op) const;
 
+  // True when step_item(before, op, after) is exactly action_only_item(op), then
+  // added_attribute(f) for op's adds false in `before`, deleted_attribute(f) for its deletes true
+  // in `before` and false in `after`, then state_attribute(f) for each fact of `after` in id
+  // order (each template only when on, values 1): the templates action, action_args, added,
+  // deleted and state.  FF-EXPD then encodes a step from ids cached per operator and fact.
+  bool step_items_decompose() const;
+  std::string state_attribute(planner::FactId f) const { return "s=" + task_.fact_name(f); }
+  std::string added_attribute(planner::FactId f) const { return "add=" + task_.fact_name(f); }
+  std::string deleted_attribute(planner::FactId f) const { return "del=" + task_.fact_name(f); }
+
   const FeatureTemplates& templates() const { return templates_; }
   const planner::Goal& public_goal() const { return public_goal_; }
   std::int64_t public_goal_distance(const planner::State& s);  // h_FF to G

@@ -150,8 +150,8 @@ TEST(Synthesize, IncrementalEvaluationGivesTheSameValuesAsFromScratch) {
   }
 }
 
-TEST(Synthesize, IncrementalEvaluationMatchesFromScratchWithStepDependentFeatures) {
-  ExplicabilityModel model{&tiny_path_model(), FeatureTemplates::parse(kPathTemplates), LabelScheme::Pair};
+void expect_incremental_matches_scratch(const crf::Model& trained, const char* templates) {
+  ExplicabilityModel model{&trained, FeatureTemplates::parse(templates), LabelScheme::Pair};
   const auto problem = problems(1, 37).front();
   const planner::Task task = task_of(problem);
   ExplicabilityEvaluator incremental(task, problem.public_goal, model, {ExplicabilityMode::both, 1.0}, true);
@@ -163,6 +163,21 @@ TEST(Synthesize, IncrementalEvaluationMatchesFromScratchWithStepDependentFeature
   EXPECT_EQ(a.values, b.values);
   EXPECT_EQ(a.thetas, b.thetas);
   EXPECT_EQ(ra.plan, rb.plan);
+}
+
+TEST(Synthesize, IncrementalEvaluationMatchesFromScratchWithStepDependentFeatures) {
+  ASSERT_FALSE(PlanFeaturizer(task_of(problems(1, 37).front()), {}, FeatureTemplates::parse(kPathTemplates))
+                   .step_items_decompose());
+  expect_incremental_matches_scratch(tiny_path_model(), kPathTemplates);
+}
+
+TEST(Synthesize, IncrementalEvaluationFromCachedIdsMatchesFromScratchWithAddedAndDeleted) {
+  // Decomposing templates: steps are encoded from ids cached per operator and fact, not names.
+  const char* templates = "action,action_args,state,added,deleted";
+  ASSERT_TRUE(PlanFeaturizer(task_of(problems(1, 37).front()), {}, FeatureTemplates::parse(templates))
+                  .step_items_decompose());
+  static const crf::Model trained = train_tiny_model(FeatureTemplates::parse(templates));
+  expect_incremental_matches_scratch(trained, templates);
 }
 
 TEST(Synthesize, ValueCombinesRelaxedCostWithPredictedInexplicableActions) {
