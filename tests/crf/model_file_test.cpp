@@ -91,6 +91,7 @@ TEST(ModelFile, WrongRecordTypeIsRejected) {
   }
   EXPECT_ANY_THROW(load_model(path));
   EXPECT_ANY_THROW(load_model(temp_path("does_not_exist.model")));
+  fs::remove(path);
 }
 
 TEST(ModelFile, VersionOneModelsStillLoadAndTagTheSame) {

@@ -2,14 +2,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include "planner_test_support.hpp"
+#include "tests/pipelines/command_runner.hpp"
 
 namespace explica::planner {
 namespace {
@@ -22,23 +20,27 @@ struct CommandRun {
 };
 
 CommandRun run(const std::string& args) {
-  std::string cmd = std::string(EXPLICA_BINARY) + " " + args + " 2>&1";
-  CommandRun r{0, ""};
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p)) r.out += buf.data();
-  int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  const test::CommandResult r = test::run_explica(args);
+  return {r.exit_code, r.output};
 }
 
-std::string temp(const std::string& name) {
-  auto dir = std::filesystem::temp_directory_path() / ("explica-plan-test-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return (dir / name).string();
-}
+// A scratch directory per test, removed afterwards.
+class PlanCommand : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("explica-plan-test-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string temp(const std::string& name) const { return (dir_ / name).string(); }
 
-TEST(PlanCommand, SolvesWritesAndValidates) {
+ private:
+  std::filesystem::path dir_;
+};
+
+TEST_F(PlanCommand, SolvesWritesAndValidates) {
   const std::string d = testing::ipc("rovers/domain.pddl"), p = testing::ipc("rovers/p01.pddl"), out = temp("p01.plan");
   for (std::string search : {"ff", "gbfs", "astar"}) {
     CommandRun r = run("plan " + d + " " + p + " --search " + search + " -o " + out);
@@ -61,7 +63,7 @@ TEST(PlanCommand, SolvesWritesAndValidates) {
   EXPECT_THAT(v.out, HasSubstr("does not hold"));
 }
 
-TEST(PlanCommand, ExitCodesForLimitsAndBadInput) {
+TEST_F(PlanCommand, ExitCodesForLimitsAndBadInput) {
   const std::string d = testing::ipc("blocks/domain.pddl"), p = testing::ipc("blocks/probBLOCKS-8-0.pddl");
   CommandRun r = run("plan " + d + " " + p + " --search astar --max-expansions 3");
   EXPECT_EQ(r.code, 1) << r.out;
