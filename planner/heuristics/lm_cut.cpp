@@ -5,38 +5,58 @@
 
 namespace explica::planner {
 
+namespace {
+std::size_t at(std::int32_t index) { return static_cast<std::size_t>(index); }
+}  // namespace
+
 LmCut::LmCut(const Task& task) : task_(task) {
   const auto num_facts = static_cast<std::int32_t>(task.num_facts());
   init_prop_ = num_facts;
   goal_prop_ = num_facts + 1;
   const std::size_t num_props = task.num_facts() + 2;
+  const std::size_t num_ops = task.num_operators() + 1;
+  goal_op_ = static_cast<std::int32_t>(task.num_operators());
   precondition_of_.resize(num_props);
   achievers_.resize(num_props);
+  precondition_begin_.push_back(0);
+  effect_begin_.push_back(0);
   for (OperatorId o = 0; o < static_cast<OperatorId>(task.num_operators()); ++o) {
     const Operator& op = task.op(o);
-    RelaxedOp r;
-    r.pre.assign(op.pre.begin(), op.pre.end());
-    if (r.pre.empty()) r.pre.push_back(init_prop_);  // every operator needs a trigger
-    r.eff.assign(op.add.begin(), op.add.end());
-    r.base_cost = op.cost;
-    ops_.push_back(std::move(r));
+    if (op.pre.empty()) preconditions_.push_back(init_prop_);  // every operator needs a trigger
+    preconditions_.insert(preconditions_.end(), op.pre.begin(), op.pre.end());
+    effects_.insert(effects_.end(), op.add.begin(), op.add.end());
+    precondition_begin_.push_back(static_cast<std::uint32_t>(preconditions_.size()));
+    effect_begin_.push_back(static_cast<std::uint32_t>(effects_.size()));
+    base_cost_.push_back(op.cost);
   }
-  goal_op_ = static_cast<std::int32_t>(ops_.size());
-  ops_.emplace_back();  // its preconditions are the goal of each call
-  ops_.back().eff.push_back(goal_prop_);
-  for (std::size_t o = 0; o < ops_.size(); ++o) {
-    for (auto p : ops_[o].pre) precondition_of_[static_cast<std::size_t>(p)].push_back(static_cast<std::int32_t>(o));
-    for (auto e : ops_[o].eff) achievers_[static_cast<std::size_t>(e)].push_back(static_cast<std::int32_t>(o));
-  }
+  effects_.push_back(goal_prop_);  // the goal operator
+  effect_begin_.push_back(static_cast<std::uint32_t>(effects_.size()));
+  base_cost_.push_back(0);
+  cost_.assign(num_ops, 0);
+  supporter_cost_.assign(num_ops, 0);
+  unsatisfied_.assign(num_ops, 0);
+  supporter_.assign(num_ops, -1);
+  next_supported_.assign(num_ops, -1);
+  previous_supported_.assign(num_ops, -1);
+  first_supported_.assign(num_props, -1);
+  for (std::int32_t o = 0; o < goal_op_; ++o)
+    for (auto p : preconditions(o)) precondition_of_[at(p)].push_back(o);
+  for (std::int32_t o = 0; o <= goal_op_; ++o)
+    for (auto e : effects(o)) achievers_[at(e)].push_back(o);
   prop_cost_.assign(num_props, kInfiniteCost);
   in_zone_.assign(num_props, 0);
   reached_.assign(num_props, 0);
-  in_cut_.assign(ops_.size(), 0);
+  in_cut_.assign(num_ops, 0);
   std::int64_t max_cost = 0;
   for (const auto& op : task.operators()) max_cost = std::max(max_cost, op.cost);
   const std::int64_t bound = (max_cost + 1) * static_cast<std::int64_t>(num_props + 1);
   use_buckets_ = bound <= (std::int64_t{1} << 20);
   if (use_buckets_) buckets_.resize(static_cast<std::size_t>(bound) + 1);
+}
+
+std::span<const std::int32_t> LmCut::preconditions(std::int32_t op) const {
+  if (op == goal_op_) return goal_preconditions_;
+  return {preconditions_.data() + precondition_begin_[at(op)], preconditions_.data() + precondition_begin_[at(op) + 1]};
 }
 
 void LmCut::clear_queue() {
@@ -67,7 +87,7 @@ bool LmCut::pop(std::int64_t& cost, std::int32_t& prop) {
 }
 
 void LmCut::push(std::int32_t prop, std::int64_t cost) {
-  auto& c = prop_cost_[static_cast<std::size_t>(prop)];
+  auto& c = prop_cost_[at(prop)];
   if (cost >= c) return;
   c = cost;
   if (use_buckets_) {
@@ -88,54 +108,122 @@ void LmCut::enqueue_state(const State& s) {
 
 void LmCut::hmax_exploration(const State& s) {
   std::fill(prop_cost_.begin(), prop_cost_.end(), kInfiniteCost);
-  for (auto& op : ops_) {
-    op.unsatisfied = static_cast<std::int32_t>(op.pre.size());
-    op.supporter = -1;
-  }
+  for (std::int32_t o = 0; o <= goal_op_; ++o) unsatisfied_[at(o)] = static_cast<std::int32_t>(preconditions(o).size());
+  std::fill(supporter_.begin(), supporter_.end(), -1);
+  std::fill(first_supported_.begin(), first_supported_.end(), -1);
   clear_queue();
   enqueue_state(s);
   std::int64_t c;
   std::int32_t p;
   while (pop(c, p)) {
-    if (c > prop_cost_[static_cast<std::size_t>(p)]) continue;
-    for (auto o : precondition_of_[static_cast<std::size_t>(p)]) {
-      RelaxedOp& op = ops_[static_cast<std::size_t>(o)];
-      if (--op.unsatisfied == 0) {
-        op.supporter = p;  // popped last, so a most costly precondition
-        op.supporter_cost = c;
-        for (auto e : op.eff) push(e, c + op.cost);
+    if (c > prop_cost_[at(p)]) continue;
+    for (auto o : precondition_of_[at(p)]) {
+      if (--unsatisfied_[at(o)] == 0) {
+        set_supporter(o, p);  // popped last, so a most costly precondition
+        supporter_cost_[at(o)] = c;
+        for (auto e : effects(o)) push(e, c + cost_[at(o)]);
       }
     }
   }
 }
 
-void LmCut::set_supporter_to_costliest(RelaxedOp& op) {
-  std::int64_t best = -1;
-  for (auto p : op.pre) {
-    std::int64_t c = prop_cost_[static_cast<std::size_t>(p)];
-    if (c > best) best = c, op.supporter = p;
+void LmCut::set_supporter(std::int32_t op, std::int32_t prop) {
+  const std::int32_t old = supporter_[at(op)];
+  if (old == prop) return;
+  if (old >= 0) {
+    const std::int32_t previous = previous_supported_[at(op)], next = next_supported_[at(op)];
+    if (previous >= 0) next_supported_[at(previous)] = next;
+    else first_supported_[at(old)] = next;
+    if (next >= 0) previous_supported_[at(next)] = previous;
   }
-  op.supporter_cost = best;
+  supporter_[at(op)] = prop;
+  previous_supported_[at(op)] = -1;
+  next_supported_[at(op)] = first_supported_[at(prop)];
+  if (next_supported_[at(op)] >= 0) previous_supported_[at(next_supported_[at(op)])] = op;
+  first_supported_[at(prop)] = op;
+}
+
+void LmCut::set_supporter_to_costliest(std::int32_t op) {
+  std::int64_t best = -1;
+  std::int32_t costliest = -1;
+  for (auto p : preconditions(op)) {
+    const std::int64_t c = prop_cost_[at(p)];
+    if (c > best) best = c, costliest = p;
+  }
+  set_supporter(op, costliest);
+  supporter_cost_[at(op)] = best;
 }
 
 void LmCut::hmax_incremental() {
   clear_queue();
-  for (auto o : cut_) {
-    const RelaxedOp& op = ops_[static_cast<std::size_t>(o)];
-    for (auto e : op.eff) push(e, op.supporter_cost + op.cost);
-  }
+  for (auto o : cut_)
+    for (auto e : effects(o)) push(e, supporter_cost_[at(o)] + cost_[at(o)]);
   std::int64_t c;
   std::int32_t p;
   while (pop(c, p)) {
-    if (c != prop_cost_[static_cast<std::size_t>(p)]) continue;
-    for (auto o : precondition_of_[static_cast<std::size_t>(p)]) {
-      RelaxedOp& op = ops_[static_cast<std::size_t>(o)];
-      if (op.supporter != p) continue;
-      const std::int64_t old_cost = op.supporter_cost;
+    if (c != prop_cost_[at(p)]) continue;
+    // set_supporter_to_costliest may move o to another prop's list, so step on first.
+    for (std::int32_t o = first_supported_[at(p)], next; o >= 0; o = next) {
+      next = next_supported_[at(o)];
+      const std::int64_t old_cost = supporter_cost_[at(o)];
       if (old_cost <= c) continue;
-      set_supporter_to_costliest(op);
-      if (op.supporter_cost != old_cost)
-        for (auto e : op.eff) push(e, op.supporter_cost + op.cost);
+      set_supporter_to_costliest(o);
+      if (supporter_cost_[at(o)] != old_cost)
+        for (auto e : effects(o)) push(e, supporter_cost_[at(o)] + cost_[at(o)]);
+    }
+  }
+}
+
+// Goal zone: the props from which the goal is reached through zero-cost supporters.
+void LmCut::mark_goal_zone() {
+  for (auto p : zone_list_) in_zone_[at(p)] = 0;
+  zone_list_.clear();
+  stack_.clear();
+  stack_.push_back(goal_prop_);
+  in_zone_[at(goal_prop_)] = 1;
+  zone_list_.push_back(goal_prop_);
+  while (!stack_.empty()) {
+    const auto p = stack_.back();
+    stack_.pop_back();
+    for (auto o : achievers_[at(p)]) {
+      const std::int32_t supporter = supporter_[at(o)];
+      if (cost_[at(o)] != 0 || supporter < 0 || in_zone_[at(supporter)]) continue;
+      in_zone_[at(supporter)] = 1;
+      zone_list_.push_back(supporter);
+      stack_.push_back(supporter);
+    }
+  }
+}
+
+// Forward from the state through supporters, stopping at operators that enter the zone: the cut.
+void LmCut::find_cut(const State& s) {
+  for (auto p : reached_list_) reached_[at(p)] = 0;
+  reached_list_.clear();
+  cut_.clear();
+  stack_.clear();
+  const auto reach = [&](std::int32_t p) {
+    if (!reached_[at(p)] && !in_zone_[at(p)]) {
+      reached_[at(p)] = 1;
+      reached_list_.push_back(p);
+      stack_.push_back(p);
+    }
+  };
+  reach(init_prop_);
+  for_each_fact(s, [&](FactId f) { reach(f); });
+  while (!stack_.empty()) {
+    const auto p = stack_.back();
+    stack_.pop_back();
+    for (std::int32_t o = first_supported_[at(p)]; o >= 0; o = next_supported_[at(o)]) {
+      const auto eff = effects(o);
+      const bool enters_zone = std::any_of(eff.begin(), eff.end(), [&](std::int32_t e) { return in_zone_[at(e)] != 0; });
+      if (enters_zone) {
+        if (!in_cut_[at(o)]) {
+          in_cut_[at(o)] = 1;
+          cut_.push_back(o);
+        }
+      } else {
+        for (auto e : eff) reach(e);
+      }
     }
   }
 }
@@ -145,78 +233,27 @@ std::int64_t LmCut::value(const State& s, const Goal* goal) {
   if (g.impossible) return kInfiniteCost;
   if (g.facts.empty()) return 0;
   // Point the goal operator at this call's goal.
-  RelaxedOp& goal_op = ops_[static_cast<std::size_t>(goal_op_)];
-  for (auto p : goal_op.pre) {
-    auto& list = precondition_of_[static_cast<std::size_t>(p)];
+  for (auto p : goal_preconditions_) {
+    auto& list = precondition_of_[at(p)];
     list.erase(std::remove(list.begin(), list.end(), goal_op_), list.end());
   }
-  goal_op.pre.assign(g.facts.begin(), g.facts.end());
-  for (auto p : goal_op.pre) precondition_of_[static_cast<std::size_t>(p)].push_back(goal_op_);
-  for (auto& op : ops_) op.cost = op.base_cost;
+  goal_preconditions_.assign(g.facts.begin(), g.facts.end());
+  for (auto p : goal_preconditions_) precondition_of_[at(p)].push_back(goal_op_);
+  std::copy(base_cost_.begin(), base_cost_.end(), cost_.begin());
 
   std::int64_t h = 0;
   hmax_exploration(s);
   for (;;) {
-    const std::int64_t goal_cost = prop_cost_[static_cast<std::size_t>(goal_prop_)];
+    const std::int64_t goal_cost = prop_cost_[at(goal_prop_)];
     if (goal_cost == kInfiniteCost) return kInfiniteCost;
     if (goal_cost == 0) return h;
-    // Goal zone: props from which the goal is reached through zero-cost supporters.
-    for (auto p : zone_list_) in_zone_[static_cast<std::size_t>(p)] = 0;
-    zone_list_.clear();
-    stack_.clear();
-    stack_.push_back(goal_prop_);
-    in_zone_[static_cast<std::size_t>(goal_prop_)] = 1;
-    zone_list_.push_back(goal_prop_);
-    while (!stack_.empty()) {
-      auto p = stack_.back();
-      stack_.pop_back();
-      for (auto o : achievers_[static_cast<std::size_t>(p)]) {
-        const RelaxedOp& op = ops_[static_cast<std::size_t>(o)];
-        if (op.cost != 0 || op.supporter < 0) continue;
-        if (!in_zone_[static_cast<std::size_t>(op.supporter)]) {
-          in_zone_[static_cast<std::size_t>(op.supporter)] = 1;
-          zone_list_.push_back(op.supporter);
-          stack_.push_back(op.supporter);
-        }
-      }
-    }
-    // Forward from the state through supporters, stopping at operators that enter the zone: the cut.
-    for (auto p : reached_list_) reached_[static_cast<std::size_t>(p)] = 0;
-    reached_list_.clear();
-    cut_.clear();
-    stack_.clear();
-    auto reach = [&](std::int32_t p) {
-      if (!reached_[static_cast<std::size_t>(p)] && !in_zone_[static_cast<std::size_t>(p)]) {
-        reached_[static_cast<std::size_t>(p)] = 1;
-        reached_list_.push_back(p);
-        stack_.push_back(p);
-      }
-    };
-    reach(init_prop_);
-    for_each_fact(s, [&](FactId f) { reach(f); });
-    while (!stack_.empty()) {
-      auto p = stack_.back();
-      stack_.pop_back();
-      for (auto o : precondition_of_[static_cast<std::size_t>(p)]) {
-        const RelaxedOp& op = ops_[static_cast<std::size_t>(o)];
-        if (op.supporter != p) continue;
-        bool enters_zone = false;
-        for (auto e : op.eff) enters_zone |= in_zone_[static_cast<std::size_t>(e)] != 0;
-        if (enters_zone) {
-          if (!in_cut_[static_cast<std::size_t>(o)]) {
-            in_cut_[static_cast<std::size_t>(o)] = 1;
-            cut_.push_back(o);
-          }
-        } else {
-          for (auto e : op.eff) reach(e);
-        }
-      }
-    }
+    mark_goal_zone();
+    find_cut(s);
     std::int64_t cut_cost = kInfiniteCost;
-    for (auto o : cut_) cut_cost = std::min(cut_cost, ops_[static_cast<std::size_t>(o)].cost);
+    for (auto o : cut_) cut_cost = std::min(cut_cost, cost_[at(o)]);
     for (auto o : cut_) {
-      ops_[static_cast<std::size_t>(o)].cost -= cut_cost;
-      in_cut_[static_cast<std::size_t>(o)] = 0;
+      cost_[at(o)] -= cut_cost;
+      in_cut_[at(o)] = 0;
     }
     if (cut_.empty() || cut_cost <= 0) return h;  // cannot happen with a sound zone; avoids looping forever
     h += cut_cost;

@@ -2,6 +2,7 @@
 // LM-cut (Helmert & Domshlak 2009): the admissible heuristic of the cost-optimal configuration.
 // One object per thread (scratch arrays are reused); optional alternative goal as elsewhere.
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "planner/heuristics/relaxed_exploration.hpp"
@@ -15,23 +16,35 @@ class LmCut {
   std::int64_t value(const State& s, const Goal* goal = nullptr);
 
  private:
-  struct RelaxedOp {
-    std::vector<std::int32_t> pre, eff;
-    std::int64_t base_cost = 0, cost = 0;
-    std::int32_t unsatisfied = 0;
-    std::int32_t supporter = -1;
-    std::int64_t supporter_cost = 0;
-  };
+  // Relaxed operators are numbered 0..n-1 (the task's) and n (the goal operator, whose
+  // preconditions are each call's goal); props are the facts, then init_prop_, goal_prop_.
+  // Per-operator fields live in separate arrays: the cut search reads only supporter_ of every
+  // operator it scans, and an 80-byte record per operator made that a cache line each.
+  std::span<const std::int32_t> preconditions(std::int32_t op) const;
+  std::span<const std::int32_t> effects(std::int32_t op) const {
+    return {effects_.data() + effect_begin_[static_cast<std::size_t>(op)],
+            effects_.data() + effect_begin_[static_cast<std::size_t>(op) + 1]};
+  }
   void hmax_exploration(const State& s);
   // After a cut lowered operator costs, only costs downstream of the cut can drop: repair them.
   void hmax_incremental();
-  void set_supporter_to_costliest(RelaxedOp& op);
+  void set_supporter_to_costliest(std::int32_t op);
+  // supporter_[op] = prop, keeping the per-prop lists of supported operators that the cut
+  // search walks (instead of every operator a prop is a precondition of).
+  void set_supporter(std::int32_t op, std::int32_t prop);
   void push(std::int32_t prop, std::int64_t cost);
   void enqueue_state(const State& s);
+  void mark_goal_zone();
+  void find_cut(const State& s);
 
   const Task& task_;
   std::int32_t init_prop_, goal_prop_, goal_op_;
-  std::vector<RelaxedOp> ops_;
+  std::vector<std::uint32_t> precondition_begin_, effect_begin_;  // CSR, goal operator's pre excluded
+  std::vector<std::int32_t> preconditions_, effects_, goal_preconditions_;
+  std::vector<std::int64_t> base_cost_, cost_, supporter_cost_;
+  std::vector<std::int32_t> unsatisfied_, supporter_;
+  std::vector<std::int32_t> first_supported_;                  // per prop, -1 = none
+  std::vector<std::int32_t> next_supported_, previous_supported_;  // per operator, -1 = none
   std::vector<std::vector<std::int32_t>> precondition_of_, achievers_;
   std::vector<std::int64_t> prop_cost_;
   std::vector<char> in_zone_, reached_, in_cut_;
