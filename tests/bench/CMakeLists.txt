@@ -5,7 +5,7 @@ foreach(source ${bench_sources})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE explica_pipelines explica_stages explica_planner explica_crf
-    explica_formats benchmark::benchmark fmt::fmt explica_warnings)
+    explica_formats benchmark::benchmark CLI11::CLI11 fmt::fmt explica_warnings)
   target_compile_definitions(${name} PRIVATE EXPLICA_SHARED_DIR="${EXPLICA_SHARED_DIR}"
     EXPLICA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()

@@ -3,11 +3,13 @@
 // 202 MB, chunk F1 93.61, token accuracy 95.97, tagging 0.155 M tokens/s).
 //
 //   build-*/tests/bench/crf_bench [--threads-full N] [--probe-iterations K] [--algorithm lbfgs|newton]
-//                                 [--max_iterations N] [--sentences N] [--model-out PATH]
+//                                 [--max_iterations N] [--sentences N] [--model-out PATH] [--model-in PATH]
 //                                 [--reference-objective F] [--fill-in-study 1] [--OPTION VALUE ...]
 //
-// Any other --OPTION VALUE is a trainer option (crf/trainer.hpp set_trainer_option), e.g.
-// --feature.possible_transitions 0 --feature.start_end 0 for CRFsuite's feature set.
+// Any other --OPTION VALUE (or --OPTION=VALUE) is a trainer option (crf/trainer.hpp
+// set_trainer_option), e.g. --feature.possible_transitions 0 --feature.start_end 0 for CRFsuite's
+// feature set; an unknown one, or an argument that is not such a pair, exits 2.  --help lists them.
+// --model-in PATH skips training and measures tagging (3.) with that model.
 //
 // 1. trains to convergence on N threads (default 1), printing progress, CPU seconds (getrusage,
 //    all threads) and wall seconds, and the CPU and wall seconds at which the objective first came
@@ -24,7 +26,7 @@
 #include <sys/resource.h>
 
 #include <chrono>
-#include <cstring>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -35,6 +37,7 @@
 #include "crf/model_file.hpp"
 #include "crf/sparse_fisher_preconditioner.hpp"
 #include "crf/trainer.hpp"
+#include "tests/bench/bench_command_line.hpp"
 
 using namespace explica::crf;
 
@@ -173,16 +176,73 @@ int main(int argc, char** argv) {
   double reference_objective = 0;  // --reference-objective: 0 = this run's final objective
   bool study = false;
   TrainerOptions options;  // CRFsuite defaults: L-BFGS, c2 = 1, m = 6, period 10, delta 1e-5
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string flag = argv[i], value = argv[i + 1];
-    if (flag == "--threads-full") full_threads = static_cast<unsigned>(std::stoul(value));
-    else if (flag == "--probe-iterations") probe_iterations = std::stoi(value);
-    else if (flag == "--sentences") sentences = std::stoul(value);
-    else if (flag == "--model-out") model_out = value;
-    else if (flag == "--model-in") model_in = value;
-    else if (flag == "--reference-objective") reference_objective = std::stod(value);
-    else if (flag == "--fill-in-study") study = value != "0";
-    else set_trainer_option(options, flag.substr(2), value);
+  CLI::App app{
+      "CoNLL-2000 chunking with the 19 standard templates, against CRFsuite's anchors (159 iterations, objective "
+      "13,139.4, 0.47 CPU s/iteration, 202 MB, chunk F1 93.61, token accuracy 95.97, tagging 0.155 M tokens/s). "
+      "1. Trains to convergence on --threads-full threads, printing progress, CPU and wall seconds, and when the "
+      "objective first came within 0.1 % of, and reached, the reference objective; 2. re-runs the first "
+      "--probe-iterations iterations on 1 and 2 threads for per-iteration CPU and wall time and checks the "
+      "objectives are bit-identical; 3. tags the test set (Viterbi only, then with attribute lookup) and scores "
+      "chunk F1 and token accuracy; 4. saves and reloads the model, timing the load. Wall times are noisy on a "
+      "shared machine: compare CPU seconds.",
+      "crf_bench"};
+  app.add_option("--threads-full", full_threads, "threads for the full training run")
+      ->check(CLI::Range(1u, 256u))
+      ->capture_default_str();
+  app.add_option("--probe-iterations", probe_iterations,
+                 "iterations re-run on 1 and 2 threads for the per-iteration cost (0: skip)")
+      ->check(explica::bench::at_least(0))
+      ->capture_default_str();
+  app.add_option("--sentences", sentences, "training sentences to read (0: all)")
+      ->check(explica::bench::at_least<std::size_t>(0))
+      ->capture_default_str();
+  app.add_option("--model-out", model_out, "where to save the trained model")->capture_default_str();
+  app.add_option("--model-in", model_in, "skip training: load this model and measure tagging only");
+  app.add_option("--reference-objective", reference_objective,
+                 "objective for the time-to-reach figures (0: this run's final one; give L-BFGS's to compare trainers)")
+      ->capture_default_str();
+  app.add_option("--fill-in-study", study,
+                 "1: first measure the Newton trainer's Fisher preconditioner (block diagonal by attribute) and what "
+                 "cholmod_analyze predicts with cross-attribute blocks")
+      ->capture_default_str();
+  const TrainerOptions defaults;
+  app.footer(fmt::format(
+      "Any other --OPTION VALUE is a trainer option (crf/trainer.hpp set_trainer_option), applied in order; "
+      "defaults are CRFsuite's: --algorithm lbfgs|newton (lbfgs), --c1 {:g}, --c2 {:g}, --num_memories {}, "
+      "--max_iterations {} (0: until a stopping rule fires), --period {}, --delta {:g}, --epsilon {:g}, "
+      "--max_linesearch {}, --feature.possible_states {:d}, --feature.possible_transitions {:d}, "
+      "--feature.start_end {:d}, --cg_tolerance {:g} and --preconditioner cholmod|none (cholmod) for newton. "
+      "CRFsuite's feature set: --feature.possible_transitions 0 --feature.start_end 0.",
+      defaults.c1, defaults.c2, defaults.memory, defaults.max_iterations, defaults.period, defaults.delta,
+      defaults.epsilon, defaults.max_line_search, defaults.features.all_state_pairs,
+      defaults.features.all_transitions, defaults.features.start_end_transitions, defaults.cg_tolerance));
+  app.allow_extras();
+  if (const auto code = explica::bench::parse_command_line(app, argc, argv)) return *code;
+  // What CLI11 did not recognise, in order: trainer options as --OPTION VALUE (or --OPTION=VALUE) pairs.
+  const std::vector<std::string> extras = app.remaining();
+  for (std::size_t i = 0; i < extras.size(); ++i) {
+    const std::string& flag = extras[i];
+    if (flag.size() < 3 || flag.compare(0, 2, "--") != 0 || flag[2] == '-' || flag[2] == '=') {
+      fmt::print(stderr, "crf_bench: unexpected argument '{}' (trainer options are --OPTION VALUE; see --help)\n",
+                 flag);
+      return explica::bench::kExitBadUsage;
+    }
+    std::string name = flag.substr(2), value;
+    if (const auto eq = name.find('='); eq != std::string::npos) {
+      value = name.substr(eq + 1);
+      name.resize(eq);
+    } else if (i + 1 < extras.size() && extras[i + 1].compare(0, 2, "--") != 0) {
+      value = extras[++i];
+    } else {
+      fmt::print(stderr, "crf_bench: trainer option {} needs a value (see --help)\n", flag);
+      return explica::bench::kExitBadUsage;
+    }
+    try {
+      set_trainer_option(options, name, value);
+    } catch (const std::invalid_argument& e) {
+      fmt::print(stderr, "crf_bench: {}\n", e.what());
+      return explica::bench::kExitBadUsage;
+    }
   }
   const std::string dir = std::string(EXPLICA_SHARED_DIR) + "/benchmarks/conll2000/";
   if (!model_in.empty()) {

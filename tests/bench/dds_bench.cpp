@@ -17,13 +17,14 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <random>
 #include <string>
 
 #include "formats/binary_codec.hpp"
 #include "formats/records.hpp"
 #include "pipelines/dds/dds_record_stream.hpp"
+#include "pipelines/dds/dds_stream_options.hpp"
+#include "tests/bench/bench_command_line.hpp"
 
 namespace {
 
@@ -172,11 +173,23 @@ int main(int argc, char** argv) {
   std::uint64_t records = 100'000;
   std::size_t bytes = 1024;
   std::uint32_t domain = 1 + std::random_device{}() % 200;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--records")) records = std::strtoull(argv[i + 1], nullptr, 10);
-    else if (!std::strcmp(argv[i], "--bytes")) bytes = std::strtoull(argv[i + 1], nullptr, 10);
-    else if (!std::strcmp(argv[i], "--domain")) domain = static_cast<std::uint32_t>(std::strtoul(argv[i + 1], nullptr, 10));
-  }
+  CLI::App app{
+      "Throughput of a record stream over DDS between two processes on loopback (Cyclone config: "
+      "$CYCLONEDDS_URI, default formats/dds/cyclonedds-loopback.xml), printed beside the anchor figures. Two runs: "
+      "raw payloads through DdsStreamWriter/Reader (the transport alone), and Problem records through "
+      "DdsRecordSink/Source (plus encoding and decoding). Receiver figures run from its first record to the "
+      "verified end marker; sender figures from the first write to close() returning (every record "
+      "acknowledged). Peak RSS of each side shows whether memory stays flat.",
+      "dds_bench"};
+  app.add_option("--records", records, "records per run")
+      ->check(explica::bench::at_least<std::uint64_t>(1))
+      ->capture_default_str();
+  app.add_option("--bytes", bytes, "approximate size of each record in bytes")
+      ->check(explica::bench::at_least<std::size_t>(0))
+      ->capture_default_str();
+  app.add_option("--domain", domain, "DDS domain id (default: random, 1-200)")
+      ->check(CLI::Range(0u, explica::dds::kMaxDomainId));
+  if (const auto code = explica::bench::parse_command_line(app, argc, argv)) return *code;
   explica::dds::ensure_cyclone_config();
   fmt::print("DDS record stream, two processes on loopback, {} records of {} bytes, domain {}, config {}\n", records,
              bytes, domain, std::getenv("CYCLONEDDS_URI"));

@@ -14,7 +14,6 @@
 #include <fmt/core.h>
 #include <sys/resource.h>
 
-#include <cstring>
 #include <string>
 #include <vector>
 
@@ -30,6 +29,7 @@
 #include "stages/score.hpp"
 #include "stages/solve.hpp"
 #include "stages/train.hpp"
+#include "tests/bench/bench_command_line.hpp"
 
 using namespace explica;
 
@@ -90,21 +90,33 @@ int main(int argc, char** argv) {
   double alpha = 1.0;
   std::string mode = "theta", model_path;
   std::uint64_t seed = 1;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string flag = argv[i], value = argv[i + 1];
-    if (flag == "--problems") problems = std::stoi(value);
-    else if (flag == "--max-hidden") max_hidden = std::stoi(value);
-    else if (flag == "--train") train_count = std::stoi(value);
-    else if (flag == "--alpha") alpha = std::stod(value);
-    else if (flag == "--mode") mode = value;
-    else if (flag == "--seed") seed = std::stoull(value);
-    else if (flag == "--repeat") repeat = std::stoi(value);
-    else if (flag == "--model") model_path = value;
-    else {
-      fmt::print(stderr, "unknown flag {}\n", flag);
-      return 2;
-    }
-  }
+  CLI::App app{
+      "FF-EXPD's cost per node evaluation beside plain FF's, on the same generated rover problems (goal: an "
+      "FF-EXPD evaluation costs <= 3x a plain FF one), and the plan-length ratio. Trains a CRF on --train rover "
+      "plans (FF plans for G', hidden goals 1-3, ground-truth labels, the paper's templates, pair labels) or loads "
+      "--model; per problem runs plain FF (layered relaxed plans) and FF-EXPD (incremental, and once from scratch) "
+      "--repeat times each, taking CPU time per evaluation; prints evaluations, plan lengths, predicted theta/beta "
+      "of each plan, evaluations/s and the cost ratio. One thread: compare CPU seconds, not wall time.",
+      "ffexpd_bench"};
+  app.add_option("--problems", problems, "generated rover problems to plan")
+      ->check(bench::at_least(0))
+      ->capture_default_str();
+  app.add_option("--max-hidden", max_hidden, "the generator's maximum number of hidden goals")
+      ->check(bench::at_least(0))
+      ->capture_default_str();
+  app.add_option("--train", train_count, "rover plans to train the CRF on (unless --model)")
+      ->check(bench::at_least(1))
+      ->capture_default_str();
+  app.add_option("--alpha", alpha, "weight of the explicability term in FF-EXPD's objective")->capture_default_str();
+  app.add_option("--mode", mode, "explicability measure FF-EXPD steers by")
+      ->check(CLI::IsMember({"theta", "beta", "both"}))
+      ->capture_default_str();
+  app.add_option("--seed", seed, "seed of the problem generator (training uses seed + 1000)")->capture_default_str();
+  app.add_option("--repeat", repeat, "runs of plain FF and of incremental FF-EXPD per problem")
+      ->check(bench::at_least(1))
+      ->capture_default_str();
+  app.add_option("--model", model_path, "load this CRF model file instead of training one");
+  if (const auto code = bench::parse_command_line(app, argc, argv)) return *code;
   const double t_train = cpu_seconds();
   const crf::Model model = model_path.empty() ? train_model(train_count, seed + 1000) : crf::load_model(model_path);
   fmt::print("model: {} labels, {} active features ({:.1f} CPU s to {})\n", model.label_count(),

@@ -23,6 +23,7 @@
 
 #include "planner/planner.hpp"
 #include "planner/validator.hpp"
+#include "tests/bench/bench_command_line.hpp"
 
 namespace {
 
@@ -86,13 +87,24 @@ int main(int argc, char** argv) {
   double time_limit = 60;
   std::string only_config, only_domain;
   int process_runs = 15;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    std::string a = argv[i];
-    if (a == "--time-limit") time_limit = std::stod(argv[i + 1]);
-    else if (a == "--config") only_config = argv[i + 1];
-    else if (a == "--domain") only_domain = argv[i + 1];
-    else if (a == "--process-runs") process_runs = std::stoi(argv[i + 1]);
-  }
+  CLI::App app{
+      "Planner benchmark: per task of blocks, rovers, gripper and elevators, for the FF, GBFS and A* "
+      "configurations: wall time, expansions, evaluations, evaluations/s, plan length and cost, with the anchor "
+      "figures beside them, then coverage per domain. Times are wall seconds inside the process (grounding + "
+      "search) on a shared machine: compare ratios and coverage, not single times. Every plan is checked by the "
+      "validator. Then the first task of each domain is solved by whole `explica plan` processes, --process-runs "
+      "times each, to report process wall time against the goal of 0.05 s and the anchors (FF 2.3 0.06-0.2 s, "
+      "Fast Downward 0.35 s).",
+      "planner_bench"};
+  app.add_option("--time-limit", time_limit, "search time limit per task, in seconds")->capture_default_str();
+  app.add_option("--config", only_config, "only this configuration (default: all)")
+      ->check(CLI::IsMember({"ff", "gbfs", "astar"}));
+  app.add_option("--domain", only_domain, "only this domain (default: all)")
+      ->check(CLI::IsMember({"blocks", "rovers", "gripper", "elevators"}));
+  app.add_option("--process-runs", process_runs, "`explica plan` processes per domain (0: skip that table)")
+      ->check(explica::bench::at_least(0))
+      ->capture_default_str();
+  if (const auto code = explica::bench::parse_command_line(app, argc, argv)) return *code;
   const std::string ipc = std::string(EXPLICA_SHARED_DIR) + "/benchmarks/ipc/";
   fmt::print("Anchors: FF 2.3 0.06-0.2 s per small task, FD 0.35 s; FD A* LM-cut blocks 10-0: 248,336 expansions in 42 s "
              "(5,913 expansions/s)\n\n");
