@@ -70,8 +70,7 @@ TEST(ChainObjective, SameBitsForOneToFourThreads) {
     std::vector<double> gradient(w.size());
     const double value = many.evaluate(w, gradient);
     EXPECT_EQ(std::memcmp(&value, &reference, sizeof value), 0) << threads << " threads";
-    EXPECT_EQ(std::memcmp(gradient.data(), reference_gradient.data(), gradient.size() * sizeof(double)), 0)
-        << threads << " threads";
+    EXPECT_TRUE(testing::same_bytes(gradient, reference_gradient)) << threads << " threads";
   }
 }
 

@@ -1,6 +1,9 @@
 #pragma once
 // Small random CRFs and data sets for the crf tests.
+#include <gtest/gtest.h>
+
 #include <cstdint>
+#include <cstring>
 #include <random>
 #include <span>
 #include <string>
@@ -14,6 +17,14 @@ namespace explica::crf::testing {
 
 // `sequences` sequences of lengths 1..max_length over `attributes` attribute names and
 // `labels` labels, items with 1-3 attributes, real values when `real_values`.
+// Bit-for-bit equal (determinism promises the same model bytes, not merely close numbers).
+inline ::testing::AssertionResult same_bytes(std::span<const double> a, std::span<const double> b) {
+  if (a.size() != b.size()) return ::testing::AssertionFailure() << "sizes " << a.size() << " and " << b.size();
+  if (std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) != 0)
+    return ::testing::AssertionFailure() << "same size " << a.size() << ", different bytes";
+  return ::testing::AssertionSuccess();
+}
+
 inline Dataset random_dataset(std::uint32_t seed, std::size_t sequences, std::size_t max_length,
                               std::size_t attributes, std::size_t labels, bool real_values) {
   std::mt19937 rng(seed);

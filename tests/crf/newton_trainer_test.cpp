@@ -150,8 +150,7 @@ TEST(ChainHessian, SameBitsForOneToFourThreads) {
   for (unsigned threads : {2u, 3u, 4u}) {
     HessianAt many(data, {}, 1.0, 38, 0.8, threads);
     many.hessian.multiply(v, product);
-    EXPECT_EQ(std::memcmp(product.data(), reference.data(), product.size() * sizeof(double)), 0)
-        << threads << " threads";
+    EXPECT_TRUE(testing::same_bytes(product, reference)) << threads << " threads";
   }
 }
 
@@ -307,7 +306,7 @@ TEST(NewtonTrainer, SameModelBytesForOneAndTwoThreads) {
   options.threads = 2;
   const Model two = train(data, all_sequences(data), options);
   ASSERT_EQ(one.weights().size(), two.weights().size());
-  EXPECT_EQ(std::memcmp(one.weights().data(), two.weights().data(), one.weights().size() * sizeof(double)), 0);
+  EXPECT_TRUE(testing::same_bytes(one.weights(), two.weights()));
 }
 
 TEST(NewtonTrainer, ResumesFromAPreviousModel) {

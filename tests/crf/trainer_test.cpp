@@ -69,8 +69,8 @@ TEST(Train, SameModelBytesForSameDataAndAnyThreadCountUpToFour) {
   options.threads = 1;
   const Model again = train(data, all_sequences(data), options);
   ASSERT_EQ(one.weights().size(), two.weights().size());
-  EXPECT_EQ(std::memcmp(one.weights().data(), two.weights().data(), one.weights().size() * sizeof(double)), 0);
-  EXPECT_EQ(std::memcmp(one.weights().data(), again.weights().data(), one.weights().size() * sizeof(double)), 0);
+  EXPECT_TRUE(testing::same_bytes(one.weights(), two.weights()));
+  EXPECT_TRUE(testing::same_bytes(one.weights(), again.weights()));
 }
 
 TEST(Train, ResumingStartsFromThePreviousModel) {
