@@ -1,6 +1,6 @@
 #pragma once
 // CoNLL-2000 chunking data (`word POS chunk` lines) turned into CRF items with the 19 standard
-// attribute templates of ../shared/benchmarks/conll2000/README.md (the ones CRFsuite's example
+// attribute templates of the CoNLL-2000 chunking task (the ones CRFsuite's example
 // uses): w[-2..2], w[-1]|w[0], w[0]|w[1], pos[-2..2], the POS bigrams and trigrams, plus
 // __BOS__ / __EOS__ on the first / last token.  Used by the benchmark, the tests and
 // `explica crf conll2000`, so that every figure comes from the same features.

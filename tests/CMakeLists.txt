@@ -11,22 +11,16 @@ function(explica_layer_tests layer)
   target_include_directories(${layer}_tests PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(${layer}_tests PRIVATE
     EXPLICA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    EXPLICA_SHARED_DIR="${EXPLICA_SHARED_DIR}"
     EXPLICA_BINARY="$<TARGET_FILE:explica>")
   add_dependencies(${layer}_tests explica)
   # The pipelines layer holds the DDS tests, which pick random domain ids: they must not run at
   # the same time as each other, or two may meet on one domain and topic.
-  set(lock "")
+  set(properties "")
   if(layer STREQUAL "pipelines")
-    set(lock RESOURCE_LOCK explica_dds)
+    set(properties PROPERTIES RESOURCE_LOCK explica_dds)
   endif()
-  gtest_discover_tests(${layer}_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "EXPLICA_SHARED_DIR=${EXPLICA_SHARED_DIR}" ${lock})
+  gtest_discover_tests(${layer}_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 ${properties})
 endfunction()
-
-# The shared benchmark data and anchors live beside the checkout (../shared).
-get_filename_component(EXPLICA_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" ABSOLUTE)
-set(EXPLICA_SHARED_DIR "${EXPLICA_SHARED_DIR}" CACHE PATH "explica's shared data: paper, anchors, benchmarks, dds config")
 
 explica_layer_tests(formats explica_formats)
 explica_layer_tests(planner explica_planner explica_formats)

@@ -6,8 +6,7 @@ foreach(source ${bench_sources})
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE explica_pipelines explica_stages explica_planner explica_crf
     explica_formats benchmark::benchmark CLI11::CLI11 fmt::fmt explica_warnings)
-  target_compile_definitions(${name} PRIVATE EXPLICA_SHARED_DIR="${EXPLICA_SHARED_DIR}"
-    EXPLICA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_compile_definitions(${name} PRIVATE EXPLICA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
 # planner_bench also times whole `explica plan` processes (start-up included).
 target_compile_definitions(planner_bench PRIVATE EXPLICA_BINARY="$<TARGET_FILE:explica>")

@@ -8,9 +8,12 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cstdio>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <type_traits>
+#include <vector>
 
 namespace explica::bench {
 
@@ -44,6 +47,28 @@ inline std::optional<int> parse_command_line(CLI::App& app, int argc, char** arg
   } catch (const CLI::ParseError& e) {
     app.exit(e);
     return kExitBadUsage;
+  }
+  return std::nullopt;
+}
+
+// The folder a benchmark reads its data from: `--data DIR`, by default a folder of the repository
+// (EXPLICA_SOURCE_DIR/datasets/...).  Benchmarks call missing_data() before any work.
+inline CLI::Option* add_data_option(CLI::App& app, std::string& dir, const std::string& what) {
+  return app.add_option("--data", dir, what)->capture_default_str();
+}
+
+// Exit code 2 with one line saying where to put the data when any of `files` (relative to `dir`)
+// is not a readable file; nullopt when all are there.  A benchmark never runs on nothing.
+inline std::optional<int> missing_data(const char* benchmark, const std::string& dir, const std::vector<std::string>& files,
+                                       const std::string& where_to_get_it) {
+  for (const auto& file : files) {
+    const auto path = std::filesystem::path(dir) / file;
+    std::error_code error;
+    if (!std::filesystem::is_regular_file(path, error)) {
+      std::fprintf(stderr, "%s: %s is missing: %s, or give --data DIR\n", benchmark, path.string().c_str(),
+                   where_to_get_it.c_str());
+      return kExitBadUsage;
+    }
   }
   return std::nullopt;
 }

@@ -1,8 +1,14 @@
-// CoNLL-2000 chunking with the 19 standard templates, against the anchors of
-// ../shared/anchors/README.md (CRFsuite: 159 iterations, objective 13,139.4, 0.47 CPU s/iteration,
-// 202 MB, chunk F1 93.61, token accuracy 95.97, tagging 0.155 M tokens/s).
+// CoNLL-2000 chunking with the 19 standard templates, against the anchors, constants measured
+// with CRFsuite 0.12.2 (L-BFGS, its defaults, c2 = 1) on this kind of machine (2 cores, Debian 12):
+// 159 iterations, objective 13,139.4, 0.47 CPU s/iteration, 202 MB, chunk F1 93.61, token accuracy
+// 95.97, tagging 0.155 M tokens/s.
 //
-//   build-*/tests/bench/crf_bench [--threads-full N] [--probe-iterations K] [--algorithm lbfgs|newton]
+// The data is not in the repository (CoNLL-2000 is derived from the Wall Street Journal part of
+// the Penn Treebank, whose licence we do not hold): put NLTK's conll2000 train.txt and test.txt
+// (nltk_data, packages/corpora/conll2000.zip) in datasets/conll2000/, or give --data DIR.  Without
+// them the benchmark says so and exits 2.
+//
+//   build-*/tests/bench/crf_bench [--data DIR] [--threads-full N] [--probe-iterations K] [--algorithm lbfgs|newton]
 //                                 [--max_iterations N] [--sentences N] [--model-out PATH] [--model-in PATH]
 //                                 [--reference-objective F] [--fill-in-study 1] [--OPTION VALUE ...]
 //
@@ -175,6 +181,7 @@ int main(int argc, char** argv) {
   std::string model_in;  // --model-in: skip training, measure tagging with this model
   double reference_objective = 0;  // --reference-objective: 0 = this run's final objective
   bool study = false;
+  std::string data = std::string(EXPLICA_SOURCE_DIR) + "/datasets/conll2000";
   TrainerOptions options;  // CRFsuite defaults: L-BFGS, c2 = 1, m = 6, period 10, delta 1e-5
   CLI::App app{
       "CoNLL-2000 chunking with the 19 standard templates, against CRFsuite's anchors (159 iterations, objective "
@@ -205,6 +212,7 @@ int main(int argc, char** argv) {
                  "1: first measure the Newton trainer's Fisher preconditioner (block diagonal by attribute) and what "
                  "cholmod_analyze predicts with cross-attribute blocks")
       ->capture_default_str();
+  explica::bench::add_data_option(app, data, "folder holding CoNLL-2000's train.txt and test.txt");
   const TrainerOptions defaults;
   app.footer(fmt::format(
       "Any other --OPTION VALUE is a trainer option (crf/trainer.hpp set_trainer_option), applied in order; "
@@ -244,7 +252,11 @@ int main(int argc, char** argv) {
       return explica::bench::kExitBadUsage;
     }
   }
-  const std::string dir = std::string(EXPLICA_SHARED_DIR) + "/benchmarks/conll2000/";
+  if (const auto code = explica::bench::missing_data(
+          "crf_bench", data, model_in.empty() ? std::vector<std::string>{"train.txt", "test.txt"} : std::vector<std::string>{"test.txt"},
+          "put NLTK's CoNLL-2000 files there (nltk_data packages/corpora/conll2000.zip: train.txt, test.txt)"))
+    return *code;
+  const std::string dir = data + "/";
   if (!model_in.empty()) {
     const double load_start = wall_seconds(), load_cpu = cpu_seconds();
     const Model model = load_model(model_in);

@@ -1,6 +1,7 @@
 // Throughput of a record stream over DDS between two processes on loopback (Cyclone config:
 // $CYCLONEDDS_URI, default formats/dds/cyclonedds-loopback.xml), ~1 KB records, printed
-// beside the anchor figures of shared/anchors/README.md.
+// beside the anchor figures, constants below measured with Cyclone DDS 0.10.2 (Debian 12) and its
+// ddsperf on this kind of machine (2 cores).
 //
 //   build/tests/bench/dds_bench [--records N] [--bytes B] [--domain D]
 //
@@ -198,7 +199,7 @@ int main(int argc, char** argv) {
   ok = run("Problem records (DdsRecordSink -> DdsRecordSource: + binary codec encode/decode)", true, records, bytes,
            domain) && ok;
   fmt::print(
-      "anchors (shared/anchors/README.md, Cyclone 0.10.2, ~1 KB, reliable, two processes):\n"
+      "anchors (Cyclone DDS 0.10.2 and its ddsperf, Debian 12, 2 cores; ~1 KB, reliable, two processes):\n"
       "  volatile, one instance for the stream   63-73 k samples/s\n"
       "  volatile, one instance per sample       32-39 k samples/s\n"
       "  transient-local, KEEP_ALL               13-29 k samples/s\n"

@@ -1,9 +1,15 @@
 // Planner benchmark: per task of blocks, rovers, gripper and elevators, for the FF, GBFS and A*
 // configurations: wall time, expansions, evaluations, evaluations/s, plan length and cost, with
-// the anchor figures of ../shared/anchors/README.md beside them, then coverage per domain.
+// the anchor figures beside them, then coverage per domain.  The anchors are constants below:
+// FF 2.3 (enforced hill climbing + helpful actions) and Fast Downward (aibasel/downward 5ea8024:
+// GBFS h_FF with preferred operators, A* LM-cut), 60 s limit, plans checked by VAL, measured on
+// this kind of machine (2 cores, Debian 12).
 //
-//   planner_bench [--time-limit S (60)] [--config ff|gbfs|astar (all)] [--domain blocks|rovers|gripper|elevators (all)]
-//                 [--process-runs N (15)]
+//   planner_bench [--data DIR (datasets/ipc)] [--time-limit S (60)] [--config ff|gbfs|astar (all)]
+//                 [--domain blocks|rovers|gripper|elevators (all)] [--process-runs N (15)]
+//
+// --data is a folder of IPC tasks laid out as datasets/ipc/ (DOMAIN/domain.pddl, DOMAIN/PROBLEM.pddl);
+// the tasks this benchmark runs are committed there.
 //
 // Times are wall seconds inside the process (grounding + search), on a shared machine: compare
 // ratios and coverage, not single times.  Every plan is checked by the validator.  Then the
@@ -48,7 +54,7 @@ std::vector<Domain> domains() {
   return {blocks, rovers, gripper, elevators};
 }
 
-// Optimal costs (A* LM-cut) from the anchors.
+// Optimal costs: Fast Downward A* LM-cut (aibasel/downward 5ea8024), agreeing with the published ones.
 const std::map<std::string, int> kOptimal = {
     {"blocks/probBLOCKS-4-0.pddl", 6},   {"blocks/probBLOCKS-5-0.pddl", 12},  {"blocks/probBLOCKS-6-0.pddl", 12},
     {"blocks/probBLOCKS-7-0.pddl", 20},  {"blocks/probBLOCKS-8-0.pddl", 18},  {"blocks/probBLOCKS-9-0.pddl", 30},
@@ -87,6 +93,7 @@ int main(int argc, char** argv) {
   double time_limit = 60;
   std::string only_config, only_domain;
   int process_runs = 15;
+  std::string data = std::string(EXPLICA_SOURCE_DIR) + "/datasets/ipc";
   CLI::App app{
       "Planner benchmark: per task of blocks, rovers, gripper and elevators, for the FF, GBFS and A* "
       "configurations: wall time, expansions, evaluations, evaluations/s, plan length and cost, with the anchor "
@@ -104,8 +111,18 @@ int main(int argc, char** argv) {
   app.add_option("--process-runs", process_runs, "`explica plan` processes per domain (0: skip that table)")
       ->check(explica::bench::at_least(0))
       ->capture_default_str();
+  explica::bench::add_data_option(app, data, "folder of IPC tasks (DOMAIN/domain.pddl, DOMAIN/PROBLEM.pddl)");
   if (const auto code = explica::bench::parse_command_line(app, argc, argv)) return *code;
-  const std::string ipc = std::string(EXPLICA_SHARED_DIR) + "/benchmarks/ipc/";
+  std::vector<std::string> files;
+  for (const auto& d : domains()) {
+    files.push_back(d.dir + "/domain.pddl");
+    for (const auto& p : d.problems) files.push_back(d.dir + "/" + p);
+  }
+  if (const auto code = explica::bench::missing_data(
+          "planner_bench", data, files,
+          "copy the task from the Fast Downward benchmark collection (aibasel/downward-benchmarks) into that folder"))
+    return *code;
+  const std::string ipc = data + "/";
   fmt::print("Anchors: FF 2.3 0.06-0.2 s per small task, FD 0.35 s; FD A* LM-cut blocks 10-0: 248,336 expansions in 42 s "
              "(5,913 expansions/s)\n\n");
   fmt::print("{:<6} {:<10} {:<22} {:>8} {:>9} {:>10} {:>11} {:>11} {:>6} {:>6} {:>8} {:>6}\n", "config", "domain", "task",

@@ -1,5 +1,5 @@
 #pragma once
-// Shared helpers of the planner tests: benchmark paths and loading.
+// Helpers of the planner tests: paths of the IPC tasks committed in datasets/ipc/, and loading.
 #include <cstdlib>
 #include <string>
 
@@ -7,7 +7,7 @@
 
 namespace explica::planner::testing {
 
-inline std::string ipc(const std::string& relative) { return std::string(EXPLICA_SHARED_DIR) + "/benchmarks/ipc/" + relative; }
+inline std::string ipc(const std::string& relative) { return std::string(EXPLICA_SOURCE_DIR) + "/datasets/ipc/" + relative; }
 
 inline Task load_ipc(const std::string& domain_dir, const std::string& problem_file) {
   return load_task_files(ipc(domain_dir + "/domain.pddl"), ipc(domain_dir + "/" + problem_file));

@@ -13,7 +13,7 @@ namespace explica::stages {
 namespace {
 
 std::string read(const std::string& relative) {
-  std::ifstream in(std::string(EXPLICA_SHARED_DIR) + "/benchmarks/ipc/" + relative);
+  std::ifstream in(std::string(EXPLICA_SOURCE_DIR) + "/datasets/ipc/" + relative);
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
