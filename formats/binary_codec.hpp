@@ -2,6 +2,9 @@
 // The record payload encoding: little-endian fixed-width scalars, IEEE doubles, strings and
 // sequences as a uint32 length followed by their elements, nested structs inline.  It is what
 // the record files store and what DDS topics carry as payload, so both transports share it.
+// Decoding trusts no length: a string or sequence count is checked against the payload bytes
+// that remain (count x the element's smallest encoding) before anything is allocated for it,
+// so a payload of N bytes never allocates more than a small multiple of N.
 #include <bit>
 #include <cstdint>
 #include <cstring>
@@ -19,6 +22,39 @@ class DecodeError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+// The fewest bytes any value of T encodes to: what a sequence count is checked against.
+template <class T>
+std::size_t min_encoded_size();
+
+namespace detail {
+struct MinEncodedSize {
+  std::size_t total = 0;
+  template <class T>
+  void operator()(std::string_view, const T&) {
+    total += min_encoded_size<T>();
+  }
+};
+}  // namespace detail
+
+template <class T>
+std::size_t min_encoded_size() {
+  if constexpr (std::same_as<T, bool>) {
+    return 1;
+  } else if constexpr (ScalarField<T>) {
+    return sizeof(T);
+  } else if constexpr (std::same_as<T, std::string> || is_vector<T>::value) {
+    return 4;  // the length
+  } else {
+    static const std::size_t size = [] {
+      detail::MinEncodedSize visitor;
+      static const T prototype{};
+      T::fields(prototype, visitor);
+      return visitor.total > 0 ? visitor.total : std::size_t{1};  // an empty struct still costs a count slot
+    }();
+    return size;
+  }
+}
 
 class BinaryEncoder {
  public:
@@ -93,8 +129,9 @@ class BinaryDecoder {
         if (n) std::memcpy(value.data(), in_.data() + pos_, n * sizeof(Element));
         pos_ += n * sizeof(Element);
       } else {
-        // Every element takes at least one byte, which bounds a corrupt count before allocating.
-        const std::uint32_t n = get_length(1);
+        // Every element takes at least min_encoded_size bytes (4 for a string, the sum of its
+        // fields for a struct), which bounds a corrupt count before allocating.
+        const std::uint32_t n = get_length(min_encoded_size<Element>());
         value.resize(n);
         for (auto& element : value) get(element);
       }
@@ -111,13 +148,15 @@ class BinaryDecoder {
   std::uint32_t get_length(std::size_t min_element_size) {
     std::uint32_t n = 0;
     get(n);
-    if (static_cast<std::uint64_t>(n) * min_element_size > in_.size() - pos_) fail("length exceeds the record");
+    if (static_cast<std::uint64_t>(n) * min_element_size > in_.size() - pos_)
+      fail("length " + std::to_string(n) + " exceeds the " + std::to_string(in_.size() - pos_) +
+           " bytes left in the record");
     return n;
   }
   void need(std::size_t n) const {
     if (in_.size() - pos_ < n) fail("record ends inside a field");
   }
-  [[noreturn]] void fail(const char* what) const {
+  [[noreturn]] void fail(const std::string& what) const {
     throw DecodeError("field '" + std::string(field_) + "' at payload byte " + std::to_string(pos_) + ": " + what);
   }
 

@@ -62,16 +62,34 @@ struct FileFooter {
   }
 };
 
+// The most uncompressed bytes one zstd frame may hold: the writer closes a frame once it holds
+// frame_bytes (256 KiB by default), so a frame is at most that plus one record of at most
+// kMaxRecordBytes.  A reader refuses a frame that declares or decompresses to more without
+// allocating for it.
+inline constexpr std::uint64_t kMaxFrameBytes = 2ull * kMaxRecordBytes;
+
+// Where in a record file something went wrong.  Offsets named "file byte" count bytes of the
+// file as it is on disk (the compressed zstd stream); "uncompressed byte" counts inside one
+// decompressed frame.
+struct RecordFilePlace {
+  std::int64_t record_index = -1;  // the record, or the first record of the damaged frame; -1: none
+  std::int64_t frame_index = -1;   // 0-based among the compressed record frames; -1: header, end marker, file
+  std::uint64_t file_offset = 0;   // file byte where the damaged part starts (0 when not about a place)
+};
+
 // Every failure to read a record file: names the file and where in it.
 class RecordFileError : public std::runtime_error {
  public:
   RecordFileError(const std::string& path, std::int64_t record_index, std::uint64_t file_offset,
                   const std::string& what)
       : std::runtime_error(describe(path, record_index, file_offset, what)),
-        record_index_(record_index),
-        file_offset_(file_offset) {}
-  std::int64_t record_index() const { return record_index_; }  // -1 when not inside a record
-  std::uint64_t file_offset() const { return file_offset_; }
+        place_{record_index, -1, file_offset} {}
+  // `message` already says where ("frame 3 at file byte 4096 (first record 120): ...").
+  RecordFileError(const std::string& path, RecordFilePlace place, const std::string& message)
+      : std::runtime_error(path + ": " + message), place_(place) {}
+  std::int64_t record_index() const { return place_.record_index; }  // -1 when not inside a record
+  std::uint64_t file_offset() const { return place_.file_offset; }
+  std::int64_t frame_index() const { return place_.frame_index; }
 
  private:
   static std::string describe(const std::string& path, std::int64_t record, std::uint64_t offset,
@@ -80,8 +98,7 @@ class RecordFileError : public std::runtime_error {
     if (record >= 0) where += "record " + std::to_string(record) + ", ";
     return where + "byte " + std::to_string(offset) + ": " + what;
   }
-  std::int64_t record_index_;
-  std::uint64_t file_offset_;
+  RecordFilePlace place_;
 };
 
 }  // namespace explica::formats

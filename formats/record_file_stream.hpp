@@ -41,8 +41,7 @@ class RecordFileSource final : public RecordSource<R> {
     try {
       decode_record(payload, record);
     } catch (const DecodeError& e) {
-      throw RecordFileError(reader_.path_string(), static_cast<std::int64_t>(reader_.records_read() - 1), 0,
-                            std::string("does not decode as ") + std::string(R::type_name) + ": " + e.what());
+      reader_.fail(std::string("does not decode as ") + std::string(R::type_name) + ": " + e.what());
     }
     return true;
   }

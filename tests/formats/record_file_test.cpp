@@ -191,7 +191,8 @@ TEST_F(RecordFileTest, MissingEndMarkerIsNamed) {
     read_all(bad);
     FAIL();
   } catch (const RecordFileError& e) {
-    EXPECT_NE(std::string(e.what()).find("missing end marker after 5 records"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("after frame 0: missing end marker (records >= 5 lost"), std::string::npos)
+        << e.what();
   }
   EXPECT_THROW(RecordFileReader::read_header_and_footer(bad), RecordFileError);
 }
