@@ -7,6 +7,7 @@ add_library(explica_formats STATIC
   record_file_stream.cpp
   record_registry.cpp
   dataset_manifest.cpp
+  output_files.cpp
   label_files.cpp
 )
 target_include_directories(explica_formats PUBLIC ${PROJECT_SOURCE_DIR})

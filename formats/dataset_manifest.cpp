@@ -1,10 +1,12 @@
 #include "formats/dataset_manifest.hpp"
 
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
-#include <unistd.h>
+#include "formats/bounded_text.hpp"
+#include "formats/output_files.hpp"
 
 namespace explica::formats {
 
@@ -12,9 +14,22 @@ DatasetManifest DatasetManifest::load(const std::filesystem::path& path) {
   DatasetManifest manifest;
   std::ifstream in(path);
   if (!in) return manifest;
+  // A manifest lists one entry a step: a few hundred bytes each.  Bound what a damaged or
+  // hostile one can make the parser hold.
+  constexpr std::size_t kMaxManifestBytes = 64u << 20;
+  std::error_code size_error;
+  const auto size = std::filesystem::file_size(path, size_error);
+  if (!size_error && size > kMaxManifestBytes)
+    throw std::runtime_error(path.string() + ": not a dataset manifest: larger than 64 MiB");
+  const std::string text{std::istreambuf_iterator<char>(in), {}};
+  const std::size_t deep = json_nesting_exceeds(text, 64);
+  if (deep != std::string_view::npos)
+    throw std::runtime_error(path.string() + ": not a dataset manifest: JSON nested deeper than 64 levels (at byte " +
+                             std::to_string(deep) + ")");
   nlohmann::json j;
   try {
-    in >> j;
+    j = nlohmann::json::parse(text);
+    if (!j.is_object()) throw std::runtime_error(path.string() + ": not a dataset manifest: not a JSON object");
     manifest.pipeline = j.value("pipeline", "");
     for (const auto& [id, e] : j.at("steps").items()) {
       ManifestEntry entry;
@@ -42,7 +57,9 @@ void DatasetManifest::save(const std::filesystem::path& path) const {
                       {"output", e.output}, {"content_hash", e.content_hash},   {"record_count", e.record_count},
                       {"seconds", e.seconds}};
   }
-  const auto temporary = path.string() + ".tmp-" + std::to_string(::getpid());
+  check_output_folder(path);
+  remove_stale_temporaries(path);
+  const auto temporary = temporary_path_for(path).string();
   {
     std::ofstream out(temporary, std::ios::trunc);
     out << j.dump(2) << '\n';

@@ -3,13 +3,13 @@
 #include <fcntl.h>
 #include <unistd.h>
 
-#include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <system_error>
 
 #include "formats/binary_codec.hpp"
 #include "formats/crc32c.hpp"
+#include "formats/output_files.hpp"
 
 namespace explica::formats {
 namespace {
@@ -24,13 +24,6 @@ void append_u32(std::string& out, std::uint32_t value) {
   throw std::system_error(errno, std::generic_category(), what + " " + path.string());
 }
 
-std::filesystem::path temporary_beside(const std::filesystem::path& target) {
-  static std::atomic<unsigned> counter{0};
-  auto name = target.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
-              std::to_string(counter.fetch_add(1));
-  return target.parent_path() / name;
-}
-
 void fsync_directory(const std::filesystem::path& dir) {
   const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY);
   if (fd < 0) return;  // some filesystems do not allow it; the rename itself has happened
@@ -41,7 +34,10 @@ void fsync_directory(const std::filesystem::path& dir) {
 }  // namespace
 
 RecordFileWriter::RecordFileWriter(std::filesystem::path path, FileHeader header, RecordFileWriterOptions options)
-    : path_(std::move(path)), temporary_(temporary_beside(path_)), options_(options) {
+    : path_(std::move(path)), options_(options) {
+  check_output_folder(path_);
+  remove_stale_temporaries(path_);
+  temporary_ = temporary_path_for(path_);
   fd_ = ::open(temporary_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
   if (fd_ < 0) throw_errno("cannot create", temporary_);
   cctx_ = ZSTD_createCCtx();

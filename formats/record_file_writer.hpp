@@ -2,7 +2,8 @@
 // Writes a record file atomically: records go to a temporary file beside the target, which is
 // fsynced and renamed over the target by commit().  A writer destroyed before commit() (an
 // exception, a stage that failed) removes its temporary file; a killed process leaves only a
-// temporary file without an end marker, which no reader accepts.
+// temporary file without an end marker, which no reader accepts, and which the next writer of
+// the same target removes (formats/output_files.hpp).  The target's folder must exist.
 #include <zstd.h>
 
 #include <filesystem>

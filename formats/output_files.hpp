@@ -1,0 +1,36 @@
+#pragma once
+// How every output file of formats/ is opened: beside its target, under a temporary name that
+// says which process wrote it, then renamed into place (record files, label files, manifests).
+//
+//   TARGET.tmp-PID-N    N counts the temporaries one process made
+//
+// A process killed mid-write leaves such a file behind; the next write of the same TARGET
+// removes the ones whose PID no longer runs (only names of exactly that pattern, only for that
+// TARGET, never a live writer's).  Outputs are never written into a folder that does not exist:
+// a mistyped `-o /nonexistent/dir/x.rec` is an error, not a new folder tree; the pipeline
+// runner makes the folders it owns itself.
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
+namespace explica::formats {
+
+class OutputFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Throws OutputFileError "FILE: folder DIR does not exist" (or "is not a folder").
+void check_output_folder(const std::filesystem::path& target);
+
+// A fresh TARGET.tmp-PID-N beside the target.
+std::filesystem::path temporary_path_for(const std::filesystem::path& target);
+
+// Whether `name` is one of TARGET's temporary names; the PID it holds goes to *pid.
+bool is_temporary_name_of(const std::string& target_filename, const std::string& name, long* pid = nullptr);
+
+// Removes TARGET's temporaries left by processes that no longer run; returns how many.
+// Errors (a folder it cannot list, a file it cannot remove) are ignored: they only leave litter.
+std::size_t remove_stale_temporaries(const std::filesystem::path& target);
+
+}  // namespace explica::formats
