@@ -1,5 +1,6 @@
 #include "formats/label_files.hpp"
 
+#include <charconv>
 #include <fstream>
 #include <istream>
 #include <nlohmann/json.hpp>
@@ -7,18 +8,44 @@
 #include <set>
 #include <sstream>
 
+#include "formats/bounded_text.hpp"
+#include "formats/output_files.hpp"
+
 namespace explica::formats {
 namespace {
 
+// A label line holds one plan: a few bytes a step, so even 100,000-step plans stay far below.
+constexpr std::size_t kMaxLabelLineBytes = 16u << 20;
+// One plan is {plan_id, labels: [{current: [..], next: [..]}]}: depth 4; tools' extra keys get room.
+constexpr std::size_t kMaxLabelJsonDepth = 64;
+
 using OrderedJson = nlohmann::ordered_json;
 
-std::vector<std::string> json_label(const nlohmann::json& value, const std::string& source, std::size_t line,
-                                    const std::string& where) {
-  if (!value.is_array()) throw LabelFileError(source, line, where + " must be a list of task names");
+// What a label reader accepts beyond the format itself.
+struct LabelRules {
+  const std::set<std::string>* tasks = nullptr;  // the domain's task names; nullptr: any
+};
+
+void check_task(const std::string& task, const LabelRules& rules, bool start_allowed, const std::string& source,
+                std::size_t line, const std::string& where) {
+  if (task.empty()) throw LabelFileError(source, line, where + " holds an empty task name");
+  if (!rules.tasks || rules.tasks->count(task) || (start_allowed && task == "START")) return;
+  std::string known;
+  for (const auto& t : *rules.tasks) known += (known.empty() ? "" : ", ") + t;
+  throw LabelFileError(source, line, where + ": task '" + task + "' is not one of the domain's tasks (" + known + ")");
+}
+
+std::vector<std::string> json_label(const nlohmann::json& value, const LabelRules& rules, bool start_allowed,
+                                    const std::string& source, std::size_t line, const std::string& where) {
+  if (!value.is_array())
+    throw LabelFileError(source, line, where + " must be a list of task names, found " + std::string(value.type_name()));
   std::vector<std::string> label;
-  for (const auto& task : value) {
-    if (!task.is_string()) throw LabelFileError(source, line, where + " holds a non-string task");
-    if (task.get_ref<const std::string&>().empty()) throw LabelFileError(source, line, where + " holds an empty task name");
+  for (std::size_t k = 0; k < value.size(); ++k) {
+    const auto& task = value[k];
+    const std::string at = where + "[" + std::to_string(k) + "]";
+    if (!task.is_string())
+      throw LabelFileError(source, line, at + " must be a task name (a string), found " + std::string(task.type_name()));
+    check_task(task.get_ref<const std::string&>(), rules, start_allowed, source, line, at);
     label.push_back(task.get<std::string>());
   }
   return label;
@@ -32,6 +59,7 @@ void check_unique(std::set<std::string>& seen, const std::string& plan_id, const
 bool read_csv_record(std::istream& in, std::vector<std::string>& fields, std::size_t& line,
                      const std::string& source) {
   fields.clear();
+  std::size_t record_bytes = 0;
   int c = in.peek();
   if (c == std::char_traits<char>::eof()) return false;
   ++line;
@@ -45,6 +73,8 @@ bool read_csv_record(std::istream& in, std::vector<std::string>& fields, std::si
       break;
     }
     const char ch = static_cast<char>(c);
+    if (++record_bytes > kMaxLabelLineBytes)
+      throw LabelFileError(source, start_line, "row longer than " + std::to_string(kMaxLabelLineBytes >> 20) + " MiB");
     if (quoted) {
       if (ch == '"') {
         if (in.peek() == '"') {
@@ -77,14 +107,16 @@ bool read_csv_record(std::istream& in, std::vector<std::string>& fields, std::si
   return true;
 }
 
-std::vector<std::string> csv_label(const std::string& cell, const std::string& source, std::size_t line) {
+std::vector<std::string> csv_label(const std::string& cell, const LabelRules& rules, bool start_allowed,
+                                   const std::string& source, std::size_t line, const std::string& column) {
   std::vector<std::string> label;
   if (cell.empty()) return label;
   std::size_t begin = 0;
   while (true) {
     const std::size_t bar = cell.find('|', begin);
     std::string task = cell.substr(begin, bar == std::string::npos ? std::string::npos : bar - begin);
-    if (task.empty()) throw LabelFileError(source, line, "empty task name in label '" + cell + "'");
+    if (task.empty()) throw LabelFileError(source, line, "empty task name in " + column + " label '" + cell + "'");
+    check_task(task, rules, start_allowed, source, line, column);
     label.push_back(std::move(task));
     if (bar == std::string::npos) break;
     begin = bar + 1;
@@ -128,25 +160,42 @@ LabelFileFormat label_file_format_of(const std::filesystem::path& path) {
   return path.extension() == ".csv" ? LabelFileFormat::csv : LabelFileFormat::json_lines;
 }
 
-std::vector<PlanLabels> read_label_json_lines(std::istream& in, const std::string& source) {
+namespace {
+
+std::vector<PlanLabels> read_json_lines(std::istream& in, const std::string& source, const LabelRules& rules) {
   std::vector<PlanLabels> plans;
   std::set<std::string> seen;
   std::string text;
   std::size_t line = 0;
-  while (std::getline(in, text)) {
+  for (;;) {
+    const LineRead got = read_bounded_line(in, text, kMaxLabelLineBytes);
+    if (got == LineRead::end) break;
     ++line;
+    if (got == LineRead::too_long)
+      throw LabelFileError(source, line, "line longer than " + std::to_string(kMaxLabelLineBytes >> 20) + " MiB");
+    if (!text.empty() && text.back() == '\r') text.pop_back();
     if (is_blank(text)) continue;
+    const std::size_t deep = json_nesting_exceeds(text, kMaxLabelJsonDepth);
+    if (deep != std::string_view::npos)
+      throw LabelFileError(source, line, "JSON nested deeper than " + std::to_string(kMaxLabelJsonDepth) +
+                                             " levels (at column " + std::to_string(deep + 1) + ")");
     nlohmann::json j;
     try {
       j = nlohmann::json::parse(text);
     } catch (const nlohmann::json::parse_error& e) {
       throw LabelFileError(source, line, std::string("not JSON: ") + e.what());
     }
-    if (!j.is_object()) throw LabelFileError(source, line, "expected one JSON object per line");
+    if (!j.is_object())
+      throw LabelFileError(source, line, "expected one JSON object per line, found " + std::string(j.type_name()));
     const auto id = j.find("plan_id");
-    if (id == j.end() || !id->is_string()) throw LabelFileError(source, line, "missing string field 'plan_id'");
+    if (id == j.end()) throw LabelFileError(source, line, "missing field 'plan_id'");
+    if (!id->is_string())
+      throw LabelFileError(source, line, "field 'plan_id' must be a string, found " + std::string(id->type_name()));
+    if (id->get_ref<const std::string&>().empty()) throw LabelFileError(source, line, "field 'plan_id' is empty");
     const auto steps = j.find("labels");
-    if (steps == j.end() || !steps->is_array()) throw LabelFileError(source, line, "missing list field 'labels'");
+    if (steps == j.end()) throw LabelFileError(source, line, "missing field 'labels'");
+    if (!steps->is_array())
+      throw LabelFileError(source, line, "field 'labels' must be a list, found " + std::string(steps->type_name()));
     if (steps->empty()) throw LabelFileError(source, line, "'labels' is empty (entry 0, a_0, is required)");
     PlanLabels plan;
     plan.plan_id = id->get<std::string>();
@@ -154,20 +203,23 @@ std::vector<PlanLabels> read_label_json_lines(std::istream& in, const std::strin
     for (std::size_t i = 0; i < steps->size(); ++i) {
       const auto& entry = (*steps)[i];
       const std::string where = "labels[" + std::to_string(i) + "]";
-      if (!entry.is_object()) throw LabelFileError(source, line, where + " must be an object {current, next}");
+      if (!entry.is_object())
+        throw LabelFileError(source, line,
+                             where + " must be an object {current, next}, found " + std::string(entry.type_name()));
       const auto current = entry.find("current");
       const auto next = entry.find("next");
       if (current == entry.end() || next == entry.end())
         throw LabelFileError(source, line, where + " needs both 'current' and 'next'");
-      plan.labels.push_back({json_label(*current, source, line, where + ".current"),
-                             json_label(*next, source, line, where + ".next")});
+      plan.labels.push_back({json_label(*current, rules, i == 0, source, line, where + ".current"),
+                             json_label(*next, rules, false, source, line, where + ".next")});
     }
     plans.push_back(std::move(plan));
   }
+  if (in.bad()) throw LabelFileError(source, line, "read error");
   return plans;
 }
 
-std::vector<PlanLabels> read_label_csv(std::istream& in, const std::string& source) {
+std::vector<PlanLabels> read_csv(std::istream& in, const std::string& source, const LabelRules& rules) {
   std::vector<PlanLabels> plans;
   std::set<std::string> seen;
   std::vector<std::string> fields;
@@ -182,13 +234,10 @@ std::vector<PlanLabels> read_label_csv(std::istream& in, const std::string& sour
     if (fields.size() != 4)
       throw LabelFileError(source, record_line, "expected 4 fields, found " + std::to_string(fields.size()));
     std::size_t step = 0;
-    try {
-      std::size_t used = 0;
-      step = std::stoul(fields[1], &used);
-      if (used != fields[1].size()) throw std::invalid_argument("trailing text");
-    } catch (const std::exception&) {
-      throw LabelFileError(source, record_line, "step '" + fields[1] + "' is not a number");
-    }
+    const auto [end, error] = std::from_chars(fields[1].data(), fields[1].data() + fields[1].size(), step);
+    if (fields[1].empty() || error != std::errc() || end != fields[1].data() + fields[1].size())
+      throw LabelFileError(source, record_line, "step '" + fields[1] + "' is not a whole number >= 0");
+    if (fields[0].empty()) throw LabelFileError(source, record_line, "plan_id is empty");
     if (plans.empty() || plans.back().plan_id != fields[0]) {
       if (step != 0) throw LabelFileError(source, record_line, "a plan's first row must be step 0");
       check_unique(seen, fields[0], source, record_line);
@@ -197,23 +246,42 @@ std::vector<PlanLabels> read_label_csv(std::istream& in, const std::string& sour
       throw LabelFileError(source, record_line, "step " + fields[1] + " out of order (expected " +
                                                     std::to_string(plans.back().labels.size()) + ")");
     }
-    plans.back().labels.push_back({csv_label(fields[2], source, record_line), csv_label(fields[3], source, record_line)});
+    plans.back().labels.push_back({csv_label(fields[2], rules, step == 0, source, record_line, "current"),
+                                   csv_label(fields[3], rules, false, source, record_line, "next")});
   }
+  if (in.bad()) throw LabelFileError(source, line, "read error");
   return plans;
 }
 
-std::vector<PlanLabels> read_labels(std::istream& in, LabelFileFormat format, const std::string& source) {
-  return format == LabelFileFormat::csv ? read_label_csv(in, source) : read_label_json_lines(in, source);
+LabelRules rules_for(const std::set<std::string>* tasks) { return LabelRules{tasks}; }
+
+}  // namespace
+
+std::vector<PlanLabels> read_label_json_lines(std::istream& in, const std::string& source,
+                                              const std::set<std::string>* tasks) {
+  return read_json_lines(in, source, rules_for(tasks));
 }
 
-std::vector<PlanLabels> read_label_file(const std::filesystem::path& path, LabelFileFormat format) {
+std::vector<PlanLabels> read_label_csv(std::istream& in, const std::string& source, const std::set<std::string>* tasks) {
+  return read_csv(in, source, rules_for(tasks));
+}
+
+std::vector<PlanLabels> read_labels(std::istream& in, LabelFileFormat format, const std::string& source,
+                                    const std::set<std::string>* tasks) {
+  return format == LabelFileFormat::csv ? read_label_csv(in, source, tasks) : read_label_json_lines(in, source, tasks);
+}
+
+std::vector<PlanLabels> read_label_file(const std::filesystem::path& path, LabelFileFormat format,
+                                        const std::set<std::string>* tasks) {
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) throw LabelFileError(path.string(), 0, "is a folder, not a label file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw LabelFileError(path.string(), 0, "cannot open for reading");
-  return read_labels(in, format, path.string());
+  return read_labels(in, format, path.string(), tasks);
 }
 
-std::vector<PlanLabels> read_label_file(const std::filesystem::path& path) {
-  return read_label_file(path, label_file_format_of(path));
+std::vector<PlanLabels> read_label_file(const std::filesystem::path& path, const std::set<std::string>* tasks) {
+  return read_label_file(path, label_file_format_of(path), tasks);
 }
 
 std::string label_json_line(const PlanLabels& plan) {
@@ -253,14 +321,20 @@ void write_labels(std::ostream& out, const std::vector<PlanLabels>& plans, Label
 }
 
 void write_label_file(const std::filesystem::path& path, const std::vector<PlanLabels>& plans, LabelFileFormat format) {
-  std::filesystem::path temporary = path;
-  temporary += ".tmp";
+  check_output_folder(path);
+  remove_stale_temporaries(path);
+  const std::filesystem::path temporary = temporary_path_for(path);
   {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
     if (!out) throw LabelFileError(temporary.string(), 0, "cannot open for writing");
     write_labels(out, plans, format);
     out.flush();
-    if (!out) throw LabelFileError(temporary.string(), 0, "write failed");
+    if (!out) {
+      out.close();
+      std::error_code ignored;
+      std::filesystem::remove(temporary, ignored);
+      throw LabelFileError(temporary.string(), 0, "write failed");
+    }
   }
   std::filesystem::rename(temporary, path);
 }

@@ -13,9 +13,14 @@
 // joined by '|' and ∅ is an empty cell.  Fields are quoted as RFC 4180 says when they hold a
 // comma, a quote or a line break.
 //
-// Readers throw LabelFileError naming file:line.  A plan_id may appear only once per file.
+// Readers throw LabelFileError naming file:line and the field (its type when it is the wrong
+// one).  A plan_id may appear only once per file and is never empty; task names are never empty
+// and, when the caller passes the domain's tasks, must be among them ("START" is also allowed
+// in entry 0's current label).  Lines (CSV rows) are at most 16 MiB and JSON at most 64 levels
+// deep, so a hostile file cannot make the reader allocate or recurse without bound.
 #include <filesystem>
 #include <iosfwd>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -49,12 +54,18 @@ LabelFileFormat label_file_format_named(std::string_view name);
 // From the extension: .csv is CSV, anything else JSON Lines.
 LabelFileFormat label_file_format_of(const std::filesystem::path& path);
 
-// `source_name` names the stream in error messages (a file path, "<stdin>").
-std::vector<PlanLabels> read_label_json_lines(std::istream& in, const std::string& source_name);
-std::vector<PlanLabels> read_label_csv(std::istream& in, const std::string& source_name);
-std::vector<PlanLabels> read_labels(std::istream& in, LabelFileFormat format, const std::string& source_name);
-std::vector<PlanLabels> read_label_file(const std::filesystem::path& path, LabelFileFormat format);
-std::vector<PlanLabels> read_label_file(const std::filesystem::path& path);  // format from the extension
+// `source_name` names the stream in error messages (a file path, "<stdin>").  `tasks`, when
+// given, is the set of task names a label may use.
+std::vector<PlanLabels> read_label_json_lines(std::istream& in, const std::string& source_name,
+                                              const std::set<std::string>* tasks = nullptr);
+std::vector<PlanLabels> read_label_csv(std::istream& in, const std::string& source_name,
+                                       const std::set<std::string>* tasks = nullptr);
+std::vector<PlanLabels> read_labels(std::istream& in, LabelFileFormat format, const std::string& source_name,
+                                    const std::set<std::string>* tasks = nullptr);
+std::vector<PlanLabels> read_label_file(const std::filesystem::path& path, LabelFileFormat format,
+                                        const std::set<std::string>* tasks = nullptr);
+// Format from the extension.
+std::vector<PlanLabels> read_label_file(const std::filesystem::path& path, const std::set<std::string>* tasks = nullptr);
 
 // One compact JSON object per line, keys in the order plan_id, labels (current, next).
 std::string label_json_line(const PlanLabels& plan);
@@ -63,7 +74,8 @@ void write_label_csv_header(std::ostream& out);
 void write_label_csv_rows(std::ostream& out, const PlanLabels& plan);
 void write_label_csv(std::ostream& out, const std::vector<PlanLabels>& plans);
 void write_labels(std::ostream& out, const std::vector<PlanLabels>& plans, LabelFileFormat format);
-// Writes to `path` + ".tmp" and renames, so a failed export leaves no half file.
+// Writes to a temporary beside `path` and renames, so a failed export leaves no half file; the
+// folder must exist (formats/output_files.hpp).
 void write_label_file(const std::filesystem::path& path, const std::vector<PlanLabels>& plans, LabelFileFormat format);
 
 }  // namespace explica::formats
