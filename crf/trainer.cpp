@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <fmt/core.h>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 
@@ -56,6 +57,19 @@ void check_smooth(const TrainerOptions& options) {
         "for L1, or c1=0");
 }
 
+// Attribute values must be finite: one nan makes every objective nan.
+void check_values(const Dataset& data, std::span<const std::uint32_t> sequences) {
+  if (data.binary()) return;
+  for (const auto s : sequences) {
+    const auto first = data.item_begin[data.sequence_begin[s]], last = data.item_begin[data.sequence_begin[s + 1]];
+    for (auto k = first; k < last; ++k)
+      if (!std::isfinite(data.values[k]))
+        throw std::invalid_argument(fmt::format("sequence '{}': attribute '{}' has the value {}, which is not finite",
+                                                data.sequence_ids[s], data.attributes.name(data.attribute_ids[k]),
+                                                data.values[k]));
+  }
+}
+
 // The stopping options both optimisers share.
 template <class OptimiserOptions>
 OptimiserOptions stopping_options(const TrainerOptions& o) {
@@ -80,11 +94,48 @@ T parse_number(const std::string& name, const std::string& value) {
   T out{};
   const auto* end = value.data() + value.size();
   auto [ptr, ec] = std::from_chars(value.data(), end, out);
-  if (ec != std::errc() || ptr != end) throw std::invalid_argument("option " + name + ": not a number: '" + value + "'");
+  if (ec == std::errc::result_out_of_range && ptr == end)
+    throw std::invalid_argument("option " + name + ": '" + value + "' is out of range");
+  if (ec != std::errc() || ptr != end || value.empty())
+    throw std::invalid_argument("option " + name + ": not a number: '" + value + "'");
   return out;
 }
 
+bool parse_switch(const std::string& name, const std::string& value) {
+  if (value == "0") return false;
+  if (value == "1") return true;
+  throw std::invalid_argument("option " + name + ": 0 or 1 (got '" + value + "')");
+}
+
+[[noreturn]] void refuse(const std::string& name, const std::string& value, const std::string& allowed) {
+  throw std::invalid_argument("trainer option " + name + " = " + value + ": must be " + allowed);
+}
+
+void check_real(const std::string& name, double value, bool zero_allowed) {
+  if (!std::isfinite(value) || value < 0 || (!zero_allowed && value == 0))
+    refuse(name, fmt::format("{}", value), zero_allowed ? "a finite number >= 0" : "a finite number > 0");
+}
+
+void check_int(const std::string& name, long long value, long long low, long long high) {
+  if (value < low || value > high) refuse(name, std::to_string(value), fmt::format("between {} and {}", low, high));
+}
+
 }  // namespace
+
+void validate_trainer_options(const TrainerOptions& o) {
+  check_real("c1", o.c1, true);
+  check_real("c2", o.c2, true);
+  check_int("num_memories", o.memory, 1, kMaxTrainerMemory);
+  check_int("max_iterations", o.max_iterations, 0, std::numeric_limits<int>::max());
+  check_int("period", o.period, 1, kMaxTrainerPeriod);
+  check_real("delta", o.delta, true);
+  check_real("epsilon", o.epsilon, false);
+  check_int("max_linesearch", o.max_line_search, 1, kMaxTrainerLineSearch);
+  if (!std::isfinite(o.cg_tolerance) || !(o.cg_tolerance > 0) || !(o.cg_tolerance < 1))
+    refuse("cg_tolerance", fmt::format("{}", o.cg_tolerance), "a number between 0 and 1 (both excluded)");
+  check_int("threads", o.threads, 0, kMaxTrainerThreads);  // 0 runs as 1
+  check_smooth(o);
+}
 
 std::vector<formats::KeyValue> TrainingReport::key_values(const TrainerOptions& o) const {
   std::vector<formats::KeyValue> out{{"algorithm", algorithm},
@@ -117,7 +168,8 @@ std::vector<formats::KeyValue> TrainingReport::key_values(const TrainerOptions& 
 Model train(const Dataset& data, std::span<const std::uint32_t> sequences, const TrainerOptions& options,
             const Model* initial, TrainingReport* report) {
   if (data.labels.size() == 0) throw std::invalid_argument("cannot train a CRF without labeled items");
-  check_smooth(options);
+  validate_trainer_options(options);
+  check_values(data, sequences);
   FeatureIndex index = build_feature_index(data, sequences, options.features);
   std::vector<double> w = initial_weights(data, index, initial);
   std::vector<std::uint32_t> disabled = disabled_features(data, sequences, index, options.features);
@@ -170,6 +222,14 @@ Model train(const Dataset& data, std::span<const std::uint32_t> sequences, const
     local.algorithm = options.c1 > 0 ? "owlqn" : "lbfgs";
     record_outcome(r, local);
   }
+  // A non-finite objective or weight (attribute values so large that the scores overflow) must
+  // not become a model file that tags everything alike.
+  bool finite = std::isfinite(local.objective);
+  for (const double x : w) finite = finite && std::isfinite(x);
+  if (!finite)
+    throw TrainingError(fmt::format("training diverged: the objective is {} after {} iterations (stopped by {}); "
+                                    "no model is made.  Look for huge attribute values in the data",
+                                    local.objective, local.iterations, local.stop_reason));
   Model model(data.attributes, data.labels, std::move(index), std::move(w));
   local.active_features = model.active_features();
   if (report) *report = local;
@@ -186,9 +246,9 @@ void set_trainer_option(TrainerOptions& options, const std::string& name, const 
   else if (name == "delta") o.delta = parse_number<double>(name, value);
   else if (name == "epsilon") o.epsilon = parse_number<double>(name, value);
   else if (name == "max_linesearch") o.max_line_search = parse_number<int>(name, value);
-  else if (name == "feature.possible_states") o.features.all_state_pairs = parse_number<int>(name, value) != 0;
-  else if (name == "feature.possible_transitions") o.features.all_transitions = parse_number<int>(name, value) != 0;
-  else if (name == "feature.start_end") o.features.start_end_transitions = parse_number<int>(name, value) != 0;
+  else if (name == "feature.possible_states") o.features.all_state_pairs = parse_switch(name, value);
+  else if (name == "feature.possible_transitions") o.features.all_transitions = parse_switch(name, value);
+  else if (name == "feature.start_end") o.features.start_end_transitions = parse_switch(name, value);
   else if (name == "cg_tolerance") o.cg_tolerance = parse_number<double>(name, value);
   else if (name == "preconditioner") {
     if (value == "cholmod") o.preconditioner = true;
@@ -204,11 +264,7 @@ void set_trainer_option(TrainerOptions& options, const std::string& name, const 
                                 "feature.possible_states feature.possible_transitions feature.start_end algorithm "
                                 "cg_tolerance preconditioner)");
   }
-  if (o.c1 < 0 || o.c2 < 0) throw std::invalid_argument("c1 and c2 must be >= 0");
-  if (o.memory < 1 || o.period < 1 || o.max_line_search < 1 || o.max_iterations < 0 || !(o.cg_tolerance > 0) ||
-      !(o.cg_tolerance < 1))
-    throw std::invalid_argument("option " + name + ": out of range");
-  check_smooth(o);
+  validate_trainer_options(o);
   options = std::move(o);
 }
 

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <functional>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -73,6 +74,27 @@ struct TrainingReport {
   std::vector<formats::KeyValue> key_values(const TrainerOptions& options) const;
 };
 
+// Upper bounds of the integer options: memory and period size vectors, the rest loops.
+inline constexpr int kMaxTrainerMemory = 1024;
+inline constexpr int kMaxTrainerPeriod = 1'000'000;
+inline constexpr int kMaxTrainerLineSearch = 10'000;
+inline constexpr unsigned kMaxTrainerThreads = 1024;
+
+// Training went wrong in a way the options and data did not show beforehand (the objective
+// became nan or infinite); no model is made.
+class TrainingError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Throws std::invalid_argument "trainer option NAME = VALUE: must be ..." for the first option
+// out of range: c1, c2, delta finite >= 0; epsilon finite > 0; num_memories 1..1024;
+// max_iterations >= 0; period 1..10^6; max_linesearch 1..10^4; cg_tolerance in (0, 1);
+// threads 0..1024 (0 runs as 1); newton with c1 > 0.
+void validate_trainer_options(const TrainerOptions& options);
+
+// Validates the options (validate_trainer_options) and the data's attribute values (finite)
+// before training; throws TrainingError instead of returning a model with non-finite weights.
 Model train(const Dataset& data, std::span<const std::uint32_t> sequences, const TrainerOptions& options,
             const Model* initial = nullptr, TrainingReport* report = nullptr);
 
