@@ -183,8 +183,9 @@ void RecordFileReader::read_footer_frame() {
   if (footer_.payload_bytes != payload_bytes_) fail_at(at, "end marker's payload size disagrees with the records");
   if (footer_.content_hash != content_hasher_.hex_digest()) fail_at(at, "content hash mismatch");
   if (footer_.file_hash != file_hash)
-    fail_at(at, "file hash mismatch: a byte before the end marker was altered that neither zstd nor the record "
-                "checksums cover (such as an unused frame header bit)");
+    fail_at(at, "file hash mismatch: a byte in file bytes 0 to " + std::to_string(at) +
+                    " (before the end marker) was altered that neither zstd nor the record checksums detect; "
+                    "every record decoded, but the file is not as written");
   input_pos_ += 8 + std::size_t{size};
   if (ensure_input(1)) fail_at(at + 8 + size, "data after the end marker");
 }
@@ -219,6 +220,10 @@ bool RecordFileReader::decode_next_frame() {
   ++frame_index_;
   if (magic != kZstdFrameMagic) fail_frame("expected a compressed frame or the end marker, found " + hex32(magic));
 
+  // zstd ignores the frame header descriptor's unused bit (bit 4); our writer never sets it,
+  // so a set bit is damage that zstd would let through to the file hash, which cannot say where.
+  if (ensure_input(5) && (static_cast<unsigned char>(input_[input_pos_ + 4]) & 0x10) != 0)
+    fail_frame("corrupt compressed frame header (its unused bit is set)");
   ZSTD_DCtx_reset(dctx_, ZSTD_reset_session_only);
   std::size_t produced = 0;
   std::size_t capacity = 0;
