@@ -1,6 +1,8 @@
 // CRFsuite's text format: labels, attributes with and without values, escaping, blank lines.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include "crf/crfsuite_text.hpp"
@@ -51,6 +53,55 @@ TEST(CrfsuiteText, BadValueNamesTheLine) {
   } catch (const DataFormatError& e) {
     EXPECT_NE(std::string(e.what()).find("test:3"), std::string::npos) << e.what();
   }
+}
+
+std::string error_of(const std::string& text, CrfsuiteTextRules rules = {}) {
+  try {
+    std::istringstream in(text);
+    read_crfsuite_text(in, "data.txt", [](const std::vector<TextItem>&) {}, rules);
+  } catch (const DataFormatError& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
+TEST(CrfsuiteText, WhitespaceOnlyLinesAreRefusedWithTheLine) {
+  EXPECT_EQ(error_of("A\tx\n\t\t\nB\ty\n"),
+            "data.txt:2: the line holds only spaces or tabs (a line between sequences must be empty; an item line "
+            "starts with its label)");
+  EXPECT_EQ(error_of("A\tx\n \nB\ty\n").rfind("data.txt:2: the line holds only spaces or tabs", 0), 0u);
+  EXPECT_EQ(error_of("A\tx\n\t\r\n").rfind("data.txt:2: ", 0), 0u);
+}
+
+TEST(CrfsuiteText, BadAttributesAreRefusedWithTheLine) {
+  EXPECT_EQ(error_of("A\t:2\n"), "data.txt:1: attribute field ':2' has an empty name");
+  EXPECT_EQ(error_of("A\tx:nan\n"), "data.txt:1: attribute 'x' has the value 'nan': values must be finite numbers");
+  EXPECT_EQ(error_of("A\tx:inf\n"), "data.txt:1: attribute 'x' has the value 'inf': values must be finite numbers");
+  EXPECT_EQ(error_of("A\tx:-infinity\n").rfind("data.txt:1: attribute 'x' has the value", 0), 0u);
+  EXPECT_EQ(error_of("A\tx:1e999\n").rfind("data.txt:1: attribute 'x' has a value that is not a number", 0), 0u);
+  EXPECT_EQ(error_of("A\tx:\n"), "data.txt:1: attribute 'x' has a value that is not a number: ''");
+  EXPECT_EQ(error_of("A\tx:1.5abc\n"), "data.txt:1: attribute 'x' has a value that is not a number: '1.5abc'");
+}
+
+TEST(CrfsuiteText, TrainingNeedsLabelsAndSequences) {
+  const CrfsuiteTextRules training{.labels_required = true};
+  EXPECT_EQ(error_of("A\tx\n\ty\n", training),
+            "data.txt:2: the item has an empty label (training data needs a label before the first tab)");
+  EXPECT_EQ(error_of("A\tx\n\ty\n"), "accepted");  // tagging: the label column may be empty
+  const auto path = std::filesystem::temp_directory_path() / ("explica_empty_" + std::to_string(::getpid()) + ".txt");
+  { std::ofstream out(path); out << "\n\n"; }
+  DatasetBuilder builder;
+  try {
+    add_crfsuite_file(builder, path);
+    FAIL() << "a file without sequences was accepted for training";
+  } catch (const DataFormatError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(path.string() + ": holds no sequences", 0), 0u) << e.what();
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(CrfsuiteText, OverlongLinesAreRefused) {
+  EXPECT_EQ(error_of("A\tx\nB\t" + std::string(5u << 20, 'y') + "\n"), "data.txt:2: line longer than 4 MiB");
 }
 
 }  // namespace

@@ -66,6 +66,30 @@ TEST(ModelFile, EveryFlippedByteIsRejected) {
   fs::remove(bad);
 }
 
+TEST(ModelFile, CutModelSaysWhereTheFileEnds) {
+  const Dataset data = testing::random_dataset(45, 3, 3, 4, 2, false);
+  const fs::path path = temp_path("cut.model");
+  save_model(path, testing::random_model(data, 46));
+  std::ifstream in(path, std::ios::binary);
+  const std::string original((std::istreambuf_iterator<char>(in)), {});
+  in.close();
+  const fs::path bad = temp_path("cut_copy.model");
+  // Somewhere inside the model's one compressed frame (after the header, before the end marker).
+  const std::size_t length = original.size() - 120;
+  std::ofstream(bad, std::ios::binary) << original.substr(0, length);
+  try {
+    load_model(bad);
+    FAIL() << "a cut model loaded";
+  } catch (const formats::RecordFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("file ends at byte " + std::to_string(length) + " inside frame 0"),
+              std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("records >= 0 lost"), std::string::npos) << e.what();
+  }
+  fs::remove(path);
+  fs::remove(bad);
+}
+
 TEST(ModelFile, InconsistentRecordsAreRejected) {
   const Dataset data = testing::random_dataset(45, 3, 3, 4, 3, false);
   const CrfModel good = to_record(testing::random_model(data, 46));

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <limits>
 
 #include "crf/trainer.hpp"
 #include "crf_test_support.hpp"
@@ -116,6 +117,68 @@ TEST(TrainerOptions, CrfsuiteNamesAreAcceptedAndTyposRejected) {
   EXPECT_THROW(set_trainer_option(o, "c3", "1"), std::invalid_argument);
   EXPECT_THROW(set_trainer_option(o, "c2", "one"), std::invalid_argument);
   EXPECT_THROW(set_trainer_option(o, "c2", "-1"), std::invalid_argument);
+}
+
+std::string option_error(const std::string& name, const std::string& value) {
+  TrainerOptions o;
+  const TrainerOptions before = o;
+  try {
+    set_trainer_option(o, name, value);
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(o.c2, before.c2);  // left as it was
+    return e.what();
+  }
+  return "accepted";
+}
+
+TEST(TrainerOptions, NonFiniteAndOutOfRangeValuesAreRefusedByName) {
+  EXPECT_EQ(option_error("c2", "nan"), "trainer option c2 = nan: must be a finite number >= 0");
+  EXPECT_EQ(option_error("c2", "inf"), "trainer option c2 = inf: must be a finite number >= 0");
+  EXPECT_EQ(option_error("c1", "-0.5"), "trainer option c1 = -0.5: must be a finite number >= 0");
+  EXPECT_EQ(option_error("epsilon", "0"), "trainer option epsilon = 0: must be a finite number > 0");
+  EXPECT_EQ(option_error("epsilon", "nan"), "trainer option epsilon = nan: must be a finite number > 0");
+  EXPECT_EQ(option_error("delta", "-1e-5"), "trainer option delta = -1e-05: must be a finite number >= 0");
+  EXPECT_EQ(option_error("max_iterations", "-1"), "trainer option max_iterations = -1: must be between 0 and 2147483647");
+  EXPECT_EQ(option_error("max_iterations", "99999999999"), "option max_iterations: '99999999999' is out of range");
+  EXPECT_EQ(option_error("num_memories", "0"), "trainer option num_memories = 0: must be between 1 and 1024");
+  EXPECT_EQ(option_error("num_memories", "100000000"), "trainer option num_memories = 100000000: must be between 1 and 1024");
+  EXPECT_EQ(option_error("period", "0"), "trainer option period = 0: must be between 1 and 1000000");
+  EXPECT_EQ(option_error("max_linesearch", "0"), "trainer option max_linesearch = 0: must be between 1 and 10000");
+  EXPECT_EQ(option_error("cg_tolerance", "nan"),
+            "trainer option cg_tolerance = nan: must be a number between 0 and 1 (both excluded)");
+  EXPECT_EQ(option_error("feature.start_end", "2"), "option feature.start_end: 0 or 1 (got '2')");
+  EXPECT_EQ(option_error("c2", ""), "option c2: not a number: ''");
+  EXPECT_EQ(option_error("c2", "0"), "accepted");
+  EXPECT_EQ(option_error("max_iterations", "0"), "accepted");
+}
+
+TEST(Train, RefusesBadOptionsSetDirectlyBeforeTraining) {
+  const Dataset data = learnable_dataset(3, 20);
+  TrainerOptions o;
+  o.c2 = std::numeric_limits<double>::quiet_NaN();
+  try {
+    train(data, all_sequences(data), o);
+    FAIL() << "trained with c2 = nan";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "trainer option c2 = nan: must be a finite number >= 0");
+  }
+  o = TrainerOptions{};
+  o.epsilon = -1;
+  EXPECT_THROW(train(data, all_sequences(data), o), std::invalid_argument);
+}
+
+TEST(Train, RefusesNonFiniteAttributeValues) {
+  DatasetBuilder builder;
+  std::vector<NamedAttribute> item{{"bias", 1.0}, {"w", std::numeric_limits<double>::infinity()}};
+  builder.add_item(item, "A");
+  builder.end_sequence("s0");
+  const Dataset data = builder.finish();
+  try {
+    train(data, all_sequences(data), TrainerOptions{});
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "sequence 's0': attribute 'w' has the value inf, which is not finite");
+  }
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "formats/label_files.hpp"
@@ -80,9 +81,9 @@ std::string error_of(const std::string& text, LabelFileFormat format) {
 TEST(LabelFileErrors, NameFileAndLine) {
   const auto jsonl = LabelFileFormat::json_lines;
   EXPECT_EQ(error_of("{\"plan_id\":\"a\",\"labels\":[{\"current\":[],\"next\":[]}]}\n{oops\n", jsonl).rfind("labels.txt:2: not JSON", 0), 0u);
-  EXPECT_EQ(error_of("\n{\"labels\":[]}\n", jsonl), "labels.txt:2: missing string field 'plan_id'");
+  EXPECT_EQ(error_of("\n{\"labels\":[]}\n", jsonl), "labels.txt:2: missing field 'plan_id'");
   EXPECT_EQ(error_of("{\"plan_id\":\"a\",\"labels\":[{\"current\":[1],\"next\":[]}]}\n", jsonl),
-            "labels.txt:1: labels[0].current holds a non-string task");
+            "labels.txt:1: labels[0].current[0] must be a task name (a string), found number");
   EXPECT_EQ(error_of("{\"plan_id\":\"a\",\"labels\":[{\"current\":[]}]}\n", jsonl),
             "labels.txt:1: labels[0] needs both 'current' and 'next'");
   EXPECT_EQ(error_of("{\"plan_id\":\"a\",\"labels\":[{\"current\":[],\"next\":[]}]}\n"
@@ -93,11 +94,74 @@ TEST(LabelFileErrors, NameFileAndLine) {
   EXPECT_EQ(error_of("plan_id,step,current,next\np,0,START,C\np,2,C,\n", csv),
             "labels.txt:3: step 2 out of order (expected 1)");
   EXPECT_EQ(error_of("plan_id,step,current,next\np,1,START,C\n", csv), "labels.txt:2: a plan's first row must be step 0");
-  EXPECT_EQ(error_of("plan_id,step,current,next\np,x,START,C\n", csv), "labels.txt:2: step 'x' is not a number");
+  EXPECT_EQ(error_of("plan_id,step,current,next\np,x,START,C\n", csv), "labels.txt:2: step 'x' is not a whole number >= 0");
   EXPECT_EQ(error_of("plan_id,step,current,next\np,0,START\n", csv), "labels.txt:2: expected 4 fields, found 3");
-  EXPECT_EQ(error_of("plan_id,step,current,next\np,0,C||S,\n", csv), "labels.txt:2: empty task name in label 'C||S'");
+  EXPECT_EQ(error_of("plan_id,step,current,next\np,0,C||S,\n", csv), "labels.txt:2: empty task name in current label 'C||S'");
   EXPECT_EQ(error_of("plan_id,step,current,next\n\"multi\nline\",0,START,\np,0,\"x\n", csv),
             "labels.txt:4: unterminated quoted field");
+}
+
+TEST(LabelFileErrors, WrongTypesAreNamed) {
+  const auto jsonl = LabelFileFormat::json_lines;
+  EXPECT_EQ(error_of("{\"plan_id\":5,\"labels\":[]}\n", jsonl), "labels.txt:1: field 'plan_id' must be a string, found number");
+  EXPECT_EQ(error_of("{\"plan_id\":\"\",\"labels\":[]}\n", jsonl), "labels.txt:1: field 'plan_id' is empty");
+  EXPECT_EQ(error_of("{\"plan_id\":\"a\",\"labels\":{}}\n", jsonl), "labels.txt:1: field 'labels' must be a list, found object");
+  EXPECT_EQ(error_of("{\"plan_id\":\"a\",\"labels\":[{\"current\":\"C\",\"next\":[]}]}\n", jsonl),
+            "labels.txt:1: labels[0].current must be a list of task names, found string");
+  EXPECT_EQ(error_of("{\"plan_id\":\"a\",\"labels\":[7]}\n", jsonl),
+            "labels.txt:1: labels[0] must be an object {current, next}, found number");
+  EXPECT_EQ(error_of("[1,2]\n", jsonl), "labels.txt:1: expected one JSON object per line, found array");
+  EXPECT_EQ(error_of("{\"plan_id\":\"a\",\"labels\":[{\"current\":[\"\"],\"next\":[]}]}\n", jsonl),
+            "labels.txt:1: labels[0].current[0] holds an empty task name");
+  const auto csv = LabelFileFormat::csv;
+  EXPECT_EQ(error_of("plan_id,step,current,next\np,-1,START,C\n", csv), "labels.txt:2: step '-1' is not a whole number >= 0");
+  EXPECT_EQ(error_of("plan_id,step,current,next\n,0,START,C\n", csv), "labels.txt:2: plan_id is empty");
+}
+
+TEST(LabelFileErrors, DeepNestingIsRefusedBeforeParsing) {
+  // 100,000 levels: nlohmann would build (and later destroy) all of them; the reader refuses at
+  // level 65 and names the line and column.
+  std::string line = "{\"plan_id\":\"a\",\"labels\":" + std::string(100000, '[') + std::string(100000, ']') + "}";
+  const std::string what = error_of("\n" + line + "\n", LabelFileFormat::json_lines);
+  EXPECT_EQ(what, "labels.txt:2: JSON nested deeper than 64 levels (at column 88)");
+  // Brackets inside strings do not count.
+  std::istringstream fine("{\"plan_id\":\"" + std::string(1000, '[') + "\",\"labels\":[{\"current\":[],\"next\":[]}]}\n");
+  EXPECT_EQ(read_label_json_lines(fine, "x").size(), 1u);
+}
+
+TEST(LabelFileErrors, OverlongLinesAreRefused) {
+  const std::string huge(17u << 20, 'x');
+  EXPECT_EQ(error_of("\n" + huge + "\n", LabelFileFormat::json_lines), "labels.txt:2: line longer than 16 MiB");
+  EXPECT_EQ(error_of("plan_id,step,current,next\n" + huge + "\n", LabelFileFormat::csv),
+            "labels.txt:2: row longer than 16 MiB");
+}
+
+TEST(LabelFileErrors, TasksOutsideTheDomainAreRefused) {
+  const std::set<std::string> tasks{"C", "S"};
+  std::istringstream good("{\"plan_id\":\"a\",\"labels\":[{\"current\":[\"START\"],\"next\":[\"C\"]},"
+                          "{\"current\":[\"C\"],\"next\":[\"S\"]}]}\n");
+  EXPECT_EQ(read_label_json_lines(good, "x", &tasks).size(), 1u);
+  try {
+    std::istringstream bad("{\"plan_id\":\"a\",\"labels\":[{\"current\":[\"START\"],\"next\":[\"Q\"]}]}\n");
+    read_label_json_lines(bad, "x.jsonl", &tasks);
+    FAIL();
+  } catch (const LabelFileError& e) {
+    EXPECT_EQ(std::string(e.what()), "x.jsonl:1: labels[0].next[0]: task 'Q' is not one of the domain's tasks (C, S)");
+  }
+  std::istringstream csv("plan_id,step,current,next\np,0,START,C\np,1,START,S\n");
+  EXPECT_THROW(read_label_csv(csv, "x.csv", &tasks), LabelFileError);  // START only for a_0
+}
+
+TEST(LabelFiles, WriterRefusesAMissingFolder) {
+  const auto missing = std::filesystem::temp_directory_path() / ("explica_no_folder_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(missing);
+  try {
+    write_label_file(missing / "labels.jsonl", sample_plans(), LabelFileFormat::json_lines);
+    FAIL();
+  } catch (const std::exception& e) {
+    EXPECT_EQ(std::string(e.what()), (missing / "labels.jsonl").string() + ": folder " + missing.string() + " does not exist");
+  }
+  EXPECT_FALSE(std::filesystem::exists(missing));
 }
 
 TEST(LabelFiles, FileRoundTripPicksTheFormatFromTheExtension) {
