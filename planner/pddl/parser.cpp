@@ -1,5 +1,18 @@
 // PDDL domain and problem parser over located s-expressions.  Unsupported constructs are named
 // in the error ("'forall' is not supported ..."), never silently skipped.
+//
+// Recursion: condition(), effect() and goal() recurse once per level of the s-expression, which
+// the reader bounds (kMaxPddlNesting in sexpr.hpp), so no input can overflow the stack here.
+//
+// Repeated declarations, decided as Fast Downward does where the meaning is plain:
+//   predicate, type, constant, function, action, object declared again identically
+//       -> a warning with file:line:column (d.warnings / p.warnings), the repeat is ignored;
+//   the same name declared again differently (other parameter types, parent type, type, arity,
+//   action body) -> an error naming both places.
+// "Identically" is: predicates the same parameter types (variable names do not matter), types
+// the same parent, constants and objects the same type, functions the same arity, actions the
+// same text up to case, spacing and comments.  An object that repeats a domain constant stays
+// silent and takes the object's type, as before (IPC problems often list constants again).
 #include <algorithm>
 #include <charconv>
 #include <set>
@@ -26,6 +39,13 @@ bool Domain::is_subtype(const std::string& type, const std::string& ancestor) co
   return false;
 }
 
+static bool same_tree(const SExpr& a, const SExpr& b) {
+  if (a.is_list != b.is_list || a.atom != b.atom || a.items.size() != b.items.size()) return false;
+  for (std::size_t k = 0; k < a.items.size(); ++k)
+    if (!same_tree(a.items[k], b.items[k])) return false;  // bounded: kMaxPddlNesting
+  return true;
+}
+
 std::string format_atom(const std::string& name, const std::vector<std::string>& args) {
   std::string s = "(" + name;
   for (const auto& a : args) s += " " + a;
@@ -33,6 +53,16 @@ std::string format_atom(const std::string& name, const std::vector<std::string>&
 }
 
 namespace {
+
+// Largest action cost or cost function value: costs are summed over plans and relaxed plans in
+// int64, so a bound far below its range (Fast Downward's int) keeps every sum exact.
+constexpr std::int64_t kMaxCost = 2147483647;
+
+// Grounding matches an action's preconditions one recursion level per positive literal and per
+// parameter, and orders the literals in time quadratic in their number: these bounds keep both
+// small.  Real actions have fewer than 20 parameters and a few dozen precondition literals.
+constexpr std::size_t kMaxActionParameters = 256;
+constexpr std::size_t kMaxPreconditionLiterals = 4096;
 
 const std::set<std::string, std::less<>> kSupportedRequirements = {
     ":strips", ":typing", ":negative-preconditions", ":equality", ":action-costs"};
@@ -52,6 +82,14 @@ class ParserBase {
   void warn(std::vector<std::string>& out, const SExpr& e, const std::string& message) const {
     out.push_back(at(e).str() + ": warning: " + message);
   }
+  // A name declared again: `first` is where it was declared before.
+  void warn_repeat(std::vector<std::string>& out, const SExpr& e, const std::string& what, const SourceLocation& first) const {
+    warn(out, e, what + " declared again, identically (first at " + first.str() + "); the repeat is ignored");
+  }
+  [[noreturn]] void fail_conflict(const SExpr& e, const std::string& what, const std::string& difference,
+                                  const SourceLocation& first) const {
+    fail(e, what + " declared again " + difference + " (first declared at " + first.str() + ")");
+  }
 
   const SExpr& expect_list(const SExpr& e, const std::string& what) const {
     if (!e.is_list) fail(e, "expected " + what + ", found '" + e.atom + "'");
@@ -69,8 +107,10 @@ class ParserBase {
   }
 
   // `a b - t c` -> [(a,t),(b,t),(c,object)].  `on_type` resolves (and checks) each type name.
+  // `where`, when given, receives the s-expression of each name (for duplicate messages).
   template <class ResolveType>
-  std::vector<TypedName> typed_list(const SExpr& list, std::size_t first, bool variables, ResolveType&& on_type) const {
+  std::vector<TypedName> typed_list(const SExpr& list, std::size_t first, bool variables, ResolveType&& on_type,
+                                    std::vector<const SExpr*>* where = nullptr) const {
     std::vector<TypedName> out;
     std::size_t pending_from = 0;
     for (std::size_t i = first; i < list.items.size(); ++i) {
@@ -94,6 +134,7 @@ class ParserBase {
       if (!variables && (item.atom[0] == '?' || item.atom[0] == ':'))
         fail(item, "expected a name, found '" + item.atom + "'");
       out.push_back({item.atom, "object"});
+      if (where) where->push_back(&item);
     }
     return out;
   }
@@ -128,6 +169,7 @@ class DomainParser : ParserBase {
         unsupported(section, key, "domains");
       else fail(section, "unknown domain section '" + std::string(key) + "'");
     }
+    check_type_cycles();
     return std::move(d_);
   }
 
@@ -147,13 +189,40 @@ class DomainParser : ParserBase {
 
   void parse_types(const SExpr& s) {
     d_.has_types_section = true;
-    auto types = typed_list(s, 1, false, [&](const SExpr& t) {
-      if (!d_.type_parent.count(t.atom)) d_.type_parent[t.atom] = "object";
-      return t.atom;
-    });
-    for (const auto& t : types) {
+    std::vector<const SExpr*> where;
+    auto types = typed_list(
+        s, 1, false,
+        [&](const SExpr& t) {
+          if (!d_.type_parent.count(t.atom)) d_.type_parent[t.atom] = "object";
+          return t.atom;
+        },
+        &where);
+    for (std::size_t k = 0; k < types.size(); ++k) {
+      const auto& t = types[k];
       if (t.name == "object") continue;
+      // A type named only as a parent ("- vehicle") is not declared yet; its own entry may follow.
+      if (auto it = declared_types_.find(t.name); it != declared_types_.end()) {
+        if (d_.type_parent[t.name] == t.type) {
+          warn_repeat(d_.warnings, *where[k], "type '" + t.name + "'", it->second);
+          continue;
+        }
+        fail_conflict(*where[k], "type '" + t.name + "'",
+                      "with parent '" + t.type + "' (was '" + d_.type_parent[t.name] + "')", it->second);
+      }
+      declared_types_.emplace(t.name, at(*where[k]));
       d_.type_parent[t.name] = t.type;
+    }
+  }
+
+  // `a - b  b - a` would leave every subtype test to its guard; name it instead.
+  void check_type_cycles() const {
+    for (const auto& [name, location] : declared_types_) {
+      std::string t = name;
+      for (std::size_t steps = 0; !t.empty(); ++steps) {
+        if (steps > d_.type_parent.size())
+          throw PddlError(location, "type '" + name + "' is its own ancestor (the :types hierarchy has a cycle)");
+        t = d_.type_parent.at(t);
+      }
     }
   }
 
@@ -167,8 +236,22 @@ class DomainParser : ParserBase {
   }
 
   void parse_constants(const SExpr& s) {
-    auto cs = typed_list(s, 1, false, [&](const SExpr& t) { return resolve_type(t); });
-    d_.constants.insert(d_.constants.end(), cs.begin(), cs.end());
+    std::vector<const SExpr*> where;
+    auto cs = typed_list(s, 1, false, [&](const SExpr& t) { return resolve_type(t); }, &where);
+    for (std::size_t k = 0; k < cs.size(); ++k) {
+      if (auto it = constant_where_.find(cs[k].name); it != constant_where_.end()) {
+        auto existing = std::find_if(d_.constants.begin(), d_.constants.end(),
+                                     [&](const TypedName& c) { return c.name == cs[k].name; });
+        if (existing->type == cs[k].type) {
+          warn_repeat(d_.warnings, *where[k], "constant '" + cs[k].name + "'", it->second);
+          continue;
+        }
+        fail_conflict(*where[k], "constant '" + cs[k].name + "'",
+                      "with type '" + cs[k].type + "' (was '" + existing->type + "')", it->second);
+      }
+      constant_where_.emplace(cs[k].name, at(*where[k]));
+      d_.constants.push_back(cs[k]);
+    }
   }
 
   void parse_predicates(const SExpr& s) {
@@ -177,11 +260,26 @@ class DomainParser : ParserBase {
       if (p.items.empty()) fail(p, "empty predicate declaration");
       PredicateSignature sig;
       sig.name = expect_name(p.items[0], "a predicate name");
-      if (d_.find_predicate(sig.name)) fail(p, "predicate '" + sig.name + "' declared twice");
       for (auto& v : typed_list(p, 1, true, [&](const SExpr& t) { return resolve_type(t); }))
         sig.parameter_types.push_back(v.type);
+      if (const PredicateSignature* earlier = d_.find_predicate(sig.name)) {
+        const SourceLocation& first = predicate_where_.at(sig.name);
+        if (earlier->parameter_types == sig.parameter_types) {
+          warn_repeat(d_.warnings, p, "predicate '" + sig.name + "'", first);
+          continue;
+        }
+        fail_conflict(p, "predicate '" + sig.name + "'",
+                      "with parameters " + signature_text(sig) + " (was " + signature_text(*earlier) + ")", first);
+      }
+      predicate_where_.emplace(sig.name, at(p));
       d_.predicates.push_back(std::move(sig));
     }
+  }
+
+  static std::string signature_text(const PredicateSignature& sig) {
+    std::string text = "(";
+    for (std::size_t k = 0; k < sig.parameter_types.size(); ++k) text += (k ? " " : "") + sig.parameter_types[k];
+    return text + ")";
   }
 
   void parse_functions(const SExpr& s) {
@@ -197,7 +295,18 @@ class DomainParser : ParserBase {
       if (f.items.empty()) fail(f, "empty function declaration");
       std::string name = expect_name(f.items[0], "a function name");
       auto params = typed_list(f, 1, true, [&](const SExpr& t) { return resolve_type(t); });
-      d_.function_arity[name] = static_cast<int>(params.size());
+      const int arity = static_cast<int>(params.size());
+      if (auto it = d_.function_arity.find(name); it != d_.function_arity.end()) {
+        const SourceLocation& first = function_where_.at(name);
+        if (it->second == arity) {
+          warn_repeat(d_.warnings, f, "function '" + name + "'", first);
+          continue;
+        }
+        fail_conflict(f, "function '" + name + "'",
+                      "with arity " + std::to_string(arity) + " (was " + std::to_string(it->second) + ")", first);
+      }
+      function_where_.emplace(name, at(f));
+      d_.function_arity[name] = arity;
     }
   }
 
@@ -314,8 +423,8 @@ class DomainParser : ParserBase {
       s.resize(dot);
     std::int64_t n = 0;
     auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), n);
-    if (ec != std::errc() || p != s.data() + s.size() || n < 0)
-      fail(v, "expected a non-negative integer action cost, found '" + v.atom + "'");
+    if (ec != std::errc() || p != s.data() + s.size() || n < 0 || n > kMaxCost)
+      fail(v, "expected a non-negative integer action cost up to " + std::to_string(kMaxCost) + ", found '" + v.atom + "'");
     return n;
   }
 
@@ -324,8 +433,14 @@ class DomainParser : ParserBase {
     a.where = at(s);
     if (s.items.size() < 2) fail(s, "expected an action name after :action");
     a.name = expect_name(s.items[1], "an action name");
-    for (const auto& other : d_.actions)
-      if (other.name == a.name) fail(s.items[1], "action '" + a.name + "' defined twice");
+    if (auto it = action_tree_.find(a.name); it != action_tree_.end()) {
+      if (same_tree(*it->second, s)) {
+        warn_repeat(d_.warnings, s.items[1], "action '" + a.name + "'", at(*it->second));
+        return;
+      }
+      fail_conflict(s.items[1], "action '" + a.name + "'", "with a different definition", at(*it->second));
+    }
+    action_tree_.emplace(a.name, &s);
     for (std::size_t i = 2; i < s.items.size(); ++i) {
       const SExpr& key = s.items[i];
       if (key.is_list) fail(key, "expected :parameters, :precondition or :effect");
@@ -333,9 +448,21 @@ class DomainParser : ParserBase {
       const SExpr& value = s.items[++i];
       if (key.atom == ":parameters") {
         expect_list(value, "a parameter list");
-        a.parameters = typed_list(value, 0, true, [&](const SExpr& t) { return resolve_type(t); });
+        std::vector<const SExpr*> where;
+        a.parameters = typed_list(value, 0, true, [&](const SExpr& t) { return resolve_type(t); }, &where);
+        for (std::size_t k = 0; k < a.parameters.size(); ++k)
+          for (std::size_t j = 0; j < k; ++j)
+            if (a.parameters[j].name == a.parameters[k].name)
+              fail(*where[k], "parameter '" + a.parameters[k].name + "' of action '" + a.name + "' declared twice");
+        if (a.parameters.size() > kMaxActionParameters)
+          fail(value, "action '" + a.name + "' has " + std::to_string(a.parameters.size()) + " parameters, more than the " +
+                          std::to_string(kMaxActionParameters) + " explica grounds");
       } else if (key.atom == ":precondition") {
         condition(value, a, a.precondition);
+        if (a.precondition.size() > kMaxPreconditionLiterals)
+          fail(value, "action '" + a.name + "' has " + std::to_string(a.precondition.size()) +
+                          " precondition literals, more than the " + std::to_string(kMaxPreconditionLiterals) +
+                          " explica grounds");
       } else if (key.atom == ":effect") {
         effect(value, a);
       } else {
@@ -346,6 +473,9 @@ class DomainParser : ParserBase {
   }
 
   Domain d_;
+  // Where each name was first declared, for the messages about repeats.
+  std::map<std::string, SourceLocation> declared_types_, constant_where_, predicate_where_, function_where_;
+  std::map<std::string, const SExpr*> action_tree_;  // into the root being parsed
 };
 
 class ProblemParser : ParserBase {
@@ -358,7 +488,7 @@ class ProblemParser : ParserBase {
     if (root.items.size() < 2 || root.items[1].head() != "problem" || root.items[1].items.size() != 2)
       fail(root.items.size() < 2 ? root : root.items[1], "expected (problem NAME) after define");
     p_.name = expect_name(root.items[1].items[1], "a problem name");
-    for (const auto& c : d_.constants) declare(c);
+    for (const auto& c : d_.constants) declare(c, nullptr);
     // Objects first: init and goal may precede :objects in sloppy files.
     for (std::size_t i = 2; i < root.items.size(); ++i)
       if (root.items[i].head() == ":objects") parse_objects(root.items[i]);
@@ -394,19 +524,31 @@ class ProblemParser : ParserBase {
   }
 
  private:
-  void declare(const TypedName& o) {
+  // `e` is the object's name in :objects, or null for a domain constant.
+  void declare(const TypedName& o, const SExpr* e) {
     auto [it, inserted] = object_types_.emplace(o.name, o.type);
+    if (e) {
+      if (auto seen = object_where_.find(o.name); seen != object_where_.end()) {
+        if (it->second == o.type) {
+          warn_repeat(p_.warnings, *e, "object '" + o.name + "'", seen->second);
+          return;
+        }
+        fail_conflict(*e, "object '" + o.name + "'", "with type '" + o.type + "' (was '" + it->second + "')", seen->second);
+      }
+      object_where_.emplace(o.name, at(*e));
+    }
     if (inserted) {
       p_.objects.push_back(o);
       return;
     }
-    // A redeclaration (an object repeating a constant) keeps the later, more specific type.
+    // An object repeating a constant keeps the later, more specific type.
     it->second = o.type;
     for (auto& existing : p_.objects)
       if (existing.name == o.name) existing.type = o.type;
   }
 
   void parse_objects(const SExpr& s) {
+    std::vector<const SExpr*> where;
     auto objs = typed_list(s, 1, false, [&](const SExpr& t) -> std::string {
       if (d_.type_parent.count(t.atom)) return t.atom;
       if (!d_.has_types_section) {
@@ -414,8 +556,8 @@ class ProblemParser : ParserBase {
         return "object";
       }
       fail(t, "undefined type '" + t.atom + "' (not declared in the domain's :types)");
-    });
-    for (const auto& o : objs) declare(o);
+    }, &where);
+    for (std::size_t k = 0; k < objs.size(); ++k) declare(objs[k], where[k]);
   }
 
   GroundAtom ground_atom(const SExpr& e, std::string_view where) const {
@@ -469,9 +611,13 @@ class ProblemParser : ParserBase {
           text.resize(dot);
         std::int64_t n = 0;
         auto [p, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
-        if (ec != std::errc() || p != text.data() + text.size() || n < 0)
-          fail(v, "expected a non-negative integer value, found '" + v.atom + "'");
-        p_.function_values[format_atom(name, args)] = n;
+        if (ec != std::errc() || p != text.data() + text.size() || n < 0 || n > kMaxCost)
+          fail(v, "expected a non-negative integer value up to " + std::to_string(kMaxCost) + ", found '" + v.atom + "'");
+        // The same value twice is harmless; two different values leave the cost undefined.
+        auto [value, inserted] = p_.function_values.emplace(format_atom(name, args), n);
+        if (!inserted && value->second != n)
+          fail(e, "function value " + value->first + " given twice, as " + std::to_string(value->second) + " and " +
+                      std::to_string(n));
         continue;
       }
       if (e.head() == "not") continue;  // closed world: a negative initial literal says nothing new
@@ -505,6 +651,7 @@ class ProblemParser : ParserBase {
   const Domain& d_;
   Problem p_;
   std::map<std::string, std::string> object_types_;
+  std::map<std::string, SourceLocation> object_where_;  // objects of :objects, where first listed
 };
 
 }  // namespace

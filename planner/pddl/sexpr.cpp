@@ -1,6 +1,7 @@
 #include "planner/pddl/sexpr.hpp"
 
 #include <cctype>
+#include <cstdio>
 
 namespace explica::planner {
 
@@ -23,6 +24,9 @@ class Reader {
   Reader(std::string_view text, const std::string& file) : text_(text), file_(file) {}
 
   SExpr read_document() {
+    if (text_.size() > kMaxPddlTextBytes)
+      fail("PDDL text of " + std::to_string(text_.size()) + " bytes is larger than the limit of " +
+           std::to_string(kMaxPddlTextBytes >> 20) + " MB");
     skip_space();
     if (at_end()) fail("expected '(' to start a PDDL definition, found end of file");
     if (peek() != '(') fail(std::string("expected '(' to start a PDDL definition, found '") + peek() + "'");
@@ -46,12 +50,29 @@ class Reader {
   }
   [[noreturn]] void fail(const std::string& message) const { throw PddlError({file_, line_, column_}, message); }
 
+  static bool is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v'; }
+
+  // A control byte that is not whitespace, a NUL above all, is an error where it stands.
+  void check_byte(char c) const {
+    const auto u = static_cast<unsigned char>(c);
+    if (u >= 0x20 && u != 0x7f) return;
+    if (is_space(c)) return;
+    char hex[8];
+    std::snprintf(hex, sizeof hex, "0x%02x", u);
+    fail(std::string(u == 0 ? "NUL byte (" : "control byte (") + hex +
+         ") in PDDL text; the file is binary or damaged, or not PDDL");
+  }
+
   void skip_space() {
     while (!at_end()) {
       char c = peek();
+      check_byte(c);
       if (c == ';') {
-        while (!at_end() && peek() != '\n') advance();
-      } else if (std::isspace(static_cast<unsigned char>(c))) {
+        while (!at_end() && peek() != '\n') {
+          check_byte(peek());
+          advance();
+        }
+      } else if (is_space(c)) {
         advance();
       } else {
         return;
@@ -64,6 +85,9 @@ class Reader {
     e.line = line_;
     e.column = column_;
     if (peek() == '(') {
+      // Bounded recursion: see kMaxPddlNesting.
+      if (depth_ >= kMaxPddlNesting) fail("nesting deeper than " + std::to_string(kMaxPddlNesting) + " levels");
+      ++depth_;
       e.is_list = true;
       advance();
       for (;;) {
@@ -71,6 +95,7 @@ class Reader {
         if (at_end()) throw PddlError({file_, e.line, e.column}, "unbalanced '(': no matching ')' before end of file");
         if (peek() == ')') {
           advance();
+          --depth_;
           return e;
         }
         e.items.push_back(read_expr());
@@ -79,7 +104,10 @@ class Reader {
     if (peek() == ')') fail("unexpected ')'");
     while (!at_end()) {
       char c = peek();
-      if (c == '(' || c == ')' || c == ';' || std::isspace(static_cast<unsigned char>(c))) break;
+      if (c == '(' || c == ')' || c == ';' || is_space(c)) break;
+      check_byte(c);
+      if (e.atom.size() >= kMaxPddlTokenLength)
+        throw PddlError({file_, e.line, e.column}, "name longer than " + std::to_string(kMaxPddlTokenLength) + " characters");
       e.atom.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(c))));
       advance();
     }
@@ -91,6 +119,7 @@ class Reader {
   std::size_t pos_ = 0;
   int line_ = 1;
   int column_ = 1;
+  int depth_ = 0;  // lists open around the reading position
 };
 
 }  // namespace

@@ -40,7 +40,17 @@ struct SExpr {
   std::string_view head() const;
 };
 
-// Parses exactly one top-level list (comments `;` to end of line are skipped).
+// Bounds of the reader, each an error with file:line:column when exceeded.  The reader and every
+// parser above it (conditions, effects, goals) recurse once per level of nesting, and so does the
+// destructor of SExpr: the nesting bound is what keeps a hostile file from overflowing the stack.
+// Real PDDL nests less than 20 deep; names are short.
+inline constexpr int kMaxPddlNesting = 256;
+inline constexpr std::size_t kMaxPddlTokenLength = 4096;
+inline constexpr std::size_t kMaxPddlTextBytes = std::size_t{64} << 20;  // also keeps line/column in int
+
+// Parses exactly one top-level list (comments `;` to end of line are skipped).  Whitespace is
+// space, tab, CR, LF, FF, VT; any other byte below 0x20 and DEL (0x7f), a NUL above all, is an
+// error wherever it appears, comments included: such a file is binary or damaged, not PDDL.
 SExpr parse_sexpr(std::string_view text, const std::string& file);
 
 }  // namespace explica::planner
