@@ -4,7 +4,10 @@
 //   ...
 //   ; cost = 12 (unit cost)
 // Reading tolerates blank lines, ';' comments, upper case, and numbered lines from other planners
-// ("0: (a b) [1]", "0.000: (a b) [1.000]").
+// ("0: (a b) [1]", "0.000: (a b) [1.000]").  Anything else is an error "file:line:column: what":
+// a missing ')' or ']', a nested '(', an empty step '()', text after a step, a control byte (NUL),
+// a line longer than kMaxPlanLineBytes.
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -12,9 +15,12 @@
 
 namespace explica::planner {
 
-// Normalized steps "(a b c)", lower case.  Throws std::runtime_error "file:line: ..." on a
-// line that is neither a step nor a comment.
+inline constexpr std::size_t kMaxPlanLineBytes = 65536;
+
+// Normalized steps "(a b c)", lower case.  Throws std::runtime_error "file:line:column: ..." on a
+// line that is neither steps nor a comment.
 std::vector<std::string> parse_plan_text(std::string_view text, const std::string& file = "plan");
+// Throws FileError (text_file.hpp) "FILE: is a folder" / "FILE: cannot read: REASON", then as above.
 std::vector<std::string> read_plan_file(const std::string& path);
 
 // The sas_plan text: one step per line and the cost comment.
