@@ -1,7 +1,15 @@
 // Grounding by relaxed reachability: a fixpoint over action schemas that matches positive
 // preconditions against the facts reachable so far (negative fluent preconditions are ignored,
 // which over-approximates, so no reachable operator is lost).
+//
+// Memory: a small file can ground to billions of operators (an action with eight parameters over
+// fifty objects), so the tables are costed as they grow (MemoryBudget below) and grounding stops
+// with GroundingLimitError at GroundingLimits::memory_mb, checked at every new fact and every new
+// operator binding, not after the fact.
+#include <unistd.h>
+
 #include <algorithm>
+#include <limits>
 #include <numeric>
 #include <unordered_map>
 #include <unordered_set>
@@ -10,7 +18,60 @@
 
 namespace explica::planner {
 
+std::size_t default_grounding_memory_mb() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page_size = ::sysconf(_SC_PAGE_SIZE);
+  std::size_t mb = 4096;
+  if (pages > 0 && page_size > 0)
+    mb = std::min<std::size_t>(mb, static_cast<std::size_t>(pages) / 4 * static_cast<std::size_t>(page_size) >> 20);
+  return std::max<std::size_t>(mb, 256);
+}
+
+GroundingLimitError::GroundingLimitError(std::size_t limit_mb, std::size_t facts, std::size_t operators)
+    : std::runtime_error("grounding needs more than " + std::to_string(limit_mb) + " MB (facts " + std::to_string(facts) +
+                         ", operators " + std::to_string(operators) + " so far); raise --memory-limit"),
+      limit_mb_(limit_mb),
+      facts_(facts),
+      operators_(operators) {}
+
 namespace {
+
+// Estimated bytes of grounding's tables.  The constants are what libstdc++ on 64-bit Linux spends
+// per element, heap headers included: a hash node with its cached hash (32), a vector header
+// (24), a small heap block's header (16).  They need only be right to a small factor.
+class MemoryBudget {
+ public:
+  explicit MemoryBudget(std::size_t limit_mb)
+      : limit_mb_(limit_mb == 0 ? default_grounding_memory_mb() : limit_mb),
+        limit_bytes_(limit_mb_ > (std::numeric_limits<std::size_t>::max() >> 20) ? std::numeric_limits<std::size_t>::max()
+                                                                                 : limit_mb_ << 20) {}
+
+  static constexpr std::size_t kHashNode = 32, kVector = 24, kBlock = 16;
+  static std::size_t int_vector(std::size_t n) { return kVector + kBlock + 4 * n; }
+
+  // A reachable or static fact of `arity` arguments: its tuple in the set, its copy in the
+  // per-predicate list, later its id in the fact index, its printed name and the name's index.
+  void add_fact(std::size_t arity, std::size_t name_bytes) {
+    ++facts_;
+    charge(2 * (kHashNode + int_vector(arity + 1)) + int_vector(arity + 1) + 2 * (kHashNode + 32 + kBlock + name_bytes));
+  }
+  // A new operator binding: the binding twice (seen set, flat list), the add-effect tuples of the
+  // round, then the Operator with its fact lists, its name and the name's index.
+  void add_operator(std::size_t arity, std::size_t fact_refs, std::size_t add_effects, std::size_t name_bytes) {
+    ++operators_;
+    charge(kHashNode + int_vector(arity) + 8 * arity + add_effects * int_vector(arity + 1) + sizeof(Operator) +
+           4 * (kBlock + 4 * fact_refs) + 2 * (32 + kBlock + name_bytes) + kHashNode);
+  }
+  void add_bytes(std::size_t bytes) { charge(bytes); }
+
+ private:
+  void charge(std::size_t bytes) {
+    used_ += bytes;
+    if (used_ > limit_bytes_) throw GroundingLimitError(limit_mb_, facts_, operators_);
+  }
+
+  std::size_t limit_mb_, limit_bytes_;
+  std::size_t used_ = 0, facts_ = 0, operators_ = 0;
+};
 
 using Tuple = std::vector<int>;  // predicate index followed by object indices
 
@@ -34,7 +95,7 @@ struct ResolvedAtom {
 
 class TaskBuilder {
  public:
-  TaskBuilder(const Domain& d, const Problem& p) : d_(d), p_(p) {}
+  TaskBuilder(const Domain& d, const Problem& p, const GroundingLimits& limits) : d_(d), p_(p), budget_(limits.memory_mb) {}
 
   Task build() {
     index_objects();
@@ -58,6 +119,7 @@ class TaskBuilder {
  private:
   void index_objects() {
     for (const auto& o : p_.objects) {
+      budget_.add_bytes(2 * (2 * (32 + MemoryBudget::kBlock + o.name.size())) + MemoryBudget::kHashNode);
       object_index_[o.name] = static_cast<int>(object_names_.size());
       object_names_.push_back(o.name);
       object_types_.push_back(o.type);
@@ -105,14 +167,27 @@ class TaskBuilder {
     for (const auto& e : a.add_effects) s.add.push_back(resolve(e, false));
     for (const auto& e : a.delete_effects) s.del.push_back(resolve(e, false));
     for (const auto& param : a.parameters) {
+      budget_.add_bytes(MemoryBudget::kVector + object_names_.size() / 8);
       std::vector<bool> ok(object_names_.size());
       for (std::size_t o = 0; o < object_names_.size(); ++o) ok[o] = d_.is_subtype(object_types_[o], param.type);
       s.allowed.push_back(std::move(ok));
     }
   }
 
+  // Printed length of a fact or operator name: "(" name, " " arg per argument, ")".
+  std::size_t printed_length(const std::string& name, const std::vector<int>& objects, std::size_t first) const {
+    std::size_t n = 2 + name.size();
+    for (std::size_t k = first; k < objects.size(); ++k) n += 1 + object_names_[static_cast<std::size_t>(objects[k])].size();
+    return n;
+  }
+  void charge_fact(const Tuple& t) {
+    budget_.add_fact(t.size() - 1, printed_length(d_.predicates[static_cast<std::size_t>(t[0])].name, t, 1));
+  }
+
   bool add_reachable(Tuple t) {
-    if (!reachable_.insert(t).second) return false;
+    if (reachable_.count(t)) return false;
+    charge_fact(t);
+    reachable_.insert(t);
     by_predicate_[static_cast<std::size_t>(t[0])].push_back(std::move(t));
     return true;
   }
@@ -125,7 +200,9 @@ class TaskBuilder {
       if (fluent_[static_cast<std::size_t>(t[0])]) {
         add_reachable(t);
         init_fluent_.push_back(t);
-      } else if (static_.insert(t).second) {
+      } else if (!static_.count(t)) {
+        charge_fact(t);
+        static_.insert(t);
         by_predicate_[static_cast<std::size_t>(t[0])].push_back(t);
       }
     }
@@ -231,8 +308,11 @@ class TaskBuilder {
         const Schema& s = schemas_[a];
         std::vector<int> binding(s.allowed.size(), -1);
         std::vector<Tuple> new_facts;
+        const std::size_t fact_refs = s.pre.size() + s.add.size() + s.del.size();
         auto on_binding = [&](const std::vector<int>& b) {
-          if (!seen[a].insert(b).second) return;
+          if (seen[a].count(b)) return;
+          budget_.add_operator(b.size(), fact_refs, s.add.size(), printed_length(d_.actions[a].name, b, 0));
+          seen[a].insert(b);
           if (b.empty()) parameterless_reached_.insert(a);
           bindings[a].insert(bindings[a].end(), b.begin(), b.end());
           for (const auto& e : s.add) new_facts.push_back(ground_tuple(e, b));
@@ -378,8 +458,11 @@ class TaskBuilder {
   std::vector<Tuple> init_fluent_;
   std::unordered_map<Tuple, FactId, TupleHash> fact_id_;
   std::unordered_set<std::size_t> parameterless_reached_;
+  MemoryBudget budget_;
 };
 
-Task ground(const Domain& domain, const Problem& problem) { return TaskBuilder(domain, problem).build(); }
+Task ground(const Domain& domain, const Problem& problem, const GroundingLimits& limits) {
+  return TaskBuilder(domain, problem, limits).build();
+}
 
 }  // namespace explica::planner

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cctype>
-#include <fstream>
-#include <sstream>
+
+#include "planner/text_file.hpp"
 
 namespace explica::planner {
 
@@ -107,24 +107,16 @@ Goal Task::make_goal(const std::vector<std::string>& positive, const std::vector
 }
 
 Task load_task(std::string_view domain_text, const std::string& domain_file, std::string_view problem_text,
-               const std::string& problem_file) {
+               const std::string& problem_file, const GroundingLimits& limits) {
   Domain d = parse_domain(domain_text, domain_file);
   Problem p = parse_problem(problem_text, problem_file, d);
-  return ground(d, p);
+  return ground(d, p, limits);
 }
 
-namespace {
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw PddlError({path, 0, 0}, "cannot read file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-}  // namespace
-
-Task load_task_files(const std::string& domain_path, const std::string& problem_path) {
-  return load_task(read_text(domain_path), domain_path, read_text(problem_path), problem_path);
+Task load_task_files(const std::string& domain_path, const std::string& problem_path, const GroundingLimits& limits) {
+  const std::string domain_text = read_text_file(domain_path, "PDDL domain file");
+  const std::string problem_text = read_text_file(problem_path, "PDDL problem file");
+  return load_task(domain_text, domain_path, problem_text, problem_path, limits);
 }
 
 }  // namespace explica::planner

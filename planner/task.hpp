@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <unordered_map>
@@ -111,15 +112,41 @@ class Task {
   std::vector<std::string> warnings_;
 };
 
+// A bound on grounding's memory.  Grounding estimates the bytes of its tables as they grow (the
+// reachable and static facts, every operator found with its name and fact lists, and the
+// indexes over them) and stops as soon as the estimate passes the bound, before the kernel's
+// out-of-memory killer would.  The estimate counts the tables, not the whole process.
+struct GroundingLimits {
+  std::size_t memory_mb = 0;  // 0: default_grounding_memory_mb()
+};
+
+// The bound when none is given: a quarter of physical memory, at most 4096 MB (at least 256 MB).
+std::size_t default_grounding_memory_mb();
+
+// Grounding stopped at its memory bound.  A reached limit, not bad input: `explica plan` and
+// `explica validate` exit 1 on it, as for the search's own limits.
+class GroundingLimitError : public std::runtime_error {
+ public:
+  GroundingLimitError(std::size_t limit_mb, std::size_t facts, std::size_t operators);
+  std::size_t limit_mb() const { return limit_mb_; }
+  std::size_t facts() const { return facts_; }
+  std::size_t operators() const { return operators_; }
+
+ private:
+  std::size_t limit_mb_, facts_, operators_;
+};
+
 // Grounds by relaxed reachability: only operators whose preconditions can become true in the
 // delete relaxation are kept; facts of predicates no action changes become static facts.
-// Throws PddlError when a cost function value is missing.
-Task ground(const Domain& domain, const Problem& problem);
+// Throws PddlError when a cost function value is missing, GroundingLimitError past `limits`.
+Task ground(const Domain& domain, const Problem& problem, const GroundingLimits& limits = {});
 
 // Convenience: parse both texts and ground.
 Task load_task(std::string_view domain_text, const std::string& domain_file, std::string_view problem_text,
-               const std::string& problem_file);
-// Reads files from disk (throws PddlError naming the file when unreadable).
-Task load_task_files(const std::string& domain_path, const std::string& problem_path);
+               const std::string& problem_file, const GroundingLimits& limits = {});
+// Reads files from disk: throws FileError (text_file.hpp) "FILE: is a folder", "FILE: cannot
+// read: REASON", then PddlError or GroundingLimitError as load_task.
+Task load_task_files(const std::string& domain_path, const std::string& problem_path,
+                     const GroundingLimits& limits = {});
 
 }  // namespace explica::planner

@@ -1,27 +1,81 @@
 // explica plan | validate: the planner on PDDL files, with IPC plan files in and out.
+//
+// Exit codes: a file that cannot be read ("FILE: is a folder", "FILE: cannot read: REASON") or
+// a PDDL or plan file error is bad input, exit 2.  Grounding that passes its memory bound
+// (--memory-limit, or default_grounding_memory_mb() when it is 0) is a reached limit, exit 1,
+// like the search's limits: the input is valid, the task too large for the bound.
 #include <fmt/core.h>
 
 #include <array>
+#include <charconv>
 #include <chrono>
+#include <cmath>
+#include <cstdlib>
 #include <iostream>
+#include <limits>
 #include <stdexcept>
 
 #include "pipelines/command_registry.hpp"
 #include "planner/plan_file.hpp"
 #include "planner/planner.hpp"
+#include "planner/text_file.hpp"
 #include "planner/validator.hpp"
 
 namespace explica::cli {
 namespace {
 
-planner::Task load(const std::string& domain, const std::string& problem) {
+// Grounding stopped at its memory bound; the command exits 1 after printing it.
+struct GroundingLimitReached {
+  std::string message;
+};
+
+planner::Task load(const std::string& domain, const std::string& problem, std::size_t memory_limit_mb) {
   try {
-    planner::Task task = planner::load_task_files(domain, problem);
+    planner::Task task = planner::load_task_files(domain, problem, planner::GroundingLimits{memory_limit_mb});
     for (const auto& w : task.warnings()) fmt::print(stderr, "{}\n", w);
     return task;
   } catch (const planner::PddlError& e) {
     throw InputError(e.what());
+  } catch (const planner::FileError& e) {
+    throw InputError(e.what());
+  } catch (const planner::GroundingLimitError& e) {
+    throw GroundingLimitReached{e.what()};
   }
+}
+
+// CLI11 reads "-5" into an unsigned option as 2^64 - 5 and lets "nan" through its ranges: the
+// limits are checked here, on the text, with what is allowed in the message.
+CLI::Validator whole_number_up_to(std::uint64_t max) {
+  return CLI::Validator(
+      [max](std::string& text) -> std::string {
+        std::uint64_t value = 0;
+        auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+        if (text.empty() || ec != std::errc() || end != text.data() + text.size() || value > max)
+          return "'" + text + "' is not allowed: a whole number from 0 to " + std::to_string(max) + " (0 = none)";
+        return {};
+      },
+      "0.." + std::to_string(max));
+}
+
+CLI::Validator seconds_up_to(double max) {
+  return CLI::Validator(
+      [max](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double value = std::strtod(text.c_str(), &end);
+        if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(value) || value < 0 || value > max)
+          return "'" + text + "' is not allowed: seconds from 0 to " + fmt::format("{:g}", max) + " (0 = none)";
+        return {};
+      },
+      "SECONDS");
+}
+
+// 1 TB of tables: far above any machine explica runs on, low enough that MB -> bytes cannot overflow.
+constexpr std::uint64_t kMaxMemoryLimitMb = std::uint64_t{1} << 20;
+constexpr double kMaxTimeLimitSeconds = 1e7;  // about 116 days
+
+int limit_reached(const GroundingLimitReached& e) {
+  fmt::print(stderr, "explica: {}\n", e.message);
+  return kExitNegative;
 }
 
 struct PlanArguments {
@@ -34,7 +88,12 @@ struct PlanArguments {
 
 int plan(const PlanArguments& a) {
   const auto start = std::chrono::steady_clock::now();
-  planner::Task task = load(a.domain, a.problem);
+  planner::Task task;
+  try {
+    task = load(a.domain, a.problem, a.memory_limit);
+  } catch (const GroundingLimitReached& e) {
+    return limit_reached(e);
+  }
   planner::PlannerConfig config;
   config.search = a.search;
   config.heuristic = a.heuristic;
@@ -69,8 +128,14 @@ int plan(const PlanArguments& a) {
   return kExitNegative;
 }
 
-int validate(const std::string& domain, const std::string& problem, const std::string& plan_path) {
-  planner::Task task = load(domain, problem);
+int validate(const std::string& domain, const std::string& problem, const std::string& plan_path,
+             std::size_t memory_limit_mb) {
+  planner::Task task;
+  try {
+    task = load(domain, problem, memory_limit_mb);
+  } catch (const GroundingLimitReached& e) {
+    return limit_reached(e);
+  }
   std::vector<std::string> steps;
   try {
     steps = planner::read_plan_file(plan_path);
@@ -102,15 +167,23 @@ const CommandRegistration registration(20, [](CLI::App& app, int& exit_code) {
   plan_cmd->add_option("--heuristic", args->heuristic, "ff, add, max, lmcut or blind (default: ff; lmcut for astar)")
       ->check(CLI::IsMember({"ff", "add", "max", "lmcut", "blind"}));
   plan_cmd->add_option("-o,--output", args->output, "write the plan to this file (sas_plan format) instead of stdout");
-  plan_cmd->add_option("--time-limit", args->time_limit, "search time limit in seconds (0 = none)")->capture_default_str();
-  plan_cmd->add_option("--memory-limit", args->memory_limit, "limit of the search's tables in MB (0 = none)")
+  plan_cmd->add_option("--time-limit", args->time_limit, "search time limit in seconds (0 = none)")
+      ->check(seconds_up_to(kMaxTimeLimitSeconds))
       ->capture_default_str();
-  plan_cmd->add_option("--max-expansions", args->max_expansions, "deterministic expansion limit (0 = none)");
-  plan_cmd->add_option("--max-evaluations", args->max_evaluations, "deterministic evaluation limit (0 = none)");
+  plan_cmd->add_option("--memory-limit", args->memory_limit,
+                       "limit in MB of grounding's tables and, apart, of the search's tables (0 = no limit for the "
+                       "search; for grounding a quarter of physical memory, at most 4096 MB)")
+      ->check(whole_number_up_to(kMaxMemoryLimitMb))
+      ->capture_default_str();
+  plan_cmd->add_option("--max-expansions", args->max_expansions, "deterministic expansion limit (0 = none)")
+      ->check(whole_number_up_to(std::numeric_limits<std::uint64_t>::max()));
+  plan_cmd->add_option("--max-evaluations", args->max_evaluations, "deterministic evaluation limit (0 = none)")
+      ->check(whole_number_up_to(std::numeric_limits<std::uint64_t>::max()));
   plan_cmd->add_flag("-q,--quiet", args->quiet, "do not print the plan on stdout");
   on_run(plan_cmd, exit_code, [args] { return plan(*args); });
 
   auto paths = std::make_shared<std::array<std::string, 3>>();
+  auto validate_memory_limit = std::make_shared<std::size_t>(0);
   auto* validate_cmd = app.add_subcommand(
       "validate",
       "Check an IPC plan file against a PDDL task, like VAL.\n"
@@ -119,7 +192,14 @@ const CommandRegistration registration(20, [](CLI::App& app, int& exit_code) {
   validate_cmd->add_option("DOMAIN", (*paths)[0], "PDDL domain file")->required();
   validate_cmd->add_option("PROBLEM", (*paths)[1], "PDDL problem file")->required();
   validate_cmd->add_option("PLAN", (*paths)[2], "plan file: one (action args...) per line; ';' comments")->required();
-  on_run(validate_cmd, exit_code, [paths] { return validate((*paths)[0], (*paths)[1], (*paths)[2]); });
+  validate_cmd
+      ->add_option("--memory-limit", *validate_memory_limit,
+                   "limit of grounding's tables in MB (0 = a quarter of physical memory, at most 4096 MB)")
+      ->check(whole_number_up_to(kMaxMemoryLimitMb))
+      ->capture_default_str();
+  on_run(validate_cmd, exit_code, [paths, validate_memory_limit] {
+    return validate((*paths)[0], (*paths)[1], (*paths)[2], *validate_memory_limit);
+  });
 });
 
 }  // namespace
