@@ -1,6 +1,9 @@
+// Reading and writing IPC plan files; the line grammar is in LineReader below.
 #include "planner/plan_file.hpp"
 
 #include <cctype>
+#include <cerrno>
+#include <cstring>
 #include <cstdio>
 #include <fstream>
 #include <stdexcept>
@@ -144,10 +147,12 @@ std::string format_plan_text(const std::vector<std::string>& steps, std::int64_t
 }
 
 void write_plan_file(const std::string& path, const std::vector<std::string>& steps, std::int64_t cost, bool unit_cost) {
+  errno = 0;
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw std::runtime_error(path + ": cannot write plan file");
+  if (!out) throw std::runtime_error(path + ": cannot write plan file: " + (errno ? std::strerror(errno) : "open failed"));
   out << format_plan_text(steps, cost, unit_cost);
-  if (!out) throw std::runtime_error(path + ": write failed");
+  out.flush();
+  if (!out) throw std::runtime_error(path + ": cannot write plan file: " + (errno ? std::strerror(errno) : "write failed"));
 }
 
 }  // namespace explica::planner
