@@ -240,8 +240,7 @@ class DomainParser : ParserBase {
     auto cs = typed_list(s, 1, false, [&](const SExpr& t) { return resolve_type(t); }, &where);
     for (std::size_t k = 0; k < cs.size(); ++k) {
       if (auto it = constant_where_.find(cs[k].name); it != constant_where_.end()) {
-        auto existing = std::find_if(d_.constants.begin(), d_.constants.end(),
-                                     [&](const TypedName& c) { return c.name == cs[k].name; });
+        const auto existing = d_.constants.begin() + static_cast<long>(constant_position_.at(cs[k].name));
         if (existing->type == cs[k].type) {
           warn_repeat(d_.warnings, *where[k], "constant '" + cs[k].name + "'", it->second);
           continue;
@@ -250,6 +249,7 @@ class DomainParser : ParserBase {
                       "with type '" + cs[k].type + "' (was '" + existing->type + "')", it->second);
       }
       constant_where_.emplace(cs[k].name, at(*where[k]));
+      constant_position_.emplace(cs[k].name, d_.constants.size());
       d_.constants.push_back(cs[k]);
     }
   }
@@ -262,7 +262,7 @@ class DomainParser : ParserBase {
       sig.name = expect_name(p.items[0], "a predicate name");
       for (auto& v : typed_list(p, 1, true, [&](const SExpr& t) { return resolve_type(t); }))
         sig.parameter_types.push_back(v.type);
-      if (const PredicateSignature* earlier = d_.find_predicate(sig.name)) {
+      if (const PredicateSignature* earlier = find_predicate(sig.name)) {
         const SourceLocation& first = predicate_where_.at(sig.name);
         if (earlier->parameter_types == sig.parameter_types) {
           warn_repeat(d_.warnings, p, "predicate '" + sig.name + "'", first);
@@ -272,6 +272,7 @@ class DomainParser : ParserBase {
                       "with parameters " + signature_text(sig) + " (was " + signature_text(*earlier) + ")", first);
       }
       predicate_where_.emplace(sig.name, at(p));
+      predicate_index_.emplace(sig.name, d_.predicates.size());
       d_.predicates.push_back(std::move(sig));
     }
   }
@@ -319,7 +320,7 @@ class DomainParser : ParserBase {
       if (t.parameter < 0) fail(e, "undefined variable '" + e.atom + "' (not a parameter of action '" + a.name + "')");
       return t;
     }
-    bool known = std::any_of(d_.constants.begin(), d_.constants.end(), [&](const TypedName& c) { return c.name == e.atom; });
+    const bool known = constant_where_.count(e.atom) > 0;
     if (!known) fail(e, "undefined constant '" + e.atom + "' in action '" + a.name + "' (not declared in :constants)");
     t.constant = e.atom;
     return t;
@@ -330,7 +331,7 @@ class DomainParser : ParserBase {
     if (e.items.empty()) fail(e, "empty atom");
     if (e.items[0].is_list) fail(e, "expected a predicate name");
     const std::string& name = e.items[0].atom;
-    if (!d_.find_predicate(name) && kUnsupportedConnectives.count(name)) unsupported(e, name, where);
+    if (!find_predicate(name) && kUnsupportedConnectives.count(name)) unsupported(e, name, where);
     Atom out;
     out.predicate = name;
     out.where = at(e);
@@ -338,7 +339,7 @@ class DomainParser : ParserBase {
     if (name == "=") {
       if (arity != 2) fail(e, "equality '=' takes 2 arguments, found " + std::to_string(arity));
     } else {
-      const PredicateSignature* sig = d_.find_predicate(name);
+      const PredicateSignature* sig = find_predicate(name);
       if (!sig) {
         if (d_.function_arity.count(name)) unsupported(e, "numeric fluent '" + name + "'", where);
         fail(e, "undefined predicate '" + name + "'");
@@ -362,7 +363,7 @@ class DomainParser : ParserBase {
       const SExpr& inner = e.items[1];
       std::string inner_head(inner.head());
       if (inner.is_list && (inner_head == "and" || inner_head == "not" ||
-                            (!d_.find_predicate(inner_head) && kUnsupportedConnectives.count(inner_head))))
+                            (!find_predicate(inner_head) && kUnsupportedConnectives.count(inner_head))))
         unsupported(inner, "not (" + std::string(inner.head()) + " ...)", "preconditions");
       out.push_back({atom(inner, a, "preconditions"), true});
     } else {
@@ -450,13 +451,13 @@ class DomainParser : ParserBase {
         expect_list(value, "a parameter list");
         std::vector<const SExpr*> where;
         a.parameters = typed_list(value, 0, true, [&](const SExpr& t) { return resolve_type(t); }, &where);
-        for (std::size_t k = 0; k < a.parameters.size(); ++k)
-          for (std::size_t j = 0; j < k; ++j)
-            if (a.parameters[j].name == a.parameters[k].name)
-              fail(*where[k], "parameter '" + a.parameters[k].name + "' of action '" + a.name + "' declared twice");
         if (a.parameters.size() > kMaxActionParameters)
           fail(value, "action '" + a.name + "' has " + std::to_string(a.parameters.size()) + " parameters, more than the " +
                           std::to_string(kMaxActionParameters) + " explica grounds");
+        for (std::size_t k = 0; k < a.parameters.size(); ++k)  // quadratic, but in at most kMaxActionParameters
+          for (std::size_t j = 0; j < k; ++j)
+            if (a.parameters[j].name == a.parameters[k].name)
+              fail(*where[k], "parameter '" + a.parameters[k].name + "' of action '" + a.name + "' declared twice");
       } else if (key.atom == ":precondition") {
         condition(value, a, a.precondition);
         if (a.precondition.size() > kMaxPreconditionLiterals)
@@ -472,7 +473,14 @@ class DomainParser : ParserBase {
     d_.actions.push_back(std::move(a));
   }
 
+  // Lookups by name in logarithmic time: a file may declare a million predicates or constants.
+  const PredicateSignature* find_predicate(const std::string& name) const {
+    auto it = predicate_index_.find(name);
+    return it == predicate_index_.end() ? nullptr : &d_.predicates[it->second];
+  }
+
   Domain d_;
+  std::map<std::string, std::size_t> predicate_index_, constant_position_;  // into d_.predicates, d_.constants
   // Where each name was first declared, for the messages about repeats.
   std::map<std::string, SourceLocation> declared_types_, constant_where_, predicate_where_, function_where_;
   std::map<std::string, const SExpr*> action_tree_;  // into the root being parsed
@@ -480,7 +488,9 @@ class DomainParser : ParserBase {
 
 class ProblemParser : ParserBase {
  public:
-  ProblemParser(const std::string& file, const Domain& domain) : ParserBase(file), d_(domain) {}
+  ProblemParser(const std::string& file, const Domain& domain) : ParserBase(file), d_(domain) {
+    for (const auto& p : d_.predicates) predicates_.emplace(p.name, &p);
+  }
 
   Problem parse(const SExpr& root) {
     p_.file = file_;
@@ -538,13 +548,13 @@ class ProblemParser : ParserBase {
       object_where_.emplace(o.name, at(*e));
     }
     if (inserted) {
+      object_position_.emplace(o.name, p_.objects.size());
       p_.objects.push_back(o);
       return;
     }
     // An object repeating a constant keeps the later, more specific type.
     it->second = o.type;
-    for (auto& existing : p_.objects)
-      if (existing.name == o.name) existing.type = o.type;
+    p_.objects[object_position_.at(o.name)].type = o.type;
   }
 
   void parse_objects(const SExpr& s) {
@@ -567,12 +577,12 @@ class ProblemParser : ParserBase {
     GroundAtom a;
     a.predicate = e.items[0].atom;
     a.where = at(e);
-    if (!d_.find_predicate(a.predicate) && kUnsupportedConnectives.count(a.predicate)) unsupported(e, a.predicate, where);
+    if (!find_predicate(a.predicate) && kUnsupportedConnectives.count(a.predicate)) unsupported(e, a.predicate, where);
     std::size_t arity = e.items.size() - 1;
     if (a.predicate == "=") {
       if (arity != 2) fail(e, "equality '=' takes 2 arguments");
     } else {
-      const PredicateSignature* sig = d_.find_predicate(a.predicate);
+      const PredicateSignature* sig = find_predicate(a.predicate);
       if (!sig) fail(e, "undefined predicate '" + a.predicate + "'");
       if (sig->parameter_types.size() != arity)
         fail(e, "predicate '" + a.predicate + "' has arity " + std::to_string(sig->parameter_types.size()) +
@@ -652,6 +662,13 @@ class ProblemParser : ParserBase {
   Problem p_;
   std::map<std::string, std::string> object_types_;
   std::map<std::string, SourceLocation> object_where_;  // objects of :objects, where first listed
+  std::map<std::string, std::size_t> object_position_;  // into p_.objects
+  std::map<std::string, const PredicateSignature*, std::less<>> predicates_;
+
+  const PredicateSignature* find_predicate(const std::string& name) const {
+    auto it = predicates_.find(name);
+    return it == predicates_.end() ? nullptr : it->second;
+  }
 };
 
 }  // namespace
