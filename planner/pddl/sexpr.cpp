@@ -27,6 +27,7 @@ class Reader {
     if (text_.size() > kMaxPddlTextBytes)
       fail("PDDL text of " + std::to_string(text_.size()) + " bytes is larger than the limit of " +
            std::to_string(kMaxPddlTextBytes >> 20) + " MB");
+    if (text_.substr(0, 3) == "\xEF\xBB\xBF") pos_ = 3;  // a UTF-8 byte order mark, as editors on Windows write
     skip_space();
     if (at_end()) fail("expected '(' to start a PDDL definition, found end of file");
     if (peek() != '(') fail(std::string("expected '(' to start a PDDL definition, found '") + peek() + "'");

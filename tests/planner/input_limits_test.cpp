@@ -71,6 +71,7 @@ TEST(PddlLimits, NulAndControlBytesAreErrorsWithPosition) {
   EXPECT_THAT(domain_error("; comment \x01\n" + text), HasSubstr("d.pddl:1:11: control byte (0x01)"));
   // Tabs, CR LF line ends and form feeds are whitespace.
   EXPECT_EQ(domain_error("(define\t(domain d)\r\n\f(:predicates (p)))"), "no error");
+  EXPECT_EQ(domain_error("\xEF\xBB\xBF(define (domain d) (:predicates (p)))"), "no error");  // UTF-8 byte order mark
 }
 
 TEST(PddlLimits, OverlongNameIsAnError) {
