@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 
 #include <chrono>
+#include <cstdint>
 #include <cstring>
 
 #include "pipelines/dds/dds_error.hpp"
@@ -100,10 +101,22 @@ const formats::FileHeader& DdsStreamReader::header() {
     if (header_) break;
     if (gone) fail("the writer vanished before publishing its stream header");
     throw_if_terminated();
-    if (std::chrono::steady_clock::now() >= deadline)
+    if (std::chrono::steady_clock::now() >= deadline) {
+      dds_subscription_matched_status_t data{}, control{};
+      checked(dds_get_subscription_matched_status(data_reader_, &data), "reading the data matched status");
+      checked(dds_get_subscription_matched_status(control_reader_, &control), "reading the control matched status");
+      // A writer of the single-record layout (RecordSample) shares the control topic's type but
+      // not the data topic's, so Cyclone matches it on the control topic only; it then waits
+      // for a data reader that never comes and never sends its header.
+      if (control.current_count > data.current_count)
+        fail(fmt::format("no stream header within {} ms; a writer joined the control topic but not the data topic: "
+                         "an explica build of another stream layout (before batched RecordBatch samples)? Build "
+                         "both ends from one tree",
+                         options_.discovery_timeout.count()));
       fail(fmt::format("no stream header within {} ms; is `explica dds send` running with the same topic, domain "
                        "and CYCLONEDDS_URI?",
                        options_.discovery_timeout.count()));
+    }
     checked(dds_waitset_wait(header_waitset_, nullptr, 0, DDS_MSECS(kPollInterval.count())), "waiting for the header");
   }
   return *header_;
@@ -123,6 +136,73 @@ void DdsStreamReader::return_data_loan() {
   batch_size_ = 0;
   batch_pos_ = 0;
   batch_[0] = nullptr;  // the next dds_take lends its own buffers again
+  cursor_ = cursor_end_ = nullptr;
+}
+
+bool DdsStreamReader::open_next_batch() {
+  const formats::FileHeader& expected = *header_;
+  while (batch_pos_ < batch_size_) {
+    const std::uint32_t i = batch_pos_++;
+    if (!batch_info_[i].valid_data) continue;
+    const auto& sample = *static_cast<const explica_dds_RecordBatch*>(batch_[i]);
+    if (options_.stream_key() != sample.stream) continue;
+    if (sample.schema_hash != expected.schema_hash)
+      fail(fmt::format("record {} carries schema hash {:016x}, but the stream header announced {} with {:016x}",
+                       sample.first_index, sample.schema_hash, expected.record_type, expected.schema_hash));
+    // Exactly record_count frames, nothing after them: checked before any record is delivered.
+    const char* const begin = reinterpret_cast<const char*>(sample.records._buffer);
+    const char* const end = begin + sample.records._length;
+    const char* frame = begin;
+    bool well_formed = sample.record_count > 0 && sample.first_index <= UINT64_MAX - sample.record_count;
+    for (std::uint32_t k = 0; well_formed && k < sample.record_count; ++k) {
+      std::uint32_t length = 0;
+      if (end - frame < static_cast<std::ptrdiff_t>(sizeof length)) {
+        well_formed = false;
+        break;
+      }
+      std::memcpy(&length, frame, sizeof length);
+      frame += sizeof length;
+      if (static_cast<std::size_t>(end - frame) < length) well_formed = false;
+      else frame += length;
+    }
+    if (!well_formed || frame != end)
+      fail(fmt::format("the batch of {} records from record {} is malformed ({} bytes do not hold exactly that many "
+                       "length-prefixed records)",
+                       sample.record_count, sample.first_index, sample.records._length));
+    const std::uint64_t last = sample.first_index + sample.record_count - 1;
+    if (end_ && last >= end_->record_count)
+      fail(fmt::format("record {} is beyond the end marker's count of {}", last, end_->record_count));
+    if (last < next_index_) {  // a whole batch seen again (a restarted writer or reader): idempotent
+      duplicates_ += sample.record_count;
+      continue;
+    }
+    cursor_ = begin;
+    cursor_end_ = end;
+    cursor_index_ = sample.first_index;
+    return true;
+  }
+  return false;
+}
+
+bool DdsStreamReader::next_from_batch(std::string_view& payload) {
+  while (cursor_ != cursor_end_) {
+    std::uint32_t length = 0;  // little-endian host (binary_codec.hpp); bounds checked by open_next_batch
+    std::memcpy(&length, cursor_, sizeof length);
+    const std::string_view bytes(cursor_ + sizeof length, length);
+    cursor_ += sizeof length + length;
+    const std::uint64_t index = cursor_index_++;
+    if (index < next_index_ || ahead_.contains(index)) {
+      ++duplicates_;  // history seen again (a restarted writer or reader): idempotent
+      continue;
+    }
+    if (index == next_index_) {
+      payload = bytes;  // zero copy: the loan is returned on a later take
+      deliver(payload);
+      return true;
+    }
+    ahead_.emplace(index, std::string(bytes));
+  }
+  return false;
 }
 
 void DdsStreamReader::deliver(std::string_view payload) {
@@ -144,7 +224,7 @@ void DdsStreamReader::verify_end() {
 
 bool DdsStreamReader::next(std::string_view& payload) {
   if (done_) return false;
-  const formats::FileHeader& expected = header();
+  header();
   bool grace_used = false;
   for (;;) {
     if (auto ahead = ahead_.find(next_index_); ahead != ahead_.end()) {
@@ -154,28 +234,8 @@ bool DdsStreamReader::next(std::string_view& payload) {
       deliver(payload);
       return true;
     }
-    while (batch_pos_ < batch_size_) {
-      const std::uint32_t i = batch_pos_++;
-      if (!batch_info_[i].valid_data) continue;
-      const auto& sample = *static_cast<const explica_dds_RecordSample*>(batch_[i]);
-      if (options_.stream_key() != sample.stream) continue;
-      if (sample.schema_hash != expected.schema_hash)
-        fail(fmt::format("record {} carries schema hash {:016x}, but the stream header announced {} with {:016x}",
-                         sample.record_index, sample.schema_hash, expected.record_type, expected.schema_hash));
-      if (end_ && sample.record_index >= end_->record_count)
-        fail(fmt::format("record {} is beyond the end marker's count of {}", sample.record_index, end_->record_count));
-      const std::string_view bytes(reinterpret_cast<const char*>(sample.payload._buffer), sample.payload._length);
-      if (sample.record_index < next_index_ || ahead_.contains(sample.record_index)) {
-        ++duplicates_;  // history seen again (a restarted writer or reader): idempotent
-        continue;
-      }
-      if (sample.record_index == next_index_) {
-        payload = bytes;  // zero copy: the loan is returned on the next call
-        deliver(payload);
-        return true;
-      }
-      ahead_.emplace(sample.record_index, std::string(bytes));
-    }
+    if (next_from_batch(payload)) return true;
+    if (open_next_batch()) continue;
     if (complete()) break;
     // Read the writer's presence before taking, so that "gone and nothing left" is certain.
     const bool gone = writer_gone();

@@ -1,8 +1,10 @@
 #pragma once
 // Receives one stream of encoded records from a DDS topic and hands them out in record order,
-// exactly once, verified: samples are reordered by record index (dds_take groups samples by
-// instance, and a restarted writer repeats history), duplicates are dropped, every sample's
-// schema hash must be the header's, and the end marker's count and content hash must match
+// exactly once, verified: records arrive in batches (RecordBatch samples, see
+// formats/dds/record_stream_topics.idl) and are reordered by record index, not by batch
+// (dds_take groups samples by instance, and a restarted writer repeats history, possibly cut
+// into other batches), duplicate records are dropped, every batch must be well formed and
+// carry the header's schema hash, and the end marker's count and content hash must match
 // what was delivered.  A writer that vanishes before its end marker, or leaves records
 // missing, is an error (DdsTransportError), never a silent partial stream.  Untyped, so that
 // `explica dds receive` can store payloads unchanged; DdsRecordSource<R> is the typed face.
@@ -35,15 +37,18 @@ class DdsStreamReader {
   const formats::FileFooter& end() const { return *end_; }
 
   std::uint64_t records_delivered() const { return next_index_; }
+  // Records (not batches) seen again and dropped.
   std::uint64_t duplicates_dropped() const { return duplicates_; }
   const DdsStreamOptions& options() const { return options_; }
 
  private:
-  static constexpr std::uint32_t kBatch = 256;
+  static constexpr std::uint32_t kBatch = 256;  // samples (batches) per dds_take
 
   void take_control();
   bool take_data();
   void return_data_loan();
+  bool open_next_batch();                   // points the cursor at the next taken batch
+  bool next_from_batch(std::string_view& payload);
   bool writer_gone();
   bool complete() const { return end_ && next_index_ == end_->record_count; }
   void deliver(std::string_view payload);
@@ -65,6 +70,10 @@ class DdsStreamReader {
   dds_sample_info_t batch_info_[kBatch] = {};
   std::uint32_t batch_size_ = 0;
   std::uint32_t batch_pos_ = 0;
+  // The frames of the batch being read: the next one starts at cursor_ and is record cursor_index_.
+  const char* cursor_ = nullptr;
+  const char* cursor_end_ = nullptr;
+  std::uint64_t cursor_index_ = 0;
 
   std::map<std::uint64_t, std::string> ahead_;  // records that arrived before their predecessors
   std::string ahead_payload_;                   // the delivered record, when it came from ahead_

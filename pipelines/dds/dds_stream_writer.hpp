@@ -1,12 +1,22 @@
 #pragma once
 // Publishes one stream of encoded records (payload bytes of formats/binary_codec.hpp) on a DDS
-// topic: the header on the control topic, then every record as a RecordSample numbered from 0,
-// then the end marker (count + content hash, computed as formats::RecordFileWriter computes
-// it).  Untyped, so that `explica dds send` can forward a record file's payloads unchanged;
-// DdsRecordSink<R> (dds_record_stream.hpp) is the typed face.
+// topic: the header on the control topic, then the records in batches (RecordBatch samples:
+// consecutive records numbered from 0, bounded by options.batch_bytes and by
+// options.batch_latency), then the end marker (count + content hash, computed as
+// formats::RecordFileWriter computes it).  Untyped, so that `explica dds send` can forward a
+// record file's payloads unchanged; DdsRecordSink<R> (dds_record_stream.hpp) is the typed face.
+//
+// A background thread sends a batch whose first record has waited batch_latency, so a slow
+// producer's records are not held back by the ones it has not made yet.  write() and that
+// thread share one lock, so batches leave in record order; an error the thread meets (a reader
+// vanished, a signal) is thrown by the next write() or finish().
+#include <condition_variable>
 #include <cstdint>
+#include <exception>
+#include <mutex>
 #include <string>
 #include <string_view>
+#include <thread>
 
 #include "formats/content_hash.hpp"
 #include "formats/record_file_format.hpp"
@@ -21,25 +31,33 @@ class DdsStreamWriter {
   // options.discovery_timeout): the data topic is volatile, so a reader that joined later
   // would miss records.  Then publishes the header.
   DdsStreamWriter(DdsStreamOptions options, formats::FileHeader header);
-  // Without finish(), no end marker is sent and readers fail instead of accepting a prefix.
+  // Without finish(), no end marker is sent (nor the unsent batch) and readers fail instead
+  // of accepting a prefix.
   ~DdsStreamWriter();
   DdsStreamWriter(const DdsStreamWriter&) = delete;
   DdsStreamWriter& operator=(const DdsStreamWriter&) = delete;
 
-  // Blocks while the writer's history cache is full (flow control); throws if a reader it
-  // waited for vanished or a termination signal arrived.
+  // Adds the record to the current batch, sending the batch when it is full.  Blocks while
+  // the writer's history cache is full (flow control); throws if a reader it waited for
+  // vanished or a termination signal arrived.
   void write(std::string_view payload);
-  // Waits until every reader acknowledged every record, publishes the end marker and waits
-  // for its acknowledgement too, so that no data is lost when the process exits.
+  // Sends the last batch, waits until every reader acknowledged every record, publishes the
+  // end marker and waits for its acknowledgement too, so that no data is lost when the
+  // process exits.
   formats::FileFooter finish();
 
-  std::uint64_t records_written() const { return end_.record_count; }
+  std::uint64_t records_written() const;
+  std::uint64_t batches_sent() const;
   std::uint32_t matched_readers() const;
   const DdsStreamOptions& options() const { return options_; }
 
  private:
   void wait_for_readers();
   void check_readers_present(const char* when) const;
+  void send_batch_locked();  // mutex_ held
+  void flush_on_latency();   // the background thread
+  void stop_flusher();
+  void rethrow_flush_error_locked();
 
   DdsStreamOptions options_;
   formats::FileHeader header_;
@@ -47,6 +65,19 @@ class DdsStreamWriter {
   StreamTopics topics_;
   dds_entity_t data_writer_ = 0;
   dds_entity_t control_writer_ = 0;
+
+  mutable std::mutex mutex_;       // everything below, and every dds_write of data
+  std::condition_variable wake_;   // the flusher: a batch started, or stop
+  std::string batch_;              // frames of the unsent records
+  std::uint32_t batch_records_ = 0;
+  std::uint64_t batch_first_ = 0;  // record index of batch_'s first record
+  std::chrono::steady_clock::time_point batch_started_;
+  std::uint64_t batches_sent_ = 0;
+  bool flusher_idle_ = false;      // the flusher waits for a batch to start
+  bool stopping_ = false;
+  std::exception_ptr flush_error_;
+  std::thread flusher_;
+
   formats::ContentHasher content_hasher_;
   formats::FileFooter end_;
   bool finished_ = false;

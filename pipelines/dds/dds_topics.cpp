@@ -49,7 +49,7 @@ Participant::~Participant() {
 StreamTopics create_stream_topics(dds_entity_t participant, const std::string& topic) {
   if (topic.empty()) throw DdsTransportError("DDS: empty topic name");
   StreamTopics topics;
-  topics.data = checked(dds_create_topic(participant, &explica_dds_RecordSample_desc, topic.c_str(), nullptr, nullptr),
+  topics.data = checked(dds_create_topic(participant, &explica_dds_RecordBatch_desc, topic.c_str(), nullptr, nullptr),
                         "creating data topic '" + topic + "'");
   const std::string control = control_topic_name(topic);
   topics.control =

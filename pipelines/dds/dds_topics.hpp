@@ -37,7 +37,7 @@ struct StreamTopics {
 };
 StreamTopics create_stream_topics(dds_entity_t participant, const std::string& topic);
 
-// Bulk data: reliable, volatile, KEEP_ALL.  Volatile keeps the writer's memory flat (acked
+// Bulk data (RecordBatch samples): reliable, volatile, KEEP_ALL.  Volatile keeps the writer's memory flat (acked
 // samples leave its history cache; the cache's watermarks block dds_write = flow control);
 // KEEP_ALL on both ends means no sample is ever replaced.
 dds_entity_t create_data_writer(dds_entity_t participant, dds_entity_t topic);

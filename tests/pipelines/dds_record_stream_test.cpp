@@ -1,8 +1,10 @@
 // DdsRecordSink / DdsRecordSource in one process (two participants, one domain): round trip,
-// reordering and duplicate dropping, and every way a stream must fail instead of being
-// accepted as a prefix.
+// batching (boundaries at odd sizes, a record above the batch limit, a slow producer flushed by
+// the latency bound), reordering and duplicate dropping within and across batches, and every
+// way a stream must fail instead of being accepted as a prefix.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cstdlib>
 #include <filesystem>
 #include <random>
@@ -112,13 +114,30 @@ class RawStreamWriter {
     header_.schema_hash = schema_hash;
     publish_control(control_, header_sample(options_.stream_key(), header_), std::chrono::seconds(10), "header");
   }
+  // One batch of consecutive records from `first`, framed as the writer frames them.
+  void batch(std::uint64_t first, const std::vector<std::string>& payloads,
+             std::uint64_t schema_hash = formats::schema_hash<Problem>()) {
+    std::string frames;
+    for (const auto& payload : payloads) {
+      const auto length = static_cast<std::uint32_t>(payload.size());
+      frames.append(reinterpret_cast<const char*>(&length), sizeof length);
+      frames += payload;
+    }
+    raw_batch(first, static_cast<std::uint32_t>(payloads.size()), frames, schema_hash);
+  }
   void record(std::uint64_t index, const std::string& payload, std::uint64_t schema_hash = formats::schema_hash<Problem>()) {
-    explica_dds_RecordSample sample{};
+    batch(index, {payload}, schema_hash);
+  }
+  // A batch sample exactly as given, well formed or not.
+  void raw_batch(std::uint64_t first, std::uint32_t count, const std::string& frames,
+                 std::uint64_t schema_hash = formats::schema_hash<Problem>()) {
+    explica_dds_RecordBatch sample{};
     sample.stream = const_cast<char*>(options_.stream_key().c_str());
-    sample.record_index = index;
+    sample.first_index = first;
     sample.schema_hash = schema_hash;
-    sample.payload._buffer = reinterpret_cast<std::uint8_t*>(const_cast<char*>(payload.data()));
-    sample.payload._length = sample.payload._maximum = static_cast<std::uint32_t>(payload.size());
+    sample.record_count = count;
+    sample.records._buffer = reinterpret_cast<std::uint8_t*>(const_cast<char*>(frames.data()));
+    sample.records._length = sample.records._maximum = static_cast<std::uint32_t>(frames.size());
     checked(dds_write(data_, &sample), "raw write");
   }
   void flush() { wait_for_acks(data_, std::chrono::seconds(10), "raw records"); }
@@ -284,6 +303,198 @@ TEST_F(DdsRecordStream, SinkWithoutItsReadersGivesUpAfterTheTimeout) {
   } catch (const DdsTransportError& e) {
     EXPECT_NE(std::string(e.what()).find("0 of 1 readers matched"), std::string::npos) << e.what();
   }
+}
+
+// Sends `payloads` through DdsStreamWriter -> DdsStreamReader with these batch options;
+// returns what the reader delivered and how many DDS samples the writer sent.
+struct Transfer {
+  std::vector<std::string> received;
+  std::uint64_t batches = 0;
+  formats::FileFooter writer_end, reader_end;
+};
+Transfer transfer(DdsStreamOptions options, const std::vector<std::string>& payloads) {
+  Transfer t;
+  DdsStreamReader reader(options);
+  std::exception_ptr writer_error;
+  std::thread writer([&] {
+    try {
+      DdsStreamWriter w(options, formats::header_for<Problem>("{}"));
+      for (const auto& p : payloads) w.write(p);
+      t.writer_end = w.finish();
+      t.batches = w.batches_sent();
+    } catch (...) {
+      writer_error = std::current_exception();
+    }
+  });
+  try {
+    reader.header();
+    std::string_view payload;
+    while (reader.next(payload)) t.received.emplace_back(payload);
+    t.reader_end = reader.end();
+  } catch (...) {
+    writer.join();
+    throw;
+  }
+  writer.join();
+  if (writer_error) std::rethrow_exception(writer_error);
+  return t;
+}
+
+// The batches the byte bound alone makes: a record joins the batch unless its frame (4 +
+// payload bytes) would take it past `limit`; a batch at or past the limit leaves at once.
+std::uint64_t batches_by_bytes(const std::vector<std::string>& payloads, std::uint32_t limit) {
+  std::uint64_t batches = 0;
+  std::size_t size = 0;
+  for (const auto& p : payloads) {
+    const std::size_t frame = 4 + p.size();
+    if (size > 0 && size + frame > limit) {
+      ++batches;
+      size = 0;
+    }
+    size += frame;
+    if (size >= limit) {
+      ++batches;
+      size = 0;
+    }
+  }
+  return batches + (size > 0 ? 1 : 0);
+}
+
+TEST_F(DdsRecordStream, BatchesOfOddSizesCarryTheSameBytesAndTheSameContentHash) {
+  // Records of 0..1,300 bytes in an irregular pattern, and one of 5,000 bytes: larger than
+  // every batch limit below, so it travels as a batch of its own.
+  std::vector<std::string> payloads;
+  for (int i = 0; i < 400; ++i) {
+    std::string p(static_cast<std::size_t>((i * 37) % 1301), '\0');
+    for (std::size_t k = 0; k < p.size(); ++k) p[k] = static_cast<char>((i + 3 * k) & 0xff);
+    payloads.push_back(std::move(p));
+  }
+  payloads.insert(payloads.begin() + 150, std::string(5000, 'L'));
+  const Expected expected = expected_for(payloads);
+  for (const std::uint32_t limit : {1u, 97u, 1000u, 4099u}) {
+    SCOPED_TRACE("batch_bytes " + std::to_string(limit));
+    auto options = options_for("odd" + std::to_string(limit));
+    options.batch_bytes = limit;
+    options.batch_latency = std::chrono::seconds(10);  // only the byte bound and finish() flush
+    const Transfer t = transfer(options, payloads);
+    ASSERT_EQ(t.received.size(), payloads.size());
+    for (std::size_t i = 0; i < payloads.size(); ++i) ASSERT_EQ(t.received[i], payloads[i]) << "record " << i;
+    EXPECT_EQ(t.reader_end.content_hash, expected.hash);
+    EXPECT_EQ(t.writer_end.content_hash, expected.hash);
+    EXPECT_EQ(t.reader_end.payload_bytes, expected.bytes);
+    EXPECT_EQ(t.batches, batches_by_bytes(payloads, limit));
+    if (limit == 1) {
+      EXPECT_EQ(t.batches, payloads.size());
+    }
+    if (limit == 4099) {
+      EXPECT_LT(t.batches, payloads.size() / 4);  // several records per sample
+    }
+  }
+}
+
+TEST_F(DdsRecordStream, RecordsOfASlowWriterArriveByTheLatencyFlush) {
+  // The writer writes record i+1 only after the reader has received record i, so every record
+  // must leave by the latency flush: the batch limit is never reached and finish() comes last.
+  auto options = options_for("slow");
+  options.batch_bytes = 1 << 20;
+  options.batch_latency = std::chrono::milliseconds(20);
+  constexpr int kRecords = 5;
+  std::atomic<int> received{0};
+  std::atomic<bool> stalled{false};
+  std::uint64_t batches = 0;
+  DdsStreamReader reader(options);
+  std::thread writer([&] {
+    try {
+      DdsStreamWriter w(options, formats::header_for<Problem>("{}"));
+      for (int i = 0; i < kRecords; ++i) {
+        w.write(formats::encode_record(make_problem(i)));
+        const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+        while (received.load() <= i && std::chrono::steady_clock::now() < deadline)
+          std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        if (received.load() <= i) stalled = true;
+      }
+      w.finish();
+      batches = w.batches_sent();
+    } catch (...) {
+      stalled = true;
+    }
+  });
+  reader.header();
+  std::string_view payload;
+  std::vector<std::string> ids;
+  while (reader.next(payload)) {
+    ids.push_back(formats::decode_record<Problem>(payload).problem_id);
+    ++received;
+  }
+  writer.join();
+  EXPECT_FALSE(stalled) << "a record waited for its successor instead of leaving after the latency";
+  ASSERT_EQ(ids.size(), static_cast<std::size_t>(kRecords));
+  for (int i = 0; i < kRecords; ++i) EXPECT_EQ(ids[static_cast<std::size_t>(i)], "rover-" + std::to_string(i));
+  EXPECT_EQ(batches, static_cast<std::uint64_t>(kRecords));  // each one alone, by the flush
+}
+
+TEST_F(DdsRecordStream, ReordersAndDropsDuplicatesAcrossBatches) {
+  const auto options = options_for("batchdups");
+  std::vector<std::string> payloads;
+  for (int i = 0; i < 8; ++i) payloads.push_back(formats::encode_record(make_problem(i)));
+  const Expected expected = expected_for(payloads);
+  const auto slice = [&](std::size_t from, std::size_t to) {
+    return std::vector<std::string>(payloads.begin() + static_cast<std::ptrdiff_t>(from),
+                                    payloads.begin() + static_cast<std::ptrdiff_t>(to));
+  };
+  std::uint64_t duplicates = 0;
+  const auto received = read_while(
+      options,
+      [&] {
+        RawStreamWriter raw(options);
+        raw.header();
+        raw.batch(0, slice(0, 3));  // 0 1 2
+        raw.batch(5, slice(5, 7));  // 5 6: ahead of 3, held back
+        raw.batch(2, slice(2, 5));  // 2 (again) 3 4: overlaps the first batch
+        raw.batch(0, slice(0, 7));  // 0..6 again, cut another way (a restarted writer)
+        raw.batch(6, slice(6, 8));  // 6 (again) 7
+        raw.end(8, expected.bytes, expected.hash);
+      },
+      &duplicates);
+  ASSERT_EQ(received.size(), 8u);
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(received[static_cast<std::size_t>(i)].problem_id, "rover-" + std::to_string(i));
+  // Record 7 arrives last, so every repeated record before it is seen: 2, 0..6, 6.
+  EXPECT_EQ(duplicates, 9u);
+}
+
+TEST_F(DdsRecordStream, BatchWhoseFramesDoNotMatchItsCountIsAnError) {
+  const auto options = options_for("malformed");
+  try {
+    read_while(options, [&] {
+      RawStreamWriter raw(options);
+      raw.header();
+      std::string frames;
+      for (int i = 0; i < 2; ++i) {
+        const std::string payload = formats::encode_record(make_problem(i));
+        const auto length = static_cast<std::uint32_t>(payload.size());
+        frames.append(reinterpret_cast<const char*>(&length), sizeof length);
+        frames += payload;
+      }
+      raw.raw_batch(0, 3, frames);  // says three records, holds two
+      raw.end(3, 0, "");
+    });
+    FAIL() << "a batch holding fewer records than it announced was accepted";
+  } catch (const DdsTransportError& e) {
+    EXPECT_NE(std::string(e.what()).find("is malformed"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(DdsRecordStream, BatchOptionsOutOfRangeAreRefused) {
+  auto options = options_for("badbatch");
+  options.batch_bytes = 0;
+  EXPECT_THROW(check_batch_options(options), DdsTransportError);
+  options.batch_bytes = kMaxBatchBytes + 1;
+  EXPECT_THROW(check_batch_options(options), DdsTransportError);
+  options.batch_bytes = 1;
+  options.batch_latency = std::chrono::microseconds(-1);
+  EXPECT_THROW(check_batch_options(options), DdsTransportError);
+  options.batch_latency = std::chrono::microseconds(0);
+  EXPECT_NO_THROW(check_batch_options(options));
 }
 
 }  // namespace
