@@ -206,11 +206,12 @@ std::optional<std::string> find_on_path(const char* program) {
   return std::nullopt;
 }
 
+// Runs `program` with its stdout into stdout_fd (-1: discarded) and its stderr discarded.
 pid_t spawn(const std::string& program, const std::vector<std::string>& arguments, int stdout_fd) {
   const pid_t pid = fork();
   if (pid == 0) {
-    if (stdout_fd >= 0) dup2(stdout_fd, STDOUT_FILENO);
     const int null = ::open("/dev/null", O_WRONLY);
+    dup2(stdout_fd >= 0 ? stdout_fd : null, STDOUT_FILENO);
     if (null >= 0) dup2(null, STDERR_FILENO);
     std::vector<char*> argv{const_cast<char*>(program.c_str())};
     for (const auto& a : arguments) argv.push_back(const_cast<char*>(a.c_str()));

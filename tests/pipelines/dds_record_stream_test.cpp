@@ -497,5 +497,57 @@ TEST_F(DdsRecordStream, BatchOptionsOutOfRangeAreRefused) {
   EXPECT_NO_THROW(check_batch_options(options));
 }
 
+// A peer of another stream layout: the control topic as this build has it, the data topic
+// under the same name but another type (explica before batching published RecordSample there;
+// StreamControl stands in for any type that is not RecordBatch).
+class OtherLayoutPeer {
+ public:
+  OtherLayoutPeer(const DdsStreamOptions& options, bool writer) : participant_(options.domain_id) {
+    const dds_entity_t pp = participant_.handle();
+    const std::string control = control_topic_name(options.topic);
+    const dds_entity_t control_topic =
+        checked(dds_create_topic(pp, &explica_dds_StreamControl_desc, control.c_str(), nullptr, nullptr), "control");
+    const dds_entity_t data_topic = checked(
+        dds_create_topic(pp, &explica_dds_StreamControl_desc, options.topic.c_str(), nullptr, nullptr), "data");
+    if (writer) {
+      create_control_writer(pp, control_topic);
+      create_data_writer(pp, data_topic);
+    } else {
+      create_control_reader(pp, control_topic);
+      create_data_reader(pp, data_topic);
+    }
+  }
+
+ private:
+  Participant participant_;
+};
+
+TEST_F(DdsRecordStream, WriterOfAnotherLayoutIsNamedByTheReader) {
+  auto options = options_for("layout_reader");
+  options.discovery_timeout = std::chrono::milliseconds(1500);
+  DdsStreamReader reader(options);
+  OtherLayoutPeer peer(options, /*writer=*/true);
+  try {
+    reader.header();
+    FAIL() << "a reader found a header no writer sent";
+  } catch (const DdsTransportError& e) {
+    EXPECT_NE(std::string(e.what()).find("joined the control topic but not the data topic"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST_F(DdsRecordStream, ReaderOfAnotherLayoutIsNamedByTheWriter) {
+  auto options = options_for("layout_writer");
+  options.discovery_timeout = std::chrono::milliseconds(1500);
+  OtherLayoutPeer peer(options, /*writer=*/false);
+  try {
+    DdsStreamWriter writer(options, formats::header_for<Problem>("{}"));
+    FAIL() << "a writer started a stream for a reader that cannot decode it";
+  } catch (const DdsTransportError& e) {
+    EXPECT_NE(std::string(e.what()).find("joined the control topic but not the data topic"), std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace explica::dds
