@@ -28,6 +28,8 @@ struct DdsArguments {
   std::uint32_t domain = 0;
   double timeout_seconds = 30;
   std::uint32_t readers = 1;
+  std::uint32_t batch_bytes = 0;      // send: 0 = the default (or $EXPLICA_DDS_BATCH_BYTES)
+  double batch_latency_ms = -1;       // send: negative = the default (or $EXPLICA_DDS_BATCH_LATENCY_MS)
   CLI::Option* domain_option = nullptr;
   CLI::Option* timeout_option = nullptr;
   CLI::Option* readers_option = nullptr;
@@ -38,6 +40,9 @@ dds::DdsStreamOptions options_from(const DdsArguments& arguments) {
   options.stream = arguments.stream;
   if (arguments.domain_option && arguments.domain_option->count() > 0) options.domain_id = arguments.domain;
   if (arguments.readers_option && arguments.readers_option->count() > 0) options.readers = arguments.readers;
+  if (arguments.batch_bytes > 0) options.batch_bytes = arguments.batch_bytes;
+  if (arguments.batch_latency_ms >= 0)
+    options.batch_latency = std::chrono::microseconds(static_cast<std::int64_t>(arguments.batch_latency_ms * 1000));
   if (arguments.timeout_option && arguments.timeout_option->count() > 0) {
     options.discovery_timeout = std::chrono::milliseconds(static_cast<std::int64_t>(arguments.timeout_seconds * 1000));
     options.ack_timeout = std::max(options.ack_timeout, options.discovery_timeout);
@@ -153,6 +158,13 @@ const CommandRegistration registration(60, [](CLI::App& app, int& exit_code) {
   send_arguments->readers_option = send_cmd->add_option(
       "--readers", send_arguments->readers,
       "matched readers to wait for before publishing (default: $EXPLICA_DDS_READERS, else 1)");
+  send_cmd->add_option("--batch-bytes", send_arguments->batch_bytes,
+                       "bytes of records per DDS sample (default: $EXPLICA_DDS_BATCH_BYTES, else 65536)")
+      ->check(CLI::Range(1u, dds::kMaxBatchBytes));
+  send_cmd->add_option("--batch-latency-ms", send_arguments->batch_latency_ms,
+                       "longest a record waits in an unsent batch, ms; 0 sends each record alone "
+                       "(default: $EXPLICA_DDS_BATCH_LATENCY_MS, else 5)")
+      ->check(CLI::Range(0.0, 10'000.0));
   send_cmd->add_option("--max-rate", *max_rate, "publish at most this many records per second (default: no limit)")
       ->check(CLI::NonNegativeNumber);
   on_run(send_cmd, exit_code,

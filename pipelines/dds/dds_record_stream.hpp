@@ -1,8 +1,9 @@
 #pragma once
 // DDS topics as stage I/O: DdsRecordSink<R> and DdsRecordSource<R> implement
 // formats::RecordSink<R> / formats::RecordSource<R>, so any stage runs over DDS unchanged.
-// The payload of each sample is the record's binary codec bytes (the same bytes a record file
-// stores), the header and end marker travel on the stream's control topic.
+// Each record's payload is its binary codec bytes (the same bytes a record file stores); the
+// writer packs consecutive records into batched samples (DdsStreamOptions::batch_bytes,
+// batch_latency), and the header and end marker travel on the stream's control topic.
 //
 //   DdsRecordSource<Problem> problems({.topic = "problems", .domain_id = 7});
 //   DdsRecordSink<Plan> plans({.topic = "plans", .domain_id = 7, .readers = 1}, params_json);
