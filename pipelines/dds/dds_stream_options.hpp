@@ -18,7 +18,9 @@ struct DdsStreamOptions {
   std::chrono::milliseconds ack_timeout{60'000};
   // Writer: records are sent in batches (one RecordBatch sample each) of at most this many
   // bytes of frames (4 + payload bytes per record); a larger record is a batch of its own.
-  // 64 KiB: past it loopback throughput stops growing while each batch's latency does.
+  // 64 KiB: ~60 records of 1 KiB or ~600 of 100 bytes per sample, enough that Cyclone's
+  // per-sample cost no longer dominates; 8-64 KiB measured within noise of each other
+  // (tests/bench/dds_bench.cpp --batch-bytes).
   std::uint32_t batch_bytes = 64 * 1024;
   // Writer: no record waits longer than this in an unsent batch (a background flush sends it),
   // so a slow producer's records still flow; finish() sends the last batch at once.  Zero

@@ -37,9 +37,9 @@ struct StreamTopics {
 };
 StreamTopics create_stream_topics(dds_entity_t participant, const std::string& topic);
 
-// Bulk data (RecordBatch samples): reliable, volatile, KEEP_ALL.  Volatile keeps the writer's memory flat (acked
-// samples leave its history cache; the cache's watermarks block dds_write = flow control);
-// KEEP_ALL on both ends means no sample is ever replaced.
+// Bulk data (RecordBatch samples): reliable, volatile, KEEP_ALL.  Volatile keeps the writer's
+// memory flat (acked samples leave its history cache; the cache's watermarks block dds_write =
+// flow control); KEEP_ALL on both ends means no sample is ever replaced.
 dds_entity_t create_data_writer(dds_entity_t participant, dds_entity_t topic);
 dds_entity_t create_data_reader(dds_entity_t participant, dds_entity_t topic);
 // Control: reliable, transient-local, so a reader that joins late still gets the header and

@@ -356,11 +356,23 @@ int main(int argc, char** argv) {
     fmt::print("ddsperf {}: not run; its anchor for 1 KiB samples is {:.0f} k samples/s (ddsperf of Cyclone 0.10.2, "
                "`-D 8 pub size 1k`, same loopback config, idle 2-core machine)\n",
                ddsperf_seconds > 0 ? "is not on PATH" : "--ddsperf-seconds 0", kDdsperfAnchor1KiB / 1e3);
-  for (const Row& row : rows)
-    if (row.bytes == 1024 && row.raw > 0)
-      fmt::print("1 KiB: {:.1f} k records/s raw = {:.2f}x the anchor {:.0f} k samples/s of ddsperf; goal {:.0f} k "
-                 "records/s ({}); one record per sample was {}\n",
-                 row.raw / 1e3, row.raw / kDdsperfAnchor1KiB, kDdsperfAnchor1KiB / 1e3, kGoal1KiB / 1e3,
-                 row.raw >= kGoal1KiB ? "met" : "not met", kSingleRecordAnchor);
+  // The goal is absolute on an idle machine (200 k records/s where ddsperf does 363 k); on a
+  // shared one only the ratio to ddsperf in the same minute carries over, so that is checked.
+  const double goal_ratio = kGoal1KiB / kDdsperfAnchor1KiB;
+  for (const Row& row : rows) {
+    if (row.bytes != 1024 || row.raw <= 0) continue;
+    if (row.ddsperf) {
+      const double ratio = row.raw / row.ddsperf->samples_per_second;
+      fmt::print("goal, 1 KiB: {:.0f} k records/s where ddsperf does {:.0f} k, i.e. >= {:.2f}x ddsperf; measured "
+                 "{:.2f}x ({}), ~{:.0f} k records/s at ddsperf's idle-machine {:.0f} k; one record per sample was {}\n",
+                 kGoal1KiB / 1e3, kDdsperfAnchor1KiB / 1e3, goal_ratio, ratio, ratio >= goal_ratio ? "met" : "not met",
+                 ratio * kDdsperfAnchor1KiB / 1e3, kDdsperfAnchor1KiB / 1e3, kSingleRecordAnchor);
+    } else {
+      fmt::print("goal, 1 KiB: {:.0f} k records/s on an idle machine; measured {:.1f} k ({}; {:.2f}x the ddsperf "
+                 "anchor); one record per sample was {}\n",
+                 kGoal1KiB / 1e3, row.raw / 1e3, row.raw >= kGoal1KiB ? "met" : "not met",
+                 row.raw / kDdsperfAnchor1KiB, kSingleRecordAnchor);
+    }
+  }
   return ok ? 0 : 1;
 }
