@@ -5,6 +5,8 @@ add_library(explica_pipelines STATIC
   command_registry.cpp
   endpoint.cpp
   stage_catalog.cpp
+  parameter_spec.cpp
+  output_paths.cpp
   pipeline_definition.cpp
   pipeline_runner.cpp
   reports.cpp

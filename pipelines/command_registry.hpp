@@ -44,6 +44,11 @@ class CommandRegistration {
 
 void install_all_commands(CLI::App& app, int& exit_code);
 
+// After a failed parse: when the first word CLI11 could not place stands where a command of
+// `app` (or of the group command the user chose, like `labels`) belongs, the message
+// "unknown command 'WORD' (commands: ...)"; else empty.
+std::string unknown_command_message(const CLI::App& app);
+
 // Helper for the usual case: a subcommand whose callback runs `action` and keeps its exit code.
 inline void on_run(CLI::App* sub, int& exit_code, CommandAction action) {
   sub->callback([&exit_code, action = std::move(action)] { exit_code = action(); });

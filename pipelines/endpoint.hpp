@@ -9,6 +9,7 @@
 #include "formats/record_file_stream.hpp"
 #include "formats/record_stream.hpp"
 #include "pipelines/command_registry.hpp"
+#include "pipelines/output_paths.hpp"
 
 namespace explica::pipelines {
 
@@ -38,8 +39,7 @@ std::unique_ptr<formats::RecordSource<R>> open_source(const Endpoint& endpoint) 
 template <class R>
 std::unique_ptr<formats::RecordSink<R>> open_sink(const Endpoint& endpoint, const std::string& parameters_json) {
   if (endpoint.kind == Endpoint::Kind::Dds) return open_dds_sink<R>(endpoint.location, parameters_json);
-  const auto parent = std::filesystem::path(endpoint.location).parent_path();
-  if (!parent.empty()) std::filesystem::create_directories(parent);
+  require_output_folder(endpoint.location, "output");  // folders are made by the runner, never here
   return std::make_unique<formats::RecordFileSink<R>>(endpoint.location, parameters_json);
 }
 

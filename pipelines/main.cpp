@@ -28,6 +28,10 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
+    if (const std::string unknown = cli::unknown_command_message(app); !unknown.empty()) {
+      fmt::print(stderr, "explica: {}\n", unknown);
+      return cli::kExitBadInput;
+    }
     app.exit(e);
     return cli::kExitBadInput;
   } catch (const cli::InputError& e) {

@@ -2,7 +2,9 @@
 
 #include <toml++/toml.h>
 
+#include <cctype>
 #include <functional>
+#include <set>
 
 #include "pipelines/command_registry.hpp"
 #include "pipelines/stage_catalog.hpp"
@@ -29,12 +31,37 @@ nlohmann::json to_json(const toml::node& node) {
   if (const auto* i = node.as_integer()) return i->get();
   if (const auto* f = node.as_floating_point()) return f->get();
   if (const auto* b = node.as_boolean()) return b->get();
-  throw cli::InputError("unsupported TOML value (dates are not parameters)");
+  const auto& s = node.source().begin;
+  throw cli::InputError((node.source().path ? *node.source().path : std::string("pipeline")) + ":" +
+                        std::to_string(s.line) + ":" + std::to_string(s.column) +
+                        ": unsupported TOML value (dates are not parameters)");
 }
 
-std::string where(const std::filesystem::path& file, const toml::node& node) {
-  const auto& s = node.source().begin;
+std::string where(const std::filesystem::path& file, const toml::source_region& region) {
+  const auto& s = region.begin;
   return file.string() + ":" + std::to_string(s.line) + ":" + std::to_string(s.column);
+}
+std::string where(const std::filesystem::path& file, const toml::node& node) { return where(file, node.source()); }
+
+// A table's keys must be among `allowed`: a misspelt key is an error naming file:line:col and key.
+void check_keys(const std::filesystem::path& file, const toml::table& table, const std::string& what,
+                const std::set<std::string>& allowed) {
+  for (const auto& [key, value] : table) {
+    if (allowed.count(std::string(key.str()))) continue;
+    std::string list;
+    for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+    throw cli::InputError(where(file, key.source()) + ": unknown key '" + std::string(key.str()) + "' in " + what +
+                          " (allowed: " + list + ")");
+  }
+}
+
+// A string field of a step or report ("" when absent); anything but a string is an error.
+std::string text_field(const nlohmann::json& j, const std::string& key, const std::string& location,
+                       const std::string& fallback = "") {
+  const auto it = j.find(key);
+  if (it == j.end()) return fallback;
+  if (!it->is_string()) throw cli::InputError(location + ": '" + key + "' must be a string, got " + shown_value(*it));
+  return it->get<std::string>();
 }
 
 // `foreach = { level = [1, 2], templates = ["paper", "ours"] }` makes one step per combination,
@@ -44,9 +71,21 @@ std::vector<nlohmann::json> expand_foreach(const nlohmann::json& step, const std
   if (!step.contains("foreach")) return {step};
   const nlohmann::json& loops = step["foreach"];
   if (!loops.is_object() || loops.empty()) throw cli::InputError(location + ": foreach must be a table of arrays");
-  std::vector<nlohmann::json> combos{nlohmann::json::object()};
+  // Bounded before anything is made: the product of the value counts.
+  std::size_t total = 1;
   for (const auto& [name, values] : loops.items()) {
     if (!values.is_array() || values.empty()) throw cli::InputError(location + ": foreach." + name + " must be a non-empty array");
+    for (const auto& value : values)
+      if (!value.is_string() && !value.is_number_integer() && !value.is_boolean())
+        throw cli::InputError(location + ": foreach." + name + " = " + shown_value(value) +
+                              ": values must be strings, integers or booleans");
+    if (values.size() > kMaxPipelineSteps || total * values.size() > kMaxPipelineSteps)
+      throw cli::InputError(location + ": foreach makes more than " + std::to_string(kMaxPipelineSteps) +
+                            " steps (the limit of a pipeline)");
+    total *= values.size();
+  }
+  std::vector<nlohmann::json> combos{nlohmann::json::object()};
+  for (const auto& [name, values] : loops.items()) {
     std::vector<nlohmann::json> next;
     for (const auto& combo : combos)
       for (const auto& value : values) {
@@ -91,15 +130,28 @@ std::vector<nlohmann::json> expand_foreach(const nlohmann::json& step, const std
 
 StepDefinition step_from_json(const PipelineDefinition& p, const nlohmann::json& j, const std::string& location) {
   StepDefinition step;
-  step.id = j.value("id", "");
-  step.stage = j.value("stage", "");
+  step.id = text_field(j, "id", location);
+  step.stage = text_field(j, "stage", location);
   if (step.id.empty() || step.stage.empty()) throw cli::InputError(location + ": a step needs id and stage");
+  check_file_name(location + ": step id", step.id);
   if (p.find(step.id)) throw cli::InputError(location + ": step id '" + step.id + "' used twice");
   const StageKind* kind = find_stage_kind(step.stage);
   if (!kind) throw cli::InputError(location + ": unknown stage '" + step.stage + "' (explica stages lists them)");
-  step.output = j.value("output", step.id + ".rec");
+  step.output = text_field(j, "output", location, step.id + ".rec");
+  check_file_name(location + ": step " + step.id + ": output", step.output);
+  for (const auto& other : p.steps)
+    if (other.output == step.output)
+      throw cli::InputError(location + ": step " + step.id + ": output '" + step.output + "' is also step " +
+                            other.id + "'s output");
   step.parameters = j.value("parameters", nlohmann::json::object());
+  if (!step.parameters.is_object()) throw cli::InputError(location + ": step " + step.id + ": parameters must be a table");
+  try {
+    check_parameters(kind->name, kind->parameters, step.parameters);
+  } catch (const cli::InputError& e) {
+    throw cli::InputError(location + ": step " + step.id + ": " + e.what());
+  }
   const nlohmann::json inputs = j.value("inputs", nlohmann::json::object());
+  if (!inputs.is_object()) throw cli::InputError(location + ": step " + step.id + ": inputs must be a table");
   for (const auto& [role, value] : inputs.items()) {
     if (!value.is_string()) throw cli::InputError(location + ": input '" + role + "' must be a string");
     const std::string text = value.get<std::string>();
@@ -140,7 +192,18 @@ std::filesystem::path resolve_pipeline_path(const std::string& name) {
                         EXPLICA_SOURCE_TREE "/pipelines)");
 }
 
-PipelineDefinition load_pipeline(const std::filesystem::path& path) {
+namespace {
+
+PipelineDefinition load_pipeline_at_depth(const std::filesystem::path& path, int depth) {
+  if (depth > kMaxIncludeDepth)
+    throw cli::InputError(path.string() + ": includes nest deeper than " + std::to_string(kMaxIncludeDepth) +
+                          " (an include cycle?)");
+  if (!std::filesystem::is_regular_file(path)) throw cli::InputError(path.string() + ": no such pipeline file");
+  std::error_code size_error;
+  const auto size = std::filesystem::file_size(path, size_error);
+  if (!size_error && size > kMaxPipelineFileBytes)
+    throw cli::InputError(path.string() + ": " + std::to_string(size) + " bytes; a pipeline file has at most " +
+                          std::to_string(kMaxPipelineFileBytes));
   toml::table table;
   try {
     table = toml::parse_file(path.string());
@@ -148,46 +211,85 @@ PipelineDefinition load_pipeline(const std::filesystem::path& path) {
     throw cli::InputError(path.string() + ":" + std::to_string(e.source().begin.line) + ":" +
                           std::to_string(e.source().begin.column) + ": " + std::string(e.description()));
   }
+  check_keys(path, table, "the pipeline", {"name", "description", "output_dir", "include", "steps", "reports"});
+  for (const char* key : {"name", "description", "output_dir", "include"})
+    if (const toml::node* node = table.get(key); node && !node->is_string())
+      throw cli::InputError(where(path, *node) + ": '" + key + "' must be a string");
   PipelineDefinition p;
   // include = "other.toml": start from that pipeline's steps and dataset folder, so a pipeline can
   // report on another's data (cost reports on fig6's plans) without repeating or rerunning it.
   if (const auto include = table["include"].value<std::string>()) {
-    p = load_pipeline(path.parent_path() / *include);
+    p = load_pipeline_at_depth(path.parent_path() / *include, depth + 1);
     p.reports.clear();
     p.report_page.clear();
   }
   p.source = path;
   p.name = table["name"].value_or(path.stem().string());
+  if (table.get("name")) check_file_name(path.string() + ": pipeline name", p.name);
   p.description = table["description"].value_or(p.description);
   p.output_dir = table["output_dir"].value_or(p.output_dir.empty() ? "out/" + p.name : p.output_dir.string());
   if (p.report_page.empty()) p.report_page = p.name + "-report.md";
+  if (table.get("steps") && !table["steps"].as_array())
+    throw cli::InputError(where(path, *table.get("steps")) + ": steps must be [[steps]] tables");
+  if (table.get("reports") && !table["reports"].as_array())
+    throw cli::InputError(where(path, *table.get("reports")) + ": reports must be [[reports]] tables");
   const auto* steps = table["steps"].as_array();
   if ((!steps || steps->empty()) && p.steps.empty()) throw cli::InputError(path.string() + ": a pipeline needs [[steps]]");
   if (steps) for (const auto& node : *steps) {
     if (!node.as_table()) throw cli::InputError(where(path, node) + ": each [[steps]] entry is a table");
-    for (const auto& expanded : expand_foreach(to_json(node), where(path, node)))
+    check_keys(path, *node.as_table(), "[[steps]]", {"id", "stage", "inputs", "output", "parameters", "foreach"});
+    for (const auto& expanded : expand_foreach(to_json(node), where(path, node))) {
+      if (p.steps.size() >= kMaxPipelineSteps)
+        throw cli::InputError(where(path, node) + ": more than " + std::to_string(kMaxPipelineSteps) +
+                              " steps (the limit of a pipeline)");
       p.steps.push_back(step_from_json(p, expanded, where(path, node)));
+    }
   }
   if (const auto* reports = table["reports"].as_array()) {
     for (const auto& node : *reports) {
       if (!node.as_table()) throw cli::InputError(where(path, node) + ": each [[reports]] entry is a table");
+      check_keys(path, *node.as_table(), "[[reports]]", {"id", "kind", "title", "inputs", "options"});
       const nlohmann::json j = to_json(node);
       ReportDefinition r;
-      r.id = j.value("id", "");
-      r.kind = j.value("kind", "");
-      r.title = j.value("title", r.id);
+      r.id = text_field(j, "id", where(path, node));
+      r.kind = text_field(j, "kind", where(path, node));
+      r.title = text_field(j, "title", where(path, node), r.id);
       if (r.id.empty() || r.kind.empty()) throw cli::InputError(where(path, node) + ": a report needs id and kind");
+      check_file_name(where(path, node) + ": report id", r.id);
       const nlohmann::json inputs = j.value("inputs", nlohmann::json::object());
+      if (!inputs.is_object()) throw cli::InputError(where(path, node) + ": report inputs must be a table");
       for (const auto& [label, source] : inputs.items()) {
         if (!source.is_string() || !p.find(source.get<std::string>()))
           throw cli::InputError(where(path, node) + ": report input '" + label + "' must name a step");
         r.inputs.emplace_back(label, source.get<std::string>());
       }
       r.options = j.value("options", nlohmann::json::object());
+      if (!r.options.is_object()) throw cli::InputError(where(path, node) + ": report options must be a table");
       p.reports.push_back(std::move(r));
     }
   }
   return p;
+}
+
+}  // namespace
+
+PipelineDefinition load_pipeline(const std::filesystem::path& path) { return load_pipeline_at_depth(path, 0); }
+
+void check_file_name(const std::string& what, const std::string& name) {
+  std::string why;
+  if (name.empty()) why = "is empty";
+  else if (name.size() > kMaxNameLength) why = "is longer than " + std::to_string(kMaxNameLength) + " characters";
+  else if (name[0] == '.') why = "starts with '.'";
+  else
+    for (const unsigned char c : name)
+      if (!(std::isalnum(c) || c == '_' || c == '.' || c == '-')) {
+        why = "has a character outside [A-Za-z0-9_.-]";
+        break;
+      }
+  if (!why.empty())
+    throw cli::InputError(what + " '" + shown_value(nlohmann::json(name)) + "' " + why +
+                          ": names must be 1-" + std::to_string(kMaxNameLength) +
+                          " characters of [A-Za-z0-9_.-], not starting with '.' (they name files in the output folder)");
 }
 
 void apply_override(PipelineDefinition& pipeline, const std::string& assignment) {
@@ -200,8 +302,14 @@ void apply_override(PipelineDefinition& pipeline, const std::string& assignment)
   const std::string text = assignment.substr(eq + 1);
   for (auto& step : pipeline.steps) {
     if (step.id != id) continue;
-    step.parameters[key] = nlohmann::json::parse(text, nullptr, false).is_discarded() ? nlohmann::json(text)
-                                                                                       : nlohmann::json::parse(text);
+    nlohmann::json parameters = step.parameters;
+    parameters[key] = parameter_value_from_text(text);
+    try {
+      check_parameters(step.stage, find_stage_kind(step.stage)->parameters, parameters);
+    } catch (const cli::InputError& e) {
+      throw cli::InputError("--set " + shown_value(nlohmann::json(assignment)) + ": " + e.what());
+    }
+    step.parameters = std::move(parameters);
     return;
   }
   throw cli::InputError("--set: no step '" + id + "' in pipeline " + pipeline.name);

@@ -21,6 +21,7 @@
 //   id = "fig3"
 //   kind = "prediction_ratio"
 //   inputs = { "1" = "scores_1", "2" = "scores_2" }
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -29,6 +30,12 @@
 #include "formats/json_view.hpp"
 
 namespace explica::pipelines {
+
+// Limits of a pipeline file: steps after foreach expansion, include nesting, name length, size.
+inline constexpr std::size_t kMaxPipelineSteps = 10'000;
+inline constexpr int kMaxIncludeDepth = 8;
+inline constexpr std::size_t kMaxNameLength = 128;
+inline constexpr std::uintmax_t kMaxPipelineFileBytes = 1 << 20;
 
 struct StepDefinition {
   std::string id;
@@ -64,7 +71,13 @@ struct PipelineDefinition {
 std::filesystem::path resolve_pipeline_path(const std::string& name);
 PipelineDefinition load_pipeline(const std::filesystem::path& path);
 
-// "--set step.key=value" overrides; value parsed as TOML/JSON scalar when it looks like one.
+// "--set step.key=value" overrides; value parsed as TOML/JSON scalar when it looks like one, and
+// checked against the stage's parameters at once.
 void apply_override(PipelineDefinition& pipeline, const std::string& assignment);
+
+// Step ids, output names, report ids and pipeline names name files in the output folder: 1-128
+// characters of [A-Za-z0-9_.-], not starting with '.' (so no '..', '/', control bytes, hidden
+// files).  Throws cli::InputError "WHAT 'NAME' ...: names must be ...".
+void check_file_name(const std::string& what, const std::string& name);
 
 }  // namespace explica::pipelines

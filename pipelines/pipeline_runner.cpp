@@ -9,6 +9,7 @@
 #include "formats/content_hash.hpp"
 #include "formats/dataset_manifest.hpp"
 #include "formats/record_file_reader.hpp"
+#include "pipelines/output_paths.hpp"
 #include "pipelines/stage_catalog.hpp"
 
 namespace explica::pipelines {
@@ -110,14 +111,13 @@ StepStatus status_of(const ResolvedStep& r, const formats::DatasetManifest& m) {
 }
 
 void execute(const PipelineDefinition& p, const ResolvedStep& r, formats::DatasetManifest& manifest) {
-  StageRun run{{}, Endpoint{Endpoint::Kind::File, r.output.string()}, StageParameters(r.kind->name, r.parameters), ""};
+  StageRun run{{}, Endpoint{Endpoint::Kind::File, r.output.string()}, StageParameters(r.kind->name, r.parameters, r.kind->parameters), ""};
   for (const auto& [role, path] : r.inputs) run.inputs[role] = Endpoint{Endpoint::Kind::File, path.string()};
   nlohmann::json header = r.identity;
   header["pipeline"] = p.name;
   header["step"] = r.step->id;
   header["run_id"] = r.run_id;
   run.header_parameters = header.dump();
-  fs::create_directories(r.output.parent_path());
   fmt::print(stderr, "[{}] running stage {} -> {}\n", r.step->id, r.kind->name, r.output.string());
   const auto start = std::chrono::steady_clock::now();
   r.kind->run(run);
@@ -141,7 +141,13 @@ std::vector<StepStatus> pipeline_status(const PipelineDefinition& p) {
 }
 
 int run_pipeline(const PipelineDefinition& p, const RunOptions& options) {
-  fs::create_directories(p.output_dir);
+  // The runner makes its own output folder (nothing else creates folders), and clears the
+  // temporaries that interrupted writes left there.  A dry run touches nothing.
+  if (!options.dry_run) {
+    fs::create_directories(p.output_dir);
+    for (const auto& file : remove_stale_temporaries(p.output_dir))
+      fmt::print(stderr, "removed {}, left by an interrupted write\n", file.string());
+  }
   auto manifest = formats::DatasetManifest::load(manifest_path(p));
   manifest.pipeline = p.name;
   int ran = 0;
@@ -151,6 +157,10 @@ int run_pipeline(const PipelineDefinition& p, const RunOptions& options) {
     }
     // Resolve after the previous steps ran: their outputs' hashes are this step's inputs.
     const ResolvedStep r = resolve(p, step);
+    if (r.run_id.empty() && options.dry_run) {
+      fmt::print(stderr, "[{}] would run once its inputs are made\n", step.id);
+      continue;
+    }
     if (r.run_id.empty()) throw cli::InputError("step " + step.id + ": an input does not exist (run the steps before it)");
     const StepStatus s = status_of(r, manifest);
     if (s.state == StepState::Fresh && !options.force) {
@@ -171,7 +181,8 @@ void run_single_stage(const std::string& kind_name, const std::map<std::string, 
                       const std::string& output, const nlohmann::json& parameters) {
   const StageKind* kind = find_stage_kind(kind_name);
   if (!kind) throw cli::InputError("unknown stage '" + kind_name + "' (explica stages lists them)");
-  StageRun run{{}, Endpoint::parse(output), StageParameters(kind->name, parameters), ""};
+  StageRun run{{}, Endpoint::parse(output), StageParameters(kind->name, parameters, kind->parameters), ""};
+  if (run.output.is_file()) require_output_folder(run.output.location, "-o");
   nlohmann::json input_hashes = nlohmann::json::object();
   for (const auto& [role, text] : inputs) {
     bool known = false;

@@ -60,6 +60,16 @@ std::string ReportContext::plot(const std::string& name, const std::string& gnup
   return fmt::format("![{0}](report/{1}.png)  ([SVG](report/{1}.svg))\n", report.title, name);
 }
 
+void check_report_kinds(const PipelineDefinition& pipeline) {
+  for (const auto& report : pipeline.reports)
+    if (!report_kinds().count(report.kind)) {
+      std::string known;
+      for (const auto& [name, writer] : report_kinds()) known += (known.empty() ? "" : ", ") + name;
+      throw cli::InputError(pipeline.source.string() + ": report " + report.id + ": unknown kind '" + report.kind +
+                            "' (known: " + known + ")");
+    }
+}
+
 fs::path write_reports(const PipelineDefinition& pipeline) {
   const fs::path page = pipeline.output_dir / pipeline.report_page;
   if (pipeline.reports.empty()) return {};

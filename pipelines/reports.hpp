@@ -9,6 +9,10 @@
 
 namespace explica::pipelines {
 
+// Throws cli::InputError for a report of an unknown kind: checked when the pipeline is loaded,
+// before any step runs, not after the steps.
+void check_report_kinds(const PipelineDefinition& pipeline);
+
 // Writes every report of the pipeline; returns the path of the page.
 std::filesystem::path write_reports(const PipelineDefinition& pipeline);
 

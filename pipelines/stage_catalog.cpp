@@ -32,6 +32,13 @@ const StageKind* find_stage_kind(const std::string& name) {
   return it == catalog().end() ? nullptr : &it->second;
 }
 
+const ParameterSpec& stage_parameter(const std::string& kind, const std::string& name) {
+  const StageKind* k = find_stage_kind(kind);
+  const ParameterSpec* spec = k ? find_parameter(k->parameters, name) : nullptr;
+  if (!spec) throw std::logic_error("stage " + kind + " declares no parameter " + name);
+  return *spec;
+}
+
 std::vector<const StageKind*> stage_kinds() {
   std::vector<const StageKind*> out;
   for (const auto& [name, kind] : catalog()) out.push_back(&kind);

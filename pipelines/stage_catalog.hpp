@@ -33,12 +33,17 @@ struct StageKind {
   std::string summary;
   std::vector<StageInputRole> inputs;
   std::string output_type;
-  std::string parameters_help;  // one line per parameter: "name (default): meaning"
+  std::vector<ParameterSpec> parameters;  // every parameter, checked before the stage runs
+  std::string parameters_help;             // notes beyond the parameter list (optional)
   std::function<void(StageRun&)> run;
 };
 
 void add_stage_kind(StageKind kind);
 const StageKind* find_stage_kind(const std::string& name);
 std::vector<const StageKind*> stage_kinds();
+
+// A stage kind's declared parameter, for the CLI flags that set the same thing (explica generate
+// --count checks what generate's `count` does).  A missing one is a programming error.
+const ParameterSpec& stage_parameter(const std::string& kind, const std::string& name);
 
 }  // namespace explica::pipelines

@@ -1,11 +1,15 @@
 #pragma once
 // Reads a stage's parameters from its JSON object with defaults, and refuses keys that no one
-// read: a misspelt parameter in a pipeline is an error, not a silently ignored setting.
+// read: a misspelt parameter in a pipeline is an error, not a silently ignored setting.  Given
+// the stage's declared parameters (parameter_spec.hpp), every value is checked for type and
+// range when the object is made, before the stage does any work.
+#include <charconv>
 #include <set>
 #include <string>
 
 #include "formats/json_view.hpp"
 #include "pipelines/command_registry.hpp"
+#include "pipelines/parameter_spec.hpp"
 
 namespace explica::pipelines {
 
@@ -14,6 +18,10 @@ class StageParameters {
   StageParameters(std::string stage, formats::Json values) : stage_(std::move(stage)), values_(std::move(values)) {
     if (values_.is_null()) values_ = formats::Json::object();
     if (!values_.is_object()) throw cli::InputError("parameters of stage " + stage_ + " must be a table");
+  }
+  StageParameters(std::string stage, formats::Json values, const std::vector<ParameterSpec>& specs)
+      : StageParameters(std::move(stage), std::move(values)) {
+    check_parameters(stage_, specs, values_);
   }
 
   template <class T>
@@ -52,6 +60,17 @@ class StageParameters {
       } else if constexpr (std::is_same_v<T, bool>) {
         if (value.is_string()) return value.get<std::string>() == "true";
         return value.get<bool>();
+      } else if constexpr (std::is_integral_v<T>) {
+        // Checked by the stage's ParameterSpec before this; exact, never through a double.
+        if (value.is_string()) {
+          const std::string text = value.get<std::string>();
+          T v{};
+          const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+          if (ec != std::errc() || end != text.data() + text.size()) throw std::invalid_argument("not an integer: " + text);
+          return v;
+        }
+        if (!value.is_number_integer()) throw std::invalid_argument("not an integer: " + value.dump());
+        return value.get<T>();
       } else if constexpr (std::is_arithmetic_v<T>) {
         if (value.is_string()) return static_cast<T>(std::stod(value.get<std::string>()));
         return value.get<T>();

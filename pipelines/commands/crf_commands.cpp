@@ -18,6 +18,10 @@
 #include "formats/record_file_stream.hpp"
 #include "formats/record_registry.hpp"
 #include "pipelines/command_registry.hpp"
+#include "pipelines/output_paths.hpp"
+#include "pipelines/parameter_spec.hpp"
+#include "pipelines/stage_adapters/adapter_list.hpp"
+#include "pipelines/stage_catalog.hpp"
 
 namespace explica::cli {
 namespace {
@@ -62,6 +66,14 @@ crf::TrainerOptions trainer_options(const std::vector<std::string>& parameters, 
   for (const auto& p : parameters) {
     const auto eq = p.find('=');
     if (eq == std::string::npos) throw InputError("-p expects name=value, got '" + p + "'");
+    // The train stage's table checks the value (type, range, nan) before the trainer sees it.
+    const std::string name = p.substr(0, eq);
+    static const auto specs = pipelines::trainer_parameters();
+    if (const auto* spec = pipelines::find_parameter(specs, name)) {
+      const auto value = pipelines::parameter_value_from_text(p.substr(eq + 1));
+      if (const auto why = spec->problem(value))
+        throw InputError("option -p, parameter '" + name + "' = " + pipelines::shown_value(value) + ": " + *why);
+    }
     try {
       crf::set_trainer_option(options, p.substr(0, eq), p.substr(eq + 1));
     } catch (const std::invalid_argument& e) {
@@ -98,8 +110,8 @@ struct TrainArguments {
 };
 
 int run_train(const TrainArguments& args) {
+  crf::TrainerOptions options = trainer_options(args.parameters, args.threads);  // checked before reading data
   const crf::Dataset data = read_dataset(args.data);
-  crf::TrainerOptions options = trainer_options(args.parameters, args.threads);
   print_progress_to_stderr(options);
   std::unique_ptr<crf::Model> initial;
   if (!args.resume.empty()) initial = std::make_unique<crf::Model>(load_model_or_input_error(args.resume));
@@ -197,11 +209,11 @@ struct CvArguments {
 };
 
 int run_cv(const CvArguments& args) {
-  const crf::Dataset data = read_dataset(args.data);
   crf::CrossValidationOptions options;
   options.folds = args.folds;
   options.seed = args.seed;
-  options.trainer = trainer_options(args.parameters, args.threads);
+  options.trainer = trainer_options(args.parameters, args.threads);  // checked before reading data
+  const crf::Dataset data = read_dataset(args.data);
   options.on_fold = [](std::size_t fold, const crf::TrainingReport& r) {
     fmt::print(stderr, "fold {} trained: {} iterations, objective {:.6g}\n", fold, r.iterations, r.objective);
   };
@@ -304,11 +316,13 @@ const CommandRegistration registration(30, [](CLI::App& app, int& exit_code) {
       "train", "Train a linear-chain CRF (L-BFGS with L2 by default) and save it as a CrfModel record file; "
                "progress (iteration, objective, improvement, seconds) goes to stderr");
   add_data_arguments(train, train_args->data);
-  train->add_option("-o,--output", train_args->output, "model file to write")->required();
+  train->add_option("-o,--output", train_args->output, "model file to write")
+      ->required()
+      ->check(pipelines::output_folder_exists("-o"));
   train->add_option("-p,--parameter", train_args->parameters, kParameterHelp);
   train->add_option("--threads", train_args->threads,
                     "threads for the gradient (models are bit-identical for 1 to 4 threads)")
-      ->check(CLI::Range(1u, 256u))
+      ->check(pipelines::flag_check(pipelines::stage_parameter("train", "threads"), "--threads"))
       ->capture_default_str();
   train->add_option("--resume", train_args->resume,
                     "start from this model's weights (features it shares by attribute and label name)");
@@ -329,10 +343,15 @@ const CommandRegistration registration(30, [](CLI::App& app, int& exit_code) {
       "cv", "k-fold cross-validation grouped by group_id (records) or by sequence (crfsuite text): per-fold and "
             "mean ± sd token accuracy, per-label precision/recall/F1 and chunk F1");
   add_data_arguments(cv, cv_args->data);
-  cv->add_option("-k,--folds", cv_args->folds, "number of folds")->check(CLI::Range(2, 1000))->capture_default_str();
-  cv->add_option("--seed", cv_args->seed, "seed of the group-to-fold assignment")->capture_default_str();
+  cv->add_option("-k,--folds", cv_args->folds, "number of folds")
+      ->check(pipelines::flag_check(pipelines::integer_parameter("folds", 2, 1000, "5", "folds"), "--folds"))
+      ->capture_default_str();
+  cv->add_option("--seed", cv_args->seed, "seed of the group-to-fold assignment")
+      ->check(pipelines::flag_check(pipelines::seed_parameter(), "--seed"))
+      ->capture_default_str();
   cv->add_option("-p,--parameter", cv_args->parameters, kParameterHelp);
-  cv->add_option("--threads", cv_args->threads, "threads for the gradient")->check(CLI::Range(1u, 256u));
+  cv->add_option("--threads", cv_args->threads, "threads for the gradient")
+      ->check(pipelines::flag_check(pipelines::stage_parameter("train", "threads"), "--threads"));
   on_run(cv, exit_code, [cv_args] { return run_cv(*cv_args); });
 
   auto* crf_group = app.add_subcommand("crf", "CRF model and data utilities (dump, conll2000)");

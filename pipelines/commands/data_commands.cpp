@@ -15,6 +15,8 @@
 #include "formats/label_files.hpp"
 #include "formats/record_file_stream.hpp"
 #include "pipelines/command_registry.hpp"
+#include "pipelines/output_paths.hpp"
+#include "pipelines/stage_catalog.hpp"
 #include "stages/blocks/blocks_paper_sets.hpp"
 #include "stages/generate.hpp"
 #include "stages/label.hpp"
@@ -24,6 +26,13 @@ namespace explica::cli {
 namespace {
 
 namespace fs = std::filesystem;
+using pipelines::flag_check;
+using pipelines::output_folder_exists;
+
+// A flag that sets a generate parameter is checked as the stage checks it.
+CLI::Validator generate_check(const std::string& parameter, const std::string& flag) {
+  return flag_check(pipelines::stage_parameter("generate", parameter), flag);
+}
 
 bool is_record_file(const std::string& path) { return fs::path(path).extension() == ".rec"; }
 
@@ -224,6 +233,7 @@ int labels_export(const std::string& input, const std::string& output, const std
 // ---- datasets write-blocks
 
 int write_blocks_sets(const std::string& directory) {
+  pipelines::require_output_folder(fs::path(directory).lexically_normal(), "DIR");
   const auto sets = stages::blocks::paper_blocks_sets();
   fs::create_directories(fs::path(directory) / "train");
   fs::create_directories(fs::path(directory) / "test");
@@ -298,27 +308,37 @@ const CommandRegistration registration(35, [](CLI::App& app, int& exit_code) {
   auto g = std::make_shared<GenerateArguments>();
   auto* generate_cmd = app.add_subcommand(
       "generate", "Draw random rover or heavy-blocks problems (Problem records), or emit the committed blocks sets");
-  generate_cmd->add_option("--domain", g->parameters.domain, "rover (default) or blocks");
-  generate_cmd->add_option("--count", g->parameters.count, "number of problems (default 100)");
-  generate_cmd->add_option("--seed", g->parameters.seed, "seed: same seed and parameters, same bytes (default 1)");
-  generate_cmd->add_option("--first-index", g->parameters.first_index, "index of the first problem (default 0)");
-  generate_cmd->add_option("-o,--output", g->output, "output record file of Problem records")->required();
+  generate_cmd->add_option("--domain", g->parameters.domain, "rover (default) or blocks")
+      ->check(generate_check("domain", "--domain"));
+  generate_cmd->add_option("--count", g->parameters.count, "number of problems (default 100)")
+      ->check(generate_check("count", "--count"));
+  generate_cmd->add_option("--seed", g->parameters.seed, "seed: same seed and parameters, same bytes (default 1)")
+      ->check(generate_check("seed", "--seed"));
+  generate_cmd->add_option("--first-index", g->parameters.first_index, "index of the first problem (default 0)")
+      ->check(generate_check("first_index", "--first-index"));
+  generate_cmd->add_option("-o,--output", g->output, "output record file of Problem records")
+      ->required()
+      ->check(output_folder_exists("-o"));
   generate_cmd->add_option("--grid", g->grid, "rover: grid WxH (default 4x4)");
   generate_cmd->add_option("--resources", g->resources, "rover: |RE| range, N or MIN-MAX (default 1-3; raised to |ST|)");
   generate_cmd->add_option("--storage", g->storage, "rover: |ST| range (default 1-3)");
   generate_cmd->add_option("--observations", g->observations, "rover: |OB| range (default 1-3)");
-  generate_cmd->add_option("--max-hidden", g->max_hidden, "rover: hidden goals uniform in 1..K (default 3)");
+  generate_cmd->add_option("--max-hidden", g->max_hidden, "rover: hidden goals uniform in 1..K (default 3)")
+      ->check(generate_check("max_hidden", "--max-hidden"));
   generate_cmd->add_option("--hidden", g->hidden, "rover: hidden-goal range MIN-MAX (overrides --max-hidden)");
   generate_cmd->add_option("--variants-per-layout", g->parameters.rover.variants_per_layout,
-                           "rover: problems sharing one public goal G, differing in hidden goals (default 1)");
+                           "rover: problems sharing one public goal G, differing in hidden goals (default 1)")
+      ->check(generate_check("variants_per_layout", "--variants-per-layout"));
   generate_cmd->add_option("--tower-height", g->tower_height, "blocks: tower height range (default 3)");
   generate_cmd->add_option("--extra-blocks", g->extra_blocks, "blocks: blocks beyond the tower height (default 0-2)");
   generate_cmd->add_option("--heavy", g->heavy, "blocks: number of heavy blocks (default 1-2)");
   generate_cmd->add_option("--heavy-cost", g->parameters.blocks.heavy_lift_cost,
-                           "blocks: cost of lifting a heavy block (light: 1; default 4)");
+                           "blocks: cost of lifting a heavy block (light: 1; default 4)")
+      ->check(generate_check("heavy_lift_cost", "--heavy-cost"));
   generate_cmd->add_option("--from-manifest", g->manifest,
                            "blocks: emit the problems of a manifest (datasets/blocks/manifest.json) instead of drawing");
-  generate_cmd->add_option("--split", g->split, "with --from-manifest: only this split (train or test)");
+  generate_cmd->add_option("--split", g->split, "with --from-manifest: only this split (train or test)")
+      ->check(generate_check("split", "--split"));
   on_run(generate_cmd, exit_code, [g] { return generate(*g); });
 
   // label
@@ -328,7 +348,9 @@ const CommandRegistration registration(35, [](CLI::App& app, int& exit_code) {
   auto* label_cmd = app.add_subcommand("label", "Label plans with a ground-truth labeler (LabeledPlan records)");
   label_cmd->add_option("PLANS", *plans_path, "record file of Plan records")->required();
   label_cmd->add_option("--labeler", *labeler, "rover-oracle (default) or blocks-uniform-cost");
-  label_cmd->add_option("-o,--output", *output, "output record file of LabeledPlan records")->required();
+  label_cmd->add_option("-o,--output", *output, "output record file of LabeledPlan records")
+      ->required()
+      ->check(output_folder_exists("-o"));
   on_run(label_cmd, exit_code, [labeler, plans_path, output] {
     stages::LabelParameters parameters;
     parameters.labeler = *labeler;
@@ -345,7 +367,8 @@ const CommandRegistration registration(35, [](CLI::App& app, int& exit_code) {
   auto* export_cmd = labels_cmd->add_subcommand(
       "export", "Write the labels of LabeledPlan records as JSON Lines or CSV (the documented exchange formats)");
   export_cmd->add_option("LABELED", *in, "record file of LabeledPlan records")->required();
-  export_cmd->add_option("-o,--output", *out, "label file (default: stdout); .csv gives CSV, else JSON Lines");
+  export_cmd->add_option("-o,--output", *out, "label file (default: stdout); .csv gives CSV, else JSON Lines")
+      ->check(output_folder_exists("-o"));
   export_cmd->add_option("--format", *format, "jsonl|csv (default: from the output's extension)");
   on_run(export_cmd, exit_code, [in, out, format] { return labels_export(*in, *out, *format); });
 
@@ -357,7 +380,9 @@ const CommandRegistration registration(35, [](CLI::App& app, int& exit_code) {
   import_cmd->add_option("LABELS", *labels_file, "label file, JSON Lines or CSV")->required();
   import_cmd->add_option("--format", *format, "jsonl|csv (default: from the extension)");
   import_cmd->add_flag("--skip-unlabeled", *skip, "drop plans the file has no labels for (default: an error)");
-  import_cmd->add_option("-o,--output", *out, "output record file of LabeledPlan records")->required();
+  import_cmd->add_option("-o,--output", *out, "output record file of LabeledPlan records")
+      ->required()
+      ->check(output_folder_exists("-o"));
   on_run(import_cmd, exit_code, [in, labels_file, format, skip, out] {
     stages::LabelParameters parameters;
     parameters.labeler = "import:" + fs::path(*labels_file).filename().string();

@@ -12,6 +12,8 @@
 #include "formats/record_file_writer.hpp"
 #include "formats/record_registry.hpp"
 #include "pipelines/command_registry.hpp"
+#include "pipelines/output_paths.hpp"
+#include "pipelines/parameter_spec.hpp"
 #include "pipelines/dds/dds_error.hpp"
 #include "pipelines/dds/dds_stream_options.hpp"
 #include "pipelines/dds/dds_stream_reader.hpp"
@@ -120,7 +122,7 @@ void add_common_options(CLI::App* command, DdsArguments& arguments) {
       command
           ->add_option("--timeout", arguments.timeout_seconds,
                        "seconds to wait for the other side to appear (default: $EXPLICA_DDS_TIMEOUT, else 30)")
-          ->check(CLI::PositiveNumber);
+          ->check(pipelines::flag_check(pipelines::real_parameter("timeout", 0.001, 1e7, "30", "seconds"), "--timeout"));
 }
 
 // Wraps an action so that transport failures exit 2 with the message, like bad input.
@@ -153,8 +155,10 @@ const CommandRegistration registration(60, [](CLI::App& app, int& exit_code) {
   send_arguments->readers_option = send_cmd->add_option(
       "--readers", send_arguments->readers,
       "matched readers to wait for before publishing (default: $EXPLICA_DDS_READERS, else 1)");
+  send_arguments->readers_option->check(
+      pipelines::flag_check(pipelines::integer_parameter("readers", 1, 1000, "1", "readers"), "--readers"));
   send_cmd->add_option("--max-rate", *max_rate, "publish at most this many records per second (default: no limit)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(pipelines::flag_check(pipelines::real_parameter("max_rate", 0, 1e9, "0", "records/s"), "--max-rate"));
   on_run(send_cmd, exit_code,
          [=] { return run_reporting([&] { return send(*path, *send_arguments, *max_rate); }); });
 
@@ -166,7 +170,9 @@ const CommandRegistration registration(60, [](CLI::App& app, int& exit_code) {
       "end marker's count and content hash match (then it has the sender's content hash). Exit 0 ok, 2 bad input "
       "or transport failure (no sender in time, sender vanished before its end marker, mismatch, signal)");
   add_common_options(receive_cmd, *receive_arguments);
-  receive_cmd->add_option("-o,--output", *output, "record file to write")->required();
+  receive_cmd->add_option("-o,--output", *output, "record file to write")
+      ->required()
+      ->check(pipelines::output_folder_exists("-o"));
   on_run(receive_cmd, exit_code, [=] { return run_reporting([&] { return receive(*output, *receive_arguments); }); });
 });
 

@@ -7,6 +7,8 @@
 #include <stdexcept>
 
 #include "pipelines/command_registry.hpp"
+#include "pipelines/output_paths.hpp"
+#include "pipelines/stage_catalog.hpp"
 #include "planner/plan_file.hpp"
 #include "planner/planner.hpp"
 #include "planner/validator.hpp"
@@ -86,6 +88,11 @@ int validate(const std::string& domain, const std::string& problem, const std::s
   return kExitNegative;
 }
 
+// `explica plan`'s limits are the solve stage's: one table (stage_adapters/shared_parameters.cpp).
+CLI::Validator solve_check(const std::string& parameter, const std::string& flag) {
+  return pipelines::flag_check(pipelines::stage_parameter("solve", parameter), flag);
+}
+
 const CommandRegistration registration(20, [](CLI::App& app, int& exit_code) {
   auto args = std::make_shared<PlanArguments>();
   auto* plan_cmd = app.add_subcommand(
@@ -101,12 +108,18 @@ const CommandRegistration registration(20, [](CLI::App& app, int& exit_code) {
       ->capture_default_str();
   plan_cmd->add_option("--heuristic", args->heuristic, "ff, add, max, lmcut or blind (default: ff; lmcut for astar)")
       ->check(CLI::IsMember({"ff", "add", "max", "lmcut", "blind"}));
-  plan_cmd->add_option("-o,--output", args->output, "write the plan to this file (sas_plan format) instead of stdout");
-  plan_cmd->add_option("--time-limit", args->time_limit, "search time limit in seconds (0 = none)")->capture_default_str();
-  plan_cmd->add_option("--memory-limit", args->memory_limit, "limit of the search's tables in MB (0 = none)")
+  plan_cmd->add_option("-o,--output", args->output, "write the plan to this file (sas_plan format) instead of stdout")
+      ->check(pipelines::output_folder_exists("-o"));
+  plan_cmd->add_option("--time-limit", args->time_limit, "search time limit in seconds (0 = none)")
+      ->check(solve_check("time_limit", "--time-limit"))
       ->capture_default_str();
-  plan_cmd->add_option("--max-expansions", args->max_expansions, "deterministic expansion limit (0 = none)");
-  plan_cmd->add_option("--max-evaluations", args->max_evaluations, "deterministic evaluation limit (0 = none)");
+  plan_cmd->add_option("--memory-limit", args->memory_limit, "limit of the search's tables in MB (0 = none)")
+      ->check(solve_check("memory_mb", "--memory-limit"))
+      ->capture_default_str();
+  plan_cmd->add_option("--max-expansions", args->max_expansions, "deterministic expansion limit (0 = none)")
+      ->check(solve_check("max_expansions", "--max-expansions"));
+  plan_cmd->add_option("--max-evaluations", args->max_evaluations, "deterministic evaluation limit (0 = none)")
+      ->check(solve_check("max_evaluations", "--max-evaluations"));
   plan_cmd->add_flag("-q,--quiet", args->quiet, "do not print the plan on stdout");
   on_run(plan_cmd, exit_code, [args] { return plan(*args); });
 

@@ -24,12 +24,20 @@ PipelineDefinition load(const std::string& name, const RunArguments& a) {
   PipelineDefinition p = load_pipeline(resolve_pipeline_path(name));
   if (!a.output_dir.empty()) p.output_dir = a.output_dir;
   for (const auto& o : a.overrides) apply_override(p, o);
+  check_report_kinds(p);
   return p;
 }
 
 int run(const RunArguments& a) {
-  for (const auto& name : a.pipelines) {
-    const PipelineDefinition p = load(name, a);
+  // Every pipeline is loaded and checked (parameters, overrides, names) before any step runs.
+  std::vector<PipelineDefinition> pipelines;
+  for (const auto& name : a.pipelines) pipelines.push_back(load(name, a));
+  for (const auto& id : a.only) {
+    bool known = false;
+    for (const auto& p : pipelines) known = known || p.find(id);
+    if (!known) throw InputError("--only " + shown_value(nlohmann::json(id)) + ": no such step");
+  }
+  for (const auto& p : pipelines) {
     fmt::print(stderr, "pipeline {}: {} steps, output in {}\n", p.name, p.steps.size(), p.output_dir.string());
     const int ran = run_pipeline(p, RunOptions{a.force, a.only, a.dry_run});
     if (!a.dry_run && a.only.empty()) write_reports(p);
@@ -40,8 +48,9 @@ int run(const RunArguments& a) {
 
 int status(const RunArguments& a) {
   bool all_fresh = true;
-  for (const auto& name : a.pipelines) {
-    const PipelineDefinition p = load(name, a);
+  std::vector<PipelineDefinition> pipelines;
+  for (const auto& name : a.pipelines) pipelines.push_back(load(name, a));
+  for (const auto& p : pipelines) {
     for (const auto& s : pipeline_status(p)) {
       const char* state = s.state == StepState::Fresh ? "fresh" : s.state == StepState::Stale ? "stale"
                         : s.state == StepState::Missing ? "missing" : "blocked";
@@ -70,9 +79,7 @@ int stage(const StageArguments& a) {
   for (const auto& text : a.parameters) {
     const auto eq = text.find('=');
     if (eq == std::string::npos) throw InputError("-p wants KEY=VALUE, got '" + text + "'");
-    const std::string value = text.substr(eq + 1);
-    const auto parsed = nlohmann::json::parse(value, nullptr, false);
-    parameters[text.substr(0, eq)] = parsed.is_discarded() ? nlohmann::json(value) : parsed;
+    parameters[text.substr(0, eq)] = parameter_value_from_text(text.substr(eq + 1));
   }
   run_single_stage(a.kind, inputs, a.output, parameters);
   return kExitOk;
@@ -83,6 +90,8 @@ int list_stages() {
     std::string inputs;
     for (const auto& r : kind->inputs) inputs += (inputs.empty() ? "" : ", ") + r.role + ":" + r.record_type + (r.optional ? "?" : "");
     fmt::print("{:<12} v{}  ({}) -> {}\n    {}\n", kind->name, kind->version, inputs, kind->output_type, kind->summary);
+    for (const auto& spec : kind->parameters)
+      fmt::print("    {} ({}): {}; {}\n", spec.name, spec.default_text, spec.help, spec.allowed());
     if (!kind->parameters_help.empty()) fmt::print("{}\n", kind->parameters_help);
   }
   return kExitOk;

@@ -41,6 +41,12 @@ struct ModelInput {
 };
 ModelInput load_model_input(const StageRun& run, const std::string& stage);
 
+// Parameter tables that stages and CLI flags share (shared_parameters.cpp): the search and its
+// limits (solve, synthesize, explica plan) and the CRF trainer options (train, explica train/cv).
+inline constexpr std::uint64_t kMaxFirstIndex = 1'000'000'000'000'000;  // 10^15
+std::vector<ParameterSpec> search_parameters();
+std::vector<ParameterSpec> trainer_parameters();
+
 // Record count of a file input, for progress (nullopt for a stream).
 std::optional<std::uint64_t> expected_records(const Endpoint& input);
 

@@ -10,9 +10,13 @@ StageKind featurize_stage_kind() {
   k.summary = "labeled plans -> CRF feature sequences (one item per action, a_0 = START)";
   k.inputs = {{"plans", "LabeledPlan"}};
   k.output_type = "FeatureSequence";
-  k.parameters_help =
-      "    templates (paper): paper | ours | list of action, action_args, state, added, deleted, lifted, goal_progress\n"
-      "    label_scheme (pair): pair (current>next) | current";
+  k.parameters = {
+      choice_list_parameter("templates", {"paper", "ours"},
+                            {"action", "action_args", "state", "added", "deleted", "lifted", "goal_progress",
+                             "optimal_progress", "targets"},
+                            "paper", "the feature templates"),
+      choice_parameter("label_scheme", {"pair", "current"}, "pair", "pair (current>next) or current"),
+  };
   k.run = [](StageRun& run) {
     auto& p = run.parameters;
     stages::FeaturizeParameters s;

@@ -15,12 +15,32 @@ StageKind generate_stage_kind() {
   k.summary = "random problems of a built-in domain (rover, heavy blocks), drawn by seed; no input";
   k.inputs = {};
   k.output_type = "Problem";
-  k.parameters_help =
-      "    domain (rover): rover | blocks;  count (100);  seed (1);  first_index (0)\n"
-      "    rover: width (4), height (4), min_hidden (1), max_hidden (3), variants_per_layout (1),\n"
-      "           min/max_resources (1/3), min/max_storage (1/3), min/max_observations (1/3)\n"
-      "    blocks: min_height (3), max_height (3), min/max_extra_blocks (0/2), min/max_heavy (1/2), heavy_lift_cost (4)\n"
-      "    manifest_file + split (train|test): the committed blocks sets (datasets/blocks/manifest.json) instead";
+  k.parameters = {
+      choice_parameter("domain", {"rover", "blocks"}, "rover", "the built-in domain"),
+      integer_parameter("count", 0, kMaxCount, "100", "number of problems"),
+      seed_parameter("1", "seed: same seed and parameters, same bytes"),
+      integer_parameter("first_index", 0, kMaxFirstIndex, "0", "index of the first problem (shards of one corpus)"),
+      integer_parameter("width", 1, 64, "4", "rover: grid width"),
+      integer_parameter("height", 1, 64, "4", "rover: grid height"),
+      integer_parameter("min_hidden", 0, 64, "1", "rover: fewest hidden goals"),
+      integer_parameter("max_hidden", 0, 64, "3", "rover: most hidden goals"),
+      integer_parameter("variants_per_layout", 1, 1'000'000, "1", "rover: problems sharing one public goal"),
+      integer_parameter("min_resources", 1, 8, "1", "rover: fewest resources"),
+      integer_parameter("max_resources", 1, 8, "3", "rover: most resources"),
+      integer_parameter("min_storage", 1, 8, "1", "rover: fewest storage areas"),
+      integer_parameter("max_storage", 1, 8, "3", "rover: most storage areas"),
+      integer_parameter("min_observations", 0, 8, "1", "rover: fewest observation sites"),
+      integer_parameter("max_observations", 0, 8, "3", "rover: most observation sites"),
+      integer_parameter("min_height", 1, 1000, "3", "blocks: lowest tower"),
+      integer_parameter("max_height", 1, 1000, "3", "blocks: highest tower"),
+      integer_parameter("min_extra_blocks", 0, 1000, "0", "blocks: fewest blocks beyond the tower height"),
+      integer_parameter("max_extra_blocks", 0, 1000, "2", "blocks: most blocks beyond the tower height"),
+      integer_parameter("min_heavy", 0, 1000, "1", "blocks: fewest heavy blocks"),
+      integer_parameter("max_heavy", 0, 1000, "2", "blocks: most heavy blocks"),
+      integer_parameter("heavy_lift_cost", 1, 1'000'000, "4", "blocks: cost of lifting a heavy block (light: 1)"),
+      text_parameter("manifest_file", "", "the committed blocks sets (datasets/blocks/manifest.json) instead"),
+      choice_parameter("split", {"train", "test"}, "all", "with manifest_file: only this split"),
+  };
   k.run = [](StageRun& run) {
     auto& p = run.parameters;
     stages::GenerateParameters s;

@@ -29,10 +29,12 @@ StageKind label_stage_kind() {
   k.summary = "label plans: the rover ground truth, the blocks simulated human, imported human labels, or none";
   k.inputs = {{"plans", "Plan"}};
   k.output_type = "LabeledPlan";
-  k.parameters_help =
-      "    labeler (rover-oracle): rover-oracle | blocks-uniform-cost | import | none\n"
-      "    labels_file: for import, a JSON Lines (.jsonl) or CSV (.csv) label file (formats/label_files.hpp)\n"
-      "    skip_unlabeled (false): for import, skip plans the file has no labels for instead of failing";
+  k.parameters = {
+      choice_parameter("labeler", {"rover-oracle", "blocks-uniform-cost", "import", "none"}, "rover-oracle",
+                       "who labels the plans"),
+      text_parameter("labels_file", "", "for import: a JSON Lines (.jsonl) or CSV (.csv) label file"),
+      boolean_parameter("skip_unlabeled", "false", "for import: skip plans the file has no labels for"),
+  };
   k.run = [](StageRun& run) {
     auto& p = run.parameters;
     stages::LabelParameters s;

@@ -10,7 +10,11 @@ StageKind permute_stage_kind() {
   k.summary = "k object-name permutations per labeled plan (within types; labels unchanged; group kept)";
   k.inputs = {{"plans", "LabeledPlan"}};
   k.output_type = "LabeledPlan";
-  k.parameters_help = "    per_plan (10): k;  seed (1);  keep_original (true)";
+  k.parameters = {
+      integer_parameter("per_plan", 0, 10'000, "10", "k: permutations per plan"),
+      seed_parameter(),
+      boolean_parameter("keep_original", "true", "also pass the plan itself"),
+  };
   k.run = [](StageRun& run) {
     auto& p = run.parameters;
     stages::PermuteParameters s;

@@ -13,9 +13,11 @@ StageKind score_stage_kind() {
   k.summary = "label plans with a CRF model: predicted labels, θ, β, and θ*, β* from the plans' own labels";
   k.inputs = {{"plans", "LabeledPlan"}, {"model", "CrfModel"}};
   k.output_type = "Score";
-  k.parameters_help =
-      "    explicability (eq6), predictability (eq7): the measures F_θ, F_β\n"
-      "    (templates and label scheme come from the model file)";
+  k.parameters_help = "    (templates and label scheme come from the model file)";
+  k.parameters = {
+      choice_parameter("explicability", {"eq6"}, "eq6", "the measure F_θ"),
+      choice_parameter("predictability", {"eq7"}, "eq7", "the measure F_β"),
+  };
   k.run = [](StageRun& run) {
     auto& p = run.parameters;
     stages::ScoreParameters s;

@@ -27,9 +27,12 @@ StageKind select_stage_kind() {
   k.summary = "choose one plan per candidate set: EXPD-SELECT (predicted θ/β), ORACLE-SELECT (θ*/β*), RAND-SELECT";
   k.inputs = {{"scores", "Score"}};
   k.output_type = "Selection";
+  k.parameters = {
+      choice_list_parameter("by", {}, {"theta", "beta"}, "theta", "what expd and oracle maximise"),
+      choice_list_parameter("methods", {}, {"expd", "oracle", "rand"}, "expd,oracle,rand", "the selection methods"),
+      seed_parameter("1", "rand's seed"),
+  };
   k.parameters_help =
-      "    by (theta): theta | beta | theta,beta — what expd and oracle maximise\n"
-      "    methods (expd,oracle,rand): any of expd, oracle, rand;  seed (1): rand's seed\n"
       "    (a set's candidates must arrive contiguously; ties: shorter plan, lower cost, smaller plan_id)";
   k.run = [](StageRun& run) {
     auto& p = run.parameters;

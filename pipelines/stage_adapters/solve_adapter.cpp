@@ -10,10 +10,8 @@ StageKind solve_stage_kind() {
   k.summary = "plan every problem (FF, GBFS or A*), one worker per core, output in input order";
   k.inputs = {{"problems", "Problem"}};
   k.output_type = "Plan";
-  k.parameters_help =
-      "    search (ff): ff | gbfs | astar;  heuristic (search's default): ff | add | max | lmcut | blind\n"
-      "    max_expansions (0 = none), max_evaluations (0), time_limit seconds (0; not reproducible), memory_mb (0)\n"
-      "    threads (0 = one per core), public_goal (false): plan for the human's goal G instead of G'";
+  k.parameters = search_parameters();
+  k.parameters.push_back(boolean_parameter("public_goal", "false", "plan for the human's goal G instead of G'"));
   k.run = [](StageRun& run) {
     auto& p = run.parameters;
     stages::SolveParameters s;

@@ -13,11 +13,16 @@ StageKind synthesize_stage_kind() {
   k.inputs = {{"problems", "Problem"}, {"model", "CrfModel"}};
   k.output_type = "Plan";
   k.parameters_help =
-      "    mode (theta): theta | beta | both — what the CRF term penalises;  alpha (1): its weight in plan steps\n"
-      "      (h = 1000·h_FF + round(1000·α·penalty), penalty = N(1−θ), (N+1)(1−β) or their mean; α = 0 is FF)\n"
-      "    explicability (eq6), predictability (eq7): the measures F_θ, F_β\n"
-      "    max_expansions (0 = none), max_evaluations (0), time_limit seconds (0; not reproducible), memory_mb (0)\n"
-      "    threads (0 = one per core)  (templates and label scheme come from the model file)";
+      "    (h = 1000·h_FF + round(1000·α·penalty), penalty = N(1−θ), (N+1)(1−β) or their mean; α = 0 is FF)\n"
+      "    (templates and label scheme come from the model file)";
+  k.parameters = {
+      choice_parameter("mode", {"theta", "beta", "both"}, "theta", "what the CRF term penalises"),
+      real_parameter("alpha", 0, 1e6, "1", "weight of the CRF term in plan steps"),
+      choice_parameter("explicability", {"eq6"}, "eq6", "the measure F_θ"),
+      choice_parameter("predictability", {"eq7"}, "eq7", "the measure F_β"),
+  };
+  for (auto& spec : search_parameters())
+    if (spec.name != "search" && spec.name != "heuristic") k.parameters.push_back(spec);
   k.run = [](StageRun& run) {
     auto& p = run.parameters;
     stages::SynthesizeParameters s;

@@ -13,17 +13,15 @@ StageKind train_stage_kind() {
   k.summary = "train a linear-chain CRF on feature sequences; writes a CrfModel record file";
   k.inputs = {{"sequences", "FeatureSequence"}};
   k.output_type = "CrfModel";
-  k.parameters_help =
-      "    algorithm (lbfgs): lbfgs | newton;  c1 (0): L1 (OWL-QN);  c2 (1): L2;  max_iterations (0 = until converged)\n"
-      "    num_memories (6), period (10), delta (1e-5), feature.possible_states (0), threads (1; same model bytes for a given count)";
+  k.parameters = trainer_parameters();
+  k.parameters.push_back(threads_parameter("1", "gradient threads (same model bytes for a given count)", false));
   k.run = [](StageRun& run) {
     if (!run.output.is_file()) throw cli::InputError("train writes a model file, not a stream");
     auto& p = run.parameters;
     crf::TrainerOptions options;
     try {
-      for (const char* key : {"algorithm", "c1", "c2", "max_iterations", "num_memories", "period", "delta", "epsilon",
-                              "max_linesearch", "feature.possible_states"})
-        if (p.has(key)) crf::set_trainer_option(options, key, p.get<std::string>(key, ""));
+      for (const auto& spec : trainer_parameters())
+        if (p.has(spec.name)) crf::set_trainer_option(options, spec.name, p.get<std::string>(spec.name, ""));
     } catch (const std::invalid_argument& e) {
       throw cli::InputError(std::string("train: ") + e.what());
     }

@@ -1,0 +1,85 @@
+#pragma once
+// The one parameter checker: every stage parameter, `-p`/`--set` override, pipeline TOML value
+// and numeric CLI flag is declared once as a typed ParameterSpec (integer range, finite real
+// range, boolean, choice, comma list of choices, text) and checked against it before any work
+// starts, with one message form naming the parameter, the value and what is allowed:
+//
+//   stage generate, parameter 'count' = -5: must be an integer in [0, 10000000]
+//   option --count = -5: must be an integer in [0, 10000000]
+//
+// An integer is an integer: "-5" for a count, 1.5, "abc", 1e400 are refused, not rounded or
+// wrapped; reals must be finite (nan and inf are refused); booleans are true or false.  Values
+// are checked, never rewritten: what a run hashes and stamps into its outputs is what the user
+// wrote.  Bounds used throughout (documented in README):
+//   counts of generated items   [0, 10000000]   (kMaxCount)
+//   seeds                       [0, 2^64 - 1]
+//   threads                     [0, 256] where 0 = one per core, else [1, 256]
+#include <CLI/CLI.hpp>
+
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "formats/json_view.hpp"
+
+namespace explica::pipelines {
+
+inline constexpr std::uint64_t kMaxCount = 10'000'000;
+inline constexpr std::uint64_t kMaxThreads = 256;
+
+struct ParameterSpec {
+  enum class Type { Integer, Real, Boolean, Choice, ChoiceList, Text };
+
+  std::string name;
+  Type type = Type::Text;
+  std::string default_text;  // as `explica stages` shows it
+  std::string help;
+  // Integer: [min_integer, max_integer]; Real: [min_real, max_real], always finite.
+  std::int64_t min_integer = 0;
+  std::uint64_t max_integer = std::numeric_limits<std::uint64_t>::max();
+  double min_real = 0;
+  double max_real = std::numeric_limits<double>::max();
+  // Choice: one of `choices`.  ChoiceList: one of `choices` or a comma-separated list of `items`.
+  std::vector<std::string> choices;
+  std::vector<std::string> items;
+
+  // What the value must be, as the message ends: "an integer in [0, 10000000]".
+  std::string allowed() const;
+  // nullopt when `value` is allowed.
+  std::optional<std::string> problem(const formats::Json& value) const;
+};
+
+// Builders, so a stage's table reads as one line per parameter.
+ParameterSpec integer_parameter(std::string name, std::int64_t min, std::uint64_t max, std::string default_text,
+                                std::string help);
+ParameterSpec real_parameter(std::string name, double min, double max, std::string default_text, std::string help);
+ParameterSpec boolean_parameter(std::string name, std::string default_text, std::string help);
+ParameterSpec choice_parameter(std::string name, std::vector<std::string> choices, std::string default_text,
+                               std::string help);
+ParameterSpec choice_list_parameter(std::string name, std::vector<std::string> choices, std::vector<std::string> items,
+                                    std::string default_text, std::string help);
+ParameterSpec text_parameter(std::string name, std::string default_text, std::string help);
+// The usual ones.
+ParameterSpec seed_parameter(std::string default_text = "1", std::string help = "seed: same seed, same bytes");
+ParameterSpec threads_parameter(std::string default_text, std::string help, bool zero_is_auto);
+
+// A value as messages show it: plain when short printable text, else JSON-escaped and cut to 80.
+std::string shown_value(const formats::Json& value);
+
+// Throws cli::InputError "stage S, parameter 'K' = V: must be ..." for the first key that is
+// not declared or whose value is not allowed.
+void check_parameters(const std::string& stage, const std::vector<ParameterSpec>& specs,
+                      const formats::Json& values);
+const ParameterSpec* find_parameter(const std::vector<ParameterSpec>& specs, const std::string& name);
+
+// For CLI flags: a CLI11 validator that runs the same check on the flag's text while the
+// command line is parsed (before any work) and throws cli::InputError "option --count = -5:
+// must be ...".  The text is read as JSON when it parses, as a string otherwise, like `-p`.
+CLI::Validator flag_check(const ParameterSpec& spec, const std::string& flag);
+
+// "KEY=VALUE" of -p/--set: VALUE as a JSON scalar when it is one, else the text.
+formats::Json parameter_value_from_text(const std::string& text);
+
+}  // namespace explica::pipelines
