@@ -7,6 +7,7 @@
 #include <set>
 
 #include "pipelines/command_registry.hpp"
+#include "pipelines/output_paths.hpp"
 #include "pipelines/stage_catalog.hpp"
 
 #ifndef EXPLICA_SOURCE_TREE
@@ -139,6 +140,12 @@ StepDefinition step_from_json(const PipelineDefinition& p, const nlohmann::json&
   if (!kind) throw cli::InputError(location + ": unknown stage '" + step.stage + "' (explica stages lists them)");
   step.output = text_field(j, "output", location, step.id + ".rec");
   check_file_name(location + ": step " + step.id + ": output", step.output);
+  // The runner's own files in the folder: a step must not overwrite them, nor be named like a
+  // temporary the runner removes at start.
+  if (step.output == "manifest.json" || step.output == "report" || step.output == "report.md" ||
+      step.output == p.report_page || is_interrupted_write_name(step.output))
+    throw cli::InputError(location + ": step " + step.id + ": output '" + step.output +
+                          "' is a name the runner keeps for itself (manifest.json, report, report pages, *.tmp-PID)");
   for (const auto& other : p.steps)
     if (other.output == step.output)
       throw cli::InputError(location + ": step " + step.id + ": output '" + step.output + "' is also step " +

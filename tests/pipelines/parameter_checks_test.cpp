@@ -143,6 +143,12 @@ TEST_F(ParameterChecks, StepIdsAndOutputsCannotLeaveTheOutputFolder) {
                                         "\"\n[[steps]]\nid = \"p_{x}\"\nforeach = { x = [\"ok\", \"../../up\"] }\n"
                                         "stage = \"generate\"\noutput = \"{x}.rec\"\nparameters = { count = 1 }\n");
   expect_refused("run " + toml.string(), "names must be");
+  for (const std::string reserved : {"manifest.json", "report.md", "x.rec.tmp-12"}) {
+    const auto own = write("own.toml", "output_dir = \"" + (dir_ / "out").string() +
+                                           "\"\n[[steps]]\nid = \"a\"\nstage = \"generate\"\noutput = \"" + reserved +
+                                           "\"\n");
+    expect_refused("run --dry-run " + own.string(), "is a name the runner keeps for itself");
+  }
   EXPECT_FALSE(fs::exists(dir_ / "out"));
   EXPECT_FALSE(fs::exists(dir_.parent_path() / "up.rec"));
 }
