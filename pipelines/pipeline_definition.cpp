@@ -153,7 +153,7 @@ StepDefinition step_from_json(const PipelineDefinition& p, const nlohmann::json&
   step.parameters = j.value("parameters", nlohmann::json::object());
   if (!step.parameters.is_object()) throw cli::InputError(location + ": step " + step.id + ": parameters must be a table");
   try {
-    check_parameters(kind->name, kind->parameters, step.parameters);
+    check_stage_parameters(*kind, step.parameters);
   } catch (const cli::InputError& e) {
     throw cli::InputError(location + ": step " + step.id + ": " + e.what());
   }
@@ -297,6 +297,16 @@ void check_file_name(const std::string& what, const std::string& name) {
     throw cli::InputError(what + " '" + shown_value(nlohmann::json(name)) + "' " + why +
                           ": names must be 1-" + std::to_string(kMaxNameLength) +
                           " characters of [A-Za-z0-9_.-], not starting with '.' (they name files in the output folder)");
+}
+
+void check_pipeline_parameters(const PipelineDefinition& pipeline) {
+  for (const auto& step : pipeline.steps) {
+    try {
+      check_stage_parameters(*find_stage_kind(step.stage), step.parameters);
+    } catch (const cli::InputError& e) {
+      throw cli::InputError("step " + step.id + ": " + e.what());
+    }
+  }
 }
 
 void apply_override(PipelineDefinition& pipeline, const std::string& assignment) {

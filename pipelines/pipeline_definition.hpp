@@ -75,6 +75,10 @@ PipelineDefinition load_pipeline(const std::filesystem::path& path);
 // checked against the stage's parameters at once.
 void apply_override(PipelineDefinition& pipeline, const std::string& assignment);
 
+// After the overrides: every step's parameters together (a range's min <= max, ...), since one
+// --set may only make sense with the next.
+void check_pipeline_parameters(const PipelineDefinition& pipeline);
+
 // Step ids, output names, report ids and pipeline names name files in the output folder: 1-128
 // characters of [A-Za-z0-9_.-], not starting with '.' (so no '..', '/', control bytes, hidden
 // files).  Throws cli::InputError "WHAT 'NAME' ...: names must be ...".

@@ -32,6 +32,11 @@ const StageKind* find_stage_kind(const std::string& name) {
   return it == catalog().end() ? nullptr : &it->second;
 }
 
+void check_stage_parameters(const StageKind& kind, const formats::Json& parameters) {
+  check_parameters(kind.name, kind.parameters, parameters);
+  if (kind.check_combination) kind.check_combination(parameters);
+}
+
 const ParameterSpec& stage_parameter(const std::string& kind, const std::string& name) {
   const StageKind* k = find_stage_kind(kind);
   const ParameterSpec* spec = k ? find_parameter(k->parameters, name) : nullptr;

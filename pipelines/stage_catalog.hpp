@@ -35,12 +35,18 @@ struct StageKind {
   std::string output_type;
   std::vector<ParameterSpec> parameters;  // every parameter, checked before the stage runs
   std::string parameters_help;             // notes beyond the parameter list (optional)
+  // Checks between parameters (a range's min <= max, ...), optional; throws cli::InputError.
+  std::function<void(const formats::Json& parameters)> check_combination;
   std::function<void(StageRun&)> run;
 };
 
 void add_stage_kind(StageKind kind);
 const StageKind* find_stage_kind(const std::string& name);
 std::vector<const StageKind*> stage_kinds();
+
+// Every check of a stage's parameters that needs no input: each value against its spec, then
+// the stage's combination check.  Pipeline loading and --set run it, before any work.
+void check_stage_parameters(const StageKind& kind, const formats::Json& parameters);
 
 // A stage kind's declared parameter, for the CLI flags that set the same thing (explica generate
 // --count checks what generate's `count` does).  A missing one is a programming error.

@@ -24,6 +24,7 @@ PipelineDefinition load(const std::string& name, const RunArguments& a) {
   PipelineDefinition p = load_pipeline(resolve_pipeline_path(name));
   if (!a.output_dir.empty()) p.output_dir = a.output_dir;
   for (const auto& o : a.overrides) apply_override(p, o);
+  check_pipeline_parameters(p);
   check_report_kinds(p);
   return p;
 }

@@ -8,6 +8,41 @@
 
 namespace explica::pipelines {
 
+namespace {
+
+stages::GenerateParameters read_generate_parameters(StageParameters& p, std::string& manifest, std::string& split) {
+  stages::GenerateParameters s;
+  s.domain = p.get<std::string>("domain", "rover");
+  s.count = p.get<std::uint64_t>("count", 100);
+  s.seed = p.get<std::uint64_t>("seed", 1);
+  s.first_index = p.get<std::uint64_t>("first_index", 0);
+  auto& r = s.rover;
+  r.width = p.get<int>("width", r.width);
+  r.height = p.get<int>("height", r.height);
+  r.min_hidden = p.get<int>("min_hidden", r.min_hidden);
+  r.max_hidden = p.get<int>("max_hidden", r.max_hidden);
+  r.variants_per_layout = p.get<int>("variants_per_layout", r.variants_per_layout);
+  r.min_resources = p.get<int>("min_resources", r.min_resources);
+  r.max_resources = p.get<int>("max_resources", r.max_resources);
+  r.min_storage = p.get<int>("min_storage", r.min_storage);
+  r.max_storage = p.get<int>("max_storage", r.max_storage);
+  r.min_observations = p.get<int>("min_observations", r.min_observations);
+  r.max_observations = p.get<int>("max_observations", r.max_observations);
+  auto& b = s.blocks;
+  b.min_height = p.get<int>("min_height", b.min_height);
+  b.max_height = p.get<int>("max_height", b.max_height);
+  b.min_extra_blocks = p.get<int>("min_extra_blocks", b.min_extra_blocks);
+  b.max_extra_blocks = p.get<int>("max_extra_blocks", b.max_extra_blocks);
+  b.min_heavy = p.get<int>("min_heavy", b.min_heavy);
+  b.max_heavy = p.get<int>("max_heavy", b.max_heavy);
+  b.heavy_lift_cost = p.get<int>("heavy_lift_cost", b.heavy_lift_cost);
+  manifest = p.get<std::string>("manifest_file", "");
+  split = p.get<std::string>("split", "");
+  return s;
+}
+
+}  // namespace
+
 StageKind generate_stage_kind() {
   StageKind k;
   k.name = "generate";
@@ -41,35 +76,23 @@ StageKind generate_stage_kind() {
       text_parameter("manifest_file", "", "the committed blocks sets (datasets/blocks/manifest.json) instead"),
       choice_parameter("split", {"train", "test"}, "all", "with manifest_file: only this split"),
   };
+  // The generators' own range checks (min <= max, at most 8 resources, ...), before any work.
+  k.check_combination = [](const formats::Json& values) {
+    StageParameters p("generate", values);
+    std::string manifest, split;
+    const stages::GenerateParameters s = read_generate_parameters(p, manifest, split);
+    if (!manifest.empty()) return;
+    try {
+      if (s.domain == "blocks") s.blocks.check();
+      else s.rover.check();
+    } catch (const std::invalid_argument& e) {
+      throw cli::InputError(std::string("stage generate: ") + e.what());
+    }
+  };
   k.run = [](StageRun& run) {
     auto& p = run.parameters;
-    stages::GenerateParameters s;
-    s.domain = p.get<std::string>("domain", "rover");
-    s.count = p.get<std::uint64_t>("count", 100);
-    s.seed = p.get<std::uint64_t>("seed", 1);
-    s.first_index = p.get<std::uint64_t>("first_index", 0);
-    auto& r = s.rover;
-    r.width = p.get<int>("width", r.width);
-    r.height = p.get<int>("height", r.height);
-    r.min_hidden = p.get<int>("min_hidden", r.min_hidden);
-    r.max_hidden = p.get<int>("max_hidden", r.max_hidden);
-    r.variants_per_layout = p.get<int>("variants_per_layout", r.variants_per_layout);
-    r.min_resources = p.get<int>("min_resources", r.min_resources);
-    r.max_resources = p.get<int>("max_resources", r.max_resources);
-    r.min_storage = p.get<int>("min_storage", r.min_storage);
-    r.max_storage = p.get<int>("max_storage", r.max_storage);
-    r.min_observations = p.get<int>("min_observations", r.min_observations);
-    r.max_observations = p.get<int>("max_observations", r.max_observations);
-    auto& b = s.blocks;
-    b.min_height = p.get<int>("min_height", b.min_height);
-    b.max_height = p.get<int>("max_height", b.max_height);
-    b.min_extra_blocks = p.get<int>("min_extra_blocks", b.min_extra_blocks);
-    b.max_extra_blocks = p.get<int>("max_extra_blocks", b.max_extra_blocks);
-    b.min_heavy = p.get<int>("min_heavy", b.min_heavy);
-    b.max_heavy = p.get<int>("max_heavy", b.max_heavy);
-    b.heavy_lift_cost = p.get<int>("heavy_lift_cost", b.heavy_lift_cost);
-    const std::string manifest = p.get<std::string>("manifest_file", "");
-    const std::string split = p.get<std::string>("split", "");
+    std::string manifest, split;
+    const stages::GenerateParameters s = read_generate_parameters(p, manifest, split);
     p.finish();
     if (!manifest.empty()) {
       std::ifstream in(manifest);

@@ -73,7 +73,7 @@ TEST_F(ParameterChecks, NegativeCountIsRefusedInAStageRun) {
 TEST_F(ParameterChecks, NegativeCountInAPipelineFileIsRefusedByRunDryRunAndStatus) {
   const auto toml = generate_pipeline("domain = \"rover\", count = -5").string();
   // The message names the file, line and column of the step, then the parameter.
-  for (const std::string command : {"run " + toml, "run --dry-run " + toml, "status " + toml}) {
+  for (const std::string& command : {"run " + toml, "run --dry-run " + toml, "status " + toml}) {
     expect_refused(command, toml + ":3:1: step problems: stage generate, " + std::string(kCountMessage));
   }
   EXPECT_FALSE(fs::exists(dir_ / "out")) << "refused before the output folder was made";
@@ -86,6 +86,17 @@ TEST_F(ParameterChecks, BadOverridesAreRefusedByRunDryRunAndStatusAlike) {
     expect_refused(verb + toml + " --set problems.foo=1", "parameter 'foo' = 1: not a parameter of generate");
     expect_refused(verb + toml + " --set problems.seed=abc", "parameter 'seed' = abc: must be an integer in [0, 18446744073709551615]");
   }
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+TEST_F(ParameterChecks, RangesBetweenParametersAreCheckedByDryRunToo) {
+  const auto toml = generate_pipeline("domain = \"rover\", count = 2");
+  expect_refused("run --dry-run " + toml.string() + " --set problems.min_hidden=5 --set problems.max_hidden=2",
+                 "step problems: stage generate: rover generator: hidden-goal range 5..2 is empty");
+  // One override may need the next: each is checked alone, the combination after all of them.
+  const auto r = test::run_explica("run --dry-run " + toml.string() +
+                                   " --set problems.min_hidden=4 --set problems.max_hidden=5");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_FALSE(fs::exists(dir_ / "out"));
 }
 
