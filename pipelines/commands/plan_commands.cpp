@@ -16,6 +16,8 @@
 #include <stdexcept>
 
 #include "pipelines/command_registry.hpp"
+#include "pipelines/output_paths.hpp"
+#include "pipelines/stage_catalog.hpp"
 #include "planner/plan_file.hpp"
 #include "planner/planner.hpp"
 #include "planner/text_file.hpp"
@@ -42,36 +44,6 @@ planner::Task load(const std::string& domain, const std::string& problem, std::s
     throw GroundingLimitReached{e.what()};
   }
 }
-
-// CLI11 reads "-5" into an unsigned option as 2^64 - 5 and lets "nan" through its ranges: the
-// limits are checked here, on the text, with what is allowed in the message.
-CLI::Validator whole_number_up_to(std::uint64_t max) {
-  return CLI::Validator(
-      [max](std::string& text) -> std::string {
-        std::uint64_t value = 0;
-        auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-        if (text.empty() || ec != std::errc() || end != text.data() + text.size() || value > max)
-          return "'" + text + "' is not allowed: a whole number from 0 to " + std::to_string(max) + " (0 = none)";
-        return {};
-      },
-      "0.." + std::to_string(max));
-}
-
-CLI::Validator seconds_up_to(double max) {
-  return CLI::Validator(
-      [max](std::string& text) -> std::string {
-        char* end = nullptr;
-        const double value = std::strtod(text.c_str(), &end);
-        if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(value) || value < 0 || value > max)
-          return "'" + text + "' is not allowed: seconds from 0 to " + fmt::format("{:g}", max) + " (0 = none)";
-        return {};
-      },
-      "SECONDS");
-}
-
-// 1 TB of tables: far above any machine explica runs on, low enough that MB -> bytes cannot overflow.
-constexpr std::uint64_t kMaxMemoryLimitMb = std::uint64_t{1} << 20;
-constexpr double kMaxTimeLimitSeconds = 1e7;  // about 116 days
 
 int limit_reached(const GroundingLimitReached& e) {
   fmt::print(stderr, "explica: {}\n", e.message);
@@ -151,6 +123,11 @@ int validate(const std::string& domain, const std::string& problem, const std::s
   return kExitNegative;
 }
 
+// `explica plan`'s limits are the solve stage's: one table (stage_adapters/shared_parameters.cpp).
+CLI::Validator solve_check(const std::string& parameter, const std::string& flag) {
+  return pipelines::flag_check(pipelines::stage_parameter("solve", parameter), flag);
+}
+
 const CommandRegistration registration(20, [](CLI::App& app, int& exit_code) {
   auto args = std::make_shared<PlanArguments>();
   auto* plan_cmd = app.add_subcommand(
@@ -166,19 +143,19 @@ const CommandRegistration registration(20, [](CLI::App& app, int& exit_code) {
       ->capture_default_str();
   plan_cmd->add_option("--heuristic", args->heuristic, "ff, add, max, lmcut or blind (default: ff; lmcut for astar)")
       ->check(CLI::IsMember({"ff", "add", "max", "lmcut", "blind"}));
-  plan_cmd->add_option("-o,--output", args->output, "write the plan to this file (sas_plan format) instead of stdout");
+  plan_cmd->add_option("-o,--output", args->output, "write the plan to this file (sas_plan format) instead of stdout")
+      ->check(pipelines::output_folder_exists("-o"));
   plan_cmd->add_option("--time-limit", args->time_limit, "search time limit in seconds (0 = none)")
-      ->check(seconds_up_to(kMaxTimeLimitSeconds))
+      ->check(solve_check("time_limit", "--time-limit"))
       ->capture_default_str();
-  plan_cmd->add_option("--memory-limit", args->memory_limit,
-                       "limit in MB of grounding's tables and, apart, of the search's tables (0 = no limit for the "
+  plan_cmd->add_option("--memory-limit", args->memory_limit, "limit in MB of grounding's tables and, apart, of the search's tables (0 = no limit for the "
                        "search; for grounding a quarter of physical memory, at most 4096 MB)")
-      ->check(whole_number_up_to(kMaxMemoryLimitMb))
+      ->check(solve_check("memory_mb", "--memory-limit"))
       ->capture_default_str();
   plan_cmd->add_option("--max-expansions", args->max_expansions, "deterministic expansion limit (0 = none)")
-      ->check(whole_number_up_to(std::numeric_limits<std::uint64_t>::max()));
+      ->check(solve_check("max_expansions", "--max-expansions"));
   plan_cmd->add_option("--max-evaluations", args->max_evaluations, "deterministic evaluation limit (0 = none)")
-      ->check(whole_number_up_to(std::numeric_limits<std::uint64_t>::max()));
+      ->check(solve_check("max_evaluations", "--max-evaluations"));
   plan_cmd->add_flag("-q,--quiet", args->quiet, "do not print the plan on stdout");
   on_run(plan_cmd, exit_code, [args] { return plan(*args); });
 
@@ -195,7 +172,7 @@ const CommandRegistration registration(20, [](CLI::App& app, int& exit_code) {
   validate_cmd
       ->add_option("--memory-limit", *validate_memory_limit,
                    "limit of grounding's tables in MB (0 = a quarter of physical memory, at most 4096 MB)")
-      ->check(whole_number_up_to(kMaxMemoryLimitMb))
+      ->check(solve_check("memory_mb", "--memory-limit"))
       ->capture_default_str();
   on_run(validate_cmd, exit_code, [paths, validate_memory_limit] {
     return validate((*paths)[0], (*paths)[1], (*paths)[2], *validate_memory_limit);

@@ -8,6 +8,41 @@
 
 namespace explica::pipelines {
 
+namespace {
+
+stages::GenerateParameters read_generate_parameters(StageParameters& p, std::string& manifest, std::string& split) {
+  stages::GenerateParameters s;
+  s.domain = p.get<std::string>("domain", "rover");
+  s.count = p.get<std::uint64_t>("count", 100);
+  s.seed = p.get<std::uint64_t>("seed", 1);
+  s.first_index = p.get<std::uint64_t>("first_index", 0);
+  auto& r = s.rover;
+  r.width = p.get<int>("width", r.width);
+  r.height = p.get<int>("height", r.height);
+  r.min_hidden = p.get<int>("min_hidden", r.min_hidden);
+  r.max_hidden = p.get<int>("max_hidden", r.max_hidden);
+  r.variants_per_layout = p.get<int>("variants_per_layout", r.variants_per_layout);
+  r.min_resources = p.get<int>("min_resources", r.min_resources);
+  r.max_resources = p.get<int>("max_resources", r.max_resources);
+  r.min_storage = p.get<int>("min_storage", r.min_storage);
+  r.max_storage = p.get<int>("max_storage", r.max_storage);
+  r.min_observations = p.get<int>("min_observations", r.min_observations);
+  r.max_observations = p.get<int>("max_observations", r.max_observations);
+  auto& b = s.blocks;
+  b.min_height = p.get<int>("min_height", b.min_height);
+  b.max_height = p.get<int>("max_height", b.max_height);
+  b.min_extra_blocks = p.get<int>("min_extra_blocks", b.min_extra_blocks);
+  b.max_extra_blocks = p.get<int>("max_extra_blocks", b.max_extra_blocks);
+  b.min_heavy = p.get<int>("min_heavy", b.min_heavy);
+  b.max_heavy = p.get<int>("max_heavy", b.max_heavy);
+  b.heavy_lift_cost = p.get<int>("heavy_lift_cost", b.heavy_lift_cost);
+  manifest = p.get<std::string>("manifest_file", "");
+  split = p.get<std::string>("split", "");
+  return s;
+}
+
+}  // namespace
+
 StageKind generate_stage_kind() {
   StageKind k;
   k.name = "generate";
@@ -15,41 +50,49 @@ StageKind generate_stage_kind() {
   k.summary = "random problems of a built-in domain (rover, heavy blocks), drawn by seed; no input";
   k.inputs = {};
   k.output_type = "Problem";
-  k.parameters_help =
-      "    domain (rover): rover | blocks;  count (100);  seed (1);  first_index (0)\n"
-      "    rover: width (4), height (4), min_hidden (1), max_hidden (3), variants_per_layout (1),\n"
-      "           min/max_resources (1/3), min/max_storage (1/3), min/max_observations (1/3)\n"
-      "    blocks: min_height (3), max_height (3), min/max_extra_blocks (0/2), min/max_heavy (1/2), heavy_lift_cost (4)\n"
-      "    manifest_file + split (train|test): the committed blocks sets (datasets/blocks/manifest.json) instead";
+  k.parameters = {
+      choice_parameter("domain", {"rover", "blocks"}, "rover", "the built-in domain"),
+      integer_parameter("count", 0, kMaxCount, "100", "number of problems"),
+      seed_parameter("1", "seed: same seed and parameters, same bytes"),
+      integer_parameter("first_index", 0, kMaxFirstIndex, "0", "index of the first problem (shards of one corpus)"),
+      integer_parameter("width", 1, 64, "4", "rover: grid width"),
+      integer_parameter("height", 1, 64, "4", "rover: grid height"),
+      integer_parameter("min_hidden", 0, 64, "1", "rover: fewest hidden goals"),
+      integer_parameter("max_hidden", 0, 64, "3", "rover: most hidden goals"),
+      integer_parameter("variants_per_layout", 1, 1'000'000, "1", "rover: problems sharing one public goal"),
+      integer_parameter("min_resources", 1, 8, "1", "rover: fewest resources"),
+      integer_parameter("max_resources", 1, 8, "3", "rover: most resources"),
+      integer_parameter("min_storage", 1, 8, "1", "rover: fewest storage areas"),
+      integer_parameter("max_storage", 1, 8, "3", "rover: most storage areas"),
+      integer_parameter("min_observations", 0, 8, "1", "rover: fewest observation sites"),
+      integer_parameter("max_observations", 0, 8, "3", "rover: most observation sites"),
+      integer_parameter("min_height", 1, 1000, "3", "blocks: lowest tower"),
+      integer_parameter("max_height", 1, 1000, "3", "blocks: highest tower"),
+      integer_parameter("min_extra_blocks", 0, 1000, "0", "blocks: fewest blocks beyond the tower height"),
+      integer_parameter("max_extra_blocks", 0, 1000, "2", "blocks: most blocks beyond the tower height"),
+      integer_parameter("min_heavy", 0, 1000, "1", "blocks: fewest heavy blocks"),
+      integer_parameter("max_heavy", 0, 1000, "2", "blocks: most heavy blocks"),
+      integer_parameter("heavy_lift_cost", 1, 1'000'000, "4", "blocks: cost of lifting a heavy block (light: 1)"),
+      text_parameter("manifest_file", "", "the committed blocks sets (datasets/blocks/manifest.json) instead"),
+      choice_parameter("split", {"train", "test"}, "all", "with manifest_file: only this split"),
+  };
+  // The generators' own range checks (min <= max, at most 8 resources, ...), before any work.
+  k.check_combination = [](const formats::Json& values) {
+    StageParameters p("generate", values);
+    std::string manifest, split;
+    const stages::GenerateParameters s = read_generate_parameters(p, manifest, split);
+    if (!manifest.empty()) return;
+    try {
+      if (s.domain == "blocks") s.blocks.check();
+      else s.rover.check();
+    } catch (const std::invalid_argument& e) {
+      throw cli::InputError(std::string("stage generate: ") + e.what());
+    }
+  };
   k.run = [](StageRun& run) {
     auto& p = run.parameters;
-    stages::GenerateParameters s;
-    s.domain = p.get<std::string>("domain", "rover");
-    s.count = p.get<std::uint64_t>("count", 100);
-    s.seed = p.get<std::uint64_t>("seed", 1);
-    s.first_index = p.get<std::uint64_t>("first_index", 0);
-    auto& r = s.rover;
-    r.width = p.get<int>("width", r.width);
-    r.height = p.get<int>("height", r.height);
-    r.min_hidden = p.get<int>("min_hidden", r.min_hidden);
-    r.max_hidden = p.get<int>("max_hidden", r.max_hidden);
-    r.variants_per_layout = p.get<int>("variants_per_layout", r.variants_per_layout);
-    r.min_resources = p.get<int>("min_resources", r.min_resources);
-    r.max_resources = p.get<int>("max_resources", r.max_resources);
-    r.min_storage = p.get<int>("min_storage", r.min_storage);
-    r.max_storage = p.get<int>("max_storage", r.max_storage);
-    r.min_observations = p.get<int>("min_observations", r.min_observations);
-    r.max_observations = p.get<int>("max_observations", r.max_observations);
-    auto& b = s.blocks;
-    b.min_height = p.get<int>("min_height", b.min_height);
-    b.max_height = p.get<int>("max_height", b.max_height);
-    b.min_extra_blocks = p.get<int>("min_extra_blocks", b.min_extra_blocks);
-    b.max_extra_blocks = p.get<int>("max_extra_blocks", b.max_extra_blocks);
-    b.min_heavy = p.get<int>("min_heavy", b.min_heavy);
-    b.max_heavy = p.get<int>("max_heavy", b.max_heavy);
-    b.heavy_lift_cost = p.get<int>("heavy_lift_cost", b.heavy_lift_cost);
-    const std::string manifest = p.get<std::string>("manifest_file", "");
-    const std::string split = p.get<std::string>("split", "");
+    std::string manifest, split;
+    const stages::GenerateParameters s = read_generate_parameters(p, manifest, split);
     p.finish();
     if (!manifest.empty()) {
       std::ifstream in(manifest);
