@@ -9,9 +9,16 @@ DatasetBuilder::DatasetBuilder() = default;
 void DatasetBuilder::add_item(std::span<const NamedAttribute> attributes, std::string_view label) {
   for (const auto& a : attributes) {
     const std::uint32_t id = data_.attributes.intern(a.name);
-    if (a.value != 1.0 && data_.values.empty()) data_.values.assign(data_.attribute_ids.size(), 1.0);
+    // Values are stored only once one differs from 1; then every attribute so far gets its 1.
+    // (Tested on the flag, not on values' emptiness: the data set's very first attribute may be
+    // the one whose value differs, and its value was lost when values was still empty.)
+    bool weighted = !data_.values.empty();
+    if (a.value != 1.0 && !weighted) {
+      data_.values.assign(data_.attribute_ids.size(), 1.0);
+      weighted = true;
+    }
     data_.attribute_ids.push_back(id);
-    if (!data_.values.empty()) data_.values.push_back(a.value);
+    if (weighted) data_.values.push_back(a.value);
   }
   data_.item_begin.push_back(data_.attribute_ids.size());
   data_.item_labels.push_back(data_.labels.intern(label));

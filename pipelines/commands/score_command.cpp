@@ -2,8 +2,6 @@
 // paper's Fig. 2, then its θ and β.
 #include <fmt/core.h>
 
-#include <fstream>
-#include <sstream>
 
 #include "crf/model_file.hpp"
 #include "formats/json_view.hpp"
@@ -11,6 +9,7 @@
 #include "pipelines/command_registry.hpp"
 #include "planner/plan_file.hpp"
 #include "planner/task.hpp"
+#include "planner/text_file.hpp"
 #include "planner/validator.hpp"
 #include "stages/featurize.hpp"
 #include "stages/measures/label_measures.hpp"
@@ -26,12 +25,13 @@ struct ScoreArguments {
   bool json = false;
 };
 
+// A PDDL file's text, or an input error with the reason ("is a folder", strerror, too large).
 std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot read " + path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  try {
+    return planner::read_text_file(path, "PDDL file");
+  } catch (const planner::FileError& e) {
+    throw InputError(e.what());
+  }
 }
 
 std::string set_text(const std::vector<std::string>& set) {

@@ -106,3 +106,25 @@ TEST(CrfsuiteText, OverlongLinesAreRefused) {
 
 }  // namespace
 }  // namespace explica::crf
+
+namespace explica::crf {
+namespace {
+
+// The data set's very first attribute may carry a weight: it must be kept (it used to be read
+// as 1, since values were materialised only when the list was already non-empty).
+TEST(DatasetBuilder, KeepsTheWeightOfTheVeryFirstAttribute) {
+  DatasetBuilder builder;
+  const std::vector<NamedAttribute> first{{"a", 2.5}, {"b", 1.0}}, second{{"c", 1.0}, {"d", 0.5}};
+  builder.add_item(first, "X");
+  builder.add_item(second, "Y");
+  builder.end_sequence("s", "");
+  const Dataset data = builder.finish();
+  ASSERT_FALSE(data.binary());
+  EXPECT_EQ(data.value_at(0), 2.5);
+  EXPECT_EQ(data.value_at(1), 1.0);
+  EXPECT_EQ(data.value_at(2), 1.0);
+  EXPECT_EQ(data.value_at(3), 0.5);
+}
+
+}  // namespace
+}  // namespace explica::crf
