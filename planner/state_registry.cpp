@@ -6,7 +6,10 @@
 namespace explica::planner {
 
 StateRegistry::StateRegistry(std::size_t num_facts)
-    : num_words_(std::max<std::size_t>(1, (num_facts + 63) / 64)), table_(1024, kNoState) {}
+    : StateRegistry(std::make_shared<const StatePacker>(StatePacker::per_fact(num_facts))) {}
+
+StateRegistry::StateRegistry(std::shared_ptr<const StatePacker> packer)
+    : packer_(std::move(packer)), num_words_(packer_->num_words()), table_(1024, kNoState), scratch_(num_words_, 0) {}
 
 std::size_t StateRegistry::slot_of(const std::uint64_t* words, std::uint64_t hash) const {
   const std::size_t mask = table_.size() - 1;
@@ -14,7 +17,7 @@ std::size_t StateRegistry::slot_of(const std::uint64_t* words, std::uint64_t has
   for (;;) {
     StateId id = table_[slot];
     if (id == kNoState) return slot;
-    if (std::memcmp(&words_[static_cast<std::size_t>(id) * num_words_], words, num_words_ * 8) == 0) return slot;
+    if (std::memcmp(packed(static_cast<std::size_t>(id)), words, num_words_ * 8) == 0) return slot;
     slot = (slot + 1) & mask;
   }
 }
@@ -22,40 +25,38 @@ std::size_t StateRegistry::slot_of(const std::uint64_t* words, std::uint64_t has
 void StateRegistry::grow() {
   std::vector<StateId> bigger(table_.size() * 2, kNoState);
   table_.swap(bigger);
+  bigger = {};
   for (std::size_t id = 0; id < count_; ++id) {
-    const std::uint64_t* w = &words_[id * num_words_];
+    const std::uint64_t* w = packed(id);
     table_[slot_of(w, hash_state_words(w, num_words_))] = static_cast<StateId>(id);
   }
 }
 
 StateId StateRegistry::insert(const State& s, bool& inserted) {
-  // States of a task without facts still need one word so that ids stay meaningful.
-  std::uint64_t zero = 0;
-  const std::uint64_t* w = s.num_words() ? s.words().data() : &zero;
+  packer_->pack(s, scratch_.data());
+  const std::uint64_t* w = scratch_.data();
   std::size_t slot = slot_of(w, hash_state_words(w, num_words_));
   if (table_[slot] != kNoState) {
     inserted = false;
     return table_[slot];
   }
   inserted = true;
-  StateId id = static_cast<StateId>(count_++);
-  words_.insert(words_.end(), w, w + num_words_);
-  table_[slot] = id;
-  if (count_ * 2 > table_.size()) grow();
-  return id;
+  const std::size_t id = count_++;
+  if (id / kChunkStates == chunks_.size())
+    chunks_.push_back(std::make_unique_for_overwrite<std::uint64_t[]>(kChunkStates * num_words_));
+  std::memcpy(chunks_[id / kChunkStates].get() + (id % kChunkStates) * num_words_, w, num_words_ * 8);
+  table_[slot] = static_cast<StateId>(id);
+  if (count_ * 4 > table_.size() * 3) grow();
+  return static_cast<StateId>(id);
 }
 
 StateId StateRegistry::find(const State& s) const {
-  std::uint64_t zero = 0;
-  const std::uint64_t* w = s.num_words() ? s.words().data() : &zero;
+  packer_->pack(s, scratch_.data());
+  const std::uint64_t* w = scratch_.data();
   return table_[slot_of(w, hash_state_words(w, num_words_))];
 }
 
-void StateRegistry::get(StateId id, State& out) const {
-  auto& words = out.words();
-  words.assign(words_.begin() + static_cast<long>(static_cast<std::size_t>(id) * num_words_),
-               words_.begin() + static_cast<long>((static_cast<std::size_t>(id) + 1) * num_words_));
-}
+void StateRegistry::get(StateId id, State& out) const { packer_->unpack(packed(static_cast<std::size_t>(id)), out); }
 
 State StateRegistry::get(StateId id) const {
   State s;

@@ -1,8 +1,15 @@
 // Eager best-first searches: GBFS (optionally with a preferred-operator open list) and A*.
+// A* keeps its memory small (issue 17): states packed by at-most-one groups in the registry,
+// 20 bytes of search information per state in fixed chunks, and a bucket open list of 4-byte ids.
 #include <algorithm>
+#include <deque>
 #include <functional>
+#include <limits>
+#include <map>
+#include <memory>
 #include <queue>
 
+#include "planner/search/astar_memory.hpp"
 #include "planner/search/search.hpp"
 #include "planner/search/search_limits_guard.hpp"
 #include "planner/state_registry.hpp"
@@ -195,22 +202,132 @@ SearchResult greedy_best_first(const Task& task, Evaluator& evaluator, const Gbf
   return detail::greedy_best_first(task, evaluator, options, guard);
 }
 
-SearchResult astar(const Task& task, Evaluator& evaluator, const AstarOptions& options) {
-  detail::LimitGuard guard(options.limits);
-  SearchResult result;
-  StateRegistry registry(task.num_facts());
+namespace {
+
+// Grows in fixed chunks: no element is ever copied and no doubling spike counts towards peak memory.
+template <class T>
+class ChunkedVector {
+ public:
+  T& operator[](std::size_t i) { return chunks_[i >> kShift][i & kMask]; }
+  const T& operator[](std::size_t i) const { return chunks_[i >> kShift][i & kMask]; }
+  T& emplace_back() {
+    if ((size_ >> kShift) == chunks_.size()) chunks_.push_back(std::make_unique<T[]>(kMask + 1));
+    return (*this)[size_++];
+  }
+  std::size_t size() const { return size_; }
+  std::size_t bytes() const { return chunks_.size() * (kMask + 1) * sizeof(T) + chunks_.capacity() * sizeof(void*); }
+
+ private:
+  static constexpr std::size_t kShift = 14, kMask = (std::size_t{1} << kShift) - 1;
+  std::vector<std::unique_ptr<T[]>> chunks_;
+  std::size_t size_ = 0;
+};
+
+// A*'s per-state search information, indexed by StateId: 20 bytes with 32-bit costs (Fast
+// Downward keeps 20 too).  h is the evaluation at insertion (never recomputed on reopening).
+template <class Cost>
+struct AstarNode {
+  StateId parent = kNoState;
+  OperatorId via = kNoOperator;
+  Cost g = 0;
+  Cost h = 0;
+  std::uint32_t depth : 30 = 0;
+  std::uint32_t closed : 1 = 0;
+  std::uint32_t dead : 1 = 0;
+};
+
+template <class Cost>
+class AstarNodes final : public PathSource {
+ public:
+  ChunkedVector<AstarNode<Cost>> nodes;
+  // Evaluator data by StateId, only as far as the last state that got any (most evaluators keep none).
+  std::vector<std::shared_ptr<const NodeData>> data;
+
+  AstarNode<Cost>& operator[](StateId id) { return nodes[static_cast<std::size_t>(id)]; }
+  const NodeData* data_of(StateId id) const {
+    return static_cast<std::size_t>(id) < data.size() ? data[static_cast<std::size_t>(id)].get() : nullptr;
+  }
+  void set_data(StateId id, std::shared_ptr<const NodeData> d) {
+    if (!d) return;
+    if (static_cast<std::size_t>(id) >= data.size()) data.resize(static_cast<std::size_t>(id) + 1);
+    data[static_cast<std::size_t>(id)] = std::move(d);
+  }
+  void append_path(std::int64_t node, std::vector<OperatorId>& out) const override {
+    std::size_t first = out.size();
+    for (auto n = static_cast<std::size_t>(node); nodes[n].via != kNoOperator; n = static_cast<std::size_t>(nodes[n].parent))
+      out.push_back(nodes[n].via);
+    std::reverse(out.begin() + static_cast<long>(first), out.end());
+  }
+  std::size_t bytes() const { return nodes.bytes() + data.capacity() * sizeof(data[0]); }
+};
+
+// A*'s open list: one FIFO of state ids per (f, h) bucket, buckets in ascending (f, h).  Popping
+// the first id of the first bucket is exactly the order (f, h, insertion) of a priority queue of
+// (f, h, seq) entries, at 4 bytes an entry instead of 40.  An entry is stale when its state was
+// closed or reached more cheaply since: g = f - h no longer matches the node's g.
+class BucketOpenList {
+ public:
+  void push(std::int64_t f, std::int64_t h, StateId id) {
+    if (last_ == buckets_.end() || last_->first != std::pair{f, h}) last_ = buckets_.try_emplace({f, h}).first;
+    last_->second.push_back(id);
+    ++size_;
+  }
+  bool empty() const { return size_ == 0; }
+  std::size_t size() const { return size_; }
+  // Removes the first entry; returns its id, f and h.
+  StateId pop(std::int64_t& f, std::int64_t& h) {
+    auto it = buckets_.begin();
+    f = it->first.first;
+    h = it->first.second;
+    StateId id = it->second.front();
+    it->second.pop_front();
+    --size_;
+    if (it->second.empty()) {
+      if (last_ == it) last_ = buckets_.end();
+      buckets_.erase(it);
+    }
+    return id;
+  }
+  // Entries plus a deque's fixed cost (node map and one 512-byte block) per bucket.
+  std::size_t bytes() const { return size_ * sizeof(StateId) + buckets_.size() * 640; }
+
+ private:
+  std::map<std::pair<std::int64_t, std::int64_t>, std::deque<StateId>> buckets_;
+  std::map<std::pair<std::int64_t, std::int64_t>, std::deque<StateId>>::iterator last_ = buckets_.end();
+  std::size_t size_ = 0;
+};
+
+void record_memory(AstarMemory& m, const StateRegistry& registry, std::size_t search_bytes) {
+  m.states = registry.size();
+  m.registry_bytes = registry.memory_bytes();
+  m.search_bytes = search_bytes;
+}
+
+// A* with costs of type Cost; returns false (and leaves `result` alone) when a g or h value does
+// not fit Cost, so that the caller reruns with 64-bit costs.
+template <class Cost>
+bool astar_with(const Task& task, Evaluator& evaluator, detail::LimitGuard& guard, SearchResult& result,
+                AstarMemory& memory) {
+  constexpr std::int64_t kMaxCost = std::numeric_limits<Cost>::max();
+  auto registry = StateRegistry(std::make_shared<const StatePacker>(task));
   SuccessorGenerator successors(task);
-  NodeTable table;
+  AstarNodes<Cost> table;
   std::vector<OperatorId> applicable;
-  OpenList open;
-  std::uint64_t seq = 0;
+  BucketOpenList open;
   Evaluation eval;
   State state = task.initial_state(), next;
+  auto bytes = [&] { return registry.memory_bytes() + table.bytes() + open.bytes(); };
+  auto done = [&](SearchStatus status) {
+    result.status = status;
+    result.counters = guard.counters;
+    result.counters.wall_seconds = guard.elapsed();
+    record_memory(memory, registry, bytes());
+    return true;
+  };
 
   auto evaluate = [&](const State& s, StateId parent, OperatorId via, std::int64_t g, std::uint32_t depth) {
     eval.clear();
-    const Node* p = parent == kNoState ? nullptr : &table.nodes[static_cast<std::size_t>(parent)];
-    EvaluationContext ctx{task, s, via, p ? p->data.get() : nullptr, g, depth, &table, parent};
+    EvaluationContext ctx{task, s, via, parent == kNoState ? nullptr : table.data_of(parent), g, depth, &table, parent};
     evaluator.evaluate(ctx, eval);
     ++guard.counters.evaluations;
   };
@@ -219,70 +336,85 @@ SearchResult astar(const Task& task, Evaluator& evaluator, const AstarOptions& o
   StateId root = registry.insert(state, inserted);
   table.nodes.emplace_back();
   evaluate(state, kNoState, kNoOperator, 0, 0);
-  table.nodes[0].h = eval.value;
-  table.nodes[0].data = std::move(eval.data);
   result.initial_h = eval.value;
-  if (eval.value >= kInfiniteCost) {
-    result.status = SearchStatus::unsolvable;
-    result.counters = guard.counters;
-    result.counters.wall_seconds = guard.elapsed();
-    return result;
-  }
-  open.push({table.nodes[0].h, table.nodes[0].h, seq++, root, 0});
+  if (eval.value >= kInfiniteCost) return done(SearchStatus::unsolvable);
+  if (eval.value > kMaxCost) return false;
+  table[root].h = static_cast<Cost>(eval.value);
+  table.set_data(root, std::move(eval.data));
+  open.push(eval.value, eval.value, root);
   while (!open.empty()) {
-    OpenEntry top = open.top();
-    open.pop();
-    Node& node = table.nodes[static_cast<std::size_t>(top.id)];
-    if (node.closed || top.g != node.g) continue;  // stale entry
-    registry.get(top.id, state);
+    std::int64_t f = 0, h = 0;
+    const StateId id = open.pop(f, h);
+    AstarNode<Cost>& node = table[id];
+    if (node.closed || f - h != node.g) continue;  // stale entry
+    registry.get(id, state);
     if (task.is_goal(state)) {
-      finish(result, task, table, top.id, guard);
-      return result;
-    }
-    if (auto why = guard.exceeded(registry.memory_bytes() + table.bytes() + open.size() * sizeof(OpenEntry))) {
-      result.status = SearchStatus::limit;
-      result.limit_reached = *why;
+      result.status = SearchStatus::solved;
+      table.append_path(id, result.plan);
+      result.cost = 0;
+      for (OperatorId o : result.plan) result.cost += task.op(o).cost;
       result.counters = guard.counters;
       result.counters.wall_seconds = guard.elapsed();
-      return result;
+      record_memory(memory, registry, bytes());
+      return true;
     }
-    node.closed = true;
+    if (auto why = guard.exceeded(bytes())) {
+      result.limit_reached = *why;
+      return done(SearchStatus::limit);
+    }
+    node.closed = 1;
     ++guard.counters.expansions;
     const std::int64_t g = node.g;
     const std::uint32_t depth = node.depth;
-    const StateId parent = top.id;
     successors.applicable(state, applicable);
     for (OperatorId o : applicable) {
       next = state;
       task.apply_in_place(o, next);
       ++guard.counters.generated;
       const std::int64_t child_g = g + task.op(o).cost;
-      StateId id = registry.insert(next, inserted);
+      if (child_g > kMaxCost) return false;
+      const StateId child_id = registry.insert(next, inserted);
       if (inserted) {
         table.nodes.emplace_back();
-        evaluate(next, parent, o, child_g, depth + 1);
-        Node& child = table.nodes[static_cast<std::size_t>(id)];
-        child.h = eval.value;
-        child.data = std::move(eval.data);
+        evaluate(next, id, o, child_g, depth + 1);
+        AstarNode<Cost>& child = table[child_id];
         child.dead = eval.value >= kInfiniteCost;
+        if (!child.dead && eval.value > kMaxCost) return false;
+        child.h = child.dead ? 0 : static_cast<Cost>(eval.value);
+        table.set_data(child_id, std::move(eval.data));
       } else {
-        Node& child = table.nodes[static_cast<std::size_t>(id)];
+        AstarNode<Cost>& child = table[child_id];
         if (child.dead || child_g >= child.g) continue;
-        child.closed = false;  // reopen: the heuristic need not be consistent
+        child.closed = 0;  // reopen: the heuristic need not be consistent
       }
-      Node& child = table.nodes[static_cast<std::size_t>(id)];
+      AstarNode<Cost>& child = table[child_id];
       if (child.dead) continue;
-      child.parent = parent;
+      child.parent = id;
       child.via = o;
-      child.g = child_g;
+      child.g = static_cast<Cost>(child_g);
       child.depth = depth + 1;
-      open.push({child_g + child.h, child.h, seq++, id, child_g});
+      open.push(child_g + child.h, child.h, child_id);
     }
   }
-  result.status = SearchStatus::unsolvable;
-  result.counters = guard.counters;
-  result.counters.wall_seconds = guard.elapsed();
+  return done(SearchStatus::unsolvable);
+}
+
+}  // namespace
+
+SearchResult astar(const Task& task, Evaluator& evaluator, const AstarOptions& options, AstarMemory& memory) {
+  detail::LimitGuard guard(options.limits);
+  SearchResult result;
+  if (astar_with<std::int32_t>(task, evaluator, guard, result, memory)) return result;
+  // Costs beyond 32 bits: the same search again with 64-bit g and h (same expansions, same plan).
+  guard.counters = {};
+  result = {};
+  astar_with<std::int64_t>(task, evaluator, guard, result, memory);
   return result;
+}
+
+SearchResult astar(const Task& task, Evaluator& evaluator, const AstarOptions& options) {
+  AstarMemory memory;
+  return astar(task, evaluator, options, memory);
 }
 
 }  // namespace explica::planner
