@@ -1,9 +1,12 @@
 // Planner benchmark: per task of blocks, rovers, gripper and elevators, for the FF, GBFS and A*
 // configurations: wall time, expansions, evaluations, evaluations/s, plan length and cost, with
 // the anchor figures of ../shared/anchors/README.md beside them, then coverage per domain.
+// A* rows also give expansions/s, the task's peak RSS (getrusage ru_maxrss, reset before each
+// task through /proc/self/clear_refs) and the registry's bytes per stored state, beside Fast
+// Downward's on blocks 10-0 (issue 17).
 //
 //   planner_bench [--time-limit S (60)] [--config ff|gbfs|astar (all)] [--domain blocks|rovers|gripper|elevators (all)]
-//                 [--process-runs N (15)]
+//                 [--task probBLOCKS-10-0.pddl (all)] [--process-runs N (15)]
 //
 // Times are wall seconds inside the process (grounding + search), on a shared machine: compare
 // ratios and coverage, not single times.  Every plan is checked by the validator.  Then the
@@ -12,16 +15,20 @@
 // issue's goal of 0.05 s and the anchors (FF 2.3 0.06-0.2 s, Fast Downward 0.35 s).
 #include <fcntl.h>
 #include <fmt/core.h>
+#include <malloc.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 
 #include <algorithm>
 #include <chrono>
+#include <fstream>
 #include <map>
 #include <string>
 #include <vector>
 
 #include "planner/planner.hpp"
+#include "planner/search/astar_memory.hpp"
 #include "planner/validator.hpp"
 #include "tests/bench/bench_command_line.hpp"
 
@@ -60,6 +67,24 @@ const std::map<std::string, int> kOptimal = {
     {"elevators/p02.pddl", 26},          {"elevators/p03.pddl", 55},          {"elevators/p04.pddl", 40},
     {"elevators/p05.pddl", 55}};
 
+// Fast Downward (aibasel/downward 5ea8024, `astar(lmcut())`) on blocks 10-0, measured on the idle
+// 2-core machine of issue 17 beside explica: 38.8 s, 248,336 expansions (6.5 k/s), 34 MB peak RSS.
+constexpr double kFdBlocks10PeakMb = 34;
+constexpr double kFdBlocks10ExpansionsPerSecond = 248336 / 38.8;
+
+// Returns freed memory to the system and restarts the peak-RSS count at the current RSS (Linux 4.0+:
+// writing 5 to /proc/self/clear_refs resets the high-water mark that ru_maxrss reports).
+void reset_peak_rss() {
+  malloc_trim(0);
+  std::ofstream("/proc/self/clear_refs") << "5";
+}
+
+double peak_rss_mb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
 // Wall seconds of one `explica plan DOMAIN PROBLEM -o /dev/null` process; negative if it failed.
 double process_wall_seconds(const std::string& domain, const std::string& problem) {
   posix_spawn_file_actions_t actions;
@@ -85,7 +110,7 @@ double process_wall_seconds(const std::string& domain, const std::string& proble
 
 int main(int argc, char** argv) {
   double time_limit = 60;
-  std::string only_config, only_domain;
+  std::string only_config, only_domain, only_task;
   int process_runs = 15;
   CLI::App app{
       "Planner benchmark: per task of blocks, rovers, gripper and elevators, for the FF, GBFS and A* "
@@ -101,13 +126,17 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"ff", "gbfs", "astar"}));
   app.add_option("--domain", only_domain, "only this domain (default: all)")
       ->check(CLI::IsMember({"blocks", "rovers", "gripper", "elevators"}));
+  app.add_option("--task", only_task, "only this problem file, e.g. probBLOCKS-10-0.pddl (default: all)");
   app.add_option("--process-runs", process_runs, "`explica plan` processes per domain (0: skip that table)")
       ->check(explica::bench::at_least(0))
       ->capture_default_str();
   if (const auto code = explica::bench::parse_command_line(app, argc, argv)) return *code;
   const std::string ipc = std::string(EXPLICA_SHARED_DIR) + "/benchmarks/ipc/";
   fmt::print("Anchors: FF 2.3 0.06-0.2 s per small task, FD 0.35 s; FD A* LM-cut blocks 10-0: 248,336 expansions in 42 s "
-             "(5,913 expansions/s)\n\n");
+             "(5,913 expansions/s)\n"
+             "Issue 17 (idle machine): FD 5ea8024 A* LM-cut blocks 10-0: 38.8 s, 248,336 expansions ({:.0f}/s), {:.0f} MB "
+             "peak RSS; goal: peak RSS <= FD's, expansions/s >= 1.5x FD's\n\n",
+             kFdBlocks10ExpansionsPerSecond, kFdBlocks10PeakMb);
   fmt::print("{:<6} {:<10} {:<22} {:>8} {:>9} {:>10} {:>11} {:>11} {:>6} {:>6} {:>8} {:>6}\n", "config", "domain", "task",
              "status", "wall s", "expansions", "evaluations", "eval/s", "length", "cost", "optimal", "valid");
   std::map<std::pair<std::string, std::string>, std::pair<int, int>> coverage;
@@ -116,12 +145,22 @@ int main(int argc, char** argv) {
     for (const auto& d : domains()) {
       if (!only_domain.empty() && d.name != only_domain) continue;
       for (const auto& p : d.problems) {
+        if (!only_task.empty() && p != only_task) continue;
+        reset_peak_rss();
         const auto start = std::chrono::steady_clock::now();
         Task task = load_task_files(ipc + d.dir + "/domain.pddl", ipc + d.dir + "/" + p);
         PlannerConfig c;
         c.search = config;
         c.limits.time_seconds = time_limit;
-        SearchResult r = solve_task(task, c);
+        // A* as solve_task runs it (LM-cut), through the overload that also reports its tables' memory.
+        AstarMemory memory;
+        SearchResult r;
+        if (config == "astar") {
+          auto lmcut = make_evaluator("lmcut", task);
+          r = astar(task, *lmcut, AstarOptions{c.limits}, memory);
+        } else {
+          r = solve_task(task, c);
+        }
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         bool solved = r.status == SearchStatus::solved;
         bool valid = solved && validate_plan(task, operator_names(task, r.plan)).valid;
@@ -134,6 +173,19 @@ int main(int argc, char** argv) {
                    r.counters.wall_seconds > 0 ? static_cast<double>(r.counters.evaluations) / r.counters.wall_seconds : 0.0,
                    solved ? std::to_string(r.plan.size()) : "-", solved ? std::to_string(r.cost) : "-",
                    opt == kOptimal.end() ? "-" : std::to_string(opt->second), solved ? (valid ? "yes" : "NO") : "-");
+        if (config == "astar") {
+          const double exp_s = r.counters.wall_seconds > 0 ? static_cast<double>(r.counters.expansions) / r.counters.wall_seconds : 0.0;
+          const double rss = peak_rss_mb();
+          fmt::print("       expansions/s {:.0f}, peak RSS {:.1f} MB, states {}, registry {:.1f} bytes/state, search tables "
+                     "{:.1f} bytes/state",
+                     exp_s, rss, memory.states,
+                     memory.states ? static_cast<double>(memory.registry_bytes) / static_cast<double>(memory.states) : 0.0,
+                     memory.states ? static_cast<double>(memory.search_bytes) / static_cast<double>(memory.states) : 0.0);
+          if (d.name == "blocks" && p == "probBLOCKS-10-0.pddl")
+            fmt::print("; vs FD: peak RSS {:.2f}x (goal <= 1), expansions/s {:.2f}x (goal >= 1.5)", rss / kFdBlocks10PeakMb,
+                       exp_s / kFdBlocks10ExpansionsPerSecond);
+          fmt::print("\n");
+        }
         std::fflush(stdout);
       }
     }
