@@ -4,7 +4,8 @@
 // one bit per fact) into fixed-size chunks of one contiguous buffer each, so that storing a state
 // never allocates on its own and growing never copies (no vector doubling, whose old and new
 // arrays would both count towards peak memory).  An open-addressing table of ids (linear probing,
-// XXH3 of the packed words, at most 3/4 full) finds them.  Ids do not depend on the hash or the
+// XXH3 of the packed words, at most 3/4 full) finds them; a parallel byte per slot holds 8 more
+// bits of the hash, so that a probe reads a stored state only when those bits match.  Ids do not depend on the hash or the
 // layout, so packing changes no search's behaviour.
 #include <cstdint>
 #include <memory>
@@ -35,7 +36,7 @@ class StateRegistry {
   std::size_t words_per_state() const { return num_words_; }
   // Bytes held: packed chunks, the table and the chunk index.
   std::size_t memory_bytes() const {
-    return chunks_.size() * kChunkStates * num_words_ * 8 + table_.capacity() * sizeof(StateId) +
+    return chunks_.size() * kChunkStates * num_words_ * 8 + table_.capacity() * (sizeof(StateId) + 1) +
            chunks_.capacity() * sizeof(chunks_[0]);
   }
   const StatePacker& packer() const { return *packer_; }
@@ -52,6 +53,7 @@ class StateRegistry {
   std::size_t num_words_;
   std::vector<std::unique_ptr<std::uint64_t[]>> chunks_;
   std::vector<StateId> table_;
+  std::vector<std::uint8_t> tags_;  // bits 56-63 of the hash of the state in each slot
   std::size_t count_ = 0;
   mutable std::vector<std::uint64_t> scratch_;
 };
