@@ -1,7 +1,7 @@
 // Planner benchmark: per task of blocks, rovers, gripper and elevators, for the FF, GBFS and A*
 // configurations: wall time, expansions, evaluations, evaluations/s, plan length and cost, with
 // the anchor figures of ../shared/anchors/README.md beside them, then coverage per domain.
-// A* rows also give expansions/s, the task's peak RSS (getrusage ru_maxrss, reset before each
+// A* rows also give CPU seconds and expansions per CPU second, the task's peak RSS (getrusage ru_maxrss, reset before each
 // task through /proc/self/clear_refs) and the registry's bytes per stored state, beside Fast
 // Downward's on blocks 10-0 (issue 17).
 //
@@ -85,6 +85,14 @@ double peak_rss_mb() {
   return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
 }
 
+// User + system CPU seconds of this process so far: on a shared machine a steadier clock than wall time.
+double cpu_seconds() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+         static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) / 1e6;
+}
+
 // Wall seconds of one `explica plan DOMAIN PROBLEM -o /dev/null` process; negative if it failed.
 double process_wall_seconds(const std::string& domain, const std::string& problem) {
   posix_spawn_file_actions_t actions;
@@ -147,6 +155,7 @@ int main(int argc, char** argv) {
       for (const auto& p : d.problems) {
         if (!only_task.empty() && p != only_task) continue;
         reset_peak_rss();
+        const double cpu_start = cpu_seconds();
         const auto start = std::chrono::steady_clock::now();
         Task task = load_task_files(ipc + d.dir + "/domain.pddl", ipc + d.dir + "/" + p);
         PlannerConfig c;
@@ -174,11 +183,14 @@ int main(int argc, char** argv) {
                    solved ? std::to_string(r.plan.size()) : "-", solved ? std::to_string(r.cost) : "-",
                    opt == kOptimal.end() ? "-" : std::to_string(opt->second), solved ? (valid ? "yes" : "NO") : "-");
         if (config == "astar") {
-          const double exp_s = r.counters.wall_seconds > 0 ? static_cast<double>(r.counters.expansions) / r.counters.wall_seconds : 0.0;
+          // Per CPU second of the task (grounding included): FD's anchor was measured on an idle machine,
+          // where its wall and CPU seconds agree.
+          const double cpu = cpu_seconds() - cpu_start;
+          const double exp_s = cpu > 0 ? static_cast<double>(r.counters.expansions) / cpu : 0.0;
           const double rss = peak_rss_mb();
-          fmt::print("       expansions/s {:.0f}, peak RSS {:.1f} MB, states {}, registry {:.1f} bytes/state, search tables "
+          fmt::print("       cpu {:.1f} s, expansions per cpu s {:.0f}, peak RSS {:.1f} MB, states {}, registry {:.1f} bytes/state, search tables "
                      "{:.1f} bytes/state",
-                     exp_s, rss, memory.states,
+                     cpu, exp_s, rss, memory.states,
                      memory.states ? static_cast<double>(memory.registry_bytes) / static_cast<double>(memory.states) : 0.0,
                      memory.states ? static_cast<double>(memory.search_bytes) / static_cast<double>(memory.states) : 0.0);
           if (d.name == "blocks" && p == "probBLOCKS-10-0.pddl")

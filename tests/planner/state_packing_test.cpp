@@ -48,7 +48,9 @@ TEST_P(PackedTasks, EveryReachableStateRoundTripsAndGetsItsOwnId) {
   Task task = load_ipc(GetParam().dir, GetParam().file);
   const std::size_t cap = GetParam().max_states ? GetParam().max_states : std::size_t{1} << 30;
   const auto states = reachable_states(task, cap);
-  if (!GetParam().max_states) ASSERT_LT(states.size(), cap);
+  if (!GetParam().max_states) {
+    ASSERT_LT(states.size(), cap);
+  }
   auto packer = std::make_shared<const StatePacker>(task);
   ASSERT_LE(packer->num_bits(), task.num_facts());
   StateRegistry registry(packer);
