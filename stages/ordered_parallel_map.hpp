@@ -2,9 +2,17 @@
 // Maps a record stream through `transform` on `workers` threads and writes the results in input
 // order: a window of at most 2 x workers records in flight, emitted from its front, so memory
 // stays flat however long the stream.  The first exception a job throws is rethrown, in input
-// order, after the workers stopped.  The solve and synthesize stages share it.  Does not close
-// the sink.
+// order, after the workers stopped.  The solve, synthesize, featurize, label and score stages
+// share it.  Does not close the sink.
+//
+// ordered_parallel_map_with_state gives each worker its own state, made by `make_state()` on the
+// calling thread before the workers start, and calls transform(state, input): caches that are
+// not thread-safe (grounded tasks, a labeler's distance tables) stay per worker, unlocked.  The
+// output must not depend on which worker ran a record, so state may only hold what is a pure
+// function of the input (a cache), never a running count.
+#include <algorithm>
 #include <condition_variable>
+#include <cstdint>
 #include <deque>
 #include <exception>
 #include <memory>
@@ -16,9 +24,9 @@
 
 namespace explica::stages {
 
-template <class In, class Out, class Transform>
-void ordered_parallel_map(formats::RecordSource<In>& in, formats::RecordSink<Out>& out, unsigned workers,
-                          Transform transform) {
+template <class In, class Out, class MakeState, class Transform>
+void ordered_parallel_map_with_state(formats::RecordSource<In>& in, formats::RecordSink<Out>& out, unsigned workers,
+                                     MakeState make_state, Transform transform) {
   struct Job {
     In input;
     Out output;
@@ -35,7 +43,13 @@ void ordered_parallel_map(formats::RecordSource<In>& in, formats::RecordSink<Out
   std::uint64_t next_job = 0;               // input index of the next job to start
   bool stopping = false;
 
-  auto worker = [&] {
+  using State = decltype(make_state());
+  std::vector<State> states;
+  states.reserve(workers);
+  for (unsigned i = 0; i < workers; ++i) states.push_back(make_state());
+
+  auto worker = [&](unsigned index) {
+    State& state = states[index];
     for (;;) {
       Job* job = nullptr;
       {
@@ -46,7 +60,7 @@ void ordered_parallel_map(formats::RecordSource<In>& in, formats::RecordSink<Out
         ++next_job;
       }
       try {
-        job->output = transform(job->input);
+        job->output = transform(state, job->input);
       } catch (...) {
         job->error = std::current_exception();
       }
@@ -68,7 +82,7 @@ void ordered_parallel_map(formats::RecordSource<In>& in, formats::RecordSink<Out
     for (auto& t : threads) t.join();
     threads.clear();
   };
-  for (unsigned i = 0; i < workers; ++i) threads.emplace_back(worker);
+  for (unsigned i = 0; i < workers; ++i) threads.emplace_back(worker, i);
 
   try {
     bool input_done = false;
@@ -106,6 +120,14 @@ void ordered_parallel_map(formats::RecordSource<In>& in, formats::RecordSink<Out
     throw;
   }
   stop_all();
+}
+
+template <class In, class Out, class Transform>
+void ordered_parallel_map(formats::RecordSource<In>& in, formats::RecordSink<Out>& out, unsigned workers,
+                          Transform transform) {
+  struct NoState {};
+  ordered_parallel_map_with_state(in, out, workers, [] { return NoState{}; },
+                                  [&](NoState&, const In& input) { return transform(input); });
 }
 
 }  // namespace explica::stages
