@@ -1,5 +1,6 @@
 #include "stages/featurize.hpp"
 
+#include "stages/ordered_parallel_map.hpp"
 #include "stages/task_cache.hpp"
 
 namespace explica::stages {
@@ -27,12 +28,11 @@ formats::FeatureSequence featurize_plan(const formats::LabeledPlan& plan, const 
 
 void featurize(formats::RecordSource<formats::LabeledPlan>& plans, formats::RecordSink<formats::FeatureSequence>& out,
                const FeaturizeParameters& parameters) {
-  TaskCache tasks;
-  formats::LabeledPlan plan;
-  while (plans.next(plan)) {
-    const auto task = tasks.get(plan.plan.problem);
-    out.put(featurize_plan(plan, *task, parameters));
-  }
+  ordered_parallel_map_with_state(
+      plans, out, parameters.threads, [] { return TaskCache(); },
+      [&](TaskCache& tasks, const formats::LabeledPlan& plan) {
+        return featurize_plan(plan, *tasks.get(plan.plan.problem), parameters);
+      });
   out.close();
 }
 

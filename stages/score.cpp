@@ -2,6 +2,7 @@
 
 #include "stages/featurize.hpp"
 #include "stages/measures/label_measures.hpp"
+#include "stages/ordered_parallel_map.hpp"
 #include "stages/task_cache.hpp"
 
 namespace explica::stages {
@@ -26,10 +27,8 @@ void score(formats::RecordSource<formats::LabeledPlan>& plans, const crf::Model&
            formats::RecordSink<formats::Score>& out, const ScoreParameters& parameters) {
   const auto theta = measures::make_explicability_measure(parameters.explicability);
   const auto beta = measures::make_predictability_measure(parameters.predictability);
-  TaskCache tasks;
-  FeaturizeParameters featurize_parameters{parameters.templates, parameters.scheme};
-  formats::LabeledPlan plan;
-  while (plans.next(plan)) {
+  const FeaturizeParameters featurize_parameters{parameters.templates, parameters.scheme};
+  auto score_plan = [&](TaskCache& tasks, const formats::LabeledPlan& plan) {
     const auto task = tasks.get(plan.plan.problem);
     formats::LabeledPlan unlabeled;
     unlabeled.plan = plan.plan;
@@ -49,8 +48,9 @@ void score(formats::RecordSource<formats::LabeledPlan>& plans, const crf::Model&
     }
     s.plan_length = plan.plan.actions.size();
     s.plan_cost = plan.plan.cost;
-    out.put(s);
-  }
+    return s;
+  };
+  ordered_parallel_map_with_state(plans, out, parameters.threads, [] { return TaskCache(); }, score_plan);
   out.close();
 }
 

@@ -1,6 +1,8 @@
 #pragma once
 // The score stage: plans + a trained model -> predicted labels, θ and β (and the ground truth
-// θ*, β* when the plans carry labels from a labeler).
+// θ*, β* when the plans carry labels from a labeler).  Plans are scored on `threads` workers
+// (stages/ordered_parallel_map.hpp) sharing the read-only model; output in input order,
+// byte-identical for every thread count.
 #include <string>
 
 #include "crf/model.hpp"
@@ -17,6 +19,7 @@ struct ScoreParameters {
   std::string explicability = "eq6";
   std::string predictability = "eq7";
   std::string model_id;                    // content hash of the model file, copied into each Score
+  unsigned threads = 0;                    // 0 = one per core
 };
 
 void score(formats::RecordSource<formats::LabeledPlan>& plans, const crf::Model& model,
