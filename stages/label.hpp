@@ -10,7 +10,9 @@
 //                          stage opens no files.  LabeledPlan.labeler = "human:<source>".
 // Plans whose status is not "solved" have no plan to label and are skipped.  A plan with an
 // inapplicable action, or imported labels whose count is not actions + 1, is an error naming
-// the plan (std::invalid_argument).
+// the plan (std::invalid_argument).  Plans are labeled on `threads` workers, each with its own
+// labeler (stages/ordered_parallel_map.hpp); output in input order, byte-identical for every
+// thread count.
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -26,6 +28,7 @@ struct LabelParameters {
   std::string labeler = "rover-oracle";
   std::map<std::string, std::vector<formats::StepLabel>> imported;  // plan_id -> labels, for "import:"
   bool skip_plans_without_imported_labels = false;  // else such a plan is an error
+  unsigned threads = 0;                             // 0 = one per core
 };
 
 struct LabelSummary {
@@ -34,8 +37,8 @@ struct LabelSummary {
   std::uint64_t skipped_without_labels = 0;
 };
 
-// One labeler, reusable across plans (the rover and blocks labelers cache exact distances per
-// layout).  The score stage uses it for the ground truth θ*, β*.
+// One labeler, reusable across plans (the rover and blocks labelers cache the exact distances of
+// the last few layouts, so memory does not grow with the corpus).  The score stage uses it for the ground truth θ*, β*.
 class PlanLabeler {
  public:
   virtual ~PlanLabeler() = default;
