@@ -12,7 +12,7 @@ StageKind featurize_stage_kind() {
   k.output_type = "FeatureSequence";
   k.parameters_help =
       "    templates (paper): paper | ours | list of action, action_args, state, added, deleted, lifted, goal_progress\n"
-      "    label_scheme (pair): pair (current>next) | current";
+      "    label_scheme (pair): pair (current>next) | current;  threads (0 = one per core)";
   k.run = [](StageRun& run) {
     auto& p = run.parameters;
     stages::FeaturizeParameters s;
@@ -22,6 +22,7 @@ StageKind featurize_stage_kind() {
     } catch (const std::invalid_argument& e) {
       throw cli::InputError(std::string("featurize: ") + e.what());
     }
+    s.threads = p.get<unsigned>("threads", 0);
     p.finish();
     const Endpoint& in = run.input("plans");
     auto source = open_source<formats::LabeledPlan>(in);

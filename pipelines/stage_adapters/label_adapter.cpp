@@ -32,13 +32,15 @@ StageKind label_stage_kind() {
   k.parameters_help =
       "    labeler (rover-oracle): rover-oracle | blocks-uniform-cost | import | none\n"
       "    labels_file: for import, a JSON Lines (.jsonl) or CSV (.csv) label file (formats/label_files.hpp)\n"
-      "    skip_unlabeled (false): for import, skip plans the file has no labels for instead of failing";
+      "    skip_unlabeled (false): for import, skip plans the file has no labels for instead of failing\n"
+      "    threads (0 = one per core)";
   k.run = [](StageRun& run) {
     auto& p = run.parameters;
     stages::LabelParameters s;
     s.labeler = p.get<std::string>("labeler", "rover-oracle");
     const std::string file = p.get<std::string>("labels_file", "");
     s.skip_plans_without_imported_labels = p.get<bool>("skip_unlabeled", false);
+    s.threads = p.get<unsigned>("threads", 0);
     p.finish();
     const Endpoint& in = run.input("plans");
     auto source = open_source<formats::Plan>(in);

@@ -15,12 +15,13 @@ StageKind score_stage_kind() {
   k.output_type = "Score";
   k.parameters_help =
       "    explicability (eq6), predictability (eq7): the measures F_θ, F_β\n"
-      "    (templates and label scheme come from the model file)";
+      "    threads (0 = one per core); templates and label scheme come from the model file";
   k.run = [](StageRun& run) {
     auto& p = run.parameters;
     stages::ScoreParameters s;
     s.explicability = p.get<std::string>("explicability", "eq6");
     s.predictability = p.get<std::string>("predictability", "eq7");
+    s.threads = p.get<unsigned>("threads", 0);
     p.finish();
     const ModelInput m = load_model_input(run, "score");
     s.templates = m.templates;
