@@ -15,8 +15,20 @@ std::shared_ptr<const planner::Task> TaskCache::get(const formats::Problem& prob
     entries_.splice(entries_.begin(), entries_, it);
     return entries_.front().second;
   }
-  auto task = std::make_shared<const planner::Task>(planner::load_task(
-      problem.domain_pddl, problem.domain_name + "/domain.pddl", problem.problem_pddl, problem.problem_id + ".pddl"));
+  // What planner::load_task does, with the domain parsed once for its run of problems.
+  const std::string domain_file = problem.domain_name + "/domain.pddl";
+  formats::ContentHasher domain_hasher;
+  domain_hasher.update(problem.domain_pddl);
+  domain_hasher.update("\0", 1);
+  domain_hasher.update(domain_file);
+  std::string domain_key = domain_hasher.hex_digest();
+  if (!domain_ || domain_key != domain_key_) {
+    domain_.reset();
+    domain_ = std::make_shared<const planner::Domain>(planner::parse_domain(problem.domain_pddl, domain_file));
+    domain_key_ = std::move(domain_key);
+  }
+  const planner::Problem parsed = planner::parse_problem(problem.problem_pddl, problem.problem_id + ".pddl", *domain_);
+  auto task = std::make_shared<const planner::Task>(planner::ground(*domain_, parsed));
   entries_.emplace_front(key, task);
   if (entries_.size() > capacity_) entries_.pop_back();
   return task;
