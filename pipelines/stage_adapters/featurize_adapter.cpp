@@ -16,6 +16,7 @@ StageKind featurize_stage_kind() {
                              "optimal_progress", "targets"},
                             "paper", "the feature templates"),
       choice_parameter("label_scheme", {"pair", "current"}, "pair", "pair (current>next) or current"),
+      threads_parameter("0", "workers (0 = one per core; the same bytes for any count)", true),
   };
   k.run = [](StageRun& run) {
     auto& p = run.parameters;
@@ -26,6 +27,7 @@ StageKind featurize_stage_kind() {
     } catch (const std::invalid_argument& e) {
       throw cli::InputError(std::string("featurize: ") + e.what());
     }
+    s.threads = p.get<unsigned>("threads", 0);
     p.finish();
     const Endpoint& in = run.input("plans");
     auto source = open_source<formats::LabeledPlan>(in);

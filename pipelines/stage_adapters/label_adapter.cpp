@@ -34,6 +34,7 @@ StageKind label_stage_kind() {
                        "who labels the plans"),
       text_parameter("labels_file", "", "for import: a JSON Lines (.jsonl) or CSV (.csv) label file"),
       boolean_parameter("skip_unlabeled", "false", "for import: skip plans the file has no labels for"),
+      threads_parameter("0", "workers (0 = one per core; the same bytes for any count)", true),
   };
   k.run = [](StageRun& run) {
     auto& p = run.parameters;
@@ -41,6 +42,7 @@ StageKind label_stage_kind() {
     s.labeler = p.get<std::string>("labeler", "rover-oracle");
     const std::string file = p.get<std::string>("labels_file", "");
     s.skip_plans_without_imported_labels = p.get<bool>("skip_unlabeled", false);
+    s.threads = p.get<unsigned>("threads", 0);
     p.finish();
     const Endpoint& in = run.input("plans");
     auto source = open_source<formats::Plan>(in);

@@ -17,12 +17,14 @@ StageKind score_stage_kind() {
   k.parameters = {
       choice_parameter("explicability", {"eq6"}, "eq6", "the measure F_θ"),
       choice_parameter("predictability", {"eq7"}, "eq7", "the measure F_β"),
+      threads_parameter("0", "workers (0 = one per core; the same bytes for any count)", true),
   };
   k.run = [](StageRun& run) {
     auto& p = run.parameters;
     stages::ScoreParameters s;
     s.explicability = p.get<std::string>("explicability", "eq6");
     s.predictability = p.get<std::string>("predictability", "eq7");
+    s.threads = p.get<unsigned>("threads", 0);
     p.finish();
     const ModelInput m = load_model_input(run, "score");
     s.templates = m.templates;
