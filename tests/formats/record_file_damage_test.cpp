@@ -18,6 +18,7 @@
 #include "formats/crc32c.hpp"
 #include "formats/output_files.hpp"
 #include "formats/record_file_stream.hpp"
+#include "tests/formats/record_files_fixture.hpp"
 #include "tests/formats/test_records.hpp"
 
 namespace explica::formats {
@@ -25,15 +26,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
-
-void spit(const fs::path& path, const std::string& bytes) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-}
+using testing::slurp;
+using testing::spit;
 
 std::uint32_t u32_at(const std::string& bytes, std::size_t at) {
   std::uint32_t v;
@@ -78,23 +72,9 @@ Layout layout_of(const std::string& bytes) {
   return layout;
 }
 
-class RecordFileDamageTest : public ::testing::Test {
+class RecordFileDamageTest : public testing::RecordFilesFixture {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("explica-damage-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  fs::path write_plans(const std::string& name, int count, RecordFileWriterOptions options = {}) {
-    const fs::path path = dir_ / name;
-    RecordFileSink<Plan> sink(path, R"({"stage":"test"})", options);
-    for (int i = 0; i < count; ++i) sink.put(test::sample_plan(i));
-    sink.close();
-    return path;
-  }
+  RecordFileDamageTest() : RecordFilesFixture("explica-damage") {}
 
   // The reader's complaint about the file, or "" when it reads.
   static std::string error_of(const fs::path& path, RecordFileError* error = nullptr) {
@@ -110,7 +90,6 @@ class RecordFileDamageTest : public ::testing::Test {
     }
   }
 
-  fs::path dir_;
 };
 
 TEST_F(RecordFileDamageTest, FlippedByteNamesTheFrameThatHoldsIt) {

@@ -8,6 +8,7 @@
 
 #include "formats/crc32c.hpp"
 #include "formats/record_file_stream.hpp"
+#include "tests/formats/record_files_fixture.hpp"
 #include "tests/formats/test_records.hpp"
 
 namespace explica::formats {
@@ -15,32 +16,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class RecordFileTest : public ::testing::Test {
+class RecordFileTest : public testing::RecordFilesFixture {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("explica-records-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  RecordFileTest() : RecordFilesFixture("explica-records") {}
 
-  fs::path write_plans(const std::string& name, int count, RecordFileWriterOptions options = {}) {
-    const fs::path path = dir_ / name;
-    RecordFileSink<Plan> sink(path, R"({"stage":"test"})", options);
-    for (int i = 0; i < count; ++i) sink.put(test::sample_plan(i));
-    sink.close();
-    return path;
-  }
-
-  static std::string slurp(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    return {std::istreambuf_iterator<char>(in), {}};
-  }
-  static void spit(const fs::path& path, const std::string& bytes) {
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  }
+  static std::string slurp(const fs::path& path) { return testing::slurp(path); }
+  static void spit(const fs::path& path, const std::string& bytes) { testing::spit(path, bytes); }
 
   // Reads every record; returns how many, or throws what the reader threw.
   static std::uint64_t read_all(const fs::path& path) {
@@ -51,7 +32,6 @@ class RecordFileTest : public ::testing::Test {
     return n;
   }
 
-  fs::path dir_;
 };
 
 TEST(Crc32c, KnownVectors) {

@@ -12,6 +12,7 @@
 #include "pipelines/output_paths.hpp"
 #include "pipelines/parameter_spec.hpp"
 #include "tests/pipelines/command_runner.hpp"
+#include "tests/scratch_directory.hpp"
 
 namespace explica {
 namespace {
@@ -20,13 +21,8 @@ namespace fs = std::filesystem;
 
 class ParameterChecks : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("explica-checks-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  test::ScratchDirectory scratch_{"explica-checks"};
+  const fs::path dir_ = scratch_.path();
 
   fs::path write(const std::string& name, const std::string& text) const {
     std::ofstream(dir_ / name) << text;
@@ -51,7 +47,6 @@ class ParameterChecks : public ::testing::Test {
     EXPECT_LT(seconds, 10) << arguments << " did work before refusing";
   }
 
-  fs::path dir_;
 };
 
 constexpr const char* kCountMessage = "parameter 'count' = -5: must be an integer in [0, 10000000]";
