@@ -35,3 +35,4 @@ explica_layer_tests(stages explica_stages explica_planner explica_crf explica_fo
 explica_layer_tests(pipelines explica_pipelines explica_stages explica_planner explica_crf explica_formats)
 
 add_subdirectory(bench)
+add_subdirectory(fuzz)
