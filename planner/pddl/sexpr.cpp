@@ -18,6 +18,10 @@ std::string_view SExpr::head() const {
 
 namespace {
 
+// Lists nest this deep at most.  Real PDDL nests a few levels; the reader recurses once per
+// level, so a file of many '(' would otherwise overflow the stack instead of being refused.
+constexpr int kMaxNesting = 1000;
+
 class Reader {
  public:
   Reader(std::string_view text, const std::string& file) : text_(text), file_(file) {}
@@ -64,6 +68,8 @@ class Reader {
     e.line = line_;
     e.column = column_;
     if (peek() == '(') {
+      if (++depth_ > kMaxNesting)
+        fail("lists nested more than " + std::to_string(kMaxNesting) + " levels deep");
       e.is_list = true;
       advance();
       for (;;) {
@@ -71,6 +77,7 @@ class Reader {
         if (at_end()) throw PddlError({file_, e.line, e.column}, "unbalanced '(': no matching ')' before end of file");
         if (peek() == ')') {
           advance();
+          --depth_;
           return e;
         }
         e.items.push_back(read_expr());
@@ -91,6 +98,7 @@ class Reader {
   std::size_t pos_ = 0;
   int line_ = 1;
   int column_ = 1;
+  int depth_ = 0;
 };
 
 }  // namespace
