@@ -37,6 +37,12 @@ std::string where(const std::filesystem::path& file, const toml::node& node) {
   return file.string() + ":" + std::to_string(s.line) + ":" + std::to_string(s.column);
 }
 
+// One [[steps]] entry expands to this many steps at most, and a pipeline has this many steps at
+// most: the product of a few foreach arrays grows fast, and a typo in one must end in an error,
+// not in memory exhaustion (the figure pipelines have a few dozen steps).
+constexpr std::size_t kMaxForeachSteps = 1000;
+constexpr std::size_t kMaxPipelineSteps = 10000;
+
 // `foreach = { level = [1, 2], templates = ["paper", "ours"] }` makes one step per combination,
 // with "{level}" and "{templates}" replaced in every string of the step; a string that is just
 // "{level}" takes the value itself (so numbers stay numbers).
@@ -47,6 +53,9 @@ std::vector<nlohmann::json> expand_foreach(const nlohmann::json& step, const std
   std::vector<nlohmann::json> combos{nlohmann::json::object()};
   for (const auto& [name, values] : loops.items()) {
     if (!values.is_array() || values.empty()) throw cli::InputError(location + ": foreach." + name + " must be a non-empty array");
+    if (combos.size() * values.size() > kMaxForeachSteps)
+      throw cli::InputError(location + ": foreach makes more than " + std::to_string(kMaxForeachSteps) +
+                            " steps (the product of its array lengths)");
     std::vector<nlohmann::json> next;
     for (const auto& combo : combos)
       for (const auto& value : values) {
@@ -140,7 +149,21 @@ std::filesystem::path resolve_pipeline_path(const std::string& name) {
                         EXPLICA_SOURCE_TREE "/pipelines)");
 }
 
-PipelineDefinition load_pipeline(const std::filesystem::path& path) {
+namespace {
+
+// A pipeline may include one that includes another; deeper than this is a loop (a file that
+// includes itself, or two that include each other), refused instead of recursing without end.
+constexpr int kMaxIncludeDepth = 16;
+
+PipelineDefinition load_pipeline_included(const std::filesystem::path& path, int depth);
+
+}  // namespace
+
+PipelineDefinition load_pipeline(const std::filesystem::path& path) { return load_pipeline_included(path, 0); }
+
+namespace {
+
+PipelineDefinition load_pipeline_included(const std::filesystem::path& path, int depth) {
   toml::table table;
   try {
     table = toml::parse_file(path.string());
@@ -152,7 +175,10 @@ PipelineDefinition load_pipeline(const std::filesystem::path& path) {
   // include = "other.toml": start from that pipeline's steps and dataset folder, so a pipeline can
   // report on another's data (cost reports on fig6's plans) without repeating or rerunning it.
   if (const auto include = table["include"].value<std::string>()) {
-    p = load_pipeline(path.parent_path() / *include);
+    if (depth >= kMaxIncludeDepth)
+      throw cli::InputError(path.string() + ": include = \"" + *include + "\" nests more than " +
+                            std::to_string(kMaxIncludeDepth) + " pipelines deep (does a pipeline include itself?)");
+    p = load_pipeline_included(path.parent_path() / *include, depth + 1);
     p.reports.clear();
     p.report_page.clear();
   }
@@ -165,8 +191,12 @@ PipelineDefinition load_pipeline(const std::filesystem::path& path) {
   if ((!steps || steps->empty()) && p.steps.empty()) throw cli::InputError(path.string() + ": a pipeline needs [[steps]]");
   if (steps) for (const auto& node : *steps) {
     if (!node.as_table()) throw cli::InputError(where(path, node) + ": each [[steps]] entry is a table");
-    for (const auto& expanded : expand_foreach(to_json(node), where(path, node)))
+    for (const auto& expanded : expand_foreach(to_json(node), where(path, node))) {
+      if (p.steps.size() >= kMaxPipelineSteps)
+        throw cli::InputError(where(path, node) + ": a pipeline has at most " + std::to_string(kMaxPipelineSteps) +
+                              " steps");
       p.steps.push_back(step_from_json(p, expanded, where(path, node)));
+    }
   }
   if (const auto* reports = table["reports"].as_array()) {
     for (const auto& node : *reports) {
@@ -189,6 +219,8 @@ PipelineDefinition load_pipeline(const std::filesystem::path& path) {
   }
   return p;
 }
+
+}  // namespace
 
 void apply_override(PipelineDefinition& pipeline, const std::string& assignment) {
   const auto eq = assignment.find('=');
