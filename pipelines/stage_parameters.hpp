@@ -1,6 +1,7 @@
 #pragma once
 // Reads a stage's parameters from its JSON object with defaults, and refuses keys that no one
 // read: a misspelt parameter in a pipeline is an error, not a silently ignored setting.
+#include <limits>
 #include <set>
 #include <string>
 
@@ -52,6 +53,16 @@ class StageParameters {
       } else if constexpr (std::is_same_v<T, bool>) {
         if (value.is_string()) return value.get<std::string>() == "true";
         return value.get<bool>();
+      } else if constexpr (std::is_integral_v<T>) {
+        // Through a double only when range-checked first: 1e300 into an int is undefined behaviour.
+        if (value.is_string() || value.is_number_float()) {
+          const double d = value.is_string() ? std::stod(value.get<std::string>()) : value.get<double>();
+          if (!(d >= static_cast<double>(std::numeric_limits<T>::lowest()) &&
+                d < static_cast<double>(std::numeric_limits<T>::max()) + 1.0))  // max may round up
+            throw std::out_of_range("value out of range");
+          return static_cast<T>(d);
+        }
+        return value.get<T>();
       } else if constexpr (std::is_arithmetic_v<T>) {
         if (value.is_string()) return static_cast<T>(std::stod(value.get<std::string>()));
         return value.get<T>();
