@@ -7,6 +7,7 @@ add_library(explica_formats STATIC
   record_file_stream.cpp
   record_registry.cpp
   dataset_manifest.cpp
+  json_file.cpp
   output_files.cpp
   label_files.cpp
 )

@@ -182,7 +182,7 @@ std::vector<PlanLabels> read_json_lines(std::istream& in, const std::string& sou
     nlohmann::json j;
     try {
       j = nlohmann::json::parse(text);
-    } catch (const nlohmann::json::parse_error& e) {
+    } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for 777E977
       throw LabelFileError(source, line, std::string("not JSON: ") + e.what());
     }
     if (!j.is_object())

@@ -11,6 +11,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "formats/json_file.hpp"
 #include "formats/json_view.hpp"
 #include "formats/label_files.hpp"
 #include "formats/record_file_stream.hpp"
@@ -134,14 +135,13 @@ void write_problems(const std::vector<formats::Problem>& problems, const std::st
 }
 
 int generate_from_manifest(const GenerateArguments& a) {
-  std::ifstream in(a.manifest);
-  if (!in) throw InputError("cannot read " + a.manifest);
   formats::Json manifest;
   try {
-    manifest = formats::Json::parse(in);
-  } catch (const std::exception& e) {
-    throw InputError(a.manifest + ": " + e.what());
+    manifest = formats::read_json_file(a.manifest);
+  } catch (const formats::JsonFileError& e) {
+    throw InputError(e.what());
   }
+  if (!manifest.is_object() || !manifest.contains("problems")) throw InputError(a.manifest + ": not a blocks manifest");
   std::vector<formats::Problem> problems;
   for (const auto& entry : manifest.at("problems")) {
     if (!a.split.empty() && entry.at("split").get<std::string>() != a.split) continue;

@@ -1,5 +1,6 @@
 #include <fstream>
 
+#include "formats/json_file.hpp"
 #include "formats/json_view.hpp"
 #include "pipelines/stage_adapters/adapter_list.hpp"
 #include "stages/blocks/blocks_generator.hpp"
@@ -95,10 +96,13 @@ StageKind generate_stage_kind() {
     const stages::GenerateParameters s = read_generate_parameters(p, manifest, split);
     p.finish();
     if (!manifest.empty()) {
-      std::ifstream in(manifest);
-      if (!in) throw cli::InputError("generate: cannot read " + manifest);
-      const auto j = formats::Json::parse(in, nullptr, false);
-      if (j.is_discarded() || !j.contains("problems")) throw cli::InputError(manifest + ": not a blocks manifest");
+      formats::Json j;
+      try {
+        j = formats::read_json_file(manifest);
+      } catch (const formats::JsonFileError& e) {
+        throw cli::InputError(std::string("generate: ") + e.what());
+      }
+      if (!j.is_object() || !j.contains("problems")) throw cli::InputError(manifest + ": not a blocks manifest");
       auto sink = open_sink<formats::Problem>(run.output, run.header_parameters);
       for (const auto& entry : j["problems"]) {
         if (!split.empty() && entry.value("split", "") != split) continue;

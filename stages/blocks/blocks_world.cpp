@@ -5,6 +5,8 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "formats/bounded_text.hpp"
+
 namespace explica::stages::blocks {
 namespace {
 
@@ -105,6 +107,10 @@ std::string layout_to_json(const BlocksLayout& layout) {
 
 BlocksLayout layout_from_json(std::string_view text) {
   BlocksLayout layout;
+  // A layout is a flat object of lists: refuse deep nesting before nlohmann builds (and later
+  // destroys, recursively) the tree, since the text comes from a record a user may have made.
+  if (formats::json_nesting_exceeds(text, 8) != std::string_view::npos)
+    throw std::invalid_argument("blocks layout: JSON nested deeper than 8 levels");
   try {
     const auto j = nlohmann::json::parse(text);
     layout.names = j.at("names").get<std::vector<std::string>>();

@@ -6,6 +6,8 @@
 #include <set>
 #include <stdexcept>
 
+#include "formats/bounded_text.hpp"
+
 namespace explica::stages::rover {
 
 std::string RoverLayout::cell_name(int cell) const {
@@ -98,6 +100,10 @@ std::string layout_to_json(const RoverLayout& layout) {
 
 RoverLayout layout_from_json(std::string_view text) {
   RoverLayout layout;
+  // A layout is a flat object of lists: refuse deep nesting before nlohmann builds (and later
+  // destroys, recursively) the tree, since the text comes from a record a user may have made.
+  if (formats::json_nesting_exceeds(text, 8) != std::string_view::npos)
+    throw std::invalid_argument("rover layout: JSON nested deeper than 8 levels");
   try {
     const auto j = nlohmann::json::parse(text);
     layout.width = j.at("width").get<int>();
