@@ -153,46 +153,41 @@ std::optional<std::string> ParameterSpec::problem(const formats::Json& value) co
   return must;
 }
 
-ParameterSpec integer_parameter(std::string name, std::int64_t min, std::uint64_t max, std::string default_text,
-                                std::string help) {
+namespace {
+// What every kind of spec starts from.
+ParameterSpec named_spec(std::string name, ParameterSpec::Type type, std::string default_text, std::string help) {
   ParameterSpec s;
   s.name = std::move(name);
-  s.type = ParameterSpec::Type::Integer;
-  s.min_integer = min;
-  s.max_integer = max;
+  s.type = type;
   s.default_text = std::move(default_text);
   s.help = std::move(help);
+  return s;
+}
+}  // namespace
+
+ParameterSpec integer_parameter(std::string name, std::int64_t min, std::uint64_t max, std::string default_text,
+                                std::string help) {
+  ParameterSpec s = named_spec(std::move(name), ParameterSpec::Type::Integer, std::move(default_text), std::move(help));
+  s.min_integer = min;
+  s.max_integer = max;
   return s;
 }
 
 ParameterSpec real_parameter(std::string name, double min, double max, std::string default_text, std::string help) {
-  ParameterSpec s;
-  s.name = std::move(name);
-  s.type = ParameterSpec::Type::Real;
+  ParameterSpec s = named_spec(std::move(name), ParameterSpec::Type::Real, std::move(default_text), std::move(help));
   s.min_real = min;
   s.max_real = max;
-  s.default_text = std::move(default_text);
-  s.help = std::move(help);
   return s;
 }
 
 ParameterSpec boolean_parameter(std::string name, std::string default_text, std::string help) {
-  ParameterSpec s;
-  s.name = std::move(name);
-  s.type = ParameterSpec::Type::Boolean;
-  s.default_text = std::move(default_text);
-  s.help = std::move(help);
-  return s;
+  return named_spec(std::move(name), ParameterSpec::Type::Boolean, std::move(default_text), std::move(help));
 }
 
 ParameterSpec choice_parameter(std::string name, std::vector<std::string> choices, std::string default_text,
                                std::string help) {
-  ParameterSpec s;
-  s.name = std::move(name);
-  s.type = ParameterSpec::Type::Choice;
+  ParameterSpec s = named_spec(std::move(name), ParameterSpec::Type::Choice, std::move(default_text), std::move(help));
   s.choices = std::move(choices);
-  s.default_text = std::move(default_text);
-  s.help = std::move(help);
   return s;
 }
 
@@ -205,12 +200,7 @@ ParameterSpec choice_list_parameter(std::string name, std::vector<std::string> c
 }
 
 ParameterSpec text_parameter(std::string name, std::string default_text, std::string help) {
-  ParameterSpec s;
-  s.name = std::move(name);
-  s.type = ParameterSpec::Type::Text;
-  s.default_text = std::move(default_text);
-  s.help = std::move(help);
-  return s;
+  return named_spec(std::move(name), ParameterSpec::Type::Text, std::move(default_text), std::move(help));
 }
 
 ParameterSpec seed_parameter(std::string default_text, std::string help) {
