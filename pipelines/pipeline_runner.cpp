@@ -123,7 +123,15 @@ void execute(const PipelineDefinition& p, const ResolvedStep& r, formats::Datase
   r.kind->run(run);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const auto footer = formats::RecordFileReader::read_header_and_footer(r.output).second;
-  fmt::print(stderr, "[{}] {} records in {:.2f} s, content {}\n", r.step->id, footer.record_count, seconds,
+  // Throughput of the step: records read (every input's footer) and written, per second.
+  std::uint64_t read = 0;
+  for (const auto& [role, path] : r.inputs) read += formats::RecordFileReader::read_header_and_footer(path).second.record_count;
+  const double per_second = seconds > 0 ? 1.0 / seconds : 0.0;
+  const std::string rate =
+      r.inputs.empty() ? fmt::format("{:.0f} records/s", double(footer.record_count) * per_second)
+                       : fmt::format("from {}: {:.0f} records/s in, {:.0f} out", read, double(read) * per_second,
+                                     double(footer.record_count) * per_second);
+  fmt::print(stderr, "[{}] {} records in {:.2f} s ({}), content {}\n", r.step->id, footer.record_count, seconds, rate,
              footer.content_hash);
   manifest.steps[r.step->id] = formats::ManifestEntry{r.kind->name, r.kind->version, r.run_id,
                                                       fs::relative(r.output, p.output_dir).string(),

@@ -41,6 +41,10 @@ class PipelineEndToEnd : public ::testing::Test {
     const std::string args = pipeline(name) + " --out " + out_.string() + " " + sets;
     const auto first = test::run_explica("run " + args);
     ASSERT_EQ(first.exit_code, 0) << first.output;
+    // Each step that ran says its throughput (records read and written per second).
+    if (first.output.find(" records in ") != std::string::npos) {
+      EXPECT_NE(first.output.find(" records/s in, "), std::string::npos) << first.output;
+    }
     const std::string page = slurp(out_ / page_name);
     EXPECT_NE(page.find(report_text), std::string::npos) << page;
     for (const auto& csv : csvs) {
