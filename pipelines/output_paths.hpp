@@ -3,8 +3,9 @@
 // else creates folders: every command that writes a file checks, before any work, that the
 // file's folder exists ("folder /x/y does not exist"), so a typo in -o is an error instead of a
 // new directory tree.  The runner also removes, at start, the temporary files that interrupted
-// writes left in its folder (NAME.tmp-PID or NAME.tmp-PID-N, as formats/record_file_writer.cpp
-// and formats/dataset_manifest.cpp name them), unless their process is still alive.
+// writes left in its folder (NAME.tmp-PID or NAME.tmp-PID-N), unless their process is still
+// alive.  The names, the folder check and the sweep are formats/output_files.hpp's; these are
+// the command line's wording of them.
 #include <CLI/CLI.hpp>
 
 #include <filesystem>
