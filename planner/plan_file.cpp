@@ -8,7 +8,7 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "planner/text_file.hpp"
+#include "formats/text_file.hpp"
 
 namespace explica::planner {
 
@@ -136,7 +136,7 @@ std::vector<std::string> parse_plan_text(std::string_view text, const std::strin
 }
 
 std::vector<std::string> read_plan_file(const std::string& path) {
-  return parse_plan_text(read_text_file(path, "plan file"), path);
+  return parse_plan_text(formats::read_text_file(path, "plan file"), path);
 }
 
 std::string format_plan_text(const std::vector<std::string>& steps, std::int64_t cost, bool unit_cost) {

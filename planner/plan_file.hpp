@@ -20,7 +20,7 @@ inline constexpr std::size_t kMaxPlanLineBytes = 65536;
 // Normalized steps "(a b c)", lower case.  Throws std::runtime_error "file:line:column: ..." on a
 // line that is neither steps nor a comment.
 std::vector<std::string> parse_plan_text(std::string_view text, const std::string& file = "plan");
-// Throws FileError (text_file.hpp) "FILE: is a folder" / "FILE: cannot read: REASON", then as above.
+// Throws formats::TextFileError (formats/text_file.hpp) "FILE: is a folder" / "FILE: cannot read: REASON", then as above.
 std::vector<std::string> read_plan_file(const std::string& path);
 
 // The sas_plan text: one step per line and the cost comment.

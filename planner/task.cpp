@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cctype>
 
-#include "planner/text_file.hpp"
+#include "formats/text_file.hpp"
 
 namespace explica::planner {
 
@@ -114,8 +114,8 @@ Task load_task(std::string_view domain_text, const std::string& domain_file, std
 }
 
 Task load_task_files(const std::string& domain_path, const std::string& problem_path, const GroundingLimits& limits) {
-  const std::string domain_text = read_text_file(domain_path, "PDDL domain file");
-  const std::string problem_text = read_text_file(problem_path, "PDDL problem file");
+  const std::string domain_text = formats::read_text_file(domain_path, "PDDL domain file");
+  const std::string problem_text = formats::read_text_file(problem_path, "PDDL problem file");
   return load_task(domain_text, domain_path, problem_text, problem_path, limits);
 }
 

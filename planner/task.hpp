@@ -144,7 +144,7 @@ Task ground(const Domain& domain, const Problem& problem, const GroundingLimits&
 // Convenience: parse both texts and ground.
 Task load_task(std::string_view domain_text, const std::string& domain_file, std::string_view problem_text,
                const std::string& problem_file, const GroundingLimits& limits = {});
-// Reads files from disk: throws FileError (text_file.hpp) "FILE: is a folder", "FILE: cannot
+// Reads files from disk: throws formats::TextFileError (formats/text_file.hpp) "FILE: is a folder", "FILE: cannot
 // read: REASON", then PddlError or GroundingLimitError as load_task.
 Task load_task_files(const std::string& domain_path, const std::string& problem_path,
                      const GroundingLimits& limits = {});

@@ -15,12 +15,12 @@
 #include <limits>
 #include <stdexcept>
 
+#include "formats/text_file.hpp"
 #include "pipelines/command_registry.hpp"
 #include "pipelines/output_paths.hpp"
 #include "pipelines/stage_catalog.hpp"
 #include "planner/plan_file.hpp"
 #include "planner/planner.hpp"
-#include "planner/text_file.hpp"
 #include "planner/validator.hpp"
 
 namespace explica::cli {
@@ -38,7 +38,7 @@ planner::Task load(const std::string& domain, const std::string& problem, std::s
     return task;
   } catch (const planner::PddlError& e) {
     throw InputError(e.what());
-  } catch (const planner::FileError& e) {
+  } catch (const formats::TextFileError& e) {
     throw InputError(e.what());
   } catch (const planner::GroundingLimitError& e) {
     throw GroundingLimitReached{e.what()};

@@ -6,10 +6,10 @@
 #include "crf/model_file.hpp"
 #include "formats/json_view.hpp"
 #include "formats/records.hpp"
+#include "formats/text_file.hpp"
 #include "pipelines/command_registry.hpp"
 #include "planner/plan_file.hpp"
 #include "planner/task.hpp"
-#include "planner/text_file.hpp"
 #include "planner/validator.hpp"
 #include "stages/featurize.hpp"
 #include "stages/measures/label_measures.hpp"
@@ -28,8 +28,8 @@ struct ScoreArguments {
 // A PDDL file's text, or an input error with the reason ("is a folder", strerror, too large).
 std::string slurp(const std::string& path) {
   try {
-    return planner::read_text_file(path, "PDDL file");
-  } catch (const planner::FileError& e) {
+    return formats::read_text_file(path, "PDDL file");
+  } catch (const formats::TextFileError& e) {
     throw InputError(e.what());
   }
 }

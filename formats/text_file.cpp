@@ -1,6 +1,6 @@
 // POSIX open/fstat/read rather than std::ifstream, so that a failure says why (errno) and a
 // folder is named as one instead of reading as an empty file.
-#include "planner/text_file.hpp"
+#include "formats/text_file.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -9,12 +9,12 @@
 #include <cerrno>
 #include <cstring>
 
-namespace explica::planner {
+namespace explica::formats {
 
 namespace {
 
 [[noreturn]] void fail_errno(const std::string& path, int error) {
-  throw FileError(path + ": cannot read: " + std::strerror(error));
+  throw TextFileError(path + ": cannot read: " + std::strerror(error));
 }
 
 class Descriptor {
@@ -34,12 +34,12 @@ class Descriptor {
 }  // namespace
 
 std::string read_text_file(const std::string& path, const char* what, std::size_t max_bytes) {
-  if (path.empty()) throw FileError("(empty path): cannot read: no file name given");
+  if (path.empty()) throw TextFileError("(empty path): cannot read: no file name given");
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0) fail_errno(path, errno);
-  if (S_ISDIR(st.st_mode)) throw FileError(path + ": is a folder, expected a " + what);
+  if (S_ISDIR(st.st_mode)) throw TextFileError(path + ": is a folder, expected a " + what);
   const auto too_large = [&] {
-    throw FileError(path + ": larger than " + std::to_string(max_bytes >> 20) + " MB; explica reads a " + what +
+    throw TextFileError(path + ": larger than " + std::to_string(max_bytes >> 20) + " MB; explica reads a " + what +
                     " of at most " + std::to_string(max_bytes >> 20) + " MB");
   };
   if (S_ISREG(st.st_mode) && static_cast<std::uintmax_t>(st.st_size) > max_bytes) too_large();
@@ -61,4 +61,4 @@ std::string read_text_file(const std::string& path, const char* what, std::size_
   return text;
 }
 
-}  // namespace explica::planner
+}  // namespace explica::formats
