@@ -1,18 +1,25 @@
-# The runner library: endpoints (record files, DDS), stage catalog and adapters, pipeline
-# definitions, dataset versioning.
+# The runner library, one sub-folder per capability (dependencies point down: commands → runner →
+# catalog/stage_adapters/reports/endpoints → stages, formats):
+#   catalog/         what stages exist and the one parameter checker
+#   stage_adapters/  one adapter per stage kind: records in, stage call, records out
+#   endpoints/       where a stage reads and writes: record files or DDS topics
+#   dds/             record streams over Cyclone DDS
+#   runner/          pipeline definitions (TOML), output paths, the step-by-step runner
+#   reports/         Markdown reports, CSVs and gnuplot scripts of a pipeline's results
+#   commands/        one file per `explica` command family
 file(GLOB EXPLICA_ADAPTER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stage_adapters/*.cpp)
 add_library(explica_pipelines STATIC
-  command_registry.cpp
-  endpoint.cpp
-  stage_catalog.cpp
-  parameter_spec.cpp
-  output_paths.cpp
-  pipeline_definition.cpp
-  pipeline_runner.cpp
-  reports.cpp
-  report_prediction.cpp
-  report_selection.cpp
-  dds_endpoints.cpp
+  commands/command_registry.cpp
+  endpoints/endpoint.cpp
+  endpoints/dds_endpoints.cpp
+  catalog/stage_catalog.cpp
+  catalog/parameter_spec.cpp
+  runner/output_paths.cpp
+  runner/pipeline_definition.cpp
+  runner/pipeline_runner.cpp
+  reports/reports.cpp
+  reports/report_prediction.cpp
+  reports/report_selection.cpp
   ${EXPLICA_ADAPTER_SOURCES}
 )
 target_include_directories(explica_pipelines PUBLIC ${PROJECT_SOURCE_DIR})
@@ -21,7 +28,7 @@ target_link_libraries(explica_pipelines PUBLIC explica_stages explica_formats CL
   tomlplusplus::tomlplusplus PRIVATE explica_warnings)
 
 # One file per command family; each registers itself (command_registry.hpp), so the list is a glob.
-file(GLOB EXPLICA_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp)
+file(GLOB EXPLICA_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*_command*.cpp)
 add_executable(explica main.cpp ${EXPLICA_COMMAND_SOURCES})
 target_compile_definitions(explica PRIVATE EXPLICA_VERSION_TEXT="${EXPLICA_WRITER_VERSION}")
 target_link_libraries(explica PRIVATE explica_pipelines explica_stages explica_planner explica_crf

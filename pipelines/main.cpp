@@ -7,7 +7,7 @@
 
 #include "formats/binary_codec.hpp"
 #include "formats/record_file_format.hpp"
-#include "pipelines/command_registry.hpp"
+#include "pipelines/commands/command_registry.hpp"
 
 int main(int argc, char** argv) {
   using namespace explica;

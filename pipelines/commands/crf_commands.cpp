@@ -17,11 +17,11 @@
 #include "crf/trainer.hpp"
 #include "formats/record_file_stream.hpp"
 #include "formats/record_registry.hpp"
-#include "pipelines/command_registry.hpp"
-#include "pipelines/output_paths.hpp"
-#include "pipelines/parameter_spec.hpp"
+#include "pipelines/commands/command_registry.hpp"
+#include "pipelines/runner/output_paths.hpp"
+#include "pipelines/catalog/parameter_spec.hpp"
 #include "pipelines/stage_adapters/adapter_list.hpp"
-#include "pipelines/stage_catalog.hpp"
+#include "pipelines/catalog/stage_catalog.hpp"
 
 namespace explica::cli {
 namespace {

@@ -16,9 +16,9 @@
 #include <stdexcept>
 
 #include "formats/text_file.hpp"
-#include "pipelines/command_registry.hpp"
-#include "pipelines/output_paths.hpp"
-#include "pipelines/stage_catalog.hpp"
+#include "pipelines/commands/command_registry.hpp"
+#include "pipelines/runner/output_paths.hpp"
+#include "pipelines/catalog/stage_catalog.hpp"
 #include "planner/plan_file.hpp"
 #include "planner/planner.hpp"
 #include "planner/validator.hpp"

@@ -6,7 +6,7 @@
 
 #include "formats/record_file_reader.hpp"
 #include "formats/record_registry.hpp"
-#include "pipelines/command_registry.hpp"
+#include "pipelines/commands/command_registry.hpp"
 
 namespace explica::cli {
 namespace {

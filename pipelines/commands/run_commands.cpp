@@ -1,10 +1,10 @@
 // explica run | status | stage | stages: pipelines, dataset versioning, single stages.
 #include <fmt/core.h>
 
-#include "pipelines/command_registry.hpp"
-#include "pipelines/pipeline_runner.hpp"
-#include "pipelines/reports.hpp"
-#include "pipelines/stage_catalog.hpp"
+#include "pipelines/commands/command_registry.hpp"
+#include "pipelines/runner/pipeline_runner.hpp"
+#include "pipelines/reports/reports.hpp"
+#include "pipelines/catalog/stage_catalog.hpp"
 
 namespace explica::cli {
 namespace {

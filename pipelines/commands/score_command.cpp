@@ -7,7 +7,7 @@
 #include "formats/json_view.hpp"
 #include "formats/records.hpp"
 #include "formats/text_file.hpp"
-#include "pipelines/command_registry.hpp"
+#include "pipelines/commands/command_registry.hpp"
 #include "planner/plan_file.hpp"
 #include "planner/task.hpp"
 #include "planner/validator.hpp"

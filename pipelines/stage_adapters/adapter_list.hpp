@@ -4,10 +4,10 @@
 #include <vector>
 
 #include "crf/model.hpp"
-#include "pipelines/progress.hpp"
+#include "pipelines/runner/progress.hpp"
 #include "stages/label_encoding.hpp"
 #include "stages/plan_features.hpp"
-#include "pipelines/stage_catalog.hpp"
+#include "pipelines/catalog/stage_catalog.hpp"
 
 namespace explica::pipelines {
 

@@ -1,4 +1,4 @@
-#include "pipelines/stage_adapters.hpp"
+#include "pipelines/stage_adapters/stage_adapters.hpp"
 
 #include "pipelines/stage_adapters/adapter_list.hpp"
 

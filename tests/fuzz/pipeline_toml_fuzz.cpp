@@ -1,4 +1,4 @@
-// Fuzz target: pipeline TOML (pipelines/pipeline_definition.hpp) -> load_pipeline, which parses
+// Fuzz target: pipeline TOML (pipelines/runner/pipeline_definition.hpp) -> load_pipeline, which parses
 // the TOML, follows `include`, expands every `foreach` into steps and checks each step's stage,
 // inputs and reports; then the `--set STEP.KEY=VALUE` overrides written after a line that is
 // exactly "#### overrides" (one a line, a TOML comment so seeds stay valid TOML).  Nothing runs.
@@ -9,8 +9,8 @@
 #include <filesystem>
 #include <string>
 
-#include "pipelines/command_registry.hpp"
-#include "pipelines/pipeline_definition.hpp"
+#include "pipelines/commands/command_registry.hpp"
+#include "pipelines/runner/pipeline_definition.hpp"
 #include "tests/fuzz/fuzz_support.hpp"
 
 namespace {

@@ -10,8 +10,8 @@
 #include <string>
 
 #include "formats/json_view.hpp"
-#include "pipelines/command_registry.hpp"
-#include "pipelines/stage_catalog.hpp"
+#include "pipelines/commands/command_registry.hpp"
+#include "pipelines/catalog/stage_catalog.hpp"
 #include "tests/fuzz/fuzz_support.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -9,8 +9,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "pipelines/output_paths.hpp"
-#include "pipelines/parameter_spec.hpp"
+#include "pipelines/runner/output_paths.hpp"
+#include "pipelines/catalog/parameter_spec.hpp"
 #include "tests/pipelines/command_runner.hpp"
 #include "tests/scratch_directory.hpp"
 

@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "formats/json_view.hpp"
-#include "pipelines/endpoint.hpp"
-#include "pipelines/stage_parameters.hpp"
+#include "pipelines/endpoints/endpoint.hpp"
+#include "pipelines/catalog/stage_parameters.hpp"
 
 namespace explica::pipelines {
 

@@ -1,4 +1,4 @@
-#include "pipelines/endpoint.hpp"
+#include "pipelines/endpoints/endpoint.hpp"
 
 namespace explica::pipelines {
 

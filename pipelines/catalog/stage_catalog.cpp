@@ -1,6 +1,6 @@
-#include "pipelines/stage_catalog.hpp"
+#include "pipelines/catalog/stage_catalog.hpp"
 
-#include "pipelines/stage_adapters.hpp"
+#include "pipelines/stage_adapters/stage_adapters.hpp"
 
 namespace explica::pipelines {
 namespace {

@@ -8,8 +8,8 @@
 
 #include "formats/record_file_stream.hpp"
 #include "formats/record_stream.hpp"
-#include "pipelines/command_registry.hpp"
-#include "pipelines/output_paths.hpp"
+#include "pipelines/commands/command_registry.hpp"
+#include "pipelines/runner/output_paths.hpp"
 
 namespace explica::pipelines {
 

@@ -8,8 +8,8 @@
 #include <string>
 
 #include "formats/json_view.hpp"
-#include "pipelines/command_registry.hpp"
-#include "pipelines/parameter_spec.hpp"
+#include "pipelines/commands/command_registry.hpp"
+#include "pipelines/catalog/parameter_spec.hpp"
 
 namespace explica::pipelines {
 

@@ -45,7 +45,7 @@ struct StepDefinition {
   nlohmann::json parameters;                  // canonical (sorted keys)
 };
 
-// A report drawn after the steps ran (pipelines/reports.hpp): tables, plots and a page.
+// A report drawn after the steps ran (pipelines/reports/reports.hpp): tables, plots and a page.
 struct ReportDefinition {
   std::string id;
   std::string kind;   // prediction_ratio, selection, synthesis, plan_cost, blocks, summary

@@ -1,4 +1,4 @@
-#include "pipelines/reports.hpp"
+#include "pipelines/reports/reports.hpp"
 
 #include <fmt/core.h>
 #include <fmt/format.h>
@@ -12,8 +12,8 @@
 
 #include "formats/record_file_stream.hpp"
 #include "formats/records.hpp"
-#include "pipelines/command_registry.hpp"
-#include "pipelines/report_kinds.hpp"
+#include "pipelines/commands/command_registry.hpp"
+#include "pipelines/reports/report_kinds.hpp"
 
 namespace explica::pipelines {
 namespace fs = std::filesystem;

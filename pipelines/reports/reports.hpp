@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <string>
 
-#include "pipelines/pipeline_definition.hpp"
+#include "pipelines/runner/pipeline_definition.hpp"
 
 namespace explica::pipelines {
 

@@ -1,13 +1,13 @@
 // The one parameter checker (parameter_spec.hpp): type, range and enumeration of every stage
 // parameter and numeric flag, with one message form.
-#include "pipelines/parameter_spec.hpp"
+#include "pipelines/catalog/parameter_spec.hpp"
 
 #include <fmt/core.h>
 
 #include <charconv>
 #include <cmath>
 
-#include "pipelines/command_registry.hpp"
+#include "pipelines/commands/command_registry.hpp"
 
 namespace explica::pipelines {
 namespace {

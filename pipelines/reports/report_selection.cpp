@@ -8,7 +8,7 @@
 
 #include "formats/record_file_stream.hpp"
 #include "formats/records.hpp"
-#include "pipelines/report_kinds.hpp"
+#include "pipelines/reports/report_kinds.hpp"
 #include "stages/evaluate/statistics.hpp"
 #include "stages/select.hpp"
 

@@ -1,9 +1,9 @@
 // Output folders: checked, never created behind the user's back; stale temporaries removed by
 // the runner only (output_paths.hpp).
-#include "pipelines/output_paths.hpp"
+#include "pipelines/runner/output_paths.hpp"
 
 #include "formats/output_files.hpp"
-#include "pipelines/command_registry.hpp"
+#include "pipelines/commands/command_registry.hpp"
 
 namespace explica::pipelines {
 namespace fs = std::filesystem;

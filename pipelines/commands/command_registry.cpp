@@ -1,4 +1,4 @@
-#include "pipelines/command_registry.hpp"
+#include "pipelines/commands/command_registry.hpp"
 
 #include <algorithm>
 #include <vector>

@@ -3,7 +3,7 @@
 // kind, each in stage_adapters/<kind>_adapter.cpp.
 #include <vector>
 
-#include "pipelines/stage_catalog.hpp"
+#include "pipelines/catalog/stage_catalog.hpp"
 
 namespace explica::pipelines {
 

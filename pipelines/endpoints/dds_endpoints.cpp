@@ -6,7 +6,7 @@
 
 #include "formats/records.hpp"
 #include "pipelines/dds/dds_record_stream.hpp"
-#include "pipelines/endpoint.hpp"
+#include "pipelines/endpoints/endpoint.hpp"
 #include "stages/select.hpp"
 
 namespace explica::pipelines {

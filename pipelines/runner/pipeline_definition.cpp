@@ -1,4 +1,4 @@
-#include "pipelines/pipeline_definition.hpp"
+#include "pipelines/runner/pipeline_definition.hpp"
 
 #include <toml++/toml.h>
 
@@ -6,9 +6,9 @@
 #include <functional>
 #include <set>
 
-#include "pipelines/command_registry.hpp"
-#include "pipelines/output_paths.hpp"
-#include "pipelines/stage_catalog.hpp"
+#include "pipelines/commands/command_registry.hpp"
+#include "pipelines/runner/output_paths.hpp"
+#include "pipelines/catalog/stage_catalog.hpp"
 
 #ifndef EXPLICA_SOURCE_TREE
 #define EXPLICA_SOURCE_TREE "."

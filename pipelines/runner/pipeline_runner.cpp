@@ -1,4 +1,4 @@
-#include "pipelines/pipeline_runner.hpp"
+#include "pipelines/runner/pipeline_runner.hpp"
 
 #include <fmt/core.h>
 
@@ -9,8 +9,8 @@
 #include "formats/content_hash.hpp"
 #include "formats/dataset_manifest.hpp"
 #include "formats/record_file_reader.hpp"
-#include "pipelines/output_paths.hpp"
-#include "pipelines/stage_catalog.hpp"
+#include "pipelines/runner/output_paths.hpp"
+#include "pipelines/catalog/stage_catalog.hpp"
 
 namespace explica::pipelines {
 namespace {

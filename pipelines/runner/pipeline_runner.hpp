@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "pipelines/pipeline_definition.hpp"
+#include "pipelines/runner/pipeline_definition.hpp"
 
 namespace explica::pipelines {
 
