@@ -110,7 +110,8 @@ StepStatus status_of(const ResolvedStep& r, const formats::DatasetManifest& m) {
   return s;
 }
 
-void execute(const PipelineDefinition& p, const ResolvedStep& r, formats::DatasetManifest& manifest) {
+void execute(const PipelineDefinition& p, const ResolvedStep& r, formats::DatasetManifest& manifest,
+             StepExecutor& executor) {
   StageRun run{{}, Endpoint{Endpoint::Kind::File, r.output.string()}, StageParameters(r.kind->name, r.parameters, r.kind->parameters), ""};
   for (const auto& [role, path] : r.inputs) run.inputs[role] = Endpoint{Endpoint::Kind::File, path.string()};
   nlohmann::json header = r.identity;
@@ -120,7 +121,7 @@ void execute(const PipelineDefinition& p, const ResolvedStep& r, formats::Datase
   run.header_parameters = header.dump();
   fmt::print(stderr, "[{}] running stage {} -> {}\n", r.step->id, r.kind->name, r.output.string());
   const auto start = std::chrono::steady_clock::now();
-  r.kind->run(run);
+  executor.execute(*r.kind, run, StepExecution{p.name, r.step->id, r.run_id});
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const auto footer = formats::RecordFileReader::read_header_and_footer(r.output).second;
   // Throughput of the step: records read (every input's footer) and written, per second.
@@ -158,6 +159,8 @@ int run_pipeline(const PipelineDefinition& p, const RunOptions& options) {
   }
   auto manifest = formats::DatasetManifest::load(manifest_path(p));
   manifest.pipeline = p.name;
+  LocalStepExecutor local;
+  StepExecutor& executor = options.executor ? *options.executor : local;
   int ran = 0;
   for (const auto& step : p.steps) {
     if (!options.only.empty() && std::find(options.only.begin(), options.only.end(), step.id) == options.only.end()) {
@@ -179,7 +182,7 @@ int run_pipeline(const PipelineDefinition& p, const RunOptions& options) {
       fmt::print(stderr, "[{}] would run: {}\n", step.id, s.reason);
       continue;
     }
-    execute(p, r, manifest);
+    execute(p, r, manifest, executor);
     ++ran;
   }
   return ran;

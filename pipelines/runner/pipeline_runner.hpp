@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "pipelines/runner/pipeline_definition.hpp"
+#include "pipelines/runner/step_executor.hpp"
 
 namespace explica::pipelines {
 
@@ -14,6 +15,7 @@ struct RunOptions {
   bool force = false;                  // rerun every step
   std::vector<std::string> only;       // run just these steps (and their stale inputs)
   bool dry_run = false;                // report what would run
+  StepExecutor* executor = nullptr;    // who runs a stale step's stage (nullptr: this process)
 };
 
 enum class StepState { Fresh, Stale, Missing, Blocked };
