@@ -7,6 +7,24 @@
 #   runner/          pipeline definitions (TOML), output paths, the step-by-step runner
 #   reports/         Markdown reports, CSVs and gnuplot scripts of a pipeline's results
 #   commands/        one file per `explica` command family
+#   serve/           the labeling web page (explica serve): HTTP, annotators, journal, plan views
+# serve/: the page's files are compiled into the binary (serve/embed_page.cmake).
+file(GLOB EXPLICA_PAGE_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/serve/page/*)
+string(REPLACE ";" "|" EXPLICA_PAGE_LIST "${EXPLICA_PAGE_FILES}")
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/serve/page_assets_data.cpp
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/serve/page_assets_data.cpp
+          -DINPUTS=${EXPLICA_PAGE_LIST} -P ${CMAKE_CURRENT_SOURCE_DIR}/serve/embed_page.cmake
+  DEPENDS ${EXPLICA_PAGE_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/serve/embed_page.cmake
+  COMMENT "Embedding the labeling page (pipelines/serve/page)" VERBATIM)
+set(EXPLICA_SERVE_SOURCES
+  serve/agreement.cpp
+  serve/annotators.cpp
+  serve/http_server.cpp
+  serve/label_journal.cpp
+  serve/labeling_service.cpp
+  serve/plan_views.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/serve/page_assets_data.cpp)
 file(GLOB EXPLICA_ADAPTER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stage_adapters/*.cpp)
 add_library(explica_pipelines STATIC
   commands/command_registry.cpp
@@ -21,11 +39,12 @@ add_library(explica_pipelines STATIC
   reports/report_prediction.cpp
   reports/report_selection.cpp
   ${EXPLICA_ADAPTER_SOURCES}
+  ${EXPLICA_SERVE_SOURCES}
 )
 target_include_directories(explica_pipelines PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(explica_pipelines PRIVATE EXPLICA_SOURCE_TREE="${PROJECT_SOURCE_DIR}")
 target_link_libraries(explica_pipelines PUBLIC explica_stages explica_formats CLI11::CLI11 fmt::fmt
-  tomlplusplus::tomlplusplus PRIVATE explica_warnings)
+  tomlplusplus::tomlplusplus PkgConfig::HTTPLIB PRIVATE explica_warnings)
 
 # One file per command family; each registers itself (command_registry.hpp), so the list is a glob.
 file(GLOB EXPLICA_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*_command*.cpp)

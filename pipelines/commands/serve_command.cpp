@@ -1,0 +1,104 @@
+// explica serve: the labeling page (pipelines/serve/).  People watch plans unfold action by
+// action and give, at each action, the current task and the next expected one, as the paper's
+// subjects did; the labels land in a JSON Lines file `explica labels import` reads.
+#include <fmt/core.h>
+
+#include <atomic>
+#include <chrono>
+#include <sstream>
+#include <thread>
+
+#include "formats/record_file_stream.hpp"
+#include "pipelines/commands/command_registry.hpp"
+#include "pipelines/dds/termination_signals.hpp"
+#include "pipelines/runner/output_paths.hpp"
+#include "pipelines/serve/http_server.hpp"
+#include "pipelines/serve/labeling_service.hpp"
+
+namespace explica::cli {
+namespace {
+
+struct ServeArguments {
+  std::string plans, labels, listen = "127.0.0.1", tasks, view = "auto";
+  int port = 8080;
+};
+
+std::vector<std::string> split_tasks(const std::string& text) {
+  std::vector<std::string> tasks;
+  std::stringstream in(text);
+  for (std::string t; std::getline(in, t, ',');)
+    if (!t.empty()) tasks.push_back(t);
+  return tasks;
+}
+
+int serve(const ServeArguments& a) {
+  if (a.view != "auto" && a.view != "generic") throw InputError("--view: auto or generic, got '" + a.view + "'");
+  std::vector<formats::Plan> plans;
+  {
+    formats::RecordFileSource<formats::Plan> source(a.plans);
+    formats::Plan plan;
+    while (source.next(plan)) plans.push_back(std::move(plan));
+  }
+  pipelines::serve::ServiceOptions options;
+  options.labels = a.labels;
+  options.tasks = split_tasks(a.tasks);
+  options.view = a.view == "generic" ? pipelines::serve::ViewKind::generic : pipelines::serve::ViewKind::automatic;
+  std::unique_ptr<pipelines::serve::LabelingService> service;
+  try {
+    service = std::make_unique<pipelines::serve::LabelingService>(std::move(plans), options);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(a.plans + ": " + e.what());
+  } catch (const std::runtime_error& e) {
+    throw InputError(e.what());
+  }
+  pipelines::serve::LabelServer server(*service);
+  int port = 0;
+  try {
+    port = server.bind(a.listen, a.port);
+  } catch (const std::runtime_error& e) {
+    throw InputError(std::string("--listen/--port: ") + e.what());
+  }
+  dds::TerminationSignalScope signals;
+  std::atomic<bool> done{false};
+  std::thread watcher([&] {
+    while (!done && !dds::termination_signal()) std::this_thread::sleep_for(dds::kPollInterval);
+    server.stop();
+  });
+  // Tests and scripts read the port from this line (with --port 0 it is the one the system chose).
+  fmt::print(stderr, "explica serve: http://{}:{}/ ({} plans; labels to {}, journal {})\n",
+             a.listen.find(':') != std::string::npos ? "[" + a.listen + "]" : a.listen, port, service->plan_count(),
+             a.labels, pipelines::serve::journal_path_for(a.labels).string());
+  std::fflush(stderr);
+  server.run();
+  done = true;
+  watcher.join();
+  return kExitOk;
+}
+
+const CommandRegistration registration(37, [](CLI::App& app, int& exit_code) {
+  auto a = std::make_shared<ServeArguments>();
+  auto* cmd = app.add_subcommand(
+      "serve",
+      "Serve a web page where people label plans step by step (current task and next expected task at each "
+      "action), saving every label as it is given: LABELS gets one JSON Lines line per finished plan, the format "
+      "`explica labels import` reads; LABELS.journal holds every label, fsynced before it is acknowledged");
+  cmd->add_option("--plans", a->plans, "record file of Plan records to label (unsolved plans are left out)")
+      ->required();
+  cmd->add_option("--labels", a->labels,
+                  "label file to append finished plans to (JSON Lines; created when missing; the first annotator "
+                  "to finish a plan writes its line, every annotator's labels stay in LABELS.journal)")
+      ->required()
+      ->check(pipelines::output_folder_exists("--labels"));
+  cmd->add_option("--port", a->port, "TCP port (default 8080; 0: any free port, printed on stderr)")
+      ->check(CLI::Range(0, 65535));
+  cmd->add_option("--listen", a->listen,
+                  "address to bind (default 127.0.0.1: this machine only; 0.0.0.0 for every interface — plain "
+                  "HTTP, so only on a network you trust)");
+  cmd->add_option("--tasks", a->tasks,
+                  "task names for domains explica does not know, comma-separated (rover and heavy-blocks have theirs)");
+  cmd->add_option("--view", a->view, "auto (default: rover grid, blocks towers, else atoms) or generic (always atoms)");
+  on_run(cmd, exit_code, [a] { return serve(*a); });
+});
+
+}  // namespace
+}  // namespace explica::cli

@@ -1,0 +1,108 @@
+// Append + fsync files and the journal's event lines (label_journal.hpp).
+#include "pipelines/serve/label_journal.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <stdexcept>
+
+namespace explica::pipelines::serve {
+namespace {
+
+[[noreturn]] void fail(const std::string& what, const std::filesystem::path& path) {
+  throw std::runtime_error(path.string() + ": " + what + ": " + std::strerror(errno));
+}
+
+void fsync_folder(const std::filesystem::path& path) {
+  const auto folder = path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();
+  const int fd = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return;
+  ::fsync(fd);
+  ::close(fd);
+}
+
+}  // namespace
+
+AppendOnlyFile::AppendOnlyFile(const std::filesystem::path& path, std::vector<std::string>& lines) : path_(path) {
+  lines.clear();
+  std::error_code error;
+  const bool existed = std::filesystem::exists(path, error);
+  if (existed && std::filesystem::is_directory(path, error))
+    throw std::runtime_error(path.string() + ": is a folder, not a file");
+  std::uintmax_t keep = 0;
+  if (existed) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw std::runtime_error(path.string() + ": cannot open for reading");
+    const std::string text{std::istreambuf_iterator<char>(in), {}};
+    std::size_t begin = 0;
+    for (std::size_t end; (end = text.find('\n', begin)) != std::string::npos; begin = end + 1)
+      lines.push_back(text.substr(begin, end - begin));
+    keep = begin;  // bytes up to the last newline; the rest was never acknowledged
+  }
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (fd_ < 0) fail("cannot open for appending", path);
+  if (existed && std::filesystem::file_size(path, error) != keep) {
+    if (::ftruncate(fd_, static_cast<off_t>(keep)) != 0 || ::fsync(fd_) != 0) fail("cannot cut a torn last line", path);
+  }
+  if (!existed) fsync_folder(path);
+}
+
+AppendOnlyFile::~AppendOnlyFile() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void AppendOnlyFile::append(const std::string& line) {
+  const std::string bytes = line + '\n';
+  std::size_t written = 0;
+  while (written < bytes.size()) {
+    const ssize_t n = ::write(fd_, bytes.data() + written, bytes.size() - written);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) fail("cannot append", path_);
+    written += static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd_) != 0) fail("cannot fsync", path_);
+}
+
+formats::Json journal_line(const JournalEvent& e) {
+  formats::Json j;
+  j["event"] = e.event;
+  j["annotator"] = e.annotator;
+  if (e.event == "join") j["token_digest"] = e.token_digest;
+  if (e.event != "join") j["plan_id"] = e.plan_id;
+  if (e.event == "label") {
+    j["step"] = e.step;
+    j["current"] = e.current;
+    j["next"] = e.next;
+  }
+  return j;
+}
+
+JournalEvent parse_journal_line(const std::string& line, const std::string& source, std::size_t line_number) {
+  const std::string where = source + ":" + std::to_string(line_number) + ": ";
+  JournalEvent e;
+  try {
+    const auto j = formats::Json::parse(line);
+    e.event = j.at("event").get<std::string>();
+    e.annotator = j.at("annotator").get<std::string>();
+    if (e.event == "join") {
+      e.token_digest = j.at("token_digest").get<std::string>();
+    } else if (e.event == "label" || e.event == "finish") {
+      e.plan_id = j.at("plan_id").get<std::string>();
+      if (e.event == "label") {
+        e.step = j.at("step").get<std::size_t>();
+        e.current = j.at("current").get<std::vector<std::string>>();
+        e.next = j.at("next").get<std::vector<std::string>>();
+      }
+    } else {
+      throw std::invalid_argument("unknown event '" + e.event + "'");
+    }
+  } catch (const std::exception& ex) {
+    throw std::invalid_argument(where + "not a journal event: " + ex.what());
+  }
+  return e;
+}
+
+}  // namespace explica::pipelines::serve

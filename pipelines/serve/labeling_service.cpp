@@ -1,0 +1,279 @@
+// The labeling rules and state of `explica serve` (labeling_service.hpp).
+#include "pipelines/serve/labeling_service.hpp"
+
+#include "formats/label_files.hpp"
+
+namespace explica::pipelines::serve {
+namespace {
+
+using formats::Json;
+
+std::string task_list(const std::vector<std::string>& tasks) {
+  std::string text;
+  for (const auto& t : tasks) text += (text.empty() ? "" : ", ") + t;
+  return text;
+}
+
+Json step_json(const StepEntry& s) {
+  if (!s.given) return nullptr;
+  return {{"current", s.current}, {"next", s.next}};
+}
+
+}  // namespace
+
+std::filesystem::path journal_path_for(const std::filesystem::path& labels) {
+  return labels.string() + ".journal";
+}
+
+LabelingService::LabelingService(std::vector<formats::Plan> plans, ServiceOptions options)
+    : options_(std::move(options)) {
+  for (const auto& plan : plans) {
+    if (plan.status != "solved") continue;
+    if (index_.count(plan.plan_id)) throw std::invalid_argument("plan_id '" + plan.plan_id + "' appears twice");
+    PlanEntry e;
+    e.plan_id = plan.plan_id;
+    e.steps = plan.actions.size() + 1;
+    e.tasks = domain_tasks(plan, options_.tasks);
+    e.task_set = {e.tasks.begin(), e.tasks.end()};
+    e.view = plan_view(plan, e.tasks, options_.view).dump();
+    index_[e.plan_id] = plans_.size();
+    plans_.push_back(std::move(e));
+  }
+  if (plans_.empty()) throw std::invalid_argument("no solved plans to label");
+
+  const auto journal_path = journal_path_for(options_.labels);
+  std::vector<std::string> lines;
+  journal_ = std::make_unique<AppendOnlyFile>(journal_path, lines);
+  std::vector<JournalEvent> finishes;
+  for (std::size_t k = 0; k < lines.size(); ++k) {
+    if (lines[k].empty()) continue;
+    const JournalEvent e = parse_journal_line(lines[k], journal_path.string(), k + 1);
+    if (e.event != "join" && !index_.count(e.plan_id))
+      throw std::invalid_argument(journal_path.string() + ":" + std::to_string(k + 1) + ": plan '" + e.plan_id +
+                                  "' is not among the plans served: this journal belongs to another plan file");
+    apply(e);
+    if (e.event == "finish") finishes.push_back(e);
+  }
+
+  label_file_ = std::make_unique<AppendOnlyFile>(options_.labels, lines);
+  for (std::size_t k = 0; k < lines.size(); ++k) {
+    if (lines[k].empty()) continue;
+    try {
+      in_label_file_.insert(Json::parse(lines[k]).at("plan_id").get<std::string>());
+    } catch (const std::exception& ex) {
+      throw std::invalid_argument(options_.labels.string() + ":" + std::to_string(k + 1) +
+                                  ": not a label line: " + ex.what());
+    }
+  }
+  // A finish the journal holds but the label file does not: the server died between the two.
+  for (const auto& e : finishes)
+    if (!in_label_file_.count(e.plan_id)) {
+      label_file_->append(label_file_line(e.annotator, entry(e.plan_id)));
+      in_label_file_.insert(e.plan_id);
+    }
+}
+
+const LabelingService::PlanEntry& LabelingService::entry(const std::string& plan_id) const {
+  const auto it = index_.find(plan_id);
+  if (it == index_.end()) throw ServiceError(404, "no plan '" + plan_id + "' is served");
+  return plans_[it->second];
+}
+
+void LabelingService::apply(const JournalEvent& e) {
+  if (e.event == "join") {
+    annotators_.add(e.annotator, e.token_digest);
+  } else if (e.event == "label") {
+    auto& steps = annotations_[e.plan_id][e.annotator];
+    steps.resize(entry(e.plan_id).steps);
+    if (e.step >= steps.size()) return;
+    steps[e.step] = StepEntry{true, e.current, e.next};
+  } else if (e.event == "finish") {
+    finished_[e.annotator].insert(e.plan_id);
+  }
+}
+
+bool LabelingService::finished(const std::string& annotator, const std::string& plan_id) const {
+  const auto it = finished_.find(annotator);
+  return it != finished_.end() && it->second.count(plan_id);
+}
+
+Json LabelingService::agreement_json(const Agreement& a) const {
+  return {{"compared", a.compared},
+          {"agreed", a.agreed},
+          {"plans", a.plans},
+          {"rate", a.defined() ? Json(a.rate()) : Json(nullptr)}};
+}
+
+std::string LabelingService::label_file_line(const std::string& annotator, const PlanEntry& plan) const {
+  formats::PlanLabels labels{plan.plan_id, {}};
+  const auto& steps = annotations_.at(plan.plan_id).at(annotator);
+  for (const auto& s : steps) labels.labels.push_back({s.current, s.next});
+  Json line = Json::parse(formats::label_json_line(labels));
+  line["annotator"] = annotator;  // ignored by `explica labels import`; says who
+  return line.dump();
+}
+
+Json LabelingService::join(const std::string& annotator) {
+  std::lock_guard lock(mutex_);
+  if (const auto problem = annotator_id_problem(annotator); !problem.empty()) throw ServiceError(400, problem);
+  if (annotators_.has(annotator))
+    throw ServiceError(409, "annotator '" + annotator +
+                                "' has already joined; resume in the browser you joined with, or choose another id");
+  const std::string token = new_token();
+  JournalEvent e{"join", annotator, token_digest(token), "", 0, {}, {}};
+  journal_->append(journal_line(e).dump());
+  apply(e);
+  return {{"annotator", annotator}, {"token", token}};
+}
+
+std::string LabelingService::authenticate(const std::string& token) const {
+  std::lock_guard lock(mutex_);
+  const auto who = annotators_.who(token);
+  if (!who) throw ServiceError(401, "unknown or missing token: join first");
+  return *who;
+}
+
+Json LabelingService::session(const std::string& annotator) const {
+  std::lock_guard lock(mutex_);
+  std::size_t plan = plans_.size(), step = 0, done = 0;
+  for (std::size_t k = 0; k < plans_.size(); ++k) {
+    if (finished(annotator, plans_[k].plan_id)) {
+      ++done;
+      continue;
+    }
+    if (plan != plans_.size()) continue;
+    plan = k;
+    const auto a = annotations_.find(plans_[k].plan_id);
+    if (a != annotations_.end() && a->second.count(annotator)) {
+      const auto& steps = a->second.at(annotator);
+      while (step < steps.size() && steps[step].given) ++step;
+      if (step == steps.size()) step = steps.size() - 1;  // all labeled, not yet finished
+    }
+  }
+  return {{"annotator", annotator},
+          {"plans", plans_.size()},
+          {"finished", done},
+          {"position", {{"plan", plan}, {"step", step}}},
+          {"agreement", agreement_json(agreement_of(annotator, annotations_))}};
+}
+
+std::string LabelingService::plan(const std::string& annotator, std::size_t index) const {
+  std::lock_guard lock(mutex_);
+  if (index >= plans_.size())
+    throw ServiceError(404, "plan " + std::to_string(index + 1) + " does not exist (there are " +
+                                std::to_string(plans_.size()) + ")");
+  const PlanEntry& p = plans_[index];
+  Json labels = Json::array();
+  Agreement a;
+  const auto it = annotations_.find(p.plan_id);
+  for (std::size_t i = 0; i < p.steps; ++i) {
+    const StepEntry* s = nullptr;
+    if (it != annotations_.end() && it->second.count(annotator)) s = &it->second.at(annotator)[i];
+    labels.push_back(s ? step_json(*s) : Json(nullptr));
+  }
+  if (it != annotations_.end()) a = plan_agreement(annotator, it->second);
+  Json head = {{"index", index},
+               {"count", plans_.size()},
+               {"finished", finished(annotator, p.plan_id)},
+               {"labels", std::move(labels)},
+               {"plan_agreement", agreement_json(a)}};
+  std::string text = head.dump();
+  text.pop_back();  // '}'
+  return text + ",\"view\":" + p.view + "}";
+}
+
+Json LabelingService::label(const std::string& annotator, const std::string& plan_id, std::size_t step,
+                            const std::vector<std::string>& current, const std::vector<std::string>& next) {
+  std::lock_guard lock(mutex_);
+  const PlanEntry& p = entry(plan_id);
+  if (step >= p.steps)
+    throw ServiceError(400, "step " + std::to_string(step) + " is past the plan's end (steps 0.." +
+                                std::to_string(p.steps - 1) + ")");
+  if (finished(annotator, plan_id)) throw ServiceError(409, "plan '" + plan_id + "' is finished: its labels are final");
+  auto check = [&](const std::vector<std::string>& label, const char* which) {
+    std::set<std::string> seen;
+    for (const auto& task : label) {
+      if (!p.task_set.count(task))
+        throw ServiceError(400, std::string(which) + " label: '" + task + "' is not one of the domain's tasks (" +
+                                    task_list(p.tasks) + "; an empty list is ∅)");
+      if (!seen.insert(task).second) throw ServiceError(400, std::string(which) + " label names '" + task + "' twice");
+    }
+  };
+  if (step == 0) {
+    if (current != std::vector<std::string>{"START"})
+      throw ServiceError(400, "step 0 is a_0, the plan's start: its current label is [\"START\"]");
+  } else {
+    check(current, "current");
+  }
+  check(next, "next");
+  JournalEvent e{"label", annotator, "", plan_id, step, current, next};
+  journal_->append(journal_line(e).dump());
+  apply(e);
+  return {{"saved", true},
+          {"plan_id", plan_id},
+          {"step", step},
+          {"plan_agreement", agreement_json(plan_agreement(annotator, annotations_.at(plan_id)))},
+          {"agreement", agreement_json(agreement_of(annotator, annotations_))}};
+}
+
+Json LabelingService::finish(const std::string& annotator, const std::string& plan_id) {
+  std::lock_guard lock(mutex_);
+  const PlanEntry& p = entry(plan_id);
+  const std::size_t next_index = index_.at(plan_id) + 1;
+  if (!finished(annotator, plan_id)) {
+    const auto a = annotations_.find(plan_id);
+    for (std::size_t i = 0; i < p.steps; ++i)
+      if (a == annotations_.end() || !a->second.count(annotator) || !a->second.at(annotator)[i].given)
+        throw ServiceError(400, "step " + std::to_string(i) + " of plan '" + plan_id + "' has no label yet");
+    JournalEvent e{"finish", annotator, "", plan_id, 0, {}, {}};
+    journal_->append(journal_line(e).dump());
+    apply(e);
+    if (!in_label_file_.count(plan_id)) {
+      label_file_->append(label_file_line(annotator, p));
+      in_label_file_.insert(plan_id);
+    }
+  }
+  return {{"finished", true}, {"plan_id", plan_id}, {"next_plan", next_index}};
+}
+
+Json LabelingService::summary(const std::string& annotator) const {
+  std::lock_guard lock(mutex_);
+  Json rows = Json::array();
+  std::size_t done = 0;
+  for (std::size_t k = 0; k < plans_.size(); ++k) {
+    const auto& p = plans_[k];
+    std::size_t labeled = 0, others = 0;
+    Agreement a;
+    const auto it = annotations_.find(p.plan_id);
+    if (it != annotations_.end()) {
+      if (it->second.count(annotator))
+        for (const auto& s : it->second.at(annotator)) labeled += s.given;
+      others = it->second.size() - it->second.count(annotator);
+      a = plan_agreement(annotator, it->second);
+    }
+    const bool fin = finished(annotator, p.plan_id);
+    done += fin;
+    rows.push_back({{"index", k},
+                    {"plan_id", p.plan_id},
+                    {"steps", p.steps},
+                    {"labeled", labeled},
+                    {"finished", fin},
+                    {"other_annotators", others},
+                    {"agreement", agreement_json(a)}});
+  }
+  return {{"annotator", annotator},
+          {"plans", plans_.size()},
+          {"finished", done},
+          {"agreement", agreement_json(agreement_of(annotator, annotations_))},
+          {"rows", std::move(rows)}};
+}
+
+std::string LabelingService::export_labels(const std::string& annotator) const {
+  std::lock_guard lock(mutex_);
+  std::string text;
+  for (const auto& p : plans_)
+    if (finished(annotator, p.plan_id)) text += label_file_line(annotator, p) + "\n";
+  return text;
+}
+
+}  // namespace explica::pipelines::serve

@@ -1,0 +1,107 @@
+#pragma once
+// What `explica serve` does, without the HTTP: the plans to label, the annotators, their labels,
+// and the rules a label must follow.  The HTTP routes (http_server.hpp) only translate requests
+// into these calls and ServiceError into status codes, so the rules are tested without a socket.
+//
+// Every plan is offered to every annotator in the order of the plan file ("plan k of n");
+// plans that are not "solved" have nothing to watch and are left out.  An annotator labels a
+// plan step by step: step 0 is a_0 (current {START}, next chosen), step i >= 1 is a_i (current
+// and next chosen from the domain's tasks, ∅ = an empty list).  A step may be relabeled until
+// the annotator finishes the plan (every step labeled); a finished plan is closed for that
+// annotator, since its line is in the label file.  A label is written to the journal (fsync)
+// before the call returns; that is what "acknowledged" means.
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "formats/json_view.hpp"
+#include "formats/records.hpp"
+#include "pipelines/serve/agreement.hpp"
+#include "pipelines/serve/annotators.hpp"
+#include "pipelines/serve/label_journal.hpp"
+#include "pipelines/serve/plan_views.hpp"
+
+namespace explica::pipelines::serve {
+
+// A refused request: the HTTP status and the message the page shows.
+class ServiceError : public std::runtime_error {
+ public:
+  ServiceError(int status, const std::string& message) : std::runtime_error(message), status_(status) {}
+  int status() const { return status_; }
+
+ private:
+  int status_;
+};
+
+struct ServiceOptions {
+  std::filesystem::path labels;    // the label file; the journal is beside it (+ ".journal")
+  std::vector<std::string> tasks;  // task names for domains explica does not know
+  ViewKind view = ViewKind::automatic;
+};
+
+std::filesystem::path journal_path_for(const std::filesystem::path& labels);
+
+class LabelingService {
+ public:
+  // Replays the journal and completes the label file.  Throws std::invalid_argument for plans
+  // that cannot be shown or a journal that does not belong to these plans, std::runtime_error
+  // for files that cannot be opened.
+  LabelingService(std::vector<formats::Plan> plans, ServiceOptions options);
+
+  std::size_t plan_count() const { return plans_.size(); }
+
+  // {"annotator", "token"}; 400 for a bad id, 409 for an id already taken.
+  formats::Json join(const std::string& annotator);
+  // The annotator a token belongs to; 401 otherwise.
+  std::string authenticate(const std::string& token) const;
+
+  // {"annotator", "plans", "finished", "position": {"plan", "step"}, "agreement"}: where to resume.
+  formats::Json session(const std::string& annotator) const;
+  // One plan as the page draws it, with the annotator's labels so far (a JSON text: the views
+  // are rendered once at start).  404 for an index out of range.
+  std::string plan(const std::string& annotator, std::size_t index) const;
+  // Saves one step's label.  404 unknown plan; 400 step out of range, a task not among the
+  // domain's, step 0's current other than {START}; 409 the plan is finished.
+  formats::Json label(const std::string& annotator, const std::string& plan_id, std::size_t step,
+                      const std::vector<std::string>& current, const std::vector<std::string>& next);
+  // Closes the plan for the annotator and writes its line to the label file (first finisher).
+  // 400 while a step has no label.  Finishing twice is no error.
+  formats::Json finish(const std::string& annotator, const std::string& plan_id);
+  // Every plan with the annotator's progress and agreement.
+  formats::Json summary(const std::string& annotator) const;
+  // The annotator's finished plans as a label file (JSON Lines), in plan order.
+  std::string export_labels(const std::string& annotator) const;
+
+ private:
+  struct PlanEntry {
+    std::string plan_id;
+    std::size_t steps = 0;  // actions + 1
+    std::vector<std::string> tasks;
+    std::set<std::string> task_set;
+    std::string view;  // rendered JSON
+  };
+
+  const PlanEntry& entry(const std::string& plan_id) const;
+  void apply(const JournalEvent& e);
+  formats::Json agreement_json(const Agreement& a) const;
+  std::string label_file_line(const std::string& annotator, const PlanEntry& plan) const;
+  bool finished(const std::string& annotator, const std::string& plan_id) const;
+
+  ServiceOptions options_;
+  std::vector<PlanEntry> plans_;
+  std::map<std::string, std::size_t> index_;  // plan_id -> position
+  AnnotatorRegistry annotators_;
+  std::map<std::string, PlanAnnotations> annotations_;            // plan_id -> annotator -> steps
+  std::map<std::string, std::set<std::string>> finished_;         // annotator -> plan ids
+  std::set<std::string> in_label_file_;
+  std::unique_ptr<AppendOnlyFile> journal_, label_file_;
+  mutable std::mutex mutex_;
+};
+
+}  // namespace explica::pipelines::serve
