@@ -30,3 +30,15 @@ explica_layer_tests(pipelines explica_pipelines explica_stages explica_planner e
 
 add_subdirectory(bench)
 add_subdirectory(fuzz)
+
+# The labeling page in a real browser (tests/browser, issue 12): headless Chromium from Debian
+# driven by puppeteer-core (cmake/bootstrap runs `npm ci` there).  Skipped (exit 77) only when
+# Chromium cannot start; Release only, since under the sanitizers explica serve is several
+# times slower and the ~35 s test would not fit the suite's budget.
+find_program(EXPLICA_NODE node)
+if(EXPLICA_NODE AND NOT CMAKE_BUILD_TYPE STREQUAL "Sanitize")
+  add_test(NAME browser_labeling_page
+    COMMAND ${EXPLICA_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/labeling_test.mjs $<TARGET_FILE:explica>
+            ${PROJECT_BINARY_DIR}/browser-artifacts)
+  set_tests_properties(browser_labeling_page PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180 PROCESSORS 2)
+endif()

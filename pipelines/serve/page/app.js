@@ -56,7 +56,7 @@ function el(tag, attrs, text) {
 }
 
 function drawRover(view, i) {
-  const sc = view.scene, st = view.states[i], C = 64, W = sc.width * C, H = sc.height * C + 28;
+  const sc = view.scene, st = view.states[i], C = 64, W = Math.max(sc.width * C, 440), H = sc.height * C + 28;
   const svg = el('svg', { width: W, height: H, viewBox: `0 0 ${W} ${H}` });
   const xy = (c) => [(c % sc.width) * C, Math.floor(c / sc.width) * C];
   for (let c = 0; c < sc.width * sc.height; ++c) {

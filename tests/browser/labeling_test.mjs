@@ -1,0 +1,208 @@
+// The labeling page in a real browser (issue 12): headless Chromium from Debian driven by
+// puppeteer-core.  One annotator labels a whole rover plan with the keyboard only; the page is
+// reloaded mid-plan and must resume at the same action; the server is SIGKILLed mid-plan and
+// restarted, the page reloaded again, and labeling finishes.  Then `explica labels import` and
+// `explica measure` on the label file must give exactly the labels that were typed.  Also writes
+// PNG screenshots of the rover, blocks and generic views and prints the load time of a plan of
+// about 200 actions (reported, not asserted).
+//   node labeling_test.mjs EXPLICA_BINARY ARTIFACT_DIR
+// Exit 0 pass, 1 fail, 77 skip (ctest SKIP_RETURN_CODE): only when Chromium cannot start.
+import { spawn, execFileSync } from 'node:child_process';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+
+const SKIP = 77;
+const [explicaArg, artifactsArg] = process.argv.slice(2);
+const explica = explicaArg && path.resolve(explicaArg), artifacts = artifactsArg && path.resolve(artifactsArg);
+if (!explica || !artifacts) {
+  console.error('usage: node labeling_test.mjs EXPLICA_BINARY ARTIFACT_DIR');
+  process.exit(2);
+}
+let puppeteer;
+try {
+  puppeteer = (await import('puppeteer-core')).default;
+} catch (e) {
+  console.error('puppeteer-core is not installed: run `npm ci` in tests/browser (cmake/bootstrap does it): ' + e.message);
+  process.exit(1);
+}
+const chromium = process.env.EXPLICA_CHROMIUM || '/usr/bin/chromium';
+fs.mkdirSync(artifacts, { recursive: true });
+const work = fs.mkdtempSync(path.join(os.tmpdir(), 'explica-browser-'));
+const servers = new Set();
+let browser;
+
+function fail(message) {
+  console.error('FAIL: ' + message);
+  cleanup();
+  process.exit(1);
+}
+function check(condition, message) { if (!condition) fail(message); }
+function cleanup() {
+  for (const s of servers) try { s.kill('SIGKILL'); } catch {}
+  if (browser) browser.process()?.kill('SIGKILL');
+  fs.rmSync(work, { recursive: true, force: true });
+}
+function run(...args) { return execFileSync(explica, args, { cwd: work, encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] }); }
+
+// Starts `explica serve`; resolves with {proc, port} once it printed its address.
+function serve(args) {
+  return new Promise((resolve, reject) => {
+    const proc = spawn(explica, ['serve', ...args], { cwd: work, stdio: ['ignore', 'ignore', 'pipe'] });
+    servers.add(proc);
+    let err = '';
+    const timer = setTimeout(() => reject(new Error('explica serve did not start: ' + err)), 15000);
+    proc.stderr.on('data', (d) => {
+      err += d;
+      const m = /http:\/\/127\.0\.0\.1:(\d+)\//.exec(err);
+      if (m) { clearTimeout(timer); resolve({ proc, port: Number(m[1]) }); }
+    });
+    proc.on('exit', (code) => { servers.delete(proc); clearTimeout(timer); if (!/http:/.test(err)) reject(new Error(`explica serve exited ${code}: ${err}`)); });
+  });
+}
+function kill9(server) { return new Promise((r) => { server.proc.on('exit', r); server.proc.kill('SIGKILL'); }); }
+
+// ---- data: two small rover plans to label, heavy-blocks plans, a ~200-action rover plan
+run('generate', '--count', '2', '--seed', '11', '-o', 'rover-problems.rec');
+run('stage', 'solve', '--in', 'problems=rover-problems.rec', '-o', 'rover-plans.rec', '-p', 'search=ff', '-p', 'threads=1');
+run('generate', '--domain', 'blocks', '--count', '1', '--seed', '3', '--tower-height', '3', '--extra-blocks', '2', '-o', 'blocks-problems.rec');
+run('stage', 'solve', '--in', 'problems=blocks-problems.rec', '-o', 'blocks-plans.rec', '-p', 'search=ff', '-p', 'threads=1');
+run('generate', '--count', '1', '--seed', '1', '--grid', '12x12', '--observations', '8-8', '--resources', '8-8', '--storage', '8-8', '--hidden', '3-3', '-o', 'long-problems.rec');
+run('stage', 'solve', '--in', 'problems=long-problems.rec', '-o', 'long-plans.rec', '-p', 'search=ff', '-p', 'threads=1');
+const roverPlans = run('records', 'cat', 'rover-plans.rec').trim().split('\n').map((l) => JSON.parse(l));
+const plan = roverPlans[0];
+const N = plan.actions.length;
+const TASKS = ['COLLECT', 'STORE', 'OBSERVE'];
+// The labels to type: a fixed pattern over keys 0 (∅) .. 3, so every button gets used.
+const keyOf = (i, part) => (part === 'current' ? (3 * i + 1) % 4 : (5 * i + 2) % 4);
+const taskOf = (k) => (k === 0 ? [] : [TASKS[k - 1]]);
+const expected = [];
+for (let i = 0; i <= N; ++i)
+  expected.push({ current: i === 0 ? ['START'] : taskOf(keyOf(i, 'current')), next: taskOf(keyOf(i, 'next')) });
+
+// ---- browser
+const launchArgs = ['--no-first-run', '--disable-gpu', '--disable-dev-shm-usage'];
+if (process.getuid && process.getuid() === 0) launchArgs.push('--no-sandbox');  // root: Chromium refuses the sandbox
+try {
+  browser = await puppeteer.launch({ executablePath: chromium, headless: true, args: launchArgs, timeout: 20000 });
+} catch (e) {
+  console.log(`SKIP: Chromium (${chromium}) cannot start: ${e.message.split('\n')[0]}`);
+  cleanup();
+  process.exit(SKIP);
+}
+
+try {
+  const started = Date.now();
+  const page = await browser.newPage();
+  await page.setViewport({ width: 1280, height: 860 });
+  page.setDefaultTimeout(10000);
+  let server = await serve(['--plans', 'rover-plans.rec', '--labels', 'labels.jsonl', '--port', '0']);
+  const url = `http://127.0.0.1:${server.port}/`;
+  await page.goto(url);
+  await page.waitForSelector('#annotator-id', { visible: true });
+  await page.type('#annotator-id', 'alice');
+  await page.keyboard.press('Enter');
+  await page.waitForSelector('#labeling:not([hidden])');
+  const text = (sel) => page.$eval(sel, (e) => e.textContent);
+  check((await text('#progress')).includes('plan 1 of 2'), 'progress shows "plan 1 of 2": ' + (await text('#progress')));
+
+  // Every button has an aria-label and is reachable with Tab (no tabindex=-1, none hidden from it).
+  const unlabeled = await page.$$eval('button', (bs) => bs.filter((b) => !b.getAttribute('aria-label')).map((b) => b.outerHTML));
+  check(unlabeled.length === 0, 'buttons without aria-label: ' + unlabeled.join(' '));
+  const untabbable = await page.$$eval('button, input', (bs) => bs.filter((b) => b.tabIndex < 0).length);
+  check(untabbable === 0, 'controls out of the Tab order: ' + untabbable);
+
+  // Types the label of step i with the keyboard and waits until the server acknowledged it.
+  async function labelStep(i) {
+    const atStep = await page.$eval('#step-line', (e) => e.textContent);
+    check(i === 0 ? atStep.startsWith('Start') : atStep.startsWith(`Action ${i} of ${N}`), `at step ${i}, the page shows "${atStep}"`);
+    if (i > 0) await page.keyboard.press(String(keyOf(i, 'current')));
+    await page.keyboard.press(String(keyOf(i, 'next')));
+    await page.waitForFunction((k) => document.getElementById('status').textContent.startsWith('saved step ' + k), {}, i);
+  }
+
+  const reloadAt = Math.floor(N / 3), killAt = Math.floor((2 * N) / 3);
+  for (let i = 0; i < reloadAt; ++i) await labelStep(i);
+  await page.screenshot({ path: path.join(artifacts, 'rover-view.png') });
+
+  // Reload mid-plan: the page resumes at the first unlabeled action.
+  await page.reload();
+  await page.waitForSelector('#labeling:not([hidden])');
+  check((await text('#step-line')).startsWith(`Action ${reloadAt} of ${N}`), 'after reload the page resumes at action ' + reloadAt + ', shows ' + (await text('#step-line')));
+  for (let i = reloadAt; i < killAt; ++i) await labelStep(i);
+
+  // SIGKILL the server mid-plan, restart it on the same port: nothing acknowledged is lost.
+  await kill9(server);
+  server = await serve(['--plans', 'rover-plans.rec', '--labels', 'labels.jsonl', '--port', String(server.port)]);
+  await page.reload();
+  await page.waitForSelector('#labeling:not([hidden])');
+  check((await text('#step-line')).startsWith(`Action ${killAt} of ${N}`), 'after the restart the page resumes at action ' + killAt + ', shows ' + (await text('#step-line')));
+  for (let i = killAt; i <= N; ++i) await labelStep(i);
+  await page.keyboard.press('Enter');  // finish the plan
+  await page.waitForFunction(() => document.getElementById('progress').textContent.includes('plan 2 of 2'));
+
+  // The summary page.
+  await page.keyboard.press('s');
+  await page.waitForSelector('#summary:not([hidden])');
+  check((await text('#summary-totals')).includes('1 of 2 plans finished'), 'summary: ' + (await text('#summary-totals')));
+  await page.screenshot({ path: path.join(artifacts, 'summary-view.png') });
+  await kill9(server);
+  const labelingSeconds = (Date.now() - started) / 1000;
+
+  // The label file gives back exactly what was typed: through labels import, and through measure.
+  const want = { plan_id: plan.plan_id, labels: expected };
+  fs.writeFileSync(path.join(work, 'expected.jsonl'), JSON.stringify(want) + '\n');
+  run('labels', 'import', 'rover-plans.rec', 'labels.jsonl', '--skip-unlabeled', '-o', 'labeled.rec');
+  const exported = run('labels', 'export', 'labeled.rec').trim().split('\n').map((l) => JSON.parse(l));
+  check(exported.length === 1, 'one labeled plan imported, got ' + exported.length);
+  check(JSON.stringify(exported[0]) === JSON.stringify(want),
+    'imported labels differ from the typed ones:\n got  ' + JSON.stringify(exported[0]) + '\n want ' + JSON.stringify(want));
+  const measured = run('measure', 'labels.jsonl'), measuredWant = run('measure', 'expected.jsonl');
+  check(measured === measuredWant, `measure differs: ${measured} vs ${measuredWant}`);
+  console.log(`labeled ${N + 1} steps of ${plan.plan_id} with the keyboard, through a reload and a SIGKILL: ${labelingSeconds.toFixed(1)} s; measure: ${measured.trim()}`);
+
+  // Screenshots of the blocks and the generic views (a person must be able to label from them).
+  async function screenshotOf(args, file, steps) {
+    const s = await serve([...args, '--labels', file + '.jsonl', '--port', '0']);
+    const p = await browser.newPage();
+    await p.setViewport({ width: 1280, height: 860 });
+    await p.goto(`http://127.0.0.1:${s.port}/`);
+    await p.waitForSelector('#annotator-id', { visible: true });
+    await p.type('#annotator-id', 'bob');
+    await p.keyboard.press('Enter');
+    await p.waitForSelector('#labeling:not([hidden])');
+    for (let i = 0; i < steps; ++i) {
+      if (i > 0) await p.keyboard.press('1');
+      await p.keyboard.press('1');
+      await p.waitForFunction((k) => document.getElementById('status').textContent.startsWith('saved step ' + k), {}, i);
+    }
+    await p.screenshot({ path: path.join(artifacts, file + '.png') });
+    await p.close();
+    await kill9(s);
+  }
+  await screenshotOf(['--plans', 'blocks-plans.rec'], 'blocks-view', 2);
+  await screenshotOf(['--plans', 'blocks-plans.rec', '--view', 'generic'], 'generic-view', 2);
+
+  // Load time of a plan of about 200 actions: navigation start to the scene drawn.
+  const longPlan = JSON.parse(run('records', 'cat', 'long-plans.rec').trim().split('\n')[0]);
+  const s = await serve(['--plans', 'long-plans.rec', '--labels', 'long.jsonl', '--port', '0']);
+  const p = await browser.newPage();
+  await p.goto(`http://127.0.0.1:${s.port}/`);
+  await p.waitForSelector('#annotator-id', { visible: true });
+  await p.type('#annotator-id', 'carol');
+  await p.keyboard.press('Enter');
+  await p.waitForSelector('#labeling:not([hidden])');
+  const t0 = Date.now();
+  await p.reload();
+  await p.waitForFunction(() => document.querySelector('#scene svg') && document.getElementById('steps').children.length > 1);
+  const loadMs = Date.now() - t0;
+  const navigation = await p.evaluate(() => { const e = performance.getEntriesByType('navigation')[0]; return e ? Math.round(e.loadEventEnd) : -1; });
+  console.log(`page load with a ${longPlan.actions.length}-action plan: ${loadMs} ms to the plan drawn (load event ${navigation} ms; issue 12 asks < 1000 ms, reported, not asserted)`);
+  await kill9(s);
+  console.log('screenshots: ' + ['rover-view', 'summary-view', 'blocks-view', 'generic-view'].map((f) => path.join(artifacts, f + '.png')).join(' '));
+} catch (e) {
+  fail(e.stack || String(e));
+}
+cleanup();
+console.log('PASS');
+process.exit(0);
