@@ -342,3 +342,25 @@ TEST_F(ServeTest, TheCommandBindsToLoopbackAndSaysWhereItListens) {
 
 }  // namespace
 }  // namespace explica::pipelines::serve
+
+namespace explica::pipelines::serve {
+namespace {
+
+// The loop's last part: pipelines/human.toml imports the label file and trains and scores; out
+// of the box it runs on the committed example, which says in every line that it is simulated.
+TEST_F(ServeTest, TheHumanPipelineRunsOnTheCommittedSimulatedExample) {
+  const fs::path example = fs::path(EXPLICA_SOURCE_DIR) / "datasets/rover/human-labels-SIMULATED.jsonl";
+  std::ifstream in(example);
+  std::size_t lines = 0;
+  for (std::string line; std::getline(in, line); ++lines)
+    EXPECT_EQ(line.rfind(R"({"simulated":"SIMULATED, not from people)", 0), 0u) << "line " << lines + 1;
+  EXPECT_EQ(lines, 36u);
+  const auto run = test::run_explica("run " + std::string(EXPLICA_SOURCE_DIR) + "/pipelines/human.toml --out " +
+                                     (scratch.path() / "out").string());
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_TRUE(fs::exists(scratch.path() / "out/scores.rec"));
+  EXPECT_NE(read_text(scratch.path() / "out/report.md").find("test plans (12)"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace explica::pipelines::serve
