@@ -63,7 +63,8 @@ function serve(args) {
 function kill9(server) { return new Promise((r) => { server.proc.on('exit', r); server.proc.kill('SIGKILL'); }); }
 
 // ---- data: two small rover plans to label, heavy-blocks plans, a ~200-action rover plan
-run('generate', '--count', '2', '--seed', '11', '-o', 'rover-problems.rec');
+// Plans of 14 and 17 actions: long enough to reload and kill mid-plan, short enough for a ~30 s test.
+run('generate', '--count', '2', '--seed', '11', '--first-index', '3', '--max-hidden', '1', '-o', 'rover-problems.rec');
 run('stage', 'solve', '--in', 'problems=rover-problems.rec', '-o', 'rover-plans.rec', '-p', 'search=ff', '-p', 'threads=1');
 run('generate', '--domain', 'blocks', '--count', '1', '--seed', '3', '--tower-height', '3', '--extra-blocks', '2', '-o', 'blocks-problems.rec');
 run('stage', 'solve', '--in', 'problems=blocks-problems.rec', '-o', 'blocks-plans.rec', '-p', 'search=ff', '-p', 'threads=1');

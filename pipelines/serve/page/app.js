@@ -56,7 +56,7 @@ function el(tag, attrs, text) {
 }
 
 function drawRover(view, i) {
-  const sc = view.scene, st = view.states[i], C = 64, W = Math.max(sc.width * C, 440), H = sc.height * C + 28;
+  const sc = view.scene, st = view.states[i], C = 64, W = sc.width * C, H = sc.height * C;
   const svg = el('svg', { width: W, height: H, viewBox: `0 0 ${W} ${H}` });
   const xy = (c) => [(c % sc.width) * C, Math.floor(c / sc.width) * C];
   for (let c = 0; c < sc.width * sc.height; ++c) {
@@ -89,10 +89,10 @@ function drawRover(view, i) {
   g.append(el('circle', { cx: 9, cy: 12, r: 5, fill: '#333' }));
   if (st.loaded) g.append(el('circle', { cx: 0, cy: -14, r: 7, fill: '#e9c46a', stroke: '#8a6d00' }));
   svg.append(g);
-  const legend = el('text', { x: 4, y: H - 9, 'font-size': 12 });
-  legend.textContent = 'rover ▭ · R resource · storage ▢ · ★ site to observe · ● on the rover: loaded';
-  svg.append(legend);
-  return svg;
+  const legend = document.createElement('p');
+  legend.className = 'legend';
+  legend.textContent = 'Rover (a yellow dot on it: loaded) · R resource to collect · ▢ empty storage, ■ stored · ★ site to observe (grey: observed) · dashes: the way so far';
+  return [svg, legend];
 }
 
 function star(cx, cy, r1, r2) {
@@ -185,7 +185,7 @@ function render() {
   $('action').textContent = i === 0 ? '(start)' : v.actions[i - 1];
   $('goal').textContent = 'Goal: ' + (v.public_goal.length ? v.public_goal.join(' ') : '—');
   const draw = v.view === 'rover' ? drawRover : v.view === 'blocks' ? drawBlocks : drawGeneric;
-  $('scene').replaceChildren(draw(v, i));
+  $('scene').replaceChildren(...[draw(v, i)].flat());
   const label = app.labels[i];
   const chosen = app.pending || label || { current: i === 0 ? ['START'] : null, next: null };
   for (const [which, group] of [['current', 'current-buttons'], ['next', 'next-buttons']]) {
@@ -205,8 +205,11 @@ function render() {
   $('finish').disabled = app.finished || app.labels.some((l) => !l);
   const items = $('steps').children;
   for (let k = 0; k < items.length; ++k) {
-    items[k].className = k === i ? 'here' : k > i && !app.labels[k] ? 'future' : '';
-    items[k].textContent = (k === 0 ? '(start)' : v.actions[k - 1]) + labelText(app.labels[k]);
+    // Actions not yet reached stay hidden: the annotator, like the paper's subjects, sees the
+    // plan unfold and must guess the next task, not read it off the list.
+    const seen = k <= i || app.labels[k] || (k > 0 && app.labels[k - 1]);
+    items[k].className = k === i ? 'here' : seen ? '' : 'future';
+    items[k].textContent = seen ? (k === 0 ? '(start)' : v.actions[k - 1]) + labelText(app.labels[k]) : '…';
   }
   if (items[i]) items[i].scrollIntoView({ block: 'nearest' });
   progressLine();
