@@ -33,6 +33,7 @@ AppendOnlyFile::AppendOnlyFile(const std::filesystem::path& path, std::vector<st
   if (existed && std::filesystem::is_directory(path, error))
     throw std::runtime_error(path.string() + ": is a folder, not a file");
   std::uintmax_t keep = 0;
+  bool complete_last_line = false;
   if (existed) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw std::runtime_error(path.string() + ": cannot open for reading");
@@ -41,12 +42,23 @@ AppendOnlyFile::AppendOnlyFile(const std::filesystem::path& path, std::vector<st
     for (std::size_t end; (end = text.find('\n', begin)) != std::string::npos; begin = end + 1)
       lines.push_back(text.substr(begin, end - begin));
     keep = begin;  // bytes up to the last newline; the rest was never acknowledged
+    // ... unless the rest is a whole JSON object (a file someone wrote without a final newline):
+    // no proper prefix of a JSON object is one, so a torn write is never mistaken for it.
+    if (begin < text.size()) {
+      const std::string rest = text.substr(begin);
+      if (formats::Json::accept(rest) && formats::Json::parse(rest).is_object()) {
+        lines.push_back(rest);
+        keep = text.size();
+        complete_last_line = true;
+      }
+    }
   }
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (fd_ < 0) fail("cannot open for appending", path);
   if (existed && std::filesystem::file_size(path, error) != keep) {
     if (::ftruncate(fd_, static_cast<off_t>(keep)) != 0 || ::fsync(fd_) != 0) fail("cannot cut a torn last line", path);
   }
+  if (complete_last_line) append("");  // the missing newline, so the next line starts clean
   if (!existed) fsync_folder(path);
 }
 

@@ -4,7 +4,8 @@
 //
 // AppendOnlyFile: one line at a time, write(2) with O_APPEND, then fsync(2), before the caller
 // answers the request.  On open, a last line without its newline (a write the crash cut short,
-// never acknowledged) is cut off, so the next append starts on a clean line.
+// never acknowledged) is cut off, so the next append starts on a clean line; a last line that
+// is a whole JSON object only lacks its newline (a label file written by hand) and gets one.
 //
 // The journal (LABELS.jsonl.journal, JSON Lines) records every event as it happens:
 //   {"event":"join","annotator":"ann","token_digest":"..."}

@@ -364,3 +364,28 @@ TEST_F(ServeTest, TheHumanPipelineRunsOnTheCommittedSimulatedExample) {
 
 }  // namespace
 }  // namespace explica::pipelines::serve
+
+namespace explica::pipelines::serve {
+namespace {
+
+// A label file the researcher already had (written without a final newline) is appended to, not
+// cut: only a torn, incomplete line is taken for a crash's leftover.
+TEST_F(ServeTest, AnExistingLabelFileWithoutAFinalNewlineKeepsItsLastLine) {
+  const auto plans = rover_plans(scratch.path());
+  const std::string kept = R"({"plan_id":"from-elsewhere","labels":[{"current":["START"],"next":[]}]})";
+  { std::ofstream(options().labels, std::ios::binary) << kept; }
+  LabelingService service(plans, options());
+  service.join("ann");
+  const auto& plan = plans[0];
+  for (std::size_t i = 0; i <= plan.actions.size(); ++i)
+    service.label("ann", plan.plan_id, i, i == 0 ? std::vector<std::string>{"START"} : std::vector<std::string>{}, {});
+  service.finish("ann", plan.plan_id);
+  std::ifstream in(options().labels);
+  const auto read = formats::read_label_json_lines(in, options().labels.string());
+  ASSERT_EQ(read.size(), 2u);
+  EXPECT_EQ(read[0].plan_id, "from-elsewhere");
+  EXPECT_EQ(read[1].plan_id, plan.plan_id);
+}
+
+}  // namespace
+}  // namespace explica::pipelines::serve
