@@ -303,6 +303,7 @@ function togglePlay() {
     app.playing = null;
     $('play').textContent = 'Play ';
     $('play').append(Object.assign(document.createElement('kbd'), { textContent: 'p' }));
+    $('play').setAttribute('aria-label', 'Play the labeled actions (key p)');
     return;
   }
   // Plays through the labeled actions and stops at the first one waiting for a label.
@@ -312,6 +313,7 @@ function togglePlay() {
   }, 700);
   $('play').textContent = 'Pause ';
   $('play').append(Object.assign(document.createElement('kbd'), { textContent: 'p' }));
+  $('play').setAttribute('aria-label', 'Pause (key p)');
 }
 
 async function showSummary(all_done) {
@@ -336,7 +338,7 @@ async function showSummary(all_done) {
     rows.append(tr);
   }
   app.agreement = s.agreement;
-  show(all_done === true ? 'summary' : 'summary');
+  show('summary');
   if (all_done === true) $('summary-title').textContent = 'All plans labeled — summary';
   progressLine();
 }
