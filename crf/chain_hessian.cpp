@@ -17,7 +17,7 @@ ChainHessian::ChainHessian(const Dataset& data, std::vector<std::uint32_t> seque
     longest = std::max<std::size_t>(longest, data_.sequence_length(s));
   }
   item_offset_.push_back(items);
-  for (const auto& cut : reduction_blocks(data_, sequences_, threads_)) {
+  for (const auto& cut : reduction_blocks(data_, sequences_)) {
     Block block;
     block.first = cut.first;
     block.last = cut.last;
@@ -25,7 +25,7 @@ ChainHessian::ChainHessian(const Dataset& data, std::vector<std::uint32_t> seque
     block.pair_sums.assign(std::size_t{L} * L, 0.0);
     blocks_.push_back(std::move(block));
   }
-  scratch_.resize(threads_);
+  scratch_.resize(std::min<std::size_t>(threads_, kReductionBlocks));
   for (auto& s : scratch_) {
     s.ws.reserve(longest, L);
     s.r_scores.resize(longest * L);

@@ -13,8 +13,9 @@
 //   hessian.set_point(w);            // forward-backward at w, kept for the products below
 //   hessian.multiply(v, hv);         // hv = H(w) v, as often as CG wants
 //
-// Same reduction blocks as ChainObjective (max(4, threads) item-balanced blocks, summed in block
-// order), so products are bit-identical for 1 to 4 threads.  `disabled` features have zero rows
+// Same reduction blocks as ChainObjective (kReductionBlocks = 4 item-balanced blocks whatever the
+// threads, summed in block order), so products are the same bits for any thread count; the
+// blocks are the unit of work, so at most four threads take part (more are not used).  `disabled` features have zero rows
 // and columns: their entries of v are ignored and of H v are 0 (the c2 term included).
 //
 // Memory: set_point keeps a_t, b_t and exp(scores)/normaliser of every item (3 x items x labels

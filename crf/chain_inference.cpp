@@ -44,6 +44,7 @@ void Workspace::reserve(std::size_t length, std::uint32_t labels) {
     alpha.resize(n);
     beta.resize(n);
     marginals.resize(n);
+    next_factor.resize(n);
     backpointers.resize(n);
   }
   if (row_max.size() < length) {
@@ -136,11 +137,11 @@ double forward_backward(const TransitionTables& tables, std::size_t T, Workspace
   const double z_end = ws.scratch[0];
   double* last_beta = ws.beta.data() + (T - 1) * L;
   for (std::uint32_t i = 0; i < L; ++i) last_beta[i] = tables.end[i] / z_end;
-  double* tmp = ws.scratch.data();
   for (std::size_t t = T - 1; t-- > 0;) {
     const double* next_beta = ws.beta.data() + (t + 1) * L;
     const double* e = ws.exp_scores.data() + (t + 1) * L;
     const double inv = 1.0 / ws.norm[t + 1];
+    double* tmp = ws.next_factor.data() + t * L;
     for (std::uint32_t j = 0; j < L; ++j) tmp[j] = e[j] * next_beta[j] * inv;
     double* b = ws.beta.data() + t * L;
     std::fill(b, b + L, 0.0);
@@ -149,18 +150,25 @@ double forward_backward(const TransitionTables& tables, std::size_t T, Workspace
       const double* column = tables.transition_transposed.data() + std::size_t{j} * L;
       for (std::uint32_t i = 0; i < L; ++i) b[i] += column[i] * tj;
     }
-    if (!pair_sums.empty()) {
-      const double* a = ws.alpha.data() + t * L;
-      for (std::uint32_t i = 0; i < L; ++i) {
-        const double ai = a[i];
-        double* row = pair_sums.data() + std::size_t{i} * L;
-        for (std::uint32_t j = 0; j < L; ++j) row[j] += ai * tmp[j];
-      }
-    }
   }
+  if (!pair_sums.empty()) add_pair_marginal_sums(L, T, ws.alpha.data(), ws.next_factor.data(), pair_sums);
   const std::size_t n = T * L;
   for (std::size_t k = 0; k < n; ++k) ws.marginals[k] = ws.alpha[k] * ws.beta[k];
   return log_z;
+}
+
+void add_pair_marginal_sums(std::uint32_t L, std::size_t T, const double* alpha, const double* next_factor,
+                            std::span<double> pair_sums) {
+  // t descending, as the backward pass met them (the order of the additions is the bits).
+  for (std::size_t t = T - 1; t-- > 0;) {
+    const double* a = alpha + t * L;
+    const double* tmp = next_factor + t * L;
+    for (std::uint32_t i = 0; i < L; ++i) {
+      const double ai = a[i];
+      double* row = pair_sums.data() + std::size_t{i} * L;
+      for (std::uint32_t j = 0; j < L; ++j) row[j] += ai * tmp[j];
+    }
+  }
 }
 
 void viterbi_first(const TransitionTables& tables, const double* scores_row, double* first) {

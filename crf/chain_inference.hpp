@@ -47,6 +47,7 @@ struct Workspace {
   std::vector<double> beta;         // T x L, scaled backward vectors
   std::vector<double> norm;         // T, forward normalisers
   std::vector<double> marginals;    // T x L, P(y_t = j)
+  std::vector<double> next_factor;  // (T-1) x L, row t: exp_score(t+1) * beta(t+1) / norm(t+1)
   std::vector<double> scratch;      // L
   std::vector<std::uint32_t> backpointers;  // T x L
   void reserve(std::size_t length, std::uint32_t labels);
@@ -62,6 +63,14 @@ void compute_state_scores(const FeatureIndex& index, std::span<const double> wei
 // multiplies by the transition table once for many sequences (see chain_objective.cpp).
 double forward_backward(const TransitionTables& tables, std::size_t length, Workspace& ws,
                         std::span<double> pair_marginal_sums_unscaled = {});
+
+// What forward_backward adds to pair_marginal_sums_unscaled, from a chain's forward vectors
+// (ws.alpha) and backward factors (ws.next_factor), length T: for t = T-2 down to 0, entry
+// i*L+j += alpha[t*L+i] * next_factor[t*L+j].  Separate so that a caller may run the chains in
+// one order and add their pair sums in another (crf/chain_objective.cpp, many threads) and
+// still get the same bits.
+void add_pair_marginal_sums(std::uint32_t labels, std::size_t length, const double* alpha, const double* next_factor,
+                            std::span<double> pair_marginal_sums_unscaled);
 
 // Log Z only (forward pass), on ws.scores.
 double log_partition(const TransitionTables& tables, std::size_t length, Workspace& ws);

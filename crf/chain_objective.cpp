@@ -1,15 +1,15 @@
 #include "crf/chain_objective.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <thread>
 
 namespace explica::crf {
 
-std::vector<ReductionBlock> reduction_blocks(const Dataset& data, std::span<const std::uint32_t> sequences,
-                                             unsigned threads) {
+std::vector<ReductionBlock> reduction_blocks(const Dataset& data, std::span<const std::uint32_t> sequences) {
   std::uint64_t items = 0;
   for (const auto s : sequences) items += data.sequence_length(s);
-  std::vector<ReductionBlock> blocks(std::max<std::size_t>(4, threads));
+  std::vector<ReductionBlock> blocks(kReductionBlocks);
   const std::size_t count = blocks.size();
   std::size_t position = 0;
   std::uint64_t running = 0;
@@ -26,9 +26,30 @@ std::vector<ReductionBlock> reduction_blocks(const Dataset& data, std::span<cons
 }
 
 void run_reduction_blocks(std::size_t blocks, unsigned threads, const std::function<void(std::size_t, unsigned)>& work) {
-  threads = std::max(1u, threads);
+  threads = static_cast<unsigned>(std::clamp<std::size_t>(threads, 1, std::max<std::size_t>(1, blocks)));
   auto worker = [&](unsigned id) {
     for (std::size_t b = id; b < blocks; b += threads) work(b, id);
+  };
+  if (threads == 1) {
+    worker(0);
+    return;
+  }
+  std::vector<std::jthread> pool;
+  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker, t);
+  worker(0);
+}
+
+void run_each(std::size_t count, unsigned threads, const std::function<void(std::size_t, unsigned)>& work) {
+  threads = std::max(1u, threads);
+  std::atomic<std::size_t> next{0};
+  // Chunks of a few dozen chains keep the counter off the profile.
+  constexpr std::size_t kChunk = 32;
+  auto worker = [&](unsigned id) {
+    for (;;) {
+      const std::size_t first = next.fetch_add(kChunk, std::memory_order_relaxed);
+      if (first >= count) return;
+      for (std::size_t i = first; i < std::min(count, first + kChunk); ++i) work(i, id);
+    }
   };
   if (threads == 1) {
     worker(0);
@@ -68,7 +89,7 @@ ChainObjective::ChainObjective(const Dataset& data, std::vector<std::uint32_t> s
       if (i + 1 == last) observed_[index_.end_offset() + y] += 1;
     }
   }
-  const auto cut = reduction_blocks(data_, sequences_, threads_);
+  const auto cut = reduction_blocks(data_, sequences_);
   blocks_.resize(cut.size());
   for (std::size_t b = 0; b < cut.size(); ++b) {
     blocks_[b].first = cut[b].first;
@@ -77,6 +98,71 @@ ChainObjective::ChainObjective(const Dataset& data, std::vector<std::uint32_t> s
   }
   workspaces_.resize(threads_);
   for (auto& ws : workspaces_) ws.reserve(longest, L);
+  if (threads_ > kReductionBlocks) {
+    std::size_t items = 0;
+    item_offset_.reserve(sequences_.size());
+    for (const auto s : sequences_) {
+      item_offset_.push_back(items);
+      items += data_.sequence_length(s);
+    }
+    chain_alpha_.resize(items * L);
+    chain_next_factor_.resize(items * L);
+    chain_marginals_.resize(items * L);
+    chain_log_z_.resize(sequences_.size());
+  }
+}
+
+void ChainObjective::add_state_expectations(const SequenceView& view, const double* marginals, double* g) const {
+  const std::uint32_t L = index_.label_count;
+  const std::size_t T = view.length();
+  const std::uint32_t* begin = index_.attribute_begin.data();
+  const std::uint32_t* label = index_.feature_label.data();
+  for (std::size_t t = 0; t < T; ++t) {
+    const double* p = marginals + t * L;
+    for (auto k = view.item_begin[t]; k < view.item_begin[t + 1]; ++k) {
+      const std::uint32_t a = view.attribute_ids[k];
+      const double v = view.values ? view.values[k] : 1.0;
+      for (std::uint32_t f = begin[a]; f < begin[a + 1]; ++f) g[f] += v * p[label[f]];
+    }
+  }
+  const double* first = marginals;
+  const double* last = marginals + (T - 1) * L;
+  for (std::uint32_t j = 0; j < L; ++j) {
+    g[index_.start_offset() + j] += first[j];
+    g[index_.end_offset() + j] += last[j];
+  }
+}
+
+void ChainObjective::run_chain(std::size_t n, std::span<const double> w, const TransitionTables& tables,
+                               Workspace& ws) {
+  const std::uint32_t L = index_.label_count;
+  const SequenceView view = sequence_view(data_, sequences_[n]);
+  const std::size_t T = view.length();
+  compute_state_scores(index_, w, view, ws.scores);
+  chain_log_z_[n] = forward_backward(tables, T, ws);
+  const auto row = static_cast<std::ptrdiff_t>(item_offset_[n] * L);
+  const auto cells = static_cast<std::ptrdiff_t>(T * L);
+  std::copy(ws.alpha.begin(), ws.alpha.begin() + cells, chain_alpha_.begin() + row);
+  std::copy(ws.marginals.begin(), ws.marginals.begin() + cells, chain_marginals_.begin() + row);
+  if (T > 1) std::copy(ws.next_factor.begin(), ws.next_factor.begin() + cells - L, chain_next_factor_.begin() + row);
+}
+
+void ChainObjective::sum_block(Block& block) const {
+  // Exactly run_block's additions in run_block's order, from the kept chains.
+  const std::uint32_t L = index_.label_count;
+  std::fill(block.gradient.begin(), block.gradient.end(), 0.0);
+  block.log_z = 0;
+  double* g = block.gradient.data();
+  std::span<double> pair_sums(g + index_.transition_offset(), std::size_t{L} * L);
+  for (std::size_t n = block.first; n < block.last; ++n) {
+    const SequenceView view = sequence_view(data_, sequences_[n]);
+    const std::size_t T = view.length();
+    if (T == 0) continue;
+    const std::size_t row = item_offset_[n] * L;
+    block.log_z += chain_log_z_[n];
+    add_pair_marginal_sums(L, T, chain_alpha_.data() + row, chain_next_factor_.data() + row, pair_sums);
+    add_state_expectations(view, chain_marginals_.data() + row, g);
+  }
 }
 
 void ChainObjective::run_block(Block& block, std::span<const double> w, const TransitionTables& tables,
@@ -86,36 +172,27 @@ void ChainObjective::run_block(Block& block, std::span<const double> w, const Tr
   block.log_z = 0;
   double* g = block.gradient.data();
   std::span<double> pair_sums(g + index_.transition_offset(), std::size_t{L} * L);
-  const std::uint32_t* begin = index_.attribute_begin.data();
-  const std::uint32_t* label = index_.feature_label.data();
   for (std::size_t n = block.first; n < block.last; ++n) {
-    const std::uint32_t s = sequences_[n];
-    const SequenceView view = sequence_view(data_, s);
+    const SequenceView view = sequence_view(data_, sequences_[n]);
     const std::size_t T = view.length();
+    if (T == 0) continue;
     compute_state_scores(index_, w, view, ws.scores);
     block.log_z += forward_backward(tables, T, ws, pair_sums);
-    for (std::size_t t = 0; t < T; ++t) {
-      const double* p = ws.marginals.data() + t * L;
-      for (auto k = view.item_begin[t]; k < view.item_begin[t + 1]; ++k) {
-        const std::uint32_t a = view.attribute_ids[k];
-        const double v = view.values ? view.values[k] : 1.0;
-        for (std::uint32_t f = begin[a]; f < begin[a + 1]; ++f) g[f] += v * p[label[f]];
-      }
-    }
-    const double* first = ws.marginals.data();
-    const double* last = ws.marginals.data() + (T - 1) * L;
-    for (std::uint32_t j = 0; j < L; ++j) {
-      g[index_.start_offset() + j] += first[j];
-      g[index_.end_offset() + j] += last[j];
-    }
+    add_state_expectations(view, ws.marginals.data(), g);
   }
 }
 
 double ChainObjective::evaluate(std::span<const double> w, std::span<double> gradient) {
   const TransitionTables tables = make_transition_tables(index_, w);
-  run_reduction_blocks(blocks_.size(), threads_, [&](std::size_t b, unsigned worker) {
-    run_block(blocks_[b], w, tables, workspaces_[worker]);
-  });
+  if (threads_ <= kReductionBlocks) {
+    run_reduction_blocks(blocks_.size(), threads_, [&](std::size_t b, unsigned worker) {
+      run_block(blocks_[b], w, tables, workspaces_[worker]);
+    });
+  } else {
+    run_each(sequences_.size(), threads_,
+             [&](std::size_t n, unsigned worker) { run_chain(n, w, tables, workspaces_[worker]); });
+    run_reduction_blocks(blocks_.size(), threads_, [&](std::size_t b, unsigned) { sum_block(blocks_[b]); });
+  }
   const std::size_t F = index_.feature_count();
   const std::uint32_t L = index_.label_count;
   double log_z = 0;

@@ -4,10 +4,18 @@
 //   grad = E_model[features] - observed features  +  2 * c2 * w
 // The L1 term of OWL-QN is not part of f; the optimiser adds it (crf/quasi_newton.hpp).
 //
-// Parallel and deterministic: sequences are cut into fixed, item-balanced reduction blocks
-// (max(4, threads) of them); each block's sums are computed by whichever thread takes it and the
-// blocks are added in block order.  For 1 to 4 threads the block cut is the same, so f and its
-// gradient (and so the trained model) are bit-identical for any thread count up to 4.
+// Parallel and deterministic: f and its gradient (and so the trained model) are the same bits
+// for any thread count.  Sequences are cut into kReductionBlocks (4) fixed, item-balanced
+// reduction blocks whatever the threads; each block's sums are added sequence by sequence in
+// sequence order, and the blocks are added in block order, so every sum has one order.
+//   threads <= 4: each block is computed whole (chains and sums) by whichever thread takes it.
+//   threads > 4:  first every chain's forward-backward runs on any thread (no sums: forward
+//                 vectors, backward factors and marginals are kept per item, 3 x items x labels
+//                 doubles, 117 MB on CoNLL-2000), then the four blocks' sums are added from
+//                 them on four threads, in the same order as above.  The second phase uses at
+//                 most four threads, so the speed-up levels off past about eight threads.
+// Four blocks, not one per thread, because the block cut is part of the bits: it was
+// max(4, threads) blocks before, so models trained with 1 to 4 threads keep their bytes.
 #include <cstdint>
 #include <functional>
 #include <span>
@@ -20,16 +28,20 @@
 namespace explica::crf {
 
 // The fixed reduction blocks of the parallel sums over sequences (shared by ChainObjective and
-// ChainHessian): max(4, threads) contiguous ranges [first, last) of `sequences`, cut where the
-// running item count reaches (b+1)/B of the total.
+// ChainHessian): kReductionBlocks contiguous ranges [first, last) of `sequences`, cut where the
+// running item count reaches (b+1)/B of the total.  Independent of the thread count.
+inline constexpr std::size_t kReductionBlocks = 4;
 struct ReductionBlock {
   std::size_t first = 0, last = 0;
 };
-std::vector<ReductionBlock> reduction_blocks(const Dataset& data, std::span<const std::uint32_t> sequences,
-                                             unsigned threads);
-// Runs work(b, worker) for every block b < blocks, block b on worker b % threads (worker 0 is the
-// calling thread).  Workers write only their blocks' sums, which the caller adds in block order.
+std::vector<ReductionBlock> reduction_blocks(const Dataset& data, std::span<const std::uint32_t> sequences);
+// Runs work(b, worker) for every block b < blocks, block b on worker b % min(threads, blocks)
+// (worker 0 is the calling thread).  Workers write only their blocks' sums, which the caller
+// adds in block order.
 void run_reduction_blocks(std::size_t blocks, unsigned threads, const std::function<void(std::size_t, unsigned)>& work);
+// Runs work(i, worker) for every i < count on `threads` workers taking the next i as they come
+// free (worker 0 is the calling thread); for work whose results do not depend on who did it.
+void run_each(std::size_t count, unsigned threads, const std::function<void(std::size_t, unsigned)>& work);
 
 // What the objective and its Hessian (crf/chain_hessian.hpp) are sums over: `sequences` of
 // `data` with the features of `index`, the L2 weight c2, `threads` workers (at least 1), and the
@@ -72,10 +84,20 @@ class ChainObjective : public ChainSums {
     double log_z = 0;
   };
   void run_block(Block& block, std::span<const double> w, const TransitionTables& tables, Workspace& ws) const;
+  // threads > kReductionBlocks: one chain's forward-backward into the per-item arrays below, and
+  // a block's sums from them.
+  void run_chain(std::size_t n, std::span<const double> w, const TransitionTables& tables, Workspace& ws);
+  void sum_block(Block& block) const;
+  // The state, START and END parts of one chain's expected counts (T >= 1 marginal rows) into g.
+  void add_state_expectations(const SequenceView& view, const double* marginals, double* g) const;
 
   std::vector<double> observed_;
   std::vector<Block> blocks_;
   std::vector<Workspace> workspaces_;
+  // Only for threads > kReductionBlocks (else empty): per sequences_[n], its first item row.
+  std::vector<std::size_t> item_offset_;
+  std::vector<double> chain_alpha_, chain_next_factor_, chain_marginals_;  // items x L
+  std::vector<double> chain_log_z_;                                        // per sequence
 };
 
 }  // namespace explica::crf

@@ -58,19 +58,27 @@ TEST(ChainObjective, ValueIsNegativeLogLikelihoodPlusL2) {
   EXPECT_NEAR(g[0], 2 * 2.0 * 3.0, 1e-12);
 }
 
-TEST(ChainObjective, SameBitsForOneToFourThreads) {
+// Any thread count, not only 1-4: past four threads the chains and the sums run in two phases
+// (crf/chain_objective.hpp), which must add in the same order as one thread does.
+TEST(ChainObjective, SameBitsForAnyThreadCount) {
   const Dataset data = random_dataset(8, 40, 7, 9, 4, true);
   const FeatureIndex index = build_feature_index(data, all_sequences(data), {});
   const std::vector<double> w = random_weights(9, index.feature_count(), 0.7);
   std::vector<double> reference_gradient(w.size());
   ChainObjective one(data, all_sequences(data), index, 1.0, 1);
   const double reference = one.evaluate(w, reference_gradient);
-  for (unsigned threads : {2u, 3u, 4u}) {
+  for (unsigned threads : {2u, 3u, 4u, 5u, 6u, 8u, 16u, 33u}) {
     ChainObjective many(data, all_sequences(data), index, 1.0, threads);
     std::vector<double> gradient(w.size());
     const double value = many.evaluate(w, gradient);
     EXPECT_EQ(std::memcmp(&value, &reference, sizeof value), 0) << threads << " threads";
     EXPECT_TRUE(testing::same_bytes(gradient, reference_gradient)) << threads << " threads";
+    // A second evaluation at another point reuses the kept per-chain arrays.
+    const std::vector<double> w2 = random_weights(10, index.feature_count(), 0.3);
+    std::vector<double> g1(w.size()), g2(w.size());
+    const double f1 = one.evaluate(w2, g1), f2 = many.evaluate(w2, g2);
+    EXPECT_EQ(std::memcmp(&f1, &f2, sizeof f1), 0) << threads << " threads, second point";
+    EXPECT_TRUE(testing::same_bytes(g1, g2)) << threads << " threads, second point";
   }
 }
 

@@ -141,13 +141,13 @@ TEST(ChainHessian, IsSymmetricAndStableOnAThreeThousandItemChain) {
     EXPECT_NEAR(hv[i], (up[i] - down[i]) / (2 * h), 1e-5 * std::max(1.0, norm(hv))) << i;
 }
 
-TEST(ChainHessian, SameBitsForOneToFourThreads) {
+TEST(ChainHessian, SameBitsForAnyThreadCount) {
   const Dataset data = random_dataset(37, 50, 8, 9, 4, true);
   HessianAt one(data, {}, 1.0, 38, 0.8, 1);
   const auto v = random_weights(39, one.index.feature_count());
   std::vector<double> reference(v.size()), product(v.size());
   one.hessian.multiply(v, reference);
-  for (unsigned threads : {2u, 3u, 4u}) {
+  for (unsigned threads : {2u, 3u, 4u, 5u, 8u, 16u}) {
     HessianAt many(data, {}, 1.0, 38, 0.8, threads);
     many.hessian.multiply(v, product);
     EXPECT_TRUE(testing::same_bytes(product, reference)) << threads << " threads";

@@ -1,9 +1,15 @@
 // Training end to end on small data: it learns, it is deterministic, it resumes.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 
+#include "crf/model_file.hpp"
 #include "crf/trainer.hpp"
 #include "crf_test_support.hpp"
 
@@ -59,20 +65,43 @@ TEST(Train, LearnsStateAndTransitionFeatures) {
   EXPECT_GT(accuracy(model, test_data), 0.97);
 }
 
-TEST(Train, SameModelBytesForSameDataAndAnyThreadCountUpToFour) {
-  const Dataset data = testing::random_dataset(3, 60, 8, 10, 4, true);
+// Issue 15 item 9: a model trained on a 2-core laptop and on a 16-core node is the same file,
+// for both trainers (the thread count is not part of a dataset's identity).
+class SameModelForAnyThreadCount : public ::testing::TestWithParam<Algorithm> {};
+
+TEST_P(SameModelForAnyThreadCount, WeightsObjectiveAndFileBytes) {
+  // Long enough that 16 threads each get several chains and every block differs.
+  const Dataset data = testing::random_dataset(3, 120, 9, 12, 4, true);
   TrainerOptions options;
-  options.max_iterations = 25;
+  options.algorithm = GetParam();
+  options.max_iterations = GetParam() == Algorithm::lbfgs ? 25 : 6;
   options.threads = 1;
-  const Model one = train(data, all_sequences(data), options);
-  options.threads = 2;
-  const Model two = train(data, all_sequences(data), options);
-  options.threads = 1;
-  const Model again = train(data, all_sequences(data), options);
-  ASSERT_EQ(one.weights().size(), two.weights().size());
-  EXPECT_TRUE(testing::same_bytes(one.weights(), two.weights()));
-  EXPECT_TRUE(testing::same_bytes(one.weights(), again.weights()));
+  TrainingReport reference_report;
+  const Model one = train(data, all_sequences(data), options, nullptr, &reference_report);
+  const auto file_bytes = [&](const Model& model, const TrainingReport& report) {
+    const auto path = std::filesystem::temp_directory_path() /
+                      ("explica_crf_threads_" + std::to_string(::getpid()) + ".model");
+    save_model(path, model, report.key_values(options));
+    std::ifstream in(path, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::filesystem::remove(path);
+    return bytes;
+  };
+  const std::string reference_file = file_bytes(one, reference_report);
+  for (const unsigned threads : {1u, 2u, 3u, 5u, 8u, 16u}) {
+    options.threads = threads;
+    TrainingReport report;
+    const Model many = train(data, all_sequences(data), options, nullptr, &report);
+    EXPECT_TRUE(testing::same_bytes(one.weights(), many.weights())) << threads << " threads";
+    EXPECT_EQ(std::memcmp(&report.objective, &reference_report.objective, sizeof(double)), 0) << threads << " threads";
+    EXPECT_EQ(report.iterations, reference_report.iterations) << threads << " threads";
+    EXPECT_TRUE(file_bytes(many, report) == reference_file) << threads << " threads: model files differ";
+  }
 }
+
+INSTANTIATE_TEST_SUITE_P(LbfgsAndNewton, SameModelForAnyThreadCount,
+                         ::testing::Values(Algorithm::lbfgs, Algorithm::newton),
+                         [](const auto& info) { return info.param == Algorithm::lbfgs ? "lbfgs" : "newton"; });
 
 TEST(Train, ResumingStartsFromThePreviousModel) {
   const Dataset data = testing::random_dataset(4, 50, 6, 8, 3, false);
