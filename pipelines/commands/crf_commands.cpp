@@ -321,7 +321,7 @@ const CommandRegistration registration(30, [](CLI::App& app, int& exit_code) {
       ->check(pipelines::output_folder_exists("-o"));
   train->add_option("-p,--parameter", train_args->parameters, kParameterHelp);
   train->add_option("--threads", train_args->threads,
-                    "threads for the gradient (models are bit-identical for 1 to 4 threads)")
+                    "threads for the gradient (the model is the same bytes for any thread count)")
       ->check(pipelines::flag_check(pipelines::stage_parameter("train", "threads"), "--threads"))
       ->capture_default_str();
   train->add_option("--resume", train_args->resume,
