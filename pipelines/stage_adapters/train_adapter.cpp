@@ -14,7 +14,7 @@ StageKind train_stage_kind() {
   k.inputs = {{"sequences", "FeatureSequence"}};
   k.output_type = "CrfModel";
   k.parameters = trainer_parameters();
-  k.parameters.push_back(threads_parameter("1", "gradient threads (same model bytes for a given count)", false));
+  k.parameters.push_back(threads_parameter("1", "gradient threads (the same model bytes for any count)", false));
   k.run = [](StageRun& run) {
     if (!run.output.is_file()) throw cli::InputError("train writes a model file, not a stream");
     auto& p = run.parameters;
