@@ -50,6 +50,7 @@ struct Workspace {
   std::vector<double> next_factor;  // (T-1) x L, row t: exp_score(t+1) * beta(t+1) / norm(t+1)
   std::vector<double> scratch;      // L
   std::vector<std::uint32_t> backpointers;  // T x L
+  std::vector<std::uint32_t> ranges;        // the training objective's per-chain feature ranges
   void reserve(std::size_t length, std::uint32_t labels);
 };
 

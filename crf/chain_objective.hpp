@@ -87,9 +87,11 @@ class ChainObjective : public ChainSums {
   // threads > kReductionBlocks: one chain's forward-backward into the per-item arrays below, and
   // a block's sums from them.
   void run_chain(std::size_t n, std::span<const double> w, const TransitionTables& tables, Workspace& ws);
-  void sum_block(Block& block) const;
-  // The state, START and END parts of one chain's expected counts (T >= 1 marginal rows) into g.
-  void add_state_expectations(const SequenceView& view, const double* marginals, double* g) const;
+  void sum_block(Block& block, Workspace& ws) const;
+  // The state, START and END parts of one chain's expected counts (T >= 1 marginal rows) into g,
+  // over the chain's feature ranges (see FeatureRanges).
+  void add_state_expectations(const SequenceView& view, const std::uint32_t* ranges, const double* marginals,
+                              double* g) const;
 
   std::vector<double> observed_;
   std::vector<Block> blocks_;
