@@ -4,6 +4,17 @@
 #include <cmath>
 #include <limits>
 
+// The label loops of forward-backward (a[j] += p_i * M[i][j] and the like, L = 22 on CoNLL-2000)
+// are compiled twice, for AVX2 (4 doubles a vector) and for the baseline (SSE2, 2), and the
+// loader picks one per machine.  Only elementwise products and sums are vectorised (GCC never
+// reorders a floating-point sum without -ffast-math, and AVX2 without FMA rounds each operation as
+// SSE2 does), so both clones give the same bits.  Not "arch=haswell": that would allow FMA.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+#define EXPLICA_CRF_LABEL_LOOPS __attribute__((target_clones("avx2", "default")))
+#else
+#define EXPLICA_CRF_LABEL_LOOPS
+#endif
+
 namespace explica::crf {
 
 SequenceView sequence_view(const Dataset& data, std::size_t sequence) {
@@ -88,7 +99,7 @@ void exponentiate_scores(std::size_t T, std::uint32_t L, Workspace& ws) {
 }
 
 // Normalised forward vectors into ws.alpha, normalisers into ws.norm; returns log Z.
-double forward(const TransitionTables& tables, std::size_t T, Workspace& ws) {
+EXPLICA_CRF_LABEL_LOOPS double forward(const TransitionTables& tables, std::size_t T, Workspace& ws) {
   const std::uint32_t L = tables.labels;
   double log_z = 0;
   for (std::size_t t = 0; t < T; ++t) {
@@ -128,7 +139,7 @@ double log_partition(const TransitionTables& tables, std::size_t length, Workspa
   return forward(tables, length, ws);
 }
 
-double forward_backward(const TransitionTables& tables, std::size_t T, Workspace& ws,
+EXPLICA_CRF_LABEL_LOOPS double forward_backward(const TransitionTables& tables, std::size_t T, Workspace& ws,
                         std::span<double> pair_sums) {
   if (T == 0) return 0.0;
   const std::uint32_t L = tables.labels;
@@ -157,8 +168,8 @@ double forward_backward(const TransitionTables& tables, std::size_t T, Workspace
   return log_z;
 }
 
-void add_pair_marginal_sums(std::uint32_t L, std::size_t T, const double* alpha, const double* next_factor,
-                            std::span<double> pair_sums) {
+EXPLICA_CRF_LABEL_LOOPS void add_pair_marginal_sums(std::uint32_t L, std::size_t T, const double* alpha,
+                                                    const double* next_factor, std::span<double> pair_sums) {
   // t descending, as the backward pass met them (the order of the additions is the bits).
   for (std::size_t t = T - 1; t-- > 0;) {
     const double* a = alpha + t * L;
