@@ -13,7 +13,8 @@
 //                 vectors, backward factors and marginals are kept per item, 3 x items x labels
 //                 doubles, 117 MB on CoNLL-2000), then the four blocks' sums are added from
 //                 them on four threads, in the same order as above.  The second phase uses at
-//                 most four threads, so the speed-up levels off past about eight threads.
+//                 most four threads (about a third of the work), so by Amdahl the speed-up
+//                 levels off near 8x (not measured: the build machine has 2 cores).
 // Four blocks, not one per thread, because the block cut is part of the bits: it was
 // max(4, threads) blocks before, so models trained with 1 to 4 threads keep their bytes.
 #include <cstdint>
@@ -89,7 +90,7 @@ class ChainObjective : public ChainSums {
   void run_chain(std::size_t n, std::span<const double> w, const TransitionTables& tables, Workspace& ws);
   void sum_block(Block& block, Workspace& ws) const;
   // The state, START and END parts of one chain's expected counts (T >= 1 marginal rows) into g,
-  // over the chain's feature ranges (see FeatureRanges).
+  // over the chain's feature ranges (feature_ranges in chain_objective.cpp).
   void add_state_expectations(const SequenceView& view, const std::uint32_t* ranges, const double* marginals,
                               double* g) const;
 
