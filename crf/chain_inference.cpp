@@ -4,6 +4,17 @@
 #include <cmath>
 #include <limits>
 
+// The label loops of forward-backward (a[j] += p_i * M[i][j] and the like, L = 22 on CoNLL-2000)
+// are compiled twice, for AVX2 (4 doubles a vector) and for the baseline (SSE2, 2), and the
+// loader picks one per machine.  Only elementwise products and sums are vectorised (GCC never
+// reorders a floating-point sum without -ffast-math, and AVX2 without FMA rounds each operation as
+// SSE2 does), so both clones give the same bits.  Not "arch=haswell": that would allow FMA.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+#define EXPLICA_CRF_LABEL_LOOPS __attribute__((target_clones("avx2", "default")))
+#else
+#define EXPLICA_CRF_LABEL_LOOPS
+#endif
+
 namespace explica::crf {
 
 SequenceView sequence_view(const Dataset& data, std::size_t sequence) {
@@ -44,6 +55,7 @@ void Workspace::reserve(std::size_t length, std::uint32_t labels) {
     alpha.resize(n);
     beta.resize(n);
     marginals.resize(n);
+    next_factor.resize(n);
     backpointers.resize(n);
   }
   if (row_max.size() < length) {
@@ -87,7 +99,7 @@ void exponentiate_scores(std::size_t T, std::uint32_t L, Workspace& ws) {
 }
 
 // Normalised forward vectors into ws.alpha, normalisers into ws.norm; returns log Z.
-double forward(const TransitionTables& tables, std::size_t T, Workspace& ws) {
+EXPLICA_CRF_LABEL_LOOPS double forward(const TransitionTables& tables, std::size_t T, Workspace& ws) {
   const std::uint32_t L = tables.labels;
   double log_z = 0;
   for (std::size_t t = 0; t < T; ++t) {
@@ -127,7 +139,7 @@ double log_partition(const TransitionTables& tables, std::size_t length, Workspa
   return forward(tables, length, ws);
 }
 
-double forward_backward(const TransitionTables& tables, std::size_t T, Workspace& ws,
+EXPLICA_CRF_LABEL_LOOPS double forward_backward(const TransitionTables& tables, std::size_t T, Workspace& ws,
                         std::span<double> pair_sums) {
   if (T == 0) return 0.0;
   const std::uint32_t L = tables.labels;
@@ -136,11 +148,11 @@ double forward_backward(const TransitionTables& tables, std::size_t T, Workspace
   const double z_end = ws.scratch[0];
   double* last_beta = ws.beta.data() + (T - 1) * L;
   for (std::uint32_t i = 0; i < L; ++i) last_beta[i] = tables.end[i] / z_end;
-  double* tmp = ws.scratch.data();
   for (std::size_t t = T - 1; t-- > 0;) {
     const double* next_beta = ws.beta.data() + (t + 1) * L;
     const double* e = ws.exp_scores.data() + (t + 1) * L;
     const double inv = 1.0 / ws.norm[t + 1];
+    double* tmp = ws.next_factor.data() + t * L;
     for (std::uint32_t j = 0; j < L; ++j) tmp[j] = e[j] * next_beta[j] * inv;
     double* b = ws.beta.data() + t * L;
     std::fill(b, b + L, 0.0);
@@ -149,18 +161,25 @@ double forward_backward(const TransitionTables& tables, std::size_t T, Workspace
       const double* column = tables.transition_transposed.data() + std::size_t{j} * L;
       for (std::uint32_t i = 0; i < L; ++i) b[i] += column[i] * tj;
     }
-    if (!pair_sums.empty()) {
-      const double* a = ws.alpha.data() + t * L;
-      for (std::uint32_t i = 0; i < L; ++i) {
-        const double ai = a[i];
-        double* row = pair_sums.data() + std::size_t{i} * L;
-        for (std::uint32_t j = 0; j < L; ++j) row[j] += ai * tmp[j];
-      }
-    }
   }
+  if (!pair_sums.empty()) add_pair_marginal_sums(L, T, ws.alpha.data(), ws.next_factor.data(), pair_sums);
   const std::size_t n = T * L;
   for (std::size_t k = 0; k < n; ++k) ws.marginals[k] = ws.alpha[k] * ws.beta[k];
   return log_z;
+}
+
+EXPLICA_CRF_LABEL_LOOPS void add_pair_marginal_sums(std::uint32_t L, std::size_t T, const double* alpha,
+                                                    const double* next_factor, std::span<double> pair_sums) {
+  // t descending, as the backward pass met them (the order of the additions is the bits).
+  for (std::size_t t = T - 1; t-- > 0;) {
+    const double* a = alpha + t * L;
+    const double* tmp = next_factor + t * L;
+    for (std::uint32_t i = 0; i < L; ++i) {
+      const double ai = a[i];
+      double* row = pair_sums.data() + std::size_t{i} * L;
+      for (std::uint32_t j = 0; j < L; ++j) row[j] += ai * tmp[j];
+    }
+  }
 }
 
 void viterbi_first(const TransitionTables& tables, const double* scores_row, double* first) {
