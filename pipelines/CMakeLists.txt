@@ -6,6 +6,7 @@
 #   dds/             record streams over Cyclone DDS
 #   runner/          pipeline definitions (TOML), output paths, the step-by-step runner
 #   reports/         Markdown reports, CSVs and gnuplot scripts of a pipeline's results
+#   distributed/     steps handed to `explica worker` processes over DDS (run --distributed)
 #   commands/        one file per `explica` command family
 file(GLOB EXPLICA_ADAPTER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stage_adapters/*.cpp)
 add_library(explica_pipelines STATIC
@@ -37,3 +38,6 @@ target_link_libraries(explica PRIVATE explica_pipelines explica_stages explica_p
 set_target_properties(explica PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 add_subdirectory(dds)
 target_link_libraries(explica_pipelines PUBLIC explica_dds)
+# distributed/  run --distributed (coordinator StepExecutor) and explica worker, over DDS
+add_subdirectory(distributed)
+target_link_libraries(explica PRIVATE explica_distributed)

@@ -5,6 +5,7 @@
 #include "pipelines/runner/pipeline_runner.hpp"
 #include "pipelines/reports/reports.hpp"
 #include "pipelines/catalog/stage_catalog.hpp"
+#include "pipelines/distributed/distributed_executor.hpp"
 
 namespace explica::cli {
 namespace {
@@ -18,6 +19,8 @@ struct RunArguments {
   std::string output_dir;
   bool force = false;
   bool dry_run = false;
+  bool distributed = false;                    // --distributed: stale steps go to `explica worker`s
+  explica::distributed::DistributedOptions distribution;
 };
 
 PipelineDefinition load(const std::string& name, const RunArguments& a) {
@@ -38,9 +41,13 @@ int run(const RunArguments& a) {
     for (const auto& p : pipelines) known = known || p.find(id);
     if (!known) throw InputError("--only " + shown_value(nlohmann::json(id)) + ": no such step");
   }
+  std::unique_ptr<explica::distributed::DistributedStepExecutor> distributed;
+  if (a.distributed && !a.dry_run) distributed = std::make_unique<explica::distributed::DistributedStepExecutor>(a.distribution);
   for (const auto& p : pipelines) {
     fmt::print(stderr, "pipeline {}: {} steps, output in {}\n", p.name, p.steps.size(), p.output_dir.string());
-    const int ran = run_pipeline(p, RunOptions{a.force, a.only, a.dry_run});
+    RunOptions options{a.force, a.only, a.dry_run};
+    options.executor = distributed.get();
+    const int ran = run_pipeline(p, options);
     if (!a.dry_run && a.only.empty()) write_reports(p);
     fmt::print(stderr, "pipeline {}: {} of {} steps ran, the rest were up to date\n", p.name, ran, p.steps.size());
   }
@@ -109,6 +116,24 @@ const CommandRegistration registration(50, [](CLI::App& app, int& exit_code) {
   run_cmd->add_option("--out", a->output_dir, "output folder instead of the pipeline's output_dir");
   run_cmd->add_flag("--force", a->force, "rerun every step even when up to date");
   run_cmd->add_flag("--dry-run", a->dry_run, "print what would run, run nothing");
+  // --distributed (pipelines/distributed/distributed_executor.hpp): the same runner, stale steps
+  // handed to `explica worker` processes over DDS; outputs byte-identical to a local run's.
+  run_cmd->add_flag("--distributed", a->distributed,
+                    "hand the steps that run to `explica worker` processes over DDS (record-wise stages in shards, "
+                    "whole-input ones to one worker); outputs are byte-identical to a local run's. Fails (exit 2, "
+                    "finished steps kept) when no worker is alive for --wait seconds");
+  run_cmd->add_option("--domain", a->distribution.domain_id, "with --distributed: DDS domain id, 0..230 (default 0)")
+      ->check(CLI::Range(0u, 230u));
+  run_cmd->add_option("--min-workers", a->distribution.min_workers,
+                      "with --distributed: workers to wait for before the first step (default 1)")
+      ->check(CLI::Range(1u, 10000u));
+  run_cmd->add_option("--shard-size", a->distribution.shard_size,
+                      "with --distributed: input records per shard of a record-wise step (default 25)")
+      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 32));
+  run_cmd->add_option("--wait", a->distribution.wait_seconds,
+                      "with --distributed: seconds without any worker (or below --min-workers at the start) before "
+                      "the run stops (default 60)")
+      ->check(CLI::Range(0.0, 1e7));
   on_run(run_cmd, exit_code, [a] { return run(*a); });
 
   auto* status_cmd = app.add_subcommand(

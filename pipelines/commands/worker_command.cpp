@@ -1,0 +1,47 @@
+// explica worker: a long-running process that runs the shards `explica run --distributed`
+// coordinators hand it over DDS (pipelines/distributed/worker_loop.hpp).
+#include <chrono>
+#include <memory>
+
+#include "pipelines/catalog/parameter_spec.hpp"
+#include "pipelines/commands/command_registry.hpp"
+#include "pipelines/dds/dds_error.hpp"
+#include "pipelines/dds/dds_stream_options.hpp"
+#include "pipelines/distributed/worker_loop.hpp"
+
+namespace explica::cli {
+namespace {
+
+const CommandRegistration registration(65, [](CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<distributed::WorkerOptions>();
+  auto lease_seconds = std::make_shared<double>(2.0);
+  auto* cmd = app.add_subcommand(
+      "worker",
+      "Join a DDS domain and run the steps and shards that `explica run PIPELINE --distributed` hands out, any stage "
+      "kind, until SIGINT/SIGTERM (then unfinished shards go back to the coordinator and it exits 0). Inputs and "
+      "outputs travel over DDS; no shared file system is needed. Refuses work from a coordinator of another explica "
+      "or schema version. Cyclone config: $CYCLONEDDS_URI, default explica's loopback config. Exit 0 after a "
+      "signal, 2 on a DDS failure");
+  cmd->add_option("--domain", o->domain_id, "DDS domain id, 0..230 (the coordinator's --domain; default 0)")
+      ->check(CLI::Range(0u, dds::kMaxDomainId));
+  cmd->add_option("--threads", o->threads,
+                  "threads of each record-wise shard's stage (0 = one per core; default 0); whole-input steps such "
+                  "as train keep their own threads parameter")
+      ->check(CLI::Range(0u, 1024u));
+  cmd->add_option("--name", o->name, "this worker's name in messages (default HOST-PID)");
+  cmd->add_option("--lease", *lease_seconds,
+                  "liveliness lease, seconds: a coordinator gives this worker's shards to others this long after "
+                  "it stops being heard (default 2)")
+      ->check(CLI::Range(0.2, 3600.0));
+  on_run(cmd, exit_code, [o, lease_seconds] {
+    o->lease = std::chrono::milliseconds(static_cast<std::int64_t>(*lease_seconds * 1000));
+    try {
+      return distributed::run_worker(*o);
+    } catch (const dds::DdsTransportError& e) {
+      throw InputError(std::string("worker: ") + e.what());
+    }
+  });
+});
+
+}  // namespace
+}  // namespace explica::cli

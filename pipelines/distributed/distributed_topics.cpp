@@ -1,0 +1,120 @@
+// Topics, QoS and the participant of distributed runs (see distributed_topics.hpp).
+#include "pipelines/distributed/distributed_topics.hpp"
+
+#include <fmt/core.h>
+#include <unistd.h>
+
+#include <memory>
+#include <random>
+
+#include "distributed_topics.h"
+#include "pipelines/dds/dds_error.hpp"
+#include "pipelines/dds/dds_stream_options.hpp"
+#include "pipelines/dds/dds_topics.hpp"
+
+namespace explica::distributed {
+
+using dds::checked;
+
+DistributedParticipant::DistributedParticipant(std::uint32_t domain_id, const Qos& participant_qos) {
+  if (domain_id > dds::kMaxDomainId)
+    throw dds::DdsTransportError(fmt::format("DDS domain id {} is out of range 0..{}", domain_id, dds::kMaxDomainId));
+  dds::ensure_cyclone_config();
+  const char* uri = std::getenv("CYCLONEDDS_URI");
+  handle_ = checked(dds_create_participant(domain_id, participant_qos.get(), nullptr),
+                    fmt::format("creating a participant on domain {} (config {})", domain_id, uri ? uri : "default"));
+}
+
+DistributedParticipant::~DistributedParticipant() { close(); }
+
+void DistributedParticipant::close() {
+  if (handle_ > 0) dds_delete(handle_);
+  handle_ = 0;
+}
+
+std::unique_ptr<DistributedParticipant> create_participant(std::uint32_t domain_id, const Qos& participant_qos) {
+  return std::make_unique<DistributedParticipant>(domain_id, participant_qos);
+}
+
+DistributedTopics create_topics(dds_entity_t pp) {
+  DistributedTopics t;
+  t.peers = checked(dds_create_topic(pp, &explica_distributed_Peer_desc, "explica_peers", nullptr, nullptr),
+                    "creating topic explica_peers");
+  t.work = checked(dds_create_topic(pp, &explica_distributed_WorkItem_desc, "explica_work", nullptr, nullptr),
+                   "creating topic explica_work");
+  t.results = checked(dds_create_topic(pp, &explica_distributed_ShardResult_desc, "explica_results", nullptr, nullptr),
+                      "creating topic explica_results");
+  return t;
+}
+
+namespace {
+
+constexpr dds_duration_t kMaxBlocking = DDS_SECS(10);
+
+void durable(const Qos& q) {
+  dds_qset_reliability(q.get(), DDS_RELIABILITY_RELIABLE, kMaxBlocking);
+  dds_qset_durability(q.get(), DDS_DURABILITY_TRANSIENT_LOCAL);
+  dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, 1);
+}
+
+}  // namespace
+
+dds_entity_t create_peer_writer(dds_entity_t pp, dds_entity_t topic, std::chrono::milliseconds lease) {
+  Qos q;
+  durable(q);
+  dds_qset_liveliness(q.get(), DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(lease.count()));
+  return checked(dds_create_writer(pp, topic, q.get(), nullptr), "creating the peer writer");
+}
+
+dds_entity_t create_peer_reader(dds_entity_t pp, dds_entity_t topic) {
+  Qos q;
+  durable(q);
+  dds_qset_liveliness(q.get(), DDS_LIVELINESS_AUTOMATIC, DDS_INFINITY);  // accepts any offered lease
+  return checked(dds_create_reader(pp, topic, q.get(), nullptr), "creating the peer reader");
+}
+
+dds_entity_t create_work_writer(dds_entity_t pp, dds_entity_t topic) {
+  Qos q;
+  durable(q);
+  return checked(dds_create_writer(pp, topic, q.get(), nullptr), "creating the work writer");
+}
+
+dds_entity_t create_work_reader(dds_entity_t pp, dds_entity_t topic) {
+  Qos q;
+  durable(q);
+  return checked(dds_create_reader(pp, topic, q.get(), nullptr), "creating the work reader");
+}
+
+dds_entity_t create_result_writer(dds_entity_t pp, dds_entity_t topic) {
+  Qos q;
+  dds_qset_reliability(q.get(), DDS_RELIABILITY_RELIABLE, kMaxBlocking);
+  dds_qset_durability(q.get(), DDS_DURABILITY_VOLATILE);
+  dds_qset_history(q.get(), DDS_HISTORY_KEEP_ALL, 0);
+  return checked(dds_create_writer(pp, topic, q.get(), nullptr), "creating the result writer");
+}
+
+dds_entity_t create_result_reader(dds_entity_t pp, dds_entity_t topic) {
+  Qos q;
+  dds_qset_reliability(q.get(), DDS_RELIABILITY_RELIABLE, kMaxBlocking);
+  dds_qset_durability(q.get(), DDS_DURABILITY_VOLATILE);
+  dds_qset_history(q.get(), DDS_HISTORY_KEEP_ALL, 0);
+  return checked(dds_create_reader(pp, topic, q.get(), nullptr), "creating the result reader");
+}
+
+std::string PeerIdentity::describe(const std::string& role) const {
+  return fmt::format("{} {} (host {}, pid {})", role, name, host, pid);
+}
+
+PeerIdentity this_process(const std::string& name) {
+  PeerIdentity me;
+  char host[256] = {};
+  if (::gethostname(host, sizeof host - 1) != 0) std::snprintf(host, sizeof host, "unknown-host");
+  me.host = host;
+  me.pid = static_cast<long>(::getpid());
+  me.name = name.empty() ? fmt::format("{}-{}", me.host, me.pid) : name;
+  std::random_device rd;
+  me.peer_id = fmt::format("{}/{}/{:08x}", me.host, me.pid, rd());
+  return me;
+}
+
+}  // namespace explica::distributed

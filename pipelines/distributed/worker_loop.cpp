@@ -1,0 +1,281 @@
+// The worker loop (see worker_loop.hpp).
+#include "pipelines/distributed/worker_loop.hpp"
+
+#include <fmt/core.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <deque>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <set>
+#include <thread>
+
+#include "distributed_topics.h"
+#include "formats/record_file_reader.hpp"
+#include "pipelines/catalog/stage_catalog.hpp"
+#include "pipelines/dds/dds_error.hpp"
+#include "pipelines/dds/termination_signals.hpp"
+#include "pipelines/distributed/handshake.hpp"
+#include "pipelines/distributed/shard_files.hpp"
+
+namespace explica::distributed {
+namespace {
+
+namespace fs = std::filesystem;
+using dds::checked;
+
+struct Input {
+  std::string role, header, records, file;
+};
+
+struct Job {
+  std::string work_id, coordinator, step, stage, parameters, header_parameters;
+  bool whole = false;
+  std::uint64_t shard = 0, shard_count = 0;
+  std::vector<Input> inputs;
+};
+
+struct Outcome {
+  std::string error, header, records, file;
+  std::uint64_t record_count = 0;
+};
+
+std::string bytes_of(const dds_sequence_octet& s) {
+  return std::string(reinterpret_cast<const char*>(s._buffer), s._length);
+}
+
+dds_sequence_octet octets(const std::string& s) {
+  dds_sequence_octet o{};
+  o._length = o._maximum = static_cast<std::uint32_t>(s.size());
+  o._buffer = reinterpret_cast<std::uint8_t*>(const_cast<char*>(s.data()));
+  o._release = false;
+  return o;
+}
+
+Job job_from(const explica_distributed_WorkItem& w) {
+  Job j{w.work_id, w.coordinator, w.step, w.stage, w.parameters, w.header_parameters, w.whole, w.shard, w.shard_count, {}};
+  for (std::uint32_t i = 0; i < w.inputs._length; ++i) {
+    const auto& in = w.inputs._buffer[i];
+    j.inputs.push_back({in.role, in.header, bytes_of(in.records), bytes_of(in.file)});
+  }
+  return j;
+}
+
+// Runs one shard's stage in `folder`; every failure becomes the outcome's error.
+Outcome run_shard(const Job& job, const fs::path& folder, unsigned threads) {
+  Outcome out;
+  try {
+    const pipelines::StageKind* kind = pipelines::find_stage_kind(job.stage);
+    if (!kind) throw std::runtime_error("this worker has no stage kind '" + job.stage + "'");
+    fs::create_directories(folder);
+    pipelines::StageRun run{{}, pipelines::Endpoint{pipelines::Endpoint::Kind::File, (folder / "output.rec").string()},
+                            pipelines::StageParameters(kind->name, {}), job.header_parameters};
+    for (const auto& in : job.inputs) {
+      const fs::path path = folder / (in.role + ".rec");
+      if (!in.file.empty()) write_file_bytes(path, in.file);
+      else write_record_file(path, header_from_json(in.header), in.records);
+      run.inputs[in.role] = pipelines::Endpoint{pipelines::Endpoint::Kind::File, path.string()};
+    }
+    nlohmann::json parameters = nlohmann::json::parse(job.parameters);
+    if (!job.whole)
+      for (const auto& spec : kind->parameters)
+        if (spec.name == "threads") parameters["threads"] = threads;
+    run.parameters = pipelines::StageParameters(kind->name, parameters, kind->parameters);
+    kind->run(run);
+    const fs::path output = folder / "output.rec";
+    if (job.whole) {
+      out.file = read_file_bytes(output);
+      out.record_count = formats::RecordFileReader::read_header_and_footer(output).second.record_count;
+    } else {
+      formats::RecordFileReader reader(output);
+      out.header = header_to_json(reader.header());
+      std::string_view payload;
+      while (reader.next(payload)) append_frame(out.records, payload);
+      out.record_count = reader.records_read();
+    }
+  } catch (const std::exception& e) {
+    out.error = e.what();
+  }
+  std::error_code ignored;
+  fs::remove_all(folder, ignored);
+  return out;
+}
+
+struct PeerInfo {
+  std::string role, name, host;
+  long pid = 0;
+  BuildIdentity build;
+  std::string describe() const { return fmt::format("{} {} (host {}, pid {})", role, name, host, pid); }
+};
+
+}  // namespace
+
+int run_worker(const WorkerOptions& options) {
+  dds::TerminationSignalScope signals;
+  const PeerIdentity me = this_process(options.name);
+  const BuildIdentity build = this_build();
+  const std::string who = me.describe("worker");
+  Qos participant_qos;
+  auto participant = create_participant(options.domain_id, participant_qos);
+  const dds_entity_t pp = participant->handle();
+  const DistributedTopics topics = create_topics(pp);
+  const dds_entity_t peer_writer = create_peer_writer(pp, topics.peers, options.lease);
+  const dds_entity_t peer_reader = create_peer_reader(pp, topics.peers);
+  const dds_entity_t work_reader = create_work_reader(pp, topics.work);
+  const dds_entity_t result_writer = create_result_writer(pp, topics.results);
+  const dds_entity_t waitset = checked(dds_create_waitset(pp), "creating a waitset");
+  checked(dds_waitset_attach(waitset, checked(dds_create_readcondition(peer_reader, DDS_ANY_STATE), "a read condition"), 0),
+          "attaching to a waitset");
+  checked(dds_waitset_attach(waitset, checked(dds_create_readcondition(work_reader, DDS_ANY_STATE), "a read condition"), 0),
+          "attaching to a waitset");
+
+  explica_distributed_Peer announce{};
+  announce.peer_id = const_cast<char*>(me.peer_id.c_str());
+  announce.role = const_cast<char*>("worker");
+  announce.name = const_cast<char*>(me.name.c_str());
+  announce.host = const_cast<char*>(me.host.c_str());
+  announce.pid = static_cast<std::int32_t>(me.pid);
+  announce.threads = options.threads;
+  announce.explica_version = const_cast<char*>(build.explica_version.c_str());
+  announce.schema = const_cast<char*>(build.schema.c_str());
+  checked(dds_write(peer_writer, &announce), "announcing the worker");
+  fmt::print(stderr, "explica {}: joined DDS domain {} ({}, schema {}, {} thread(s), lease {} ms); waiting for work\n",
+             who, options.domain_id, build.explica_version, build.schema, options.threads, options.lease.count());
+
+  std::random_device rd;
+  const fs::path scratch = fs::temp_directory_path() / fmt::format("explica-worker-{}-{:08x}", me.pid, rd());
+  std::map<std::string, PeerInfo> coordinators;  // peer_id -> who
+  std::set<std::string> refused;                  // coordinators told once
+  std::deque<Job> queue;
+  std::thread stage_thread;
+  std::atomic<bool> stage_done{false};
+  Job current;
+  Outcome outcome;
+  bool busy = false;
+  std::uint64_t shards_done = 0;
+
+  const auto finish = [&](int signal_number) {
+    // Hand back: deleting the participant unregisters this worker at once.
+    fmt::print(stderr, "explica {}: {}, leaving; {} unfinished shard(s) go back to the coordinator\n", who,
+               signal_number == SIGINT ? "SIGINT" : "SIGTERM", queue.size() + (busy ? 1 : 0));
+    participant->close();
+    if (busy) {
+      // The stage cannot be interrupted; it only writes into the scratch folder, removed here.
+      std::error_code ignored;
+      fs::remove_all(scratch, ignored);
+      std::fflush(stderr);
+      ::_exit(0);
+    }
+    std::error_code ignored;
+    fs::remove_all(scratch, ignored);
+    return 0;
+  };
+
+  void* samples[16] = {};
+  dds_sample_info_t infos[16];
+  for (;;) {
+    if (const int s = dds::termination_signal(); s != 0) return finish(s);
+
+    // Coordinators: who they are, whether they are compatible, whether they are gone.
+    for (;;) {
+      samples[0] = nullptr;
+      const dds_return_t n = checked(dds_take(peer_reader, samples, infos, 16, 16), "taking peers");
+      if (n == 0) break;
+      for (dds_return_t i = 0; i < n; ++i) {
+        const auto& p = *static_cast<const explica_distributed_Peer*>(samples[i]);
+        const std::string id = p.peer_id;
+        if (infos[i].valid_data && infos[i].instance_state == DDS_IST_ALIVE) {
+          if (std::string(p.role) != "coordinator" || coordinators.count(id)) continue;
+          PeerInfo info{p.role, p.name, p.host, p.pid, {p.explica_version, p.schema}};
+          const std::string why = incompatibility(build, info.build);
+          if (!why.empty()) {
+            fmt::print(stderr,
+                       "explica {}: refusing work from {}: it runs another explica or schema version ({}); start a "
+                       "worker of the coordinator's build\n",
+                       who, info.describe(), why);
+            refused.insert(id);
+          } else {
+            fmt::print(stderr, "explica {}: found {}\n", who, info.describe());
+          }
+          coordinators[id] = info;
+        } else if (infos[i].instance_state != DDS_IST_ALIVE) {
+          const auto it = coordinators.find(id);
+          if (it == coordinators.end()) continue;
+          const auto before = queue.size();
+          std::erase_if(queue, [&](const Job& j) { return j.coordinator == id; });
+          fmt::print(stderr, "explica {}: {} {}; dropped its {} queued shard(s)\n", who, it->second.describe(),
+                     infos[i].instance_state == DDS_IST_NOT_ALIVE_DISPOSED ? "finished" : "is gone (lease expired)",
+                     before - queue.size());
+          coordinators.erase(it);
+        }
+      }
+      dds_return_loan(peer_reader, samples, n);
+    }
+
+    // Work addressed to this worker; a sample for another worker means the shard was reassigned.
+    for (;;) {
+      samples[0] = nullptr;
+      const dds_return_t n = checked(dds_take(work_reader, samples, infos, 16, 16), "taking work");
+      if (n == 0) break;
+      for (dds_return_t i = 0; i < n; ++i) {
+        const auto& w = *static_cast<const explica_distributed_WorkItem*>(samples[i]);
+        const std::string work_id = w.work_id;
+        if (!infos[i].valid_data || infos[i].instance_state != DDS_IST_ALIVE || std::string(w.worker) != me.peer_id) {
+          std::erase_if(queue, [&](const Job& j) { return j.work_id == work_id; });
+          continue;
+        }
+        const std::string why = incompatibility(build, BuildIdentity{w.explica_version, w.schema});
+        if (!why.empty()) {
+          if (refused.insert(w.coordinator).second)
+            fmt::print(stderr, "explica {}: refusing work from coordinator {}: another explica or schema version ({})\n",
+                       who, w.coordinator, why);
+          continue;
+        }
+        // A shard seen again (rediscovery after a cut link, or handed back to this worker) runs
+        // again: outputs are deterministic and the coordinator takes a shard's result once.
+        if (busy && current.work_id == work_id) continue;
+        bool queued = false;
+        for (const auto& j : queue) queued = queued || j.work_id == work_id;
+        if (!queued) queue.push_back(job_from(w));
+      }
+      dds_return_loan(work_reader, samples, n);
+    }
+
+    if (busy && stage_done.load()) {
+      stage_thread.join();
+      busy = false;
+      explica_distributed_ShardResult r{};
+      r.work_id = const_cast<char*>(current.work_id.c_str());
+      r.worker = const_cast<char*>(me.peer_id.c_str());
+      const std::string error =
+          outcome.error.empty() ? "" : fmt::format("{}: step {} shard {}: {}", who, current.step, current.shard, outcome.error);
+      r.error = const_cast<char*>(error.c_str());
+      r.record_count = outcome.record_count;
+      r.header = const_cast<char*>(outcome.header.c_str());
+      r.records = octets(outcome.records);
+      r.file = octets(outcome.file);
+      checked(dds_write(result_writer, &r), "publishing a shard's result");
+      ++shards_done;
+      if (!error.empty()) fmt::print(stderr, "explica {}\n", error);
+    }
+    if (!busy && !queue.empty()) {
+      current = std::move(queue.front());
+      queue.pop_front();
+      busy = true;
+      stage_done = false;
+      outcome = Outcome{};
+      const fs::path folder = scratch / fmt::format("shard-{}", shards_done);
+      stage_thread = std::thread([&, folder] {
+        outcome = run_shard(current, folder, options.threads);
+        stage_done = true;
+      });
+    }
+    dds_waitset_wait(waitset, nullptr, 0, DDS_MSECS(busy ? 20 : 100));
+  }
+}
+
+}  // namespace explica::distributed
