@@ -7,6 +7,7 @@
 #include <fmt/core.h>
 
 #include <algorithm>
+#include <atomic>
 #include <condition_variable>
 #include <deque>
 #include <list>
@@ -99,6 +100,7 @@ struct DistributedStepExecutor::Impl {
   bool stopping = false;
   std::thread service;
   std::uint64_t step_counter = 0;
+  std::atomic<bool> started_any{false};
 
   explicit Impl(DistributedOptions o) : options(o) {
     participant = create_participant(options.domain_id, participant_qos);
@@ -171,7 +173,8 @@ struct DistributedStepExecutor::Impl {
     for (const auto& e : liveness->update()) {
       switch (e.kind) {
         case LivenessEvent::Kind::Joined:
-          fmt::print(stderr, "distributed: {} joined ({} thread(s))\n", e.worker.describe(), e.worker.threads);
+          fmt::print(stderr, "distributed: {} joined ({})\n", e.worker.describe(),
+                     e.worker.threads ? fmt::format("{} thread(s)", e.worker.threads) : std::string("one thread per core"));
           break;
         case LivenessEvent::Kind::Refused:
           fmt::print(stderr,
@@ -192,10 +195,9 @@ struct DistributedStepExecutor::Impl {
           std::string list;
           for (const auto& g : given_back) list += (list.empty() ? "" : ", ") + g;
           fmt::print(stderr, "distributed: {} {}; {} unfinished shard(s) go to other workers{}{}\n", e.worker.describe(),
-                     e.kind == LivenessEvent::Kind::Left ? "left (SIGINT/SIGTERM)"
-                                                         : fmt::format("lost: its {} ms lease expired (killed, host down "
-                                                                       "or link cut)",
-                                                                       options.lease.count()),
+                     e.kind == LivenessEvent::Kind::Left
+                         ? "left (SIGINT/SIGTERM)"
+                         : "lost: its liveliness lease expired (killed, host down or link cut)",
                      given_back.size(), list.empty() ? "" : ": ", list);
           break;
         }
@@ -435,7 +437,8 @@ struct DistributedStepExecutor::Impl {
       kind.run(run);
       return;
     }
-    wait_for_workers(options.min_workers);
+    // --min-workers holds back the first step only; later, losing workers is what --wait is for.
+    if (!started_any.exchange(true)) wait_for_workers(options.min_workers);
     ActiveStep step = build_step(kind, run, exec, plan);
     fmt::print(stderr, "[{}] distributed: {} shard(s){}\n", exec.step_id, step.shards.size(),
                step.whole ? " (whole-input stage: one worker)" : fmt::format(" of up to {} records", options.shard_size));

@@ -27,7 +27,12 @@ std::vector<LivenessEvent> WorkerLiveness::update() {
       const auto& p = *static_cast<const explica_distributed_Peer*>(samples[i]);
       const std::string id = p.peer_id;  // the key: valid in invalid samples too
       if (infos[i].valid_data && infos[i].instance_state == DDS_IST_ALIVE) {
-        if (std::string(p.role) != "worker" || alive_.count(id)) continue;
+        if (std::string(p.role) != "worker") continue;
+        if (p.leaving) {
+          leaving_.insert(id);
+          continue;
+        }
+        if (alive_.count(id)) continue;
         WorkerInfo w{id, p.name, p.host, p.pid, p.threads, {p.explica_version, p.schema}, false};
         const std::string why = incompatibility(build_, w.build);
         w.compatible = why.empty();
@@ -41,9 +46,8 @@ std::vector<LivenessEvent> WorkerLiveness::update() {
       } else if (infos[i].instance_state != DDS_IST_ALIVE) {
         const auto it = alive_.find(id);
         if (it == alive_.end()) continue;
-        events.push_back({infos[i].instance_state == DDS_IST_NOT_ALIVE_DISPOSED ? LivenessEvent::Kind::Left
-                                                                                 : LivenessEvent::Kind::Lost,
-                          it->second, ""});
+        // Cyclone ends a killed peer's instance disposed too, so only its own last word tells.
+        events.push_back({leaving_.count(id) ? LivenessEvent::Kind::Left : LivenessEvent::Kind::Lost, it->second, ""});
         alive_.erase(it);
       }
     }

@@ -3,13 +3,14 @@
 // is compatible: handshake.hpp), who is alive, and who was lost.  Built on DDS liveliness: each
 // worker's peer writer offers an automatic liveliness lease (default 2 s, `explica worker
 // --lease`); when the process dies, its host goes away or its link is cut, the lease expires and
-// its peer instance turns NOT_ALIVE_NO_WRITERS; a worker that leaves on SIGINT/SIGTERM deletes
-// its participant and its instance turns NOT_ALIVE_DISPOSED at once.  Every message names the
+// its peer instance turns not alive; a worker that leaves on SIGINT/SIGTERM first announces
+// leaving=true, then deletes its participant, and its instance turns not alive at once.  Every message names the
 // process: worker NAME (host H, pid P).
 #include <dds/dds.h>
 
 #include <functional>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,7 @@ class WorkerLiveness {
   dds_entity_t reader_;
   BuildIdentity build_;
   std::map<std::string, WorkerInfo> alive_;
+  std::set<std::string> leaving_;            // announced leaving=true (SIGINT/SIGTERM)
   std::map<std::string, WorkerInfo> known_;  // every worker ever seen (messages about late results)
 };
 

@@ -143,8 +143,10 @@ int run_worker(const WorkerOptions& options) {
   announce.explica_version = const_cast<char*>(build.explica_version.c_str());
   announce.schema = const_cast<char*>(build.schema.c_str());
   checked(dds_write(peer_writer, &announce), "announcing the worker");
-  fmt::print(stderr, "explica {}: joined DDS domain {} ({}, schema {}, {} thread(s), lease {} ms); waiting for work\n",
-             who, options.domain_id, build.explica_version, build.schema, options.threads, options.lease.count());
+  fmt::print(stderr, "explica {}: joined DDS domain {} ({}, schema {}, {}, lease {} ms); waiting for work\n", who,
+             options.domain_id, build.explica_version, build.schema,
+             options.threads ? fmt::format("{} thread(s)", options.threads) : std::string("threads: one per core"),
+             options.lease.count());
 
   std::random_device rd;
   const fs::path scratch = fs::temp_directory_path() / fmt::format("explica-worker-{}-{:08x}", me.pid, rd());
@@ -156,12 +158,16 @@ int run_worker(const WorkerOptions& options) {
   Job current;
   Outcome outcome;
   bool busy = false;
+  std::chrono::steady_clock::time_point started;
   std::uint64_t shards_done = 0;
 
   const auto finish = [&](int signal_number) {
     // Hand back: deleting the participant unregisters this worker at once.
     fmt::print(stderr, "explica {}: {}, leaving; {} unfinished shard(s) go back to the coordinator\n", who,
                signal_number == SIGINT ? "SIGINT" : "SIGTERM", queue.size() + (busy ? 1 : 0));
+    announce.leaving = true;
+    dds_write(peer_writer, &announce);
+    dds_wait_for_acks(peer_writer, DDS_MSECS(500));
     participant->close();
     if (busy) {
       // The stage cannot be interrupted; it only writes into the scratch folder, removed here.
@@ -261,6 +267,10 @@ int run_worker(const WorkerOptions& options) {
       checked(dds_write(result_writer, &r), "publishing a shard's result");
       ++shards_done;
       if (!error.empty()) fmt::print(stderr, "explica {}\n", error);
+      else
+        fmt::print(stderr, "explica {}: step {} shard {}/{} done ({} records out, {:.2f} s)\n", who, current.step,
+                   current.shard + 1, current.shard_count, outcome.record_count,
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
     }
     if (!busy && !queue.empty()) {
       current = std::move(queue.front());
@@ -268,6 +278,7 @@ int run_worker(const WorkerOptions& options) {
       busy = true;
       stage_done = false;
       outcome = Outcome{};
+      started = std::chrono::steady_clock::now();
       const fs::path folder = scratch / fmt::format("shard-{}", shards_done);
       stage_thread = std::thread([&, folder] {
         outcome = run_shard(current, folder, options.threads);
