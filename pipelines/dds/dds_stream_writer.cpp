@@ -36,6 +36,7 @@ DdsStreamWriter::DdsStreamWriter(DdsStreamOptions options, formats::FileHeader h
   control_writer_ = create_control_writer(participant_.handle(), topics_.control);
   data_writer_ = create_data_writer(participant_.handle(), topics_.data);
   wait_for_readers();
+  readers_ = matched_reader_names();
   publish_control(control_writer_, header_sample(options_.stream_key(), header_), options_.ack_timeout,
                   "the stream header");
   batch_.reserve(std::min<std::size_t>(options_.batch_bytes, kMaxReserve));
@@ -83,12 +84,52 @@ void DdsStreamWriter::wait_for_readers() {
   }
 }
 
-void DdsStreamWriter::check_readers_present(const char* when) const {
-  const std::uint32_t present = matched_readers();
-  if (present < options_.readers)
-    throw DdsTransportError(fmt::format("DDS topic '{}': a reader vanished {} ({} of {} left after {} records); "
-                                        "the stream is incomplete for it",
-                                        options_.topic, when, present, options_.readers, end_.record_count));
+std::map<dds_instance_handle_t, std::string> DdsStreamWriter::matched_reader_names() const {
+  std::map<dds_instance_handle_t, std::string> names;
+  dds_instance_handle_t handles[256];
+  const dds_return_t n = dds_get_matched_subscriptions(data_writer_, handles, 256);
+  if (n < 0) return names;
+  for (dds_return_t i = 0; i < std::min<dds_return_t>(n, 256); ++i) {
+    std::string name = "a reader of another process";
+    if (dds_builtintopic_endpoint_t* e = dds_get_matched_subscription_data(data_writer_, handles[i])) {
+      void* value = nullptr;
+      size_t size = 0;
+      if (e->qos && dds_qget_userdata(e->qos, &value, &size) && value && size > 0)
+        name = std::string(static_cast<const char*>(value), size);
+      dds_free(value);
+      dds_builtintopic_free_endpoint(e);
+    }
+    names[handles[i]] = name;
+  }
+  return names;
+}
+
+std::vector<std::string> DdsStreamWriter::lost_readers() const {
+  const std::lock_guard lock(mutex_);
+  return lost_;
+}
+
+// A lost reader costs only its own stream: it is named, and the others go on.  Only when no
+// reader is left is the stream failed.
+void DdsStreamWriter::check_readers_present(const char* when) {
+  const auto now = matched_reader_names();
+  for (auto it = readers_.begin(); it != readers_.end();) {
+    if (now.count(it->first)) {
+      ++it;
+      continue;
+    }
+    fmt::print(stderr,
+               "DDS topic '{}': lost the reader on {} {} after {} records (killed, or its lease expired); its "
+               "stream is incomplete, the other {} reader(s) go on\n",
+               options_.topic, it->second, when, end_.record_count, now.size());
+    lost_.push_back(it->second);
+    it = readers_.erase(it);
+  }
+  if (matched_readers() == 0 && options_.readers > 0)
+    throw DdsTransportError(fmt::format("DDS topic '{}': a reader vanished {} and none is left (after {} records{}); "
+                                        "the stream is incomplete",
+                                        options_.topic, when, end_.record_count,
+                                        lost_.empty() ? std::string() : "; lost the reader on " + lost_.back()));
 }
 
 void DdsStreamWriter::rethrow_flush_error_locked() {

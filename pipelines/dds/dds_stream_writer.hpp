@@ -17,6 +17,8 @@
 #include <string>
 #include <string_view>
 #include <thread>
+#include <map>
+#include <vector>
 
 #include "formats/content_hash.hpp"
 #include "formats/record_file_format.hpp"
@@ -38,8 +40,9 @@ class DdsStreamWriter {
   DdsStreamWriter& operator=(const DdsStreamWriter&) = delete;
 
   // Adds the record to the current batch, sending the batch when it is full.  Blocks while
-  // the writer's history cache is full (flow control); throws if a reader it waited for
-  // vanished or a termination signal arrived.
+  // the writer's history cache is full (flow control); throws if every reader vanished or a
+  // termination signal arrived.  A reader that vanishes while others remain costs only its own
+  // stream: the writer names it on stderr (host, pid) and goes on with the others.
   void write(std::string_view payload);
   // Sends the last batch, waits until every reader acknowledged every record, publishes the
   // end marker and waits for its acknowledgement too, so that no data is lost when the
@@ -49,11 +52,14 @@ class DdsStreamWriter {
   std::uint64_t records_written() const;
   std::uint64_t batches_sent() const;
   std::uint32_t matched_readers() const;
+  // Readers lost mid-stream ("host H, pid P" each), in the order they were noticed.
+  std::vector<std::string> lost_readers() const;
   const DdsStreamOptions& options() const { return options_; }
 
  private:
   void wait_for_readers();
-  void check_readers_present(const char* when) const;
+  void check_readers_present(const char* when);
+  std::map<dds_instance_handle_t, std::string> matched_reader_names() const;
   void send_batch_locked();  // mutex_ held
   void flush_on_latency();   // the background thread
   void stop_flusher();
@@ -78,6 +84,8 @@ class DdsStreamWriter {
   std::exception_ptr flush_error_;
   std::thread flusher_;
 
+  std::map<dds_instance_handle_t, std::string> readers_;  // matched data readers -> "host H, pid P"
+  std::vector<std::string> lost_;
   formats::ContentHasher content_hasher_;
   formats::FileFooter end_;
   bool finished_ = false;

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <mutex>
 
+#include <unistd.h>
+
 #include "pipelines/dds/dds_error.hpp"
 #include "pipelines/dds/termination_signals.hpp"
 
@@ -96,9 +98,18 @@ dds_entity_t create_data_writer(dds_entity_t participant, dds_entity_t topic) {
   return checked(dds_create_writer(participant, topic, qos.get(), nullptr), "creating the data writer");
 }
 
+std::string process_description() {
+  char host[256] = {};
+  if (::gethostname(host, sizeof host - 1) != 0) std::snprintf(host, sizeof host, "unknown-host");
+  return fmt::format("host {}, pid {}", host, static_cast<long>(::getpid()));
+}
+
 dds_entity_t create_data_reader(dds_entity_t participant, dds_entity_t topic) {
   Qos qos;
   set_data_qos(qos);
+  // Who reads: a writer that loses this reader names the process (host, pid) in its message.
+  const std::string who = process_description();
+  dds_qset_userdata(qos.get(), who.data(), who.size());
   return checked(dds_create_reader(participant, topic, qos.get(), nullptr), "creating the data reader");
 }
 

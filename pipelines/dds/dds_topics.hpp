@@ -42,6 +42,9 @@ StreamTopics create_stream_topics(dds_entity_t participant, const std::string& t
 // flow control); KEEP_ALL on both ends means no sample is ever replaced.
 dds_entity_t create_data_writer(dds_entity_t participant, dds_entity_t topic);
 dds_entity_t create_data_reader(dds_entity_t participant, dds_entity_t topic);
+// "host H, pid P": what a data reader announces in its QoS user data, so that a writer that
+// loses it can say which process it lost.
+std::string process_description();
 // Control: reliable, transient-local, so a reader that joins late still gets the header and
 // end marker; it holds two small samples per stream.
 dds_entity_t create_control_writer(dds_entity_t participant, dds_entity_t topic);

@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <csignal>
+#include <cstdlib>
 #include <deque>
 #include <filesystem>
 #include <map>
@@ -149,7 +150,14 @@ int run_worker(const WorkerOptions& options) {
              options.lease.count());
 
   std::random_device rd;
-  const fs::path scratch = fs::temp_directory_path() / fmt::format("explica-worker-{}-{:08x}", me.pid, rd());
+  // Shard files live in memory when they can (/dev/shm, unless TMPDIR says where): the record
+  // file writer fsyncs every file, which on a busy disk cost more than a small shard's work.
+  const char* tmpdir = std::getenv("TMPDIR");
+  std::error_code shm_error;
+  const fs::path base = (!tmpdir || !*tmpdir) && fs::is_directory("/dev/shm", shm_error) && ::access("/dev/shm", W_OK) == 0
+                            ? fs::path("/dev/shm")
+                            : fs::temp_directory_path();
+  const fs::path scratch = base / fmt::format("explica-worker-{}-{:08x}", me.pid, rd());
   std::map<std::string, PeerInfo> coordinators;  // peer_id -> who
   std::set<std::string> refused;                  // coordinators told once
   std::deque<Job> queue;

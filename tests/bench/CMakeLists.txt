@@ -11,3 +11,6 @@ endforeach()
 # planner_bench also times whole `explica plan` processes (start-up included).
 target_compile_definitions(planner_bench PRIVATE EXPLICA_BINARY="$<TARGET_FILE:explica>")
 add_dependencies(planner_bench explica)
+# distributed_bench starts `explica worker` and `explica run --distributed` processes.
+target_compile_definitions(distributed_bench PRIVATE EXPLICA_BINARY="$<TARGET_FILE:explica>")
+add_dependencies(distributed_bench explica)
