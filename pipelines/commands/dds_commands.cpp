@@ -153,8 +153,9 @@ const CommandRegistration registration(60, [](CLI::App& app, int& exit_code) {
   auto* send_cmd = dds_cmd->add_subcommand(
       "send",
       "Publish a record file's records as a stream: waits for the readers, sends header, records and end marker "
-      "(count + content hash), returns once every reader acknowledged all. Exit 0 ok, 2 bad input or transport "
-      "failure (no reader in time, a reader vanished, signal)");
+      "(count + content hash), returns once every reader acknowledged all. A reader lost mid-stream costs only its "
+      "own stream: it is named (host, pid) and the others go on. Exit 0 ok, 2 bad input or transport failure (no "
+      "reader in time, every reader vanished, signal)");
   send_cmd->add_option("FILE", *path, "record file to publish")->required()->check(CLI::ExistingFile);
   add_common_options(send_cmd, *send_arguments);
   send_arguments->readers_option = send_cmd->add_option(

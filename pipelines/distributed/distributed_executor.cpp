@@ -392,8 +392,10 @@ struct DistributedStepExecutor::Impl {
       return s;
     }
     if (plan.sharded_role.empty()) {  // generate: shards of problems by index
-      const std::uint64_t count = parameters.contains("count") ? run.parameters.values()["count"].get<std::uint64_t>() : 100;
-      const std::uint64_t first = parameters.contains("first_index") ? parameters["first_index"].get<std::uint64_t>() : 0;
+      // Read as the generate adapter reads them (same defaults, numbers given as text accepted).
+      pipelines::StageParameters read(kind.name, parameters);
+      const std::uint64_t count = read.get<std::uint64_t>("count", 100);
+      const std::uint64_t first = read.get<std::uint64_t>("first_index", 0);
       for (std::uint64_t k = 0; k == 0 || k * R < count; ++k) {
         nlohmann::json p = parameters;
         p["count"] = std::min(R, count - std::min(count, k * R));

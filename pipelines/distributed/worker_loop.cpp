@@ -134,6 +134,10 @@ int run_worker(const WorkerOptions& options) {
   checked(dds_waitset_attach(waitset, checked(dds_create_readcondition(work_reader, DDS_ANY_STATE), "a read condition"), 0),
           "attaching to a waitset");
 
+  // The stage thread wakes the loop the moment a shard is done (its result leaves at once).
+  const dds_entity_t shard_done = checked(dds_create_guardcondition(pp), "creating a guard condition");
+  checked(dds_waitset_attach(waitset, shard_done, 0), "attaching to a waitset");
+
   explica_distributed_Peer announce{};
   announce.peer_id = const_cast<char*>(me.peer_id.c_str());
   announce.role = const_cast<char*>("worker");
@@ -261,6 +265,7 @@ int run_worker(const WorkerOptions& options) {
 
     if (busy && stage_done.load()) {
       stage_thread.join();
+      dds_set_guardcondition(shard_done, false);
       busy = false;
       explica_distributed_ShardResult r{};
       r.work_id = const_cast<char*>(current.work_id.c_str());
@@ -291,9 +296,10 @@ int run_worker(const WorkerOptions& options) {
       stage_thread = std::thread([&, folder] {
         outcome = run_shard(current, folder, options.threads);
         stage_done = true;
+        dds_set_guardcondition(shard_done, true);
       });
     }
-    dds_waitset_wait(waitset, nullptr, 0, DDS_MSECS(busy ? 20 : 100));
+    dds_waitset_wait(waitset, nullptr, 0, DDS_MSECS(100));
   }
 }
 
