@@ -11,7 +11,8 @@
 //   to the others; a shard's result is taken once (a late duplicate is dropped by shard id).
 //   With no compatible worker alive for `wait` seconds while work is left, the step fails with a
 //   DistributedRunError: the runner keeps every step that finished (manifest), so the next run
-//   resumes from there.  Progress per step on stderr every 2 s: shards done/total, workers
+//   resumes from there.  `explica run` exits 2 then, as `explica dds` does on a transport failure
+//   (decision: the run could not be carried out; it is not a negative answer about the data).  Progress per step on stderr every 2 s: shards done/total, workers
 //   alive, records/s.
 //
 // The coordinator holds the step's inputs in memory while it runs (shards are resent from there).

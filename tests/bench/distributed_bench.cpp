@@ -114,8 +114,9 @@ int main(int argc, char** argv) {
   }
   const auto reference = manifest_steps(local);
 
-  // A distributed run of the two steps with `workers` workers: the other outputs are the local
-  // run's (copied), so only solve and synthesize run, forced.
+  // A distributed run with `workers` workers: the other outputs are the local run's (copied), so
+  // only problems (generate), solve and synthesize run, forced.  The first of them absorbs the
+  // wait for the workers' discovery (--min-workers), so solve's and synthesize's seconds do not.
   auto distributed = [&](int workers) {
     const fs::path out = dir / fmt::format("dist-{}", workers);
     fs::remove_all(out);
@@ -127,7 +128,8 @@ int main(int argc, char** argv) {
                            dir / fmt::format("worker-{}-{}.log", workers, w)));
     const int code = wait_for(spawn({explica, "run", toml.string(), "--distributed", "--domain", std::to_string(domain),
                                      "--min-workers", std::to_string(workers), "--shard-size", std::to_string(shard_size),
-                                     "--force", "--only", "solve", "--only", "synthesize", "--out", out.string()},
+                                     "--force", "--only", "problems", "--only", "solve", "--only", "synthesize", "--out",
+                                     out.string()},
                                     dir / fmt::format("dist-{}.log", workers)));
     for (pid_t pid : pids) ::kill(pid, SIGTERM);
     for (pid_t pid : pids) wait_for(pid);

@@ -11,6 +11,7 @@ namespace explica::test {
 namespace {
 
 TEST(DistributedSendReaders, KilledReceiverCostsOnlyItsOwnStream) {
+  if (sanitized()) GTEST_SKIP() << "Release only (slow under the sanitizers)";
   ScratchDirectory dir("explica-send-readers");
   const fs::path source = dir.path() / "problems.rec";
   const auto made = run_explica("stage generate -p count=3000 -o " + source.string());
