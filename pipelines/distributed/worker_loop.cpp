@@ -6,6 +6,8 @@
 
 #include <atomic>
 #include <csignal>
+#include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <deque>
 #include <filesystem>
@@ -162,6 +164,16 @@ int run_worker(const WorkerOptions& options) {
                             ? fs::path("/dev/shm")
                             : fs::temp_directory_path();
   const fs::path scratch = base / fmt::format("explica-worker-{}-{:08x}", me.pid, rd());
+  // A worker killed with SIGKILL cannot remove its scratch folder; the next one started here does.
+  std::error_code sweep_error;
+  for (const auto& entry : fs::directory_iterator(base, sweep_error)) {
+    const std::string name = entry.path().filename().string();
+    long pid = 0;
+    if (std::sscanf(name.c_str(), "explica-worker-%ld-", &pid) != 1 || pid <= 0) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
+    std::error_code ignored;
+    fs::remove_all(entry.path(), ignored);
+  }
   std::map<std::string, PeerInfo> coordinators;  // peer_id -> who
   std::set<std::string> refused;                  // coordinators told once
   std::deque<Job> queue;
