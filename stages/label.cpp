@@ -6,6 +6,8 @@
 
 #include "stages/blocks/blocks_labeler.hpp"
 #include "stages/ordered_parallel_map.hpp"
+#include "stages/portable_random.hpp"
+#include "stages/blocks/blocks_world.hpp"
 #include "stages/rover/rover_labeler.hpp"
 
 namespace explica::stages {
@@ -19,10 +21,12 @@ constexpr std::size_t kCachedLayouts = 8;
 class RoverOracle final : public PlanLabeler {
  public:
   const std::string& name() const override { return name_; }
-  std::vector<formats::StepLabel> label(const formats::Plan& plan) override {
+  std::vector<formats::StepLabel> label(const formats::Plan& plan) override { return label(plan, {}); }
+  // The plan judged by a person who deviates from the exact rule (a panel's annotator).
+  std::vector<formats::StepLabel> label(const formats::Plan& plan, const rover::RoverJudgement& judgement) {
     try {
       const auto layout = rover::layout_of(plan.problem);
-      return rover::label_rover_plan(layout, plan.actions, cache_for(layout.public_key()));
+      return rover::label_rover_plan(layout, plan.actions, cache_for(layout.public_key()), judgement);
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument("plan '" + plan.plan_id + "': " + e.what());
     }
@@ -63,6 +67,83 @@ class BlocksUniformCostHuman final : public PlanLabeler {
   blocks::BlocksDistanceCache cache_;
 };
 
+bool has_attribute(const formats::Problem& problem, std::string_view key) {
+  for (const auto& kv : problem.attributes)
+    if (kv.key == key) return true;
+  return false;
+}
+
+bool is_exact_judgement(const rover::RoverJudgement& j) {
+  return j.distance == rover::RoverDistance::grid && j.next == rover::RoverNextGuess::optimal &&
+         j.tie_preference.empty();
+}
+
+// The simulated annotator panel (rules in stages/label_panel.hpp).
+class PanelLabeler final : public PlanLabeler {
+ public:
+  explicit PanelLabeler(PanelParameters panel) : panel_(std::move(panel)) {
+    for (std::size_t k = 0; k < panel_.annotators.size(); ++k)
+      annotator_seeds_.push_back(derived_seed(panel_.seed, k));
+  }
+  const std::string& name() const override { return name_; }
+
+  std::vector<std::vector<formats::StepLabel>> annotate(const formats::Plan& plan) {
+    const bool blocks = has_attribute(plan.problem, blocks::kLayoutAttribute) &&
+                        !has_attribute(plan.problem, rover::kLayoutAttribute);
+    const std::uint64_t identity = identity_hash(plan.plan_id);
+    std::vector<std::vector<formats::StepLabel>> out;
+    for (std::size_t k = 0; k < panel_.annotators.size(); ++k) {
+      const AnnotatorProfile& a = panel_.annotators[k];
+      std::vector<formats::StepLabel> labels;
+      if (blocks) {
+        if (!is_exact_judgement(a.judgement))
+          throw std::invalid_argument("plan '" + plan.plan_id + "': annotator " + std::to_string(k + 1) +
+                                      ": a blocks plan has no distance, next task or tie to judge (use noise and "
+                                      "lapses only)");
+        labels = blocks_.label(plan);
+      } else {
+        labels = rover_.label(plan, a.judgement);
+      }
+      add_lapses_and_noise(labels, a, derived_seed(annotator_seeds_[k], identity),
+                           blocks ? std::vector<std::string>{std::string(blocks::kBuildTower)} : rover::rover_tasks(),
+                           /*noise_next=*/!blocks);
+      out.push_back(std::move(labels));
+    }
+    return out;
+  }
+
+  std::vector<formats::StepLabel> label(const formats::Plan& plan) override { return majority_labels(annotate(plan)); }
+
+  std::vector<formats::LabeledPlan> label_records(formats::Plan plan) override {
+    const auto panel = annotate(plan);
+    plan.problem.attributes.push_back({std::string(measures::kPanelLabelsAttribute), measures::encode_panel_labels(panel)});
+    std::vector<formats::LabeledPlan> records;
+    if (panel_.training == PanelTraining::majority) {
+      formats::LabeledPlan lp;
+      lp.labels = majority_labels(panel);
+      lp.plan = std::move(plan);
+      lp.labeler = name_;
+      records.push_back(std::move(lp));
+      return records;
+    }
+    for (std::size_t k = 0; k < panel.size(); ++k) {
+      formats::LabeledPlan lp;
+      lp.plan = plan;
+      lp.labels = panel[k];
+      lp.labeler = name_ + ":" + std::to_string(k + 1);
+      records.push_back(std::move(lp));
+    }
+    return records;
+  }
+
+ private:
+  std::string name_ = "panel";
+  PanelParameters panel_;
+  std::vector<std::uint64_t> annotator_seeds_;
+  RoverOracle rover_;
+  BlocksUniformCostHuman blocks_;
+};
+
 class ImportedLabels final : public PlanLabeler {
  public:
   ImportedLabels(std::string source, const std::map<std::string, std::vector<formats::StepLabel>>& labels)
@@ -86,15 +167,27 @@ class ImportedLabels final : public PlanLabeler {
 
 }  // namespace
 
+std::vector<formats::LabeledPlan> PlanLabeler::label_records(formats::Plan plan) {
+  std::vector<formats::LabeledPlan> records(1);
+  records[0].labels = label(plan);
+  records[0].plan = std::move(plan);
+  records[0].labeler = name();
+  return records;
+}
+
 std::unique_ptr<PlanLabeler> make_plan_labeler(const LabelParameters& parameters) {
   const std::string& name = parameters.labeler;
   if (name == "rover-oracle") return std::make_unique<RoverOracle>();
   if (name == "blocks-uniform-cost") return std::make_unique<BlocksUniformCostHuman>();
+  if (name == "panel") {
+    if (parameters.panel.annotators.empty()) throw std::invalid_argument("labeler 'panel' needs at least one annotator");
+    return std::make_unique<PanelLabeler>(parameters.panel);
+  }
   if (name.rfind("import:", 0) == 0) return std::make_unique<ImportedLabels>(name.substr(7), parameters.imported);
-  throw std::invalid_argument("unknown labeler '" + name + "' (rover-oracle, blocks-uniform-cost or import:<source>)");
+  throw std::invalid_argument("unknown labeler '" + name + "' (rover-oracle, blocks-uniform-cost, panel or import:<source>)");
 }
 
-std::vector<std::string> plan_labeler_names() { return {"rover-oracle", "blocks-uniform-cost", "import:<source>"}; }
+std::vector<std::string> plan_labeler_names() { return {"rover-oracle", "blocks-uniform-cost", "panel", "import:<source>"}; }
 
 LabelSummary label(formats::RecordSource<formats::Plan>& plans, formats::RecordSink<formats::LabeledPlan>& out,
                    const LabelParameters& parameters) {
@@ -126,29 +219,34 @@ LabelSummary label(formats::RecordSource<formats::Plan>& plans, formats::RecordS
   const auto filter_labeler = make_plan_labeler(parameters);
   LabelSummary summary;
   LabelablePlans labelable(plans, *filter_labeler, parameters.skip_plans_without_imported_labels, summary);
-  // Counts the records written (on the calling thread, where the ordered map emits them).
-  class CountingSink final : public formats::RecordSink<formats::LabeledPlan> {
+  // Writes each plan's records (one, or one per annotator) and counts them; adds a panel's labels
+  // to the agreement.  On the calling thread, where the ordered map emits in input order.
+  struct Labeled {
+    std::vector<formats::LabeledPlan> records;
+  };
+  class FlatteningSink final : public formats::RecordSink<Labeled> {
    public:
-    CountingSink(formats::RecordSink<formats::LabeledPlan>& out, std::uint64_t& count) : out_(out), count_(count) {}
-    void put(const formats::LabeledPlan& record) override {
-      out_.put(record);
-      ++count_;
+    FlatteningSink(formats::RecordSink<formats::LabeledPlan>& out, LabelSummary& summary) : out_(out), summary_(summary) {}
+    void put(const Labeled& labeled) override {
+      ++summary_.labeled;
+      for (const auto& record : labeled.records) {
+        out_.put(record);
+        ++summary_.records;
+      }
+      if (!labeled.records.empty() && labeled.records.front().labeler.rfind("panel", 0) == 0)
+        summary_.agreement.add(measures::panel_labels_of(labeled.records.front().plan.problem));
     }
     void close() override { out_.close(); }
 
    private:
     formats::RecordSink<formats::LabeledPlan>& out_;
-    std::uint64_t& count_;
+    LabelSummary& summary_;
   };
-  CountingSink counted(out, summary.labeled);
+  FlatteningSink flattened(out, summary);
   ordered_parallel_map_with_state(
-      labelable, counted, parameters.threads, [&] { return make_plan_labeler(parameters); },
+      labelable, flattened, parameters.threads, [&] { return make_plan_labeler(parameters); },
       [](std::unique_ptr<PlanLabeler>& labeler, formats::Plan& plan) {  // the job's own copy: moved out
-        formats::LabeledPlan labeled;
-        labeled.labels = labeler->label(plan);
-        labeled.plan = std::move(plan);
-        labeled.labeler = labeler->name();
-        return labeled;
+        return Labeled{labeler->label_records(std::move(plan))};
       });
   out.close();
   return summary;

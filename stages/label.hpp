@@ -5,6 +5,9 @@
 //                          problem must carry the "rover.layout" attribute
 //   "blocks-uniform-cost"  the blocks simulated human (stages/blocks/blocks_labeler.hpp); needs
 //                          "blocks.layout"
+//   "panel"                simulated annotators, each deviating from the exact labeler of the
+//                          plan's domain in its own seeded way (stages/label_panel.hpp): one
+//                          record per annotator or one majority vote per plan
 //   "import:<source>"      labels given by people, matched by plan_id; the caller reads the file
 //                          (formats/label_files.hpp) and passes the labels in `imported` — a
 //                          stage opens no files.  LabeledPlan.labeler = "human:<source>".
@@ -21,6 +24,8 @@
 
 #include "formats/record_stream.hpp"
 #include "formats/records.hpp"
+#include "stages/label_panel.hpp"
+#include "stages/measures/panel_truth.hpp"
 
 namespace explica::stages {
 
@@ -28,6 +33,7 @@ struct LabelParameters {
   std::string labeler = "rover-oracle";
   std::map<std::string, std::vector<formats::StepLabel>> imported;  // plan_id -> labels, for "import:"
   bool skip_plans_without_imported_labels = false;  // else such a plan is an error
+  PanelParameters panel;                             // for "panel"
   unsigned threads = 0;                             // 0 = one per core
 };
 
@@ -35,6 +41,8 @@ struct LabelSummary {
   std::uint64_t labeled = 0;
   std::uint64_t skipped_unsolved = 0;
   std::uint64_t skipped_without_labels = 0;
+  std::uint64_t records = 0;                 // written: labeled x annotators for a panel's "each"
+  measures::PanelAgreement agreement;        // a panel's agreement over the plans labeled
 };
 
 // One labeler, reusable across plans (the rover and blocks labelers cache the exact distances of
@@ -47,11 +55,13 @@ class PlanLabeler {
   virtual std::vector<formats::StepLabel> label(const formats::Plan& plan) = 0;
   // False when an import has no labels for this plan.
   virtual bool has_labels_for(const formats::Plan&) const { return true; }
+  // The records written for one plan: one, {plan, label(plan), name()}, except for a panel.
+  virtual std::vector<formats::LabeledPlan> label_records(formats::Plan plan);
 };
 
 // Throws std::invalid_argument for an unknown labeler name.
 std::unique_ptr<PlanLabeler> make_plan_labeler(const LabelParameters& parameters);
-std::vector<std::string> plan_labeler_names();  // "rover-oracle", "blocks-uniform-cost", "import:<source>"
+std::vector<std::string> plan_labeler_names();  // "rover-oracle", "blocks-uniform-cost", "panel", "import:<source>"
 
 LabelSummary label(formats::RecordSource<formats::Plan>& plans, formats::RecordSink<formats::LabeledPlan>& out,
                    const LabelParameters& parameters);

@@ -2,6 +2,7 @@
 
 #include "stages/featurize.hpp"
 #include "stages/measures/label_measures.hpp"
+#include "stages/measures/panel_truth.hpp"
 #include "stages/ordered_parallel_map.hpp"
 #include "stages/task_cache.hpp"
 
@@ -45,6 +46,11 @@ void score(formats::RecordSource<formats::LabeledPlan>& plans, const crf::Model&
     if (!plan.labels.empty()) {
       s.theta_true = (*theta)(plan.labels);
       s.beta_true = (*beta)(plan.labels);
+    }
+    // Labeled by a simulated panel: the ground truth is the panel's mean (stages/label_panel.hpp).
+    if (const auto panel = measures::panel_labels_of(plan.plan.problem); !panel.empty()) {
+      s.theta_true = measures::panel_mean(*theta, panel);
+      s.beta_true = measures::panel_mean(*beta, panel);
     }
     s.plan_length = plan.plan.actions.size();
     s.plan_cost = plan.plan.cost;

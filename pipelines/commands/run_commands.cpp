@@ -104,7 +104,7 @@ const CommandRegistration registration(50, [](CLI::App& app, int& exit_code) {
       "run", "Run pipelines (pipelines/NAME.toml): every step whose parameters, stage version or inputs changed "
              "since its output was made, and nothing else");
   run_cmd->add_option("PIPELINE", a->pipelines, "pipeline name or .toml path")->required();
-  run_cmd->add_option("--set", a->overrides, "override a parameter: STEP.PARAMETER=VALUE (repeatable)");
+  run_cmd->add_option("--set", a->overrides, "override a parameter: STEP.PARAMETER=VALUE (repeatable; STEP may hold * to set every matching step)");
   run_cmd->add_option("--only", a->only, "run only these step ids");
   run_cmd->add_option("--out", a->output_dir, "output folder instead of the pipeline's output_dir");
   run_cmd->add_flag("--force", a->force, "rerun every step even when up to date");

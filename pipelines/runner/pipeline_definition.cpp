@@ -317,8 +317,22 @@ void apply_override(PipelineDefinition& pipeline, const std::string& assignment)
   const std::string id = assignment.substr(0, dot);
   const std::string key = assignment.substr(dot + 1, eq - dot - 1);
   const std::string text = assignment.substr(eq + 1);
+  // STEP may hold '*' (any run of characters): '*labeled*.labeler=rover-oracle' sets every
+  // labeling step of a figure pipeline at once.
+  const auto matches = [](const std::string& pattern, const std::string& name) {
+    std::size_t p = 0, n = 0, star = std::string::npos, resume = 0;
+    while (n < name.size()) {
+      if (p < pattern.size() && pattern[p] == '*') star = p++, resume = n;
+      else if (p < pattern.size() && pattern[p] == name[n]) ++p, ++n;
+      else if (star != std::string::npos) p = star + 1, n = ++resume;
+      else return false;
+    }
+    while (p < pattern.size() && pattern[p] == '*') ++p;
+    return p == pattern.size();
+  };
+  bool found = false;
   for (auto& step : pipeline.steps) {
-    if (step.id != id) continue;
+    if (step.id != id && (id.find('*') == std::string::npos || !matches(id, step.id))) continue;
     nlohmann::json parameters = step.parameters;
     parameters[key] = parameter_value_from_text(text);
     try {
@@ -327,9 +341,10 @@ void apply_override(PipelineDefinition& pipeline, const std::string& assignment)
       throw cli::InputError("--set " + shown_value(nlohmann::json(assignment)) + ": " + e.what());
     }
     step.parameters = std::move(parameters);
-    return;
+    found = true;
+    if (id.find('*') == std::string::npos) return;
   }
-  throw cli::InputError("--set: no step '" + id + "' in pipeline " + pipeline.name);
+  if (!found) throw cli::InputError("--set: no step '" + id + "' in pipeline " + pipeline.name);
 }
 
 }  // namespace explica::pipelines

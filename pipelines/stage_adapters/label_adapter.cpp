@@ -1,5 +1,7 @@
 #include <fmt/core.h>
 
+#include <cmath>
+
 #include "formats/label_files.hpp"
 #include "pipelines/stage_adapters/adapter_list.hpp"
 #include "stages/label.hpp"
@@ -20,20 +22,41 @@ void pass_unlabeled(formats::RecordSource<formats::Plan>& plans, formats::Record
   out.close();
 }
 
+std::string kappa_text(double k) { return std::isfinite(k) ? fmt::format("{:.3f}", k) : "undefined"; }
+
 }  // namespace
 
 StageKind label_stage_kind() {
   StageKind k;
   k.name = "label";
+  // Version 1 still: the panel's parameters are new, and every existing labeler writes the same bytes.
   k.version = 1;
-  k.summary = "label plans: the rover ground truth, the blocks simulated human, imported human labels, or none";
+  k.summary =
+      "label plans: the exact rover ground truth, the blocks simulated human, a panel of simulated annotators, "
+      "imported human labels, or none";
   k.inputs = {{"plans", "Plan"}};
   k.output_type = "LabeledPlan";
+  // The panel's defaults are the realistic panel the figure pipelines use: three annotators, 10 %
+  // label noise, the third judging by straight-line distance (rules: stages/label_panel.hpp).
   k.parameters = {
-      choice_parameter("labeler", {"rover-oracle", "blocks-uniform-cost", "import", "none"}, "rover-oracle",
-                       "who labels the plans"),
+      choice_parameter("labeler", {"rover-oracle", "blocks-uniform-cost", "panel", "import", "none"}, "rover-oracle",
+                       "who labels the plans (rover-oracle = the exact labeler; panel = simulated annotators)"),
       text_parameter("labels_file", "", "for import: a JSON Lines (.jsonl) or CSV (.csv) label file"),
       boolean_parameter("skip_unlabeled", "false", "for import: skip plans the file has no labels for"),
+      integer_parameter("annotators", 1, 64, "3", "for panel: number of simulated annotators"),
+      seed_parameter("1", "for panel: annotator k's seed is derived from it; draws per plan from its plan_id"),
+      text_parameter("noise", "0.1",
+                     "for panel: probability that a label is replaced by a random task or ∅ (one value, or one per "
+                     "annotator comma-separated; a shorter list repeats)"),
+      text_parameter("lapses", "0", "for panel: probability that an action is missed and the previous label repeated"),
+      text_parameter("distance", "grid,grid,straight",
+                     "for panel: grid (paths) or straight (straight-line) distance, per annotator"),
+      text_parameter("next", "optimal", "for panel: optimal (the exact rule) or greedy next-task guess, per annotator"),
+      text_parameter("tie_break", "none",
+                     "for panel: none (a tie between tasks is ∅) or a task order such as OBSERVE>COLLECT>STORE"),
+      choice_parameter("sequences", {"each", "majority"}, "each",
+                       "for panel: one record per annotator (each; training sets) or one majority-vote record per "
+                       "plan (majority; sets that are scored)"),
       threads_parameter("0", "workers (0 = one per core; the same bytes for any count)", true),
   };
   k.run = [](StageRun& run) {
@@ -42,8 +65,21 @@ StageKind label_stage_kind() {
     s.labeler = p.get<std::string>("labeler", "rover-oracle");
     const std::string file = p.get<std::string>("labels_file", "");
     s.skip_plans_without_imported_labels = p.get<bool>("skip_unlabeled", false);
+    const auto annotators = p.get<unsigned>("annotators", 3);
+    const auto seed = p.get<std::uint64_t>("seed", 1);
+    const auto noise = p.get<std::string>("noise", "0.1"), lapses = p.get<std::string>("lapses", "0"),
+               distance = p.get<std::string>("distance", "grid,grid,straight"),
+               next = p.get<std::string>("next", "optimal"), tie_break = p.get<std::string>("tie_break", "none"),
+               sequences = p.get<std::string>("sequences", "each");
     s.threads = p.get<unsigned>("threads", 0);
     p.finish();
+    if (s.labeler == "panel") {
+      try {
+        s.panel = stages::parse_panel_parameters(annotators, seed, noise, lapses, distance, next, tie_break, sequences);
+      } catch (const std::invalid_argument& e) {
+        throw cli::InputError(std::string("label: ") + e.what());
+      }
+    }
     const Endpoint& in = run.input("plans");
     auto source = open_source<formats::Plan>(in);
     auto sink = progress_sink<formats::LabeledPlan>(run, "label", expected_records(in));
@@ -58,6 +94,15 @@ StageKind label_stage_kind() {
       if (summary.skipped_unsolved || summary.skipped_without_labels)
         fmt::print(stderr, "[label] {} labeled, {} unsolved skipped, {} without imported labels skipped\n",
                    summary.labeled, summary.skipped_unsolved, summary.skipped_without_labels);
+      if (s.labeler == "panel") {
+        for (const auto& line : stages::describe_panel(s.panel)) fmt::print(stderr, "[label] annotator {}\n", line);
+        const auto& a = summary.agreement;
+        fmt::print(stderr,
+                   "[label] panel agreement over {} actions of {} plans: Fleiss' kappa current {}, next {}, pair {}; "
+                   "annotators disagree on {:.1f} % of the actions\n",
+                   a.pair.subjects(), a.plans, kappa_text(a.current.kappa()), kappa_text(a.next.kappa()),
+                   kappa_text(a.pair.kappa()), 100 * a.pair.disagreement());
+      }
     } catch (const std::invalid_argument& e) {
       throw cli::InputError(std::string("label: ") + e.what());
     }

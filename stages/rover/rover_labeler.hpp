@@ -24,6 +24,22 @@
 // a_0 (START): current {START}; next = the task of the closest target from the start cell
 // (∅ on a tie between tasks, or when G already holds).
 // Labels hold at most one task (the paper's L = T ∪ {∅}).
+//
+// RoverJudgement (the simulated annotator panels of stages/label_panel.hpp): the same rules seen
+// by a person who judges differently.  The default judgement is the exact labeler above, byte for
+// byte.  The deviations:
+//  - distance = straight_line: "closest" and "brings nearer" compare straight-line (Euclidean)
+//    distances between cell centres instead of grid paths (progress |P(s)| stays exact: the
+//    person still sees whether the rover gets closer to done).  On a 4-neighbour grid the set of
+//    targets a move approaches is the same; the ranking is not (a target 2 cells right and 2 up
+//    is nearer than one 3 cells right), and grid ties break.
+//  - next = greedy: the next label is the task of the target closest to where the rover stands
+//    after a_i, among the targets of s_i other than the cells a_i serves, without imagining the
+//    current task done (a person who does not plan ahead: on the way to a resource, another
+//    resource nearby looks like the next thing to do, though the rover will be loaded).
+//  - tie_preference: on a tie between targets of different tasks, the most preferred task present
+//    (a list of task names, most preferred first; tasks not listed come last, in the order
+//    COLLECT, STORE, OBSERVE) instead of ∅.  Empty = ∅ on ties (the exact labeler).
 #include <string>
 #include <string_view>
 #include <vector>
@@ -38,8 +54,24 @@ inline constexpr std::string_view kCollect = "COLLECT";
 inline constexpr std::string_view kStore = "STORE";
 inline constexpr std::string_view kObserve = "OBSERVE";
 
+enum class RoverDistance { grid, straight_line };
+enum class RoverNextGuess { optimal, greedy };
+
+struct RoverJudgement {
+  RoverDistance distance = RoverDistance::grid;
+  RoverNextGuess next = RoverNextGuess::optimal;
+  std::vector<std::string> tie_preference;  // task names, most preferred first; empty = ∅ on ties
+};
+
+// The rover's task names, in the order noise draws them (stages/label_panel.hpp).
+std::vector<std::string> rover_tasks();
+
 // labels[0] is a_0; size = actions + 1.  Throws RoverPlanError for an inapplicable action.
 std::vector<formats::StepLabel> label_rover_plan(const RoverLayout& layout, const std::vector<std::string>& actions,
                                                  RoverDistanceCache& cache);
+// The same plan judged by a deviating person; label_rover_plan(..) == this with RoverJudgement{}.
+// Throws std::invalid_argument for an unknown task in tie_preference.
+std::vector<formats::StepLabel> label_rover_plan(const RoverLayout& layout, const std::vector<std::string>& actions,
+                                                 RoverDistanceCache& cache, const RoverJudgement& judgement);
 
 }  // namespace explica::stages::rover

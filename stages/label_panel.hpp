@@ -1,0 +1,86 @@
+#pragma once
+// Simulated annotator panels: experiments that can fail.  The exact labelers (rover-oracle,
+// blocks-uniform-cost) are one idealized person whose rule the "ours" feature templates compute,
+// so a model trained on them predicts the truth by construction.  A panel is several simulated
+// people, each with its own seeded deviations from that rule; the ground truth of a plan is the
+// panel's mean (stages/measures/panel_truth.hpp) and the CRF learns from every annotator's
+// sequence or from their majority vote.
+//
+// The rules, per annotator k (parameters for all annotators or one value per annotator):
+//  1. Judgement (rover plans; stages/rover/rover_labeler.hpp, RoverJudgement):
+//     distance  grid | straight_line   which target a move approaches and which is closest;
+//     next      optimal | greedy       the next task after the current one is done (the exact
+//                                      labeler's rule) or the nearest target from where the rover
+//                                      stands now;
+//     tie_break none | T1>T2>T3        a tie between tasks gives ∅, or the most preferred task.
+//     Blocks plans (blocks-uniform-cost) have no distance, next or tie to judge: the panel uses
+//     the exact blocks labeler and only rules 2 and 3; other settings there are an error.
+//  2. Lapses, probability q per action a_i, i >= 2: the annotator was not watching and repeats
+//     the (current, next) labels it wrote for a_{i-1}.  a_1 is always watched (nothing to repeat).
+//  3. Noise, probability p, drawn independently for the current label of each a_i (i >= 1) and
+//     for the next label of each a_i (i >= 0; rover only, the blocks study labels no next task):
+//     the label is replaced by a uniform draw from T ∪ {∅} (rover T = COLLECT, STORE, OBSERVE;
+//     blocks T = BUILD-TOWER) — a random or empty label; the draw may equal the true one.
+//     a_0's current label stays START.
+//  Order: judge, then lapses, then noise (a repeated label may itself be noised).
+// Randomness: annotator k's seed is derived_seed(seed, k); the draws for one plan come from an
+// mt19937_64 seeded with derived_seed(annotator seed, FNV-1a(plan_id)), five draws per action in
+// a fixed order whatever the labels are.  The labels of a plan depend on its identity only, not
+// on its position in the stream, so shards and thread counts give the same bytes.
+//
+// Output (parameter sequences = each | majority):
+//  - each: one LabeledPlan per annotator (labeler "panel:k", k = 1..n, same plan_id), in order;
+//    for training sets.  Do not score these: score would see each plan n times.
+//  - majority: one LabeledPlan per plan (labeler "panel") whose labels are, per action, the
+//    plurality of the annotators' current labels and, separately, of their next labels; no
+//    strict plurality (e.g. three different labels) gives ∅ — the panel does not agree on a task.
+//  Either way every record carries all annotators' sequences in the "panel.labels" attribute,
+//  from which score takes θ*, β* as the panel mean, and the agreement report its Fleiss' κ.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "formats/records.hpp"
+#include "stages/rover/rover_labeler.hpp"
+
+namespace explica::stages {
+
+struct AnnotatorProfile {
+  double noise = 0;   // p
+  double lapses = 0;  // q
+  rover::RoverJudgement judgement;
+};
+
+enum class PanelTraining { each, majority };
+
+struct PanelParameters {
+  std::vector<AnnotatorProfile> annotators;
+  std::uint64_t seed = 0;
+  PanelTraining training = PanelTraining::each;
+};
+
+// From the label stage's text parameters: each of noise, lapses, distance, next, tie_break is one
+// value for all annotators or a comma-separated list, one per annotator (a shorter list repeats).  distance: grid |
+// straight; next: optimal | greedy; tie_break: none | a '>'-separated task order (OBSERVE>COLLECT).
+// sequences: each | majority (the Output rules above).  Throws std::invalid_argument naming the parameter and the value.
+PanelParameters parse_panel_parameters(unsigned annotators, std::uint64_t seed, const std::string& noise,
+                                       const std::string& lapses, const std::string& distance,
+                                       const std::string& next, const std::string& tie_break,
+                                       const std::string& sequences);
+
+// One line per annotator, for logs and reports: "1: noise 0.10, lapses 0.00, grid, optimal, ties ∅".
+std::vector<std::string> describe_panel(const PanelParameters& panel);
+
+// FNV-1a 64 of the text: a record identity that does not depend on stream order.
+std::uint64_t identity_hash(const std::string& text);
+
+// Per action, the plurality of the annotators' current labels and of their next labels; ∅
+// without a strict plurality.  a_0's current is START.
+std::vector<formats::StepLabel> majority_labels(const std::vector<std::vector<formats::StepLabel>>& annotators);
+
+// Applies rules 2 and 3 to one annotator's judged labels (exposed for tests).
+void add_lapses_and_noise(std::vector<formats::StepLabel>& labels, const AnnotatorProfile& profile,
+                          std::uint64_t record_seed, const std::vector<std::string>& tasks, bool noise_next);
+
+}  // namespace explica::stages
