@@ -18,6 +18,10 @@ add_library(explica_pipelines STATIC
   runner/pipeline_definition.cpp
   runner/pipeline_runner.cpp
   reports/reports.cpp
+  reports/report_claims.cpp
+  reports/report_agreement.cpp
+  reports/report_noise.cpp
+  reports/report_html.cpp
   reports/report_prediction.cpp
   reports/report_selection.cpp
   ${EXPLICA_ADAPTER_SOURCES}

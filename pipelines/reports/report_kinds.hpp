@@ -30,4 +30,15 @@ std::string write_selection_report(const ReportContext& context);
 // problems (inputs "baseline/TRIAL", "expd/TRIAL": Score records), with paired t-tests.
 std::string write_synthesis_report(const ReportContext& context);
 
+// A panel's agreement (inputs: LabeledPlan steps labeled by a panel): Fleiss' κ, disagreement.
+std::string write_agreement_report(const ReportContext& context);
+// The noise pipeline: Fig. 3's ratio and Fig. 4's EXPD/ORACLE as label noise grows (inputs
+// "scores/FEATURES/NOISE" = Score steps, "theta/FEATURES/NOISE", "beta/FEATURES/NOISE" = Selection).
+std::string write_noise_report(const ReportContext& context);
+
+// The run's Markdown page as one HTML page; the pictures it links are inlined as SVG when they
+// exist, else the page says they were not drawn (reports/report_html.cpp).
+std::string markdown_page_to_html(const std::string& markdown, const std::filesystem::path& page_directory,
+                                  const std::string& title);
+
 }  // namespace explica::pipelines

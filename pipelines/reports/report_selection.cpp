@@ -2,12 +2,14 @@
 // the plan-length table, the blocks study).
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <vector>
 
 #include "formats/record_file_stream.hpp"
 #include "formats/records.hpp"
+#include "pipelines/reports/report_claims.hpp"
 #include "pipelines/reports/report_kinds.hpp"
 #include "stages/evaluate/statistics.hpp"
 #include "stages/select.hpp"
@@ -18,8 +20,7 @@ namespace {
 using stages::evaluate::paired_t_test;
 using stages::evaluate::summarize;
 
-std::string number(double v, int digits = 3) { return std::isfinite(v) ? fmt::format("{:.{}f}", v, digits) : "–"; }
-std::string p_text(double p) { return p < 1e-4 ? fmt::format("{:.1e}", p) : fmt::format("{:.4f}", p); }
+std::string number(double v, int digits = 3) { return number_text(v, digits); }
 
 // "SERIES/LEVEL" -> (series, level); a label without '/' is its own level in series "".
 std::pair<std::string, std::string> split_label(const std::string& label) {
@@ -34,13 +35,24 @@ std::string problem_of(const std::string& plan_id) { return plan_id.substr(0, pl
 }  // namespace
 
 std::string write_selection_report(const ReportContext& c) {
-  std::string csv = "by,level,sets,expd_true,expd_sd,rand_true,rand_sd,oracle_true,oracle_sd,expd_over_oracle,p_expd_vs_rand\n";
+  const std::string header =
+      "by,level,sets,expd_true,expd_sd,rand_true,rand_sd,oracle_true,oracle_sd,expd_over_oracle,p_expd_vs_rand,"
+      "p_expd_vs_oracle\n";
+  std::string csv = header;
   std::string md =
       "Ground-truth value (θ* or β*) of the plan each method chose from a candidate set (20 plans for one public goal "
-      "G), mean ± sd over the sets; p: paired t-test EXPD vs RAND over the sets.\n\n"
-      "| by | level | sets | EXPD-SELECT | RAND-SELECT | ORACLE-SELECT | EXPD/ORACLE | p (EXPD vs RAND) |\n"
-      "|---|---|---|---|---|---|---|---|\n";
+      "G), mean ± sd over the sets; p: paired t-tests over the sets, EXPD vs RAND and EXPD vs ORACLE.\n\n"
+      "| by | level | sets | EXPD-SELECT | RAND-SELECT | ORACLE-SELECT | EXPD/ORACLE | p (EXPD vs RAND) | p (EXPD vs "
+      "ORACLE) |\n|---|---|---|---|---|---|---|---|---|\n";
+  struct Level {
+    std::string level;
+    std::vector<double> expd, rand, oracle;
+    stages::evaluate::PairedTTest vs_rand, vs_oracle;
+  };
+  std::map<std::string, std::vector<Level>> by_levels;
   std::map<std::string, std::string> series_rows;
+  std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> bars;  // by -> (low, high)
+  bool identity = true;
   for (const auto& [label, step] : c.report.inputs) {
     const auto [by, level] = split_label(label);
     std::map<std::string, std::map<std::string, double>> value;  // method -> set -> truth
@@ -50,37 +62,126 @@ std::string write_selection_report(const ReportContext& c) {
       const bool beta = (by == "beta") || (by.empty() && s.by == "beta");
       value[s.method][s.candidate_set] = beta ? s.beta_true : s.theta_true;
     }
-    std::vector<double> expd, rand, oracle;
+    Level l;
+    l.level = level;
     for (const auto& [set, v] : value["expd"]) {
       if (!value["rand"].count(set) || !value["oracle"].count(set)) continue;
-      expd.push_back(v);
-      rand.push_back(value["rand"][set]);
-      oracle.push_back(value["oracle"][set]);
+      l.expd.push_back(v);
+      l.rand.push_back(value["rand"][set]);
+      l.oracle.push_back(value["oracle"][set]);
+      identity = identity && std::fabs(v - value["oracle"][set]) < 1e-12;
     }
-    const auto e = summarize(expd), r = summarize(rand), o = summarize(oracle);
-    const auto t = paired_t_test(expd, rand);
+    const auto e = summarize(l.expd), r = summarize(l.rand), o = summarize(l.oracle);
+    l.vs_rand = paired_t_test(l.expd, l.rand);
+    l.vs_oracle = paired_t_test(l.expd, l.oracle);
     const double ratio = o.mean > 0 ? e.mean / o.mean : NAN;
-    const std::string row = fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", by, level, e.n, e.mean, e.sd, r.mean, r.sd,
-                                        o.mean, o.sd, ratio, t.p_value);
+    const std::string row = fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", by, level, e.n, e.mean, e.sd, r.mean,
+                                        r.sd, o.mean, o.sd, ratio, l.vs_rand.p_value, l.vs_oracle.p_value);
     csv += row;
     series_rows[by] += row;
-    md += fmt::format("| {} | {} | {} | {} ± {} | {} ± {} | {} ± {} | {} | {} |\n", by, level, e.n, number(e.mean),
+    bars[by].first.insert(bars[by].first.end(), {e.mean - e.sd, r.mean - r.sd, o.mean - o.sd});
+    bars[by].second.insert(bars[by].second.end(), {e.mean + e.sd, r.mean + r.sd, o.mean + o.sd});
+    md += fmt::format("| {} | {} | {} | {} ± {} | {} ± {} | {} ± {} | {} | {} | {} |\n", by, level, e.n, number(e.mean),
                       number(e.sd), number(r.mean), number(r.sd), number(o.mean), number(o.sd), number(ratio),
-                      p_text(t.p_value));
+                      p_text(l.vs_rand.p_value), p_text(l.vs_oracle.p_value));
+    by_levels[by].push_back(std::move(l));
   }
   c.write_csv(c.report.id + ".csv", csv);
+  if (identity && !by_levels.empty())
+    md += "\nEXPD-SELECT = ORACLE-SELECT on every set: an identity, not a finding. The candidates were labeled by the "
+          "exact labeler (rover-oracle), whose rule the \"ours\" feature templates compute (optimal_progress, targets), "
+          "so the predicted θ, β equal the truth and picking the best prediction is picking the best truth. Label with "
+          "a panel (labeler = \"panel\") for an experiment that can fail.\n";
   for (const auto& [by, rows] : series_rows) {
     const std::string data = c.report.id + "-" + (by.empty() ? "all" : by) + ".csv";
-    c.write_csv(data, rows);
-    const std::string path = (c.directory / data).string();
+    c.write_csv(data, header + rows);
     const std::string name = c.report.id + "-" + (by.empty() ? "all" : by);
+    const std::string measure = by == "beta" ? "β" : "θ";
+    // Three methods, three colours, dashes and markers, shifted apart so none hides another.
     md += "\n" + c.plot(name, fmt::format("set title '{} ({})'\nset xlabel 'maximum number of hidden goals'\n"
-                                          "set ylabel 'ground truth of the chosen plan'\nset yrange [0:1.05]\n"
-                                          "plot '{}' using 2:4:5 with yerrorlines lw 2 pt 7 title 'EXPD-SELECT', "
-                                          "'{}' using 2:6:7 with yerrorlines lw 2 pt 5 title 'RAND-SELECT', "
-                                          "'{}' using 2:8 with linespoints lw 1 dt 2 pt 9 title 'ORACLE-SELECT'",
-                                          c.report.title, by.empty() ? "θ" : by, path, path, path));
+                                          "set ylabel 'ground truth {}* of the chosen plan'\n{}\nset xrange [0.5:6.5]\n"
+                                          "plot '{}' using ($2-0.1):4:5 with yerrorlines lw 2 pt 7 dt 1 lc rgb '#1f77b4' "
+                                          "title 'EXPD-SELECT', "
+                                          "'{}' using 2:6:7 with yerrorlines lw 2 pt 5 dt 2 lc rgb '#ff7f0e' title "
+                                          "'RAND-SELECT', "
+                                          "'{}' using ($2+0.1):8:9 with yerrorlines lw 2 pt 6 ps 1.5 dt 4 lc rgb '#2ca02c' "
+                                          "title 'ORACLE-SELECT'",
+                                          gnuplot_text(c.report.title), measure, measure,
+                                          yrange_covering(bars[by].first, bars[by].second, 0, 1), data, data, data));
   }
+
+  // The paper's claims for Fig. 4 (Sec. V.A.2.b), and the upper and lower bounds.
+  std::vector<Claim> claims;
+  for (const auto& [by, levels] : by_levels) {
+    if (levels.empty()) continue;
+    const std::string m = by == "beta" ? "predictability β*" : "explicability θ*";
+    const Level& first = levels.front();
+    const Level& last = levels.back();
+    const double gap_first = summarize(first.expd).mean - summarize(first.rand).mean;
+    claims.push_back({fmt::format("Fig. 4, {}: EXPD-SELECT and RAND-SELECT are alike at level {}", m, first.level),
+                      first.vs_rand.p_value >= 0.001,
+                      fmt::format("gap {:.3f}, paired t-test p = {} (alike = not significant at the paper's 0.001 level)",
+                                  gap_first, p_text(first.vs_rand.p_value))});
+    if (levels.size() >= 2) {
+      std::vector<double> d_first, d_last;
+      for (std::size_t i = 0; i < first.expd.size(); ++i) d_first.push_back(first.expd[i] - first.rand[i]);
+      for (std::size_t i = 0; i < last.expd.size(); ++i) d_last.push_back(last.expd[i] - last.rand[i]);
+      const auto w = welch_t_test(d_last, d_first);
+      claims.push_back(
+          {fmt::format("Fig. 4, {}: the two diverge as the oscillation grows", m), w.difference > 0 && w.p_value < 0.05,
+           fmt::format("gap EXPD − RAND {:.3f} at level {} vs {:.3f} at level {}; Welch t-test on the per-set gaps p = {}",
+                       summarize(d_last).mean, last.level, summarize(d_first).mean, first.level, p_text(w.p_value))});
+      const auto rt = welch_t_test(first.rand, last.rand);
+      claims.push_back({fmt::format("Fig. 4, {}: RAND-SELECT's performance decreases as the oscillation increases", m),
+                        rt.difference > 0 && rt.p_value < 0.05,
+                        fmt::format("RAND-SELECT {:.3f} at level {} vs {:.3f} at level {}; Welch t-test p = {}",
+                                    summarize(first.rand).mean, first.level, summarize(last.rand).mean, last.level,
+                                    p_text(rt.p_value))});
+    }
+    // Significance per level as the paper states it.
+    const bool beta = by == "beta";
+    const double alpha = beta ? 0.01 : 0.001;
+    std::vector<std::string> wanted = beta ? std::vector<std::string>{"3", "5", "6"} : std::vector<std::string>{};
+    if (!beta)
+      for (std::size_t i = 1; i < levels.size(); ++i) wanted.push_back(levels[i].level);
+    std::string listing, failing;
+    for (const auto& l : levels) {
+      if (std::find(wanted.begin(), wanted.end(), l.level) == wanted.end()) continue;
+      listing += fmt::format("{}{}: p = {}", listing.empty() ? "" : "; ", l.level, p_text(l.vs_rand.p_value));
+      if (!(l.vs_rand.p_value < alpha && l.vs_rand.mean_difference > 0)) failing += (failing.empty() ? "" : ", ") + l.level;
+    }
+    if (!listing.empty())
+      claims.push_back({fmt::format("Fig. 4, {}: EXPD-SELECT is significantly better than RAND-SELECT at the {} level "
+                                    "at levels {}",
+                                    m, alpha, beta ? "3, 5 and 6" : "2–6 (all but 1)"),
+                        failing.empty(),
+                        fmt::format("paired t-tests, {}{}", listing,
+                                    failing.empty() ? "" : fmt::format(" (not at {})", failing))});
+    // The bounds: below ORACLE-SELECT, above RAND-SELECT, at every level.
+    std::string between, outside;
+    for (const auto& l : levels) {
+      const double e = summarize(l.expd).mean, r = summarize(l.rand).mean, o = summarize(l.oracle).mean;
+      between += fmt::format("{}{}: {:.3f} < {:.3f} (p = {}) < {:.3f} (p = {})", between.empty() ? "" : "; ", l.level, r,
+                             e, p_text(l.vs_rand.p_value), o, p_text(l.vs_oracle.p_value));
+      if (!(r < e && e < o)) outside += (outside.empty() ? "" : ", ") + l.level;
+    }
+    claims.push_back({fmt::format("{}: RAND-SELECT < EXPD-SELECT < ORACLE-SELECT at every level", m), outside.empty(),
+                      "RAND < EXPD (p EXPD vs RAND) < ORACLE (p EXPD vs ORACLE) per level: " + between +
+                          (outside.empty() ? "" : " (not at " + outside + ")")});
+    if (!beta) {
+      std::string low;
+      double worst = 2;
+      for (const auto& l : levels) {
+        const double ratio = summarize(l.expd).mean / summarize(l.oracle).mean;
+        worst = std::min(worst, ratio);
+        if (ratio < 0.95) low += (low.empty() ? "" : ", ") + l.level;
+      }
+      claims.push_back({"Our goal: EXPD-SELECT's θ* ≥ 0.95 × ORACLE-SELECT's at every level", low.empty(),
+                        fmt::format("lowest EXPD/ORACLE {:.3f}{} (a threshold, no test)", worst,
+                                    low.empty() ? "" : " (below 0.95 at " + low + ")")});
+    }
+  }
+  md += claims_markdown(claims);
   if (c.report.options.contains("paper")) md += "\n**Paper:** " + c.report.options["paper"].get<std::string>() + "\n";
   return md;
 }
@@ -109,6 +210,13 @@ std::string write_synthesis_report(const ReportContext& c) {
       baseline_name, expd_name,
       keep_below <= 1 ? fmt::format("those whose {} plan has predicted θ < {}", baseline_name, keep_below) : "all");
   std::vector<double> all_base_theta, all_expd_theta, all_base_len, all_expd_len;
+  struct Trial {
+    std::string trial;
+    double base_theta, expd_theta, base_beta, expd_beta;
+    stages::evaluate::PairedTTest theta, beta;
+    std::size_t n;
+  };
+  std::vector<Trial> done;
   for (const auto& [trial, series] : trials) {
     const auto base_it = series.find("baseline"), expd_it = series.find("expd");
     if (base_it == series.end() || expd_it == series.end()) continue;
@@ -131,6 +239,7 @@ std::string write_synthesis_report(const ReportContext& c) {
                sel = summarize(el);
     const auto pt = paired_t_test(et, bt), pb = paired_t_test(eb, bb);
     const double increase = sbl.mean > 0 ? sel.mean / sbl.mean - 1 : NAN;
+    done.push_back({trial, sbt.mean, set.mean, sbb.mean, seb.mean, pt, pb, sbt.n});
     csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", trial, sbt.n, sbt.mean, sbt.sd, set.mean, set.sd,
                        pt.p_value, sbb.mean, sbb.sd, seb.mean, seb.sd, pb.p_value, sbl.mean, sel.mean, increase);
     md += fmt::format("| {} | {} | {} ± {} | {} ± {} | {} | {} ± {} | {} ± {} | {} | {} | {} | {:+.1f} % |\n", trial, sbt.n,
@@ -146,12 +255,62 @@ std::string write_synthesis_report(const ReportContext& c) {
                       number(summarize(all_base_len).mean, 1), number(summarize(all_expd_len).mean, 1), 100 * increase);
   }
   c.write_csv(c.report.id + ".csv", csv);
-  const std::string path = (c.directory / (c.report.id + ".csv")).string();
   md += "\n" + c.plot(c.report.id, fmt::format("set title '{}'\nset xlabel 'trial'\nset ylabel 'ground truth'\n"
                                                "set yrange [0:1.05]\nset style data histograms\nset style fill solid 0.6\n"
-                                               "set boxwidth 0.9\nplot '{}' using 3:xtic(1) title 'θ* {}', '' using 5 "
-                                               "title 'θ* {}', '' using 8 title 'β* {}', '' using 10 title 'β* {}'",
-                                               c.report.title, path, baseline_name, expd_name, baseline_name, expd_name));
+                                               "set boxwidth 0.9\nplot '{}' using 3:xtic(1) lc rgb '#9ecae1' title 'θ* {}', "
+                                               "'' using 5 lc rgb '#1f77b4' title 'θ* {}', '' using 8 lc rgb '#fdae6b' "
+                                               "title 'β* {}', '' using 10 lc rgb '#e6550d' title 'β* {}'",
+                                               gnuplot_text(c.report.title), c.report.id + ".csv", baseline_name,
+                                               expd_name, baseline_name, expd_name));
+
+  // The paper's claims for this figure (options.claims: fig5, fig6, cost or blocks).
+  const std::string which = c.report.options.value("claims", "");
+  std::vector<Claim> claims;
+  auto every_trial = [&](const std::string& statement, bool use_beta, double alpha) {
+    std::string listing, failing;
+    for (const auto& t : done) {
+      const auto& test = use_beta ? t.beta : t.theta;
+      listing += fmt::format("{}{}: {:+.3f}, p = {}", listing.empty() ? "" : "; ", t.trial, test.mean_difference,
+                             p_text(test.p_value));
+      if (!(test.p_value < alpha && test.mean_difference > 0)) failing += (failing.empty() ? "" : ", ") + t.trial;
+    }
+    if (done.empty()) return;
+    claims.push_back({statement, failing.empty(),
+                      fmt::format("{} gain {} − {} per trial, paired t-test at the {} level: {}{}", use_beta ? "β*" : "θ*",
+                                  expd_name, baseline_name, alpha, listing,
+                                  failing.empty() ? "" : " (not in trial " + failing + ")")});
+  };
+  if (which == "fig5") {
+    every_trial("Fig. 5: FF-EXPD (θ only) is significantly more explicable than FF in every trial", false, 0.05);
+    std::size_t beta_better = 0, beta_less_significant = 0;
+    for (const auto& t : done) {
+      beta_better += t.beta.mean_difference > 0;
+      beta_less_significant += t.beta.p_value > t.theta.p_value;
+    }
+    if (!done.empty())
+      claims.push_back({"Fig. 5: predictability differs too, but less significantly",
+                        beta_better * 2 > done.size() && beta_less_significant * 2 > done.size(),
+                        fmt::format("β* higher with FF-EXPD in {} of {} trials; its p-value above θ*'s in {} of {}",
+                                    beta_better, done.size(), beta_less_significant, done.size())});
+  } else if (which == "fig6") {
+    every_trial("Fig. 6: FF-EXPD (β only) is significantly more explicable than FF in every trial", false, 0.05);
+    every_trial("Fig. 6: FF-EXPD (β only) is significantly more predictable than FF in every trial", true, 0.05);
+  } else if (which == "cost" && !all_base_len.empty()) {
+    const auto t = paired_t_test(all_expd_len, all_base_len);
+    const double increase = summarize(all_expd_len).mean / summarize(all_base_len).mean - 1;
+    claims.push_back({"Plan cost: FF-EXPD's plans are longer than FF's in general", t.mean_difference > 0 && t.p_value < 0.05,
+                      fmt::format("{:+.2f} actions per plan ({:+.1f} %) over {} problems, paired t-test p = {}",
+                                  t.mean_difference, 100 * increase, t.n, p_text(t.p_value))});
+    claims.push_back({"Plan cost: the increase is slight, about 10 %", increase > 0.05 && increase < 0.15,
+                      fmt::format("{:+.1f} % (\"about 10 %\" taken as 5–15 %; a threshold, no test)", 100 * increase)});
+  } else if (which == "blocks" && !all_base_theta.empty()) {
+    const auto t = paired_t_test(all_expd_theta, all_base_theta);
+    claims.push_back({"Blocks: FF-EXPD is significantly more explicable than OPT (p < 0.001)",
+                      t.mean_difference > 0 && t.p_value < 0.001,
+                      fmt::format("θ* OPT {:.3f}, FF-EXPD {:.3f} (paper 0.78, 0.98) over {} problems; paired t-test p = {}",
+                                  summarize(all_base_theta).mean, summarize(all_expd_theta).mean, t.n, p_text(t.p_value))});
+  }
+  md += claims_markdown(claims);
   if (c.report.options.contains("paper")) md += "\n**Paper:** " + c.report.options["paper"].get<std::string>() + "\n";
   return md;
 }

@@ -28,6 +28,8 @@ const std::map<std::string, ReportWriter>& report_kinds() {
       {"prediction_ratio", write_prediction_ratio_report},
       {"selection", write_selection_report},
       {"synthesis", write_synthesis_report},
+      {"agreement", write_agreement_report},
+      {"noise", write_noise_report},
   };
   return kinds;
 }
@@ -44,15 +46,18 @@ void ReportContext::write_csv(const std::string& name, const std::string& text) 
   std::ofstream(directory / name) << text;
 }
 
+// The script names its data and its pictures by file name only and gnuplot runs in the report
+// folder, so a reader can rerun `gnuplot NAME.gp` there, wherever the output folder went.
 std::string ReportContext::plot(const std::string& name, const std::string& gnuplot_body) const {
   const std::string script_path = (directory / (name + ".gp")).string();
   std::ofstream script(script_path);
-  script << "set datafile separator ','\nset key outside right top\nset grid\n"
-         << "set terminal pngcairo size 900,540 font 'sans,11'\nset output '" << (directory / (name + ".png")).string()
-         << "'\n" << gnuplot_body << "\nset terminal svg size 900,540 font 'sans,11'\nset output '"
-         << (directory / (name + ".svg")).string() << "'\nreplot\n";
+  script << "# " << report.title << " — run from this folder: gnuplot " << name << ".gp\n"
+         << "set datafile separator ','\nset datafile columnheaders\nset key outside right top\nset grid\n"
+         << "set terminal pngcairo enhanced size 900,540 font 'sans,11'\nset output '" << name << ".png'\n"
+         << gnuplot_body << "\nset terminal svg enhanced size 900,540 font 'sans,11'\nset output '" << name
+         << ".svg'\nreplot\n";
   script.close();
-  const std::string command = "gnuplot " + script_path + " 2>" + (directory / (name + ".gnuplot.log")).string();
+  const std::string command = "cd '" + directory.string() + "' && gnuplot " + name + ".gp 2>" + name + ".gnuplot.log";
   if (std::system(("command -v gnuplot >/dev/null 2>&1 && " + command).c_str()) != 0) {
     fmt::print(stderr, "[{}] no plot: gnuplot missing or failed (see {}.gnuplot.log)\n", report.id, name);
     return "_(plot not drawn: gnuplot is missing or failed)_\n";
@@ -87,7 +92,12 @@ fs::path write_reports(const PipelineDefinition& pipeline) {
   const std::string temporary = page.string() + ".tmp";
   std::ofstream(temporary) << md.str();
   fs::rename(temporary, page);
-  fmt::print(stderr, "report: {}\n", page.string());
+  // The same page as HTML beside it, figures inlined (reports/report_html.cpp).
+  fs::path html_page = page;
+  html_page.replace_extension(".html");
+  std::ofstream(html_page.string() + ".tmp") << markdown_page_to_html(md.str(), pipeline.output_dir, pipeline.name);
+  fs::rename(html_page.string() + ".tmp", html_page);
+  fmt::print(stderr, "report: {} (and {})\n", page.string(), html_page.filename().string());
   return page;
 }
 
