@@ -180,8 +180,8 @@ std::unique_ptr<PlanLabeler> make_plan_labeler(const LabelParameters& parameters
   if (name == "rover-oracle") return std::make_unique<RoverOracle>();
   if (name == "blocks-uniform-cost") return std::make_unique<BlocksUniformCostHuman>();
   if (name == "panel") {
-    if (parameters.panel.annotators.empty()) throw std::invalid_argument("labeler 'panel' needs at least one annotator");
-    return std::make_unique<PanelLabeler>(parameters.panel);
+    // No annotators given (e.g. `explica label --labeler panel`): the realistic default panel.
+    return std::make_unique<PanelLabeler>(parameters.panel.annotators.empty() ? default_panel() : parameters.panel);
   }
   if (name.rfind("import:", 0) == 0) return std::make_unique<ImportedLabels>(name.substr(7), parameters.imported);
   throw std::invalid_argument("unknown labeler '" + name + "' (rover-oracle, blocks-uniform-cost, panel or import:<source>)");

@@ -97,6 +97,10 @@ PanelParameters parse_panel_parameters(unsigned annotators, std::uint64_t seed, 
   return panel;
 }
 
+PanelParameters default_panel() {
+  return parse_panel_parameters(3, 1, "0.1", "0", "grid,grid,straight", "optimal", "none", "each");
+}
+
 std::vector<std::string> describe_panel(const PanelParameters& panel) {
   std::vector<std::string> lines;
   for (std::size_t k = 0; k < panel.annotators.size(); ++k) {

@@ -69,6 +69,11 @@ PanelParameters parse_panel_parameters(unsigned annotators, std::uint64_t seed, 
                                        const std::string& next, const std::string& tie_break,
                                        const std::string& sequences);
 
+// The realistic panel the figure pipelines use (and the label stage's defaults): three annotators,
+// seed 1, noise 0.1 each, no lapses, the third judging by straight-line distance, optimal next
+// guesses, ties ∅, sequences each.
+PanelParameters default_panel();
+
 // One line per annotator, for logs and reports: "1: noise 0.10, lapses 0.00, grid, optimal, ties ∅".
 std::vector<std::string> describe_panel(const PanelParameters& panel);
 

@@ -11,9 +11,9 @@
 
 namespace explica::pipelines {
 
-std::string claims_markdown(const std::vector<Claim>& claims) {
+std::string claims_markdown(const std::vector<Claim>& claims, const std::string& heading) {
   if (claims.empty()) return {};
-  std::string md = "\n### The paper's claims, checked on this run\n\n";
+  std::string md = "\n### " + heading + "\n\n";
   for (const auto& c : claims) {
     const char* verdict = !c.holds ? "not testable here" : *c.holds ? "holds here" : "does not hold here";
     md += fmt::format("- {} — **{}**: {}\n", c.statement, verdict, c.evidence);

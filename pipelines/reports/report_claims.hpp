@@ -16,8 +16,9 @@ struct Claim {
   std::string evidence;       // the numbers, the test and the p-value
 };
 
-// "### The paper's claims, checked on this run" and one line per claim.
-std::string claims_markdown(const std::vector<Claim>& claims);
+// "### The paper's claims, checked on this run" (or another heading) and one line per claim.
+std::string claims_markdown(const std::vector<Claim>& claims,
+                            const std::string& heading = "The paper's claims, checked on this run");
 
 // Two-sided Welch t-test of mean(a) = mean(b) (independent samples); p = 1 when undefined.
 struct WelchTest {

@@ -164,7 +164,7 @@ std::string write_noise_report(const ReportContext& c) {
                                   "the levels p = {}",
                                   t.n, summarize(paper_dev).mean, summarize(ours_dev).mean, p_text(t.p_value))});
   }
-  md += claims_markdown(claims);
+  md += claims_markdown(claims, "Beyond the paper, checked on this run");
   md += "\nThe paper has no noise experiment; its claims are checked in the figure pipelines' reports.\n";
   return md;
 }
