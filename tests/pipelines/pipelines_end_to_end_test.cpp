@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -73,14 +74,49 @@ class PipelineEndToEnd : public ::testing::Test {
 };
 
 TEST_F(PipelineEndToEnd, Quickstart) {
-  run_twice("quickstart", "--set train_problems.count=20 --set test_problems.count=6", {"quickstart.csv", "ratio.csv"},
-            "Predicted and ground-truth");
+  run_twice("quickstart", "--set train_problems.count=20 --set test_problems.count=6",
+            {"quickstart.csv", "ratio.csv", "agreement.csv"}, "Predicted and ground-truth");
+  const std::string page = slurp(out_ / "report.md");
+  // The default labels come from a panel of simulated annotators: its agreement is reported, the
+  // paper's claims are checked, and the mixed test set is not called "level 6".
+  EXPECT_NE(page.find("Fleiss' κ"), std::string::npos) << page;
+  EXPECT_NE(page.find("### The paper's claims, checked on this run"), std::string::npos) << page;
+  EXPECT_NE(page.find("| ours | 1-6 | 6 |"), std::string::npos) << page;
+  EXPECT_EQ(page.find("an identity, not a finding"), std::string::npos) << page;
+  // Every CSV has a header line; the gnuplot scripts name files relative to their own folder.
+  for (const auto& entry : fs::directory_iterator(out_ / "report")) {
+    const std::string text = slurp(entry.path());
+    if (entry.path().extension() == ".csv") {
+      EXPECT_FALSE(text.empty() || std::isdigit(static_cast<unsigned char>(text[0]))) << entry.path();
+    }
+    if (entry.path().extension() == ".gp") {
+      EXPECT_EQ(text.find(out_.string()), std::string::npos) << entry.path();
+    }
+  }
+  // The HTML page beside the Markdown, with the figures inlined when gnuplot drew them.
+  const std::string html = slurp(out_ / "report.html");
+  EXPECT_NE(html.find("<table>"), std::string::npos);
+  if (fs::exists(out_ / "report" / "ratio.svg")) {
+    EXPECT_NE(html.find("<svg"), std::string::npos);
+  } else {
+    EXPECT_NE(html.find("not drawn"), std::string::npos);
+  }
   // A changed parameter makes that step and what depends on it stale, and only those.
   const auto status = test::run_explica("status " + pipeline("quickstart") + " --out " + out_.string() +
                                         " --set train_problems.count=20 --set test_problems.count=6 --set model.c2=2");
   EXPECT_EQ(status.exit_code, 1);
   EXPECT_NE(status.output.find("model                    stale"), std::string::npos) << status.output;
   EXPECT_NE(status.output.find("train_features           fresh"), std::string::npos) << status.output;
+}
+
+TEST_F(PipelineEndToEnd, QuickstartWithTheExactLabelerSaysWhyPredictedIsTruth) {
+  const auto run = test::run_explica("run " + pipeline("quickstart") + " --out " + out_.string() +
+                                     " --set train_problems.count=20 --set test_problems.count=6"
+                                     " --set '*labeled*.labeler=rover-oracle'");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const std::string page = slurp(out_ / "report.md");
+  EXPECT_NE(page.find("an identity, not a finding"), std::string::npos) << page;
+  EXPECT_NE(page.find("1 (exact labeler)"), std::string::npos) << page;
 }
 
 TEST_F(PipelineEndToEnd, Fig3) {
@@ -91,11 +127,16 @@ TEST_F(PipelineEndToEnd, Fig3) {
 TEST_F(PipelineEndToEnd, Fig4) {
   if (sanitized()) GTEST_SKIP() << "Release only (slow under the sanitizers)";
   run_twice("fig4", "--set train_problems.count=30" + each("candidates_#.count", 6, "40"), {"fig4.csv"}, "EXPD-SELECT");
+  const std::string page = slurp(out_ / "report.md");
+  EXPECT_NE(page.find("RAND-SELECT < EXPD-SELECT < ORACLE-SELECT at every level"), std::string::npos) << page;
+  EXPECT_NE(page.find("EXPD-SELECT and RAND-SELECT are alike at level 1"), std::string::npos) << page;
+  EXPECT_NE(page.find("p (EXPD vs ORACLE)"), std::string::npos) << page;
 }
 
 TEST_F(PipelineEndToEnd, Fig5) {
   if (sanitized()) GTEST_SKIP() << "Release only (slow under the sanitizers)";
   run_twice("fig5", "--set train_problems.count=30" + each("problems_#.count", 6, "3"), {"fig5.csv"}, "FF-EXPD");
+  EXPECT_NE(slurp(out_ / "report.md").find("Fig. 5: FF-EXPD (θ only) is significantly more explicable"), std::string::npos);
 }
 
 TEST_F(PipelineEndToEnd, Fig6AndCostOnTheSameData) {
@@ -103,8 +144,20 @@ TEST_F(PipelineEndToEnd, Fig6AndCostOnTheSameData) {
   const std::string sets = "--set train_problems.count=30" + each("problems_#.count", 6, "3");
   run_twice("fig6", sets, {"fig6.csv"}, "FF-EXPD");
   run_twice("cost", sets, {"cost.csv"}, "Plan length", "cost-report.md");
+  EXPECT_NE(slurp(out_ / "cost-report.md").find("Plan cost: FF-EXPD's plans are longer"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out_ / "cost-report.html"));
   // cost reports on fig6's data: its page sits beside fig6's, which it leaves alone.
   EXPECT_NE(slurp(out_ / "report.md").find("Fig. 6"), std::string::npos);
+}
+
+TEST_F(PipelineEndToEnd, NoiseCurves) {
+  if (sanitized()) GTEST_SKIP() << "Release only (slow under the sanitizers)";
+  run_twice("noise", "--set train_problems.count=10 --set test_problems.count=4 --set candidates.count=40",
+            {"noise.csv", "noise-paper.csv", "noise-ours.csv"}, "Label noise 0 → 30 %");
+  const std::string page = slurp(out_ / "report.md");
+  for (const char* row : {"| paper | 0 % |", "| paper | 30 % |", "| ours | 0 % |", "| ours | 30 % |"})
+    EXPECT_NE(page.find(row), std::string::npos) << row << "\n" << page;
+  EXPECT_NE(page.find("Our features predict the panel better than the paper's"), std::string::npos) << page;
 }
 
 TEST_F(PipelineEndToEnd, Blocks) {
