@@ -111,8 +111,8 @@ TEST_F(PipelineEndToEnd, Quickstart) {
 
 TEST_F(PipelineEndToEnd, QuickstartWithTheExactLabelerSaysWhyPredictedIsTruth) {
   const auto run = test::run_explica("run " + pipeline("quickstart") + " --out " + out_.string() +
-                                     " --set train_problems.count=20 --set test_problems.count=6"
-                                     " --set '*labeled*.labeler=rover-oracle'");
+                                     " --set train_problems.count=60 --set test_problems.count=6"
+                                     " --set '*labeled*.labeler=rover-oracle'");  // 20 plans are too few to learn it
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const std::string page = slurp(out_ / "report.md");
   EXPECT_NE(page.find("an identity, not a finding"), std::string::npos) << page;
