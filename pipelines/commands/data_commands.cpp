@@ -347,7 +347,7 @@ const CommandRegistration registration(35, [](CLI::App& app, int& exit_code) {
   auto output = std::make_shared<std::string>();
   auto* label_cmd = app.add_subcommand("label", "Label plans with a ground-truth labeler (LabeledPlan records)");
   label_cmd->add_option("PLANS", *plans_path, "record file of Plan records")->required();
-  label_cmd->add_option("--labeler", *labeler, "rover-oracle (default) or blocks-uniform-cost");
+  label_cmd->add_option("--labeler", *labeler, "rover-oracle (default), blocks-uniform-cost or panel (the default simulated panel)");
   label_cmd->add_option("-o,--output", *output, "output record file of LabeledPlan records")
       ->required()
       ->check(output_folder_exists("-o"));
