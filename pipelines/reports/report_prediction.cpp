@@ -243,6 +243,18 @@ std::string write_prediction_ratio_report(const ReportContext& c) {
                        p_text(wb.p_value))});
     }
   }
+  // The project's own goal for its features (fig3.toml): mean abs(ratio − 1) ≤ 0.05 at every level.
+  if (samples.count("ours") && samples["ours"].size() >= 2) {
+    double worst = 0;
+    std::string where;
+    for (const auto& [level, s] : samples["ours"])
+      for (int measure = 0; measure < 2; ++measure) {
+        const double dev = mean_of(deviations_from_one(measure ? s.beta_ratio : s.theta_ratio));
+        if (dev > worst) worst = dev, where = fmt::format("{} at level {}", measure ? "β" : "θ", level);
+      }
+    claims.push_back({"Our goal: mean abs(ratio − 1) ≤ 0.05 at every level with our features", worst <= 0.05,
+                      fmt::format("largest {:.3f} ({}; a threshold, no test)", worst, where)});
+  }
   // Ours against the paper's features on the same plans: paired by plan, abs error of θ and β.
   if (samples.count("paper") && samples.count("ours")) {
     std::vector<double> ours_err, paper_err;
