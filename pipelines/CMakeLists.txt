@@ -6,6 +6,7 @@
 #   dds/             record streams over Cyclone DDS
 #   runner/          pipeline definitions (TOML), output paths, the step-by-step runner
 #   reports/         Markdown reports, CSVs and gnuplot scripts of a pipeline's results
+#   versioning/      dataset versions: content-addressed cache, stat cache, run cache, history, remote, gc, lock
 #   commands/        one file per `explica` command family
 file(GLOB EXPLICA_ADAPTER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stage_adapters/*.cpp)
 add_library(explica_pipelines STATIC
@@ -20,6 +21,15 @@ add_library(explica_pipelines STATIC
   reports/reports.cpp
   reports/report_prediction.cpp
   reports/report_selection.cpp
+  versioning/file_hash.cpp
+  versioning/stat_cache.cpp
+  versioning/object_store.cpp
+  versioning/run_cache.cpp
+  versioning/history_log.cpp
+  versioning/folder_lock.cpp
+  versioning/remote.cpp
+  versioning/garbage_collection.cpp
+  versioning/lineage.cpp
   ${EXPLICA_ADAPTER_SOURCES}
 )
 target_include_directories(explica_pipelines PUBLIC ${PROJECT_SOURCE_DIR})

@@ -209,7 +209,29 @@ ParameterSpec seed_parameter(std::string default_text, std::string help) {
 }
 
 ParameterSpec threads_parameter(std::string default_text, std::string help, bool zero_is_auto) {
-  return integer_parameter("threads", zero_is_auto ? 0 : 1, kMaxThreads, std::move(default_text), std::move(help));
+  ParameterSpec s =
+      integer_parameter("threads", zero_is_auto ? 0 : 1, kMaxThreads, std::move(default_text), std::move(help));
+  s.identity = false;  // how many workers, never what they make (issue 15, item 9)
+  return s;
+}
+
+formats::Json identity_value(const ParameterSpec& spec, const formats::Json& value) {
+  switch (spec.type) {
+    case ParameterSpec::Type::Integer:
+      if (value.is_string())
+        if (const auto parsed = integer_from_text(value.get<std::string>())) return *parsed;
+      return value;
+    case ParameterSpec::Type::Real:
+      if (value.is_number()) return formats::Json(value.get<double>());
+      if (value.is_string())
+        if (const auto parsed = real_from_text(value.get<std::string>())) return formats::Json(*parsed);
+      return value;
+    case ParameterSpec::Type::Boolean:
+      if (value.is_string()) return formats::Json(value.get<std::string>() == "true");
+      return value;
+    default:
+      return value;
+  }
 }
 
 std::string shown_value(const formats::Json& value) {

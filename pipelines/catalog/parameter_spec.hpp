@@ -9,8 +9,10 @@
 //
 // An integer is an integer: "-5" for a count, 1.5, "abc", 1e400 are refused, not rounded or
 // wrapped; reals must be finite (nan and inf are refused); booleans are true or false.  Values
-// are checked, never rewritten: what a run hashes and stamps into its outputs is what the user
-// wrote.  Bounds used throughout (documented in README):
+// are checked, never rewritten: the stage gets what the user wrote.  What a run hashes (its run
+// id and the identity stamped into its outputs) is each value in its canonical form
+// (identity_value: a real 1 and 1.0 are one value, an integer "5" is 5), and only the
+// parameters whose spec says they can change the output (`identity`; threads cannot).  Bounds used throughout (documented in README):
 //   counts of generated items   [0, 10000000]   (kMaxCount)
 //   seeds                       [0, 2^64 - 1]
 //   threads                     [0, 256] where 0 = one per core, else [1, 256]
@@ -44,6 +46,10 @@ struct ParameterSpec {
   // Choice: one of `choices`.  ChoiceList: one of `choices` or a comma-separated list of `items`.
   std::vector<std::string> choices;
   std::vector<std::string> items;
+  // Whether the value can change the stage's output.  false for settings such as `threads`
+  // (the same bytes for any count): they stay out of the run id and the header's identity, so a
+  // dataset made on a 2-core laptop and on a 32-core node has one run id and one cache entry.
+  bool identity = true;
 
   // What the value must be, as the message ends: "an integer in [0, 10000000]".
   std::string allowed() const;
@@ -64,6 +70,10 @@ ParameterSpec text_parameter(std::string name, std::string default_text, std::st
 // The usual ones.
 ParameterSpec seed_parameter(std::string default_text = "1", std::string help = "seed: same seed, same bytes");
 ParameterSpec threads_parameter(std::string default_text, std::string help, bool zero_is_auto);
+
+// The value as run ids hash it: reals as JSON reals (1 -> 1.0), integers, booleans and reals
+// given as text parsed; anything else unchanged.  Only for values that passed problem().
+formats::Json identity_value(const ParameterSpec& spec, const formats::Json& value);
 
 // A value as messages show it: plain when short printable text, else JSON-escaped and cut to 80.
 std::string shown_value(const formats::Json& value);

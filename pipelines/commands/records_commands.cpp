@@ -7,6 +7,7 @@
 #include "formats/record_file_reader.hpp"
 #include "formats/record_registry.hpp"
 #include "pipelines/commands/command_registry.hpp"
+#include "pipelines/versioning/lineage.hpp"
 
 namespace explica::cli {
 namespace {
@@ -76,6 +77,12 @@ int stat(const std::string& path, bool as_json) {
   j["payload_bytes"] = footer.payload_bytes;
   j["content_hash"] = footer.content_hash;
   j["parameters"] = formats::Json::parse(header.parameters.empty() ? "{}" : header.parameters, nullptr, false);
+  // Lineage: the run that made the file, when a pipeline run made it (its header says so).
+  const auto made = pipelines::versioning::made_by(header.parameters);
+  if (made) {
+    j["made_by"] = {{"pipeline", made->pipeline}, {"step", made->step}, {"run_id", made->run_id},
+                    {"stage", made->stage}, {"stage_version", made->stage_version}, {"inputs", made->inputs}};
+  }
   if (as_json) {
     std::cout << j.dump() << '\n';
   } else {
@@ -83,6 +90,12 @@ int stat(const std::string& path, bool as_json) {
                "records         {}\npayload bytes   {}\ncontent hash    {}\nparameters      {}\n",
                path, header.record_type, header.schema_version, header.schema_hash, header.writer_version,
                footer.record_count, footer.payload_bytes, footer.content_hash, header.parameters);
+    if (made) {
+      fmt::print("pipeline        {}\nstep            {}\nrun id          {}\nstage           {} v{}\n", made->pipeline,
+                 made->step, made->run_id, made->stage, made->stage_version);
+      for (const auto& [role, hash] : made->inputs) fmt::print("input           {} {}\n", role, hash);
+      if (made->inputs.empty()) fmt::print("input           (none: made from its parameters alone)\n");
+    }
   }
   return kExitOk;
 }
@@ -115,7 +128,8 @@ const CommandRegistration registration(10, [](CLI::App& app, int& exit_code) {
 
   auto json = std::make_shared<bool>(false);
   auto* stat_cmd = records->add_subcommand(
-      "stat", "Print type, schema, writer, record count and content hash from the header and end marker");
+      "stat", "Print type, schema, writer, record count and content hash from the header and end marker, and for "
+      "a pipeline's output the run that made it: pipeline, step, run id, stage and its inputs' content hashes");
   stat_cmd->add_option("FILE", *path, "record file")->required();
   stat_cmd->add_flag("--json", *json, "one JSON object instead of text");
   on_run(stat_cmd, exit_code, [path, json] { return stat(*path, *json); });

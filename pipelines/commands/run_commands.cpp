@@ -1,10 +1,14 @@
 // explica run | status | stage | stages: pipelines, dataset versioning, single stages.
 #include <fmt/core.h>
 
+#include <filesystem>
+#include <optional>
+
 #include "pipelines/commands/command_registry.hpp"
 #include "pipelines/runner/pipeline_runner.hpp"
 #include "pipelines/reports/reports.hpp"
 #include "pipelines/catalog/stage_catalog.hpp"
+#include "pipelines/versioning/folder_lock.hpp"
 
 namespace explica::cli {
 namespace {
@@ -16,9 +20,36 @@ struct RunArguments {
   std::vector<std::string> overrides;
   std::vector<std::string> only;
   std::string output_dir;
+  std::string cache;
   bool force = false;
   bool dry_run = false;
+  bool downstream = false;
+  bool wait = false;
+  bool verify = false;
+  int jobs = 1;
 };
+
+RunOptions options_of(const RunArguments& a) {
+  RunOptions o;
+  o.force = a.force;
+  o.only = a.only;
+  o.dry_run = a.dry_run;
+  o.downstream = a.downstream;
+  o.jobs = a.jobs;
+  o.wait = a.wait;
+  o.cache = a.cache;
+  o.verify = a.verify;
+  return o;
+}
+
+void check_only(const std::vector<PipelineDefinition>& pipelines, const RunArguments& a) {
+  for (const auto& id : a.only) {
+    bool known = false;
+    for (const auto& p : pipelines) known = known || p.find(id);
+    if (!known) throw InputError("--only " + shown_value(nlohmann::json(id)) + ": no such step");
+  }
+  if (a.downstream && a.only.empty()) throw InputError("--downstream needs --only STEP");
+}
 
 PipelineDefinition load(const std::string& name, const RunArguments& a) {
   PipelineDefinition p = load_pipeline(resolve_pipeline_path(name));
@@ -33,16 +64,26 @@ int run(const RunArguments& a) {
   // Every pipeline is loaded and checked (parameters, overrides, names) before any step runs.
   std::vector<PipelineDefinition> pipelines;
   for (const auto& name : a.pipelines) pipelines.push_back(load(name, a));
-  for (const auto& id : a.only) {
-    bool known = false;
-    for (const auto& p : pipelines) known = known || p.find(id);
-    if (!known) throw InputError("--only " + shown_value(nlohmann::json(id)) + ": no such step");
-  }
+  check_only(pipelines, a);
   for (const auto& p : pipelines) {
     fmt::print(stderr, "pipeline {}: {} steps, output in {}\n", p.name, p.steps.size(), p.output_dir.string());
-    const int ran = run_pipeline(p, RunOptions{a.force, a.only, a.dry_run});
+    RunOptions o = options_of(a);
+    // The folder stays locked through the reports: they read the outputs this run left.
+    std::optional<versioning::FolderLock> lock;
+    if (!a.dry_run) {
+      std::filesystem::create_directories(p.output_dir);
+      lock.emplace(p.output_dir, a.wait, "explica run " + p.name);
+      o.take_lock = false;
+    }
+    const RunSummary s = run_pipeline_summary(p, o);
     if (!a.dry_run && a.only.empty()) write_reports(p);
-    fmt::print(stderr, "pipeline {}: {} of {} steps ran, the rest were up to date\n", p.name, ran, p.steps.size());
+    if (a.dry_run)
+      fmt::print(stderr, "pipeline {}: {} would run, {} would be restored from cache, {} up to date\n", p.name, s.ran,
+                 s.restored, s.up_to_date);
+    else
+      fmt::print(stderr, "pipeline {}: {} of {} steps ran, {} restored from cache, {} up to date{}\n", p.name, s.ran,
+                 p.steps.size(), s.restored, s.up_to_date,
+                 s.version ? fmt::format("; version {} in explica log {}", s.version, p.name) : std::string());
   }
   return kExitOk;
 }
@@ -51,11 +92,13 @@ int status(const RunArguments& a) {
   bool all_fresh = true;
   std::vector<PipelineDefinition> pipelines;
   for (const auto& name : a.pipelines) pipelines.push_back(load(name, a));
+  check_only(pipelines, a);
   for (const auto& p : pipelines) {
-    for (const auto& s : pipeline_status(p)) {
+    for (const auto& s : pipeline_status(p, options_of(a))) {
       const char* state = s.state == StepState::Fresh ? "fresh" : s.state == StepState::Stale ? "stale"
-                        : s.state == StepState::Missing ? "missing" : "blocked";
-      fmt::print("{:<24} {:<8} {}\n", s.id, state, s.reason);
+                        : s.state == StepState::Missing ? "missing" : s.state == StepState::Changed ? "changed"
+                        : "blocked";
+      fmt::print("{:<24} {:<8} {}{}\n", s.id, state, s.reason, s.restorable ? " (restorable from the cache)" : "");
       all_fresh = all_fresh && s.state == StepState::Fresh;
     }
   }
@@ -105,17 +148,35 @@ const CommandRegistration registration(50, [](CLI::App& app, int& exit_code) {
              "since its output was made, and nothing else");
   run_cmd->add_option("PIPELINE", a->pipelines, "pipeline name or .toml path")->required();
   run_cmd->add_option("--set", a->overrides, "override a parameter: STEP.PARAMETER=VALUE (repeatable)");
-  run_cmd->add_option("--only", a->only, "run only these step ids");
+  run_cmd->add_option("--only", a->only, "run only these step ids (the other steps' outputs are used as they are)");
+  run_cmd->add_flag("--downstream", a->downstream, "with --only: also every step that depends on them, transitively");
   run_cmd->add_option("--out", a->output_dir, "output folder instead of the pipeline's output_dir");
-  run_cmd->add_flag("--force", a->force, "rerun every step even when up to date");
-  run_cmd->add_flag("--dry-run", a->dry_run, "print what would run, run nothing");
+  run_cmd->add_option("--cache", a->cache,
+                      "content-addressed cache folder (default: $EXPLICA_CACHE, else OUT/.cache); share one between "
+                      "pipelines and users");
+  run_cmd->add_option("-j,--jobs", a->jobs,
+                      "run up to N independent steps at once (0 = one per core); each stage's threads are capped at "
+                      "cores/N, and the outputs are the bytes -j 1 makes")
+      ->check(CLI::Range(0, 256));
+  run_cmd->add_flag("--wait", a->wait, "when another run holds the output folder, wait for it instead of exiting 2");
+  run_cmd->add_flag("--force", a->force, "rerun every step even when up to date (never restores from the cache)");
+  run_cmd->add_flag("--dry-run", a->dry_run,
+                    "print what the run would do for each step and why (run, restore from cache, up to date); "
+                    "overrides are checked as the run checks them; runs nothing");
   on_run(run_cmd, exit_code, [a] { return run(*a); });
 
   auto* status_cmd = app.add_subcommand(
-      "status", "Show which steps of a pipeline's dataset are fresh, stale or missing (exit 1 if any is not fresh)");
+      "status", "For each step: fresh, or what a run would do and why (stale: it or an input changed; missing; "
+                "changed: its output differs on disk); exit 1 if any is not fresh");
   status_cmd->add_option("PIPELINE", a->pipelines, "pipeline name or .toml path")->required();
-  status_cmd->add_option("--set", a->overrides, "as for run");
+  status_cmd->add_option("--set", a->overrides, "as for run: the status of the run with these overrides");
   status_cmd->add_option("--out", a->output_dir, "as for run");
+  status_cmd->add_option("--cache", a->cache, "as for run");
+  status_cmd->add_option("--only", a->only, "as for run");
+  status_cmd->add_flag("--downstream", a->downstream, "as for run");
+  status_cmd->add_flag("--verify", a->verify,
+                       "read every byte of every output and check its hash, instead of trusting the stat cache "
+                       "(size, mtime, inode) for files that did not change");
   on_run(status_cmd, exit_code, [a] { return status(*a); });
 
   auto s = std::make_shared<StageArguments>();

@@ -1,0 +1,89 @@
+// Lineage from the record files' headers (lineage.hpp).
+#include "pipelines/versioning/lineage.hpp"
+
+#include <fmt/core.h>
+
+#include <nlohmann/json.hpp>
+
+#include "formats/record_file_reader.hpp"
+#include "pipelines/commands/command_registry.hpp"
+
+namespace explica::pipelines::versioning {
+namespace {
+
+namespace fs = std::filesystem;
+
+void walk(const PipelineDefinition& p, const std::string& id, const std::string& role, const std::string& expected,
+          int depth, std::vector<std::string>& out) {
+  const std::string indent(static_cast<std::size_t>(depth) * 2, ' ');
+  const std::string via = role.empty() ? "" : role + " <- ";
+  if (depth > 64) {
+    out.push_back(indent + "... (deeper than 64 levels)");
+    return;
+  }
+  if (id.rfind("file:", 0) == 0) {
+    const fs::path path = p.source.parent_path() / id.substr(5);
+    std::string hash;
+    try {
+      hash = formats::RecordFileReader::read_header_and_footer(path).second.content_hash;
+    } catch (const std::exception& e) {
+      hash = std::string("unreadable: ") + e.what();
+    }
+    out.push_back(fmt::format("{}{}{} (committed input {}), content {}{}", indent, via, id.substr(5), path.string(), hash,
+                              !expected.empty() && expected != hash ? " — differs from what the output was made from " + expected : ""));
+    return;
+  }
+  const StepDefinition* step = p.find(id);
+  const fs::path path = p.output_dir / step->output;
+  std::optional<MadeBy> made;
+  std::string content;
+  try {
+    const auto [header, footer] = formats::RecordFileReader::read_header_and_footer(path);
+    made = made_by(header.parameters);
+    content = footer.content_hash;
+  } catch (const std::exception& e) {
+    out.push_back(fmt::format("{}{}{}: {} not readable ({})", indent, via, id, path.string(), e.what()));
+    return;
+  }
+  std::string note;
+  if (!expected.empty() && expected != content) note = " — differs from what the output above was made from " + expected;
+  if (!made) {
+    out.push_back(fmt::format("{}{}{}: {} content {} (its header names no run){}", indent, via, id, path.string(), content, note));
+    return;
+  }
+  out.push_back(fmt::format("{}{}{}: {} v{}, run {}, content {}, {}{}", indent, via, id, made->stage, made->stage_version,
+                            made->run_id, content, path.filename().string(), note));
+  if (step->inputs.empty())
+    out.push_back(fmt::format("{}  (no inputs: committed parameters {})", indent, made->parameters));
+  for (const auto& [r, source] : step->inputs) {
+    const auto it = made->inputs.find(r);
+    walk(p, source, r, it == made->inputs.end() ? "" : it->second, depth + 1, out);
+  }
+}
+
+}  // namespace
+
+std::optional<MadeBy> made_by(const std::string& header_parameters) {
+  const auto j = nlohmann::json::parse(header_parameters.empty() ? "{}" : header_parameters, nullptr, false);
+  if (!j.is_object() || !j.contains("run_id") || !j["run_id"].is_string()) return std::nullopt;
+  MadeBy m;
+  m.pipeline = j.value("pipeline", "");
+  m.step = j.value("step", "");
+  m.run_id = j.value("run_id", "");
+  m.stage = j.value("stage", "");
+  m.stage_version = j.value("stage_version", 0);
+  if (j.contains("inputs") && j["inputs"].is_object())
+    for (const auto& [role, hash] : j["inputs"].items())
+      if (hash.is_string()) m.inputs[role] = hash.get<std::string>();
+  m.parameters = j.contains("parameters") ? j["parameters"].dump() : "{}";
+  return m;
+}
+
+std::vector<std::string> lineage(const PipelineDefinition& p, const std::string& step) {
+  if (!p.find(step)) throw cli::InputError("pipeline " + p.name + " has no step '" + step + "'");
+  std::vector<std::string> out;
+  walk(p, step, "", "", 0, out);
+  return out;
+}
+
+}  // namespace explica::pipelines::versioning
