@@ -154,6 +154,10 @@ struct Decision {
   std::string reason;
   std::optional<vs::RunCacheEntry> cached;  // for Restore
   std::string output_hash;                  // file hash of the output now (UpToDate)
+  // What a rerun will make, when known before it: an output missing or changed on disk under an
+  // unchanged run id is remade with the manifest's content (runs are deterministic), so the
+  // steps after it stay up to date and status does not list them.
+  std::optional<std::string> expected_content;
 };
 
 struct Context {
@@ -219,6 +223,7 @@ Decision plan_step(Context& ctx, const ResolvedStep& r) {
       h.clear();
     }
     bool intact = false;
+    d.expected_content = it->second.content_hash;
     if (h.empty()) {
       d.state = StepState::Missing;
       d.reason = "output missing";
@@ -404,7 +409,7 @@ std::vector<std::pair<StepStatus, Action>> plan(Context& ctx) {
     StepStatus s{id, d.state, d.reason, r.run_id, d.action == Action::Restore};
     if (d.action == Action::UpToDate) ctx.known[id] = ctx.manifest.steps.at(id).content_hash;
     else if (d.action == Action::Restore) ctx.known[id] = d.cached->content_hash;
-    else ctx.known[id] = std::nullopt;
+    else ctx.known[id] = d.expected_content;
     out.emplace_back(std::move(s), d.action);
   }
   return out;

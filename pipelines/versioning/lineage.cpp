@@ -64,7 +64,10 @@ void walk(const PipelineDefinition& p, const std::string& id, const std::string&
 }  // namespace
 
 std::optional<MadeBy> made_by(const std::string& header_parameters) {
-  const auto j = nlohmann::json::parse(header_parameters.empty() ? "{}" : header_parameters, nullptr, false);
+  auto j = nlohmann::json::parse(header_parameters.empty() ? "{}" : header_parameters, nullptr, false);
+  // A model's header holds its training report, with the run's identity as text under "run".
+  if (j.is_object() && !j.contains("run_id") && j.contains("run") && j["run"].is_string())
+    j = nlohmann::json::parse(j["run"].get<std::string>(), nullptr, false);
   if (!j.is_object() || !j.contains("run_id") || !j["run_id"].is_string()) return std::nullopt;
   MadeBy m;
   m.pipeline = j.value("pipeline", "");

@@ -3,6 +3,7 @@
 // stat cache and --verify, the content-addressed cache and run cache (change and change back
 // reruns nothing), history (log, diff, checkout, gc), a folder remote (push, pull), --only
 // --downstream, stage-version reprocessing, lineage, threads outside the identity, -j N.
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -86,7 +87,7 @@ TEST_F(Versioning, StatusIsTransitiveAndDryRunListsTheSameSteps) {
     EXPECT_NE(line_of(s.output, fresh).find("fresh"), std::string::npos) << fresh << "\n" << s.output;
   const auto dry = run("--set model.c2=0.5 --dry-run");
   EXPECT_EQ(dry.exit_code, 0) << dry.output;
-  EXPECT_EQ(count(dry.output, "would run"), 2u) << dry.output;
+  EXPECT_EQ(count(dry.output, "] would run:"), 2u) << dry.output;
   EXPECT_NE(dry.output.find("[model] would run: parameter c2 1.0 → 0.5"), std::string::npos) << dry.output;
   EXPECT_NE(dry.output.find("[scores] would run: input model reruns"), std::string::npos) << dry.output;
   // And the run executes exactly those two.
@@ -190,7 +191,7 @@ TEST_F(Versioning, PushThenPullIntoAnotherFolderRunsNoStage) {
   const auto r = run("", other);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(count(r.output, "running stage"), 0u) << r.output;
-  EXPECT_EQ(count(r.output, "restored from cache"), 9u) << r.output;
+  EXPECT_EQ(count(r.output, "] restored from cache"), 9u) << r.output;
   EXPECT_EQ(outputs(other), outputs(out_));
   for (const auto& f : fs::recursive_directory_iterator(remote))
     EXPECT_EQ(f.path().filename().string().find(".tmp-"), std::string::npos) << f.path();
@@ -278,7 +279,7 @@ TEST_F(Versioning, BumpedStageVersionReprocessesItsStepsAndTheirDependents) {
   EXPECT_EQ(reason["test_labeled"], bump);
   EXPECT_EQ(reason["train_features"], "input train_labeled reruns");
   EXPECT_EQ(reason["model"], "input train_features reruns");
-  EXPECT_EQ(reason["scores"], "input test_labeled, model reruns");
+  EXPECT_EQ(reason["scores"], "input model, test_labeled reruns");
   for (const char* fresh : {"train_problems", "train_plans", "test_problems", "test_plans"}) EXPECT_EQ(reason[fresh], "fresh");
   pipelines::add_stage_kind(label);  // as it was
 }
