@@ -157,7 +157,7 @@ const CommandRegistration registration(50, [](CLI::App& app, int& exit_code) {
   run_cmd->add_option("-j,--jobs", a->jobs,
                       "run up to N independent steps at once (0 = one per core); each stage's threads are capped at "
                       "cores/N, and the outputs are the bytes -j 1 makes")
-      ->check(CLI::Range(0, 256));
+      ->check(flag_check(integer_parameter("jobs", 0, 256, "1", "steps at once"), "--jobs"));
   run_cmd->add_flag("--wait", a->wait, "when another run holds the output folder, wait for it instead of exiting 2");
   run_cmd->add_flag("--force", a->force, "rerun every step even when up to date (never restores from the cache)");
   run_cmd->add_flag("--dry-run", a->dry_run,

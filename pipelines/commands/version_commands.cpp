@@ -327,7 +327,7 @@ const CommandRegistration registration(55, [](CLI::App& app, int& exit_code) {
             "pipeline and output folder using the cache)");
   common(gc_cmd);
   gc_cmd->add_option("--keep", a->keep, "keep only the newest N versions of PIPELINE (default: all)")
-      ->check(CLI::Range(0, 1'000'000));
+      ->check(pipelines::flag_check(pipelines::integer_parameter("keep", 0, 1'000'000, "all", "versions kept"), "--keep"));
   cache_option(gc_cmd);
   gc_cmd->add_flag("--dry-run", a->dry_run, "print what would be removed, remove nothing");
   gc_cmd->add_flag("--wait", a->wait, "wait for a run holding the output folder instead of exiting 2");

@@ -177,6 +177,7 @@ struct Context {
   std::mutex mutex;  // manifest, known, actions
   std::map<std::string, std::optional<std::string>> known;
   std::map<std::string, std::string> actions;  // step id -> ran / restored / up to date
+  int jobs = 1;  // steps at once, as run_steps resolved -j
 };
 
 bool same_inode(const fs::path& a, const fs::path& b) {
@@ -301,7 +302,7 @@ void save_manifest(Context& ctx) {
 // Runs the stage of a step; stores its output in the cache and the run cache.
 void execute(Context& ctx, const ResolvedStep& r, StepExecutor& executor, const std::string& reason) {
   StageRun run{{}, Endpoint{Endpoint::Kind::File, r.output.string()},
-               StageParameters(r.kind->name, shared_threads(*r.kind, r.parameters, ctx.o.jobs), r.kind->parameters), ""};
+               StageParameters(r.kind->name, shared_threads(*r.kind, r.parameters, ctx.jobs), r.kind->parameters), ""};
   for (const auto& [role, path] : r.inputs) run.inputs[role] = Endpoint{Endpoint::Kind::File, path.string()};
   nlohmann::json header = r.identity;
   header["pipeline"] = ctx.p.name;
@@ -419,20 +420,20 @@ std::vector<std::pair<StepStatus, Action>> plan(Context& ctx) {
 void run_step(Context& ctx, const std::string& id, StepExecutor& executor, RunSummary& summary) {
   ResolvedStep r;
   Decision d;
+  formats::ManifestEntry e;  // the step's manifest entry when up to date (copied: other steps write the map)
   {
     std::lock_guard lock(ctx.mutex);
     r = resolve(ctx.p, *ctx.p.find(id), ctx.known);
     d = plan_step(ctx, r);
+    if (d.action == Action::UpToDate) e = ctx.manifest.steps.at(id);
   }
   if (d.action == Action::Blocked) throw cli::InputError("step " + id + ": " + d.reason);
-  std::string content_hash;
   if (d.action == Action::UpToDate) {
     fmt::print(stderr, "[{}] up to date\n", id);
-    content_hash = ctx.manifest.steps.at(id).content_hash;
+    const std::string content_hash = e.content_hash;
     // Keep the cache whole: an output made before the cache existed (or with another --cache).
     if (!ctx.store.contains(d.output_hash)) ctx.store.put(r.output, d.output_hash);
     if (!ctx.runs.find(r.run_id, ctx.p.name, id)) {
-      const auto& e = ctx.manifest.steps.at(id);
       ctx.runs.put(vs::RunCacheEntry{r.run_id, ctx.p.name, id, r.kind->name, r.kind->version, d.output_hash,
                                      e.content_hash, e.record_count, r.identity.dump()});
     }
@@ -517,6 +518,7 @@ void run_steps(Context& ctx, const std::vector<std::string>& ids, StepExecutor& 
   };
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   const std::size_t jobs = std::min<std::size_t>(n, ctx.o.jobs <= 0 ? cores : static_cast<std::size_t>(ctx.o.jobs));
+  ctx.jobs = static_cast<int>(std::max<std::size_t>(1, jobs));
   if (jobs <= 1) {
     worker();
   } else {
