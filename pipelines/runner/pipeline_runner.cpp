@@ -158,6 +158,9 @@ struct Decision {
   // unchanged run id is remade with the manifest's content (runs are deterministic), so the
   // steps after it stay up to date and status does not list them.
   std::optional<std::string> expected_content;
+  // An object written through in place together with its hard-linked output: removed before the
+  // step reruns, so the rerun's put stores the right bytes under that name again.
+  std::string damaged_object;
 };
 
 struct Context {
@@ -246,6 +249,7 @@ Decision plan_step(Context& ctx, const ResolvedStep& r) {
       d.reason = "output changed on disk";
       output_damaged_in_place = !it->second.file_hash.empty() && ctx.store.contains(it->second.file_hash) &&
                                 same_inode(r.output, ctx.store.object_path(it->second.file_hash));
+      if (output_damaged_in_place) d.damaged_object = it->second.file_hash;
     }
   }
   if (auto entry = ctx.runs.find(r.run_id, ctx.p.name, r.step->id); entry && ctx.store.contains(entry->file_hash)) {
@@ -461,6 +465,7 @@ void run_step(Context& ctx, const std::string& id, StepExecutor& executor, RunSu
     return;
   }
   if (d.action == Action::Restore) d.reason += "; its cached output was damaged and is removed";
+  if (!d.damaged_object.empty()) ctx.store.remove(d.damaged_object);
   execute(ctx, r, executor, d.reason);
   std::lock_guard lock(ctx.mutex);
   ctx.known[id] = ctx.manifest.steps.at(id).content_hash;

@@ -16,6 +16,7 @@
 #include "formats/dataset_manifest.hpp"
 #include "pipelines/catalog/stage_catalog.hpp"
 #include "pipelines/runner/pipeline_runner.hpp"
+#include "pipelines/versioning/object_store.hpp"
 #include "tests/pipelines/command_runner.hpp"
 #include "tests/scratch_directory.hpp"
 
@@ -139,6 +140,9 @@ TEST_F(Versioning, FlippedByteIsReportedAndRepaired) {
   EXPECT_NE(r.output.find("[test_plans] running stage"), std::string::npos) << r.output;
   EXPECT_EQ(outputs(out_), first);
   EXPECT_EQ(status().exit_code, 0);
+  // And the cache holds the right bytes under that name again (a later push or restore uses them).
+  const auto m = formats::DatasetManifest::load(out_ / "manifest.json");
+  EXPECT_TRUE(pipelines::versioning::ObjectStore(out_ / ".cache").verify(m.steps.at("test_plans").file_hash));
 }
 
 TEST_F(Versioning, StatCacheTrustsUnchangedStatAndVerifyReadsEveryByte) {
