@@ -145,7 +145,8 @@ const CommandRegistration registration(50, [](CLI::App& app, int& exit_code) {
   auto a = std::make_shared<RunArguments>();
   auto* run_cmd = app.add_subcommand(
       "run", "Run pipelines (pipelines/NAME.toml): every step whose parameters, stage version or inputs changed "
-             "since its output was made, and nothing else");
+             "since its output was made, or whose output changed on disk, and nothing else; a run the cache has "
+             "seen is restored instead of recomputed; one run per output folder at a time");
   run_cmd->add_option("PIPELINE", a->pipelines, "pipeline name or .toml path")->required();
   run_cmd->add_option("--set", a->overrides, "override a parameter: STEP.PARAMETER=VALUE (repeatable)");
   run_cmd->add_option("--only", a->only, "run only these step ids (the other steps' outputs are used as they are)");
