@@ -7,6 +7,7 @@
 #   runner/          pipeline definitions (TOML), output paths, the step-by-step runner
 #   reports/         Markdown reports, CSVs and gnuplot scripts of a pipeline's results
 #   distributed/     steps handed to `explica worker` processes over DDS (run --distributed)
+#   versioning/      dataset versions: content-addressed cache, stat cache, run cache, history, remote, gc, lock
 #   commands/        one file per `explica` command family
 #   serve/           the labeling web page (explica serve): HTTP, annotators, journal, plan views
 # serve/: the page's files are compiled into the binary (serve/embed_page.cmake).
@@ -43,6 +44,15 @@ add_library(explica_pipelines STATIC
   reports/report_html.cpp
   reports/report_prediction.cpp
   reports/report_selection.cpp
+  versioning/file_hash.cpp
+  versioning/stat_cache.cpp
+  versioning/object_store.cpp
+  versioning/run_cache.cpp
+  versioning/history_log.cpp
+  versioning/folder_lock.cpp
+  versioning/remote.cpp
+  versioning/garbage_collection.cpp
+  versioning/lineage.cpp
   ${EXPLICA_ADAPTER_SOURCES}
   ${EXPLICA_SERVE_SOURCES}
 )

@@ -1,11 +1,15 @@
 // explica run | status | stage | stages: pipelines, dataset versioning, single stages.
 #include <fmt/core.h>
 
+#include <filesystem>
+#include <optional>
+
 #include "pipelines/commands/command_registry.hpp"
 #include "pipelines/runner/pipeline_runner.hpp"
 #include "pipelines/reports/reports.hpp"
 #include "pipelines/catalog/stage_catalog.hpp"
 #include "pipelines/distributed/distributed_executor.hpp"
+#include "pipelines/versioning/folder_lock.hpp"
 
 namespace explica::cli {
 namespace {
@@ -17,11 +21,39 @@ struct RunArguments {
   std::vector<std::string> overrides;
   std::vector<std::string> only;
   std::string output_dir;
+  std::string cache;
   bool force = false;
   bool dry_run = false;
   bool distributed = false;                    // --distributed: stale steps go to `explica worker`s
   explica::distributed::DistributedOptions distribution;
+  bool downstream = false;
+  bool wait = false;                           // --wait given: wait for the folder's lock
+  std::string wait_text;                       // --wait SECONDS (empty: given alone, or not at all)
+  bool verify = false;
+  int jobs = 1;
 };
+
+RunOptions options_of(const RunArguments& a) {
+  RunOptions o;
+  o.force = a.force;
+  o.only = a.only;
+  o.dry_run = a.dry_run;
+  o.downstream = a.downstream;
+  o.jobs = a.jobs;
+  o.wait = a.wait;
+  o.cache = a.cache;
+  o.verify = a.verify;
+  return o;
+}
+
+void check_only(const std::vector<PipelineDefinition>& pipelines, const RunArguments& a) {
+  for (const auto& id : a.only) {
+    bool known = false;
+    for (const auto& p : pipelines) known = known || p.find(id);
+    if (!known) throw InputError("--only " + shown_value(nlohmann::json(id)) + ": no such step");
+  }
+  if (a.downstream && a.only.empty()) throw InputError("--downstream needs --only STEP");
+}
 
 PipelineDefinition load(const std::string& name, const RunArguments& a) {
   PipelineDefinition p = load_pipeline(resolve_pipeline_path(name));
@@ -36,20 +68,29 @@ int run(const RunArguments& a) {
   // Every pipeline is loaded and checked (parameters, overrides, names) before any step runs.
   std::vector<PipelineDefinition> pipelines;
   for (const auto& name : a.pipelines) pipelines.push_back(load(name, a));
-  for (const auto& id : a.only) {
-    bool known = false;
-    for (const auto& p : pipelines) known = known || p.find(id);
-    if (!known) throw InputError("--only " + shown_value(nlohmann::json(id)) + ": no such step");
-  }
+  check_only(pipelines, a);
   std::unique_ptr<explica::distributed::DistributedStepExecutor> distributed;
   if (a.distributed && !a.dry_run) distributed = std::make_unique<explica::distributed::DistributedStepExecutor>(a.distribution);
   for (const auto& p : pipelines) {
     fmt::print(stderr, "pipeline {}: {} steps, output in {}\n", p.name, p.steps.size(), p.output_dir.string());
-    RunOptions options{a.force, a.only, a.dry_run};
-    options.executor = distributed.get();
-    const int ran = run_pipeline(p, options);
+    RunOptions o = options_of(a);
+    o.executor = distributed.get();
+    // The folder stays locked through the reports: they read the outputs this run left.
+    std::optional<versioning::FolderLock> lock;
+    if (!a.dry_run) {
+      std::filesystem::create_directories(p.output_dir);
+      lock.emplace(p.output_dir, a.wait, "explica run " + p.name);
+      o.take_lock = false;
+    }
+    const RunSummary s = run_pipeline_summary(p, o);
     if (!a.dry_run && a.only.empty()) write_reports(p);
-    fmt::print(stderr, "pipeline {}: {} of {} steps ran, the rest were up to date\n", p.name, ran, p.steps.size());
+    if (a.dry_run)
+      fmt::print(stderr, "pipeline {}: {} would run, {} would be restored from cache, {} up to date\n", p.name, s.ran,
+                 s.restored, s.up_to_date);
+    else
+      fmt::print(stderr, "pipeline {}: {} of {} steps ran, {} restored from cache, {} up to date{}\n", p.name, s.ran,
+                 p.steps.size(), s.restored, s.up_to_date,
+                 s.version ? fmt::format("; version {} in explica log {}", s.version, p.name) : std::string());
   }
   return kExitOk;
 }
@@ -58,11 +99,13 @@ int status(const RunArguments& a) {
   bool all_fresh = true;
   std::vector<PipelineDefinition> pipelines;
   for (const auto& name : a.pipelines) pipelines.push_back(load(name, a));
+  check_only(pipelines, a);
   for (const auto& p : pipelines) {
-    for (const auto& s : pipeline_status(p)) {
+    for (const auto& s : pipeline_status(p, options_of(a))) {
       const char* state = s.state == StepState::Fresh ? "fresh" : s.state == StepState::Stale ? "stale"
-                        : s.state == StepState::Missing ? "missing" : "blocked";
-      fmt::print("{:<24} {:<8} {}\n", s.id, state, s.reason);
+                        : s.state == StepState::Missing ? "missing" : s.state == StepState::Changed ? "changed"
+                        : "blocked";
+      fmt::print("{:<24} {:<8} {}{}\n", s.id, state, s.reason, s.restorable ? " (restorable from the cache)" : "");
       all_fresh = all_fresh && s.state == StepState::Fresh;
     }
   }
@@ -109,13 +152,32 @@ const CommandRegistration registration(50, [](CLI::App& app, int& exit_code) {
   auto a = std::make_shared<RunArguments>();
   auto* run_cmd = app.add_subcommand(
       "run", "Run pipelines (pipelines/NAME.toml): every step whose parameters, stage version or inputs changed "
-             "since its output was made, and nothing else");
+             "since its output was made, or whose output changed on disk, and nothing else; a run the cache has "
+             "seen is restored instead of recomputed; one run per output folder at a time");
   run_cmd->add_option("PIPELINE", a->pipelines, "pipeline name or .toml path")->required();
   run_cmd->add_option("--set", a->overrides, "override a parameter: STEP.PARAMETER=VALUE (repeatable; STEP may hold * to set every matching step)");
-  run_cmd->add_option("--only", a->only, "run only these step ids");
+  run_cmd->add_option("--only", a->only, "run only these step ids (the other steps' outputs are used as they are)");
+  run_cmd->add_flag("--downstream", a->downstream, "with --only: also every step that depends on them, transitively");
   run_cmd->add_option("--out", a->output_dir, "output folder instead of the pipeline's output_dir");
-  run_cmd->add_flag("--force", a->force, "rerun every step even when up to date");
-  run_cmd->add_flag("--dry-run", a->dry_run, "print what would run, run nothing");
+  run_cmd->add_option("--cache", a->cache,
+                      "content-addressed cache folder (default: $EXPLICA_CACHE, else OUT/.cache); share one between "
+                      "pipelines and users");
+  run_cmd->add_option("-j,--jobs", a->jobs,
+                      "run up to N independent steps at once (0 = one per core); each stage's threads are capped at "
+                      "cores/N, and the outputs are the bytes -j 1 makes")
+      ->check(flag_check(integer_parameter("jobs", 0, 256, "1", "steps at once"), "--jobs"));
+  // One --wait for both things a run may wait for (issue 15's lock, issue 16's workers): given
+  // alone it waits for the folder's lock as long as the other run takes; SECONDS also bounds
+  // how long a distributed run goes on without any live worker.
+  auto* wait_opt = run_cmd->add_option("--wait", a->wait_text,
+                      "[SECONDS] wait instead of failing: for the output folder while another run holds it (as long "
+                      "as that run takes), and with --distributed for a live worker, SECONDS at most (default 60)")
+      ->expected(0, 1)
+      ->check(flag_check(real_parameter("wait", 0, 1e7, "60", "seconds"), "--wait"));
+  run_cmd->add_flag("--force", a->force, "rerun every step even when up to date (never restores from the cache)");
+  run_cmd->add_flag("--dry-run", a->dry_run,
+                    "print what the run would do for each step and why (run, restore from cache, up to date); "
+                    "overrides are checked as the run checks them; runs nothing");
   // --distributed (pipelines/distributed/distributed_executor.hpp): the same runner, stale steps
   // handed to `explica worker` processes over DDS; outputs byte-identical to a local run's.
   run_cmd->add_flag("--distributed", a->distributed,
@@ -130,17 +192,24 @@ const CommandRegistration registration(50, [](CLI::App& app, int& exit_code) {
   run_cmd->add_option("--shard-size", a->distribution.shard_size,
                       "with --distributed: input records per shard of a record-wise step (default 25)")
       ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 32));
-  run_cmd->add_option("--wait", a->distribution.wait_seconds,
-                      "with --distributed: seconds without any worker (or below --min-workers at the start) before "
-                      "the run stops (default 60)")
-      ->check(CLI::Range(0.0, 1e7));
-  on_run(run_cmd, exit_code, [a] { return run(*a); });
+  on_run(run_cmd, exit_code, [a, wait_opt] {
+    a->wait = wait_opt->count() > 0;
+    if (!a->wait_text.empty()) a->distribution.wait_seconds = std::stod(a->wait_text);  // checked above
+    return run(*a);
+  });
 
   auto* status_cmd = app.add_subcommand(
-      "status", "Show which steps of a pipeline's dataset are fresh, stale or missing (exit 1 if any is not fresh)");
+      "status", "For each step: fresh, or what a run would do and why (stale: it or an input changed; missing; "
+                "changed: its output differs on disk); exit 1 if any is not fresh");
   status_cmd->add_option("PIPELINE", a->pipelines, "pipeline name or .toml path")->required();
-  status_cmd->add_option("--set", a->overrides, "as for run");
+  status_cmd->add_option("--set", a->overrides, "as for run: the status of the run with these overrides");
   status_cmd->add_option("--out", a->output_dir, "as for run");
+  status_cmd->add_option("--cache", a->cache, "as for run");
+  status_cmd->add_option("--only", a->only, "as for run");
+  status_cmd->add_flag("--downstream", a->downstream, "as for run");
+  status_cmd->add_flag("--verify", a->verify,
+                       "read every byte of every output and check its hash, instead of trusting the stat cache "
+                       "(size, mtime, inode) for files that did not change");
   on_run(status_cmd, exit_code, [a] { return status(*a); });
 
   auto s = std::make_shared<StageArguments>();
