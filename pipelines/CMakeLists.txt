@@ -6,6 +6,7 @@
 #   dds/             record streams over Cyclone DDS
 #   runner/          pipeline definitions (TOML), output paths, the step-by-step runner
 #   reports/         Markdown reports, CSVs and gnuplot scripts of a pipeline's results
+#   security/        DDS Security: key folders (OpenSSL), access documents, secure participants
 #   commands/        one file per `explica` command family
 file(GLOB EXPLICA_ADAPTER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stage_adapters/*.cpp)
 add_library(explica_pipelines STATIC
@@ -20,10 +21,26 @@ add_library(explica_pipelines STATIC
   reports/reports.cpp
   reports/report_prediction.cpp
   reports/report_selection.cpp
+  security/key_material.cpp
+  security/access_documents.cpp
+  security/key_folder.cpp
+  security/secure_participant.cpp
   ${EXPLICA_ADAPTER_SOURCES}
 )
 target_include_directories(explica_pipelines PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(explica_pipelines PRIVATE EXPLICA_SOURCE_TREE="${PROJECT_SOURCE_DIR}")
+# DDS Security: key material with libcrypto; Cyclone's plugins live beside libddsc in Debian's
+# private folder, which Cyclone's dlopen does not search, so explica passes their full paths.
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+find_library(EXPLICA_DDS_SECURITY_AUTH dds_security_auth
+  PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/libddsc0debian NO_DEFAULT_PATH)
+if(NOT EXPLICA_DDS_SECURITY_AUTH)
+  message(FATAL_ERROR "Cyclone's DDS Security plugins (libddsc0debian) are missing")
+endif()
+get_filename_component(EXPLICA_DDS_SECURITY_LIBRARY_DIR ${EXPLICA_DDS_SECURITY_AUTH} DIRECTORY)
+target_compile_definitions(explica_pipelines PRIVATE
+  EXPLICA_DDS_SECURITY_LIBRARY_DIR="${EXPLICA_DDS_SECURITY_LIBRARY_DIR}")
+target_link_libraries(explica_pipelines PRIVATE OpenSSL::Crypto nlohmann_json::nlohmann_json)
 target_link_libraries(explica_pipelines PUBLIC explica_stages explica_formats CLI11::CLI11 fmt::fmt
   tomlplusplus::tomlplusplus PRIVATE explica_warnings)
 

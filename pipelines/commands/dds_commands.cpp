@@ -19,6 +19,8 @@
 #include "pipelines/dds/dds_stream_reader.hpp"
 #include "pipelines/dds/dds_stream_writer.hpp"
 #include "pipelines/dds/termination_signals.hpp"
+#include "pipelines/security/key_material.hpp"
+#include "pipelines/security/secure_participant.hpp"
 
 namespace explica::cli {
 namespace {
@@ -32,6 +34,7 @@ struct DdsArguments {
   std::uint32_t readers = 1;
   std::uint32_t batch_bytes = 0;      // send: 0 = the default (or $EXPLICA_DDS_BATCH_BYTES)
   double batch_latency_ms = -1;       // send: negative = the default (or $EXPLICA_DDS_BATCH_LATENCY_MS)
+  std::string secure;                 // identity folder of `explica dds keys`; empty = no DDS Security
   CLI::Option* domain_option = nullptr;
   CLI::Option* timeout_option = nullptr;
   CLI::Option* readers_option = nullptr;
@@ -64,6 +67,7 @@ void check_known_schema(const formats::FileHeader& header, const std::string& wh
 
 int send(const std::string& path, const DdsArguments& arguments, double max_rate) {
   dds::TerminationSignalScope signals;
+  if (!arguments.secure.empty()) security::use_secure_identity(arguments.secure, "explica dds send");
   formats::RecordFileReader file(path);
   check_known_schema(file.header(), path);
   const auto options = options_from(arguments);
@@ -93,6 +97,7 @@ int send(const std::string& path, const DdsArguments& arguments, double max_rate
 
 int receive(const std::string& output, const DdsArguments& arguments) {
   dds::TerminationSignalScope signals;
+  if (!arguments.secure.empty()) security::use_secure_identity(arguments.secure, "explica dds receive");
   const auto options = options_from(arguments);
   // Printed once the signal handler is in place: from here on SIGINT/SIGTERM end the wait cleanly.
   fmt::print(stderr, "explica dds receive: waiting for a stream on topic '{}', domain {}\n", options.topic,
@@ -128,6 +133,9 @@ void add_common_options(CLI::App* command, DdsArguments& arguments) {
           ->add_option("--timeout", arguments.timeout_seconds,
                        "seconds to wait for the other side to appear (default: $EXPLICA_DDS_TIMEOUT, else 30)")
           ->check(pipelines::flag_check(pipelines::real_parameter("timeout", 0.001, 1e7, "30", "seconds"), "--timeout"));
+  command->add_option("--secure", arguments.secure,
+                      "DDS Security with this identity folder (made by `explica dds keys init`, e.g. keys/NAME): "
+                      "authenticated, access-controlled, encrypted; only peers of the same key folder meet");
 }
 
 // Wraps an action so that transport failures exit 2 with the message, like bad input.
@@ -136,6 +144,9 @@ int run_reporting(const std::function<int()>& action) {
     return action();
   } catch (const dds::DdsTransportError& e) {
     fmt::print(stderr, "explica: {}\n", e.what());
+    return kExitBadInput;
+  } catch (const security::SecurityError& e) {
+    fmt::print(stderr, "explica: --secure: {}\n", e.what());
     return kExitBadInput;
   }
 }

@@ -5,6 +5,8 @@
 #include "pipelines/runner/pipeline_runner.hpp"
 #include "pipelines/reports/reports.hpp"
 #include "pipelines/catalog/stage_catalog.hpp"
+#include "pipelines/security/key_material.hpp"
+#include "pipelines/security/secure_participant.hpp"
 
 namespace explica::cli {
 namespace {
@@ -67,6 +69,7 @@ struct StageArguments {
   std::vector<std::string> inputs;      // role=endpoint
   std::string output;
   std::vector<std::string> parameters;  // key=value
+  std::string secure;                   // DDS Security identity folder for dds:// endpoints
 };
 
 int stage(const StageArguments& a) {
@@ -81,6 +84,13 @@ int stage(const StageArguments& a) {
     const auto eq = text.find('=');
     if (eq == std::string::npos) throw InputError("-p wants KEY=VALUE, got '" + text + "'");
     parameters[text.substr(0, eq)] = parameter_value_from_text(text.substr(eq + 1));
+  }
+  if (!a.secure.empty()) {
+    try {
+      security::use_secure_identity(a.secure, "explica stage");
+    } catch (const security::SecurityError& e) {
+      throw InputError(std::string("--secure: ") + e.what());
+    }
   }
   run_single_stage(a.kind, inputs, a.output, parameters);
   return kExitOk;
@@ -126,6 +136,8 @@ const CommandRegistration registration(50, [](CLI::App& app, int& exit_code) {
   stage_cmd->add_option("--in", s->inputs, "ROLE=FILE or ROLE=dds://TOPIC (repeatable)");
   stage_cmd->add_option("-o,--out", s->output, "FILE or dds://TOPIC")->required();
   stage_cmd->add_option("-p,--param", s->parameters, "KEY=VALUE stage parameter (repeatable)");
+  stage_cmd->add_option("--secure", s->secure,
+                        "DDS Security for the dds:// endpoints with this identity folder (`explica dds keys init`)");
   on_run(stage_cmd, exit_code, [s] { return stage(*s); });
 
   auto* stages_cmd = app.add_subcommand("stages", "List the stage kinds with their inputs, output and parameters");

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cstdint>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace explica::dds {
 
@@ -26,6 +28,9 @@ struct DdsStreamOptions {
   // so a slow producer's records still flow; finish() sends the last batch at once.  Zero
   // sends every record as it is written (a batch of one).
   std::chrono::microseconds batch_latency{5'000};
+  // Extra participant QoS properties of this stream's participant, after the process-wide ones
+  // (dds_topics.hpp: set_process_participant_properties); e.g. a benchmark's DDS Security.
+  std::vector<std::pair<std::string, std::string>> participant_properties;
 
   const std::string& stream_key() const { return stream.empty() ? topic : stream; }
 };

@@ -19,7 +19,7 @@ constexpr auto kGoneGrace = std::chrono::milliseconds(300);
 }  // namespace
 
 DdsStreamReader::DdsStreamReader(DdsStreamOptions options)
-    : options_(std::move(options)), participant_(options_.domain_id) {
+    : options_(std::move(options)), participant_(options_.domain_id, options_.participant_properties) {
   const dds_entity_t pp = participant_.handle();
   topics_ = create_stream_topics(pp, options_.topic);
   control_reader_ = create_control_reader(pp, topics_.control);

@@ -30,7 +30,7 @@ constexpr std::size_t kMaxReserve = std::size_t{1} << 20;
 }  // namespace
 
 DdsStreamWriter::DdsStreamWriter(DdsStreamOptions options, formats::FileHeader header)
-    : options_(std::move(options)), header_(std::move(header)), participant_(options_.domain_id) {
+    : options_(std::move(options)), header_(std::move(header)), participant_(options_.domain_id, options_.participant_properties) {
   check_batch_options(options_);
   topics_ = create_stream_topics(participant_.handle(), options_.topic);
   control_writer_ = create_control_writer(participant_.handle(), topics_.control);

@@ -13,6 +13,10 @@
 namespace explica::dds {
 
 dds_entity_t checked(dds_entity_t result, const std::string& what) {
+  // Cyclone's own words ("Not Allowed By Security") say nothing of which rule refused.
+  if (result == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY)
+    throw DdsTransportError(fmt::format(
+        "DDS Security: {} was refused: this identity's permissions document grants no such access", what));
   if (result < 0) throw DdsTransportError(fmt::format("DDS: {} failed: {}", what, dds_strretcode(result)));
   return result;
 }
@@ -33,13 +37,38 @@ void ensure_cyclone_config() {
   });
 }
 
-Participant::Participant(std::uint32_t domain_id) {
+namespace {
+ParticipantProperties& process_properties() {
+  static ParticipantProperties properties;
+  return properties;
+}
+}  // namespace
+
+void set_process_participant_properties(ParticipantProperties properties) {
+  process_properties() = std::move(properties);
+}
+const ParticipantProperties& process_participant_properties() { return process_properties(); }
+
+Participant::Participant(std::uint32_t domain_id, const ParticipantProperties& extra) {
   if (domain_id > kMaxDomainId)
     throw DdsTransportError(fmt::format("DDS domain id {} is out of range 0..{}", domain_id, kMaxDomainId));
   ensure_cyclone_config();
-  handle_ = checked(dds_create_participant(domain_id, nullptr, nullptr),
-                    fmt::format("creating a participant on domain {} (config {})", domain_id,
-                                std::getenv("CYCLONEDDS_URI") ? std::getenv("CYCLONEDDS_URI") : "default"));
+  dds_qos_t* qos = dds_create_qos();
+  bool secure = false;
+  for (const ParticipantProperties* list : {&process_participant_properties(), &extra})
+    for (const auto& [name, value] : *list) {
+      dds_qset_prop(qos, name.c_str(), value.c_str());
+      secure = secure || name.rfind("dds.sec.", 0) == 0;
+    }
+  const dds_entity_t handle = dds_create_participant(domain_id, qos, nullptr);
+  dds_delete_qos(qos);
+  // The security plugins log their reason (expired, revoked, no grant, ...) through Cyclone's
+  // tracing, on stderr with explica's config; the files were checked before (--secure).
+  handle_ = checked(handle, fmt::format("creating a {}participant on domain {} (config {}){}", secure ? "secure " : "",
+                                        domain_id,
+                                        std::getenv("CYCLONEDDS_URI") ? std::getenv("CYCLONEDDS_URI") : "default",
+                                        secure ? "; the DDS Security plugins refused it (their reason is logged above)"
+                                               : ""));
 }
 
 Participant::~Participant() {
@@ -88,30 +117,36 @@ void set_control_qos(const Qos& qos) {
   dds_qset_history(qos.get(), DDS_HISTORY_KEEP_ALL, 0);
 }
 
+std::string topic_name(dds_entity_t topic) {
+  char name[256] = "";
+  dds_get_name(topic, name, sizeof name);
+  return name;
+}
+
 }  // namespace
 
 dds_entity_t create_data_writer(dds_entity_t participant, dds_entity_t topic) {
   Qos qos;
   set_data_qos(qos);
-  return checked(dds_create_writer(participant, topic, qos.get(), nullptr), "creating the data writer");
+  return checked(dds_create_writer(participant, topic, qos.get(), nullptr), "creating the data writer of topic '" + topic_name(topic) + "'");
 }
 
 dds_entity_t create_data_reader(dds_entity_t participant, dds_entity_t topic) {
   Qos qos;
   set_data_qos(qos);
-  return checked(dds_create_reader(participant, topic, qos.get(), nullptr), "creating the data reader");
+  return checked(dds_create_reader(participant, topic, qos.get(), nullptr), "creating the data reader of topic '" + topic_name(topic) + "'");
 }
 
 dds_entity_t create_control_writer(dds_entity_t participant, dds_entity_t topic) {
   Qos qos;
   set_control_qos(qos);
-  return checked(dds_create_writer(participant, topic, qos.get(), nullptr), "creating the control writer");
+  return checked(dds_create_writer(participant, topic, qos.get(), nullptr), "creating the control writer of topic '" + topic_name(topic) + "'");
 }
 
 dds_entity_t create_control_reader(dds_entity_t participant, dds_entity_t topic) {
   Qos qos;
   set_control_qos(qos);
-  return checked(dds_create_reader(participant, topic, qos.get(), nullptr), "creating the control reader");
+  return checked(dds_create_reader(participant, topic, qos.get(), nullptr), "creating the control reader of topic '" + topic_name(topic) + "'");
 }
 
 namespace {

@@ -5,6 +5,8 @@
 #include <dds/dds.h>
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "formats/record_file_format.hpp"
 #include "pipelines/dds/dds_stream_options.hpp"
@@ -18,10 +20,19 @@ namespace explica::dds {
 void ensure_cyclone_config();
 const char* default_cyclone_config_path();
 
+// Participant QoS properties (name, value): DDS Security's dds.sec.* settings
+// (pipelines/security/) or any other Cyclone participant property.
+using ParticipantProperties = std::vector<std::pair<std::string, std::string>>;
+
+// Properties every participant this process creates gets, before its own `extra` ones; set by
+// `--secure DIR` (pipelines/security/secure_participant.hpp) before the first participant.
+void set_process_participant_properties(ParticipantProperties properties);
+const ParticipantProperties& process_participant_properties();
+
 // Owns a participant; deleting it deletes every entity created under it.
 class Participant {
  public:
-  explicit Participant(std::uint32_t domain_id);
+  explicit Participant(std::uint32_t domain_id, const ParticipantProperties& extra = {});
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
