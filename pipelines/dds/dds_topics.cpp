@@ -128,25 +128,29 @@ std::string topic_name(dds_entity_t topic) {
 dds_entity_t create_data_writer(dds_entity_t participant, dds_entity_t topic) {
   Qos qos;
   set_data_qos(qos);
-  return checked(dds_create_writer(participant, topic, qos.get(), nullptr), "creating the data writer of topic '" + topic_name(topic) + "'");
+  return checked(dds_create_writer(participant, topic, qos.get(), nullptr),
+                 "creating the data writer of topic '" + topic_name(topic) + "'");
 }
 
 dds_entity_t create_data_reader(dds_entity_t participant, dds_entity_t topic) {
   Qos qos;
   set_data_qos(qos);
-  return checked(dds_create_reader(participant, topic, qos.get(), nullptr), "creating the data reader of topic '" + topic_name(topic) + "'");
+  return checked(dds_create_reader(participant, topic, qos.get(), nullptr),
+                 "creating the data reader of topic '" + topic_name(topic) + "'");
 }
 
 dds_entity_t create_control_writer(dds_entity_t participant, dds_entity_t topic) {
   Qos qos;
   set_control_qos(qos);
-  return checked(dds_create_writer(participant, topic, qos.get(), nullptr), "creating the control writer of topic '" + topic_name(topic) + "'");
+  return checked(dds_create_writer(participant, topic, qos.get(), nullptr),
+                 "creating the control writer of topic '" + topic_name(topic) + "'");
 }
 
 dds_entity_t create_control_reader(dds_entity_t participant, dds_entity_t topic) {
   Qos qos;
   set_control_qos(qos);
-  return checked(dds_create_reader(participant, topic, qos.get(), nullptr), "creating the control reader of topic '" + topic_name(topic) + "'");
+  return checked(dds_create_reader(participant, topic, qos.get(), nullptr),
+                 "creating the control reader of topic '" + topic_name(topic) + "'");
 }
 
 namespace {

@@ -272,33 +272,50 @@ bool key_matches(const Certificate& certificate, const PrivateKey& key) {
   return match;
 }
 
-void verify_identity(const Certificate& certificate, const std::filesystem::path& path, const Certificate& ca,
-                     const std::filesystem::path& ca_path, const std::string& crl_pem, std::time_t now) {
+namespace {
+
+// X509_verify_cert of `certificate` against `ca` (and the CRL when given) at `now`; the error.
+int verify_error(const Certificate& certificate, const Certificate& ca, X509_CRL* crl, std::time_t now) {
   X509_STORE* store = X509_STORE_new();
   std::unique_ptr<X509_STORE, void (*)(X509_STORE*)> store_owner(store, X509_STORE_free);
   X509_STORE_add_cert(store, ca.cert);
-  unsigned long flags = 0;
-  if (!crl_pem.empty()) {
+  if (crl) X509_STORE_add_crl(store, crl);
+  X509_STORE_CTX* ctx = X509_STORE_CTX_new();
+  std::unique_ptr<X509_STORE_CTX, void (*)(X509_STORE_CTX*)> ctx_owner(ctx, X509_STORE_CTX_free);
+  X509_STORE_CTX_init(ctx, store, certificate.cert, nullptr);
+  if (crl) X509_STORE_CTX_set_flags(ctx, X509_V_FLAG_CRL_CHECK);
+  X509_STORE_CTX_set_time(ctx, 0, now);
+  const int error = X509_verify_cert(ctx) == 1 ? X509_V_OK : X509_STORE_CTX_get_error(ctx);
+  ERR_clear_error();
+  return error;
+}
+
+}  // namespace
+
+void verify_identity(const Certificate& certificate, const std::filesystem::path& path, const Certificate& ca,
+                     const std::filesystem::path& ca_path, const std::string& crl_pem, std::time_t now) {
+  const std::string subject = subject_of(certificate);
+  // First issuer and dates alone, so that a wrong CA is named as such rather than as a CRL
+  // that does not fit it; then the CRL.
+  int error = verify_error(certificate, ca, nullptr, now);
+  if (error == X509_V_OK && !crl_pem.empty()) {
     Bio bio = memory_bio(crl_pem);
     X509_CRL* crl = PEM_read_bio_X509_CRL(bio.get(), nullptr, nullptr, nullptr);
     if (!crl) {
       ERR_clear_error();
       throw SecurityError("the certificate revocation list is not a PEM X.509 CRL");
     }
-    X509_STORE_add_crl(store, crl);
-    X509_CRL_free(crl);
-    flags |= X509_V_FLAG_CRL_CHECK;
+    std::unique_ptr<X509_CRL, void (*)(X509_CRL*)> crl_owner(crl, X509_CRL_free);
+    if (X509_CRL_verify(crl, X509_get0_pubkey(ca.cert)) != 1) {
+      ERR_clear_error();
+      throw SecurityError(fmt::format("the certificate revocation list was not signed by the identity CA {} (wrong CA)",
+                                      ca_path.string()));
+    }
+    error = verify_error(certificate, ca, crl, now);
   }
-  X509_STORE_CTX* ctx = X509_STORE_CTX_new();
-  std::unique_ptr<X509_STORE_CTX, void (*)(X509_STORE_CTX*)> ctx_owner(ctx, X509_STORE_CTX_free);
-  X509_STORE_CTX_init(ctx, store, certificate.cert, nullptr);
-  X509_STORE_CTX_set_flags(ctx, flags);
-  X509_STORE_CTX_set_time(ctx, 0, now);
-  if (X509_verify_cert(ctx) == 1) return;
-  const int error = X509_STORE_CTX_get_error(ctx);
-  ERR_clear_error();
-  const std::string subject = subject_of(certificate);
   switch (error) {
+    case X509_V_OK:
+      return;
     case X509_V_ERR_CERT_HAS_EXPIRED:
       throw SecurityError(fmt::format("identity certificate {} ({}) expired on {}", path.string(), subject,
                                       iso_time(not_after_of(certificate))));
@@ -314,11 +331,10 @@ void verify_identity(const Certificate& certificate, const std::filesystem::path
     case X509_V_ERR_DEPTH_ZERO_SELF_SIGNED_CERT:
       throw SecurityError(fmt::format("identity certificate {} ({}) was not issued by the identity CA {} (wrong CA)",
                                       path.string(), subject, ca_path.string()));
-    case X509_V_ERR_UNABLE_TO_GET_CRL:
-    case X509_V_ERR_CRL_SIGNATURE_FAILURE:
-      throw SecurityError(fmt::format("the certificate revocation list is not the identity CA {}'s", ca_path.string()));
     case X509_V_ERR_CRL_HAS_EXPIRED:
       throw SecurityError("the certificate revocation list has expired (make a new one: `explica dds keys revoke`)");
+    case X509_V_ERR_CRL_NOT_YET_VALID:
+      throw SecurityError("the certificate revocation list is not valid yet (is this host's clock behind?)");
     default:
       throw SecurityError(fmt::format("identity certificate {} ({}) does not verify against {}: {}", path.string(),
                                       subject, ca_path.string(), X509_verify_cert_error_string(error)));

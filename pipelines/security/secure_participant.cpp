@@ -29,10 +29,10 @@ SecureIdentity load_secure_identity(const fs::path& folder_in, std::time_t now) 
   std::error_code ec;
   const fs::path folder = fs::absolute(folder_in, ec);
   if (!fs::is_directory(folder))
-    throw SecurityError(fmt::format("--secure {}: no such folder (make one with `explica dds keys init`)",
+    throw SecurityError(fmt::format("{}: no such folder (make one with `explica dds keys init`)",
                                     folder_in.string()));
   if (fs::is_directory(folder / "ca") && !fs::exists(folder / files::kCertificate))
-    throw SecurityError(fmt::format("--secure {}: this is a whole key folder; pass one identity's folder, "
+    throw SecurityError(fmt::format("{}: this is a whole key folder; pass one identity's folder, "
                                     "{}/NAME",
                                     folder_in.string(), folder_in.string()));
   const auto file = [&](const char* name) { return folder / name; };
