@@ -7,6 +7,14 @@
 //
 //   build/tests/bench/dds_bench [--records N] [--bytes B]... [--batch-bytes B]
 //                               [--batch-latency-ms MS] [--ddsperf-seconds S] [--domain D]
+//                               [--secure]
+//
+// --secure (issue 13): each size's raw run again with DDS Security on both processes (a scratch
+// key folder made with pipelines/security, two peers; governance: discovery, liveliness and
+// data encrypted, submessages signed), and a one-way latency run with and without it: records
+// one at a time (no batching) every 2 ms, each carrying the sender's CLOCK_MONOTONIC time, the
+// receiver's median, 99th percentile and worst delay.  The typed run stays plain (it adds only
+// the codec, the same with or without security).
 //
 // Two runs per size: raw payloads through DdsStreamWriter/Reader (the transport alone), and
 // Problem records through DdsRecordSink/Source (plus encoding and decoding).  Receiver figures
@@ -25,7 +33,9 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <algorithm>
 #include <cstring>
+#include <filesystem>
 #include <optional>
 #include <random>
 #include <string>
@@ -36,6 +46,8 @@
 #include "formats/records.hpp"
 #include "pipelines/dds/dds_record_stream.hpp"
 #include "pipelines/dds/dds_stream_options.hpp"
+#include "pipelines/security/key_folder.hpp"
+#include "pipelines/security/secure_participant.hpp"
 #include "tests/bench/bench_command_line.hpp"
 
 namespace {
@@ -50,8 +62,18 @@ struct SideResult {
   double cpu_seconds = 0;  // user + system of the whole process, discovery included
   long peak_rss_kb = 0;
   std::uint64_t batches = 0;  // DDS samples the sender wrote (raw run only; 0 = not known)
+  // Latency runs (receiver): one-way delay of each record, microseconds.
+  double latency_p50_us = 0, latency_p99_us = 0, latency_max_us = 0;
   int ok = 0;
 };
+
+// Latency runs: records of this many bytes, one every kLatencyInterval, timestamped.
+constexpr std::size_t kLatencyBytes = 100;
+constexpr auto kLatencyInterval = std::chrono::milliseconds(2);
+
+std::int64_t monotonic_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
+}
 
 long peak_rss_kb() {
   rusage usage{};
@@ -75,6 +97,51 @@ explica::formats::Problem problem_of_size(std::uint64_t i, std::size_t bytes) {
   const std::size_t fixed = explica::formats::encode_record(p).size();
   p.problem_pddl.assign(bytes > fixed ? bytes - fixed : 0, 'x');
   return p;
+}
+
+SideResult receive_latency(const DdsStreamOptions& options) {
+  SideResult r;
+  explica::dds::DdsStreamReader reader(options);
+  reader.header();
+  std::string_view payload;
+  std::vector<double> delays;
+  const auto first = Clock::now();
+  while (reader.next(payload)) {
+    std::int64_t sent = 0;
+    std::memcpy(&sent, payload.data(), sizeof sent);
+    delays.push_back(static_cast<double>(monotonic_ns() - sent) / 1e3);
+    r.payload_bytes += payload.size();
+  }
+  r.records = delays.size();
+  r.seconds = std::chrono::duration<double>(Clock::now() - first).count();
+  if (!delays.empty()) {
+    std::sort(delays.begin(), delays.end());
+    r.latency_p50_us = delays[delays.size() / 2];
+    r.latency_p99_us = delays[std::min(delays.size() - 1, delays.size() * 99 / 100)];
+    r.latency_max_us = delays.back();
+  }
+  r.cpu_seconds = cpu_seconds();
+  r.peak_rss_kb = peak_rss_kb();
+  r.ok = 1;
+  return r;
+}
+
+SideResult send_latency(const DdsStreamOptions& options, std::uint64_t records) {
+  SideResult r;
+  explica::dds::DdsStreamWriter writer(options, explica::formats::header_for<explica::formats::Problem>("{}"));
+  std::string payload(kLatencyBytes, 'x');
+  const auto start = Clock::now();
+  for (std::uint64_t i = 0; i < records; ++i) {
+    std::this_thread::sleep_until(start + kLatencyInterval * i);
+    const std::int64_t now = monotonic_ns();
+    std::memcpy(payload.data(), &now, sizeof now);
+    writer.write(payload);
+  }
+  r.payload_bytes = writer.finish().payload_bytes;
+  r.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  r.records = records;
+  r.ok = 1;
+  return r;
 }
 
 SideResult receive(const DdsStreamOptions& options, bool typed) {
@@ -149,9 +216,21 @@ void print_side(const char* side, const SideResult& r) {
 // The receiver runs in a child forked before this process touches DDS (Cyclone's threads do
 // not survive fork); it reports through a pipe.
 // Returns the receiver's records/s (0 when the run failed).
-double run(const char* title, bool typed, std::uint64_t records, std::size_t bytes, const DdsStreamOptions& base) {
+enum class Mode { Raw, Typed, Latency };
+
+// DDS Security of the two processes (--secure): each its own identity; empty = plain.
+struct Identities {
+  std::vector<std::pair<std::string, std::string>> sender, receiver;
+};
+
+double run(const char* title, bool typed, std::uint64_t records, std::size_t bytes, const DdsStreamOptions& base,
+           const Identities& identities = {}, Mode mode_in = Mode::Raw, SideResult* receiver_result = nullptr,
+           SideResult* sender_result = nullptr) {
+  const Mode mode = typed ? Mode::Typed : mode_in;
   DdsStreamOptions options = base;
-  options.topic = fmt::format("{}_{}", typed ? "bench_typed" : "bench_raw", bytes);
+  options.topic = fmt::format("{}_{}{}", mode == Mode::Typed ? "bench_typed" : mode == Mode::Raw ? "bench_raw" : "bench_latency",
+                              bytes, identities.sender.empty() ? "" : "_secure");
+  if (mode == Mode::Latency) options.batch_latency = std::chrono::microseconds(0);
   int fds[2];
   if (pipe(fds) != 0) return false;
   const pid_t child = fork();
@@ -159,7 +238,9 @@ double run(const char* title, bool typed, std::uint64_t records, std::size_t byt
     close(fds[0]);
     SideResult r;
     try {
-      r = receive(options, typed);
+      DdsStreamOptions mine = options;
+      mine.participant_properties = identities.receiver;
+      r = mode == Mode::Latency ? receive_latency(mine) : receive(mine, typed);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "receiver: %s\n", e.what());
     }
@@ -169,7 +250,9 @@ double run(const char* title, bool typed, std::uint64_t records, std::size_t byt
   close(fds[1]);
   SideResult sent;
   try {
-    sent = send(options, typed, records, bytes);
+    DdsStreamOptions mine = options;
+    mine.participant_properties = identities.sender;
+    sent = mode == Mode::Latency ? send_latency(mine, records) : send(mine, typed, records, bytes);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "sender: %s\n", e.what());
   }
@@ -179,8 +262,18 @@ double run(const char* title, bool typed, std::uint64_t records, std::size_t byt
   int status = 0;
   waitpid(child, &status, 0);
   fmt::print("{}\n", title);
-  print_side("sender", sent);
-  print_side("receiver", received);
+  if (mode == Mode::Latency) {
+    if (received.ok)
+      fmt::print("  receiver  {} records, one-way latency median {:.0f} us, p99 {:.0f} us, worst {:.0f} us\n",
+                 received.records, received.latency_p50_us, received.latency_p99_us, received.latency_max_us);
+    else
+      fmt::print("  FAILED\n");
+  } else {
+    print_side("sender", sent);
+    print_side("receiver", received);
+  }
+  if (receiver_result) *receiver_result = received;
+  if (sender_result) *sender_result = sent;
   return sent.ok && received.ok ? static_cast<double>(received.records) / received.seconds : 0.0;
 }
 
@@ -303,8 +396,20 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--domain", domain, "DDS domain id (default: random, 1-200; ddsperf uses the next one)")
       ->check(CLI::Range(0u, explica::dds::kMaxDomainId - 1));
+  bool secure = false;
+  app.add_flag("--secure", secure,
+               "also run each size's raw stream and a latency run with DDS Security (scratch key folder)");
   if (const auto code = explica::bench::parse_command_line(app, argc, argv)) return *code;
   explica::dds::ensure_cyclone_config();
+  Identities identities;
+  std::filesystem::path keys;
+  if (secure) {
+    keys = std::filesystem::temp_directory_path() / ("explica-dds-bench-keys-" + std::to_string(getpid()));
+    namespace sec = explica::security;
+    sec::init_key_folder(keys, {{"bench_sender", sec::Role::Peer}, {"bench_receiver", sec::Role::Peer}}, {});
+    identities.sender = sec::load_secure_identity(keys / "bench_sender", std::time(nullptr)).properties;
+    identities.receiver = sec::load_secure_identity(keys / "bench_receiver", std::time(nullptr)).properties;
+  }
   DdsStreamOptions options;
   options.domain_id = domain;
   options.batch_bytes = batch_bytes;
@@ -318,17 +423,25 @@ int main(int argc, char** argv) {
     std::size_t bytes;
     double raw, typed;
     std::optional<DdsperfResult> ddsperf;
+    double secure_raw = 0;
+    SideResult plain_sender, plain_receiver, secure_sender, secure_receiver;  // --secure: CPU per record
   };
   std::vector<Row> rows;
   for (const std::size_t bytes : sizes) {
     fmt::print("\n{}-byte records\n", bytes);
     Row row{bytes, 0, 0, std::nullopt};
     row.raw = run("raw payloads (DdsStreamWriter -> DdsStreamReader: reliable, volatile, KEEP_ALL, one instance)",
-                  false, records, bytes, options);
+                  false, records, bytes, options, {}, Mode::Raw, &row.plain_receiver, &row.plain_sender);
     row.typed =
         run("Problem records (DdsRecordSink -> DdsRecordSource: + binary codec encode/decode)", true, records, bytes,
             options);
     ok = ok && row.raw > 0 && row.typed > 0;
+    if (secure) {
+      row.secure_raw = run("raw payloads with DDS Security (authenticated; data encrypted AES-GCM, submessages signed)",
+                           false, records, bytes, options, identities, Mode::Raw, &row.secure_receiver,
+                           &row.secure_sender);
+      ok = ok && row.secure_raw > 0;
+    }
     if (ddsperf) {
       // ddsperf's KS topic adds a 12-byte fixed part to its octet sequence: "size" is the whole sample.
       row.ddsperf = run_ddsperf(*ddsperf, bytes, ddsperf_seconds, domain + 1);
@@ -351,6 +464,28 @@ int main(int argc, char** argv) {
         row.ddsperf && row.raw > 0 ? fmt::format("{:.2f}", row.raw / row.ddsperf->samples_per_second) : "-";
     fmt::print("  {:>6}  {:>10.1f} k  {:>10.1f} k  {:>14}  {:>9}\n", row.bytes, row.raw / 1e3, row.typed / 1e3,
                anchor, ratio);
+  }
+  if (secure) {
+    // On a loaded machine wall-clock rates swing from run to run; CPU per record (sender +
+    // receiver process, discovery and handshake included) is the cost security adds.
+    fmt::print("\nDDS Security (raw payloads): receiver records/s, and CPU us per record (sender + receiver)\n"
+               "  {:>6}  {:>12}  {:>12}  {:>12}  {:>14}  {:>14}\n",
+               "bytes", "plain", "secure", "secure/plain", "plain CPU", "secure CPU");
+    const auto cpu_us = [](const SideResult& a, const SideResult& b) {
+      return a.records > 0 ? (a.cpu_seconds + b.cpu_seconds) / static_cast<double>(a.records) * 1e6 : 0.0;
+    };
+    for (const Row& row : rows)
+      fmt::print("  {:>6}  {:>10.1f} k  {:>10.1f} k  {:>12.2f}  {:>11.2f} us  {:>11.2f} us\n", row.bytes,
+                 row.raw / 1e3, row.secure_raw / 1e3, row.raw > 0 ? row.secure_raw / row.raw : 0.0,
+                 cpu_us(row.plain_sender, row.plain_receiver), cpu_us(row.secure_sender, row.secure_receiver));
+    const std::uint64_t latency_records = 1000;
+    fmt::print("\none-way latency, {}-byte records one at a time every {} ms, {} records\n", kLatencyBytes,
+               kLatencyInterval.count(), latency_records);
+    SideResult plain, protected_;
+    run("plain", false, latency_records, kLatencyBytes, options, {}, Mode::Latency, &plain);
+    run("DDS Security", false, latency_records, kLatencyBytes, options, identities, Mode::Latency, &protected_);
+    ok = ok && plain.ok && protected_.ok;
+    std::filesystem::remove_all(keys);
   }
   if (!ddsperf)
     fmt::print("ddsperf {}: not run; its anchor for 1 KiB samples is {:.0f} k samples/s (ddsperf of Cyclone 0.10.2, "
