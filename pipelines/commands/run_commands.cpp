@@ -22,6 +22,7 @@ struct RunArguments {
   bool force = false;
   bool dry_run = false;
   bool distributed = false;                    // --distributed: stale steps go to `explica worker`s
+  std::string secure;                          // --secure: DDS Security identity of the coordinator
   explica::distributed::DistributedOptions distribution;
 };
 
@@ -44,6 +45,14 @@ int run(const RunArguments& a) {
     if (!known) throw InputError("--only " + shown_value(nlohmann::json(id)) + ": no such step");
   }
   std::unique_ptr<explica::distributed::DistributedStepExecutor> distributed;
+  if (!a.secure.empty() && !a.distributed) throw InputError("--secure needs --distributed (a local run uses no DDS)");
+  if (!a.secure.empty() && !a.dry_run) {
+    try {
+      security::use_secure_identity(a.secure, "explica run --distributed", "coordinator");
+    } catch (const security::SecurityError& e) {
+      throw InputError(std::string("--secure: ") + e.what());
+    }
+  }
   if (a.distributed && !a.dry_run) distributed = std::make_unique<explica::distributed::DistributedStepExecutor>(a.distribution);
   for (const auto& p : pipelines) {
     fmt::print(stderr, "pipeline {}: {} steps, output in {}\n", p.name, p.steps.size(), p.output_dir.string());
@@ -144,6 +153,9 @@ const CommandRegistration registration(50, [](CLI::App& app, int& exit_code) {
                       "with --distributed: seconds without any worker (or below --min-workers at the start) before "
                       "the run stops (default 60)")
       ->check(CLI::Range(0.0, 1e7));
+  run_cmd->add_option("--secure", a->secure,
+                      "with --distributed: DDS Security with this coordinator identity folder (`explica dds keys "
+                      "init DIR --hosts coordinator,worker1,...`): only workers of the same key folder get work");
   on_run(run_cmd, exit_code, [a] { return run(*a); });
 
   auto* status_cmd = app.add_subcommand(

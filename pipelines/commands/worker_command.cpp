@@ -8,6 +8,8 @@
 #include "pipelines/dds/dds_error.hpp"
 #include "pipelines/dds/dds_stream_options.hpp"
 #include "pipelines/distributed/worker_loop.hpp"
+#include "pipelines/security/key_material.hpp"
+#include "pipelines/security/secure_participant.hpp"
 
 namespace explica::cli {
 namespace {
@@ -15,6 +17,7 @@ namespace {
 const CommandRegistration registration(65, [](CLI::App& app, int& exit_code) {
   auto o = std::make_shared<distributed::WorkerOptions>();
   auto lease_seconds = std::make_shared<double>(2.0);
+  auto secure = std::make_shared<std::string>();
   auto* cmd = app.add_subcommand(
       "worker",
       "Join a DDS domain and run the steps and shards that `explica run PIPELINE --distributed` hands out, any stage "
@@ -33,8 +36,17 @@ const CommandRegistration registration(65, [](CLI::App& app, int& exit_code) {
                   "liveliness lease, seconds: a coordinator gives this worker's shards to others this long after "
                   "it stops being heard (default 2)")
       ->check(CLI::Range(0.2, 3600.0));
-  on_run(cmd, exit_code, [o, lease_seconds] {
+  cmd->add_option("--secure", *secure,
+                  "DDS Security with this worker identity folder (`explica dds keys init DIR --hosts NAME:worker`): "
+                  "only coordinators of the same key folder reach it, and it may read work and inputs and write "
+                  "results but never hand out work");
+  on_run(cmd, exit_code, [o, lease_seconds, secure] {
     o->lease = std::chrono::milliseconds(static_cast<std::int64_t>(*lease_seconds * 1000));
+    try {
+      if (!secure->empty()) security::use_secure_identity(*secure, "explica worker", "worker");
+    } catch (const security::SecurityError& e) {
+      throw InputError(std::string("--secure: ") + e.what());
+    }
     try {
       return distributed::run_worker(*o);
     } catch (const dds::DdsTransportError& e) {

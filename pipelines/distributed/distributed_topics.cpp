@@ -21,8 +21,18 @@ DistributedParticipant::DistributedParticipant(std::uint32_t domain_id, const Qo
     throw dds::DdsTransportError(fmt::format("DDS domain id {} is out of range 0..{}", domain_id, dds::kMaxDomainId));
   dds::ensure_cyclone_config();
   const char* uri = std::getenv("CYCLONEDDS_URI");
-  handle_ = checked(dds_create_participant(domain_id, participant_qos.get(), nullptr),
-                    fmt::format("creating a participant on domain {} (config {})", domain_id, uri ? uri : "default"));
+  // DDS Security (--secure, pipelines/security/): the process's participant properties.
+  Qos qos;
+  dds_copy_qos(qos.get(), participant_qos.get());
+  bool secure = false;
+  for (const auto& [name, value] : dds::process_participant_properties()) {
+    dds_qset_prop(qos.get(), name.c_str(), value.c_str());
+    secure = true;
+  }
+  handle_ = checked(dds_create_participant(domain_id, qos.get(), nullptr),
+                    fmt::format("creating a {}participant on domain {} (config {}){}", secure ? "secure " : "",
+                                domain_id, uri ? uri : "default",
+                                secure ? "; the DDS Security plugins refused it (their reason is logged above)" : ""));
 }
 
 DistributedParticipant::~DistributedParticipant() { close(); }

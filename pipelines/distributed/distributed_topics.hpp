@@ -10,7 +10,8 @@
 //            handed out, so nothing is published before it can be received)
 //
 // Every participant of a distributed run is created by create_participant(): the one place where
-// DDS Security properties (--secure) will be added to the participant QoS.
+// DDS Security properties (--secure: dds::process_participant_properties()) join the
+// participant QoS.
 #include <dds/dds.h>
 
 #include <chrono>

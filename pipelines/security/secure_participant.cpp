@@ -83,9 +83,17 @@ SecureIdentity load_secure_identity(const fs::path& folder_in, std::time_t now) 
   return identity;
 }
 
-void use_secure_identity(const std::string& folder, const std::string& command) {
+void use_secure_identity(const std::string& folder, const std::string& command, const std::string& role) {
   const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
   SecureIdentity identity = load_secure_identity(folder, now);
+  // A coordinator identity may also work; a worker one may not coordinate; a peer does neither.
+  const bool coordinator = identity.subject.find(",OU=coordinator,") != std::string::npos;
+  const bool worker = identity.subject.find(",OU=worker,") != std::string::npos;
+  if ((role == "worker" && !worker && !coordinator) || (role == "coordinator" && !coordinator))
+    throw SecurityError(fmt::format("{}: identity {} may not act as a {} (permissions by role: a worker needs a "
+                                    "worker identity, `explica dds keys add DIR NAME:worker`; only a coordinator "
+                                    "identity hands out work, `NAME:coordinator`)",
+                                    folder, identity.subject, role));
   fmt::print(stderr, "{}: DDS Security on, identity {} (certificate valid until {})\n", command, identity.subject,
              iso_time(identity.expires));
   dds::set_process_participant_properties(std::move(identity.properties));

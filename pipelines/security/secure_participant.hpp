@@ -34,7 +34,10 @@ SecureIdentity load_secure_identity(const std::filesystem::path& folder, std::ti
 
 // `--secure DIR` of a command: loads and checks DIR, makes its properties the process's
 // participant properties (every DDS participant from here on is secure) and prints one line
-// to stderr naming the identity.  Call before any DDS endpoint opens.
-void use_secure_identity(const std::string& folder, const std::string& command);
+// to stderr naming the identity.  Call before any DDS endpoint opens.  `role`, when given
+// ("worker", "coordinator"), is the part the command plays in a distributed run: an identity
+// whose role may not play it (OU= of its subject; access_documents.hpp) is refused here with a
+// message saying which identity to make, rather than by Cyclone at the first topic.
+void use_secure_identity(const std::string& folder, const std::string& command, const std::string& role = "");
 
 }  // namespace explica::security

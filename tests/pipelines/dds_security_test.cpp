@@ -1,7 +1,8 @@
 // DDS Security on loopback (issue 13): the guarantees a user relies on when `--secure` is on.
 // Every key folder is made by the test itself with `explica dds keys` in a scratch folder (no
 // private key is ever committed).  Each test has its own DDS domain id (215..239), and the
-// pipelines tests never run at the same time (RESOURCE_LOCK explica_dds).
+// pipelines tests never run at the same time (RESOURCE_LOCK explica_dds); the distributed-run
+// tests use 209..214.
 //   - a participant without a certificate of the identity CA (plain `explica dds receive`, one
 //     of another key folder, plain `ddsperf`) receives no sample of a secure stream
 //   - an identity without permission for a topic is refused; the coordinator/worker split holds
@@ -10,6 +11,9 @@
 //   - a capture of loopback during a secure run holds none of a record's bytes; of an insecure
 //     run it does
 //   - a missing, unreadable or wrong-CA key file gets a message naming it
+//   - distributed runs: a secure coordinator's work reaches only secure workers of its key
+//     folder (not a plain `explica worker`, not a revoked one), with the local run's bytes; a
+//     worker identity cannot coordinate and a peer identity cannot work
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
 #include <linux/if_ether.h>
@@ -250,6 +254,10 @@ TEST_F(DdsSecurity, IdentityWithoutPermissionForTheTopicIsRefused) {
     EXPECT_NE(refused.output.find("explica_work"), std::string::npos) << refused.output;
   }
   // A peer may not even read work or results.
+  const auto peer_work = test::run_explica("dds receive --topic explica_work --domain 219 --timeout 2 -o " +
+                                           (dir_ / "w.rec").string() + " --secure " + identity("beta").string());
+  EXPECT_EQ(peer_work.exit_code, 2) << peer_work.output;
+  EXPECT_NE(peer_work.output.find("was refused"), std::string::npos) << peer_work.output;
   const auto peer = test::run_explica("dds receive --topic explica_result --domain 219 --timeout 2 -o " +
                                       (dir_ / "r.rec").string() + " --secure " + identity("beta").string());
   EXPECT_EQ(peer.exit_code, 2) << peer.output;
@@ -461,6 +469,97 @@ TEST_F(DdsSecurity, SecureStageFeedsOnlyASecureReceiver) {
   EXPECT_EQ(lonely.wait(30s), 2) << lonely.output();
   EXPECT_EQ(plain_receiver.wait(30s), 2) << plain_receiver.output();
   EXPECT_FALSE(fs::exists(plain));
+}
+
+// Distributed runs (`explica run --distributed`, `explica worker`) under --secure.
+class SecureDistributedRun : public DdsSecurity {
+ protected:
+  void SetUp() override {
+    DdsSecurity::SetUp();
+    pipeline_ = dir_ / "tiny.toml";
+    std::ofstream(pipeline_) << R"(name = "tiny"
+description = "two record-wise steps for the DDS Security tests"
+output_dir = "out/tiny"
+
+[[steps]]
+id = "problems"
+stage = "generate"
+parameters = { domain = "rover", count = 6, seed = 1 }
+
+[[steps]]
+id = "plans"
+stage = "solve"
+inputs = { problems = "problems" }
+parameters = { search = "ff" }
+)";
+  }
+  std::vector<std::string> worker(int domain, const fs::path& secure) const {
+    std::vector<std::string> a{EXPLICA_BINARY, "worker", "--domain", std::to_string(domain)};
+    if (!secure.empty()) a.insert(a.end(), {"--secure", secure.string()});
+    return a;
+  }
+  test::CommandResult coordinate(int domain, const fs::path& out, const fs::path& secure, int wait) const {
+    return test::run_explica("run " + pipeline_.string() + " --out " + out.string() + " --distributed --domain " +
+                             std::to_string(domain) + " --wait " + std::to_string(wait) +
+                             (secure.empty() ? "" : " --secure " + secure.string()));
+  }
+  fs::path pipeline_;
+};
+
+TEST_F(SecureDistributedRun, SecureWorkersGetTheWorkAndTheOutputIsTheLocalRunsBytes) {
+  if (sanitized()) GTEST_SKIP() << "Release only (slow under the sanitizers)";
+  const auto local = test::run_explica("run " + pipeline_.string() + " --out " + (dir_ / "local").string());
+  ASSERT_EQ(local.exit_code, 0) << local.output;
+  Child worker_process(worker(209, identity("worker1")), dir_ / "worker.log");
+  const auto run = coordinate(209, dir_ / "secure", identity("coordinator"), 20);
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  const auto hash = [](const fs::path& file) {
+    return formats::RecordFileReader::read_header_and_footer(file).second.content_hash;
+  };
+  EXPECT_EQ(hash(dir_ / "secure" / "plans.rec"), hash(dir_ / "local" / "plans.rec"));
+}
+
+TEST_F(SecureDistributedRun, PlainAndRevokedWorkersGetNoWork) {
+  // A plain worker beside a secure coordinator: the coordinator sees no worker, the worker no
+  // coordinator.
+  {
+    Child plain(worker(210, ""), dir_ / "plain-worker.log");
+    const auto run = coordinate(210, dir_ / "out-plain", identity("coordinator"), 4);
+    EXPECT_EQ(run.exit_code, 2) << run.output;
+    EXPECT_NE(run.output.find("0 of 1 worker(s)"), std::string::npos) << run.output;
+    std::this_thread::sleep_for(200ms);
+    EXPECT_EQ(plain.output().find("found coordinator"), std::string::npos) << plain.output();
+  }
+  // A worker revoked after it took a copy of its folder: it starts (its copy predates the CRL
+  // entry), but the coordinator, holding the new CRL, never lets it in.
+  const fs::path stolen = dir_ / "stolen-worker1";
+  fs::copy(identity("worker1"), stolen);
+  ASSERT_EQ(test::run_explica("dds keys revoke " + keys_.string() + " worker1").exit_code, 0);
+  Child revoked(worker(211, stolen), dir_ / "revoked-worker.log");
+  const auto run = coordinate(211, dir_ / "out-revoked", identity("coordinator"), 4);
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("0 of 1 worker(s)"), std::string::npos) << run.output;
+  EXPECT_EQ(revoked.output().find("found coordinator"), std::string::npos) << revoked.output();
+  // And the revoked folder itself (with the new CRL) does not start at all.
+  const auto refused = test::run_explica("worker --domain 211 --secure " + identity("worker1").string());
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("revoked"), std::string::npos) << refused.output;
+}
+
+TEST_F(SecureDistributedRun, RolesAreKeptApartAndAnExpiredWorkerIsRefused) {
+  const auto peer_as_worker = test::run_explica("worker --domain 212 --secure " + identity("alpha").string());
+  EXPECT_EQ(peer_as_worker.exit_code, 2) << peer_as_worker.output;
+  EXPECT_NE(peer_as_worker.output.find("may not act as a worker"), std::string::npos) << peer_as_worker.output;
+  const auto worker_as_coordinator = coordinate(212, dir_ / "out", identity("worker1"), 2);
+  EXPECT_EQ(worker_as_coordinator.exit_code, 2) << worker_as_coordinator.output;
+  EXPECT_NE(worker_as_coordinator.output.find("may not act as a coordinator"), std::string::npos)
+      << worker_as_coordinator.output;
+  ASSERT_EQ(test::run_explica("dds keys add " + keys_.string() + " worker-old --expires 2025-03-01").exit_code, 0);
+  const auto expired = test::run_explica("worker --domain 212 --secure " + identity("worker-old").string());
+  EXPECT_EQ(expired.exit_code, 2) << expired.output;
+  EXPECT_NE(expired.output.find("expired on 2025-03-01"), std::string::npos) << expired.output;
+  const auto local_secure = test::run_explica("run " + pipeline_.string() + " --secure " + identity("coordinator").string());
+  EXPECT_EQ(local_secure.exit_code, 2) << local_secure.output;
 }
 
 }  // namespace
