@@ -1,6 +1,7 @@
 // explica dds keys init|add|revoke: the key folder of DDS Security (pipelines/security/
 // key_folder.hpp): two CAs, one identity per host or role, signed governance and permissions,
-// a CRL.  `--secure DIR/NAME` on the DDS commands then uses one identity.
+// a CRL.  `--secure DIR/NAME` on the DDS commands (dds send|receive, stage, worker, run
+// --distributed) then uses one identity.
 #include <fmt/core.h>
 
 #include <cstdio>
@@ -104,7 +105,8 @@ const CommandRegistration registration(61, [](CLI::App& app, int& exit_code) {
   auto* keys = dds_cmd->add_subcommand(
       "keys",
       "DDS Security key folders: identity and permissions CAs, one identity per host or role, signed governance and "
-      "permissions documents, a revocation list (then `--secure DIR/NAME` on dds send|receive and stage)");
+      "permissions documents, a revocation list (then `--secure DIR/NAME` on dds send|receive, stage, worker and run "
+      "--distributed)");
   keys->require_subcommand(1);
 
   auto a = std::make_shared<KeysArguments>();
