@@ -510,13 +510,39 @@ TEST_F(SecureDistributedRun, SecureWorkersGetTheWorkAndTheOutputIsTheLocalRunsBy
   if (sanitized()) GTEST_SKIP() << "Release only (slow under the sanitizers)";
   const auto local = test::run_explica("run " + pipeline_.string() + " --out " + (dir_ / "local").string());
   ASSERT_EQ(local.exit_code, 0) << local.output;
-  Child worker_process(worker(209, identity("worker1")), dir_ / "worker.log");
-  const auto run = coordinate(209, dir_ / "secure", identity("coordinator"), 20);
-  EXPECT_EQ(run.exit_code, 0) << run.output;
+  // Bytes of a record the run carries (a problem's PDDL, sent to a worker to solve).
+  formats::RecordFileSource<formats::Problem> problems(dir_ / "local" / "problems.rec");
+  formats::Problem first;
+  ASSERT_TRUE(problems.next(first));
+  const std::string known = first.problem_pddl.substr(first.problem_pddl.size() / 2, 40);
+  // A secure run (captured on lo when permitted), then a plain one for comparison.
+  std::string secure_bytes, plain_bytes;
+  bool captured = false;
+  {
+    LoopbackCapture capture;
+    captured = capture.ok();
+    Child worker_process(worker(209, identity("worker1")), dir_ / "worker.log");
+    const auto run = coordinate(209, dir_ / "secure", identity("coordinator"), 20);
+    EXPECT_EQ(run.exit_code, 0) << run.output;
+    secure_bytes = capture.stop();
+  }
   const auto hash = [](const fs::path& file) {
     return formats::RecordFileReader::read_header_and_footer(file).second.content_hash;
   };
   EXPECT_EQ(hash(dir_ / "secure" / "plans.rec"), hash(dir_ / "local" / "plans.rec"));
+  if (!captured) GTEST_SKIP() << "no capture: a raw AF_PACKET socket on lo needs root (CAP_NET_RAW)";
+  {
+    LoopbackCapture capture;
+    Child worker_process(worker(213, ""), dir_ / "plain-worker.log");
+    const auto run = coordinate(213, dir_ / "plain", "", 20);
+    EXPECT_EQ(run.exit_code, 0) << run.output;
+    plain_bytes = capture.stop();
+  }
+  EXPECT_NE(plain_bytes.find(known), std::string::npos) << known;
+  EXPECT_EQ(secure_bytes.find(known), std::string::npos) << known;
+  // (The topic names do show in the secure capture: the permissions document, which names the
+  // work and result topic patterns, travels in clear in the authentication handshake, as the
+  // DDS Security spec has it; it is signed, not secret.)
 }
 
 TEST_F(SecureDistributedRun, PlainAndRevokedWorkersGetNoWork) {
