@@ -228,8 +228,8 @@ double run(const char* title, bool typed, std::uint64_t records, std::size_t byt
            SideResult* sender_result = nullptr) {
   const Mode mode = typed ? Mode::Typed : mode_in;
   DdsStreamOptions options = base;
-  options.topic = fmt::format("{}_{}{}", mode == Mode::Typed ? "bench_typed" : mode == Mode::Raw ? "bench_raw" : "bench_latency",
-                              bytes, identities.sender.empty() ? "" : "_secure");
+  const char* kind = mode == Mode::Typed ? "bench_typed" : mode == Mode::Raw ? "bench_raw" : "bench_latency";
+  options.topic = fmt::format("{}_{}{}", kind, bytes, identities.sender.empty() ? "" : "_secure");
   if (mode == Mode::Latency) options.batch_latency = std::chrono::microseconds(0);
   int fds[2];
   if (pipe(fds) != 0) return false;

@@ -428,7 +428,8 @@ TEST_F(DdsSecurity, CaptureOfASecureRunHoldsNoRecordBytesWhileAnInsecureOneDoes)
   std::string secure_bytes, plain_bytes;
   {
     LoopbackCapture capture;
-    if (!capture.ok()) GTEST_SKIP() << "a raw AF_PACKET socket on lo needs root (CAP_NET_RAW): " << std::strerror(errno);
+    if (!capture.ok())
+      GTEST_SKIP() << "a raw AF_PACKET socket on lo needs root (CAP_NET_RAW): " << std::strerror(errno);
     std::string log;
     ASSERT_EQ(run_pair("captured", 226, identity("alpha"), identity("beta"), dir_ / "secure.rec", &log, 20), 0) << log;
     secure_bytes = capture.stop();
@@ -584,7 +585,9 @@ TEST_F(SecureDistributedRun, RolesAreKeptApartAndAnExpiredWorkerIsRefused) {
   const auto expired = test::run_explica("worker --domain 212 --secure " + identity("worker-old").string());
   EXPECT_EQ(expired.exit_code, 2) << expired.output;
   EXPECT_NE(expired.output.find("expired on 2025-03-01"), std::string::npos) << expired.output;
-  const auto local_secure = test::run_explica("run " + pipeline_.string() + " --secure " + identity("coordinator").string());
+  // --secure without --distributed is bad usage (a local run opens no DDS participant).
+  const auto local_secure =
+      test::run_explica("run " + pipeline_.string() + " --secure " + identity("coordinator").string());
   EXPECT_EQ(local_secure.exit_code, 2) << local_secure.output;
 }
 
