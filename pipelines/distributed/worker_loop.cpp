@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <csignal>
+#include <cstdlib>
 #include <deque>
 #include <filesystem>
 #include <map>
@@ -133,6 +134,10 @@ int run_worker(const WorkerOptions& options) {
   checked(dds_waitset_attach(waitset, checked(dds_create_readcondition(work_reader, DDS_ANY_STATE), "a read condition"), 0),
           "attaching to a waitset");
 
+  // The stage thread wakes the loop the moment a shard is done (its result leaves at once).
+  const dds_entity_t shard_done = checked(dds_create_guardcondition(pp), "creating a guard condition");
+  checked(dds_waitset_attach(waitset, shard_done, 0), "attaching to a waitset");
+
   explica_distributed_Peer announce{};
   announce.peer_id = const_cast<char*>(me.peer_id.c_str());
   announce.role = const_cast<char*>("worker");
@@ -143,11 +148,20 @@ int run_worker(const WorkerOptions& options) {
   announce.explica_version = const_cast<char*>(build.explica_version.c_str());
   announce.schema = const_cast<char*>(build.schema.c_str());
   checked(dds_write(peer_writer, &announce), "announcing the worker");
-  fmt::print(stderr, "explica {}: joined DDS domain {} ({}, schema {}, {} thread(s), lease {} ms); waiting for work\n",
-             who, options.domain_id, build.explica_version, build.schema, options.threads, options.lease.count());
+  fmt::print(stderr, "explica {}: joined DDS domain {} ({}, schema {}, {}, lease {} ms); waiting for work\n", who,
+             options.domain_id, build.explica_version, build.schema,
+             options.threads ? fmt::format("{} thread(s)", options.threads) : std::string("threads: one per core"),
+             options.lease.count());
 
   std::random_device rd;
-  const fs::path scratch = fs::temp_directory_path() / fmt::format("explica-worker-{}-{:08x}", me.pid, rd());
+  // Shard files live in memory when they can (/dev/shm, unless TMPDIR says where): the record
+  // file writer fsyncs every file, which on a busy disk cost more than a small shard's work.
+  const char* tmpdir = std::getenv("TMPDIR");
+  std::error_code shm_error;
+  const fs::path base = (!tmpdir || !*tmpdir) && fs::is_directory("/dev/shm", shm_error) && ::access("/dev/shm", W_OK) == 0
+                            ? fs::path("/dev/shm")
+                            : fs::temp_directory_path();
+  const fs::path scratch = base / fmt::format("explica-worker-{}-{:08x}", me.pid, rd());
   std::map<std::string, PeerInfo> coordinators;  // peer_id -> who
   std::set<std::string> refused;                  // coordinators told once
   std::deque<Job> queue;
@@ -156,12 +170,16 @@ int run_worker(const WorkerOptions& options) {
   Job current;
   Outcome outcome;
   bool busy = false;
+  std::chrono::steady_clock::time_point started;
   std::uint64_t shards_done = 0;
 
   const auto finish = [&](int signal_number) {
     // Hand back: deleting the participant unregisters this worker at once.
     fmt::print(stderr, "explica {}: {}, leaving; {} unfinished shard(s) go back to the coordinator\n", who,
                signal_number == SIGINT ? "SIGINT" : "SIGTERM", queue.size() + (busy ? 1 : 0));
+    announce.leaving = true;
+    dds_write(peer_writer, &announce);
+    dds_wait_for_acks(peer_writer, DDS_MSECS(500));
     participant->close();
     if (busy) {
       // The stage cannot be interrupted; it only writes into the scratch folder, removed here.
@@ -247,6 +265,7 @@ int run_worker(const WorkerOptions& options) {
 
     if (busy && stage_done.load()) {
       stage_thread.join();
+      dds_set_guardcondition(shard_done, false);
       busy = false;
       explica_distributed_ShardResult r{};
       r.work_id = const_cast<char*>(current.work_id.c_str());
@@ -261,6 +280,10 @@ int run_worker(const WorkerOptions& options) {
       checked(dds_write(result_writer, &r), "publishing a shard's result");
       ++shards_done;
       if (!error.empty()) fmt::print(stderr, "explica {}\n", error);
+      else
+        fmt::print(stderr, "explica {}: step {} shard {}/{} done ({} records out, {:.2f} s)\n", who, current.step,
+                   current.shard + 1, current.shard_count, outcome.record_count,
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
     }
     if (!busy && !queue.empty()) {
       current = std::move(queue.front());
@@ -268,13 +291,15 @@ int run_worker(const WorkerOptions& options) {
       busy = true;
       stage_done = false;
       outcome = Outcome{};
+      started = std::chrono::steady_clock::now();
       const fs::path folder = scratch / fmt::format("shard-{}", shards_done);
       stage_thread = std::thread([&, folder] {
         outcome = run_shard(current, folder, options.threads);
         stage_done = true;
+        dds_set_guardcondition(shard_done, true);
       });
     }
-    dds_waitset_wait(waitset, nullptr, 0, DDS_MSECS(busy ? 20 : 100));
+    dds_waitset_wait(waitset, nullptr, 0, DDS_MSECS(100));
   }
 }
 
