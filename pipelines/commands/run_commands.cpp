@@ -8,6 +8,8 @@
 #include "pipelines/runner/pipeline_runner.hpp"
 #include "pipelines/reports/reports.hpp"
 #include "pipelines/catalog/stage_catalog.hpp"
+#include "pipelines/security/key_material.hpp"
+#include "pipelines/security/secure_participant.hpp"
 #include "pipelines/distributed/distributed_executor.hpp"
 #include "pipelines/versioning/folder_lock.hpp"
 
@@ -25,6 +27,7 @@ struct RunArguments {
   bool force = false;
   bool dry_run = false;
   bool distributed = false;                    // --distributed: stale steps go to `explica worker`s
+  std::string secure;                          // --secure: DDS Security identity of the coordinator
   explica::distributed::DistributedOptions distribution;
   bool downstream = false;
   bool wait = false;                           // --wait given: wait for the folder's lock
@@ -70,6 +73,14 @@ int run(const RunArguments& a) {
   for (const auto& name : a.pipelines) pipelines.push_back(load(name, a));
   check_only(pipelines, a);
   std::unique_ptr<explica::distributed::DistributedStepExecutor> distributed;
+  if (!a.secure.empty() && !a.distributed) throw InputError("--secure needs --distributed (a local run uses no DDS)");
+  if (!a.secure.empty() && !a.dry_run) {
+    try {
+      security::use_secure_identity(a.secure, "explica run --distributed", "coordinator");
+    } catch (const security::SecurityError& e) {
+      throw InputError(std::string("--secure: ") + e.what());
+    }
+  }
   if (a.distributed && !a.dry_run) distributed = std::make_unique<explica::distributed::DistributedStepExecutor>(a.distribution);
   for (const auto& p : pipelines) {
     fmt::print(stderr, "pipeline {}: {} steps, output in {}\n", p.name, p.steps.size(), p.output_dir.string());
@@ -117,6 +128,7 @@ struct StageArguments {
   std::vector<std::string> inputs;      // role=endpoint
   std::string output;
   std::vector<std::string> parameters;  // key=value
+  std::string secure;                   // DDS Security identity folder for dds:// endpoints
 };
 
 int stage(const StageArguments& a) {
@@ -131,6 +143,13 @@ int stage(const StageArguments& a) {
     const auto eq = text.find('=');
     if (eq == std::string::npos) throw InputError("-p wants KEY=VALUE, got '" + text + "'");
     parameters[text.substr(0, eq)] = parameter_value_from_text(text.substr(eq + 1));
+  }
+  if (!a.secure.empty()) {
+    try {
+      security::use_secure_identity(a.secure, "explica stage");
+    } catch (const security::SecurityError& e) {
+      throw InputError(std::string("--secure: ") + e.what());
+    }
   }
   run_single_stage(a.kind, inputs, a.output, parameters);
   return kExitOk;
@@ -197,6 +216,9 @@ const CommandRegistration registration(50, [](CLI::App& app, int& exit_code) {
     if (!a->wait_text.empty()) a->distribution.wait_seconds = std::stod(a->wait_text);  // checked above
     return run(*a);
   });
+  run_cmd->add_option("--secure", a->secure,
+                      "with --distributed: DDS Security with this coordinator identity folder (`explica dds keys "
+                      "init DIR --hosts coordinator,worker1,...`): only workers of the same key folder get work");
 
   auto* status_cmd = app.add_subcommand(
       "status", "For each step: fresh, or what a run would do and why (stale: it or an input changed; missing; "
@@ -220,6 +242,8 @@ const CommandRegistration registration(50, [](CLI::App& app, int& exit_code) {
   stage_cmd->add_option("--in", s->inputs, "ROLE=FILE or ROLE=dds://TOPIC (repeatable)");
   stage_cmd->add_option("-o,--out", s->output, "FILE or dds://TOPIC")->required();
   stage_cmd->add_option("-p,--param", s->parameters, "KEY=VALUE stage parameter (repeatable)");
+  stage_cmd->add_option("--secure", s->secure,
+                        "DDS Security for the dds:// endpoints with this identity folder (`explica dds keys init`)");
   on_run(stage_cmd, exit_code, [s] { return stage(*s); });
 
   auto* stages_cmd = app.add_subcommand("stages", "List the stage kinds with their inputs, output and parameters");
