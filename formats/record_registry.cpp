@@ -30,6 +30,7 @@ Registry& registry() {
     add(static_cast<LabeledPlan*>(nullptr));
     add(static_cast<FeatureSequence*>(nullptr));
     add(static_cast<Score*>(nullptr));
+    add(static_cast<CvResult*>(nullptr));
     return created;
   }();
   return *r;

@@ -181,4 +181,84 @@ struct Score {
   }
 };
 
+// Cross-validation (the cv stage, stages/cv.hpp): one record per candidate model (a feature
+// template set and an L2 weight c2) with its per-fold figures; exactly one record of a cv output
+// has selected = true, the candidate the stage chose, which the featurize and train steps of a
+// pipeline read through their `selection` input.
+struct MeanSd {
+  static constexpr std::string_view type_name = "MeanSd";
+  double mean = kUndefined;
+  double sd = kUndefined;  // sample standard deviation over folds (0 for one fold)
+  template <class Self, class V>
+  static void fields(Self& self, V& v) {
+    v("mean", self.mean);
+    v("sd", self.sd);
+  }
+};
+
+struct CvFold {
+  static constexpr std::string_view type_name = "CvFold";
+  std::uint32_t fold = 0;
+  std::uint64_t train_sequences = 0;
+  std::uint64_t test_sequences = 0;
+  std::uint64_t test_items = 0;
+  std::vector<std::string> test_groups;  // the groups (source problems) this fold tests, sorted
+  double accuracy = kUndefined;          // items whose CRF label equals the gold one (a_0 included)
+  double current_accuracy = kUndefined;  // items whose current label (a set) equals the gold one
+  double theta_error = kUndefined;       // mean over the fold's test plans of |θ_CRF − θ*|
+  double beta_error = kUndefined;        // mean |β_CRF − β*|; undefined under the current-only scheme
+  std::uint64_t iterations = 0;          // of the trainer on this fold's training part
+  template <class Self, class V>
+  static void fields(Self& self, V& v) {
+    v("fold", self.fold);
+    v("train_sequences", self.train_sequences);
+    v("test_sequences", self.test_sequences);
+    v("test_items", self.test_items);
+    v("test_groups", self.test_groups);
+    v("accuracy", self.accuracy);
+    v("current_accuracy", self.current_accuracy);
+    v("theta_error", self.theta_error);
+    v("beta_error", self.beta_error);
+    v("iterations", self.iterations);
+  }
+};
+
+struct CvResult {
+  static constexpr std::string_view type_name = "CvResult";
+  static constexpr std::uint32_t schema_version = 1;
+  std::string candidate;        // "templates=ours c2=0.1": unique within one cv output
+  std::string templates;        // canonical template spec of the candidate's sequences
+  double c2 = 1;                // the candidate's L2 weight
+  std::string label_scheme;     // "pair" or "current"
+  std::uint32_t folds = 0;
+  std::uint64_t seed = 0;       // of the fold assignment
+  std::uint64_t sequences = 0;  // in the whole corpus
+  std::uint64_t groups = 0;     // distinct group_ids (source problems) in the corpus
+  std::vector<CvFold> per_fold;
+  MeanSd accuracy;
+  MeanSd current_accuracy;
+  MeanSd theta_error;
+  MeanSd beta_error;
+  std::string criterion;        // what the selection compared: accuracy, theta_error or beta_error
+  bool selected = false;        // the candidate chosen (one per cv output)
+  template <class Self, class V>
+  static void fields(Self& self, V& v) {
+    v("candidate", self.candidate);
+    v("templates", self.templates);
+    v("c2", self.c2);
+    v("label_scheme", self.label_scheme);
+    v("folds", self.folds);
+    v("seed", self.seed);
+    v("sequences", self.sequences);
+    v("groups", self.groups);
+    v("per_fold", self.per_fold);
+    v("accuracy", self.accuracy);
+    v("current_accuracy", self.current_accuracy);
+    v("theta_error", self.theta_error);
+    v("beta_error", self.beta_error);
+    v("criterion", self.criterion);
+    v("selected", self.selected);
+  }
+};
+
 }  // namespace explica::formats

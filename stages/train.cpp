@@ -10,9 +10,13 @@ namespace {
 // Remembers the templates of the sequences passing through, and refuses a mixture.
 class TemplateWatcher final : public formats::RecordSource<formats::FeatureSequence> {
  public:
-  explicit TemplateWatcher(formats::RecordSource<formats::FeatureSequence>& inner) : inner_(inner) {}
+  TemplateWatcher(formats::RecordSource<formats::FeatureSequence>& inner, const std::string* required)
+      : inner_(inner), required_(required) {}
   bool next(formats::FeatureSequence& s) override {
     if (!inner_.next(s)) return false;
+    if (required_ && s.templates != *required_)
+      throw std::invalid_argument("sequence " + s.sequence_id + " was made with templates '" + s.templates +
+                                  "', but the selection chose '" + *required_ + "'");
     if (templates_.empty()) templates_ = s.templates;
     else if (s.templates != templates_)
       throw std::runtime_error("sequence " + s.sequence_id + " was made with templates '" + s.templates +
@@ -25,12 +29,14 @@ class TemplateWatcher final : public formats::RecordSource<formats::FeatureSeque
 
  private:
   formats::RecordSource<formats::FeatureSequence>& inner_;
+  const std::string* required_;
 };
 
 }  // namespace
 
-TrainResult train(formats::RecordSource<formats::FeatureSequence>& sequences, const crf::TrainerOptions& options) {
-  TemplateWatcher watched(sequences);
+TrainResult train(formats::RecordSource<formats::FeatureSequence>& sequences, const crf::TrainerOptions& options,
+                  const std::string* required_templates) {
+  TemplateWatcher watched(sequences, required_templates);
   const crf::Dataset data = crf::read_feature_sequences(watched);
   if (data.sequence_count() == 0) throw std::runtime_error("no training sequences");
   TrainResult result;

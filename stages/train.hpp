@@ -19,7 +19,10 @@ struct TrainResult {
   std::vector<formats::KeyValue> provenance;
 };
 
-TrainResult train(formats::RecordSource<formats::FeatureSequence>& sequences, const crf::TrainerOptions& options);
+// `required_templates`, when given, is the template spec every sequence must have been made with
+// (a cv selection's candidate): a mismatch is std::invalid_argument at the first sequence.
+TrainResult train(formats::RecordSource<formats::FeatureSequence>& sequences, const crf::TrainerOptions& options,
+                  const std::string* required_templates = nullptr);
 
 // Reads back the provenance keys ("templates", "label_scheme") of a model's training list.
 std::string provenance_value(const std::vector<formats::KeyValue>& training, const std::string& key,

@@ -65,6 +65,7 @@ EXPLICA_DDS_ENDPOINTS(formats::Plan)
 EXPLICA_DDS_ENDPOINTS(formats::LabeledPlan)
 EXPLICA_DDS_ENDPOINTS(formats::FeatureSequence)
 EXPLICA_DDS_ENDPOINTS(formats::Score)
+EXPLICA_DDS_ENDPOINTS(formats::CvResult)
 EXPLICA_DDS_ENDPOINTS(stages::Selection)
 
 }  // namespace explica::pipelines

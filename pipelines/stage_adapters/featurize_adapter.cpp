@@ -1,4 +1,5 @@
 #include "pipelines/stage_adapters/adapter_list.hpp"
+#include "pipelines/stage_adapters/selection_input.hpp"
 #include "stages/featurize.hpp"
 
 namespace explica::pipelines {
@@ -8,7 +9,8 @@ StageKind featurize_stage_kind() {
   k.name = "featurize";
   k.version = 2;
   k.summary = "labeled plans -> CRF feature sequences (one item per action, a_0 = START)";
-  k.inputs = {{"plans", "LabeledPlan"}};
+  k.inputs = {{"plans", "LabeledPlan"}, {kSelectionRole, "CvResult", true}};
+  k.parameters_help = "    selection: a cv step's output; featurize then uses the chosen template set (no templates parameter)";
   k.output_type = "FeatureSequence";
   k.parameters = {
       choice_list_parameter("templates", {"paper", "ours"},
@@ -22,8 +24,18 @@ StageKind featurize_stage_kind() {
     auto& p = run.parameters;
     stages::FeaturizeParameters s;
     try {
-      s.templates = stages::FeatureTemplates::parse(p.get<std::string>("templates", "paper"));
-      s.scheme = stages::parse_label_scheme(p.get<std::string>("label_scheme", "pair"));
+      const auto selection = read_selection(run, "featurize");
+      if (selection && p.has("templates"))
+        throw cli::InputError("featurize: templates are given twice, as a parameter and by the selection input " +
+                              run.input(kSelectionRole).to_string() + " (" + selection->candidate + "); drop one");
+      s.templates = stages::FeatureTemplates::parse(selection ? selection->templates
+                                                              : p.get<std::string>("templates", "paper"));
+      // The scheme the candidate was cross-validated with, unless the step says otherwise.
+      const std::string scheme = p.get<std::string>("label_scheme", selection ? selection->label_scheme : "pair");
+      if (selection && scheme != selection->label_scheme)
+        throw cli::InputError("featurize: label_scheme " + scheme + ", but the selection " + selection->candidate +
+                              " was cross-validated with " + selection->label_scheme);
+      s.scheme = stages::parse_label_scheme(scheme);
     } catch (const std::invalid_argument& e) {
       throw cli::InputError(std::string("featurize: ") + e.what());
     }

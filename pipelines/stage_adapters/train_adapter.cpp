@@ -2,6 +2,7 @@
 
 #include "crf/model_file.hpp"
 #include "pipelines/stage_adapters/adapter_list.hpp"
+#include "pipelines/stage_adapters/selection_input.hpp"
 #include "stages/train.hpp"
 
 namespace explica::pipelines {
@@ -11,7 +12,8 @@ StageKind train_stage_kind() {
   k.name = "train";
   k.version = 1;
   k.summary = "train a linear-chain CRF on feature sequences; writes a CrfModel record file";
-  k.inputs = {{"sequences", "FeatureSequence"}};
+  k.inputs = {{"sequences", "FeatureSequence"}, {kSelectionRole, "CvResult", true}};
+  k.parameters_help = "    selection: a cv step's output; train then uses the chosen candidate's c2 (no c2 parameter)";
   k.output_type = "CrfModel";
   k.parameters = trainer_parameters();
   k.parameters.push_back(threads_parameter("1", "gradient threads (same model bytes for a given count)", false));
@@ -27,6 +29,11 @@ StageKind train_stage_kind() {
     }
     options.threads = p.get<unsigned>("threads", 1);
     p.finish();
+    const auto selection = read_selection(run, "train");
+    if (selection && p.has("c2"))
+      throw cli::InputError("train: c2 is given twice, as a parameter and by the selection input " +
+                            run.input(kSelectionRole).to_string() + " (" + selection->candidate + "); drop one");
+    if (selection) options.c2 = selection->c2;
     options.on_iteration = [](const crf::TrainingProgress& progress) {
       if (progress.iteration % 10 == 0)
         fmt::print(stderr, "[train] iteration {} objective {:.4f} improvement {:.2e}\n", progress.iteration,
@@ -34,9 +41,15 @@ StageKind train_stage_kind() {
       return true;
     };
     auto source = open_source<formats::FeatureSequence>(run.input("sequences"));
-    stages::TrainResult result = stages::train(*source, options);
+    stages::TrainResult result;
+    try {
+      result = stages::train(*source, options, selection ? &selection->templates : nullptr);
+    } catch (const std::invalid_argument& e) {
+      throw cli::InputError(std::string("train: ") + e.what());
+    }
     auto training = result.report.key_values(options);
     training.insert(training.end(), result.provenance.begin(), result.provenance.end());
+    if (selection) training.push_back({"selection", selection->candidate + " (by " + selection->criterion + ")"});
     training.push_back({"run", run.header_parameters});
     crf::save_model(run.output.location, result.model, training);
     fmt::print(stderr, "[train] {} iterations, objective {:.4f} ({}), {} features\n", result.report.iterations,

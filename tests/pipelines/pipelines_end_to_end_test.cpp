@@ -85,7 +85,12 @@ TEST_F(PipelineEndToEnd, Quickstart) {
 
 TEST_F(PipelineEndToEnd, Fig3) {
   if (sanitized()) GTEST_SKIP() << "Release only (slow under the sanitizers)";
-  run_twice("fig3", "--set train_problems.count=30" + each("test_problems_#.count", 6, "3"), {"fig3.csv"}, "Fig. 3");
+  run_twice("fig3", "--set train_problems.count=30" + each("test_problems_#.count", 6, "3"),
+            {"fig3.csv", "model-selection.csv"}, "Fig. 3");
+  // The c2 that cross-validation chose, and the one each model file records.
+  const std::string page = slurp(out_ / "report.md");
+  EXPECT_NE(page.find("- **ours**: CV chose **c2 = "), std::string::npos) << page;
+  EXPECT_NE(page.find("- model **ours model** was trained with c2 = "), std::string::npos) << page;
 }
 
 TEST_F(PipelineEndToEnd, Fig4) {
