@@ -13,6 +13,14 @@
 // joined by '|' and ∅ is an empty cell.  Fields are quoted as RFC 4180 says when they hold a
 // comma, a quote or a line break.
 //
+// Sets (the paper's L = 2^T: an action serving several tasks at once, or several candidate next
+// tasks): JSON lists every task of the set, ["COLLECT", "OBSERVE"]; CSV joins them with '|',
+// COLLECT|OBSERVE.  Order carries no meaning (stages compare sets; the CRF label is the sorted
+// C+O, stages/label_encoding.hpp) and is kept as written, so files round-trip byte for byte;
+// a task may appear only once in a label.  Task names must not be "-" nor contain '+', '>' or
+// '|', which the CRF label encoding and CSV reserve, so a file accepted in one format can be
+// written in the other and trained on.
+//
 // Readers throw LabelFileError naming file:line and the field (its type when it is the wrong
 // one).  A plan_id may appear only once per file and is never empty; task names are never empty
 // and, when the caller passes the domain's tasks, must be among them ("START" is also allowed

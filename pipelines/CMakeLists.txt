@@ -20,6 +20,8 @@ add_library(explica_pipelines STATIC
   reports/reports.cpp
   reports/report_prediction.cpp
   reports/report_selection.cpp
+  reports/report_model_selection.cpp
+  reports/report_label_sets.cpp
   ${EXPLICA_ADAPTER_SOURCES}
 )
 target_include_directories(explica_pipelines PUBLIC ${PROJECT_SOURCE_DIR})

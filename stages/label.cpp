@@ -7,6 +7,7 @@
 #include "stages/blocks/blocks_labeler.hpp"
 #include "stages/ordered_parallel_map.hpp"
 #include "stages/rover/rover_labeler.hpp"
+#include "stages/rover/rover_multilabel.hpp"
 
 namespace explica::stages {
 namespace {
@@ -90,11 +91,14 @@ std::unique_ptr<PlanLabeler> make_plan_labeler(const LabelParameters& parameters
   const std::string& name = parameters.labeler;
   if (name == "rover-oracle") return std::make_unique<RoverOracle>();
   if (name == "blocks-uniform-cost") return std::make_unique<BlocksUniformCostHuman>();
+  if (name == rover::kMultiLabelLabeler) return rover::make_multilabel_rover_labeler();
   if (name.rfind("import:", 0) == 0) return std::make_unique<ImportedLabels>(name.substr(7), parameters.imported);
-  throw std::invalid_argument("unknown labeler '" + name + "' (rover-oracle, blocks-uniform-cost or import:<source>)");
+  throw std::invalid_argument("unknown labeler '" + name + "' (rover-oracle, rover-multilabel, blocks-uniform-cost or import:<source>)");
 }
 
-std::vector<std::string> plan_labeler_names() { return {"rover-oracle", "blocks-uniform-cost", "import:<source>"}; }
+std::vector<std::string> plan_labeler_names() {
+  return {"rover-oracle", "rover-multilabel", "blocks-uniform-cost", "import:<source>"};
+}
 
 LabelSummary label(formats::RecordSource<formats::Plan>& plans, formats::RecordSink<formats::LabeledPlan>& out,
                    const LabelParameters& parameters) {

@@ -3,6 +3,8 @@
 // labeler:
 //   "rover-oracle"         the rover ground truth L* (stages/rover/rover_labeler.hpp); the plan's
 //                          problem must carry the "rover.layout" attribute
+//   "rover-multilabel"     the same person, who labels a move serving two tasks with the set
+//                          (stages/rover/rover_multilabel.hpp; the paper's L = 2^T)
 //   "blocks-uniform-cost"  the blocks simulated human (stages/blocks/blocks_labeler.hpp); needs
 //                          "blocks.layout"
 //   "import:<source>"      labels given by people, matched by plan_id; the caller reads the file

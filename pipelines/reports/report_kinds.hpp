@@ -30,4 +30,11 @@ std::string write_selection_report(const ReportContext& context);
 // problems (inputs "baseline/TRIAL", "expd/TRIAL": Score records), with paired t-tests.
 std::string write_synthesis_report(const ReportContext& context);
 
+// What cv steps compared and chose (inputs: CvResult steps, and optionally the CrfModel steps
+// trained from them, whose c2 is read off the model files); report_model_selection.cpp.
+std::string write_model_selection_report(const ReportContext& context);
+// Multi-label actions: the share of ∅, one-task and set labels in LabeledPlan (truth) or Score
+// (predicted) inputs, and the most frequent sets; report_label_sets.cpp.
+std::string write_label_sets_report(const ReportContext& context);
+
 }  // namespace explica::pipelines

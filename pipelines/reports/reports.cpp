@@ -28,6 +28,8 @@ const std::map<std::string, ReportWriter>& report_kinds() {
       {"prediction_ratio", write_prediction_ratio_report},
       {"selection", write_selection_report},
       {"synthesis", write_synthesis_report},
+      {"model_selection", write_model_selection_report},
+      {"label_sets", write_label_sets_report},
   };
   return kinds;
 }

@@ -30,7 +30,7 @@ StageKind label_stage_kind() {
   k.inputs = {{"plans", "Plan"}};
   k.output_type = "LabeledPlan";
   k.parameters = {
-      choice_parameter("labeler", {"rover-oracle", "blocks-uniform-cost", "import", "none"}, "rover-oracle",
+      choice_parameter("labeler", {"rover-oracle", "rover-multilabel", "blocks-uniform-cost", "import", "none"}, "rover-oracle",
                        "who labels the plans"),
       text_parameter("labels_file", "", "for import: a JSON Lines (.jsonl) or CSV (.csv) label file"),
       boolean_parameter("skip_unlabeled", "false", "for import: skip plans the file has no labels for"),

@@ -1,6 +1,7 @@
 #include "crf/model_file.hpp"
 #include "formats/record_file_reader.hpp"
 #include "pipelines/stage_adapters/adapter_list.hpp"
+#include "stages/measures/label_measures.hpp"
 #include "stages/score.hpp"
 #include "stages/train.hpp"
 
@@ -16,7 +17,8 @@ StageKind score_stage_kind() {
   k.parameters_help = "    (templates and label scheme come from the model file)";
   k.parameters = {
       choice_parameter("explicability", {"eq6"}, "eq6", "the measure F_θ"),
-      choice_parameter("predictability", {"eq7"}, "eq7", "the measure F_β"),
+      choice_parameter("predictability", stages::measures::predictability_measure_names(), "eq7",
+                       "the measure F_β (eq7-sets: Eq. 7 for set labels, stages/measures/label_measures.hpp)"),
       threads_parameter("0", "workers (0 = one per core; the same bytes for any count)", true),
   };
   k.run = [](StageRun& run) {

@@ -31,7 +31,12 @@ double EquationSixExplicability::operator()(const std::vector<StepLabel>& labels
   return static_cast<double>(explicable) / static_cast<double>(n);
 }
 
-double EquationSevenPredictability::operator()(const std::vector<StepLabel>& labels) const {
+namespace {
+
+// Eq. 7's count with its two per-action tests as parameters: which current labels count, and
+// when a next label matches the current label of a_j.
+template <class Counts, class Matches>
+double predictability_count(const std::vector<StepLabel>& labels, Counts counts, Matches matches) {
   const std::size_t n = real_action_count(labels);
   if (n == 0) return 1.0;
   std::vector<std::vector<std::string>> current(n + 1), next(n + 1);
@@ -48,10 +53,35 @@ double EquationSevenPredictability::operator()(const std::vector<StepLabel>& lab
     first_change[i] = current[i + 1] != current[i] ? i + 1 : first_change[i + 1];
   std::size_t predictable = 0;
   for (std::size_t i = 0; i <= n; ++i) {
-    if (current[i].size() != 1) continue;
-    if (next[i] == current[first_change[i]] || next_empty_from[i]) ++predictable;
+    if (!counts(current[i])) continue;
+    if (matches(next[i], current[first_change[i]]) || next_empty_from[i]) ++predictable;
   }
   return static_cast<double>(predictable) / static_cast<double>(n + 1);
+}
+
+bool share_a_task(const std::vector<std::string>& a, const std::vector<std::string>& b) {  // both sorted
+  auto i = a.begin(), j = b.begin();
+  while (i != a.end() && j != b.end()) {
+    if (*i == *j) return true;
+    *i < *j ? ++i : ++j;
+  }
+  return false;
+}
+
+}  // namespace
+
+double EquationSevenPredictability::operator()(const std::vector<StepLabel>& labels) const {
+  return predictability_count(
+      labels, [](const std::vector<std::string>& current) { return current.size() == 1; },
+      [](const std::vector<std::string>& next, const std::vector<std::string>& later) { return next == later; });
+}
+
+double SetLabelPredictability::operator()(const std::vector<StepLabel>& labels) const {
+  return predictability_count(
+      labels, [](const std::vector<std::string>& current) { return !current.empty(); },
+      [](const std::vector<std::string>& next, const std::vector<std::string>& later) {
+        return next == later || share_a_task(next, later);
+      });
 }
 
 std::unique_ptr<ExplicabilityMeasure> make_explicability_measure(std::string_view name) {
@@ -61,11 +91,12 @@ std::unique_ptr<ExplicabilityMeasure> make_explicability_measure(std::string_vie
 
 std::unique_ptr<PredictabilityMeasure> make_predictability_measure(std::string_view name) {
   if (name == "eq7" || name == "default") return std::make_unique<EquationSevenPredictability>();
-  throw std::invalid_argument("unknown predictability measure '" + std::string(name) + "' (known: eq7)");
+  if (name == "eq7-sets") return std::make_unique<SetLabelPredictability>();
+  throw std::invalid_argument("unknown predictability measure '" + std::string(name) + "' (known: eq7, eq7-sets)");
 }
 
 std::vector<std::string> explicability_measure_names() { return {"eq6"}; }
-std::vector<std::string> predictability_measure_names() { return {"eq7"}; }
+std::vector<std::string> predictability_measure_names() { return {"eq7", "eq7-sets"}; }
 
 double explicability(const std::vector<StepLabel>& labels) { return EquationSixExplicability{}(labels); }
 double predictability(const std::vector<StepLabel>& labels) { return EquationSevenPredictability{}(labels); }

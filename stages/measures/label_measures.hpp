@@ -54,7 +54,27 @@ class EquationSevenPredictability final : public PredictabilityMeasure {
   double operator()(const std::vector<formats::StepLabel>& labels) const override;
 };
 
-// By name: "eq6" / "eq7" (also "default").  Throws std::invalid_argument for an unknown name.
+// Eq. 7 for multi-label actions (paper §III: L = 2^T; "Eqs. (6) and (7) can be extended to more
+// complex forms when multiple task labels are used").  A set label serves each of its tasks:
+//   β = |{ i in 0..N : L(a_i) ≠ ∅ and (L²(a_i) ~ L(a_j) or L²(a_k) = ∅ for all k ≥ i) }| / (N+1),
+//   X ~ Y  when X = Y, or X and Y share a task,
+// a_j as in Eq. 7 (the first later action whose current label differs as a set, else a_N).
+//  - |L(a_i)| = 1 becomes L(a_i) ≠ ∅: an action serving {C, O} is interpretable, as one serving
+//    {C} is; Eq. 7 taken literally would call every multi-label action unpredictable.
+//  - A next label of several tasks lists the candidates the person expects (the paper's
+//    reading); it is right when the task(s) the robot turns to include one of them.  X = Y keeps
+//    Eq. 7's literal match of ∅ with an inexplicable a_j.
+//  - On labels of at most one task each it equals Eq. 7 exactly (tests/stages/multilabel_test.cpp).
+// Explicability needs no extension: Eq. 6 counts an action with a set label once, as explicable
+// (it serves at least one task); serving two tasks does not make it "twice explicable", and θ
+// stays in [0, 1].
+class SetLabelPredictability final : public PredictabilityMeasure {
+ public:
+  std::string_view name() const override { return "eq7-sets"; }
+  double operator()(const std::vector<formats::StepLabel>& labels) const override;
+};
+
+// By name: "eq6" / "eq7" / "eq7-sets" ("default" = eq6, eq7).  Throws std::invalid_argument for an unknown name.
 std::unique_ptr<ExplicabilityMeasure> make_explicability_measure(std::string_view name);
 std::unique_ptr<PredictabilityMeasure> make_predictability_measure(std::string_view name);
 std::vector<std::string> explicability_measure_names();

@@ -184,5 +184,40 @@ TEST(LabelFiles, CsvRefusesTaskNamesItCannotRepresent) {
   EXPECT_THROW(write_label_csv(out, {PlanLabels{"p", {{{"A|B"}, {}}}}}), std::invalid_argument);
 }
 
+// Multi-label actions (L = 2^T): a set survives JSON -> CSV -> JSON unchanged, in both fields.
+TEST(LabelSets, SetsConvertBetweenTheFormatsUnchanged) {
+  const std::vector<PlanLabels> plans{
+      PlanLabels{"m1", {{{"START"}, {"COLLECT", "OBSERVE"}}, {{"COLLECT", "OBSERVE"}, {"STORE"}}, {{"OBSERVE"}, {}}}}};
+  std::stringstream json;
+  write_label_json_lines(json, plans);
+  EXPECT_NE(json.str().find(R"("current":["COLLECT","OBSERVE"])"), std::string::npos) << json.str();
+  const auto from_json = read_label_json_lines(json, "m.jsonl");
+  std::stringstream csv;
+  write_label_csv(csv, from_json);
+  EXPECT_NE(csv.str().find("m1,1,COLLECT|OBSERVE,STORE\n"), std::string::npos) << csv.str();
+  EXPECT_EQ(read_label_csv(csv, "m.csv"), plans);
+}
+
+TEST(LabelSets, ATaskTwiceInOneLabelIsRefused) {
+  const std::string json =
+      R"({"plan_id": "p", "labels": [{"current": ["START"], "next": []}, {"current": ["C", "C"], "next": []}]})";
+  EXPECT_NE(error_of(json, LabelFileFormat::json_lines).find("labels.txt:1: labels[1].current lists task 'C' twice"),
+            std::string::npos)
+      << error_of(json, LabelFileFormat::json_lines);
+  const std::string csv = "plan_id,step,current,next\np,0,START,\np,1,C|O|C,\n";
+  EXPECT_NE(error_of(csv, LabelFileFormat::csv).find("labels.txt:3: current label 'C|O|C' lists task 'C' twice"),
+            std::string::npos)
+      << error_of(csv, LabelFileFormat::csv);
+}
+
+TEST(LabelSets, NamesTheCrfEncodingReservesAreRefused) {
+  for (const std::string task : {"C+O", "C>O", "-", "A|B"}) {
+    const std::string json = R"({"plan_id": "p", "labels": [{"current": ["START"], "next": [")" + task + R"("]}]})";
+    const std::string error = error_of(json, LabelFileFormat::json_lines);
+    EXPECT_NE(error.find("labels.txt:1: labels[0].next[0]: task name '" + task + "'"), std::string::npos) << error;
+    EXPECT_NE(error.find("reserved"), std::string::npos) << error;
+  }
+}
+
 }  // namespace
 }  // namespace explica::formats

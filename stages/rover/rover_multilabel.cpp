@@ -1,0 +1,157 @@
+// The multi-label rover labeler (rover_multilabel.hpp).
+#include "stages/rover/rover_multilabel.hpp"
+
+#include <algorithm>
+#include <climits>
+#include <set>
+#include <stdexcept>
+
+#include "stages/measures/label_measures.hpp"
+#include "stages/rover/rover_labeler.hpp"
+#include "stages/rover/rover_simulator.hpp"
+
+namespace explica::stages::rover {
+namespace {
+
+enum class Task { collect, store, observe };
+
+struct Target {
+  int cell;
+  Task task;
+  int index;  // into the layout list of its kind
+};
+
+std::string task_name(Task task) {
+  switch (task) {
+    case Task::collect: return std::string(kCollect);
+    case Task::store: return std::string(kStore);
+    case Task::observe: return std::string(kObserve);
+  }
+  return {};
+}
+
+// What is left to do in `state` (rover_labeler.hpp: the targets of a state).
+std::vector<Target> targets_of(const RoverLayout& layout, const RoverState& state) {
+  std::vector<Target> targets;
+  const std::uint32_t all_storage = layout.storage.size() >= 32 ? ~0u : (1u << layout.storage.size()) - 1u;
+  if (!state.loaded && state.stored != all_storage)
+    for (std::size_t k = 0; k < layout.resources.size(); ++k)
+      if (state.resources_left >> k & 1u) targets.push_back({layout.resources[k], Task::collect, static_cast<int>(k)});
+  if (state.loaded)
+    for (std::size_t k = 0; k < layout.storage.size(); ++k)
+      if (!(state.stored >> k & 1u)) targets.push_back({layout.storage[k], Task::store, static_cast<int>(k)});
+  for (std::size_t k = 0; k < layout.observations.size(); ++k)
+    if (!(state.observed >> k & 1u)) targets.push_back({layout.observations[k], Task::observe, static_cast<int>(k)});
+  return targets;
+}
+
+std::vector<Target> closest(const RoverLayout& layout, const std::vector<Target>& targets, int cell) {
+  int best = INT_MAX;
+  for (const auto& t : targets) best = std::min(best, layout.distance(cell, t.cell));
+  std::vector<Target> result;
+  for (const auto& t : targets)
+    if (layout.distance(cell, t.cell) == best) result.push_back(t);
+  return result;
+}
+
+std::set<std::string> tasks_of(const std::vector<Target>& targets) {
+  std::set<std::string> tasks;
+  for (const auto& t : targets) tasks.insert(task_name(t.task));
+  return tasks;
+}
+
+RoverState with_task_done(RoverState state, const Target& target) {
+  state.position = target.cell;
+  switch (target.task) {
+    case Task::collect:
+      state.loaded = true;
+      state.resources_left &= ~(1u << target.index);
+      break;
+    case Task::store:
+      state.loaded = false;
+      state.stored |= 1u << target.index;
+      break;
+    case Task::observe: state.observed |= 1u << target.index; break;
+  }
+  return state;
+}
+
+int target_index(const std::vector<int>& cells, int cell) {
+  return static_cast<int>(std::find(cells.begin(), cells.end(), cell) - cells.begin());
+}
+
+std::vector<std::string> as_label(const std::set<std::string>& tasks) { return {tasks.begin(), tasks.end()}; }
+
+constexpr std::size_t kCachedLayouts = 8;  // as the label stage's other labelers
+
+class MultiLabelRoverLabeler final : public PlanLabeler {
+ public:
+  const std::string& name() const override { return name_; }
+  std::vector<formats::StepLabel> label(const formats::Plan& plan) override {
+    try {
+      if (cache_.layouts_cached() >= kCachedLayouts) cache_ = RoverDistanceCache();
+      return label_rover_plan_with_sets(layout_of(plan.problem), plan.actions, cache_);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("plan '" + plan.plan_id + "': " + e.what());
+    }
+  }
+
+ private:
+  std::string name_{kMultiLabelLabeler};
+  RoverDistanceCache cache_;
+};
+
+}  // namespace
+
+std::vector<formats::StepLabel> label_rover_plan_with_sets(const RoverLayout& layout,
+                                                           const std::vector<std::string>& actions,
+                                                           RoverDistanceCache& cache) {
+  const auto states = simulate(layout, actions);
+  const auto& distance = cache.distances_for(layout);
+  std::vector<formats::StepLabel> labels(actions.size() + 1);
+  labels[0].current = {std::string(measures::kStartLabel)};
+  labels[0].next = as_label(tasks_of(closest(layout, targets_of(layout, states[0]), states[0].position)));
+
+  for (std::size_t i = 1; i <= actions.size(); ++i) {
+    const RoverState& before = states[i - 1];
+    const RoverState& after = states[i];
+    const int p_before = distance(before), p_after = distance(after);
+    const bool progress = p_after != PublicGoalDistances::kUnreachable &&
+                          (p_before == PublicGoalDistances::kUnreachable || p_after < p_before);
+    if (!progress) continue;  // (∅, ∅)
+    const RoverAction action = parse_action(layout, actions[i - 1]);
+    std::vector<Target> served;
+    switch (action.kind) {
+      case RoverActionKind::load:
+        served = {{action.from, Task::collect, target_index(layout.resources, action.from)}};
+        break;
+      case RoverActionKind::unload:
+        served = {{action.from, Task::store, target_index(layout.storage, action.from)}};
+        break;
+      case RoverActionKind::observe:
+        served = {{action.from, Task::observe, target_index(layout.observations, action.from)}};
+        break;
+      case RoverActionKind::navigate: {
+        std::vector<Target> approached;
+        for (const auto& t : targets_of(layout, before))
+          if (layout.distance(action.to, t.cell) < layout.distance(action.from, t.cell)) approached.push_back(t);
+        served = closest(layout, approached, action.to);
+        break;
+      }
+    }
+    if (served.empty()) continue;  // a move that approaches no target: (∅, ∅)
+    labels[i].current = as_label(tasks_of(served));
+    std::set<std::string> next;
+    for (const auto& target : served) {
+      const RoverState done = with_task_done(before, target);
+      const auto left = tasks_of(closest(layout, targets_of(layout, done), target.cell));
+      next.insert(left.begin(), left.end());
+    }
+    labels[i].next = as_label(next);
+  }
+  return labels;
+}
+
+std::unique_ptr<PlanLabeler> make_multilabel_rover_labeler() { return std::make_unique<MultiLabelRoverLabeler>(); }
+
+}  // namespace explica::stages::rover
