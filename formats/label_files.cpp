@@ -1,6 +1,5 @@
 #include "formats/label_files.hpp"
 
-#include <algorithm>
 #include <charconv>
 #include <fstream>
 #include <istream>
@@ -41,13 +40,6 @@ void check_task(const std::string& task, const LabelRules& rules, bool start_all
   throw LabelFileError(source, line, where + ": task '" + task + "' is not one of the domain's tasks (" + known + ")");
 }
 
-// A label is a set: the same task twice in one label is a mistake worth naming, not a weight.
-void check_no_repeat(const std::vector<std::string>& label, const std::string& task, const std::string& source,
-                     std::size_t line, const std::string& where) {
-  if (std::find(label.begin(), label.end(), task) != label.end())
-    throw LabelFileError(source, line, where + " lists task '" + task + "' twice (a label is a set of tasks)");
-}
-
 std::vector<std::string> json_label(const nlohmann::json& value, const LabelRules& rules, bool start_allowed,
                                     const std::string& source, std::size_t line, const std::string& where) {
   if (!value.is_array())
@@ -59,7 +51,6 @@ std::vector<std::string> json_label(const nlohmann::json& value, const LabelRule
     if (!task.is_string())
       throw LabelFileError(source, line, at + " must be a task name (a string), found " + std::string(task.type_name()));
     check_task(task.get_ref<const std::string&>(), rules, start_allowed, source, line, at);
-    check_no_repeat(label, task.get_ref<const std::string&>(), source, line, where);
     label.push_back(task.get<std::string>());
   }
   return label;
@@ -131,7 +122,6 @@ std::vector<std::string> csv_label(const std::string& cell, const LabelRules& ru
     std::string task = cell.substr(begin, bar == std::string::npos ? std::string::npos : bar - begin);
     if (task.empty()) throw LabelFileError(source, line, "empty task name in " + column + " label '" + cell + "'");
     check_task(task, rules, start_allowed, source, line, column);
-    check_no_repeat(label, task, source, line, column + " label '" + cell + "'");
     label.push_back(std::move(task));
     if (bar == std::string::npos) break;
     begin = bar + 1;

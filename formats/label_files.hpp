@@ -17,7 +17,8 @@
 // tasks): JSON lists every task of the set, ["COLLECT", "OBSERVE"]; CSV joins them with '|',
 // COLLECT|OBSERVE.  Order carries no meaning (stages compare sets; the CRF label is the sorted
 // C+O, stages/label_encoding.hpp) and is kept as written, so files round-trip byte for byte;
-// a task may appear only once in a label.  Task names must not be "-" nor contain '+', '>' or
+// a task listed twice counts once (accepted, as files written before sets were documented may
+// hold such labels).  Task names must not be "-" nor contain '+', '>' or
 // '|', which the CRF label encoding and CSV reserve, so a file accepted in one format can be
 // written in the other and trained on.
 //

@@ -198,16 +198,15 @@ TEST(LabelSets, SetsConvertBetweenTheFormatsUnchanged) {
   EXPECT_EQ(read_label_csv(csv, "m.csv"), plans);
 }
 
-TEST(LabelSets, ATaskTwiceInOneLabelIsRefused) {
-  const std::string json =
-      R"({"plan_id": "p", "labels": [{"current": ["START"], "next": []}, {"current": ["C", "C"], "next": []}]})";
-  EXPECT_NE(error_of(json, LabelFileFormat::json_lines).find("labels.txt:1: labels[1].current lists task 'C' twice"),
-            std::string::npos)
-      << error_of(json, LabelFileFormat::json_lines);
+TEST(LabelSets, ATaskTwiceInOneLabelIsKeptAsWrittenAndCountsOnce) {
   const std::string csv = "plan_id,step,current,next\np,0,START,\np,1,C|O|C,\n";
-  EXPECT_NE(error_of(csv, LabelFileFormat::csv).find("labels.txt:3: current label 'C|O|C' lists task 'C' twice"),
-            std::string::npos)
-      << error_of(csv, LabelFileFormat::csv);
+  std::istringstream in(csv);
+  const auto plans = read_label_csv(in, "labels.csv");
+  ASSERT_EQ(plans.size(), 1u);
+  EXPECT_EQ(plans[0].labels[1].current, (std::vector<std::string>{"C", "O", "C"}));
+  std::ostringstream out;
+  write_label_csv(out, plans);
+  EXPECT_EQ(out.str(), csv);
 }
 
 TEST(LabelSets, NamesTheCrfEncodingReservesAreRefused) {
