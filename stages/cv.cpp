@@ -11,6 +11,7 @@
 #include <exception>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <set>
 #include <stdexcept>
 #include <thread>
@@ -136,17 +137,24 @@ formats::MeanSd spread(const std::vector<formats::CvFold>& folds, double formats
 
 // Runs `count` jobs on `threads` workers; the first failure (by job index) is rethrown.
 template <class Job>
-void run_jobs(std::size_t count, unsigned threads, Job job) {
+void run_jobs(std::size_t count, unsigned threads, Job job,
+              const std::function<void(std::size_t, std::size_t)>& on_done) {
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
   threads = static_cast<unsigned>(std::min<std::size_t>(threads, count));
   std::vector<std::exception_ptr> errors(count);
   std::atomic<std::size_t> next{0};
+  std::mutex progress;
+  std::size_t done = 0;
   auto worker = [&] {
     for (std::size_t k; (k = next.fetch_add(1)) < count;) {
       try {
         job(k);
       } catch (...) {
         errors[k] = std::current_exception();
+      }
+      if (on_done) {
+        std::lock_guard lock(progress);
+        on_done(++done, count);
       }
     }
   };
@@ -217,7 +225,7 @@ std::vector<formats::CvResult> cross_validate_corpora(const std::vector<Corpus>&
     options.threads = 1;
     options.on_iteration = nullptr;
     results[candidate].per_fold[fold] = run_fold(corpora[c], fold_of[c], fold, options, *theta, *beta);
-  });
+  }, p.on_training);
   for (auto& r : results) {
     r.accuracy = spread(r.per_fold, &formats::CvFold::accuracy);
     r.current_accuracy = spread(r.per_fold, &formats::CvFold::current_accuracy);

@@ -30,6 +30,7 @@
 // the CRF's compact form (like the train stage); with plans as input each template set of the
 // grid featurizes the plans once.
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -58,6 +59,9 @@ struct CvParameters {
   std::string explicability = "eq6";
   std::string predictability = "eq7";
   unsigned threads = 1;  // parallel trainings (0 = one per core)
+  // Called after each training (done of total), from the worker that ran it, under a lock:
+  // progress display only; the output does not depend on it.
+  std::function<void(std::size_t done, std::size_t total)> on_training;
 };
 
 // "0.01,0.1,1,10": finite values >= 0, no repeats, at most kMaxCvGrid.  Throws std::invalid_argument.

@@ -61,7 +61,9 @@ StageKind cv_stage_kind() {
   k.parameters = {
       integer_parameter("folds", 2, stages::kMaxCvFolds, "5", "k, the number of folds"),
       seed_parameter("1", "seed of the fold assignment: same seed, same folds"),
-      text_parameter("c2_grid", "0.01,0.1,1,10", "the L2 weights to compare, comma-separated"),
+      text_parameter("c2_grid", "0.01,0.1,1,10",
+                     "the L2 weights to compare, comma-separated (a text: one value via --set is quoted, "
+                     "STEP.c2_grid='\"1\"')"),
       text_parameter("templates", "paper",
                      "plans input: template sets to compare, '|'-separated, each as featurize's templates "
                      "(paper|ours|action,state,lifted)"),
@@ -87,6 +89,9 @@ StageKind cv_stage_kind() {
       throw cli::InputError("stage cv: templates and label_scheme apply to the plans input; sequences are featurized already");
     stages::CvParameters s = read_cv_parameters(p);
     p.finish();
+    s.on_training = [](std::size_t done, std::size_t total) {
+      fmt::print(stderr, "[cv] {}/{} trainings (candidates x folds)\n", done, total);
+    };
     std::vector<formats::CvResult> results;
     try {
       if (from_plans) {
