@@ -301,7 +301,7 @@ const CommandRegistration registration(35, [](CLI::App& app, int& exit_code) {
   measure_cmd->add_option("--format", m->format, "input format jsonl|csv (default: from the extension)");
   measure_cmd->add_option("--print", m->print, "output: jsonl (default) or csv (plan_id,theta,beta)");
   measure_cmd->add_option("--explicability", m->explicability, "F_θ: eq6 (the paper's Eq. 6, default)");
-  measure_cmd->add_option("--predictability", m->predictability, "F_β: eq7 (the paper's Eq. 7, default)");
+  measure_cmd->add_option("--predictability", m->predictability, "F_β: eq7 (the paper's Eq. 7, default) or eq7-sets (Eq. 7 where a set label serves each of its tasks)");
   on_run(measure_cmd, exit_code, [m] { return measure(*m); });
 
   // generate
@@ -347,7 +347,7 @@ const CommandRegistration registration(35, [](CLI::App& app, int& exit_code) {
   auto output = std::make_shared<std::string>();
   auto* label_cmd = app.add_subcommand("label", "Label plans with a ground-truth labeler (LabeledPlan records)");
   label_cmd->add_option("PLANS", *plans_path, "record file of Plan records")->required();
-  label_cmd->add_option("--labeler", *labeler, "rover-oracle (default) or blocks-uniform-cost");
+  label_cmd->add_option("--labeler", *labeler, "rover-oracle (default), rover-multilabel (sets where a move serves two tasks) or blocks-uniform-cost");
   label_cmd->add_option("-o,--output", *output, "output record file of LabeledPlan records")
       ->required()
       ->check(output_folder_exists("-o"));
