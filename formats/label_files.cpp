@@ -29,6 +29,11 @@ struct LabelRules {
 void check_task(const std::string& task, const LabelRules& rules, bool start_allowed, const std::string& source,
                 std::size_t line, const std::string& where) {
   if (task.empty()) throw LabelFileError(source, line, where + " holds an empty task name");
+  if (task == "-" || task.find_first_of("+>|") != std::string::npos)
+    throw LabelFileError(source, line, where + ": task name '" + task +
+                                           "' is '-' or contains '+', '>' or '|' (reserved: the CRF writes the set "
+                                           "{C, O} as C+O, a (current, next) pair as C>O, ∅ as -, and CSV joins tasks "
+                                           "with '|')");
   if (!rules.tasks || rules.tasks->count(task) || (start_allowed && task == "START")) return;
   std::string known;
   for (const auto& t : *rules.tasks) known += (known.empty() ? "" : ", ") + t;

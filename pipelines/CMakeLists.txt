@@ -58,6 +58,8 @@ add_library(explica_pipelines STATIC
   security/access_documents.cpp
   security/key_folder.cpp
   security/secure_participant.cpp
+  reports/report_model_selection.cpp
+  reports/report_label_sets.cpp
   ${EXPLICA_ADAPTER_SOURCES}
   ${EXPLICA_SERVE_SOURCES}
 )

@@ -9,6 +9,7 @@
 #include "stages/portable_random.hpp"
 #include "stages/blocks/blocks_world.hpp"
 #include "stages/rover/rover_labeler.hpp"
+#include "stages/rover/rover_multilabel.hpp"
 
 namespace explica::stages {
 namespace {
@@ -183,11 +184,15 @@ std::unique_ptr<PlanLabeler> make_plan_labeler(const LabelParameters& parameters
     // No annotators given (e.g. `explica label --labeler panel`): the realistic default panel.
     return std::make_unique<PanelLabeler>(parameters.panel.annotators.empty() ? default_panel() : parameters.panel);
   }
+  if (name == rover::kMultiLabelLabeler) return rover::make_multilabel_rover_labeler();
   if (name.rfind("import:", 0) == 0) return std::make_unique<ImportedLabels>(name.substr(7), parameters.imported);
-  throw std::invalid_argument("unknown labeler '" + name + "' (rover-oracle, blocks-uniform-cost, panel or import:<source>)");
+  throw std::invalid_argument(
+      "unknown labeler '" + name + "' (rover-oracle, rover-multilabel, blocks-uniform-cost, panel or import:<source>)");
 }
 
-std::vector<std::string> plan_labeler_names() { return {"rover-oracle", "blocks-uniform-cost", "panel", "import:<source>"}; }
+std::vector<std::string> plan_labeler_names() {
+  return {"rover-oracle", "rover-multilabel", "blocks-uniform-cost", "panel", "import:<source>"};
+}
 
 LabelSummary label(formats::RecordSource<formats::Plan>& plans, formats::RecordSink<formats::LabeledPlan>& out,
                    const LabelParameters& parameters) {

@@ -30,6 +30,8 @@ const std::map<std::string, ReportWriter>& report_kinds() {
       {"synthesis", write_synthesis_report},
       {"agreement", write_agreement_report},
       {"noise", write_noise_report},
+      {"model_selection", write_model_selection_report},
+      {"label_sets", write_label_sets_report},
   };
   return kinds;
 }

@@ -39,8 +39,10 @@ StageKind label_stage_kind() {
   // The panel's defaults are the realistic panel the figure pipelines use: three annotators, 10 %
   // label noise, the third judging by straight-line distance (rules: stages/label_panel.hpp).
   k.parameters = {
-      choice_parameter("labeler", {"rover-oracle", "blocks-uniform-cost", "panel", "import", "none"}, "rover-oracle",
-                       "who labels the plans (rover-oracle = the exact labeler; panel = simulated annotators)"),
+      choice_parameter("labeler", {"rover-oracle", "rover-multilabel", "blocks-uniform-cost", "panel", "import", "none"},
+                       "rover-oracle",
+                       "who labels the plans (rover-oracle = the exact labeler; rover-multilabel = sets where a move "
+                       "serves two tasks; panel = simulated annotators)"),
       text_parameter("labels_file", "", "for import: a JSON Lines (.jsonl) or CSV (.csv) label file"),
       boolean_parameter("skip_unlabeled", "false", "for import: skip plans the file has no labels for"),
       integer_parameter("annotators", 1, 64, "3", "for panel: number of simulated annotators"),
