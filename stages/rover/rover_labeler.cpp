@@ -6,58 +6,10 @@
 #include <stdexcept>
 
 #include "stages/measures/label_measures.hpp"
+#include "stages/rover/rover_targets.hpp"
 
 namespace explica::stages::rover {
 namespace {
-
-enum class Task { collect, store, observe };
-
-struct Target {
-  int cell;
-  Task task;
-  int index;  // into the layout list of its kind
-};
-
-std::string_view task_name(Task task) {
-  switch (task) {
-    case Task::collect: return kCollect;
-    case Task::store: return kStore;
-    case Task::observe: return kObserve;
-  }
-  return {};
-}
-
-std::vector<Target> targets_of(const RoverLayout& layout, const RoverState& state) {
-  std::vector<Target> targets;
-  const std::uint32_t all_storage = layout.storage.size() >= 32 ? ~0u : (1u << layout.storage.size()) - 1u;
-  if (!state.loaded && state.stored != all_storage) {
-    for (std::size_t k = 0; k < layout.resources.size(); ++k)
-      if (state.resources_left >> k & 1u) targets.push_back({layout.resources[k], Task::collect, static_cast<int>(k)});
-  }
-  if (state.loaded) {
-    for (std::size_t k = 0; k < layout.storage.size(); ++k)
-      if (!(state.stored >> k & 1u)) targets.push_back({layout.storage[k], Task::store, static_cast<int>(k)});
-  }
-  for (std::size_t k = 0; k < layout.observations.size(); ++k)
-    if (!(state.observed >> k & 1u)) targets.push_back({layout.observations[k], Task::observe, static_cast<int>(k)});
-  return targets;
-}
-
-RoverState with_task_done(RoverState state, const Target& target) {
-  state.position = target.cell;
-  switch (target.task) {
-    case Task::collect:
-      state.loaded = true;
-      state.resources_left &= ~(1u << target.index);
-      break;
-    case Task::store:
-      state.loaded = false;
-      state.stored |= 1u << target.index;
-      break;
-    case Task::observe: state.observed |= 1u << target.index; break;
-  }
-  return state;
-}
 
 // The judgement of one person: how far, which tie wins.  RoverJudgement{} is the exact labeler.
 class Judge {

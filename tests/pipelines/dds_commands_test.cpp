@@ -19,6 +19,7 @@
 #include "formats/record_file_reader.hpp"
 #include "formats/record_file_stream.hpp"
 #include "formats/records.hpp"
+#include "tests/child_process.hpp"
 
 namespace explica {
 namespace {
@@ -27,68 +28,16 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 // A child process running the explica binary, its stdout and stderr in files.
-class ExplicaProcess {
+class ExplicaProcess : public test::ChildProcess {
  public:
   ExplicaProcess(const std::vector<std::string>& arguments, const fs::path& log_stem)
-      : stdout_path_(log_stem.string() + ".out"), stderr_path_(log_stem.string() + ".err") {
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      std::freopen(stdout_path_.c_str(), "w", stdout);
-      std::freopen(stderr_path_.c_str(), "w", stderr);
-      std::vector<char*> argv;
-      argv.push_back(const_cast<char*>(EXPLICA_BINARY));
-      for (const auto& a : arguments) argv.push_back(const_cast<char*>(a.c_str()));
-      argv.push_back(nullptr);
-      ::execv(EXPLICA_BINARY, argv.data());
-      ::_exit(127);
-    }
-  }
-  ~ExplicaProcess() {
-    if (pid_ > 0 && !exited_) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
-  }
-  // Exit code, or -signal; -1000 if it did not end within `limit` (then it is killed).
-  int wait(std::chrono::seconds limit) {
-    const auto deadline = Clock::now() + limit;
-    for (;;) {
-      int status = 0;
-      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-        exited_ = true;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
-      }
-      if (Clock::now() >= deadline) return -1000;
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-  }
-  void send_signal(int signal_number) const { ::kill(pid_, signal_number); }
-  void kill_hard() {
-    ::kill(pid_, SIGKILL);
-    ::waitpid(pid_, nullptr, 0);
-    exited_ = true;
-  }
-  bool wait_for_stderr(const std::string& text, std::chrono::seconds limit) const {
-    const auto deadline = Clock::now() + limit;
-    while (Clock::now() < deadline) {
-      if (errors().find(text) != std::string::npos) return true;
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    return false;
-  }
-  std::string output() const { return slurp(stdout_path_); }
-  std::string errors() const { return slurp(stderr_path_); }
+      : ChildProcess(with_binary(arguments), log_stem) {}
 
  private:
-  static std::string slurp(const std::string& path) {
-    std::ifstream in(path);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
+  static std::vector<std::string> with_binary(std::vector<std::string> arguments) {
+    arguments.insert(arguments.begin(), EXPLICA_BINARY);
+    return arguments;
   }
-  std::string stdout_path_, stderr_path_;
-  pid_t pid_ = -1;
-  bool exited_ = false;
 };
 
 formats::Problem make_problem(int i) {

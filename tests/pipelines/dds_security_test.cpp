@@ -34,6 +34,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -46,6 +47,7 @@
 #include "pipelines/dds/dds_topics.hpp"
 #include "pipelines/security/key_material.hpp"
 #include "pipelines/security/secure_participant.hpp"
+#include "tests/child_process.hpp"
 #include "tests/pipelines/command_runner.hpp"
 
 namespace explica {
@@ -64,48 +66,22 @@ std::string slurp(const fs::path& path) {
   return s.str();
 }
 
-// A child process (explica or any program), stdout and stderr together in a file.
-class Child {
+// A child process (explica or any program), stdout and stderr together in one log; environment
+// as NAME=VALUE strings.
+class Child : public test::ChildProcess {
  public:
-  Child(std::vector<std::string> argv, const fs::path& log, std::vector<std::string> environment = {})
-      : log_(log) {
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      std::freopen(log_.c_str(), "w", stdout);
-      ::dup2(::fileno(stdout), 2);
-      for (const auto& e : environment) ::putenv(const_cast<char*>(e.c_str()));
-      std::vector<char*> args;
-      for (auto& a : argv) args.push_back(a.data());
-      args.push_back(nullptr);
-      ::execvp(args[0], args.data());
-      ::_exit(127);
-    }
-  }
-  ~Child() {
-    if (pid_ > 0 && !exited_) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
-  }
-  // Exit code, or -signal; -1000 if it did not end within `limit` (then it is killed).
-  int wait(std::chrono::seconds limit) {
-    const auto deadline = Clock::now() + limit;
-    for (;;) {
-      int status = 0;
-      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-        exited_ = true;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
-      }
-      if (Clock::now() >= deadline) return -1000;
-      std::this_thread::sleep_for(20ms);
-    }
-  }
-  std::string output() const { return slurp(log_); }
+  Child(const std::vector<std::string>& argv, const fs::path& log, const std::vector<std::string>& environment = {})
+      : ChildProcess(argv, log, as_map(environment), Output::combined) {}
 
  private:
-  fs::path log_;
-  pid_t pid_ = -1;
-  bool exited_ = false;
+  static std::map<std::string, std::string> as_map(const std::vector<std::string>& environment) {
+    std::map<std::string, std::string> env;
+    for (const auto& e : environment) {
+      const auto eq = e.find('=');
+      env[e.substr(0, eq)] = eq == std::string::npos ? "" : e.substr(eq + 1);
+    }
+    return env;
+  }
 };
 
 // A Problem whose PDDL holds `marker`: the bytes the capture test looks for.

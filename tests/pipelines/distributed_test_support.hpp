@@ -18,6 +18,8 @@
 #include <thread>
 #include <vector>
 
+#include "tests/child_process.hpp"
+
 namespace explica::test {
 
 namespace fs = std::filesystem;
@@ -29,79 +31,7 @@ inline bool sanitized() { return std::getenv("EXPLICA_SANITIZE_BUILD") != nullpt
 // once (or a worker left by another user of the machine) do not meet.  offset: several per test.
 inline std::string test_domain(int offset = 0) { return std::to_string(100 + (::getpid() * 7 + offset) % 120); }
 
-// A child process, its stdout and stderr in files.  `argv[0]` is looked up in PATH unless it
-// holds a '/'; `env` is added to the child's environment.
-class ChildProcess {
- public:
-  ChildProcess(const std::vector<std::string>& argv, const fs::path& log_stem,
-               const std::map<std::string, std::string>& env = {})
-      : stdout_path_(log_stem.string() + ".out"), stderr_path_(log_stem.string() + ".err") {
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      std::freopen(stdout_path_.c_str(), "w", stdout);
-      std::freopen(stderr_path_.c_str(), "w", stderr);
-      for (const auto& [k, v] : env) ::setenv(k.c_str(), v.c_str(), 1);
-      std::vector<char*> args;
-      for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-      args.push_back(nullptr);
-      ::execvp(args[0], args.data());
-      ::_exit(127);
-    }
-  }
-  ~ChildProcess() {
-    if (pid_ > 0 && !exited_) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
-  }
-  ChildProcess(const ChildProcess&) = delete;
-  ChildProcess& operator=(const ChildProcess&) = delete;
-
-  pid_t pid() const { return pid_; }
-  // Exit code, or -signal; -1000 if it did not end within `limit` (then it is killed).
-  int wait(std::chrono::seconds limit) {
-    const auto deadline = Clock::now() + limit;
-    for (;;) {
-      int status = 0;
-      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-        exited_ = true;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
-      }
-      if (Clock::now() >= deadline) {
-        kill_hard();
-        return -1000;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-  }
-  void send_signal(int s) const { ::kill(pid_, s); }
-  void kill_hard() {
-    if (exited_) return;
-    ::kill(pid_, SIGKILL);
-    ::waitpid(pid_, nullptr, 0);
-    exited_ = true;
-  }
-  bool wait_for_stderr(const std::string& text, std::chrono::seconds limit) const {
-    const auto deadline = Clock::now() + limit;
-    while (Clock::now() < deadline) {
-      if (errors().find(text) != std::string::npos) return true;
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    return false;
-  }
-  std::string errors() const { return slurp(stderr_path_); }
-
- private:
-  static std::string slurp(const std::string& path) {
-    std::ifstream in(path);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-  std::string stdout_path_, stderr_path_;
-  pid_t pid_ = -1;
-  bool exited_ = false;
-};
+using ChildProcess = test::ChildProcess;  // tests/child_process.hpp
 
 // The quickstart at small scale: every record-wise stage kind the quickstart uses (generate,
 // solve, label, featurize, score) and a whole-input one (train).  `train_count` sizes the step
