@@ -5,6 +5,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <new>
 #include <system_error>
 
 #include "formats/binary_codec.hpp"
@@ -40,12 +41,22 @@ RecordFileWriter::RecordFileWriter(std::filesystem::path path, FileHeader header
   temporary_ = temporary_path_for(path_);
   fd_ = ::open(temporary_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
   if (fd_ < 0) throw_errno("cannot create", temporary_);
-  cctx_ = ZSTD_createCCtx();
-  ZSTD_CCtx_setParameter(cctx_, ZSTD_c_compressionLevel, options_.compression_level);
-  ZSTD_CCtx_setParameter(cctx_, ZSTD_c_checksumFlag, 1);
-  frame_.reserve(options_.frame_bytes + 64 * 1024);
-  header.format_version = kRecordFileFormatVersion;
-  write_skippable(kHeaderFrameMagic, kHeaderTag, encode_record(header));
+  // A constructor that throws (the header cannot be written: a full disk) runs no destructor, so
+  // it gives back here what it took: the descriptor, the temporary file and the zstd context.
+  try {
+    cctx_ = ZSTD_createCCtx();
+    if (!cctx_) throw std::bad_alloc();
+    ZSTD_CCtx_setParameter(cctx_, ZSTD_c_compressionLevel, options_.compression_level);
+    ZSTD_CCtx_setParameter(cctx_, ZSTD_c_checksumFlag, 1);
+    frame_.reserve(options_.frame_bytes + 64 * 1024);
+    header.format_version = kRecordFileFormatVersion;
+    write_skippable(kHeaderFrameMagic, kHeaderTag, encode_record(header));
+  } catch (...) {
+    abandon();
+    ZSTD_freeCCtx(cctx_);
+    cctx_ = nullptr;
+    throw;
+  }
 }
 
 RecordFileWriter::~RecordFileWriter() {
