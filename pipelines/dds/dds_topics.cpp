@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "pipelines/dds/dds_error.hpp"
+#include "pipelines/dds/dds_qos.hpp"
 #include "pipelines/dds/termination_signals.hpp"
 
 namespace explica::dds {
@@ -91,17 +92,6 @@ StreamTopics create_stream_topics(dds_entity_t participant, const std::string& t
 
 namespace {
 
-class Qos {
- public:
-  Qos() : qos_(dds_create_qos()) {}
-  ~Qos() { dds_delete_qos(qos_); }
-  Qos(const Qos&) = delete;
-  Qos& operator=(const Qos&) = delete;
-  dds_qos_t* get() const { return qos_; }
-
- private:
-  dds_qos_t* qos_;
-};
 
 // dds_write blocks at most this long when the history cache is full, then the writer loop
 // checks for signals and vanished readers and tries again.

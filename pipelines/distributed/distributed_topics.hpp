@@ -14,6 +14,8 @@
 // participant QoS.
 #include <dds/dds.h>
 
+#include "pipelines/dds/dds_qos.hpp"
+
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -21,19 +23,9 @@
 
 namespace explica::distributed {
 
-// Owns a dds_qos_t.  The participant QoS passed to create_participant() is one of these, so a
-// caller (security) can add properties with dds_qset_prop(qos.get(), ...) before creating it.
-class Qos {
- public:
-  Qos() : qos_(dds_create_qos()) {}
-  ~Qos() { dds_delete_qos(qos_); }
-  Qos(const Qos&) = delete;
-  Qos& operator=(const Qos&) = delete;
-  dds_qos_t* get() const { return qos_; }
-
- private:
-  dds_qos_t* qos_;
-};
+// The participant QoS passed to create_participant() is a dds::Qos, so a caller (security) can
+// add properties with dds_qset_prop(qos.get(), ...) before creating it.
+using Qos = dds::Qos;
 
 // Owns a participant; deleting it deletes every entity under it, so peers see this process
 // leave at once (its peer instance is unregistered) rather than after a lease expiry.

@@ -101,10 +101,6 @@ std::vector<std::string> label_of(std::optional<Task> task) {
   return {std::string(task_name(*task))};
 }
 
-int target_index(const std::vector<int>& cells, int cell) {
-  return static_cast<int>(std::find(cells.begin(), cells.end(), cell) - cells.begin());
-}
-
 }  // namespace
 
 std::vector<std::string> rover_tasks() { return {std::string(kCollect), std::string(kStore), std::string(kObserve)}; }
@@ -128,33 +124,19 @@ std::vector<formats::StepLabel> label_rover_plan(const RoverLayout& layout, cons
     const RoverState& before = states[i - 1];
     const RoverState& after = states[i];
     const int p_before = distance(before), p_after = distance(after);
-    const bool progress = p_after != PublicGoalDistances::kUnreachable &&
-                          (p_before == PublicGoalDistances::kUnreachable || p_after < p_before);
-    if (!progress) continue;  // (∅, ∅)
+    if (!makes_progress(p_before, p_after)) continue;  // (∅, ∅)
 
     const RoverAction action = parse_action(layout, actions[i - 1]);
-    std::vector<Target> served;  // the target cells the current task is about
-    switch (action.kind) {
-      case RoverActionKind::load:
-        served = {{action.from, Task::collect, target_index(layout.resources, action.from)}};
-        break;
-      case RoverActionKind::unload:
-        served = {{action.from, Task::store, target_index(layout.storage, action.from)}};
-        break;
-      case RoverActionKind::observe:
-        served = {{action.from, Task::observe, target_index(layout.observations, action.from)}};
-        break;
-      case RoverActionKind::navigate: {
-        std::vector<Target> approached;
-        for (const auto& t : targets_of(layout, before))
-          if (judge.distance(action.to, t.cell) < judge.distance(action.from, t.cell)) approached.push_back(t);
-        const auto closest = judge.closest(approached, action.to);
-        const auto task = judge.decide(closest);
-        if (!task) continue;  // no target approached, or a tie between tasks: (∅, ∅)
-        for (const auto& t : closest)
-          if (t.task == *task) served.push_back(t);
-        break;
-      }
+    std::vector<Target> served = targets_served_in_place(layout, action);  // the targets the current task is about
+    if (action.kind == RoverActionKind::navigate) {
+      std::vector<Target> approached;
+      for (const auto& t : targets_of(layout, before))
+        if (judge.distance(action.to, t.cell) < judge.distance(action.from, t.cell)) approached.push_back(t);
+      const auto closest = judge.closest(approached, action.to);
+      const auto task = judge.decide(closest);
+      if (!task) continue;  // no target approached, or a tie between tasks: (∅, ∅)
+      for (const auto& t : closest)
+        if (t.task == *task) served.push_back(t);
     }
     labels[i].current = label_of(served.front().task);
     if (judge.greedy_next()) {

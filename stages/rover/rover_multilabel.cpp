@@ -29,9 +29,6 @@ std::set<std::string> tasks_of(const std::vector<Target>& targets) {
   return tasks;
 }
 
-int target_index(const std::vector<int>& cells, int cell) {
-  return static_cast<int>(std::find(cells.begin(), cells.end(), cell) - cells.begin());
-}
 
 std::vector<std::string> as_label(const std::set<std::string>& tasks) { return {tasks.begin(), tasks.end()}; }
 
@@ -69,28 +66,14 @@ std::vector<formats::StepLabel> label_rover_plan_with_sets(const RoverLayout& la
     const RoverState& before = states[i - 1];
     const RoverState& after = states[i];
     const int p_before = distance(before), p_after = distance(after);
-    const bool progress = p_after != PublicGoalDistances::kUnreachable &&
-                          (p_before == PublicGoalDistances::kUnreachable || p_after < p_before);
-    if (!progress) continue;  // (∅, ∅)
+    if (!makes_progress(p_before, p_after)) continue;  // (∅, ∅)
     const RoverAction action = parse_action(layout, actions[i - 1]);
-    std::vector<Target> served;
-    switch (action.kind) {
-      case RoverActionKind::load:
-        served = {{action.from, Task::collect, target_index(layout.resources, action.from)}};
-        break;
-      case RoverActionKind::unload:
-        served = {{action.from, Task::store, target_index(layout.storage, action.from)}};
-        break;
-      case RoverActionKind::observe:
-        served = {{action.from, Task::observe, target_index(layout.observations, action.from)}};
-        break;
-      case RoverActionKind::navigate: {
-        std::vector<Target> approached;
-        for (const auto& t : targets_of(layout, before))
-          if (layout.distance(action.to, t.cell) < layout.distance(action.from, t.cell)) approached.push_back(t);
-        served = closest(layout, approached, action.to);
-        break;
-      }
+    std::vector<Target> served = targets_served_in_place(layout, action);
+    if (action.kind == RoverActionKind::navigate) {
+      std::vector<Target> approached;
+      for (const auto& t : targets_of(layout, before))
+        if (layout.distance(action.to, t.cell) < layout.distance(action.from, t.cell)) approached.push_back(t);
+      served = closest(layout, approached, action.to);
     }
     if (served.empty()) continue;  // a move that approaches no target: (∅, ∅)
     labels[i].current = as_label(tasks_of(served));
