@@ -97,6 +97,7 @@ class Task {
 
  private:
   friend class TaskBuilder;
+  friend std::optional<Task> rename_objects(const Task& task, std::shared_ptr<const Problem> renamed);
   std::vector<std::string> fact_names_;
   std::unordered_map<std::string, FactId> fact_index_;
   std::vector<std::string> static_facts_;
@@ -140,6 +141,19 @@ class GroundingLimitError : public std::runtime_error {
 // delete relaxation are kept; facts of predicates no action changes become static facts.
 // Throws PddlError when a cost function value is missing, GroundingLimitError past `limits`.
 Task ground(const Domain& domain, const Problem& problem, const GroundingLimits& limits = {});
+
+// `task` for `renamed`, a problem that is task.problem() with its objects renamed: the same
+// objects in the same order with the same types (domain constants keep their names), the same
+// :init, :goal, function values and metric up to that renaming.  Returns nullopt when `renamed`
+// is not such a renaming (nothing is assumed: every atom is compared).
+//
+// The result is the task ground(domain, *renamed) would build, bytes and ids alike, at a fraction
+// of the cost: grounding numbers objects by declaration order and facts and operators by object
+// numbers, never by name, so only the printed names, their indexes and static_facts() (sorted by
+// name) change.  The permute stage's copies of a problem are such renamings, and featurize, label
+// and score meet hundreds of them per source problem (stages/task_cache.hpp).  One difference:
+// grounding's memory bound is not charged again (the names are the same bytes, permuted).
+std::optional<Task> rename_objects(const Task& task, std::shared_ptr<const Problem> renamed);
 
 // Convenience: parse both texts and ground.
 Task load_task(std::string_view domain_text, const std::string& domain_file, std::string_view problem_text,

@@ -1,20 +1,103 @@
 #include "stages/task_cache.hpp"
 
+#include <algorithm>
+#include <unordered_map>
+#include <unordered_set>
+
 #include "formats/content_hash.hpp"
 
 namespace explica::stages {
+namespace {
+
+// The problem with its object names replaced by their positions (constants keep their names):
+// problems of one shape are renamings of each other.  A shape that is not (a collision, or a
+// field this key leaves out) costs nothing but a grounding: rename_objects compares every atom.
+std::string shape_key(const planner::Problem& p, const planner::Domain& d, const std::string& domain_key) {
+  std::unordered_set<std::string_view> constants;
+  for (const auto& c : d.constants) constants.insert(c.name);
+  std::unordered_map<std::string_view, std::string> canonical;
+  canonical.reserve(p.objects.size());
+  formats::ContentHasher h;
+  h.update(domain_key);
+  h.update(p.domain_name);
+  h.update(p.minimize_total_cost ? "|metric" : "|none");
+  for (std::size_t i = 0; i < p.objects.size(); ++i) {
+    const auto& o = p.objects[i];
+    std::string name = constants.count(o.name) ? o.name : "#" + std::to_string(i);
+    h.update("|o ");
+    h.update(name);
+    h.update(" ");
+    h.update(o.type);
+    canonical.emplace(o.name, std::move(name));
+  }
+  auto atom = [&](const planner::GroundAtom& a) {
+    h.update("(");
+    h.update(a.predicate);
+    for (const auto& arg : a.args) {
+      h.update(" ");
+      const auto it = canonical.find(arg);
+      h.update(it == canonical.end() ? arg : it->second);
+    }
+    h.update(")");
+  };
+  h.update("|init");
+  for (const auto& a : p.init) atom(a);
+  h.update("|goal");
+  for (const auto& l : p.goal) {
+    h.update(l.negated ? "-" : "+");
+    atom(l.atom);
+  }
+  // Function values are keyed by their printed atom: in shape order, not name order.
+  std::vector<std::string> functions;
+  for (const auto& [function, value] : p.function_values) {
+    std::string text;
+    std::size_t i = 0;
+    while (i < function.size()) {
+      if (function[i] == '(' || function[i] == ')' || function[i] == ' ') {
+        text += function[i++];
+        continue;
+      }
+      std::size_t j = i;
+      while (j < function.size() && function[j] != '(' && function[j] != ')' && function[j] != ' ') ++j;
+      const std::string word = function.substr(i, j - i);
+      const auto it = canonical.find(word);
+      text += it == canonical.end() ? word : it->second;
+      i = j;
+    }
+    functions.push_back(text + "=" + std::to_string(value));
+  }
+  std::sort(functions.begin(), functions.end());
+  h.update("|functions");
+  for (const auto& f : functions) {
+    h.update(f);
+    h.update("\n");
+  }
+  return h.hex_digest();
+}
+
+}  // namespace
+
+std::shared_ptr<const planner::Task> TaskCache::find(Entries& entries, const std::string& key) {
+  for (auto it = entries.begin(); it != entries.end(); ++it) {
+    if (it->first != key) continue;
+    entries.splice(entries.begin(), entries, it);
+    return entries.front().second;
+  }
+  return nullptr;
+}
+
+void TaskCache::remember(Entries& entries, std::string key, std::shared_ptr<const planner::Task> task) {
+  entries.emplace_front(std::move(key), std::move(task));
+  if (entries.size() > capacity_) entries.pop_back();
+}
 
 std::shared_ptr<const planner::Task> TaskCache::get(const formats::Problem& problem) {
   formats::ContentHasher hasher;
   hasher.update(problem.domain_pddl);
   hasher.update("\0", 1);
   hasher.update(problem.problem_pddl);
-  const std::string key = hasher.hex_digest();
-  for (auto it = entries_.begin(); it != entries_.end(); ++it) {
-    if (it->first != key) continue;
-    entries_.splice(entries_.begin(), entries_, it);
-    return entries_.front().second;
-  }
+  std::string key = hasher.hex_digest();
+  if (auto task = find(entries_, key)) return task;
   // What planner::load_task does, with the domain parsed once for its run of problems.
   const std::string domain_file = problem.domain_name + "/domain.pddl";
   formats::ContentHasher domain_hasher;
@@ -27,10 +110,22 @@ std::shared_ptr<const planner::Task> TaskCache::get(const formats::Problem& prob
     domain_ = std::make_shared<const planner::Domain>(planner::parse_domain(problem.domain_pddl, domain_file));
     domain_key_ = std::move(domain_key);
   }
-  const planner::Problem parsed = planner::parse_problem(problem.problem_pddl, problem.problem_id + ".pddl", *domain_);
-  auto task = std::make_shared<const planner::Task>(planner::ground(*domain_, parsed));
-  entries_.emplace_front(key, task);
-  if (entries_.size() > capacity_) entries_.pop_back();
+  auto parsed = std::make_shared<const planner::Problem>(
+      planner::parse_problem(problem.problem_pddl, problem.problem_id + ".pddl", *domain_));
+  std::string shape = shape_key(*parsed, *domain_, domain_key_);
+  std::shared_ptr<const planner::Task> task;
+  if (auto base = find(shapes_, shape)) {
+    if (auto renamed = planner::rename_objects(*base, parsed)) {
+      task = std::make_shared<const planner::Task>(std::move(*renamed));
+      ++renamed_;
+    }
+  }
+  if (!task) {
+    task = std::make_shared<const planner::Task>(planner::ground(*domain_, *parsed));
+    ++grounded_;
+    remember(shapes_, std::move(shape), task);
+  }
+  remember(entries_, std::move(key), task);
   return task;
 }
 
