@@ -70,14 +70,19 @@ void permute(formats::RecordSource<formats::LabeledPlan>& plans, formats::Record
   while (plans.next(source)) {
     const auto& problem = source.plan.problem;
     planner::Problem parsed;
+    std::set<std::string> constants;
     try {
       const planner::Domain domain = planner::parse_domain(problem.domain_pddl, problem.domain_name + "/domain.pddl");
       parsed = planner::parse_problem(problem.problem_pddl, problem.problem_id + ".pddl", domain);
+      for (const auto& c : domain.constants) constants.insert(c.name);
     } catch (const std::exception& e) {
       throw std::runtime_error("plan " + source.plan.plan_id + ": " + e.what());
     }
+    // The parsed objects begin with the domain's constants; the actions name those, so renaming
+    // one would change what the copy means (heavy blocks: h1 is the table's level).
     std::map<std::string, std::vector<std::string>> by_type;
-    for (const auto& o : parsed.objects) by_type[o.type].push_back(o.name);
+    for (const auto& o : parsed.objects)
+      if (!constants.count(o.name)) by_type[o.type].push_back(o.name);
 
     if (parameters.keep_original) out.put(source);
     const std::uint64_t available = permutation_count(by_type, parameters.per_plan) - 1;  // minus the identity

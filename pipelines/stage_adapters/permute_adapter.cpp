@@ -6,7 +6,9 @@ namespace explica::pipelines {
 StageKind permute_stage_kind() {
   StageKind k;
   k.name = "permute";
-  k.version = 1;
+  // 2: the domain's constants are no longer renamed (version 1 exchanged them with objects of
+  // their type, which changed what a copy means).
+  k.version = 2;
   k.summary = "k object-name permutations per labeled plan (within types; labels unchanged; group kept)";
   k.inputs = {{"plans", "LabeledPlan"}};
   k.output_type = "LabeledPlan";

@@ -5,6 +5,8 @@
 #include "formats/binary_codec.hpp"
 #include "formats/memory_stream.hpp"
 #include "planner/validator.hpp"
+#include "stages/blocks/blocks_generator.hpp"
+#include "stages/blocks/blocks_solver.hpp"
 #include "stages/permute.hpp"
 #include "stages/task_cache.hpp"
 #include "tests/stages/rover_corpus.hpp"
@@ -47,6 +49,70 @@ TEST(Permute, CopiesAreValidDistinctAndKeepLabelsAndGroup) {
   }
   EXPECT_EQ(problems.size(), out.size()) << "a permutation repeated (or equals its source)";
   EXPECT_EQ(ids.size(), out.size());
+}
+
+// Featurize, label and score ground each source problem once: its permuted copies get the
+// grounded task renamed (planner::rename_objects), which must be the task grounding the copy gives.
+TEST(Permute, TaskCacheGroundsEachSourceOnceAndRenamesItForItsCopies) {
+  const auto corpus = test::rover_corpus(3, 31);
+  const auto out = run_permute(corpus, {.per_plan = 8, .seed = 4, .keep_original = true});
+  ASSERT_EQ(out.size(), 3u * 9u);
+  TaskCache cache;
+  for (const auto& copy : out) {
+    const auto& p = copy.plan.problem;
+    const auto cached = cache.get(p);
+    const planner::Task fresh = planner::load_task(p.domain_pddl, p.domain_name + "/domain.pddl", p.problem_pddl, p.problem_id + ".pddl");
+    ASSERT_EQ(cached->num_facts(), fresh.num_facts()) << p.problem_id;
+    for (planner::FactId f = 0; f < static_cast<planner::FactId>(fresh.num_facts()); ++f)
+      ASSERT_EQ(cached->fact_name(f), fresh.fact_name(f));
+    EXPECT_EQ(cached->static_facts(), fresh.static_facts());
+    ASSERT_EQ(cached->num_operators(), fresh.num_operators());
+    for (planner::OperatorId o = 0; o < static_cast<planner::OperatorId>(fresh.num_operators()); ++o) {
+      ASSERT_EQ(cached->op(o).name, fresh.op(o).name);
+      ASSERT_EQ(cached->op(o).pre, fresh.op(o).pre);
+      ASSERT_EQ(cached->op(o).add, fresh.op(o).add);
+      ASSERT_EQ(cached->op(o).del, fresh.op(o).del);
+    }
+    EXPECT_EQ(cached->initial_state().facts(), fresh.initial_state().facts());
+    EXPECT_EQ(cached->goal().facts, fresh.goal().facts);
+    EXPECT_TRUE(planner::validate_plan(*cached, copy.plan.actions).valid) << copy.plan.plan_id;
+  }
+  // The originals are written as they came, the copies by the problem writer: the same shape.
+  EXPECT_EQ(cache.grounded(), 3u);
+  EXPECT_EQ(cache.renamed(), 3u * 8u);
+}
+
+// Heavy blocks name the table's level in the domain (constant h1): a copy that exchanged h1 with
+// another level would put blocks on the table at some height.  Every copy keeps h1 the table's
+// level: each (level-of B h1) of its :init is a block B on the table.
+TEST(Permute, NeverRenamesTheDomainsConstants) {
+  blocks::BlocksGeneratorParameters parameters;
+  parameters.min_height = 4;
+  parameters.max_height = 4;
+  const blocks::BlocksProblemGenerator generator(parameters, 3);
+  formats::LabeledPlan source;
+  source.plan.problem = generator.problem(0);
+  const auto layout = generator.layout(0);
+  source.plan.actions = blocks::cost_optimal_plan(layout)->actions;
+  const auto out = run_permute({source}, {.per_plan = 40, .seed = 2, .keep_original = false});
+  ASSERT_EQ(out.size(), 40u);
+  TaskCache cache;
+  for (const auto& copy : out) {
+    const auto task = cache.get(copy.plan.problem);
+    const auto domain = planner::parse_domain(copy.plan.problem.domain_pddl, "domain.pddl");
+    const auto problem = planner::parse_problem(copy.plan.problem.problem_pddl, "copy.pddl", domain);
+    int on_table_level = 0;
+    for (const auto& atom : problem.init) {
+      if (atom.predicate != "level-of" || atom.args[1] != "h1") continue;
+      ++on_table_level;
+      bool on_table = false;
+      for (const auto& other : problem.init) on_table |= other.predicate == "ontable" && other.args[0] == atom.args[0];
+      EXPECT_TRUE(on_table) << copy.plan.problem.problem_id << ": (level-of " << atom.args[0] << " h1) off the table";
+    }
+    EXPECT_EQ(on_table_level, static_cast<int>(layout.stacks.size())) << copy.plan.problem.problem_id;
+    EXPECT_TRUE(planner::validate_plan(*task, copy.plan.actions).valid) << copy.plan.plan_id;
+  }
+  EXPECT_EQ(cache.grounded(), 1u) << "every copy is a renaming of the source";
 }
 
 TEST(Permute, SameSeedSameCopiesOtherSeedOtherCopies) {
