@@ -5,13 +5,14 @@
 
 namespace explica::stages {
 
-formats::FeatureSequence featurize_plan(const formats::LabeledPlan& plan, const planner::Task& task,
+namespace {
+
+formats::FeatureSequence featurize_with(const formats::LabeledPlan& plan, PlanFeaturizer& featurizer,
                                         const FeaturizeParameters& parameters) {
   const auto& actions = plan.plan.actions;
   if (!plan.labels.empty() && plan.labels.size() != actions.size() + 1)
     throw std::runtime_error("plan " + plan.plan.plan_id + ": " + std::to_string(plan.labels.size()) +
                              " labels for " + std::to_string(actions.size()) + " actions (want actions + 1, a_0 first)");
-  PlanFeaturizer featurizer(task, plan.plan.problem.public_goal, parameters.templates);
   formats::FeatureSequence sequence;
   sequence.sequence_id = plan.plan.plan_id;
   sequence.group_id = plan.plan.problem.group_id.empty() ? plan.plan.problem.problem_id : plan.plan.problem.group_id;
@@ -26,13 +27,46 @@ formats::FeatureSequence featurize_plan(const formats::LabeledPlan& plan, const 
   return sequence;
 }
 
+}  // namespace
+
+formats::FeatureSequence featurize_plan(const formats::LabeledPlan& plan, const planner::Task& task,
+                                        const FeaturizeParameters& parameters) {
+  PlanFeaturizer featurizer(task, plan.plan.problem.public_goal, parameters.templates);
+  return featurize_with(plan, featurizer, parameters);
+}
+
+std::shared_ptr<planner::ExactGoalDistance> DistanceTables::get(const CachedTask& task,
+                                                                const std::vector<std::string>& public_goal) {
+  const planner::Goal goal = task.task->make_goal(public_goal);
+  for (auto it = entries_.begin(); it != entries_.end(); ++it) {
+    if (it->shape != task.shape || it->facts != goal.facts || it->negated != goal.negated ||
+        it->impossible != goal.impossible)
+      continue;
+    entries_.splice(entries_.begin(), entries_, it);
+    return entries_.front().table;
+  }
+  auto table = std::make_shared<planner::ExactGoalDistance>(*task.shape, goal);
+  entries_.push_front({task.shape, goal.facts, goal.negated, goal.impossible, table});
+  constexpr std::size_t kKept = 2;
+  if (entries_.size() > kKept) entries_.pop_back();
+  return table;
+}
+
+formats::FeatureSequence featurize_plan(const formats::LabeledPlan& plan, FeaturizeCache& cache,
+                                        const FeaturizeParameters& parameters) {
+  const CachedTask task = cache.tasks.lookup(plan.plan.problem);
+  const auto& goal = plan.plan.problem.public_goal;
+  std::shared_ptr<planner::ExactGoalDistance> exact;
+  if (parameters.templates.optimal_progress || parameters.templates.targets) exact = cache.distances.get(task, goal);
+  PlanFeaturizer featurizer(*task.task, goal, parameters.templates, std::move(exact));
+  return featurize_with(plan, featurizer, parameters);
+}
+
 void featurize(formats::RecordSource<formats::LabeledPlan>& plans, formats::RecordSink<formats::FeatureSequence>& out,
                const FeaturizeParameters& parameters) {
   ordered_parallel_map_with_state(
-      plans, out, parameters.threads, [] { return TaskCache(); },
-      [&](TaskCache& tasks, const formats::LabeledPlan& plan) {
-        return featurize_plan(plan, *tasks.get(plan.plan.problem), parameters);
-      });
+      plans, out, parameters.threads, [] { return FeaturizeCache(); },
+      [&](FeaturizeCache& cache, const formats::LabeledPlan& plan) { return featurize_plan(plan, cache, parameters); });
   out.close();
 }
 

@@ -75,7 +75,11 @@ std::string FeatureTemplates::spec() const {
 
 PlanFeaturizer::PlanFeaturizer(const planner::Task& task, const std::vector<std::string>& public_goal,
                                FeatureTemplates templates)
-    : task_(task), templates_(templates), public_goal_(task.make_goal(public_goal)) {
+    : PlanFeaturizer(task, public_goal, templates, nullptr) {}
+
+PlanFeaturizer::PlanFeaturizer(const planner::Task& task, const std::vector<std::string>& public_goal,
+                               FeatureTemplates templates, std::shared_ptr<planner::ExactGoalDistance> exact)
+    : task_(task), templates_(templates), public_goal_(task.make_goal(public_goal)), exact_(std::move(exact)) {
   for (const auto& atom : public_goal) {
     const std::string normalized = planner::Task::normalize_name(atom);  // split_atom views into it
     const auto parts = split_atom(normalized);
@@ -83,8 +87,7 @@ PlanFeaturizer::PlanFeaturizer(const planner::Task& task, const std::vector<std:
   }
   if (templates_.goal_progress || templates_.targets)
     exploration_ = std::make_unique<planner::RelaxedExploration>(task_);
-  if (templates_.optimal_progress || templates_.targets)
-    exact_ = std::make_unique<planner::ExactGoalDistance>(task_, public_goal_);
+  if (needs_exact_distances() && !exact_) exact_ = std::make_shared<planner::ExactGoalDistance>(task_, public_goal_);
   if (templates_.targets) {
     schema_of_.resize(task_.num_operators());
     for (std::size_t o = 0; o < task_.num_operators(); ++o) {

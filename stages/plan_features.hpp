@@ -74,6 +74,14 @@ class PlanFeaturizer {
  public:
   // `public_goal`: the human's goal G as atoms; the task's own goal is the robot's G'.
   PlanFeaturizer(const planner::Task& task, const std::vector<std::string>& public_goal, FeatureTemplates templates);
+  // The same, with the exact distance table of the templates optimal_progress and targets given:
+  // one built on a task of the same structure (the same fact and operator ids: `task` itself,
+  // or the task a renamed copy was made from, planner::rename_objects) for the same public goal
+  // ids.  Distances depend on ids alone, so the permuted copies of a problem share one table
+  // instead of each enumerating the state space again (featurize_plan's DistanceTables).
+  PlanFeaturizer(const planner::Task& task, const std::vector<std::string>& public_goal, FeatureTemplates templates,
+                 std::shared_ptr<planner::ExactGoalDistance> exact);
+  bool needs_exact_distances() const { return templates_.optimal_progress || templates_.targets; }
 
   // Items for a_0 .. a_N.  Throws PlanStepError for an unknown or inapplicable action.
   std::vector<formats::FeatureItem> featurize(const std::vector<std::string>& actions);
@@ -123,7 +131,7 @@ class PlanFeaturizer {
   std::unordered_set<std::string> goal_objects_;
   std::unique_ptr<planner::RelaxedExploration> exploration_;
   std::int64_t last_distance_ = -1;  // h_FF of the state before the step being featurized
-  std::unique_ptr<planner::ExactGoalDistance> exact_;
+  std::shared_ptr<planner::ExactGoalDistance> exact_;
   std::vector<std::int32_t> schema_of_;     // per operator, index into schema_names_
   std::vector<std::string> schema_names_;
   std::vector<char> schema_is_mover_;

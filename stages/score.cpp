@@ -29,11 +29,10 @@ void score(formats::RecordSource<formats::LabeledPlan>& plans, const crf::Model&
   const auto theta = measures::make_explicability_measure(parameters.explicability);
   const auto beta = measures::make_predictability_measure(parameters.predictability);
   const FeaturizeParameters featurize_parameters{parameters.templates, parameters.scheme};
-  auto score_plan = [&](TaskCache& tasks, const formats::LabeledPlan& plan) {
-    const auto task = tasks.get(plan.plan.problem);
+  auto score_plan = [&](FeaturizeCache& cache, const formats::LabeledPlan& plan) {
     formats::LabeledPlan unlabeled;
     unlabeled.plan = plan.plan;
-    const formats::FeatureSequence sequence = featurize_plan(unlabeled, *task, featurize_parameters);
+    const formats::FeatureSequence sequence = featurize_plan(unlabeled, cache, featurize_parameters);
     formats::Score s;
     s.plan_id = plan.plan.plan_id;
     s.group_id = plan.plan.problem.group_id.empty() ? plan.plan.problem.problem_id : plan.plan.problem.group_id;
@@ -56,7 +55,7 @@ void score(formats::RecordSource<formats::LabeledPlan>& plans, const crf::Model&
     s.plan_cost = plan.plan.cost;
     return s;
   };
-  ordered_parallel_map_with_state(plans, out, parameters.threads, [] { return TaskCache(); }, score_plan);
+  ordered_parallel_map_with_state(plans, out, parameters.threads, [] { return FeaturizeCache(); }, score_plan);
   out.close();
 }
 

@@ -77,27 +77,27 @@ std::string shape_key(const planner::Problem& p, const planner::Domain& d, const
 
 }  // namespace
 
-std::shared_ptr<const planner::Task> TaskCache::find(Entries& entries, const std::string& key) {
+const CachedTask* TaskCache::find(Entries& entries, const std::string& key) {
   for (auto it = entries.begin(); it != entries.end(); ++it) {
     if (it->first != key) continue;
     entries.splice(entries.begin(), entries, it);
-    return entries.front().second;
+    return &entries.front().second;
   }
   return nullptr;
 }
 
-void TaskCache::remember(Entries& entries, std::string key, std::shared_ptr<const planner::Task> task) {
+void TaskCache::remember(Entries& entries, std::string key, CachedTask task) {
   entries.emplace_front(std::move(key), std::move(task));
   if (entries.size() > capacity_) entries.pop_back();
 }
 
-std::shared_ptr<const planner::Task> TaskCache::get(const formats::Problem& problem) {
+CachedTask TaskCache::lookup(const formats::Problem& problem) {
   formats::ContentHasher hasher;
   hasher.update(problem.domain_pddl);
   hasher.update("\0", 1);
   hasher.update(problem.problem_pddl);
   std::string key = hasher.hex_digest();
-  if (auto task = find(entries_, key)) return task;
+  if (const CachedTask* cached = find(entries_, key)) return *cached;
   // What planner::load_task does, with the domain parsed once for its run of problems.
   const std::string domain_file = problem.domain_name + "/domain.pddl";
   formats::ContentHasher domain_hasher;
@@ -113,20 +113,21 @@ std::shared_ptr<const planner::Task> TaskCache::get(const formats::Problem& prob
   auto parsed = std::make_shared<const planner::Problem>(
       planner::parse_problem(problem.problem_pddl, problem.problem_id + ".pddl", *domain_));
   std::string shape = shape_key(*parsed, *domain_, domain_key_);
-  std::shared_ptr<const planner::Task> task;
-  if (auto base = find(shapes_, shape)) {
-    if (auto renamed = planner::rename_objects(*base, parsed)) {
-      task = std::make_shared<const planner::Task>(std::move(*renamed));
+  CachedTask made;
+  if (const CachedTask* base = find(shapes_, shape)) {
+    if (auto renamed = planner::rename_objects(*base->task, parsed)) {
+      made = {std::make_shared<const planner::Task>(std::move(*renamed)), base->task};
       ++renamed_;
     }
   }
-  if (!task) {
-    task = std::make_shared<const planner::Task>(planner::ground(*domain_, *parsed));
+  if (!made.task) {
+    auto task = std::make_shared<const planner::Task>(planner::ground(*domain_, *parsed));
+    made = {task, task};
     ++grounded_;
-    remember(shapes_, std::move(shape), task);
+    remember(shapes_, std::move(shape), made);
   }
-  remember(entries_, std::move(key), task);
-  return task;
+  remember(entries_, std::move(key), made);
+  return made;
 }
 
 }  // namespace explica::stages

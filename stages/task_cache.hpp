@@ -20,20 +20,29 @@
 
 namespace explica::stages {
 
+// A problem's task, and the task its shape was grounded for: `task` itself, or the source problem
+// `task` was renamed from.  Both have the same fact and operator ids, so data computed from ids
+// alone (exact goal distances) can be kept with `shape` and shared by every copy.
+struct CachedTask {
+  std::shared_ptr<const planner::Task> task;
+  std::shared_ptr<const planner::Task> shape;
+};
+
 class TaskCache {
  public:
   explicit TaskCache(std::size_t capacity = 16) : capacity_(capacity) {}
   // Throws planner::PddlError (naming problem_id) when the problem does not parse or ground.
-  std::shared_ptr<const planner::Task> get(const formats::Problem& problem);
+  std::shared_ptr<const planner::Task> get(const formats::Problem& problem) { return lookup(problem).task; }
+  CachedTask lookup(const formats::Problem& problem);
 
   // How the tasks handed out were made (for tests and benchmarks).
   std::size_t grounded() const { return grounded_; }
   std::size_t renamed() const { return renamed_; }
 
  private:
-  using Entries = std::list<std::pair<std::string, std::shared_ptr<const planner::Task>>>;  // most recent first
-  std::shared_ptr<const planner::Task> find(Entries& entries, const std::string& key);
-  void remember(Entries& entries, std::string key, std::shared_ptr<const planner::Task> task);
+  using Entries = std::list<std::pair<std::string, CachedTask>>;  // most recent first
+  const CachedTask* find(Entries& entries, const std::string& key);
+  void remember(Entries& entries, std::string key, CachedTask task);
 
   std::size_t capacity_;
   Entries entries_;  // by the hash of the domain and problem texts

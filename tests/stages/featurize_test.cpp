@@ -7,6 +7,7 @@
 #include "planner/heuristics/lm_cut.hpp"
 #include "planner/search/exact_goal_distance.hpp"
 #include "stages/featurize.hpp"
+#include "stages/permute.hpp"
 #include "stages/task_cache.hpp"
 #include "tests/stages/rover_corpus.hpp"
 
@@ -85,6 +86,36 @@ TEST(Featurize, OptimalProgressFollowsTheLabelersFirstRule) {
         EXPECT_TRUE(has(seq.items[i], "opt=fell"))
             << plan.plan.plan_id << " step " << i << " " << plan.plan.actions[i - 1];
       }
+  }
+}
+
+// The featurize stage shares grounded tasks and exact distance tables between the permuted copies
+// of a problem (stages/task_cache.hpp, DistanceTables): every sequence is the one featurizing that
+// copy alone on a freshly grounded task gives, with the templates that use the tables.
+TEST(Featurize, CopiesSharingTasksAndDistanceTablesGiveTheSequencesOfAFreshStart) {
+  const auto corpus = test::rover_corpus(3, 23);
+  formats::VectorSource<formats::LabeledPlan> source(corpus);
+  formats::VectorSink<formats::LabeledPlan> permuted;
+  permute(source, permuted, {.per_plan = 5, .seed = 3, .keep_original = true});
+  ASSERT_EQ(permuted.records.size(), 18u);
+  const FeaturizeParameters parameters{FeatureTemplates::parse("ours"), LabelScheme::Pair, 1};
+  formats::VectorSource<formats::LabeledPlan> in(permuted.records);
+  formats::VectorSink<formats::FeatureSequence> out;
+  featurize(in, out, parameters);
+  ASSERT_EQ(out.records.size(), permuted.records.size());
+  for (std::size_t k = 0; k < permuted.records.size(); ++k) {
+    const auto& p = permuted.records[k].plan.problem;
+    const planner::Task fresh = planner::load_task(p.domain_pddl, "domain.pddl", p.problem_pddl, "p.pddl");
+    const auto alone = featurize_plan(permuted.records[k], fresh, parameters);
+    ASSERT_EQ(alone.items.size(), out.records[k].items.size());
+    for (std::size_t i = 0; i < alone.items.size(); ++i) {
+      ASSERT_EQ(alone.items[i].label, out.records[k].items[i].label);
+      ASSERT_EQ(alone.items[i].attributes.size(), out.records[k].items[i].attributes.size()) << p.problem_id << " " << i;
+      for (std::size_t a = 0; a < alone.items[i].attributes.size(); ++a) {
+        EXPECT_EQ(alone.items[i].attributes[a].name, out.records[k].items[i].attributes[a].name);
+        EXPECT_EQ(alone.items[i].attributes[a].value, out.records[k].items[i].attributes[a].value);
+      }
+    }
   }
 }
 
