@@ -35,30 +35,33 @@ formats::FeatureSequence featurize_plan(const formats::LabeledPlan& plan, const 
   return featurize_with(plan, featurizer, parameters);
 }
 
-std::shared_ptr<planner::ExactGoalDistance> DistanceTables::get(const CachedTask& task,
-                                                                const std::vector<std::string>& public_goal) {
+PlanFeaturizer::SharedTables TaskTables::get(const CachedTask& task, const std::vector<std::string>& public_goal,
+                                              const FeatureTemplates& templates) {
   const planner::Goal goal = task.task->make_goal(public_goal);
-  for (auto it = entries_.begin(); it != entries_.end(); ++it) {
-    if (it->shape != task.shape || it->facts != goal.facts || it->negated != goal.negated ||
-        it->impossible != goal.impossible)
-      continue;
+  auto it = entries_.begin();
+  while (it != entries_.end() && (it->shape != task.shape || it->facts != goal.facts || it->negated != goal.negated ||
+                                  it->impossible != goal.impossible))
+    ++it;
+  if (it == entries_.end()) {
+    entries_.push_front({task.shape, goal.facts, goal.negated, goal.impossible, {}});
+    constexpr std::size_t kKept = 2;
+    if (entries_.size() > kKept) entries_.pop_back();
+  } else {
     entries_.splice(entries_.begin(), entries_, it);
-    return entries_.front().table;
   }
-  auto table = std::make_shared<planner::ExactGoalDistance>(*task.shape, goal);
-  entries_.push_front({task.shape, goal.facts, goal.negated, goal.impossible, table});
-  constexpr std::size_t kKept = 2;
-  if (entries_.size() > kKept) entries_.pop_back();
-  return table;
+  PlanFeaturizer::SharedTables& tables = entries_.front().tables;
+  if ((templates.goal_progress || templates.targets) && !tables.exploration)
+    tables.exploration = std::make_shared<planner::RelaxedExploration>(*task.shape);
+  if ((templates.optimal_progress || templates.targets) && !tables.exact)
+    tables.exact = std::make_shared<planner::ExactGoalDistance>(*task.shape, goal);
+  return tables;
 }
 
 formats::FeatureSequence featurize_plan(const formats::LabeledPlan& plan, FeaturizeCache& cache,
                                         const FeaturizeParameters& parameters) {
   const CachedTask task = cache.tasks.lookup(plan.plan.problem);
   const auto& goal = plan.plan.problem.public_goal;
-  std::shared_ptr<planner::ExactGoalDistance> exact;
-  if (parameters.templates.optimal_progress || parameters.templates.targets) exact = cache.distances.get(task, goal);
-  PlanFeaturizer featurizer(*task.task, goal, parameters.templates, std::move(exact));
+  PlanFeaturizer featurizer(*task.task, goal, parameters.templates, cache.tables.get(task, goal, parameters.templates));
   return featurize_with(plan, featurizer, parameters);
 }
 

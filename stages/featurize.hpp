@@ -2,7 +2,7 @@
 // The featurize stage: labeled plans -> CRF feature sequences, one item per action a_0..a_N,
 // labels encoded by the chosen scheme (stages/label_encoding.hpp).  Plans are featurized on
 // `threads` workers (stages/ordered_parallel_map.hpp), each with its own grounded-task cache and
-// exact-distance tables (FeaturizeCache: a problem's permuted copies are grounded and enumerated
+// task tables (FeaturizeCache: a problem's permuted copies are grounded, explored and enumerated
 // once); the output is in input order and byte-identical for every thread count.
 #include <list>
 #include <memory>
@@ -29,21 +29,23 @@ void featurize(formats::RecordSource<formats::LabeledPlan>& plans, formats::Reco
 formats::FeatureSequence featurize_plan(const formats::LabeledPlan& plan, const planner::Task& task,
                                         const FeaturizeParameters& parameters);
 
-// The exact goal-distance tables of the last few (task shape, public goal) pairs met: the
-// templates optimal_progress and targets need the distance of every prefix state, and the
-// permuted copies of a problem ask for the same states (same ids), so they share one table
-// (PlanFeaturizer's second constructor).  Two are kept: a problem's copies arrive together.
-class DistanceTables {
+// The tables a featurizer builds from a task's ids (PlanFeaturizer::SharedTables) for the last
+// few task shapes and public goals met: the permuted copies of a problem have the same ids, so
+// they share one relaxed exploration and one exact distance table (every prefix state of every
+// copy is a state the first copy's enumeration already costed).  Two are kept: a problem's
+// copies arrive together, and memory stays flat.
+class TaskTables {
  public:
-  // The table for `task` (the task a TaskCache handed out for a plan) and `public_goal`.
-  std::shared_ptr<planner::ExactGoalDistance> get(const CachedTask& task, const std::vector<std::string>& public_goal);
+  // The tables for `task` (a TaskCache lookup) and `public_goal`; only those `featurizer_templates` use.
+  PlanFeaturizer::SharedTables get(const CachedTask& task, const std::vector<std::string>& public_goal,
+                                   const FeatureTemplates& featurizer_templates);
 
  private:
   struct Entry {
-    std::shared_ptr<const planner::Task> shape;  // keeps the task the table refers to alive
+    std::shared_ptr<const planner::Task> shape;  // keeps the task the tables refer to alive
     std::vector<planner::FactId> facts, negated;
     bool impossible = false;
-    std::shared_ptr<planner::ExactGoalDistance> table;
+    PlanFeaturizer::SharedTables tables;
   };
   std::list<Entry> entries_;  // most recent first
 };
@@ -51,10 +53,10 @@ class DistanceTables {
 // What one worker of featurize or score keeps between plans: grounded tasks and distance tables.
 struct FeaturizeCache {
   TaskCache tasks;
-  DistanceTables distances;
+  TaskTables tables;
 };
 
-// featurize_plan with the task and the exact distances taken from (and kept in) `cache`; the
+// featurize_plan with the task and its tables taken from (and kept in) `cache`; the
 // same items as featurize_plan on a freshly grounded task.
 formats::FeatureSequence featurize_plan(const formats::LabeledPlan& plan, FeaturizeCache& cache,
                                         const FeaturizeParameters& parameters);

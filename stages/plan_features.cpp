@@ -75,18 +75,18 @@ std::string FeatureTemplates::spec() const {
 
 PlanFeaturizer::PlanFeaturizer(const planner::Task& task, const std::vector<std::string>& public_goal,
                                FeatureTemplates templates)
-    : PlanFeaturizer(task, public_goal, templates, nullptr) {}
+    : PlanFeaturizer(task, public_goal, templates, SharedTables{}) {}
 
 PlanFeaturizer::PlanFeaturizer(const planner::Task& task, const std::vector<std::string>& public_goal,
-                               FeatureTemplates templates, std::shared_ptr<planner::ExactGoalDistance> exact)
-    : task_(task), templates_(templates), public_goal_(task.make_goal(public_goal)), exact_(std::move(exact)) {
+                               FeatureTemplates templates, SharedTables shared)
+    : task_(task), templates_(templates), public_goal_(task.make_goal(public_goal)),
+      exploration_(std::move(shared.exploration)), exact_(std::move(shared.exact)) {
   for (const auto& atom : public_goal) {
     const std::string normalized = planner::Task::normalize_name(atom);  // split_atom views into it
     const auto parts = split_atom(normalized);
     for (std::size_t k = 1; k < parts.size(); ++k) goal_objects_.emplace(parts[k]);
   }
-  if (templates_.goal_progress || templates_.targets)
-    exploration_ = std::make_unique<planner::RelaxedExploration>(task_);
+  if (needs_exploration() && !exploration_) exploration_ = std::make_shared<planner::RelaxedExploration>(task_);
   if (needs_exact_distances() && !exact_) exact_ = std::make_shared<planner::ExactGoalDistance>(task_, public_goal_);
   if (templates_.targets) {
     schema_of_.resize(task_.num_operators());
@@ -267,7 +267,7 @@ std::string PlanFeaturizer::lifted(std::string_view ground_atom) const {
 }
 
 std::int64_t PlanFeaturizer::public_goal_distance(const planner::State& s) {
-  if (!exploration_) exploration_ = std::make_unique<planner::RelaxedExploration>(task_);
+  if (!exploration_) exploration_ = std::make_shared<planner::RelaxedExploration>(task_);
   return exploration_->h_ff(s, &public_goal_, nullptr, false);
 }
 

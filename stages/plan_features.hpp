@@ -74,13 +74,18 @@ class PlanFeaturizer {
  public:
   // `public_goal`: the human's goal G as atoms; the task's own goal is the robot's G'.
   PlanFeaturizer(const planner::Task& task, const std::vector<std::string>& public_goal, FeatureTemplates templates);
-  // The same, with the exact distance table of the templates optimal_progress and targets given:
-  // one built on a task of the same structure (the same fact and operator ids: `task` itself,
-  // or the task a renamed copy was made from, planner::rename_objects) for the same public goal
-  // ids.  Distances depend on ids alone, so the permuted copies of a problem share one table
-  // instead of each enumerating the state space again (featurize_plan's DistanceTables).
+  // Tables built from a task's fact and operator ids alone, which a featurizer may be given
+  // instead of building its own: built on `task` itself or on a task of the same structure (the
+  // task a renamed copy was made from, planner::rename_objects), the exact distances for the same
+  // public goal ids.  The permuted copies of a problem then share them instead of each exploring
+  // and enumerating again (stages/featurize.hpp TaskTables).  Null members are built here.
+  struct SharedTables {
+    std::shared_ptr<planner::RelaxedExploration> exploration;  // scratch reused call to call
+    std::shared_ptr<planner::ExactGoalDistance> exact;         // memo of exact distances
+  };
   PlanFeaturizer(const planner::Task& task, const std::vector<std::string>& public_goal, FeatureTemplates templates,
-                 std::shared_ptr<planner::ExactGoalDistance> exact);
+                 SharedTables shared);
+  bool needs_exploration() const { return templates_.goal_progress || templates_.targets; }
   bool needs_exact_distances() const { return templates_.optimal_progress || templates_.targets; }
 
   // Items for a_0 .. a_N.  Throws PlanStepError for an unknown or inapplicable action.
@@ -129,7 +134,7 @@ class PlanFeaturizer {
   FeatureTemplates templates_;
   planner::Goal public_goal_;
   std::unordered_set<std::string> goal_objects_;
-  std::unique_ptr<planner::RelaxedExploration> exploration_;
+  std::shared_ptr<planner::RelaxedExploration> exploration_;
   std::int64_t last_distance_ = -1;  // h_FF of the state before the step being featurized
   std::shared_ptr<planner::ExactGoalDistance> exact_;
   std::vector<std::int32_t> schema_of_;     // per operator, index into schema_names_
