@@ -188,51 +188,97 @@ void viterbi_first(const TransitionTables& tables, const double* scores_row, dou
 
 namespace {
 
-// Best predecessor of label `j`: column j of the transposed table, ties to the smallest label
-// (as a strict '>' scanning upwards).
-struct BestPredecessor {
-  double score;
-  std::uint32_t label;
-};
+// Four labels' running maxima at once (GCC vector extensions: AVX2 registers in the avx2 clone,
+// pairs of SSE2 registers in the default one).  Each lane does what the scalar scan does.
+typedef double Doubles4 __attribute__((vector_size(32)));
+typedef long long Labels4 __attribute__((vector_size(32)));
+
+// Four doubles at any address of a double, read in place (may_alias: they are doubles).  No
+// helper function: a vector in a signature has no AVX register to travel in in the default clone.
+typedef double UnalignedDoubles4 __attribute__((vector_size(32), aligned(8), may_alias));
 
 }  // namespace
 
-void viterbi_step(const TransitionTables& tables, const double* previous, const double* scores_row, double* next,
-                  std::uint32_t* back) {
-  // Branch-free maxima (the comparisons are data dependent: mispredicting them cost more than
-  // the additions), two columns at a time so that two dependency chains overlap; 2.5-3x the
-  // branching row-by-row loop at L = 14, with the same sums and the same ties.
+// next[j] = scores_row[j] + max_i (previous[i] + log_transition[i][j]), back[j] = the smallest
+// maximising i: for each i in ascending order, a candidate replaces the running maximum only when
+// strictly greater, which keeps the smallest i on ties and never takes a NaN, exactly as the
+// scalar scan this replaced.  Branch-free (the comparisons are data dependent; mispredicting them
+// cost more than the additions) and four labels j a vector, eight at a time so that two
+// dependency chains overlap: every candidate is the same single addition previous[i] +
+// log_transition[i][j], so the sums, maxima and ties are the scalar code's bit for bit (checked
+// against a plain scan in tests/crf/chain_inference_test.cpp).  About 3x the two-column scalar
+// loop at L = 14 (FF-EXPD's suffix Viterbi, tests/bench/ffexpd_bench).
+EXPLICA_CRF_LABEL_LOOPS void viterbi_step(const TransitionTables& tables, const double* previous,
+                                          const double* scores_row, double* next, std::uint32_t* back) {
   const std::uint32_t L = tables.labels;
-  const double* transposed = tables.log_transition_transposed.data();
+  const double* rows = tables.log_transition.data();  // [i*L + j]
+  // Labels j .. j+3 of row i: four_at(i, j)[0]; j+4 .. j+7: four_at(i, j)[1].
+  const auto four_at = [rows, L](std::uint32_t i, std::uint32_t j) {
+    return reinterpret_cast<const UnalignedDoubles4*>(rows + std::size_t{i} * L + j);
+  };
   std::uint32_t j = 0;
-  for (; j + 1 < L; j += 2) {
-    const double* first = transposed + std::size_t{j} * L;
-    const double* second = first + L;
-    BestPredecessor a{previous[0] + first[0], 0}, b{previous[0] + second[0], 0};
+  for (; j + 8 <= L; j += 8) {
+    Doubles4 best_a = previous[0] + four_at(0, j)[0], best_b = previous[0] + four_at(0, j)[1];
+    Labels4 label_a = {0, 0, 0, 0}, label_b = {0, 0, 0, 0};
     for (std::uint32_t i = 1; i < L; ++i) {
-      const double ca = previous[i] + first[i], cb = previous[i] + second[i];
-      const bool better_a = ca > a.score, better_b = cb > b.score;
-      a.score = better_a ? ca : a.score;
-      a.label = better_a ? i : a.label;
-      b.score = better_b ? cb : b.score;
-      b.label = better_b ? i : b.label;
+      const Doubles4 ca = previous[i] + four_at(i, j)[0], cb = previous[i] + four_at(i, j)[1];
+      const Labels4 better_a = ca > best_a, better_b = cb > best_b;
+      const Labels4 index = {i, i, i, i};
+      best_a = better_a ? ca : best_a;
+      label_a = better_a ? index : label_a;
+      best_b = better_b ? cb : best_b;
+      label_b = better_b ? index : label_b;
     }
-    next[j] = a.score + scores_row[j];
-    back[j] = a.label;
-    next[j + 1] = b.score + scores_row[j + 1];
-    back[j + 1] = b.label;
+    for (int k = 0; k < 4; ++k) {
+      next[j + k] = best_a[k] + scores_row[j + k];
+      back[j + k] = static_cast<std::uint32_t>(label_a[k]);
+      next[j + 4 + k] = best_b[k] + scores_row[j + 4 + k];
+      back[j + 4 + k] = static_cast<std::uint32_t>(label_b[k]);
+    }
+  }
+  for (; j + 4 <= L; j += 4) {
+    Doubles4 best = previous[0] + four_at(0, j)[0];
+    Labels4 label = {0, 0, 0, 0};
+    for (std::uint32_t i = 1; i < L; ++i) {
+      const Doubles4 c = previous[i] + four_at(i, j)[0];
+      const Labels4 better = c > best;
+      const Labels4 index = {i, i, i, i};
+      best = better ? c : best;
+      label = better ? index : label;
+    }
+    for (int k = 0; k < 4; ++k) {
+      next[j + k] = best[k] + scores_row[j + k];
+      back[j + k] = static_cast<std::uint32_t>(label[k]);
+    }
+  }
+  for (; j + 2 <= L; j += 2) {  // the last L mod 4 labels, two chains at a time
+    double best_a = previous[0] + rows[j], best_b = previous[0] + rows[j + 1];
+    std::uint32_t label_a = 0, label_b = 0;
+    for (std::uint32_t i = 1; i < L; ++i) {
+      const double* row = rows + std::size_t{i} * L + j;
+      const double ca = previous[i] + row[0], cb = previous[i] + row[1];
+      const bool better_a = ca > best_a, better_b = cb > best_b;
+      best_a = better_a ? ca : best_a;
+      label_a = better_a ? i : label_a;
+      best_b = better_b ? cb : best_b;
+      label_b = better_b ? i : label_b;
+    }
+    next[j] = best_a + scores_row[j];
+    back[j] = label_a;
+    next[j + 1] = best_b + scores_row[j + 1];
+    back[j + 1] = label_b;
   }
   if (j < L) {
-    const double* column = transposed + std::size_t{j} * L;
-    BestPredecessor a{previous[0] + column[0], 0};
+    double best = previous[0] + rows[j];
+    std::uint32_t label = 0;
     for (std::uint32_t i = 1; i < L; ++i) {
-      const double c = previous[i] + column[i];
-      const bool better = c > a.score;
-      a.score = better ? c : a.score;
-      a.label = better ? i : a.label;
+      const double c = previous[i] + rows[std::size_t{i} * L + j];
+      const bool better = c > best;
+      best = better ? c : best;
+      label = better ? i : label;
     }
-    next[j] = a.score + scores_row[j];
-    back[j] = a.label;
+    next[j] = best + scores_row[j];
+    back[j] = label;
   }
 }
 

@@ -12,6 +12,7 @@ std::span<const double> ChainState::viterbi_scores() const {
 
 double ChainState::prefix_log_partition(const Model& model) const {
   if (!last_) return 0;
+  if (last_->forward.empty()) throw std::logic_error("prefix_log_partition: the chain was extended for Viterbi only");
   double z = 0;
   for (std::uint32_t i = 0; i < model.label_count(); ++i) z += last_->forward[i] * model.tables().end[i];
   return last_->log_forward_scale + std::log(z);
@@ -32,9 +33,13 @@ ChainScratch& thread_scratch() {
 
 ChainState start_chain(const Model&) { return ChainState(); }
 
-ChainState extend(const Model& model, const ChainState& state, std::span<const AttributeValue> item) {
+ChainState extend(const Model& model, const ChainState& state, std::span<const AttributeValue> item,
+                  ChainScores what) {
   const std::uint32_t L = model.label_count();
   const TransitionTables& tables = model.tables();
+  const bool with_forward = what == ChainScores::viterbi_and_forward;
+  if (with_forward && state.last() && state.last()->forward.empty())
+    throw std::logic_error("extend: the forward vector of a chain extended for Viterbi only cannot be continued");
   std::vector<double>& scores = thread_scratch().scores;
   scores.resize(L);
   model.item_scores(item, scores);
@@ -42,15 +47,18 @@ ChainState extend(const Model& model, const ChainState& state, std::span<const A
   auto step = std::make_shared<ChainStep>();
   step->previous = state.last();
   step->viterbi.resize(L);
-  step->forward.assign(L, 0.0);
   step->length = state.length() + 1;
+  if (!state.last()) viterbi_first(tables, scores.data(), step->viterbi.data());
+  else {
+    step->backpointers.resize(L);
+    viterbi_step(tables, state.last()->viterbi.data(), scores.data(), step->viterbi.data(), step->backpointers.data());
+  }
+  if (!with_forward) return ChainState(std::move(step));
+  step->forward.assign(L, 0.0);
   if (!state.last()) {
-    viterbi_first(tables, scores.data(), step->viterbi.data());
     for (std::uint32_t j = 0; j < L; ++j) step->forward[j] = tables.start[j] * std::exp(scores[j]);
   } else {
     const ChainStep& prev = *state.last();
-    step->backpointers.resize(L);
-    viterbi_step(tables, prev.viterbi.data(), scores.data(), step->viterbi.data(), step->backpointers.data());
     for (std::uint32_t i = 0; i < L; ++i)
       for (std::uint32_t j = 0; j < L; ++j) step->forward[j] += prev.forward[i] * tables.transition[i * L + j];
     for (std::uint32_t j = 0; j < L; ++j) step->forward[j] *= std::exp(scores[j]);
@@ -83,15 +91,17 @@ std::vector<std::uint32_t> viterbi_from(const Model& model, const ChainState& st
   return labels;
 }
 
-void viterbi_from(const Model& model, const ChainState& state, std::span<const double> suffix_scores,
-                  std::vector<std::uint32_t>& labels) {
+namespace {
+
+// Viterbi over prefix + S suffix items whose state-score rows are row(0) .. row(S - 1).
+template <class Row>
+void decode_from(const Model& model, const ChainState& state, std::size_t S, Row row,
+                 std::vector<std::uint32_t>& labels) {
   const std::uint32_t L = model.label_count();
   const TransitionTables& tables = model.tables();
-  if (suffix_scores.size() % L != 0) throw std::invalid_argument("viterbi_from: suffix scores are not rows of L");
-  const std::size_t P = state.length(), S = suffix_scores.size() / L;
+  const std::size_t P = state.length();
   labels.resize(P + S);
   if (P + S == 0) return;
-  const double* scores = suffix_scores.data();
   // delta[t] and backpointers for suffix items.
   ChainScratch& scratch = thread_scratch();
   scratch.delta.resize(S * L);
@@ -99,10 +109,10 @@ void viterbi_from(const Model& model, const ChainState& state, std::span<const d
   double* delta = scratch.delta.data();
   std::uint32_t* back = scratch.back.data();
   for (std::size_t t = 0; t < S; ++t) {
-    if (t == 0 && P == 0) viterbi_first(tables, scores, delta);
+    if (t == 0 && P == 0) viterbi_first(tables, row(0), delta);
     else {
       const double* previous = t == 0 ? state.last()->viterbi.data() : delta + (t - 1) * L;
-      viterbi_step(tables, previous, scores + t * L, delta + t * L, back + t * L);
+      viterbi_step(tables, previous, row(t), delta + t * L, back + t * L);
     }
   }
   const double* final_vector = S > 0 ? delta + (S - 1) * L : state.last()->viterbi.data();
@@ -122,6 +132,21 @@ void viterbi_from(const Model& model, const ChainState& state, std::span<const d
     labels[t - 1] = y;
     step = step->previous.get();
   }
+}
+
+}  // namespace
+
+void viterbi_from(const Model& model, const ChainState& state, std::span<const double> suffix_scores,
+                  std::vector<std::uint32_t>& labels) {
+  const std::uint32_t L = model.label_count();
+  if (suffix_scores.size() % L != 0) throw std::invalid_argument("viterbi_from: suffix scores are not rows of L");
+  const double* scores = suffix_scores.data();
+  decode_from(model, state, suffix_scores.size() / L, [&](std::size_t t) { return scores + t * L; }, labels);
+}
+
+void viterbi_from(const Model& model, const ChainState& state, std::span<const double* const> suffix_rows,
+                  std::vector<std::uint32_t>& labels) {
+  decode_from(model, state, suffix_rows.size(), [&](std::size_t t) { return suffix_rows[t]; }, labels);
 }
 
 }  // namespace explica::crf

@@ -3,6 +3,7 @@
 //
 //   ChainState s = start_chain(model);               // empty prefix
 //   s = extend(model, s, item_attributes);            // O(L^2) per item; s's old value stays valid
+//   s = extend(model, s, item, ChainScores::viterbi); // Viterbi only (decoding, no partition function)
 //   std::vector<std::uint32_t> y = viterbi_from(model, s, suffix);   // O(|suffix| L^2 + prefix)
 //
 // viterbi_from returns labels for the whole prefix + suffix and equals crf::Model::tag on the
@@ -20,11 +21,16 @@
 
 namespace explica::crf {
 
+// What extend computes for the new item: the Viterbi vector and backpointers always (decoding),
+// the forward vector only when asked (prefix_log_partition).  FF-EXPD only decodes, and the
+// forward pass (L^2 products and L exponentials an item) was a third of its CRF step.
+enum class ChainScores { viterbi_and_forward, viterbi };
+
 struct ChainStep {
   std::shared_ptr<const ChainStep> previous;
   std::vector<double> viterbi;              // best log score of a prefix path ending in each label
   std::vector<std::uint32_t> backpointers;  // best previous label, per label (unused for item 0)
-  std::vector<double> forward;              // normalised forward vector
+  std::vector<double> forward;              // normalised forward vector; empty when extended with ChainScores::viterbi
   double log_forward_scale = 0;             // log of the forward normaliser product: log Z(prefix) = this + log sum(forward * end)
   std::size_t length = 0;                   // items in the prefix including this one
 };
@@ -37,19 +43,23 @@ class ChainState {
   // Viterbi vector after the prefix (empty for the empty prefix).
   std::span<const double> viterbi_scores() const;
   // log of the sum over label paths of the prefix's potentials, END transition included, i.e.
-  // the prefix's log partition function if it were the whole sequence.
+  // the prefix's log partition function if it were the whole sequence.  Throws std::logic_error
+  // when the state was extended with ChainScores::viterbi.
   double prefix_log_partition(const Model& model) const;
   const std::shared_ptr<const ChainStep>& last() const { return last_; }
 
  private:
   explicit ChainState(std::shared_ptr<const ChainStep> last) : last_(std::move(last)) {}
   std::shared_ptr<const ChainStep> last_;
-  friend ChainState extend(const Model&, const ChainState&, std::span<const AttributeValue>);
+  friend ChainState extend(const Model&, const ChainState&, std::span<const AttributeValue>, ChainScores);
 };
 
 ChainState start_chain(const Model& model);
 // The state after one more item (attribute ids of the model, e.g. from Model::encode_item).
-ChainState extend(const Model& model, const ChainState& state, std::span<const AttributeValue> item);
+// ChainScores::viterbi_and_forward after a state extended with ChainScores::viterbi throws
+// std::logic_error (the forward vector it would continue is not there).
+ChainState extend(const Model& model, const ChainState& state, std::span<const AttributeValue> item,
+                  ChainScores scores = ChainScores::viterbi_and_forward);
 ChainState extend(const Model& model, const ChainState& state, const EncodedSequence& items);
 // Best labels of prefix + suffix.
 std::vector<std::uint32_t> viterbi_from(const Model& model, const ChainState& state, const EncodedSequence& suffix);
@@ -57,6 +67,10 @@ std::vector<std::uint32_t> viterbi_from(const Model& model, const ChainState& st
 // cached by the caller), into `labels`; no allocation once `labels` and the thread's scratch
 // have grown to the longest suffix.
 void viterbi_from(const Model& model, const ChainState& state, std::span<const double> suffix_scores,
+                  std::vector<std::uint32_t>& labels);
+// The same with the suffix's rows where they are (each L state scores, e.g. a cache's rows),
+// without copying them together first.
+void viterbi_from(const Model& model, const ChainState& state, std::span<const double* const> suffix_rows,
                   std::vector<std::uint32_t>& labels);
 
 }  // namespace explica::crf

@@ -164,33 +164,29 @@ void ExplicabilityEvaluator::measure_labels(const std::vector<std::uint32_t>& y)
     last_.beta = (*beta_)(labels_);
     return;
   }
-  // Eq. 6 and Eq. 7 exactly as stages/measures computes them, on interned label sets.
+  // Eq. 6 and Eq. 7 exactly as stages/measures computes them, on interned label sets, in one
+  // backward pass over the labels (no scratch arrays).  With cur_i the current set of item i
+  // (START's for i = 0) and nxt_i its next set: item i is predictable when its current set is a
+  // single task and nxt_i is the current set at the first later item whose set differs from
+  // cur_i (cur_n when none does), or every next set from i on is empty.
   if (n == 0) {
     last_.theta = last_.beta = 1.0;
     return;
   }
-  std::size_t explicable = 0;
-  for (std::size_t i = 1; i <= n; ++i)
-    if (current_set_[y[i]] != empty_set_) ++explicable;
+  std::size_t explicable = 0, predictable = 0;
+  bool next_empty_from = true;             // nxt_k is empty for every k >= i
+  std::uint32_t at_change = 0, later = 0;  // cur at the first change after i; cur_{i+1}
+  for (std::size_t i = n + 1; i-- > 0;) {
+    const std::uint32_t cur = i == 0 ? start_set_ : current_set_[y[i]];
+    const std::uint32_t nxt = next_set_[y[i]];
+    if (i > 0 && cur != empty_set_) ++explicable;
+    next_empty_from = next_empty_from && nxt == empty_set_;
+    if (i == n || later != cur) at_change = i == n ? cur : later;
+    const bool single = i == 0 || current_single_[y[i]];
+    if (single && (nxt == at_change || next_empty_from)) ++predictable;
+    later = cur;
+  }
   last_.theta = static_cast<double>(explicable) / static_cast<double>(n);
-
-  cur_.resize(n + 1);
-  nxt_.resize(n + 1);
-  single_.resize(n + 1);
-  for (std::size_t i = 0; i <= n; ++i) {
-    cur_[i] = i == 0 ? start_set_ : current_set_[y[i]];
-    single_[i] = i == 0 ? 1 : current_single_[y[i]];
-    nxt_[i] = next_set_[y[i]];
-  }
-  next_empty_from_.assign(n + 2, 1);
-  for (std::size_t k = n + 1; k-- > 0;) next_empty_from_[k] = next_empty_from_[k + 1] && nxt_[k] == empty_set_;
-  first_change_.assign(n + 1, n);
-  for (std::size_t i = n; i-- > 0;) first_change_[i] = cur_[i + 1] != cur_[i] ? i + 1 : first_change_[i + 1];
-  std::size_t predictable = 0;
-  for (std::size_t i = 0; i <= n; ++i) {
-    if (!single_[i]) continue;
-    if (nxt_[i] == cur_[first_change_[i]] || next_empty_from_[i]) ++predictable;
-  }
   last_.beta = static_cast<double>(predictable) / static_cast<double>(n + 1);
 }
 
@@ -201,20 +197,19 @@ void ExplicabilityEvaluator::evaluate_incrementally(const planner::EvaluationCon
   const auto* parent = static_cast<const PrefixChain*>(c.parent_data);
   if (!parent || c.via == planner::kNoOperator) {
     encode(featurizer_.start_item(c.state));
-    node->chain = crf::extend(model, crf::start_chain(model), item_);
+    node->chain = crf::extend(model, crf::start_chain(model), item_, crf::ChainScores::viterbi);
   } else {
     // goal_progress compares h_FF(G) before and after the step; the featurizer remembers the
     // "before" of its previous call, which in a search is another node, so reset it here.
     if (model_.templates.goal_progress) featurizer_.start_item(parent->state);
     encode_step(parent->state, c.via, c.state);
-    node->chain = crf::extend(model, parent->chain, item_);
+    node->chain = crf::extend(model, parent->chain, item_, crf::ChainScores::viterbi);
   }
   node->state = c.state;
-  const std::size_t L = model.label_count();
-  suffix_scores_.resize(relaxed.operators.size() * L);
+  suffix_rows_.resize(relaxed.operators.size());
   for (std::size_t t = 0; t < relaxed.operators.size(); ++t)
-    std::ranges::copy(action_only_scores(relaxed.operators[t]), suffix_scores_.begin() + static_cast<std::ptrdiff_t>(t * L));
-  crf::viterbi_from(model, node->chain, suffix_scores_, path_);
+    suffix_rows_[t] = action_only_scores(relaxed.operators[t]).data();
+  crf::viterbi_from(model, node->chain, std::span<const double* const>(suffix_rows_), path_);
   measure_labels(path_);
   out.data = std::move(node);
 }

@@ -129,12 +129,10 @@ class ExplicabilityEvaluator final : public planner::Evaluator {
   // Scratch, reused across evaluations.
   std::vector<crf::NamedAttribute> named_;
   crf::EncodedSequence encoded_;
-  std::vector<double> suffix_scores_;
+  std::vector<const double*> suffix_rows_;  // rows of action_only_scores_ (never reallocated)
   std::vector<crf::AttributeValue> item_;
   std::vector<formats::StepLabel> labels_;
-  std::vector<std::uint32_t> path_, cur_, nxt_;
-  std::vector<char> single_, next_empty_from_;
-  std::vector<std::size_t> first_change_;
+  std::vector<std::uint32_t> path_;
 };
 
 }  // namespace explica::stages

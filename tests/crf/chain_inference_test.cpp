@@ -125,5 +125,52 @@ TEST(Model, UnknownAttributesAreIgnored) {
   EXPECT_EQ(with_unknown.attribute_ids, without.attribute_ids);
 }
 
+// The vectorised Viterbi step must decode exactly as the plain scan it replaced (the plans
+// FF-EXPD writes depend on every maximum and tie): same sums, the smallest maximising label on
+// ties, a NaN candidate never taken, for every label count around the vector widths.
+TEST(ViterbiStep, EqualsThePlainScanBitForBit) {
+  std::uint64_t state = 12345;
+  const auto next_random = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return state >> 33;
+  };
+  const double inf = std::numeric_limits<double>::infinity();
+  for (std::uint32_t L = 1; L <= 23; ++L) {
+    for (int trial = 0; trial < 50; ++trial) {
+      // Values from a small set so that ties are common; now and then an infinity or a NaN.
+      const auto value = [&] {
+        const auto r = next_random() % 40;
+        if (r == 0) return -inf;
+        if (r == 1 && trial % 5 == 0) return std::numeric_limits<double>::quiet_NaN();
+        return 0.25 * static_cast<double>(r % 7) - 0.5;
+      };
+      TransitionTables tables;
+      tables.labels = L;
+      tables.log_transition.resize(std::size_t{L} * L);
+      tables.log_transition_transposed.resize(std::size_t{L} * L);
+      for (std::uint32_t i = 0; i < L; ++i)
+        for (std::uint32_t j = 0; j < L; ++j)
+          tables.log_transition_transposed[j * L + i] = tables.log_transition[i * L + j] = value();
+      std::vector<double> previous(L), scores(L), next(L);
+      std::vector<std::uint32_t> back(L);
+      for (auto& v : previous) v = value();
+      for (auto& v : scores) v = value();
+      viterbi_step(tables, previous.data(), scores.data(), next.data(), back.data());
+      for (std::uint32_t j = 0; j < L; ++j) {
+        double best = previous[0] + tables.log_transition[j];
+        std::uint32_t label = 0;
+        for (std::uint32_t i = 1; i < L; ++i) {
+          const double c = previous[i] + tables.log_transition[i * L + j];
+          if (c > best) best = c, label = i;
+        }
+        const double expected = best + scores[j];
+        EXPECT_EQ(back[j], label) << "L " << L << " trial " << trial << " j " << j;
+        if (std::isnan(expected)) EXPECT_TRUE(std::isnan(next[j]));
+        else EXPECT_EQ(next[j], expected) << "L " << L << " trial " << trial << " j " << j;
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace explica::crf

@@ -59,5 +59,27 @@ TEST(ChainState, PrefixPartitionMatchesWholeSequence) {
   }
 }
 
+// FF-EXPD extends its chains for Viterbi only: the same labels for every split, and no
+// partition function to be had from such a chain.
+TEST(ChainState, ViterbiOnlyChainsDecodeAlike) {
+  const Dataset data = random_dataset(37, 20, 10, 8, 4, true);
+  const Model model = random_model(data, 38, 2.0);
+  for (std::size_t s = 0; s < data.sequence_count(); ++s) {
+    const EncodedSequence seq = model.encode(data, s);
+    ChainState full = start_chain(model), viterbi_only = start_chain(model);
+    for (std::size_t t = 0; t <= seq.length(); ++t) {
+      const EncodedSequence suffix = seq.slice(t, seq.length() - t);
+      ASSERT_EQ(viterbi_from(model, viterbi_only, suffix), viterbi_from(model, full, suffix)) << s << " " << t;
+      if (t == seq.length()) break;
+      full = extend(model, full, item_of(seq, t));
+      viterbi_only = extend(model, viterbi_only, item_of(seq, t), ChainScores::viterbi);
+      EXPECT_TRUE(viterbi_only.last()->forward.empty());
+    }
+    if (seq.length() == 0) continue;
+    EXPECT_THROW(viterbi_only.prefix_log_partition(model), std::logic_error);
+    EXPECT_THROW(extend(model, viterbi_only, item_of(seq, 0)), std::logic_error);
+  }
+}
+
 }  // namespace
 }  // namespace explica::crf
