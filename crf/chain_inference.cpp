@@ -38,6 +38,11 @@ TransitionTables make_transition_tables(const FeatureIndex& index, std::span<con
     for (std::size_t k = 0; k < v.size(); ++k) e[k] = std::exp(v[k]);
     return e;
   };
+  t.padded_stride = (L + 3) / 4 * 4;
+  t.log_transition_padded.assign(std::size_t{L} * t.padded_stride, -std::numeric_limits<double>::infinity());
+  for (std::uint32_t i = 0; i < L; ++i)
+    std::copy_n(t.log_transition.begin() + std::ptrdiff_t{i} * L, L,
+                t.log_transition_padded.begin() + std::ptrdiff_t{i} * t.padded_stride);
   t.transition = exp_of(t.log_transition);
   t.transition_transposed = exp_of(t.log_transition_transposed);
   t.log_start.assign(weights.begin() + index.start_offset(), weights.begin() + index.start_offset() + L);
@@ -194,8 +199,47 @@ typedef double Doubles4 __attribute__((vector_size(32)));
 typedef long long Labels4 __attribute__((vector_size(32)));
 
 // Four doubles at any address of a double, read in place (may_alias: they are doubles).  No
-// helper function: a vector in a signature has no AVX register to travel in in the default clone.
+// helper returns one: a vector in a signature has no AVX register to travel in in the default clone.
 typedef double UnalignedDoubles4 __attribute__((vector_size(32), aligned(8), may_alias));
+
+// Labels j .. j + 4V - 1 of a Viterbi step (those past L are computed on the table's padding
+// and dropped): V independent dependency chains of four labels, so that they overlap.
+template <int V>
+[[gnu::always_inline]] inline void viterbi_labels(const TransitionTables& tables, std::uint32_t j,
+                                                  const double* previous, const double* scores_row, double* next,
+                                                  std::uint32_t* back) {
+  const std::uint32_t L = tables.labels;
+  const std::size_t stride = tables.padded_stride;
+  const auto* row = reinterpret_cast<const UnalignedDoubles4*>(tables.log_transition_padded.data() + j);
+  Doubles4 best[V];
+  Labels4 label[V];
+#pragma GCC unroll 4
+  for (int v = 0; v < V; ++v) {
+    best[v] = previous[0] + row[v];
+    label[v] = Labels4{0, 0, 0, 0};
+  }
+  for (std::uint32_t i = 1; i < L; ++i) {
+    row = reinterpret_cast<const UnalignedDoubles4*>(tables.log_transition_padded.data() + i * stride + j);
+    const double p = previous[i];
+    const Labels4 index = {i, i, i, i};
+#pragma GCC unroll 4
+    for (int v = 0; v < V; ++v) {
+      const Doubles4 c = p + row[v];
+      const Labels4 better = c > best[v];
+      best[v] = better ? c : best[v];
+      label[v] = better ? index : label[v];
+    }
+  }
+#pragma GCC unroll 4
+  for (int v = 0; v < V; ++v)
+#pragma GCC unroll 4
+    for (std::uint32_t k = 0; k < 4; ++k) {
+      const std::uint32_t at = j + 4 * static_cast<std::uint32_t>(v) + k;
+      if (at >= L) break;
+      next[at] = best[v][k] + scores_row[at];
+      back[at] = static_cast<std::uint32_t>(label[v][k]);
+    }
+}
 
 }  // namespace
 
@@ -203,82 +247,22 @@ typedef double UnalignedDoubles4 __attribute__((vector_size(32), aligned(8), may
 // maximising i: for each i in ascending order, a candidate replaces the running maximum only when
 // strictly greater, which keeps the smallest i on ties and never takes a NaN, exactly as the
 // scalar scan this replaced.  Branch-free (the comparisons are data dependent; mispredicting them
-// cost more than the additions) and four labels j a vector, eight at a time so that two
-// dependency chains overlap: every candidate is the same single addition previous[i] +
+// cost more than the additions), four labels j a vector, up to sixteen at a time so that the
+// dependency chains overlap; every candidate is the same single addition previous[i] +
 // log_transition[i][j], so the sums, maxima and ties are the scalar code's bit for bit (checked
-// against a plain scan in tests/crf/chain_inference_test.cpp).  About 3x the two-column scalar
+// against a plain scan in tests/crf/chain_inference_test.cpp).  About 4x the two-column scalar
 // loop at L = 14 (FF-EXPD's suffix Viterbi, tests/bench/ffexpd_bench).
 EXPLICA_CRF_LABEL_LOOPS void viterbi_step(const TransitionTables& tables, const double* previous,
                                           const double* scores_row, double* next, std::uint32_t* back) {
   const std::uint32_t L = tables.labels;
-  const double* rows = tables.log_transition.data();  // [i*L + j]
-  // Labels j .. j+3 of row i: four_at(i, j)[0]; j+4 .. j+7: four_at(i, j)[1].
-  const auto four_at = [rows, L](std::uint32_t i, std::uint32_t j) {
-    return reinterpret_cast<const UnalignedDoubles4*>(rows + std::size_t{i} * L + j);
-  };
   std::uint32_t j = 0;
-  for (; j + 8 <= L; j += 8) {
-    Doubles4 best_a = previous[0] + four_at(0, j)[0], best_b = previous[0] + four_at(0, j)[1];
-    Labels4 label_a = {0, 0, 0, 0}, label_b = {0, 0, 0, 0};
-    for (std::uint32_t i = 1; i < L; ++i) {
-      const Doubles4 ca = previous[i] + four_at(i, j)[0], cb = previous[i] + four_at(i, j)[1];
-      const Labels4 better_a = ca > best_a, better_b = cb > best_b;
-      const Labels4 index = {i, i, i, i};
-      best_a = better_a ? ca : best_a;
-      label_a = better_a ? index : label_a;
-      best_b = better_b ? cb : best_b;
-      label_b = better_b ? index : label_b;
-    }
-    for (int k = 0; k < 4; ++k) {
-      next[j + k] = best_a[k] + scores_row[j + k];
-      back[j + k] = static_cast<std::uint32_t>(label_a[k]);
-      next[j + 4 + k] = best_b[k] + scores_row[j + 4 + k];
-      back[j + 4 + k] = static_cast<std::uint32_t>(label_b[k]);
-    }
-  }
-  for (; j + 4 <= L; j += 4) {
-    Doubles4 best = previous[0] + four_at(0, j)[0];
-    Labels4 label = {0, 0, 0, 0};
-    for (std::uint32_t i = 1; i < L; ++i) {
-      const Doubles4 c = previous[i] + four_at(i, j)[0];
-      const Labels4 better = c > best;
-      const Labels4 index = {i, i, i, i};
-      best = better ? c : best;
-      label = better ? index : label;
-    }
-    for (int k = 0; k < 4; ++k) {
-      next[j + k] = best[k] + scores_row[j + k];
-      back[j + k] = static_cast<std::uint32_t>(label[k]);
-    }
-  }
-  for (; j + 2 <= L; j += 2) {  // the last L mod 4 labels, two chains at a time
-    double best_a = previous[0] + rows[j], best_b = previous[0] + rows[j + 1];
-    std::uint32_t label_a = 0, label_b = 0;
-    for (std::uint32_t i = 1; i < L; ++i) {
-      const double* row = rows + std::size_t{i} * L + j;
-      const double ca = previous[i] + row[0], cb = previous[i] + row[1];
-      const bool better_a = ca > best_a, better_b = cb > best_b;
-      best_a = better_a ? ca : best_a;
-      label_a = better_a ? i : label_a;
-      best_b = better_b ? cb : best_b;
-      label_b = better_b ? i : label_b;
-    }
-    next[j] = best_a + scores_row[j];
-    back[j] = label_a;
-    next[j + 1] = best_b + scores_row[j + 1];
-    back[j + 1] = label_b;
-  }
-  if (j < L) {
-    double best = previous[0] + rows[j];
-    std::uint32_t label = 0;
-    for (std::uint32_t i = 1; i < L; ++i) {
-      const double c = previous[i] + rows[std::size_t{i} * L + j];
-      const bool better = c > best;
-      best = better ? c : best;
-      label = better ? i : label;
-    }
-    next[j] = best + scores_row[j];
-    back[j] = label;
+  for (; L - j > 16; j += 16) viterbi_labels<4>(tables, j, previous, scores_row, next, back);
+  switch ((L - j + 3) / 4) {  // 0 to 4 vectors left
+    case 4: viterbi_labels<4>(tables, j, previous, scores_row, next, back); break;
+    case 3: viterbi_labels<3>(tables, j, previous, scores_row, next, back); break;
+    case 2: viterbi_labels<2>(tables, j, previous, scores_row, next, back); break;
+    case 1: viterbi_labels<1>(tables, j, previous, scores_row, next, back); break;
+    default: break;
   }
 }
 

@@ -32,6 +32,10 @@ struct TransitionTables {
   std::uint32_t labels = 0;
   std::vector<double> log_transition;             // [i*L + j]
   std::vector<double> log_transition_transposed;  // [j*L + i]
+  // log_transition with rows padded to a multiple of four labels (-inf past L), [i*stride + j]:
+  // the Viterbi step reads four labels a vector without a scalar tail.
+  std::uint32_t padded_stride = 0;
+  std::vector<double> log_transition_padded;
   std::vector<double> transition;                 // exp, [i*L + j]
   std::vector<double> transition_transposed;      // exp, [j*L + i]
   std::vector<double> log_start, log_end, start, end;

@@ -144,13 +144,11 @@ TEST(ViterbiStep, EqualsThePlainScanBitForBit) {
         if (r == 1 && trial % 5 == 0) return std::numeric_limits<double>::quiet_NaN();
         return 0.25 * static_cast<double>(r % 7) - 0.5;
       };
-      TransitionTables tables;
-      tables.labels = L;
-      tables.log_transition.resize(std::size_t{L} * L);
-      tables.log_transition_transposed.resize(std::size_t{L} * L);
-      for (std::uint32_t i = 0; i < L; ++i)
-        for (std::uint32_t j = 0; j < L; ++j)
-          tables.log_transition_transposed[j * L + i] = tables.log_transition[i * L + j] = value();
+      FeatureIndex index;  // no state features: the weights are the transitions, START, END
+      index.label_count = L;
+      std::vector<double> weights(index.feature_count(), 0.0);
+      for (std::size_t k = 0; k < std::size_t{L} * L; ++k) weights[index.transition_offset() + k] = value();
+      const TransitionTables tables = make_transition_tables(index, weights);
       std::vector<double> previous(L), scores(L), next(L);
       std::vector<std::uint32_t> back(L);
       for (auto& v : previous) v = value();
