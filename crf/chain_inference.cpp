@@ -38,7 +38,7 @@ TransitionTables make_transition_tables(const FeatureIndex& index, std::span<con
     for (std::size_t k = 0; k < v.size(); ++k) e[k] = std::exp(v[k]);
     return e;
   };
-  t.padded_stride = (L + 3) / 4 * 4;
+  t.padded_stride = (L + 7) / 8 * 8;
   t.log_transition_padded.assign(std::size_t{L} * t.padded_stride, -std::numeric_limits<double>::infinity());
   for (std::uint32_t i = 0; i < L; ++i)
     std::copy_n(t.log_transition.begin() + std::ptrdiff_t{i} * L, L,
@@ -193,78 +193,138 @@ void viterbi_first(const TransitionTables& tables, const double* scores_row, dou
 
 namespace {
 
-// Four labels' running maxima at once (GCC vector extensions: AVX2 registers in the avx2 clone,
-// pairs of SSE2 registers in the default one).  Each lane does what the scalar scan does.
-typedef double Doubles4 __attribute__((vector_size(32)));
-typedef long long Labels4 __attribute__((vector_size(32)));
+// W labels' running maxima a vector (GCC vector extensions, W = 4: one AVX2 register or two SSE2
+// ones; W = 8: one AVX-512 register).  Each lane does what the scalar scan does.
+template <int W>
+struct ViterbiVectors {
+  typedef double Doubles __attribute__((vector_size(8 * W)));
+  typedef long long Labels __attribute__((vector_size(8 * W)));
+  // W doubles at any address of a double, read in place (may_alias: they are doubles).  No helper
+  // returns one: a vector in a signature has no register to travel in in the default build.
+  typedef double UnalignedDoubles __attribute__((vector_size(8 * W), aligned(8), may_alias));
+};
 
-// Four doubles at any address of a double, read in place (may_alias: they are doubles).  No
-// helper returns one: a vector in a signature has no AVX register to travel in in the default clone.
-typedef double UnalignedDoubles4 __attribute__((vector_size(32), aligned(8), may_alias));
-
-// Labels j .. j + 4V - 1 of a Viterbi step (those past L are computed on the table's padding
-// and dropped): V independent dependency chains of four labels, so that they overlap.
-template <int V>
+// Labels j .. j + W*V - 1 of a Viterbi step (those past L are computed on the table's padding
+// and dropped): V independent dependency chains of W labels, so that they overlap.
+template <int W, int V>
 [[gnu::always_inline]] inline void viterbi_labels(const TransitionTables& tables, std::uint32_t j,
                                                   const double* previous, const double* scores_row, double* next,
                                                   std::uint32_t* back) {
+  using Doubles = typename ViterbiVectors<W>::Doubles;
+  using Labels = typename ViterbiVectors<W>::Labels;
+  using UnalignedDoubles = typename ViterbiVectors<W>::UnalignedDoubles;
   const std::uint32_t L = tables.labels;
   const std::size_t stride = tables.padded_stride;
-  const auto* row = reinterpret_cast<const UnalignedDoubles4*>(tables.log_transition_padded.data() + j);
-  Doubles4 best[V];
-  Labels4 label[V];
+  const auto* row = reinterpret_cast<const UnalignedDoubles*>(tables.log_transition_padded.data() + j);
+  Doubles best[V];
+  Labels label[V];
 #pragma GCC unroll 4
   for (int v = 0; v < V; ++v) {
     best[v] = previous[0] + row[v];
-    label[v] = Labels4{0, 0, 0, 0};
+    label[v] = Labels{};
   }
   for (std::uint32_t i = 1; i < L; ++i) {
-    row = reinterpret_cast<const UnalignedDoubles4*>(tables.log_transition_padded.data() + i * stride + j);
+    row = reinterpret_cast<const UnalignedDoubles*>(tables.log_transition_padded.data() + i * stride + j);
     const double p = previous[i];
-    const Labels4 index = {i, i, i, i};
+    const Labels index = Labels{} + static_cast<long long>(i);
 #pragma GCC unroll 4
     for (int v = 0; v < V; ++v) {
-      const Doubles4 c = p + row[v];
-      const Labels4 better = c > best[v];
+      const Doubles c = p + row[v];
+      const Labels better = c > best[v];
       best[v] = better ? c : best[v];
       label[v] = better ? index : label[v];
     }
   }
 #pragma GCC unroll 4
   for (int v = 0; v < V; ++v)
-#pragma GCC unroll 4
-    for (std::uint32_t k = 0; k < 4; ++k) {
-      const std::uint32_t at = j + 4 * static_cast<std::uint32_t>(v) + k;
+#pragma GCC unroll 8
+    for (std::uint32_t k = 0; k < static_cast<std::uint32_t>(W); ++k) {
+      const std::uint32_t at = j + static_cast<std::uint32_t>(W * v) + k;
       if (at >= L) break;
       next[at] = best[v][k] + scores_row[at];
       back[at] = static_cast<std::uint32_t>(label[v][k]);
     }
 }
 
+// All labels, W*V a pass (as many chains as the registers hold), then the rest.
+template <int W, int V>
+[[gnu::always_inline]] inline void viterbi_step_with(const TransitionTables& tables, const double* previous,
+                                                     const double* scores_row, double* next, std::uint32_t* back) {
+  constexpr std::uint32_t kPass = W * V;
+  const std::uint32_t L = tables.labels;
+  std::uint32_t j = 0;
+  for (; L - j > kPass; j += kPass) viterbi_labels<W, V>(tables, j, previous, scores_row, next, back);
+  switch ((L - j + W - 1) / W) {  // 0 to V vectors left
+    case 4: if constexpr (V >= 4) viterbi_labels<W, 4>(tables, j, previous, scores_row, next, back); break;
+    case 3: if constexpr (V >= 3) viterbi_labels<W, 3>(tables, j, previous, scores_row, next, back); break;
+    case 2: if constexpr (V >= 2) viterbi_labels<W, 2>(tables, j, previous, scores_row, next, back); break;
+    case 1: viterbi_labels<W, 1>(tables, j, previous, scores_row, next, back); break;
+    default: break;
+  }
+}
+
+void viterbi_step_default(const TransitionTables& tables, const double* previous, const double* scores_row,
+                          double* next, std::uint32_t* back) {
+  viterbi_step_with<4, 2>(tables, previous, scores_row, next, back);  // 16 SSE2 registers: two chains
+}
+
+// The Viterbi step has additions and comparisons only (nothing to contract into an FMA), so
+// AVX-512 may serve too: every version gives the same bits.  Chosen once, by the loader (ifunc).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+#define EXPLICA_CRF_VITERBI_DISPATCH 1
+__attribute__((target("avx2"))) void viterbi_step_avx2(const TransitionTables& tables, const double* previous,
+                                                       const double* scores_row, double* next, std::uint32_t* back) {
+  viterbi_step_with<4, 4>(tables, previous, scores_row, next, back);
+}
+
+__attribute__((target("avx512f"))) void viterbi_step_avx512(const TransitionTables& tables, const double* previous,
+                                                            const double* scores_row, double* next,
+                                                            std::uint32_t* back) {
+  viterbi_step_with<8, 2>(tables, previous, scores_row, next, back);
+}
+#endif
+
 }  // namespace
+
+std::vector<ViterbiStepFunction> viterbi_step_versions() {
+  std::vector<ViterbiStepFunction> versions{viterbi_step_default};
+#ifdef EXPLICA_CRF_VITERBI_DISPATCH
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx2")) versions.push_back(viterbi_step_avx2);
+  if (__builtin_cpu_supports("avx512f")) versions.push_back(viterbi_step_avx512);
+#endif
+  return versions;
+}
+
+#ifdef EXPLICA_CRF_VITERBI_DISPATCH
+extern "C" {
+static ViterbiStepFunction explica_crf_resolve_viterbi_step() {
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx512f")) return viterbi_step_avx512;
+  if (__builtin_cpu_supports("avx2")) return viterbi_step_avx2;
+  return viterbi_step_default;
+}
+}
+#endif
 
 // next[j] = scores_row[j] + max_i (previous[i] + log_transition[i][j]), back[j] = the smallest
 // maximising i: for each i in ascending order, a candidate replaces the running maximum only when
 // strictly greater, which keeps the smallest i on ties and never takes a NaN, exactly as the
 // scalar scan this replaced.  Branch-free (the comparisons are data dependent; mispredicting them
-// cost more than the additions), four labels j a vector, up to sixteen at a time so that the
-// dependency chains overlap; every candidate is the same single addition previous[i] +
+// cost more than the additions), a vector of labels j at a time, sixteen labels a pass so that
+// the dependency chains overlap; every candidate is the same single addition previous[i] +
 // log_transition[i][j], so the sums, maxima and ties are the scalar code's bit for bit (checked
-// against a plain scan in tests/crf/chain_inference_test.cpp).  About 4x the two-column scalar
-// loop at L = 14 (FF-EXPD's suffix Viterbi, tests/bench/ffexpd_bench).
-EXPLICA_CRF_LABEL_LOOPS void viterbi_step(const TransitionTables& tables, const double* previous,
-                                          const double* scores_row, double* next, std::uint32_t* back) {
-  const std::uint32_t L = tables.labels;
-  std::uint32_t j = 0;
-  for (; L - j > 16; j += 16) viterbi_labels<4>(tables, j, previous, scores_row, next, back);
-  switch ((L - j + 3) / 4) {  // 0 to 4 vectors left
-    case 4: viterbi_labels<4>(tables, j, previous, scores_row, next, back); break;
-    case 3: viterbi_labels<3>(tables, j, previous, scores_row, next, back); break;
-    case 2: viterbi_labels<2>(tables, j, previous, scores_row, next, back); break;
-    case 1: viterbi_labels<1>(tables, j, previous, scores_row, next, back); break;
-    default: break;
-  }
+// against a plain scan in tests/crf/chain_inference_test.cpp).  At L = 14 (FF-EXPD's suffix
+// Viterbi, tests/bench/ffexpd_bench) about 4x the two-column scalar loop with AVX2.
+#ifdef EXPLICA_CRF_VITERBI_DISPATCH
+void viterbi_step(const TransitionTables& tables, const double* previous, const double* scores_row, double* next,
+                  std::uint32_t* back) __attribute__((ifunc("explica_crf_resolve_viterbi_step")));
+#else
+void viterbi_step(const TransitionTables& tables, const double* previous, const double* scores_row, double* next,
+                  std::uint32_t* back) {
+  viterbi_step_default(tables, previous, scores_row, next, back);
 }
+#endif
 
 std::pair<std::uint32_t, double> viterbi_final(const TransitionTables& tables, const double* last) {
   std::uint32_t best = 0;

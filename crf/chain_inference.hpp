@@ -32,8 +32,8 @@ struct TransitionTables {
   std::uint32_t labels = 0;
   std::vector<double> log_transition;             // [i*L + j]
   std::vector<double> log_transition_transposed;  // [j*L + i]
-  // log_transition with rows padded to a multiple of four labels (-inf past L), [i*stride + j]:
-  // the Viterbi step reads four labels a vector without a scalar tail.
+  // log_transition with rows padded to a multiple of eight labels (-inf past L), [i*stride + j]:
+  // the Viterbi step reads eight labels a vector without a scalar tail.
   std::uint32_t padded_stride = 0;
   std::vector<double> log_transition_padded;
   std::vector<double> transition;                 // exp, [i*L + j]
@@ -85,6 +85,10 @@ double log_partition(const TransitionTables& tables, std::size_t length, Workspa
 // incremental and from-scratch decoding perform the same arithmetic.
 void viterbi_step(const TransitionTables& tables, const double* previous, const double* scores_row, double* next,
                   std::uint32_t* back);
+using ViterbiStepFunction = void (*)(const TransitionTables&, const double*, const double*, double*, std::uint32_t*);
+// Every compiled version of viterbi_step that this CPU can run (SSE2, AVX2, AVX-512; the loader
+// picks the widest), so that tests can check that they give the same bits.
+std::vector<ViterbiStepFunction> viterbi_step_versions();
 // The first Viterbi vector: start[j] + scores_row[j].
 void viterbi_first(const TransitionTables& tables, const double* scores_row, double* first);
 // The label maximising last[i] + end[i] (smallest on ties) and that score.

@@ -5,9 +5,16 @@
 
 namespace explica::crf {
 
+ChainStep::ChainStep(std::uint32_t labels) : labels_(labels) {
+  if (labels > kInlineLabels) {
+    viterbi_heap_ = std::make_unique<double[]>(labels);
+    backpointers_heap_ = std::make_unique<std::uint32_t[]>(labels);
+  }
+}
+
 std::span<const double> ChainState::viterbi_scores() const {
   if (!last_) return {};
-  return last_->viterbi;
+  return last_->viterbi();
 }
 
 double ChainState::prefix_log_partition(const Model& model) const {
@@ -44,15 +51,13 @@ ChainState extend(const Model& model, const ChainState& state, std::span<const A
   scores.resize(L);
   model.item_scores(item, scores);
 
-  auto step = std::make_shared<ChainStep>();
+  auto step = std::make_shared<ChainStep>(L);
   step->previous = state.last();
-  step->viterbi.resize(L);
   step->length = state.length() + 1;
-  if (!state.last()) viterbi_first(tables, scores.data(), step->viterbi.data());
-  else {
-    step->backpointers.resize(L);
-    viterbi_step(tables, state.last()->viterbi.data(), scores.data(), step->viterbi.data(), step->backpointers.data());
-  }
+  if (!state.last()) viterbi_first(tables, scores.data(), step->viterbi().data());
+  else
+    viterbi_step(tables, state.last()->viterbi().data(), scores.data(), step->viterbi().data(),
+                 step->backpointers().data());
   if (!with_forward) return ChainState(std::move(step));
   step->forward.assign(L, 0.0);
   if (!state.last()) {
@@ -111,11 +116,11 @@ void decode_from(const Model& model, const ChainState& state, std::size_t S, Row
   for (std::size_t t = 0; t < S; ++t) {
     if (t == 0 && P == 0) viterbi_first(tables, row(0), delta);
     else {
-      const double* previous = t == 0 ? state.last()->viterbi.data() : delta + (t - 1) * L;
+      const double* previous = t == 0 ? state.last()->viterbi().data() : delta + (t - 1) * L;
       viterbi_step(tables, previous, row(t), delta + t * L, back + t * L);
     }
   }
-  const double* final_vector = S > 0 ? delta + (S - 1) * L : state.last()->viterbi.data();
+  const double* final_vector = S > 0 ? delta + (S - 1) * L : state.last()->viterbi().data();
   std::uint32_t y = viterbi_final(tables, final_vector).first;
   labels[P + S - 1] = y;
   for (std::size_t t = S; t-- > 1;) {
@@ -128,7 +133,7 @@ void decode_from(const Model& model, const ChainState& state, std::size_t S, Row
   }
   const ChainStep* step = state.last().get();
   for (std::size_t t = P; t-- > 1;) {
-    y = step->backpointers[y];
+    y = step->backpointers()[y];
     labels[t - 1] = y;
     step = step->previous.get();
   }

@@ -26,13 +26,34 @@ namespace explica::crf {
 // forward pass (L^2 products and L exponentials an item) was a third of its CRF step.
 enum class ChainScores { viterbi_and_forward, viterbi };
 
+// One prefix item's decoding state.  Its Viterbi vector and backpointers live in the step itself
+// up to kInlineLabels labels (one allocation a step, and the backtrace reads one block a step).
 struct ChainStep {
+  static constexpr std::uint32_t kInlineLabels = 16;
+  explicit ChainStep(std::uint32_t labels);
+  ChainStep(const ChainStep&) = delete;
+  ChainStep& operator=(const ChainStep&) = delete;
+
+  // Best log score of a prefix path ending in each label.
+  std::span<double> viterbi() { return {labels_ <= kInlineLabels ? viterbi_inline_ : viterbi_heap_.get(), labels_}; }
+  std::span<const double> viterbi() const { return const_cast<ChainStep*>(this)->viterbi(); }
+  // Best previous label, per label (unused for item 0).
+  std::span<std::uint32_t> backpointers() {
+    return {labels_ <= kInlineLabels ? backpointers_inline_ : backpointers_heap_.get(), labels_};
+  }
+  std::span<const std::uint32_t> backpointers() const { return const_cast<ChainStep*>(this)->backpointers(); }
+
   std::shared_ptr<const ChainStep> previous;
-  std::vector<double> viterbi;              // best log score of a prefix path ending in each label
-  std::vector<std::uint32_t> backpointers;  // best previous label, per label (unused for item 0)
   std::vector<double> forward;              // normalised forward vector; empty when extended with ChainScores::viterbi
   double log_forward_scale = 0;             // log of the forward normaliser product: log Z(prefix) = this + log sum(forward * end)
   std::size_t length = 0;                   // items in the prefix including this one
+
+ private:
+  std::uint32_t labels_;
+  double viterbi_inline_[kInlineLabels];
+  std::uint32_t backpointers_inline_[kInlineLabels];
+  std::unique_ptr<double[]> viterbi_heap_;  // when labels_ > kInlineLabels
+  std::unique_ptr<std::uint32_t[]> backpointers_heap_;
 };
 
 class ChainState {

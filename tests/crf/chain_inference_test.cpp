@@ -127,7 +127,8 @@ TEST(Model, UnknownAttributesAreIgnored) {
 
 // The vectorised Viterbi step must decode exactly as the plain scan it replaced (the plans
 // FF-EXPD writes depend on every maximum and tie): same sums, the smallest maximising label on
-// ties, a NaN candidate never taken, for every label count around the vector widths.
+// ties, a NaN candidate never taken, for every label count around the vector widths, in every
+// version this CPU runs.
 TEST(ViterbiStep, EqualsThePlainScanBitForBit) {
   std::uint64_t state = 12345;
   const auto next_random = [&] {
@@ -153,18 +154,25 @@ TEST(ViterbiStep, EqualsThePlainScanBitForBit) {
       std::vector<std::uint32_t> back(L);
       for (auto& v : previous) v = value();
       for (auto& v : scores) v = value();
-      viterbi_step(tables, previous.data(), scores.data(), next.data(), back.data());
-      for (std::uint32_t j = 0; j < L; ++j) {
-        double best = previous[0] + tables.log_transition[j];
-        std::uint32_t label = 0;
-        for (std::uint32_t i = 1; i < L; ++i) {
-          const double c = previous[i] + tables.log_transition[i * L + j];
-          if (c > best) best = c, label = i;
+      std::vector<ViterbiStepFunction> versions = viterbi_step_versions();
+      versions.push_back(viterbi_step);  // the one the loader chose
+      for (const ViterbiStepFunction step : versions) {
+        std::fill(next.begin(), next.end(), 12345.0);  // each version must write every label
+        std::fill(back.begin(), back.end(), 999u);
+        step(tables, previous.data(), scores.data(), next.data(), back.data());
+        for (std::uint32_t j = 0; j < L; ++j) {
+          double best = previous[0] + tables.log_transition[j];
+          std::uint32_t label = 0;
+          for (std::uint32_t i = 1; i < L; ++i) {
+            const double c = previous[i] + tables.log_transition[i * L + j];
+            if (c > best) best = c, label = i;
+          }
+          const double expected = best + scores[j];
+          EXPECT_EQ(back[j], label) << "L " << L << " trial " << trial << " j " << j;
+          if (std::isnan(expected)) EXPECT_TRUE(std::isnan(next[j]));
+          else
+            EXPECT_EQ(next[j], expected) << "L " << L << " trial " << trial << " j " << j;
         }
-        const double expected = best + scores[j];
-        EXPECT_EQ(back[j], label) << "L " << L << " trial " << trial << " j " << j;
-        if (std::isnan(expected)) EXPECT_TRUE(std::isnan(next[j]));
-        else EXPECT_EQ(next[j], expected) << "L " << L << " trial " << trial << " j " << j;
       }
     }
   }

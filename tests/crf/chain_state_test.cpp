@@ -59,27 +59,32 @@ TEST(ChainState, PrefixPartitionMatchesWholeSequence) {
   }
 }
 
-// FF-EXPD extends its chains for Viterbi only: the same labels for every split, and no
-// partition function to be had from such a chain.
+// FF-EXPD extends its chains for Viterbi only: the same labels as from scratch for every split,
+// and no partition function to be had from such a chain.  Label counts below and above the
+// steps' inline storage (16) and around the Viterbi step's vector width (4).
 TEST(ChainState, ViterbiOnlyChainsDecodeAlike) {
-  const Dataset data = random_dataset(37, 20, 10, 8, 4, true);
-  const Model model = random_model(data, 38, 2.0);
-  for (std::size_t s = 0; s < data.sequence_count(); ++s) {
-    const EncodedSequence seq = model.encode(data, s);
-    ChainState full = start_chain(model), viterbi_only = start_chain(model);
-    for (std::size_t t = 0; t <= seq.length(); ++t) {
-      const EncodedSequence suffix = seq.slice(t, seq.length() - t);
-      ASSERT_EQ(viterbi_from(model, viterbi_only, suffix), viterbi_from(model, full, suffix)) << s << " " << t;
-      if (t == seq.length()) break;
-      full = extend(model, full, item_of(seq, t));
-      viterbi_only = extend(model, viterbi_only, item_of(seq, t), ChainScores::viterbi);
-      EXPECT_TRUE(viterbi_only.last()->forward.empty());
+  for (const std::size_t labels : {3u, 14u, 16u, 17u, 23u}) {
+    const Dataset data = random_dataset(37, 12, 10, 8, labels, true);
+    const Model model = random_model(data, 38, 2.0);
+    for (std::size_t s = 0; s < data.sequence_count(); ++s) {
+      const EncodedSequence seq = model.encode(data, s);
+      const auto expected = model.tag(seq);
+      ChainState full = start_chain(model), viterbi_only = start_chain(model);
+      for (std::size_t t = 0; t <= seq.length(); ++t) {
+        const EncodedSequence suffix = seq.slice(t, seq.length() - t);
+        ASSERT_EQ(viterbi_from(model, viterbi_only, suffix), expected) << labels << " " << s << " " << t;
+        ASSERT_EQ(viterbi_from(model, full, suffix), expected) << labels << " " << s << " " << t;
+        if (t == seq.length()) break;
+        full = extend(model, full, item_of(seq, t));
+        viterbi_only = extend(model, viterbi_only, item_of(seq, t), ChainScores::viterbi);
+        EXPECT_TRUE(viterbi_only.last()->forward.empty());
+      }
+      if (seq.length() == 0) continue;
+      EXPECT_NEAR(full.prefix_log_partition(model), model.log_partition(seq), 1e-9);
+      EXPECT_THROW(viterbi_only.prefix_log_partition(model), std::logic_error);
+      EXPECT_THROW(extend(model, viterbi_only, item_of(seq, 0)), std::logic_error);
     }
-    if (seq.length() == 0) continue;
-    EXPECT_THROW(viterbi_only.prefix_log_partition(model), std::logic_error);
-    EXPECT_THROW(extend(model, viterbi_only, item_of(seq, 0)), std::logic_error);
   }
 }
-
 }  // namespace
 }  // namespace explica::crf
