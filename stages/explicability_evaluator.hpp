@@ -111,8 +111,11 @@ class ExplicabilityEvaluator final : public planner::Evaluator {
 
   // Per CRF label: its decoded step label, and its current/next sets as interned ids.
   std::vector<formats::StepLabel> decoded_;
-  std::vector<std::uint32_t> current_set_, next_set_;
-  std::vector<char> current_single_;
+  struct LabelSets {
+    std::uint32_t current = 0, next = 0;
+    bool single = false;  // the current set is one task
+  };
+  std::vector<LabelSets> sets_;  // one cache line per few labels: Eq. 6/7 read all three
   std::uint32_t start_set_ = 0, empty_set_ = 0;
   std::vector<std::vector<std::string>> interned_sets_;
 
@@ -125,6 +128,22 @@ class ExplicabilityEvaluator final : public planner::Evaluator {
   // model has none), when step items decompose.
   bool cached_steps_ = false;
   std::vector<std::uint32_t> state_ids_, added_ids_, deleted_ids_;
+  // With cached steps, a step's state scores are summed here rather than by Model::item_scores:
+  // the operator's action-only row, then a dense row (every label, 0 where the attribute has no
+  // feature) per added, deleted and state attribute in item order, four labels a vector.  The
+  // same sums in the same order, so the same bits: an attribute has at most one feature per
+  // label (checked as a row is built; dense_steps_ goes off otherwise), its value is 1, and
+  // adding +0 changes no sum that started at +0.  Rows are built on first use.
+  bool dense_steps_ = false;
+  std::size_t stride_ = 0;             // labels rounded up to four
+  std::vector<double> dense_rows_;     // per model attribute id seen, stride_ doubles
+  std::vector<std::uint32_t> dense_of_attribute_;  // model attribute id -> row, or kNoRow
+  std::vector<std::uint32_t> step_attribute_row_numbers_;
+  std::vector<const double*> step_attribute_rows_;
+  std::vector<double> step_scores_;    // stride_ doubles
+  static constexpr std::uint32_t kNoRow = 0xffffffffu;
+  std::uint32_t dense_row(std::uint32_t attribute);  // its row number; kNoRow when dense_steps_ went off
+  bool dense_step_scores(const planner::State& before, planner::OperatorId op, const planner::State& after);
 
   // Scratch, reused across evaluations.
   std::vector<crf::NamedAttribute> named_;
