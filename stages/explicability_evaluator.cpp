@@ -45,6 +45,7 @@ std::int64_t combine_value(std::int64_t h_cost, double theta, double beta, std::
 struct ExplicabilityEvaluator::PrefixChain final : planner::NodeData {
   crf::ChainState chain;
   planner::State state;
+  std::int64_t goal_distance = -1;  // h_FF(G) of `state` when goal_progress is on (its children's "before")
 };
 
 ExplicabilityEvaluator::ExplicabilityEvaluator(const planner::Task& task, const std::vector<std::string>& public_goal,
@@ -289,8 +290,10 @@ void ExplicabilityEvaluator::evaluate_incrementally(const planner::EvaluationCon
     node->chain = crf::extend(model, crf::start_chain(model), item_, crf::ChainScores::viterbi);
   } else {
     // goal_progress compares h_FF(G) before and after the step; the featurizer remembers the
-    // "before" of its previous call, which in a search is another node, so reset it here.
-    if (model_.templates.goal_progress) featurizer_.start_item(parent->state);
+    // "before" of its previous call, which in a search is another node, so set it to the parent's
+    // (kept on the parent: recomputing it with start_item(parent->state) cost a fifth of an
+    // evaluation under the "ours" templates).
+    if (model_.templates.goal_progress) featurizer_.set_previous_goal_distance(parent->goal_distance);
     if (dense_steps_ && dense_step_scores(parent->state, c.via, c.state)) {
       node->chain = crf::extend_with_scores(model, parent->chain, std::span<const double>(step_scores_).first(L),
                                             crf::ChainScores::viterbi);
@@ -300,6 +303,7 @@ void ExplicabilityEvaluator::evaluate_incrementally(const planner::EvaluationCon
     }
   }
   node->state = c.state;
+  if (model_.templates.goal_progress) node->goal_distance = featurizer_.previous_goal_distance();
   suffix_rows_.resize(relaxed.operators.size());
   for (std::size_t t = 0; t < relaxed.operators.size(); ++t)
     suffix_rows_[t] = action_only_scores(relaxed.operators[t]).data();

@@ -96,6 +96,12 @@ class PlanFeaturizer {
   const FeatureTemplates& templates() const { return templates_; }
   const planner::Goal& public_goal() const { return public_goal_; }
   std::int64_t public_goal_distance(const planner::State& s);  // h_FF to G
+  // goal_progress compares h_FF(G) after a step with the one before it, which the featurizer keeps
+  // from its previous start_item / step_item (-1: none, computed from `before` then).  A caller
+  // that featurizes steps out of order (FF-EXPD: each search node's step) saves the value after
+  // an item and restores it before the next step from that state, instead of recomputing it.
+  std::int64_t previous_goal_distance() const { return last_distance_; }
+  void set_previous_goal_distance(std::int64_t distance) { last_distance_ = distance; }
 
  private:
   struct Target {
