@@ -44,7 +44,7 @@ std::int64_t combine_value(std::int64_t h_cost, double theta, double beta, std::
 // state, the `before` of its children's step features.
 struct ExplicabilityEvaluator::PrefixChain final : planner::NodeData {
   crf::ChainState chain;
-  planner::State state;
+  planner::State state;             // empty unless keep_states_
   std::int64_t goal_distance = -1;  // h_FF(G) of `state` when goal_progress is on (its children's "before")
 };
 
@@ -93,6 +93,9 @@ ExplicabilityEvaluator::ExplicabilityEvaluator(const planner::Task& task, const 
                                                       : crf::Dictionary::kUnknown);
     }
   }
+  // A step encoded from cached ids reads its `before` state only for the added and deleted
+  // templates; without them (the paper's templates) a node need not copy its state.
+  keep_states_ = !cached_steps_ || model_.templates.added || model_.templates.deleted;
   if (cached_steps_) {
     dense_steps_ = true;
     stride_ = (std::size_t{L} + 3) / 4 * 4;
@@ -302,7 +305,7 @@ void ExplicabilityEvaluator::evaluate_incrementally(const planner::EvaluationCon
       node->chain = crf::extend(model, parent->chain, item_, crf::ChainScores::viterbi);
     }
   }
-  node->state = c.state;
+  if (keep_states_) node->state = c.state;
   if (model_.templates.goal_progress) node->goal_distance = featurizer_.previous_goal_distance();
   suffix_rows_.resize(relaxed.operators.size());
   for (std::size_t t = 0; t < relaxed.operators.size(); ++t)

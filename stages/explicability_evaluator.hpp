@@ -15,11 +15,13 @@
 // multiplies h_FF exactly, α = 0 orders nodes exactly as plain FF does (same plan).
 //
 // Incremental evaluation (DESIGN §5): each node keeps the CRF chain state of its prefix
-// (crf::ChainState, shared with its ancestors) and its state; a child costs one featurized step,
-// one chain extend and a Viterbi pass over the relaxed suffix — O(suffix), not O(plan).  The
-// suffix's state-score rows are cached per operator, and with templates whose step items
-// decompose (PlanFeaturizer::step_items_decompose: the paper's) a step is encoded from model ids
-// cached per operator and fact, without building attribute names.
+// (crf::ChainState, shared with its ancestors, Viterbi only), its state when its children's steps
+// read it, and its h_FF(G) under goal_progress; a child costs one featurized step, one chain
+// extend and a Viterbi pass over the relaxed suffix — O(suffix), not O(plan).  The suffix's
+// state-score rows are cached per operator, and with templates whose step items decompose
+// (PlanFeaturizer::step_items_decompose: the paper's) a step's scores are summed from rows cached
+// per operator and attribute, without building attribute names (tests/bench/ffexpd_bench: an
+// evaluation about 1.4x a plain FF one).
 // Constructed with incremental = false, the evaluator recomputes everything from the path (context.prefix()) with
 // the featurizer and the CRF's own tagger, the reference the incremental path must equal.
 #include <cstdint>
@@ -127,6 +129,7 @@ class ExplicabilityEvaluator final : public planner::Evaluator {
   // Model ids of each fact's state / added / deleted attribute (Dictionary::kUnknown when the
   // model has none), when step items decompose.
   bool cached_steps_ = false;
+  bool keep_states_ = true;  // nodes keep their state (their children's `before`)
   std::vector<std::uint32_t> state_ids_, added_ids_, deleted_ids_;
   // With cached steps, a step's state scores are summed here rather than by Model::item_scores:
   // the operator's action-only row, then a dense row (every label, 0 where the attribute has no
