@@ -72,7 +72,7 @@ class ChainState {
  private:
   explicit ChainState(std::shared_ptr<const ChainStep> last) : last_(std::move(last)) {}
   std::shared_ptr<const ChainStep> last_;
-  friend ChainState extend_with_scores(const Model&, const ChainState&, std::span<const double>, ChainScores);
+  friend ChainState extend(const Model&, const ChainState&, std::span<const AttributeValue>, ChainScores);
 };
 
 ChainState start_chain(const Model& model);
@@ -81,10 +81,6 @@ ChainState start_chain(const Model& model);
 // std::logic_error (the forward vector it would continue is not there).
 ChainState extend(const Model& model, const ChainState& state, std::span<const AttributeValue> item,
                   ChainScores scores = ChainScores::viterbi_and_forward);
-// The same from the item's state scores (L of them, e.g. Model::item_scores's, or a caller's
-// own sums in the same order).
-ChainState extend_with_scores(const Model& model, const ChainState& state, std::span<const double> item_scores,
-                              ChainScores scores = ChainScores::viterbi_and_forward);
 ChainState extend(const Model& model, const ChainState& state, const EncodedSequence& items);
 // Best labels of prefix + suffix.
 std::vector<std::uint32_t> viterbi_from(const Model& model, const ChainState& state, const EncodedSequence& suffix);

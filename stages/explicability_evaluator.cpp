@@ -96,93 +96,6 @@ ExplicabilityEvaluator::ExplicabilityEvaluator(const planner::Task& task, const 
   // A step encoded from cached ids reads its `before` state only for the added and deleted
   // templates; without them (the paper's templates) a node need not copy its state.
   keep_states_ = !cached_steps_ || model_.templates.added || model_.templates.deleted;
-  if (cached_steps_) {
-    dense_steps_ = true;
-    stride_ = (std::size_t{L} + 3) / 4 * 4;
-    dense_of_attribute_.assign(model_.model->attributes().size(), kNoRow);
-  }
-}
-
-std::uint32_t ExplicabilityEvaluator::dense_row(std::uint32_t attribute) {
-  if (dense_of_attribute_[attribute] == kNoRow) {
-    const crf::FeatureIndex& index = model_.model->index();
-    const std::size_t at = dense_rows_.size();
-    dense_rows_.resize(at + stride_, 0.0);
-    std::vector<char> seen(stride_, 0);
-    if (attribute < index.attribute_count()) {
-      for (std::uint32_t p = index.attribute_begin[attribute]; p < index.attribute_begin[attribute + 1]; ++p) {
-        const std::uint32_t label = index.feature_label[p];
-        if (seen[label]) {  // two features of one (attribute, label): item_scores adds them one by one
-          dense_steps_ = false;
-          return kNoRow;
-        }
-        seen[label] = 1;
-        dense_rows_[at + label] = model_.model->weights()[p];
-      }
-    }
-    dense_of_attribute_[attribute] = static_cast<std::uint32_t>(at / stride_);
-  }
-  return dense_of_attribute_[attribute];
-}
-
-namespace {
-
-typedef double Doubles4 __attribute__((vector_size(32)));
-typedef double UnalignedDoubles4 __attribute__((vector_size(32), aligned(8), may_alias));
-
-// out[j] = first[j] + rows[0][j] + rows[1][j] + ..., left to right, j < stride (a multiple of 4),
-// sixteen labels a pass in registers.
-void sum_rows(const double* first, std::span<const double* const> rows, std::size_t stride, double* out) {
-  for (std::size_t j = 0; j < stride; j += 16) {
-    const std::size_t vectors = std::min<std::size_t>(4, (stride - j) / 4);
-    Doubles4 acc[4] = {};
-    for (std::size_t v = 0; v < vectors; ++v) acc[v] = reinterpret_cast<const UnalignedDoubles4*>(first + j)[v];
-    if (vectors == 4) {
-      for (const double* row : rows) {
-        const auto* r = reinterpret_cast<const UnalignedDoubles4*>(row + j);
-        acc[0] += r[0];
-        acc[1] += r[1];
-        acc[2] += r[2];
-        acc[3] += r[3];
-      }
-    } else {
-      for (const double* row : rows)
-        for (std::size_t v = 0; v < vectors; ++v) acc[v] += reinterpret_cast<const UnalignedDoubles4*>(row + j)[v];
-    }
-    for (std::size_t v = 0; v < vectors; ++v) reinterpret_cast<UnalignedDoubles4*>(out + j)[v] = acc[v];
-  }
-}
-
-}  // namespace
-
-bool ExplicabilityEvaluator::dense_step_scores(const planner::State& before, planner::OperatorId op,
-                                               const planner::State& after) {
-  // Row numbers first, pointers once every row is built (building one may move the others).
-  step_attribute_row_numbers_.clear();
-  const auto push = [&](std::uint32_t id) {
-    if (id == crf::Dictionary::kUnknown || !dense_steps_) return;
-    const std::uint32_t row = dense_row(id);
-    if (row != kNoRow) step_attribute_row_numbers_.push_back(row);
-  };
-  const planner::Operator& o = task_.op(op);
-  if (model_.templates.added)
-    for (auto f : o.add)
-      if (!before.test(f)) push(added_ids_[static_cast<std::size_t>(f)]);
-  if (model_.templates.deleted)
-    for (auto f : o.del)
-      if (before.test(f) && !after.test(f)) push(deleted_ids_[static_cast<std::size_t>(f)]);
-  if (model_.templates.state) for_each_fact(after, [&](planner::FactId f) { push(state_ids_[static_cast<std::size_t>(f)]); });
-  if (!dense_steps_) return false;
-  step_attribute_rows_.resize(step_attribute_row_numbers_.size());
-  for (std::size_t k = 0; k < step_attribute_rows_.size(); ++k)
-    step_attribute_rows_[k] = dense_rows_.data() + std::size_t{step_attribute_row_numbers_[k]} * stride_;
-  // The action-only row is item_scores' partial sums after the item's first attributes (they are
-  // the operator's action-only encoding), padded here to the stride.
-  const std::span<const double> first = action_only_scores(op);
-  step_scores_.assign(stride_, 0.0);
-  std::copy(first.begin(), first.end(), step_scores_.begin());
-  sum_rows(step_scores_.data(), step_attribute_rows_, stride_, step_scores_.data());
-  return true;
 }
 
 std::uint32_t ExplicabilityEvaluator::intern_label_set(std::vector<std::string> set) {
@@ -285,7 +198,6 @@ void ExplicabilityEvaluator::measure_labels(const std::vector<std::uint32_t>& y)
 void ExplicabilityEvaluator::evaluate_incrementally(const planner::EvaluationContext& c,
                                                     const planner::RelaxedPlan& relaxed, planner::Evaluation& out) {
   const crf::Model& model = *model_.model;
-  const std::size_t L = model.label_count();
   auto node = std::make_shared<PrefixChain>();
   const auto* parent = static_cast<const PrefixChain*>(c.parent_data);
   if (!parent || c.via == planner::kNoOperator) {
@@ -297,13 +209,8 @@ void ExplicabilityEvaluator::evaluate_incrementally(const planner::EvaluationCon
     // (kept on the parent: recomputing it with start_item(parent->state) cost a fifth of an
     // evaluation under the "ours" templates).
     if (model_.templates.goal_progress) featurizer_.set_previous_goal_distance(parent->goal_distance);
-    if (dense_steps_ && dense_step_scores(parent->state, c.via, c.state)) {
-      node->chain = crf::extend_with_scores(model, parent->chain, std::span<const double>(step_scores_).first(L),
-                                            crf::ChainScores::viterbi);
-    } else {
-      encode_step(parent->state, c.via, c.state);
-      node->chain = crf::extend(model, parent->chain, item_, crf::ChainScores::viterbi);
-    }
+    encode_step(parent->state, c.via, c.state);
+    node->chain = crf::extend(model, parent->chain, item_, crf::ChainScores::viterbi);
   }
   if (keep_states_) node->state = c.state;
   if (model_.templates.goal_progress) node->goal_distance = featurizer_.previous_goal_distance();

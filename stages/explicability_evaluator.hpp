@@ -19,9 +19,9 @@
 // read it, and its h_FF(G) under goal_progress; a child costs one featurized step, one chain
 // extend and a Viterbi pass over the relaxed suffix — O(suffix), not O(plan).  The suffix's
 // state-score rows are cached per operator, and with templates whose step items decompose
-// (PlanFeaturizer::step_items_decompose: the paper's) a step's scores are summed from rows cached
-// per operator and attribute, without building attribute names (tests/bench/ffexpd_bench: an
-// evaluation about 1.4x a plain FF one).
+// (PlanFeaturizer::step_items_decompose: the paper's) a step is encoded from model ids cached per
+// operator and fact, without building attribute names (tests/bench/ffexpd_bench: an evaluation
+// about 1.4x a plain FF one).
 // Constructed with incremental = false, the evaluator recomputes everything from the path (context.prefix()) with
 // the featurizer and the CRF's own tagger, the reference the incremental path must equal.
 #include <cstdint>
@@ -131,22 +131,6 @@ class ExplicabilityEvaluator final : public planner::Evaluator {
   bool cached_steps_ = false;
   bool keep_states_ = true;  // nodes keep their state (their children's `before`)
   std::vector<std::uint32_t> state_ids_, added_ids_, deleted_ids_;
-  // With cached steps, a step's state scores are summed here rather than by Model::item_scores:
-  // the operator's action-only row, then a dense row (every label, 0 where the attribute has no
-  // feature) per added, deleted and state attribute in item order, four labels a vector.  The
-  // same sums in the same order, so the same bits: an attribute has at most one feature per
-  // label (checked as a row is built; dense_steps_ goes off otherwise), its value is 1, and
-  // adding +0 changes no sum that started at +0.  Rows are built on first use.
-  bool dense_steps_ = false;
-  std::size_t stride_ = 0;             // labels rounded up to four
-  std::vector<double> dense_rows_;     // per model attribute id seen, stride_ doubles
-  std::vector<std::uint32_t> dense_of_attribute_;  // model attribute id -> row, or kNoRow
-  std::vector<std::uint32_t> step_attribute_row_numbers_;
-  std::vector<const double*> step_attribute_rows_;
-  std::vector<double> step_scores_;    // stride_ doubles
-  static constexpr std::uint32_t kNoRow = 0xffffffffu;
-  std::uint32_t dense_row(std::uint32_t attribute);  // its row number; kNoRow when dense_steps_ went off
-  bool dense_step_scores(const planner::State& before, planner::OperatorId op, const planner::State& after);
 
   // Scratch, reused across evaluations.
   std::vector<crf::NamedAttribute> named_;
