@@ -311,11 +311,12 @@ static ViterbiStepFunction explica_crf_resolve_viterbi_step() {
 // maximising i: for each i in ascending order, a candidate replaces the running maximum only when
 // strictly greater, which keeps the smallest i on ties and never takes a NaN, exactly as the
 // scalar scan this replaced.  Branch-free (the comparisons are data dependent; mispredicting them
-// cost more than the additions), a vector of labels j at a time, sixteen labels a pass so that
-// the dependency chains overlap; every candidate is the same single addition previous[i] +
+// cost more than the additions), a vector of labels j at a time, up to sixteen labels a pass so
+// that the dependency chains overlap; every candidate is the same single addition previous[i] +
 // log_transition[i][j], so the sums, maxima and ties are the scalar code's bit for bit (checked
-// against a plain scan in tests/crf/chain_inference_test.cpp).  At L = 14 (FF-EXPD's suffix
-// Viterbi, tests/bench/ffexpd_bench) about 4x the two-column scalar loop with AVX2.
+// against a plain scan in tests/crf/chain_inference_test.cpp, every version).  FF-EXPD runs it
+// |relaxed suffix| times an evaluation at L = 14: it was half of the evaluation's CRF part with the
+// two-column scalar loop (tests/bench/README.md, "FF-EXPD").
 #ifdef EXPLICA_CRF_VITERBI_DISPATCH
 void viterbi_step(const TransitionTables& tables, const double* previous, const double* scores_row, double* next,
                   std::uint32_t* back) __attribute__((ifunc("explica_crf_resolve_viterbi_step")));
