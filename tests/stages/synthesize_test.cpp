@@ -171,6 +171,14 @@ TEST(Synthesize, IncrementalEvaluationMatchesFromScratchWithStepDependentFeature
   expect_incremental_matches_scratch(tiny_path_model(), kPathTemplates);
 }
 
+TEST(Synthesize, IncrementalEvaluationMatchesFromScratchWithTheOursTemplates) {
+  // The pipelines' templates: targets and optimal progress read the parent's state, goal_progress
+  // its h_FF(G) kept on the parent node (a wrong one is caught by the path model's test above,
+  // whose model weighs hff= more).
+  static const crf::Model trained = train_tiny_model(FeatureTemplates::parse("ours"));
+  expect_incremental_matches_scratch(trained, "ours");
+}
+
 TEST(Synthesize, IncrementalEvaluationFromCachedIdsMatchesFromScratchWithAddedAndDeleted) {
   // Decomposing templates: steps are encoded from ids cached per operator and fact, not names.
   const char* templates = "action,action_args,state,added,deleted";
