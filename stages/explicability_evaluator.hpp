@@ -15,11 +15,13 @@
 // multiplies h_FF exactly, α = 0 orders nodes exactly as plain FF does (same plan).
 //
 // Incremental evaluation (DESIGN §5): each node keeps the CRF chain state of its prefix
-// (crf::ChainState, shared with its ancestors) and its state; a child costs one featurized step,
-// one chain extend and a Viterbi pass over the relaxed suffix — O(suffix), not O(plan).  The
-// suffix's state-score rows are cached per operator, and with templates whose step items
-// decompose (PlanFeaturizer::step_items_decompose: the paper's) a step is encoded from model ids
-// cached per operator and fact, without building attribute names.
+// (crf::ChainState, shared with its ancestors, Viterbi only), its state when its children's steps
+// read it, and its h_FF(G) under goal_progress; a child costs one featurized step, one chain
+// extend and a Viterbi pass over the relaxed suffix — O(suffix), not O(plan).  The suffix's
+// state-score rows are cached per operator, and with templates whose step items decompose
+// (PlanFeaturizer::step_items_decompose: the paper's) a step is encoded from model ids cached per
+// operator and fact, without building attribute names (tests/bench/ffexpd_bench: an evaluation
+// about 1.4x a plain FF one).
 // Constructed with incremental = false, the evaluator recomputes everything from the path (context.prefix()) with
 // the featurizer and the CRF's own tagger, the reference the incremental path must equal.
 #include <cstdint>
@@ -111,8 +113,11 @@ class ExplicabilityEvaluator final : public planner::Evaluator {
 
   // Per CRF label: its decoded step label, and its current/next sets as interned ids.
   std::vector<formats::StepLabel> decoded_;
-  std::vector<std::uint32_t> current_set_, next_set_;
-  std::vector<char> current_single_;
+  struct LabelSets {
+    std::uint32_t current = 0, next = 0;
+    bool single = false;  // the current set is one task
+  };
+  std::vector<LabelSets> sets_;  // one cache line per few labels: Eq. 6/7 read all three
   std::uint32_t start_set_ = 0, empty_set_ = 0;
   std::vector<std::vector<std::string>> interned_sets_;
 
@@ -124,17 +129,16 @@ class ExplicabilityEvaluator final : public planner::Evaluator {
   // Model ids of each fact's state / added / deleted attribute (Dictionary::kUnknown when the
   // model has none), when step items decompose.
   bool cached_steps_ = false;
+  bool keep_states_ = true;  // nodes keep their state (their children's `before`)
   std::vector<std::uint32_t> state_ids_, added_ids_, deleted_ids_;
 
   // Scratch, reused across evaluations.
   std::vector<crf::NamedAttribute> named_;
   crf::EncodedSequence encoded_;
-  std::vector<double> suffix_scores_;
+  std::vector<const double*> suffix_rows_;  // rows of action_only_scores_ (never reallocated)
   std::vector<crf::AttributeValue> item_;
   std::vector<formats::StepLabel> labels_;
-  std::vector<std::uint32_t> path_, cur_, nxt_;
-  std::vector<char> single_, next_empty_from_;
-  std::vector<std::size_t> first_change_;
+  std::vector<std::uint32_t> path_;
 };
 
 }  // namespace explica::stages

@@ -125,5 +125,58 @@ TEST(Model, UnknownAttributesAreIgnored) {
   EXPECT_EQ(with_unknown.attribute_ids, without.attribute_ids);
 }
 
+// The vectorised Viterbi step must decode exactly as the plain scan it replaced (the plans
+// FF-EXPD writes depend on every maximum and tie): same sums, the smallest maximising label on
+// ties, a NaN candidate never taken, for every label count around the vector widths, in every
+// version this CPU runs.
+TEST(ViterbiStep, EqualsThePlainScanBitForBit) {
+  std::uint64_t state = 12345;
+  const auto next_random = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return state >> 33;
+  };
+  const double inf = std::numeric_limits<double>::infinity();
+  for (std::uint32_t L = 1; L <= 23; ++L) {
+    for (int trial = 0; trial < 50; ++trial) {
+      // Values from a small set so that ties are common; now and then an infinity or a NaN.
+      const auto value = [&] {
+        const auto r = next_random() % 40;
+        if (r == 0) return -inf;
+        if (r == 1 && trial % 5 == 0) return std::numeric_limits<double>::quiet_NaN();
+        return 0.25 * static_cast<double>(r % 7) - 0.5;
+      };
+      FeatureIndex index;  // no state features: the weights are the transitions, START, END
+      index.label_count = L;
+      std::vector<double> weights(index.feature_count(), 0.0);
+      for (std::size_t k = 0; k < std::size_t{L} * L; ++k) weights[index.transition_offset() + k] = value();
+      const TransitionTables tables = make_transition_tables(index, weights);
+      std::vector<double> previous(L), scores(L), next(L);
+      std::vector<std::uint32_t> back(L);
+      for (auto& v : previous) v = value();
+      for (auto& v : scores) v = value();
+      std::vector<ViterbiStepFunction> versions = viterbi_step_versions();
+      versions.push_back(viterbi_step);  // the one the loader chose
+      for (const ViterbiStepFunction step : versions) {
+        std::fill(next.begin(), next.end(), 12345.0);  // each version must write every label
+        std::fill(back.begin(), back.end(), 999u);
+        step(tables, previous.data(), scores.data(), next.data(), back.data());
+        for (std::uint32_t j = 0; j < L; ++j) {
+          double best = previous[0] + tables.log_transition[j];
+          std::uint32_t label = 0;
+          for (std::uint32_t i = 1; i < L; ++i) {
+            const double c = previous[i] + tables.log_transition[i * L + j];
+            if (c > best) best = c, label = i;
+          }
+          const double expected = best + scores[j];
+          EXPECT_EQ(back[j], label) << "L " << L << " trial " << trial << " j " << j;
+          if (std::isnan(expected)) EXPECT_TRUE(std::isnan(next[j]));
+          else
+            EXPECT_EQ(next[j], expected) << "L " << L << " trial " << trial << " j " << j;
+        }
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace explica::crf
