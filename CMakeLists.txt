@@ -18,6 +18,24 @@ set(CMAKE_EXE_LINKER_FLAGS_SANITIZE "-fsanitize=address,undefined")
 set(CMAKE_SHARED_LINKER_FLAGS_SANITIZE "-fsanitize=address,undefined")
 set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 
+# EXPLICA_FUZZ=ON (clang only, build type Sanitize): every file also gets libFuzzer's coverage
+# instrumentation (-fsanitize=fuzzer-no-link), so one build serves both the sanitized ctest suite
+# and the libFuzzer targets of tests/fuzz (linked with -fsanitize=fuzzer).  This is the build
+# `tests/run sanitize` and `tests/run fuzz` make in build-sanitize/: one clang build instead of a
+# g++ Sanitize build plus a clang fuzz build.  The instrumentation only counts edges and
+# comparisons; what the tests check and which sanitizers run are the same.
+option(EXPLICA_FUZZ "build the libFuzzer targets of tests/fuzz (clang, build type Sanitize)" OFF)
+if(EXPLICA_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "EXPLICA_FUZZ=ON needs clang (libFuzzer); configure with CXX=clang++-14 CC=clang-14")
+  endif()
+  if(NOT CMAKE_BUILD_TYPE STREQUAL "Sanitize")
+    message(FATAL_ERROR "EXPLICA_FUZZ=ON needs CMAKE_BUILD_TYPE=Sanitize: a fuzzer without ASan + UBSan misses most findings")
+  endif()
+  string(PREPEND CMAKE_CXX_FLAGS_SANITIZE "-fsanitize=fuzzer-no-link ")
+  string(PREPEND CMAKE_C_FLAGS_SANITIZE "-fsanitize=fuzzer-no-link ")
+endif()
+
 include(cmake/dependencies.cmake)
 
 add_library(explica_warnings INTERFACE)

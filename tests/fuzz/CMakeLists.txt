@@ -4,10 +4,9 @@
 # file of corpus/TARGET and regressions/TARGET once; ctest runs it (fuzz_replay.TARGET) in the
 # Release and Sanitize suites, so an input that once crashed keeps being tried.
 #
-# With EXPLICA_FUZZ=ON and clang: TARGET itself, a libFuzzer binary (-fsanitize=fuzzer; the
-# libraries then need -fsanitize=fuzzer-no-link,address,undefined, which `tests/run fuzz`
-# passes in CMAKE_CXX_FLAGS).  The `fuzzers` target builds them all.
-option(EXPLICA_FUZZ "build the libFuzzer targets of tests/fuzz (clang only)" OFF)
+# With EXPLICA_FUZZ=ON (the option and its checks are in the top CMakeLists.txt: clang, build
+# type Sanitize, every file compiled with -fsanitize=fuzzer-no-link): TARGET itself, a libFuzzer
+# binary (-fsanitize=fuzzer) in fuzzers/.  The `fuzzers` target builds them all.
 
 set(explica_fuzz_dir ${CMAKE_CURRENT_SOURCE_DIR})
 set(explica_fuzz_targets
@@ -20,9 +19,6 @@ set(explica_fuzz_targets
   stage_parameters_fuzz:explica_pipelines)
 
 if(EXPLICA_FUZZ)
-  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-    message(FATAL_ERROR "EXPLICA_FUZZ=ON needs clang (libFuzzer); configure with CXX=clang++-14 CC=clang-14")
-  endif()
   add_custom_target(fuzzers)
 endif()
 
