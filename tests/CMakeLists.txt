@@ -28,7 +28,12 @@ explica_layer_tests(crf explica_crf explica_formats)
 explica_layer_tests(stages explica_stages explica_planner explica_crf explica_formats)
 explica_layer_tests(pipelines explica_pipelines explica_stages explica_planner explica_crf explica_formats)
 
-add_subdirectory(bench)
+# Benchmarks are never run by ctest; the sanitized build of tests/run leaves them out
+# (-DEXPLICA_BENCHMARKS=OFF: figures under ASan mean nothing), the Release build compiles them.
+option(EXPLICA_BENCHMARKS "build the benchmark programs of tests/bench" ON)
+if(EXPLICA_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
 add_subdirectory(fuzz)
 
 # The labeling page in a real browser (tests/browser, issue 12): headless Chromium from Debian

@@ -22,20 +22,27 @@ if(EXPLICA_FUZZ)
   add_custom_target(fuzzers)
 endif()
 
+# Each source is compiled once (an object library) and linked into both TARGET_replay and, with
+# EXPLICA_FUZZ, the libFuzzer binary TARGET: the two differ only at link time.  Likewise the one
+# replay_main.
+add_library(fuzz_replay_main OBJECT replay_main.cpp)
+target_link_libraries(fuzz_replay_main PRIVATE explica_warnings)
+
 foreach(entry IN LISTS explica_fuzz_targets)
   string(REPLACE ":" ";" entry "${entry}")
   list(GET entry 0 target)
   list(GET entry 1 library)
-  add_executable(${target}_replay ${target}.cpp replay_main.cpp)
-  target_link_libraries(${target}_replay PRIVATE ${library} explica_warnings)
-  target_include_directories(${target}_replay PRIVATE ${PROJECT_SOURCE_DIR})
+  add_library(${target}_input OBJECT ${target}.cpp)
+  target_link_libraries(${target}_input PUBLIC ${library} PRIVATE explica_warnings)
+  target_include_directories(${target}_input PRIVATE ${PROJECT_SOURCE_DIR})
+  add_executable(${target}_replay)
+  target_link_libraries(${target}_replay PRIVATE ${target}_input fuzz_replay_main)
   add_test(NAME fuzz_replay.${target}
     COMMAND ${target}_replay ${explica_fuzz_dir}/corpus/${target} ${explica_fuzz_dir}/regressions/${target})
   set_tests_properties(fuzz_replay.${target} PROPERTIES TIMEOUT 300)
   if(EXPLICA_FUZZ)
-    add_executable(${target} ${target}.cpp)
-    target_link_libraries(${target} PRIVATE ${library} explica_warnings)
-    target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
+    add_executable(${target})
+    target_link_libraries(${target} PRIVATE ${target}_input)
     target_link_options(${target} PRIVATE -fsanitize=fuzzer)
     set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzzers)
     add_dependencies(fuzzers ${target})
