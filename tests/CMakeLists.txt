@@ -1,25 +1,36 @@
 include(GoogleTest)
 
 # One test binary per layer: tests/<layer>/*_test.cpp.  ctest lists every test case separately.
+# The pipelines layer is two binaries: its DDS tests (dds_*_test.cpp, distributed_*_test.cpp) pick
+# random domain ids, so they must not run at the same time as each other, or two may meet on one
+# domain and topic: they hold the RESOURCE_LOCK explica_dds.  The rest of the layer (records,
+# versioning, serve, interrupted runs, ...) runs in parallel like the other layers; when the lock
+# covered the whole layer, a clean ctest -j2 ran its last hundred tests one at a time.
+function(explica_test_binary name sources)
+  add_executable(${name} ${sources})
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main GTest::gmock explica_warnings)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    EXPLICA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    EXPLICA_BINARY="$<TARGET_FILE:explica>")
+  add_dependencies(${name} explica)
+endfunction()
+
 function(explica_layer_tests layer)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*_test.cpp)
   if(NOT sources)
     return()
   endif()
-  add_executable(${layer}_tests ${sources})
-  target_link_libraries(${layer}_tests PRIVATE ${ARGN} GTest::gtest_main GTest::gmock explica_warnings)
-  target_include_directories(${layer}_tests PRIVATE ${PROJECT_SOURCE_DIR})
-  target_compile_definitions(${layer}_tests PRIVATE
-    EXPLICA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    EXPLICA_BINARY="$<TARGET_FILE:explica>")
-  add_dependencies(${layer}_tests explica)
-  # The pipelines layer holds the DDS tests, which pick random domain ids: they must not run at
-  # the same time as each other, or two may meet on one domain and topic.
-  set(properties "")
   if(layer STREQUAL "pipelines")
-    set(properties PROPERTIES RESOURCE_LOCK explica_dds)
+    set(dds_sources ${sources})
+    list(FILTER dds_sources INCLUDE REGEX "/(dds|distributed)_[^/]*_test\\.cpp$")
+    list(REMOVE_ITEM sources ${dds_sources})
+    explica_test_binary(${layer}_dds_tests "${dds_sources}" ${ARGN})
+    gtest_discover_tests(${layer}_dds_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+      PROPERTIES RESOURCE_LOCK explica_dds)
   endif()
-  gtest_discover_tests(${layer}_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 ${properties})
+  explica_test_binary(${layer}_tests "${sources}" ${ARGN})
+  gtest_discover_tests(${layer}_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
 endfunction()
 
 explica_layer_tests(formats explica_formats)
