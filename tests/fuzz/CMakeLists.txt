@@ -4,10 +4,9 @@
 # file of corpus/TARGET and regressions/TARGET once; ctest runs it (fuzz_replay.TARGET) in the
 # Release and Sanitize suites, so an input that once crashed keeps being tried.
 #
-# With EXPLICA_FUZZ=ON and clang: TARGET itself, a libFuzzer binary (-fsanitize=fuzzer; the
-# libraries then need -fsanitize=fuzzer-no-link,address,undefined, which `tests/run fuzz`
-# passes in CMAKE_CXX_FLAGS).  The `fuzzers` target builds them all.
-option(EXPLICA_FUZZ "build the libFuzzer targets of tests/fuzz (clang only)" OFF)
+# With EXPLICA_FUZZ=ON (the option and its checks are in the top CMakeLists.txt: clang, build
+# type Sanitize, every file compiled with -fsanitize=fuzzer-no-link): TARGET itself, a libFuzzer
+# binary (-fsanitize=fuzzer) in fuzzers/.  The `fuzzers` target builds them all.
 
 set(explica_fuzz_dir ${CMAKE_CURRENT_SOURCE_DIR})
 set(explica_fuzz_targets
@@ -20,26 +19,30 @@ set(explica_fuzz_targets
   stage_parameters_fuzz:explica_pipelines)
 
 if(EXPLICA_FUZZ)
-  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-    message(FATAL_ERROR "EXPLICA_FUZZ=ON needs clang (libFuzzer); configure with CXX=clang++-14 CC=clang-14")
-  endif()
   add_custom_target(fuzzers)
 endif()
+
+# Each source is compiled once (an object library) and linked into both TARGET_replay and, with
+# EXPLICA_FUZZ, the libFuzzer binary TARGET: the two differ only at link time.  Likewise the one
+# replay_main.
+add_library(fuzz_replay_main OBJECT replay_main.cpp)
+target_link_libraries(fuzz_replay_main PRIVATE explica_warnings)
 
 foreach(entry IN LISTS explica_fuzz_targets)
   string(REPLACE ":" ";" entry "${entry}")
   list(GET entry 0 target)
   list(GET entry 1 library)
-  add_executable(${target}_replay ${target}.cpp replay_main.cpp)
-  target_link_libraries(${target}_replay PRIVATE ${library} explica_warnings)
-  target_include_directories(${target}_replay PRIVATE ${PROJECT_SOURCE_DIR})
+  add_library(${target}_input OBJECT ${target}.cpp)
+  target_link_libraries(${target}_input PUBLIC ${library} PRIVATE explica_warnings)
+  target_include_directories(${target}_input PRIVATE ${PROJECT_SOURCE_DIR})
+  add_executable(${target}_replay)
+  target_link_libraries(${target}_replay PRIVATE ${target}_input fuzz_replay_main)
   add_test(NAME fuzz_replay.${target}
     COMMAND ${target}_replay ${explica_fuzz_dir}/corpus/${target} ${explica_fuzz_dir}/regressions/${target})
   set_tests_properties(fuzz_replay.${target} PROPERTIES TIMEOUT 300)
   if(EXPLICA_FUZZ)
-    add_executable(${target} ${target}.cpp)
-    target_link_libraries(${target} PRIVATE ${library} explica_warnings)
-    target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
+    add_executable(${target})
+    target_link_libraries(${target} PRIVATE ${target}_input)
     target_link_options(${target} PRIVATE -fsanitize=fuzzer)
     set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzzers)
     add_dependencies(fuzzers ${target})
