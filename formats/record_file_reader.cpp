@@ -237,7 +237,13 @@ bool RecordFileReader::decode_next_frame() {
     if (declared > kMaxFrameBytes)
       fail_frame("declares " + std::to_string(declared) + " uncompressed bytes, more than the " +
                  std::to_string(kMaxFrameBytes >> 30) + " GiB a frame may hold");
-    capacity = static_cast<std::size_t>(std::min<unsigned long long>(declared, kPresizeBytes)) + ZSTD_DStreamOutSize();
+    // Nor beyond what the file's remaining bytes plausibly hold (a damaged size field would
+    // otherwise zero-fill 64 MiB for a frame of a few bytes); a frame that really compresses
+    // better grows the buffer by doubling below.  file_size_ is 0 for a pipe: no bound then.
+    std::uint64_t presize = std::min<unsigned long long>(declared, kPresizeBytes);
+    const std::uint64_t remaining = file_size_ > frame_file_offset_ ? file_size_ - frame_file_offset_ : 0;
+    if (file_size_ > 0) presize = std::min<std::uint64_t>(presize, std::max<std::uint64_t>(1u << 20, 32 * remaining));
+    capacity = static_cast<std::size_t>(presize) + ZSTD_DStreamOutSize();
     frame_.resize(capacity);
   }
   for (;;) {
