@@ -50,9 +50,9 @@ PlanFeaturizer::SharedTables TaskTables::get(const CachedTask& task, const std::
     entries_.splice(entries_.begin(), entries_, it);
   }
   PlanFeaturizer::SharedTables& tables = entries_.front().tables;
-  if ((templates.goal_progress || templates.targets) && !tables.exploration)
+  if (templates.uses_exploration() && !tables.exploration)
     tables.exploration = std::make_shared<planner::RelaxedExploration>(*task.shape);
-  if ((templates.optimal_progress || templates.targets) && !tables.exact)
+  if (templates.uses_exact_distances() && !tables.exact)
     tables.exact = std::make_shared<planner::ExactGoalDistance>(*task.shape, goal);
   return tables;
 }

@@ -86,8 +86,8 @@ PlanFeaturizer::PlanFeaturizer(const planner::Task& task, const std::vector<std:
     const auto parts = split_atom(normalized);
     for (std::size_t k = 1; k < parts.size(); ++k) goal_objects_.emplace(parts[k]);
   }
-  if (needs_exploration() && !exploration_) exploration_ = std::make_shared<planner::RelaxedExploration>(task_);
-  if (needs_exact_distances() && !exact_) exact_ = std::make_shared<planner::ExactGoalDistance>(task_, public_goal_);
+  if (templates_.uses_exploration() && !exploration_) exploration_ = std::make_shared<planner::RelaxedExploration>(task_);
+  if (templates_.uses_exact_distances() && !exact_) exact_ = std::make_shared<planner::ExactGoalDistance>(task_, public_goal_);
   if (templates_.targets) {
     schema_of_.resize(task_.num_operators());
     for (std::size_t o = 0; o < task_.num_operators(); ++o) {
@@ -334,7 +334,7 @@ formats::FeatureItem PlanFeaturizer::step_item(const planner::State& before, pla
     if (now == 0) add(item, "hff=zero");
     last_distance_ = now;
   }
-  if (templates_.optimal_progress || templates_.targets) {
+  if (templates_.uses_exact_distances()) {
     const std::int64_t was = optimal_distance(before), now = optimal_distance(after);
     const bool fell = now < was;
     if (templates_.optimal_progress) {

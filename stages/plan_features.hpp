@@ -55,6 +55,10 @@ struct FeatureTemplates {
   bool optimal_progress = false;
   bool targets = false;
 
+  // The per-task tables these templates read (PlanFeaturizer::SharedTables).
+  bool uses_exploration() const { return goal_progress || targets; }
+  bool uses_exact_distances() const { return optimal_progress || targets; }
+
   // "paper", "ours", or a comma list of template names; throws std::invalid_argument.
   static FeatureTemplates parse(std::string_view spec);
   std::string spec() const;  // canonical comma list, stored in FeatureSequence::templates
@@ -85,8 +89,6 @@ class PlanFeaturizer {
   };
   PlanFeaturizer(const planner::Task& task, const std::vector<std::string>& public_goal, FeatureTemplates templates,
                  SharedTables shared);
-  bool needs_exploration() const { return templates_.goal_progress || templates_.targets; }
-  bool needs_exact_distances() const { return templates_.optimal_progress || templates_.targets; }
 
   // Items for a_0 .. a_N.  Throws PlanStepError for an unknown or inapplicable action.
   std::vector<formats::FeatureItem> featurize(const std::vector<std::string>& actions);

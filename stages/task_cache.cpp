@@ -1,10 +1,12 @@
 #include "stages/task_cache.hpp"
 
 #include <algorithm>
+#include <map>
 #include <unordered_map>
 #include <unordered_set>
 
 #include "formats/content_hash.hpp"
+#include "planner/pddl/problem_writer.hpp"
 
 namespace explica::stages {
 namespace {
@@ -49,22 +51,10 @@ std::string shape_key(const planner::Problem& p, const planner::Domain& d, const
   }
   // Function values are keyed by their printed atom: in shape order, not name order.
   std::vector<std::string> functions;
-  for (const auto& [function, value] : p.function_values) {
-    std::string text;
-    std::size_t i = 0;
-    while (i < function.size()) {
-      if (function[i] == '(' || function[i] == ')' || function[i] == ' ') {
-        text += function[i++];
-        continue;
-      }
-      std::size_t j = i;
-      while (j < function.size() && function[j] != '(' && function[j] != ')' && function[j] != ' ') ++j;
-      const std::string word = function.substr(i, j - i);
-      const auto it = canonical.find(word);
-      text += it == canonical.end() ? word : it->second;
-      i = j;
-    }
-    functions.push_back(text + "=" + std::to_string(value));
+  if (!p.function_values.empty()) {
+    const std::map<std::string, std::string> to_canonical(canonical.begin(), canonical.end());
+    for (const auto& [function, value] : p.function_values)
+      functions.push_back(planner::rename_atom_text(function, to_canonical) + "=" + std::to_string(value));
   }
   std::sort(functions.begin(), functions.end());
   h.update("|functions");
@@ -92,19 +82,19 @@ void TaskCache::remember(Entries& entries, std::string key, CachedTask task) {
 }
 
 CachedTask TaskCache::lookup(const formats::Problem& problem) {
-  formats::ContentHasher hasher;
-  hasher.update(problem.domain_pddl);
-  hasher.update("\0", 1);
-  hasher.update(problem.problem_pddl);
-  std::string key = hasher.hex_digest();
-  if (const CachedTask* cached = find(entries_, key)) return *cached;
-  // What planner::load_task does, with the domain parsed once for its run of problems.
+  // The domain text is hashed once: its key is part of the problem's.
   const std::string domain_file = problem.domain_name + "/domain.pddl";
   formats::ContentHasher domain_hasher;
   domain_hasher.update(problem.domain_pddl);
   domain_hasher.update("\0", 1);
   domain_hasher.update(domain_file);
   std::string domain_key = domain_hasher.hex_digest();
+  formats::ContentHasher hasher;
+  hasher.update(domain_key);
+  hasher.update(problem.problem_pddl);
+  std::string key = hasher.hex_digest();
+  if (const CachedTask* cached = find(entries_, key)) return *cached;
+  // What planner::load_task does, with the domain parsed once for its run of problems.
   if (!domain_ || domain_key != domain_key_) {
     domain_.reset();
     domain_ = std::make_shared<const planner::Domain>(planner::parse_domain(problem.domain_pddl, domain_file));
