@@ -2,12 +2,13 @@
 // parameter and numeric flag, with one message form.
 #include "pipelines/catalog/parameter_spec.hpp"
 
+#include <CLI/CLI.hpp>
 #include <fmt/core.h>
 
 #include <charconv>
 #include <cmath>
 
-#include "pipelines/commands/command_registry.hpp"
+#include "pipelines/errors/errors.hpp"
 
 namespace explica::pipelines {
 namespace {

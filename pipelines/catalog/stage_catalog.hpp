@@ -40,6 +40,8 @@ struct StageKind {
   std::function<void(StageRun&)> run;
 };
 
+// The catalog of stage kinds.  It is defined in stage_adapters/stage_adapters.cpp, the room that
+// knows every built-in kind (filled with them on first use); catalog/ only declares it.
 void add_stage_kind(StageKind kind);
 const StageKind* find_stage_kind(const std::string& name);
 std::vector<const StageKind*> stage_kinds();

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "formats/json_view.hpp"
-#include "pipelines/commands/command_registry.hpp"
+#include "pipelines/errors/errors.hpp"
 #include "pipelines/catalog/parameter_spec.hpp"
 
 namespace explica::pipelines {

@@ -1,28 +1,16 @@
 #pragma once
 // Each commands/*.cpp file installs its subcommands into the one `explica` binary through a
 // static CommandRegistration, so adding a command touches no shared file.
-//
-// Exit codes, the same for every subcommand:
-//   0  success
-//   1  a negative answer: invalid plan, unsolvable task, a verify that found a problem, ...
-//   2  bad usage or bad input (unreadable file, corrupt records, PDDL error)
+// The exit codes and InputError are pipelines/errors/errors.hpp's (the bottom of the house).
 #include <CLI/CLI.hpp>
 
 #include <functional>
 #include <stdexcept>
 #include <string>
 
+#include "pipelines/errors/errors.hpp"
+
 namespace explica::cli {
-
-inline constexpr int kExitOk = 0;
-inline constexpr int kExitNegative = 1;
-inline constexpr int kExitBadInput = 2;
-
-// Thrown by command code for bad usage or bad input; main prints it and exits 2.
-class InputError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 // A subcommand's action returns its exit code.
 using CommandAction = std::function<int()>;

@@ -10,7 +10,7 @@
 
 #include "formats/record_file_stream.hpp"
 #include "formats/records.hpp"
-#include "pipelines/commands/command_registry.hpp"
+#include "pipelines/errors/errors.hpp"
 #include "pipelines/reports/report_claims.hpp"
 #include "pipelines/reports/report_kinds.hpp"
 #include "stages/evaluate/statistics.hpp"

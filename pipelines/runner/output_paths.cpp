@@ -2,8 +2,10 @@
 // the runner only (output_paths.hpp).
 #include "pipelines/runner/output_paths.hpp"
 
+#include <CLI/CLI.hpp>
+
 #include "formats/output_files.hpp"
-#include "pipelines/commands/command_registry.hpp"
+#include "pipelines/errors/errors.hpp"
 
 namespace explica::pipelines {
 namespace fs = std::filesystem;

@@ -6,7 +6,7 @@
 #include <functional>
 #include <set>
 
-#include "pipelines/commands/command_registry.hpp"
+#include "pipelines/errors/errors.hpp"
 #include "pipelines/runner/output_paths.hpp"
 #include "pipelines/catalog/stage_catalog.hpp"
 

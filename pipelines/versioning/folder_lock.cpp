@@ -9,7 +9,7 @@
 #include <cerrno>
 #include <system_error>
 
-#include "pipelines/commands/command_registry.hpp"
+#include "pipelines/errors/errors.hpp"
 
 namespace explica::pipelines::versioning {
 namespace {

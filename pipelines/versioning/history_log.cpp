@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "formats/dataset_manifest.hpp"
-#include "pipelines/commands/command_registry.hpp"
+#include "pipelines/errors/errors.hpp"
 
 namespace explica::pipelines::versioning {
 namespace {

@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "formats/record_file_reader.hpp"
-#include "pipelines/commands/command_registry.hpp"
+#include "pipelines/errors/errors.hpp"
 
 namespace explica::pipelines::versioning {
 namespace {

@@ -1,7 +1,7 @@
 // Transfers between a cache and a remote folder (remote.hpp).
 #include "pipelines/versioning/remote.hpp"
 
-#include "pipelines/commands/command_registry.hpp"
+#include "pipelines/errors/errors.hpp"
 
 namespace explica::pipelines::versioning {
 
