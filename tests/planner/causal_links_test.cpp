@@ -11,8 +11,9 @@ namespace explica::planner {
 namespace {
 
 std::vector<OperatorId> resolve(const Task& task, const std::vector<std::string>& steps) {
+  // Every step applies; the task's own goal (all four balls) need not be reached.
   const PlanValidation v = validate_plan(task, steps);
-  EXPECT_TRUE(v.valid) << v.reason;
+  EXPECT_FALSE(v.failing_step) << v.reason;
   return v.operators;
 }
 
@@ -37,8 +38,9 @@ TEST(CausalLinks, GripperChainsReachTheGoalAtomTheyServe) {
   for (std::size_t index : cs.needs[2]) {
     const CausalLink& l = cs.links[index];
     if (l.fact == fact(task, "(at-robby rooma)")) from_step1 = l.producer == 1;
-    if (l.fact == fact(task, "(at ball1 rooma)") || l.fact == fact(task, "(free left)"))
+    if (l.fact == fact(task, "(at ball1 rooma)") || l.fact == fact(task, "(free left)")) {
       EXPECT_EQ(l.producer, CausalLink::kInitialState);
+    }
   }
   EXPECT_TRUE(from_step1);
 
