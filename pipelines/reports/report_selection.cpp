@@ -40,8 +40,8 @@ std::string write_selection_report(const ReportContext& c) {
       "p_expd_vs_oracle\n";
   std::string csv = header;
   std::string md =
-      "Ground-truth value (θ* or β*) of the plan each method chose from a candidate set (20 plans for one public goal "
-      "G), mean ± sd over the sets; p: paired t-tests over the sets, EXPD vs RAND and EXPD vs ORACLE.\n\n"
+      "Ground-truth value (θ* or β*) of the plan each method chose from a candidate set (the plans for one public goal G: 20 in Fig. 4"
+      "), mean ± sd over the sets; p: paired t-tests over the sets, EXPD vs RAND and EXPD vs ORACLE.\n\n"
       "| by | level | sets | EXPD-SELECT | RAND-SELECT | ORACLE-SELECT | EXPD/ORACLE | p (EXPD vs RAND) | p (EXPD vs "
       "ORACLE) |\n|---|---|---|---|---|---|---|---|---|\n";
   struct Level {
@@ -110,19 +110,35 @@ std::string write_selection_report(const ReportContext& c) {
                                           yrange_covering(bars[by].first, bars[by].second, 0, 1), data, data, data));
   }
 
-  // The paper's claims for Fig. 4 (Sec. V.A.2.b), and the upper and lower bounds.
+  // The paper's claims for Fig. 4 (Sec. V.A.2.b), and the upper and lower bounds.  On a domain of
+  // the user's own (options.claims = "selection"), the levels are not the paper's oscillation
+  // levels: the claims are the method's, not the figure's — EXPD-SELECT beats RAND-SELECT
+  // (paired t-test, p < 0.05) at every level, and the same bounds.
+  const bool own_domain = c.report.options.value("claims", "fig4") == "selection";
   std::vector<Claim> claims;
   for (const auto& [by, levels] : by_levels) {
     if (levels.empty()) continue;
     const std::string m = by == "beta" ? "predictability β*" : "explicability θ*";
+    if (own_domain) {
+      std::string listing, failing;
+      for (const auto& l : levels) {
+        listing += fmt::format("{}{}: gap {:.3f}, p = {}", listing.empty() ? "" : "; ", l.level,
+                               l.vs_rand.mean_difference, p_text(l.vs_rand.p_value));
+        if (!(l.vs_rand.p_value < 0.05 && l.vs_rand.mean_difference > 0)) failing += (failing.empty() ? "" : ", ") + l.level;
+      }
+      claims.push_back({fmt::format("{}: EXPD-SELECT chooses significantly better plans than RAND-SELECT (p < 0.05)", m),
+                        failing.empty(),
+                        fmt::format("paired t-tests over the candidate sets, {}{}", listing,
+                                    failing.empty() ? "" : fmt::format(" (not at {})", failing))});
+    }
     const Level& first = levels.front();
     const Level& last = levels.back();
     const double gap_first = summarize(first.expd).mean - summarize(first.rand).mean;
-    claims.push_back({fmt::format("Fig. 4, {}: EXPD-SELECT and RAND-SELECT are alike at level {}", m, first.level),
+    if (!own_domain) claims.push_back({fmt::format("Fig. 4, {}: EXPD-SELECT and RAND-SELECT are alike at level {}", m, first.level),
                       first.vs_rand.p_value >= 0.001,
                       fmt::format("gap {:.3f}, paired t-test p = {} (alike = not significant at the paper's 0.001 level)",
                                   gap_first, p_text(first.vs_rand.p_value))});
-    if (levels.size() >= 2) {
+    if (levels.size() >= 2 && !own_domain) {
       std::vector<double> d_first, d_last;
       for (std::size_t i = 0; i < first.expd.size(); ++i) d_first.push_back(first.expd[i] - first.rand[i]);
       for (std::size_t i = 0; i < last.expd.size(); ++i) d_last.push_back(last.expd[i] - last.rand[i]);
@@ -150,7 +166,7 @@ std::string write_selection_report(const ReportContext& c) {
       listing += fmt::format("{}{}: p = {}", listing.empty() ? "" : "; ", l.level, p_text(l.vs_rand.p_value));
       if (!(l.vs_rand.p_value < alpha && l.vs_rand.mean_difference > 0)) failing += (failing.empty() ? "" : ", ") + l.level;
     }
-    if (!listing.empty())
+    if (!listing.empty() && !own_domain)
       claims.push_back({fmt::format("Fig. 4, {}: EXPD-SELECT is significantly better than RAND-SELECT at the {} level "
                                     "at levels {}",
                                     m, alpha, beta ? "3, 5 and 6" : "2–6 (all but 1)"),
