@@ -4,7 +4,10 @@
 #include <fmt/core.h>
 #include <unistd.h>
 
+#include <condition_variable>
 #include <memory>
+#include <mutex>
+#include <thread>
 #include <random>
 
 #include "distributed_topics.h"
@@ -40,6 +43,32 @@ DistributedParticipant::~DistributedParticipant() { close(); }
 void DistributedParticipant::close() {
   if (handle_ > 0) dds_delete(handle_);
   handle_ = 0;
+}
+
+bool DistributedParticipant::close_within(std::chrono::milliseconds limit) {
+  if (handle_ <= 0) return true;
+  struct State {
+    std::mutex mutex;
+    std::condition_variable done_changed;
+    bool done = false;
+  };
+  auto state = std::make_shared<State>();  // outlives this call when the deletion hangs
+  const dds_entity_t handle = handle_;
+  handle_ = 0;
+  std::thread deleting([state, handle] {
+    dds_delete(handle);
+    const std::lock_guard lock(state->mutex);
+    state->done = true;
+    state->done_changed.notify_all();
+  });
+  std::unique_lock lock(state->mutex);
+  if (state->done_changed.wait_for(lock, limit, [&] { return state->done; })) {
+    lock.unlock();
+    deleting.join();
+    return true;
+  }
+  deleting.detach();
+  return false;
 }
 
 std::unique_ptr<DistributedParticipant> create_participant(std::uint32_t domain_id, const Qos& participant_qos) {

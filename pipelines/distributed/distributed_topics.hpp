@@ -37,6 +37,12 @@ class DistributedParticipant {
   DistributedParticipant& operator=(const DistributedParticipant&) = delete;
   dds_entity_t handle() const { return handle_; }
   void close();  // deletes the participant now (idempotent)
+  // close(), waiting at most `limit`; false when it did not return by then (it goes on in a
+  // thread of its own, and the caller is expected to leave the process: _exit).  Deleting the
+  // last participant tears Cyclone's domain down, which joins its receive threads after waking
+  // them with a packet sent to its own address; with the interface down (a cut link) that packet
+  // never arrives and the join never returns (issue 24, item 2).
+  bool close_within(std::chrono::milliseconds limit);
 
  private:
   dds_entity_t handle_ = 0;

@@ -2,6 +2,7 @@
 #include "pipelines/distributed/worker_loop.hpp"
 
 #include <fmt/core.h>
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -108,6 +109,46 @@ Outcome run_shard(const Job& job, const fs::path& folder, unsigned threads) {
   return out;
 }
 
+// Removes `folder` when this process ends, however it ends (SIGKILL included; issue 24, item
+// 6c: a killed worker's scratch folder in /dev/shm used to stay until another worker started on
+// that host).  A child process, forked while this one has no other thread yet (before the DDS
+// participant exists), ignores the termination signals a terminal sends the whole group, waits
+// for the end of a pipe whose writing end only this process holds, then removes the folder and
+// exits.  Decision: a reaper rather than an unlinked folder or memfd, because the stages read
+// and write their files by path (record files are written beside their name and renamed).  The
+// sweep of dead workers' folders at start stays, for a reaper that was killed too.
+void start_scratch_reaper(const fs::path& folder) {
+  int ends[2];
+  if (::pipe2(ends, O_CLOEXEC) != 0) return;  // best effort: the next worker's sweep remains
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(ends[0]);
+    ::close(ends[1]);
+    return;
+  }
+  if (pid == 0) {
+    ::close(ends[1]);
+    for (const int s : {SIGINT, SIGTERM, SIGHUP, SIGPIPE}) ::signal(s, SIG_IGN);
+    if (const int null = ::open("/dev/null", O_RDWR); null >= 0) {
+      ::dup2(null, STDIN_FILENO);
+      ::dup2(null, STDOUT_FILENO);  // a caller reading the worker's output sees its end at once
+      ::close(null);
+    }
+    char byte = 0;
+    while (::read(ends[0], &byte, 1) < 0 && errno == EINTR) {
+    }
+    std::error_code ignored;
+    fs::remove_all(folder, ignored);
+    ::_exit(0);
+  }
+  ::close(ends[0]);  // the writing end stays open, unused, until this process ends
+}
+
+// How long leaving may spend deleting the participant (normally a few ms; Cyclone lingers at
+// most its WriterLingerDuration, 1 s, for unacknowledged data).  Well inside the shutdown
+// deadline of termination_signals.hpp, so the worker ends by its own choice, with exit 0.
+constexpr std::chrono::milliseconds kParticipantCloseLimit{2000};
+
 struct PeerInfo {
   std::string role, name, host;
   long pid = 0;
@@ -122,6 +163,29 @@ int run_worker(const WorkerOptions& options) {
   const PeerIdentity me = this_process(options.name);
   const BuildIdentity build = this_build();
   const std::string who = me.describe("worker");
+  std::random_device rd;
+  // Shard files live in memory when they can (/dev/shm, unless TMPDIR says where): the record
+  // file writer fsyncs every file, which on a busy disk cost more than a small shard's work.
+  const char* tmpdir = std::getenv("TMPDIR");
+  std::error_code shm_error;
+  const fs::path base = (!tmpdir || !*tmpdir) && fs::is_directory("/dev/shm", shm_error) && ::access("/dev/shm", W_OK) == 0
+                            ? fs::path("/dev/shm")
+                            : fs::temp_directory_path();
+  const fs::path scratch = base / fmt::format("explica-worker-{}-{:08x}", me.pid, rd());
+  // Made now, so that it exists (and is cleaned) for the worker's whole life.
+  std::error_code made;
+  fs::create_directories(scratch, made);
+  start_scratch_reaper(scratch);
+  // Folders of workers that died with their reaper (both killed) go when the next one starts here.
+  std::error_code sweep_error;
+  for (const auto& entry : fs::directory_iterator(base, sweep_error)) {
+    const std::string name = entry.path().filename().string();
+    long pid = 0;
+    if (std::sscanf(name.c_str(), "explica-worker-%ld-", &pid) != 1 || pid <= 0) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
+    std::error_code ignored;
+    fs::remove_all(entry.path(), ignored);
+  }
   Qos participant_qos;
   auto participant = create_participant(options.domain_id, participant_qos);
   const dds_entity_t pp = participant->handle();
@@ -155,25 +219,6 @@ int run_worker(const WorkerOptions& options) {
              options.threads ? fmt::format("{} thread(s)", options.threads) : std::string("threads: one per core"),
              options.lease.count());
 
-  std::random_device rd;
-  // Shard files live in memory when they can (/dev/shm, unless TMPDIR says where): the record
-  // file writer fsyncs every file, which on a busy disk cost more than a small shard's work.
-  const char* tmpdir = std::getenv("TMPDIR");
-  std::error_code shm_error;
-  const fs::path base = (!tmpdir || !*tmpdir) && fs::is_directory("/dev/shm", shm_error) && ::access("/dev/shm", W_OK) == 0
-                            ? fs::path("/dev/shm")
-                            : fs::temp_directory_path();
-  const fs::path scratch = base / fmt::format("explica-worker-{}-{:08x}", me.pid, rd());
-  // A worker killed with SIGKILL cannot remove its scratch folder; the next one started here does.
-  std::error_code sweep_error;
-  for (const auto& entry : fs::directory_iterator(base, sweep_error)) {
-    const std::string name = entry.path().filename().string();
-    long pid = 0;
-    if (std::sscanf(name.c_str(), "explica-worker-%ld-", &pid) != 1 || pid <= 0) continue;
-    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
-    std::error_code ignored;
-    fs::remove_all(entry.path(), ignored);
-  }
   std::map<std::string, PeerInfo> coordinators;  // peer_id -> who
   std::set<std::string> refused;                  // coordinators told once
   std::deque<Job> queue;
@@ -192,7 +237,18 @@ int run_worker(const WorkerOptions& options) {
     announce.leaving = true;
     dds_write(peer_writer, &announce);
     dds_wait_for_acks(peer_writer, DDS_MSECS(500));
-    participant->close();
+    // Bounded: with the link down Cyclone's teardown never returns (close_within); what the
+    // coordinator needs was said above or will be learnt from the lease, and nothing else is
+    // left to do but remove the scratch folder.
+    if (!participant->close_within(kParticipantCloseLimit)) {
+      fmt::print(stderr,
+                 "explica {}: DDS did not let go of the network within {} ms (a cut link?); leaving without it\n",
+                 who, kParticipantCloseLimit.count());
+      std::error_code ignored;
+      fs::remove_all(scratch, ignored);
+      std::fflush(stderr);
+      ::_exit(0);
+    }
     if (busy) {
       // The stage cannot be interrupted; it only writes into the scratch folder, removed here.
       std::error_code ignored;

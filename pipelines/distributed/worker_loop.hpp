@@ -9,7 +9,9 @@
 // says so once per coordinator.  A coordinator that is lost (lease expired) takes its queued
 // shards with it.  SIGINT/SIGTERM: the participant is deleted at once, so coordinators see the
 // worker leave and hand its unfinished shards to others; the worker exits 0 without waiting for
-// a running stage to end.
+// a running stage to end, and without waiting more than 2 s for DDS to let go (with its link
+// down, Cyclone's teardown never returns).  Its scratch folder goes with it, even on SIGKILL
+// (a reaper process removes it).
 #include <chrono>
 #include <cstdint>
 #include <string>
