@@ -81,10 +81,16 @@ target_link_libraries(explica_pipelines PUBLIC explica_stages explica_formats CL
   tomlplusplus::tomlplusplus PkgConfig::HTTPLIB PRIVATE explica_warnings)
 
 # One file per command family; each registers itself (command_registry.hpp), so the list is a glob.
+# An object library, so that the tests can install the very same commands into a CLI::App and
+# walk their options (tests/pipelines/numeric_flags_test.cpp): objects are always linked whole,
+# so the static registrations are never dropped as a static library's unused members would be.
 file(GLOB EXPLICA_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*_command*.cpp)
-add_executable(explica main.cpp ${EXPLICA_COMMAND_SOURCES})
+add_library(explica_commands OBJECT ${EXPLICA_COMMAND_SOURCES})
+target_link_libraries(explica_commands PUBLIC explica_pipelines explica_stages explica_planner explica_crf
+  explica_formats PRIVATE explica_warnings)
+add_executable(explica main.cpp)
 target_compile_definitions(explica PRIVATE EXPLICA_VERSION_TEXT="${EXPLICA_WRITER_VERSION}")
-target_link_libraries(explica PRIVATE explica_pipelines explica_stages explica_planner explica_crf
+target_link_libraries(explica PRIVATE explica_commands explica_pipelines explica_stages explica_planner explica_crf
   explica_formats explica_warnings)
 # The binary lands at the top of the build tree: build/explica.
 set_target_properties(explica PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
@@ -92,4 +98,5 @@ add_subdirectory(dds)
 target_link_libraries(explica_pipelines PUBLIC explica_dds)
 # distributed/  run --distributed (coordinator StepExecutor) and explica worker, over DDS
 add_subdirectory(distributed)
+target_link_libraries(explica_commands PUBLIC explica_distributed)
 target_link_libraries(explica PRIVATE explica_distributed)

@@ -74,8 +74,9 @@ std::string ParameterSpec::allowed() const {
     case Type::Integer:
       return fmt::format("an integer in [{}, {}]", min_integer, max_integer);
     case Type::Real: {
-      const std::string upper = max_real == std::numeric_limits<double>::max() ? "inf)" : real_text(max_real) + "]";
-      return fmt::format("a finite number in [{}, {}", real_text(min_real), upper);
+      const std::string upper = max_real == std::numeric_limits<double>::max() ? "inf)"
+                                : real_text(max_real) + (max_excluded ? ")" : "]");
+      return fmt::format("a finite number in {}{}, {}", min_excluded ? "(" : "[", real_text(min_real), upper);
     }
     case Type::Boolean:
       return "true or false";
@@ -114,7 +115,9 @@ std::optional<std::string> ParameterSpec::problem(const formats::Json& value) co
       } else {
         return must;
       }
-      if (!std::isfinite(v) || v < min_real || v > max_real) return must;
+      if (!std::isfinite(v) || v < min_real || v > max_real || (min_excluded && v == min_real) ||
+          (max_excluded && v == max_real))
+        return must;
       return std::nullopt;
     }
     case Type::Boolean:
@@ -276,6 +279,16 @@ formats::Json parameter_value_from_text(const std::string& text) {
   return parsed;
 }
 
+std::optional<formats::Json> default_value(const ParameterSpec& spec) {
+  formats::Json value = parameter_value_from_text(spec.default_text);
+  // Text parameters take the text as it stands ("0.1" of label's noise is a text, not a number).
+  if (spec.type == ParameterSpec::Type::Text || spec.type == ParameterSpec::Type::Choice ||
+      spec.type == ParameterSpec::Type::ChoiceList)
+    value = formats::Json(spec.default_text);
+  if (spec.problem(value)) return std::nullopt;
+  return value;
+}
+
 CLI::Validator flag_check(const ParameterSpec& spec, const std::string& flag) {
   std::string description;
   switch (spec.type) {
@@ -288,13 +301,15 @@ CLI::Validator flag_check(const ParameterSpec& spec, const std::string& flag) {
     default:
       description = spec.allowed();
   }
-  return CLI::Validator(
+  CLI::Validator validator(
       [spec, flag](std::string& text) -> std::string {
         if (const auto why = spec.problem(parameter_value_from_text(text)))
           throw cli::InputError("option " + flag + " = " + shown_value(formats::Json(text)) + ": " + *why);
         return {};
       },
       description);
+  validator.name(kFlagCheckName);
+  return validator;
 }
 
 }  // namespace explica::pipelines

@@ -43,6 +43,7 @@ struct ParameterSpec {
   std::uint64_t max_integer = std::numeric_limits<std::uint64_t>::max();
   double min_real = 0;
   double max_real = std::numeric_limits<double>::max();
+  bool min_excluded = false, max_excluded = false;  // Real: (min, ... / ..., max)
   // Choice: one of `choices`.  ChoiceList: one of `choices` or a comma-separated list of `items`.
   std::vector<std::string> choices;
   std::vector<std::string> items;
@@ -71,6 +72,11 @@ ParameterSpec text_parameter(std::string name, std::string default_text, std::st
 ParameterSpec seed_parameter(std::string default_text = "1", std::string help = "seed: same seed, same bytes");
 ParameterSpec threads_parameter(std::string default_text, std::string help, bool zero_is_auto);
 
+// The default a stage gets when the parameter is not given: default_text read as -p reads a
+// value, when the spec allows it; nullopt when default_text only describes what absence means
+// ("all", "search's default").
+std::optional<formats::Json> default_value(const ParameterSpec& spec);
+
 // The value as run ids hash it: reals as JSON reals (1 -> 1.0), integers, booleans and reals
 // given as text parsed; anything else unchanged.  Only for values that passed problem().
 formats::Json identity_value(const ParameterSpec& spec, const formats::Json& value);
@@ -83,6 +89,11 @@ std::string shown_value(const formats::Json& value);
 void check_parameters(const std::string& stage, const std::vector<ParameterSpec>& specs,
                       const formats::Json& values);
 const ParameterSpec* find_parameter(const std::vector<ParameterSpec>& specs, const std::string& name);
+
+// The name flag_check() gives its validators: a test walks every subcommand's options and
+// requires it on each numeric one (tests/pipelines/numeric_flags_test.cpp), so a new numeric
+// flag checked by CLI::Range (which lets nan through) or not at all fails the suite.
+inline constexpr const char* kFlagCheckName = "explica-parameter-check";
 
 // For CLI flags: a CLI11 validator that runs the same check on the flag's text while the
 // command line is parsed (before any work) and throws cli::InputError "option --count = -5:

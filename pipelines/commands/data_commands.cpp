@@ -238,9 +238,11 @@ int write_blocks_sets(const std::string& directory) {
   fs::create_directories(fs::path(directory) / "train");
   fs::create_directories(fs::path(directory) / "test");
   auto write_text = [](const fs::path& path, const std::string& text) {
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    out << text;
-    if (!out) throw InputError("cannot write " + path.string());
+    try {
+      formats::replace_file(path, text);  // never in place (formats/output_files.hpp)
+    } catch (const formats::OutputFileError& e) {
+      throw InputError(e.what());
+    }
   };
   write_text(fs::path(directory) / "domain.pddl", std::string(stages::blocks::domain_pddl()));
   formats::Json manifest;

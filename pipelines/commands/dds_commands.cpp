@@ -127,7 +127,8 @@ void add_common_options(CLI::App* command, DdsArguments& arguments) {
       command
           ->add_option("--domain", arguments.domain,
                        "DDS domain id, 0..230 (default: $EXPLICA_DDS_DOMAIN, else 0); sender and receiver must agree")
-          ->check(CLI::Range(0u, dds::kMaxDomainId));
+          ->check(pipelines::flag_check(
+              pipelines::integer_parameter("domain", 0, dds::kMaxDomainId, "0", "DDS domain"), "--domain"));
   arguments.timeout_option =
       command
           ->add_option("--timeout", arguments.timeout_seconds,
@@ -176,11 +177,13 @@ const CommandRegistration registration(60, [](CLI::App& app, int& exit_code) {
       pipelines::flag_check(pipelines::integer_parameter("readers", 1, 1000, "1", "readers"), "--readers"));
   send_cmd->add_option("--batch-bytes", send_arguments->batch_bytes,
                        "bytes of records per DDS sample (default: $EXPLICA_DDS_BATCH_BYTES, else 65536)")
-      ->check(CLI::Range(1u, dds::kMaxBatchBytes));
+      ->check(pipelines::flag_check(
+          pipelines::integer_parameter("batch_bytes", 1, dds::kMaxBatchBytes, "65536", "bytes"), "--batch-bytes"));
   send_cmd->add_option("--batch-latency-ms", send_arguments->batch_latency_ms,
                        "longest a record waits in an unsent batch, ms; 0 sends each record alone "
                        "(default: $EXPLICA_DDS_BATCH_LATENCY_MS, else 5)")
-      ->check(CLI::Range(0.0, 10'000.0));
+      ->check(pipelines::flag_check(pipelines::real_parameter("batch_latency_ms", 0, 10'000, "5", "ms"),
+                                    "--batch-latency-ms"));
   send_cmd->add_option("--max-rate", *max_rate, "publish at most this many records per second (default: no limit)")
       ->check(pipelines::flag_check(pipelines::real_parameter("max_rate", 0, 1e9, "0", "records/s"), "--max-rate"));
   on_run(send_cmd, exit_code,

@@ -8,6 +8,7 @@
 #include <ctime>
 #include <sstream>
 
+#include "pipelines/catalog/parameter_spec.hpp"
 #include "pipelines/commands/command_registry.hpp"
 #include "pipelines/security/key_folder.hpp"
 #include "pipelines/security/key_material.hpp"
@@ -95,7 +96,7 @@ int reporting(const std::function<int()>& action) {
 
 void add_validity_options(CLI::App* command, KeysArguments& a) {
   command->add_option("--days", a.days, "identity certificates are valid this many days from now (default 365)")
-      ->check(CLI::Range(1, 3649));
+      ->check(pipelines::flag_check(pipelines::integer_parameter("days", 1, 3649, "365", "days"), "--days"));
   command->add_option("--expires", a.expires,
                       "instead of --days: the certificates expire at this UTC time, YYYY-MM-DD[THH:MM:SSZ]");
 }

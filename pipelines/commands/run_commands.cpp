@@ -8,6 +8,7 @@
 #include "pipelines/runner/pipeline_runner.hpp"
 #include "pipelines/reports/reports.hpp"
 #include "pipelines/catalog/stage_catalog.hpp"
+#include "pipelines/dds/dds_stream_options.hpp"
 #include "pipelines/security/key_material.hpp"
 #include "pipelines/security/secure_participant.hpp"
 #include "pipelines/distributed/distributed_executor.hpp"
@@ -204,13 +205,13 @@ const CommandRegistration registration(50, [](CLI::App& app, int& exit_code) {
                     "whole-input ones to one worker); outputs are byte-identical to a local run's. Fails (exit 2, "
                     "finished steps kept) when no worker is alive for --wait seconds");
   run_cmd->add_option("--domain", a->distribution.domain_id, "with --distributed: DDS domain id, 0..230 (default 0)")
-      ->check(CLI::Range(0u, 230u));
+      ->check(flag_check(integer_parameter("domain", 0, dds::kMaxDomainId, "0", "DDS domain"), "--domain"));
   run_cmd->add_option("--min-workers", a->distribution.min_workers,
                       "with --distributed: workers to wait for before the first step (default 1)")
-      ->check(CLI::Range(1u, 10000u));
+      ->check(flag_check(integer_parameter("min_workers", 1, 10000, "1", "workers"), "--min-workers"));
   run_cmd->add_option("--shard-size", a->distribution.shard_size,
                       "with --distributed: input records per shard of a record-wise step (default 25)")
-      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 32));
+      ->check(flag_check(integer_parameter("shard_size", 1, std::uint64_t{1} << 32, "1", "records"), "--shard-size"));
   on_run(run_cmd, exit_code, [a, wait_opt] {
     a->wait = wait_opt->count() > 0;
     if (!a->wait_text.empty()) a->distribution.wait_seconds = std::stod(a->wait_text);  // checked above

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "formats/record_file_stream.hpp"
+#include "pipelines/catalog/parameter_spec.hpp"
 #include "pipelines/commands/command_registry.hpp"
 #include "pipelines/dds/termination_signals.hpp"
 #include "pipelines/runner/output_paths.hpp"
@@ -90,7 +91,7 @@ const CommandRegistration registration(37, [](CLI::App& app, int& exit_code) {
       ->required()
       ->check(pipelines::output_folder_exists("--labels"));
   cmd->add_option("--port", a->port, "TCP port (default 8080; 0: any free port, printed on stderr)")
-      ->check(CLI::Range(0, 65535));
+      ->check(pipelines::flag_check(pipelines::integer_parameter("port", 0, 65535, "8080", "TCP port"), "--port"));
   cmd->add_option("--listen", a->listen,
                   "address to bind (default 127.0.0.1: this machine only; 0.0.0.0 for every interface — plain "
                   "HTTP, so only on a network you trust)");

@@ -173,6 +173,7 @@ int checkout(const VersionArguments& a) {
   const auto versions = vs::HistoryLog(p.output_dir, p.name).load();
   const vs::Version& v = vs::find_version(versions, a.versions[0], p.name);
   vs::FolderLock lock(p.output_dir, a.wait, "explica checkout " + p.name);
+  const vs::CacheLock cache_lock(cache_of(p, a), vs::CacheLock::Mode::Shared, true, "explica checkout " + p.name);
   vs::ObjectStore store(cache_of(p, a));
   const vs::RunCache runs(cache_of(p, a));
   // Every object first: a checkout either puts back the whole version or changes nothing.
@@ -209,6 +210,10 @@ int gc(const VersionArguments& a) {
   std::optional<vs::FolderLock> lock;
   if (!a.dry_run && fs::is_directory(p.output_dir)) lock.emplace(p.output_dir, a.wait, "explica gc " + p.name);
   const fs::path cache = cache_of(p, a);
+  // Exclusive: no run of any folder sharing this cache stores an object while gc decides.
+  std::optional<vs::CacheLock> cache_lock;
+  if (!a.dry_run && fs::is_directory(cache))
+    cache_lock.emplace(cache, vs::CacheLock::Mode::Exclusive, a.wait, "explica gc " + p.name);
   const auto r = vs::collect_garbage(cache, p.output_dir, p.name, a.keep, a.dry_run);
   fmt::print("{} {} objects ({} freed) and {} run-cache entries; kept {} objects ({}) in {}\n",
              a.dry_run ? "would remove" : "removed", r.objects_removed, human_bytes(r.bytes_freed), r.entries_removed,
@@ -220,6 +225,7 @@ int push(const VersionArguments& a) {
   const PipelineDefinition p = load(a);
   vs::check_remote_folder(a.remote);
   const fs::path cache = cache_of(p, a);
+  const vs::CacheLock cache_lock(cache, vs::CacheLock::Mode::Shared, true, "explica push " + p.name);
   const vs::ObjectStore store(cache);
   const vs::RunCache runs(cache);
   vs::ObjectStore remote_store(a.remote);
@@ -250,6 +256,7 @@ int pull(const VersionArguments& a) {
   const PipelineDefinition p = load(a, true);
   vs::check_remote_folder(a.remote);
   const fs::path cache = cache_of(p, a);
+  const vs::CacheLock cache_lock(cache, vs::CacheLock::Mode::Shared, true, "explica pull " + p.name);
   vs::ObjectStore store(cache);
   const vs::RunCache runs(cache);
   const vs::ObjectStore remote_store(a.remote);

@@ -26,16 +26,17 @@ const CommandRegistration registration(65, [](CLI::App& app, int& exit_code) {
       "or schema version. Cyclone config: $CYCLONEDDS_URI, default explica's loopback config. Exit 0 after a "
       "signal, 2 on a DDS failure");
   cmd->add_option("--domain", o->domain_id, "DDS domain id, 0..230 (the coordinator's --domain; default 0)")
-      ->check(CLI::Range(0u, dds::kMaxDomainId));
+      ->check(pipelines::flag_check(pipelines::integer_parameter("domain", 0, dds::kMaxDomainId, "0", "DDS domain"),
+                                    "--domain"));
   cmd->add_option("--threads", o->threads,
                   "threads of each record-wise shard's stage (0 = one per core; default 0); whole-input steps such "
                   "as train keep their own threads parameter")
-      ->check(CLI::Range(0u, 1024u));
+      ->check(pipelines::flag_check(pipelines::integer_parameter("threads", 0, 1024, "0", "threads"), "--threads"));
   cmd->add_option("--name", o->name, "this worker's name in messages (default HOST-PID)");
   cmd->add_option("--lease", *lease_seconds,
                   "liveliness lease, seconds: a coordinator gives this worker's shards to others this long after "
                   "it stops being heard (default 2)")
-      ->check(CLI::Range(0.2, 3600.0));
+      ->check(pipelines::flag_check(pipelines::real_parameter("lease", 0.2, 3600, "2", "seconds"), "--lease"));
   cmd->add_option("--secure", *secure,
                   "DDS Security with this worker identity folder (`explica dds keys init DIR --hosts NAME:worker`): "
                   "only coordinators of the same key folder reach it, and it may read work and inputs and write "
