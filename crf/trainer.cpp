@@ -111,29 +111,81 @@ bool parse_switch(const std::string& name, const std::string& value) {
   throw std::invalid_argument("trainer option " + name + " = " + value + ": must be " + allowed);
 }
 
-void check_real(const std::string& name, double value, bool zero_allowed) {
-  if (!std::isfinite(value) || value < 0 || (!zero_allowed && value == 0))
-    refuse(name, fmt::format("{}", value), zero_allowed ? "a finite number >= 0" : "a finite number > 0");
+// "between 1 and 1024", "a finite number >= 0", "a number between 0 and 1 (both excluded)".
+std::string allowed_text(const TrainerOptionRange& r) {
+  if (r.integer)
+    return fmt::format("between {} and {}", static_cast<long long>(r.min), static_cast<long long>(r.max));
+  if (r.max == std::numeric_limits<double>::max())
+    return fmt::format("a finite number {} {}", r.min_excluded ? ">" : ">=", r.min);
+  if (r.min_excluded && r.max_excluded) return fmt::format("a number between {} and {} (both excluded)", r.min, r.max);
+  return fmt::format("a number in {}{}, {}{}", r.min_excluded ? "(" : "[", r.min, r.max, r.max_excluded ? ")" : "]");
 }
 
-void check_int(const std::string& name, long long value, long long low, long long high) {
-  if (value < low || value > high) refuse(name, std::to_string(value), fmt::format("between {} and {}", low, high));
+void check_range(const std::string& name, double value) {
+  const TrainerOptionRange& r = *find_trainer_option_range(name);
+  const bool low = r.min_excluded ? !(value > r.min) : !(value >= r.min);
+  const bool high = r.max_excluded ? !(value < r.max) : !(value <= r.max);
+  if (!std::isfinite(value) || low || high)
+    refuse(name, r.integer ? std::to_string(static_cast<long long>(value)) : fmt::format("{}", value), allowed_text(r));
 }
 
 }  // namespace
 
+const std::vector<TrainerOptionRange>& trainer_option_ranges() {
+  constexpr double any = std::numeric_limits<double>::max();
+  static const std::vector<TrainerOptionRange> table = {
+      {"c1", false, 0, any},
+      {"c2", false, 0, any},
+      {"num_memories", true, 1, kMaxTrainerMemory},
+      {"max_iterations", true, 0, static_cast<double>(std::numeric_limits<int>::max())},
+      {"period", true, 1, kMaxTrainerPeriod},
+      {"delta", false, 0, any},
+      {"epsilon", false, 0, any, true},
+      {"max_linesearch", true, 1, kMaxTrainerLineSearch},
+      {"feature.possible_states", true, 0, 1},
+      {"feature.possible_transitions", true, 0, 1},
+      {"feature.start_end", true, 0, 1},
+      {"cg_tolerance", false, 0, 1, true, true},
+  };
+  return table;
+}
+
+const TrainerOptionRange* find_trainer_option_range(const std::string& name) {
+  for (const auto& r : trainer_option_ranges())
+    if (name == r.name) return &r;
+  return nullptr;
+}
+
+std::string trainer_option_value(const TrainerOptions& o, const std::string& name) {
+  if (name == "c1") return fmt::format("{}", o.c1);
+  if (name == "c2") return fmt::format("{}", o.c2);
+  if (name == "num_memories") return fmt::format("{}", o.memory);
+  if (name == "max_iterations") return fmt::format("{}", o.max_iterations);
+  if (name == "period") return fmt::format("{}", o.period);
+  if (name == "delta") return fmt::format("{}", o.delta);
+  if (name == "epsilon") return fmt::format("{}", o.epsilon);
+  if (name == "max_linesearch") return fmt::format("{}", o.max_line_search);
+  if (name == "feature.possible_states") return o.features.all_state_pairs ? "1" : "0";
+  if (name == "feature.possible_transitions") return o.features.all_transitions ? "1" : "0";
+  if (name == "feature.start_end") return o.features.start_end_transitions ? "1" : "0";
+  if (name == "cg_tolerance") return fmt::format("{}", o.cg_tolerance);
+  if (name == "preconditioner") return o.preconditioner ? "cholmod" : "none";
+  if (name == "algorithm") return o.algorithm == Algorithm::newton ? "newton" : "lbfgs";
+  throw std::invalid_argument("unknown trainer option '" + name + "'");
+}
+
 void validate_trainer_options(const TrainerOptions& o) {
-  check_real("c1", o.c1, true);
-  check_real("c2", o.c2, true);
-  check_int("num_memories", o.memory, 1, kMaxTrainerMemory);
-  check_int("max_iterations", o.max_iterations, 0, std::numeric_limits<int>::max());
-  check_int("period", o.period, 1, kMaxTrainerPeriod);
-  check_real("delta", o.delta, true);
-  check_real("epsilon", o.epsilon, false);
-  check_int("max_linesearch", o.max_line_search, 1, kMaxTrainerLineSearch);
-  if (!std::isfinite(o.cg_tolerance) || !(o.cg_tolerance > 0) || !(o.cg_tolerance < 1))
-    refuse("cg_tolerance", fmt::format("{}", o.cg_tolerance), "a number between 0 and 1 (both excluded)");
-  check_int("threads", o.threads, 0, kMaxTrainerThreads);  // 0 runs as 1
+  check_range("c1", o.c1);
+  check_range("c2", o.c2);
+  check_range("num_memories", o.memory);
+  check_range("max_iterations", o.max_iterations);
+  check_range("period", o.period);
+  check_range("delta", o.delta);
+  check_range("epsilon", o.epsilon);
+  check_range("max_linesearch", o.max_line_search);
+  check_range("cg_tolerance", o.cg_tolerance);
+  if (o.threads > kMaxTrainerThreads)  // 0 runs as 1
+    refuse("threads", std::to_string(o.threads), fmt::format("between 0 and {}", kMaxTrainerThreads));
   check_smooth(o);
 }
 

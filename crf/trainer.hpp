@@ -10,6 +10,7 @@
 // feature set (same attribute and label names) start from its values, the rest from 0.
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -86,6 +87,25 @@ class TrainingError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+// The one table of the numeric trainer options' ranges (issue 24, item 7): the crf layer
+// checks against it (validate_trainer_options) and the pipelines' trainer parameter table
+// (pipelines/stage_adapters/shared_parameters.cpp) is built from it, so `train -p` and a
+// pipeline refuse exactly what the trainer refuses, with the same bounds.
+struct TrainerOptionRange {
+  const char* name;           // the set_trainer_option() name
+  bool integer = false;
+  double min = 0;
+  double max = std::numeric_limits<double>::max();  // the largest double: no upper bound (finite)
+  bool min_excluded = false;  // (min, ...: e.g. epsilon > 0
+  bool max_excluded = false;
+};
+const std::vector<TrainerOptionRange>& trainer_option_ranges();
+const TrainerOptionRange* find_trainer_option_range(const std::string& name);
+
+// An option's value as set_trainer_option() reads it ("6", "1e-05", "lbfgs", "cholmod"), e.g.
+// the defaults of a TrainerOptions{} that `explica stages` shows.  Throws for an unknown name.
+std::string trainer_option_value(const TrainerOptions& options, const std::string& name);
 
 // Throws std::invalid_argument "trainer option NAME = VALUE: must be ..." for the first option
 // out of range: c1, c2, delta finite >= 0; epsilon finite > 0; num_memories 1..1024;

@@ -4,6 +4,8 @@
 // the stage's declared parameters (parameter_spec.hpp), every value is checked for type and
 // range when the object is made, before the stage does any work.
 #include <charconv>
+#include <optional>
+#include <stdexcept>
 #include <set>
 #include <string>
 
@@ -12,6 +14,9 @@
 #include "pipelines/catalog/parameter_spec.hpp"
 
 namespace explica::pipelines {
+
+// The declared parameter `name` of stage kind `kind` (stage_catalog.hpp).
+const ParameterSpec& stage_parameter(const std::string& kind, const std::string& name);
 
 class StageParameters {
  public:
@@ -24,11 +29,29 @@ class StageParameters {
     check_parameters(stage_, specs, values_);
   }
 
+  // The value, or the default of the stage's declared parameter (its spec's default_text): the
+  // one place a default stands (issue 24, item 7).  Reading a parameter the stage does not
+  // declare, or one whose default_text describes absence rather than being a value (split
+  // "all"), is a programming error (std::logic_error): such a parameter is read with optional().
   template <class T>
-  T get(const std::string& key, T fallback) {
+  T get(const std::string& key) {
     read_.insert(key);
     const auto it = values_.find(key);
-    if (it == values_.end()) return fallback;
+    if (it != values_.end()) return convert<T>(key, *it);
+    const ParameterSpec& spec = stage_parameter(stage_, key);
+    const auto fallback = default_value(spec);
+    if (!fallback)
+      throw std::logic_error("stage " + stage_ + ", parameter '" + key + "': its default '" + spec.default_text +
+                             "' is no value; read it with optional()");
+    return convert<T>(key, *fallback);
+  }
+
+  // The value when given, else nullopt (for parameters whose absence means something of its own).
+  template <class T>
+  std::optional<T> optional(const std::string& key) {
+    read_.insert(key);
+    const auto it = values_.find(key);
+    if (it == values_.end()) return std::nullopt;
     return convert<T>(key, *it);
   }
 

@@ -394,8 +394,8 @@ struct DistributedStepExecutor::Impl {
     if (plan.sharded_role.empty()) {  // generate: shards of problems by index
       // Read as the generate adapter reads them (same defaults, numbers given as text accepted).
       pipelines::StageParameters read(kind.name, parameters);
-      const std::uint64_t count = read.get<std::uint64_t>("count", 100);
-      const std::uint64_t first = read.get<std::uint64_t>("first_index", 0);
+      const std::uint64_t count = read.get<std::uint64_t>("count");
+      const std::uint64_t first = read.get<std::uint64_t>("first_index");
       for (std::uint64_t k = 0; k == 0 || k * R < count; ++k) {
         nlohmann::json p = parameters;
         p["count"] = std::min(R, count - std::min(count, k * R));

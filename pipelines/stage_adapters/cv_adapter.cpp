@@ -17,20 +17,20 @@ stages::CvParameters read_cv_parameters(StageParameters& p) {
   try {
     for (const auto& spec : trainer_parameters())
       if (spec.name != "c2" && p.has(spec.name))
-        crf::set_trainer_option(s.trainer, spec.name, p.get<std::string>(spec.name, ""));
-    s.folds = p.get<std::uint32_t>("folds", 5);
-    s.seed = p.get<std::uint64_t>("seed", 1);
-    s.c2_grid = stages::parse_c2_grid(p.get<std::string>("c2_grid", "0.01,0.1,1,10"));
-    s.templates_grid = stages::parse_templates_grid(p.get<std::string>("templates", "paper"));
-    s.scheme = stages::parse_label_scheme(p.get<std::string>("label_scheme", "pair"));
-    s.criterion = p.get<std::string>("criterion", "accuracy");
+        crf::set_trainer_option(s.trainer, spec.name, p.get<std::string>(spec.name));
+    s.folds = p.get<std::uint32_t>("folds");
+    s.seed = p.get<std::uint64_t>("seed");
+    s.c2_grid = stages::parse_c2_grid(p.get<std::string>("c2_grid"));
+    s.templates_grid = stages::parse_templates_grid(p.get<std::string>("templates"));
+    s.scheme = stages::parse_label_scheme(p.get<std::string>("label_scheme"));
+    s.criterion = p.get<std::string>("criterion");
     stages::check_cv_criterion(s.criterion);
-    s.explicability = p.get<std::string>("explicability", "eq6");
-    s.predictability = p.get<std::string>("predictability", "eq7");
+    s.explicability = p.get<std::string>("explicability");
+    s.predictability = p.get<std::string>("predictability");
   } catch (const std::invalid_argument& e) {
     throw cli::InputError(std::string("stage cv: ") + e.what());
   }
-  s.threads = p.get<unsigned>("threads", 0);
+  s.threads = p.get<unsigned>("threads");
   if (s.c2_grid.size() * s.templates_grid.size() > stages::kMaxCvGrid)
     throw cli::InputError("stage cv: " + std::to_string(s.c2_grid.size() * s.templates_grid.size()) +
                           " candidates (templates x c2_grid); at most " + std::to_string(stages::kMaxCvGrid));

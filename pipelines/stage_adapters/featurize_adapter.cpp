@@ -29,9 +29,9 @@ StageKind featurize_stage_kind() {
         throw cli::InputError("featurize: templates are given twice, as a parameter and by the selection input " +
                               run.input(kSelectionRole).to_string() + " (" + selection->candidate + "); drop one");
       s.templates = stages::FeatureTemplates::parse(selection ? selection->templates
-                                                              : p.get<std::string>("templates", "paper"));
+                                                              : p.get<std::string>("templates"));
       // The scheme the candidate was cross-validated with, unless the step says otherwise.
-      const std::string scheme = p.get<std::string>("label_scheme", selection ? selection->label_scheme : "pair");
+      const std::string scheme = (selection && !p.has("label_scheme")) ? selection->label_scheme : p.get<std::string>("label_scheme");
       if (selection && scheme != selection->label_scheme)
         throw cli::InputError("featurize: label_scheme " + scheme + ", but the selection " + selection->candidate +
                               " was cross-validated with " + selection->label_scheme);
@@ -39,7 +39,7 @@ StageKind featurize_stage_kind() {
     } catch (const std::invalid_argument& e) {
       throw cli::InputError(std::string("featurize: ") + e.what());
     }
-    s.threads = p.get<unsigned>("threads", 0);
+    s.threads = p.get<unsigned>("threads");
     p.finish();
     const Endpoint& in = run.input("plans");
     auto source = open_source<formats::LabeledPlan>(in);

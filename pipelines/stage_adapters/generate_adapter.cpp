@@ -13,32 +13,32 @@ namespace {
 
 stages::GenerateParameters read_generate_parameters(StageParameters& p, std::string& manifest, std::string& split) {
   stages::GenerateParameters s;
-  s.domain = p.get<std::string>("domain", "rover");
-  s.count = p.get<std::uint64_t>("count", 100);
-  s.seed = p.get<std::uint64_t>("seed", 1);
-  s.first_index = p.get<std::uint64_t>("first_index", 0);
+  s.domain = p.get<std::string>("domain");
+  s.count = p.get<std::uint64_t>("count");
+  s.seed = p.get<std::uint64_t>("seed");
+  s.first_index = p.get<std::uint64_t>("first_index");
   auto& r = s.rover;
-  r.width = p.get<int>("width", r.width);
-  r.height = p.get<int>("height", r.height);
-  r.min_hidden = p.get<int>("min_hidden", r.min_hidden);
-  r.max_hidden = p.get<int>("max_hidden", r.max_hidden);
-  r.variants_per_layout = p.get<int>("variants_per_layout", r.variants_per_layout);
-  r.min_resources = p.get<int>("min_resources", r.min_resources);
-  r.max_resources = p.get<int>("max_resources", r.max_resources);
-  r.min_storage = p.get<int>("min_storage", r.min_storage);
-  r.max_storage = p.get<int>("max_storage", r.max_storage);
-  r.min_observations = p.get<int>("min_observations", r.min_observations);
-  r.max_observations = p.get<int>("max_observations", r.max_observations);
+  r.width = p.get<int>("width");
+  r.height = p.get<int>("height");
+  r.min_hidden = p.get<int>("min_hidden");
+  r.max_hidden = p.get<int>("max_hidden");
+  r.variants_per_layout = p.get<int>("variants_per_layout");
+  r.min_resources = p.get<int>("min_resources");
+  r.max_resources = p.get<int>("max_resources");
+  r.min_storage = p.get<int>("min_storage");
+  r.max_storage = p.get<int>("max_storage");
+  r.min_observations = p.get<int>("min_observations");
+  r.max_observations = p.get<int>("max_observations");
   auto& b = s.blocks;
-  b.min_height = p.get<int>("min_height", b.min_height);
-  b.max_height = p.get<int>("max_height", b.max_height);
-  b.min_extra_blocks = p.get<int>("min_extra_blocks", b.min_extra_blocks);
-  b.max_extra_blocks = p.get<int>("max_extra_blocks", b.max_extra_blocks);
-  b.min_heavy = p.get<int>("min_heavy", b.min_heavy);
-  b.max_heavy = p.get<int>("max_heavy", b.max_heavy);
-  b.heavy_lift_cost = p.get<int>("heavy_lift_cost", b.heavy_lift_cost);
-  manifest = p.get<std::string>("manifest_file", "");
-  split = p.get<std::string>("split", "");
+  b.min_height = p.get<int>("min_height");
+  b.max_height = p.get<int>("max_height");
+  b.min_extra_blocks = p.get<int>("min_extra_blocks");
+  b.max_extra_blocks = p.get<int>("max_extra_blocks");
+  b.min_heavy = p.get<int>("min_heavy");
+  b.max_heavy = p.get<int>("max_heavy");
+  b.heavy_lift_cost = p.get<int>("heavy_lift_cost");
+  manifest = p.get<std::string>("manifest_file");
+  split = p.optional<std::string>("split").value_or("");
   return s;
 }
 

@@ -64,16 +64,16 @@ StageKind label_stage_kind() {
   k.run = [](StageRun& run) {
     auto& p = run.parameters;
     stages::LabelParameters s;
-    s.labeler = p.get<std::string>("labeler", "rover-oracle");
-    const std::string file = p.get<std::string>("labels_file", "");
-    s.skip_plans_without_imported_labels = p.get<bool>("skip_unlabeled", false);
-    const auto annotators = p.get<unsigned>("annotators", 3);
-    const auto seed = p.get<std::uint64_t>("seed", 1);
-    const auto noise = p.get<std::string>("noise", "0.1"), lapses = p.get<std::string>("lapses", "0"),
-               distance = p.get<std::string>("distance", "grid,grid,straight"),
-               next = p.get<std::string>("next", "optimal"), tie_break = p.get<std::string>("tie_break", "none"),
-               sequences = p.get<std::string>("sequences", "each");
-    s.threads = p.get<unsigned>("threads", 0);
+    s.labeler = p.get<std::string>("labeler");
+    const std::string file = p.get<std::string>("labels_file");
+    s.skip_plans_without_imported_labels = p.get<bool>("skip_unlabeled");
+    const auto annotators = p.get<unsigned>("annotators");
+    const auto seed = p.get<std::uint64_t>("seed");
+    const auto noise = p.get<std::string>("noise"), lapses = p.get<std::string>("lapses"),
+               distance = p.get<std::string>("distance"),
+               next = p.get<std::string>("next"), tie_break = p.get<std::string>("tie_break"),
+               sequences = p.get<std::string>("sequences");
+    s.threads = p.get<unsigned>("threads");
     p.finish();
     if (s.labeler == "panel") {
       try {

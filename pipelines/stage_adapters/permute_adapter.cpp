@@ -20,9 +20,9 @@ StageKind permute_stage_kind() {
   k.run = [](StageRun& run) {
     auto& p = run.parameters;
     stages::PermuteParameters s;
-    s.per_plan = p.get<std::uint32_t>("per_plan", 10);
-    s.seed = p.get<std::uint64_t>("seed", 1);
-    s.keep_original = p.get<bool>("keep_original", true);
+    s.per_plan = p.get<std::uint32_t>("per_plan");
+    s.seed = p.get<std::uint64_t>("seed");
+    s.keep_original = p.get<bool>("keep_original");
     p.finish();
     const Endpoint& in = run.input("plans");
     auto source = open_source<formats::LabeledPlan>(in);

@@ -24,9 +24,9 @@ StageKind score_stage_kind() {
   k.run = [](StageRun& run) {
     auto& p = run.parameters;
     stages::ScoreParameters s;
-    s.explicability = p.get<std::string>("explicability", "eq6");
-    s.predictability = p.get<std::string>("predictability", "eq7");
-    s.threads = p.get<unsigned>("threads", 0);
+    s.explicability = p.get<std::string>("explicability");
+    s.predictability = p.get<std::string>("predictability");
+    s.threads = p.get<unsigned>("threads");
     p.finish();
     const ModelInput m = load_model_input(run, "score");
     s.templates = m.templates;

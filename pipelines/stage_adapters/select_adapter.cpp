@@ -37,9 +37,9 @@ StageKind select_stage_kind() {
   k.run = [](StageRun& run) {
     auto& p = run.parameters;
     stages::SelectParameters s;
-    s.by = comma_list(p.get<std::string>("by", "theta"));
-    s.methods = comma_list(p.get<std::string>("methods", "expd,oracle,rand"));
-    s.seed = p.get<std::uint64_t>("seed", 1);
+    s.by = comma_list(p.get<std::string>("by"));
+    s.methods = comma_list(p.get<std::string>("methods"));
+    s.seed = p.get<std::uint64_t>("seed");
     p.finish();
     const Endpoint& in = run.input("scores");
     auto source = open_source<formats::Score>(in);

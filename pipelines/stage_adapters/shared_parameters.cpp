@@ -1,6 +1,9 @@
 // Parameter tables shared by several stages and by the matching CLI flags (solve and synthesize
 // search limits, `explica plan`; train stage, `explica train`/`cv -p`): declared once here.
 #include <limits>
+#include <stdexcept>
+
+#include "crf/trainer.hpp"
 
 #include "pipelines/stage_adapters/adapter_list.hpp"
 
@@ -23,23 +26,40 @@ std::vector<ParameterSpec> search_parameters() {
   };
 }
 
+// The numeric trainer options: bounds from the crf layer's one table (crf::trainer_option_ranges),
+// defaults from a default TrainerOptions (what the trainer uses when the option is not given);
+// only the help texts are the pipelines'.
 std::vector<ParameterSpec> trainer_parameters() {
-  constexpr auto int_max = static_cast<std::uint64_t>(std::numeric_limits<int>::max());
+  const crf::TrainerOptions defaults;
+  const auto numeric = [&](const std::string& name, const std::string& help) {
+    const crf::TrainerOptionRange* r = crf::find_trainer_option_range(name);
+    if (!r) throw std::logic_error("trainer option " + name + " has no range in crf::trainer_option_ranges()");
+    const std::string default_text = crf::trainer_option_value(defaults, name);
+    if (r->integer)
+      return integer_parameter(name, static_cast<std::int64_t>(r->min), static_cast<std::uint64_t>(r->max),
+                               default_text, help);
+    ParameterSpec spec = real_parameter(name, r->min, r->max, default_text, help);
+    spec.min_excluded = r->min_excluded;
+    spec.max_excluded = r->max_excluded;
+    return spec;
+  };
   return {
-      choice_parameter("algorithm", {"lbfgs", "newton"}, "lbfgs", "L-BFGS (OWL-QN with c1) or trust-region Newton"),
-      real_parameter("c1", 0, 1e9, "0", "L1 weight (switches to OWL-QN)"),
-      real_parameter("c2", 0, 1e9, "1", "L2 weight: objective = NLL + c2*|w|^2"),
-      integer_parameter("max_iterations", 0, int_max, "0", "0 = until a stopping rule fires"),
-      integer_parameter("num_memories", 1, 100, "6", "L-BFGS memory"),
-      integer_parameter("period", 1, 1'000'000, "10", "iterations the delta test looks back"),
-      real_parameter("delta", 0, 1, "1e-5", "stop when (f[k-period]-f[k])/f[k] < delta"),
-      real_parameter("epsilon", 0, 1, "1e-5", "stop when |g|/max(1,|w|) < epsilon"),
-      integer_parameter("max_linesearch", 1, 1000, "20", "line-search trials per iteration"),
-      integer_parameter("feature.possible_states", 0, 1, "0", "1: every attribute x label pair"),
-      integer_parameter("feature.possible_transitions", 0, 1, "1", "1: every label pair"),
-      integer_parameter("feature.start_end", 0, 1, "1", "1: START and END transitions"),
-      real_parameter("cg_tolerance", 0, 1, "0.1", "newton: CG stops at this fraction of the initial residual"),
-      choice_parameter("preconditioner", {"cholmod", "none"}, "cholmod", "newton: the CG preconditioner"),
+      choice_parameter("algorithm", {"lbfgs", "newton"}, crf::trainer_option_value(defaults, "algorithm"),
+                       "L-BFGS (OWL-QN with c1) or trust-region Newton"),
+      numeric("c1", "L1 weight (switches to OWL-QN)"),
+      numeric("c2", "L2 weight: objective = NLL + c2*|w|^2"),
+      numeric("max_iterations", "0 = until a stopping rule fires"),
+      numeric("num_memories", "L-BFGS memory"),
+      numeric("period", "iterations the delta test looks back"),
+      numeric("delta", "stop when (f[k-period]-f[k])/f[k] < delta"),
+      numeric("epsilon", "stop when |g|/max(1,|w|) < epsilon"),
+      numeric("max_linesearch", "line-search trials per iteration"),
+      numeric("feature.possible_states", "1: every attribute x label pair"),
+      numeric("feature.possible_transitions", "1: every label pair"),
+      numeric("feature.start_end", "1: START and END transitions"),
+      numeric("cg_tolerance", "newton: CG stops at this fraction of the initial residual"),
+      choice_parameter("preconditioner", {"cholmod", "none"}, crf::trainer_option_value(defaults, "preconditioner"),
+                       "newton: the CG preconditioner"),
   };
 }
 

@@ -15,14 +15,14 @@ StageKind solve_stage_kind() {
   k.run = [](StageRun& run) {
     auto& p = run.parameters;
     stages::SolveParameters s;
-    s.search = p.get<std::string>("search", "ff");
-    s.heuristic = p.get<std::string>("heuristic", "");
-    s.limits.max_expansions = p.get<std::uint64_t>("max_expansions", 0);
-    s.limits.max_evaluations = p.get<std::uint64_t>("max_evaluations", 0);
-    s.limits.time_seconds = p.get<double>("time_limit", 0);
-    s.limits.memory_mb = p.get<std::size_t>("memory_mb", 0);
-    s.threads = p.get<unsigned>("threads", 0);
-    s.public_goal = p.get<bool>("public_goal", false);
+    s.search = p.get<std::string>("search");
+    s.heuristic = p.optional<std::string>("heuristic").value_or("");
+    s.limits.max_expansions = p.get<std::uint64_t>("max_expansions");
+    s.limits.max_evaluations = p.get<std::uint64_t>("max_evaluations");
+    s.limits.time_seconds = p.get<double>("time_limit");
+    s.limits.memory_mb = p.get<std::size_t>("memory_mb");
+    s.threads = p.get<unsigned>("threads");
+    s.public_goal = p.get<bool>("public_goal");
     p.finish();
     const Endpoint& in = run.input("problems");
     auto source = open_source<formats::Problem>(in);

@@ -27,18 +27,18 @@ StageKind synthesize_stage_kind() {
     auto& p = run.parameters;
     stages::SynthesizeParameters s;
     try {
-      s.objective.mode = stages::parse_explicability_mode(p.get<std::string>("mode", "theta"));
+      s.objective.mode = stages::parse_explicability_mode(p.get<std::string>("mode"));
     } catch (const std::invalid_argument& e) {
       throw cli::InputError(std::string("synthesize: ") + e.what());
     }
-    s.objective.alpha = p.get<double>("alpha", 1.0);
-    s.explicability = p.get<std::string>("explicability", "eq6");
-    s.predictability = p.get<std::string>("predictability", "eq7");
-    s.limits.max_expansions = p.get<std::uint64_t>("max_expansions", 0);
-    s.limits.max_evaluations = p.get<std::uint64_t>("max_evaluations", 0);
-    s.limits.time_seconds = p.get<double>("time_limit", 0);
-    s.limits.memory_mb = p.get<std::size_t>("memory_mb", 0);
-    s.threads = p.get<unsigned>("threads", 0);
+    s.objective.alpha = p.get<double>("alpha");
+    s.explicability = p.get<std::string>("explicability");
+    s.predictability = p.get<std::string>("predictability");
+    s.limits.max_expansions = p.get<std::uint64_t>("max_expansions");
+    s.limits.max_evaluations = p.get<std::uint64_t>("max_evaluations");
+    s.limits.time_seconds = p.get<double>("time_limit");
+    s.limits.memory_mb = p.get<std::size_t>("memory_mb");
+    s.threads = p.get<unsigned>("threads");
     p.finish();
     const ModelInput m = load_model_input(run, "synthesize");
     s.templates = m.templates;

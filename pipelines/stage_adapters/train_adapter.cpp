@@ -23,11 +23,11 @@ StageKind train_stage_kind() {
     crf::TrainerOptions options;
     try {
       for (const auto& spec : trainer_parameters())
-        if (p.has(spec.name)) crf::set_trainer_option(options, spec.name, p.get<std::string>(spec.name, ""));
+        if (p.has(spec.name)) crf::set_trainer_option(options, spec.name, p.get<std::string>(spec.name));
     } catch (const std::invalid_argument& e) {
       throw cli::InputError(std::string("train: ") + e.what());
     }
-    options.threads = p.get<unsigned>("threads", 1);
+    options.threads = p.get<unsigned>("threads");
     p.finish();
     const auto selection = read_selection(run, "train");
     if (selection && p.has("c2"))
