@@ -1,11 +1,13 @@
 #include "formats/output_files.hpp"
 
+#include <fcntl.h>
 #include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
 #include <cstdint>
+#include <cstring>
 #include <system_error>
 
 namespace explica::formats {
@@ -45,6 +47,34 @@ std::filesystem::path temporary_path_for(const std::filesystem::path& target) {
   auto name = target.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
               std::to_string(counter.fetch_add(1));
   return target.parent_path() / name;
+}
+
+void replace_file(const std::filesystem::path& target, std::string_view bytes) {
+  const std::filesystem::path temporary = temporary_path_for(target);
+  const auto fail = [&](const std::string& what, int error) {
+    ::unlink(temporary.c_str());
+    throw OutputFileError(target.string() + ": cannot " + what + ": " + std::strerror(error));
+  };
+  const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) throw OutputFileError(target.string() + ": cannot write: " + std::strerror(errno));
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int error = n == 0 ? ENOSPC : errno;
+      ::close(fd);
+      fail("write", error);
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0) {
+    const int error = errno;
+    ::close(fd);
+    fail("fsync", error);
+  }
+  if (::close(fd) != 0) fail("close", errno);
+  if (::rename(temporary.c_str(), target.c_str()) != 0) fail("rename into place", errno);
 }
 
 namespace {

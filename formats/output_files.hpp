@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace explica::formats {
@@ -32,6 +33,13 @@ void check_output_folder(const std::filesystem::path& target);
 
 // A fresh TARGET.tmp-PID-N beside the target.
 std::filesystem::path temporary_path_for(const std::filesystem::path& target);
+
+// Writes `bytes` as the new content of `target`: into a fresh temporary beside it (fsynced),
+// then renamed over it, so `target` gets a new inode and never changes in place.  An output
+// restored from the cache is a hard link to the cache's object (pipelines/versioning/
+// object_store.hpp): writing it in place, as std::ofstream does, would change the object too,
+// even a read-only one when the writer is root.  Throws OutputFileError naming the file.
+void replace_file(const std::filesystem::path& target, std::string_view bytes);
 
 // Whether `name` is a temporary name (NAME.tmp-PID or NAME.tmp-PID-N, NAME non-empty) of any
 // target; the PID it holds goes to *pid.

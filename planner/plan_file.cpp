@@ -8,6 +8,7 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "formats/output_files.hpp"
 #include "formats/text_file.hpp"
 
 namespace explica::planner {
@@ -146,13 +147,14 @@ std::string format_plan_text(const std::vector<std::string>& steps, std::int64_t
   return out;
 }
 
+// Replaced, never written in place (formats/output_files.hpp: the path may be a hard link to a
+// cache object).
 void write_plan_file(const std::string& path, const std::vector<std::string>& steps, std::int64_t cost, bool unit_cost) {
-  errno = 0;
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw std::runtime_error(path + ": cannot write plan file: " + (errno ? std::strerror(errno) : "open failed"));
-  out << format_plan_text(steps, cost, unit_cost);
-  out.flush();
-  if (!out) throw std::runtime_error(path + ": cannot write plan file: " + (errno ? std::strerror(errno) : "write failed"));
+  try {
+    formats::replace_file(path, format_plan_text(steps, cost, unit_cost));
+  } catch (const formats::OutputFileError& e) {
+    throw std::runtime_error(std::string(e.what()) + " (plan file)");
+  }
 }
 
 }  // namespace explica::planner

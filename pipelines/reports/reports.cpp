@@ -10,6 +10,8 @@
 #include <map>
 #include <sstream>
 
+#include "formats/output_files.hpp"
+
 #include "formats/record_file_stream.hpp"
 #include "formats/records.hpp"
 #include "pipelines/errors/errors.hpp"
@@ -45,20 +47,20 @@ fs::path ReportContext::input_path(const std::string& step_id) const {
 }
 
 void ReportContext::write_csv(const std::string& name, const std::string& text) const {
-  std::ofstream(directory / name) << text;
+  formats::replace_file(directory / name, text);
 }
 
 // The script names its data and its pictures by file name only and gnuplot runs in the report
 // folder, so a reader can rerun `gnuplot NAME.gp` there, wherever the output folder went.
 std::string ReportContext::plot(const std::string& name, const std::string& gnuplot_body) const {
   const std::string script_path = (directory / (name + ".gp")).string();
-  std::ofstream script(script_path);
+  std::ostringstream script;
   script << "# " << report.title << " — run from this folder: gnuplot " << name << ".gp\n"
          << "set datafile separator ','\nset datafile columnheaders\nset key outside right top\nset grid\n"
          << "set terminal pngcairo enhanced size 900,540 font 'sans,11'\nset output '" << name << ".png'\n"
          << gnuplot_body << "\nset terminal svg enhanced size 900,540 font 'sans,11'\nset output '" << name
          << ".svg'\nreplot\n";
-  script.close();
+  formats::replace_file(script_path, script.str());
   const std::string command = "cd '" + directory.string() + "' && gnuplot " + name + ".gp 2>" + name + ".gnuplot.log";
   if (std::system(("command -v gnuplot >/dev/null 2>&1 && " + command).c_str()) != 0) {
     fmt::print(stderr, "[{}] no plot: gnuplot missing or failed (see {}.gnuplot.log)\n", report.id, name);
@@ -91,14 +93,11 @@ fs::path write_reports(const PipelineDefinition& pipeline) {
     fmt::print(stderr, "[report {}] {}\n", report.id, report.title);
     md << "## " << report.title << "\n\n" << it->second(ReportContext{pipeline, report, directory}) << "\n";
   }
-  const std::string temporary = page.string() + ".tmp";
-  std::ofstream(temporary) << md.str();
-  fs::rename(temporary, page);
+  formats::replace_file(page, md.str());
   // The same page as HTML beside it, figures inlined (reports/report_html.cpp).
   fs::path html_page = page;
   html_page.replace_extension(".html");
-  std::ofstream(html_page.string() + ".tmp") << markdown_page_to_html(md.str(), pipeline.output_dir, pipeline.name);
-  fs::rename(html_page.string() + ".tmp", html_page);
+  formats::replace_file(html_page, markdown_page_to_html(md.str(), pipeline.output_dir, pipeline.name));
   fmt::print(stderr, "report: {} (and {})\n", page.string(), html_page.filename().string());
   return page;
 }

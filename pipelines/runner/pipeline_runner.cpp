@@ -249,7 +249,16 @@ Decision plan_step(Context& ctx, const ResolvedStep& r) {
       d.reason = "output changed on disk";
       output_damaged_in_place = !it->second.file_hash.empty() && ctx.store.contains(it->second.file_hash) &&
                                 same_inode(r.output, ctx.store.object_path(it->second.file_hash));
-      if (output_damaged_in_place) d.damaged_object = it->second.file_hash;
+      // What status (--verify reads every byte) says: an output that explica (or anything that
+      // replaces files) rewrote is a new inode, its object is intact and the run restores it;
+      // one written in place through its hard link took the object with it, and the step reruns.
+      if (output_damaged_in_place) {
+        d.damaged_object = it->second.file_hash;
+        d.reason = "output changed on disk, written in place through its hard link to the cache: the cache object "
+                   "changed with it (it is dropped and the step reruns)";
+      } else if (!it->second.file_hash.empty() && ctx.store.contains(it->second.file_hash)) {
+        d.reason = "output changed on disk (replaced; its cache object is intact)";
+      }
     }
   }
   if (auto entry = ctx.runs.find(r.run_id, ctx.p.name, r.step->id); entry && ctx.store.contains(entry->file_hash)) {
@@ -587,6 +596,9 @@ RunSummary run_pipeline_summary(const PipelineDefinition& p, const RunOptions& o
   std::optional<vs::FolderLock> lock;
   if (options.take_lock) lock.emplace(p.output_dir, options.wait, "explica run " + p.name);
   Context ctx(p, options);
+  // Shared with other runs, exclusive of gc, until the history names every object this run
+  // stored (folder_lock.hpp, CacheLock).
+  const vs::CacheLock cache_lock(ctx.store.root(), vs::CacheLock::Mode::Shared, true, "explica run " + p.name);
   sweep(p, ctx.store);
   register_root(p, ctx.store);
   LocalStepExecutor local;

@@ -24,4 +24,29 @@ class FolderLock {
   int fd_ = -1;
 };
 
+// A cache's lock (issue 24, item 6a): CACHE/lock, flock(2) as well.  A cache may be shared by
+// output folders and users, so the output folder's lock does not cover it: `explica gc` of one
+// folder could remove an object a run of another folder had just stored and not yet recorded in
+// its manifest or history, and that run then lost its fresh output's object.  So every command
+// that adds objects to a cache or relies on objects staying in it (run, checkout, push, pull)
+// holds the cache's lock shared, from before its first store until its manifest and history
+// name what it stored; gc holds it exclusive while it decides and removes.  Runs never refuse
+// to wait for a gc (it is short); gc waits for runs only with --wait, else it exits 2 saying so.
+class CacheLock {
+ public:
+  enum class Mode { Shared, Exclusive };
+  // Shared: waits (saying so) while a gc holds it.  Exclusive: throws cli::InputError "cache C
+  // is in use by a running explica ..." when held and !wait.
+  CacheLock(const std::filesystem::path& cache, Mode mode, bool wait, const std::string& what);
+  ~CacheLock();
+  CacheLock(const CacheLock&) = delete;
+  CacheLock& operator=(const CacheLock&) = delete;
+
+  static std::filesystem::path lock_file(const std::filesystem::path& cache);
+
+ private:
+  int fd_ = -1;
+  Mode mode_;
+};
+
 }  // namespace explica::pipelines::versioning

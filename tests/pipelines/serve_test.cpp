@@ -4,12 +4,16 @@
 // label file is what `explica labels import` reads; the generic view works for a PDDL domain
 // explica knows nothing about.
 #include <gtest/gtest.h>
+#include <arpa/inet.h>
 #include <httplib.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <fstream>
 #include <regex>
@@ -200,6 +204,22 @@ class ServeProcess {
     pid_ = -1;
   }
   int port() const { return port_; }
+  void send_signal(int s) const { ::kill(pid_, s); }
+  // Exit code or -signal; -1000 when it had not ended within `limit` (it is then killed).
+  int wait(std::chrono::seconds limit) {
+    const auto deadline = std::chrono::steady_clock::now() + limit;
+    while (std::chrono::steady_clock::now() < deadline) {
+      int status = 0;
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    kill9();
+    return -1000;
+  }
+  std::string errors() const { return read_text(err_); }
 
  private:
   static inline int starts_ = 0;
@@ -386,6 +406,49 @@ TEST_F(ServeTest, AnExistingLabelFileWithoutAFinalNewlineKeepsItsLastLine) {
   EXPECT_EQ(read[0].plan_id, "from-elsewhere");
   EXPECT_EQ(read[1].plan_id, plan.plan_id);
 }
+
+// SIGTERM / SIGINT end the server within a bounded time even while a client holds a request
+// open, sending one byte now and then (issue 24, item 2): the server's orderly stop waits for
+// its connection threads, and a trickling client keeps one reading for as long as it trickles;
+// the shutdown deadline (pipelines/dds/termination_signals.hpp, 5 s) ends the process.
+class ServeSignals : public ServeTest, public ::testing::WithParamInterface<int> {};
+
+TEST_P(ServeSignals, EndsWithinTheDeadlineWhileAClientTricklesARequest) {
+  rover_plans(scratch.path());
+  ServeProcess serve(scratch.path(), (scratch.path() / "plans.rec").string(),
+                     (scratch.path() / "labels.jsonl").string());
+  ASSERT_GT(serve.port(), 0);
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<std::uint16_t>(serve.port()));
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+  std::atomic<bool> stop{false};
+  std::thread trickle([&] {
+    const std::string start = "GET / HTTP/1.1\r\nHost: x\r\n";
+    [[maybe_unused]] ssize_t n = ::send(fd, start.data(), start.size(), MSG_NOSIGNAL);
+    while (!stop) {  // a header that never ends, one byte every 200 ms (well inside any read timeout)
+      n = ::send(fd, "X", 1, MSG_NOSIGNAL);
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  serve.send_signal(GetParam());
+  const auto start = std::chrono::steady_clock::now();
+  const int code = serve.wait(std::chrono::seconds(15));
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  stop = true;
+  trickle.join();
+  ::close(fd);
+  EXPECT_NE(code, -1000) << "explica serve still ran 15 s after the signal:\n" << serve.errors();
+  EXPECT_LT(seconds, 12) << serve.errors();
+  EXPECT_TRUE(code == 0 || code == 128 + GetParam()) << code << "\n" << serve.errors();
+}
+
+INSTANTIATE_TEST_SUITE_P(Signals, ServeSignals, ::testing::Values(SIGTERM, SIGINT),
+                         [](const auto& info) { return std::string(info.param == SIGTERM ? "Sigterm" : "Sigint"); });
 
 }  // namespace
 }  // namespace explica::pipelines::serve
