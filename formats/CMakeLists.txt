@@ -8,6 +8,8 @@ add_library(explica_formats STATIC
   record_registry.cpp
   dataset_manifest.cpp
   json_file.cpp
+  json_fields.cpp
+  json_lines.cpp
   text_file.cpp
   output_files.cpp
   label_files.cpp

@@ -11,14 +11,14 @@
 #include <stdexcept>
 
 #include "formats/bounded_text.hpp"
+#include "formats/json_fields.hpp"
 #include "formats/output_files.hpp"
 
 namespace explica::formats {
 
 DatasetManifest DatasetManifest::load(const std::filesystem::path& path) {
-  DatasetManifest manifest;
   std::ifstream in(path);
-  if (!in) return manifest;
+  if (!in) return DatasetManifest{};
   // A manifest lists one entry a step: a few hundred bytes each.  Bound what a damaged or
   // hostile one can make the parser hold.
   constexpr std::size_t kMaxManifestBytes = 64u << 20;
@@ -27,30 +27,33 @@ DatasetManifest DatasetManifest::load(const std::filesystem::path& path) {
   if (!size_error && size > kMaxManifestBytes)
     throw std::runtime_error(path.string() + ": not a dataset manifest: larger than 64 MiB");
   const std::string text{std::istreambuf_iterator<char>(in), {}};
-  const std::size_t deep = json_nesting_exceeds(text, 64);
-  if (deep != std::string_view::npos)
-    throw std::runtime_error(path.string() + ": not a dataset manifest: JSON nested deeper than 64 levels (at byte " +
-                             std::to_string(deep) + ")");
-  nlohmann::json j;
+  return parse(text, path.string());
+}
+
+DatasetManifest DatasetManifest::parse(std::string_view text, const std::string& source) {
+  DatasetManifest manifest;
+  const std::string where = source + ": ";
   try {
-    j = nlohmann::json::parse(text);
-    if (!j.is_object()) throw std::runtime_error(path.string() + ": not a dataset manifest: not a JSON object");
-    manifest.pipeline = j.value("pipeline", "");
-    for (const auto& [id, e] : j.at("steps").items()) {
+    const nlohmann::json j = parse_json_text(text, where, 64);
+    const JsonFields<nlohmann::json> f(j, where);
+    manifest.pipeline = f.string_or("pipeline", "");
+    const auto steps = f.object("steps");
+    for (const auto& [id, value] : steps.json().items()) {
+      const auto e = steps.object(id);
       ManifestEntry entry;
-      entry.stage = e.at("stage").get<std::string>();
-      entry.stage_version = e.at("stage_version").get<int>();
-      entry.run_id = e.at("run_id").get<std::string>();
-      entry.output = e.at("output").get<std::string>();
-      entry.content_hash = e.at("content_hash").get<std::string>();
-      entry.record_count = e.value("record_count", std::uint64_t{0});
-      entry.seconds = e.value("seconds", 0.0);
-      entry.file_hash = e.value("file_hash", "");
-      if (e.contains("identity")) entry.identity = e.at("identity").dump();
+      entry.stage = e.string("stage");
+      entry.stage_version = e.int_field("stage_version");
+      entry.run_id = e.string("run_id");
+      entry.output = e.string("output");
+      entry.content_hash = e.string("content_hash");
+      entry.record_count = e.unsigned_or("record_count", 0);
+      entry.seconds = e.number_or("seconds", 0.0);
+      entry.file_hash = e.string_or("file_hash", "");
+      if (const auto* identity = e.find("identity")) entry.identity = identity->dump();
       manifest.steps.emplace(id, std::move(entry));
     }
-  } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error(path.string() + ": not a dataset manifest: " + e.what());
+  } catch (const JsonFieldError& e) {
+    throw std::runtime_error(std::string(e.what()) + " (not a dataset manifest)");
   }
   return manifest;
 }

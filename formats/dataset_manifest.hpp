@@ -34,6 +34,11 @@ struct DatasetManifest {
   std::map<std::string, ManifestEntry> steps;  // step id -> entry
 
   static DatasetManifest load(const std::filesystem::path& path);  // empty manifest when absent
+  // The manifest in `text`; `source` names it in messages.  Fields have exact JSON types
+  // (formats/json_fields.hpp): "stage_version": 1.5 is damage, not version 1.  Throws
+  // std::runtime_error "SOURCE: field 'steps.ID.FIELD' must be ..., found ... (not a dataset
+  // manifest)".
+  static DatasetManifest parse(std::string_view text, const std::string& source);
   void save(const std::filesystem::path& path) const;
 };
 

@@ -2,7 +2,7 @@
 
 #include <string>
 
-#include "formats/bounded_text.hpp"
+#include "formats/json_fields.hpp"
 #include "formats/text_file.hpp"
 
 namespace explica::formats {
@@ -15,14 +15,10 @@ Json read_json_file(const std::filesystem::path& path, std::size_t max_bytes, st
   } catch (const TextFileError& e) {
     throw JsonFileError(e.what());
   }
-  const std::size_t deep = json_nesting_exceeds(text, max_depth);
-  if (deep != std::string::npos)
-    throw JsonFileError(name + ": JSON nested deeper than " + std::to_string(max_depth) + " levels (at byte " +
-                        std::to_string(deep) + ")");
-  try {
-    return Json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw JsonFileError(name + ": not JSON: " + e.what());
+  try {  // nesting, ill-formed UTF-8 (named by its field) and syntax, as every JSON reader checks them
+    return parse_ordered_json_text(text, name + ": ", max_depth);
+  } catch (const JsonFieldError& e) {
+    throw JsonFileError(e.what());
   }
 }
 

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "formats/bounded_text.hpp"
+#include "formats/json_fields.hpp"
 #include "formats/output_files.hpp"
 
 namespace explica::formats {
@@ -185,10 +186,10 @@ std::vector<PlanLabels> read_json_lines(std::istream& in, const std::string& sou
       throw LabelFileError(source, line, "JSON nested deeper than " + std::to_string(kMaxLabelJsonDepth) +
                                              " levels (at column " + std::to_string(deep + 1) + ")");
     nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(text);
-    } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for 777E977
-      throw LabelFileError(source, line, std::string("not JSON: ") + e.what());
+    try {  // ill-formed UTF-8 is named by its field ("field 'labels[1].next[0]': not valid UTF-8 ...")
+      j = parse_json_text(text, "", kMaxLabelJsonDepth);
+    } catch (const JsonFieldError& e) {  // parse_error, and out_of_range for 777E977
+      throw LabelFileError(source, line, e.what());
     }
     if (!j.is_object())
       throw LabelFileError(source, line, "expected one JSON object per line, found " + std::string(j.type_name()));
@@ -238,6 +239,12 @@ std::vector<PlanLabels> read_csv(std::istream& in, const std::string& source, co
     if (fields.size() == 1 && is_blank(fields[0])) continue;
     if (fields.size() != 4)
       throw LabelFileError(source, record_line, "expected 4 fields, found " + std::to_string(fields.size()));
+    // Labels go to JSON (export, the record files' JSON views), which holds only UTF-8.
+    static const char* const kColumns[] = {"plan_id", "step", "current", "next"};
+    for (std::size_t k = 0; k < 4; ++k)
+      if (const std::size_t bad = first_invalid_utf8(fields[k]); bad != std::string::npos)
+        throw LabelFileError(source, record_line, std::string("column ") + kColumns[k] + ": not valid UTF-8 (byte " +
+                                                      std::to_string(bad) + " of the field)");
     std::size_t step = 0;
     const auto [end, error] = std::from_chars(fields[1].data(), fields[1].data() + fields[1].size(), step);
     if (fields[1].empty() || error != std::errc() || end != fields[1].data() + fields[1].size())

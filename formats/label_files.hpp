@@ -23,7 +23,7 @@
 // written in the other and trained on.
 //
 // Readers throw LabelFileError naming file:line and the field (its type when it is the wrong
-// one).  A plan_id may appear only once per file and is never empty; task names are never empty
+// one; ill-formed UTF-8 names the field or column that holds it, formats/json_fields.hpp).  A plan_id may appear only once per file and is never empty; task names are never empty
 // and, when the caller passes the domain's tasks, must be among them ("START" is also allowed
 // in entry 0's current label).  Lines (CSV rows) are at most 16 MiB and JSON at most 64 levels
 // deep, so a hostile file cannot make the reader allocate or recurse without bound.
