@@ -364,7 +364,7 @@ int append_version(Context& ctx) {
                                        identity.is_object() && identity.contains("parameters") ? identity["parameters"]
                                                                                                : nlohmann::json::object()};
   }
-  const auto versions = log.load();
+  const auto versions = log.read().versions;  // its torn-line warning was printed before the steps ran
   if (!versions.empty()) {
     for (const auto& [id, s] : v.steps) {
       const auto it = versions.back().steps.find(id);
@@ -587,6 +587,11 @@ RunSummary run_pipeline_summary(const PipelineDefinition& p, const RunOptions& o
   std::optional<vs::FolderLock> lock;
   if (options.take_lock) lock.emplace(p.output_dir, options.wait, "explica run " + p.name);
   Context ctx(p, options);
+  // The history is read before any step runs: a damaged line stops the run here (file:line,
+  // exit 2) instead of after all its work; a torn last line is reported now and left out by
+  // the append at the end (formats/json_lines.hpp).
+  if (const auto history = vs::HistoryLog(p.output_dir, p.name).read(); !history.warning.empty())
+    fmt::print(stderr, "warning: {}\n", history.warning);
   sweep(p, ctx.store);
   register_root(p, ctx.store);
   LocalStepExecutor local;

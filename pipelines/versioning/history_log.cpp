@@ -1,11 +1,14 @@
 // The history log (history_log.hpp).
 #include "pipelines/versioning/history_log.hpp"
 
+#include <cstdio>
 #include <fstream>
 #include <iterator>
 #include <sstream>
 
 #include "formats/dataset_manifest.hpp"
+#include "formats/json_fields.hpp"
+#include "formats/json_lines.hpp"
 #include "pipelines/errors/errors.hpp"
 
 namespace explica::pipelines::versioning {
@@ -22,19 +25,39 @@ nlohmann::json to_json(const Version& v) {
   return {{"version", v.number}, {"time", v.time}, {"pipeline", v.pipeline}, {"steps", steps}, {"changes", v.changes}};
 }
 
-Version from_json(const nlohmann::json& j) {
+using Fields = formats::JsonFields<nlohmann::json>;
+
+Version from_json(const nlohmann::json& j, const std::string& where) {
+  const Fields f(j, where);
   Version v;
-  v.number = j.at("version").get<int>();
-  v.time = j.at("time").get<std::string>();
-  v.pipeline = j.at("pipeline").get<std::string>();
-  for (const auto& [id, s] : j.at("steps").items())
-    v.steps[id] = VersionStep{s.at("stage").get<std::string>(),        s.at("stage_version").get<int>(),
-                              s.at("run_id").get<std::string>(),       s.at("output").get<std::string>(),
-                              s.at("file_hash").get<std::string>(),    s.at("content_hash").get<std::string>(),
-                              s.at("record_count").get<std::uint64_t>(), s.at("action").get<std::string>(),
-                              s.value("parameters", nlohmann::json::object())};
-  v.changes = j.value("changes", std::vector<std::string>{});
+  v.number = f.int_field("version", 1);
+  v.time = f.string("time");
+  v.pipeline = f.string("pipeline");
+  const Fields steps = f.object("steps");
+  for (const auto& [id, value] : steps.json().items()) {
+    const Fields s = steps.object(id);
+    const nlohmann::json* parameters = s.find("parameters");
+    if (parameters && !parameters->is_object())
+      throw formats::JsonFieldError(s.name("parameters") + " must be an object, found " + formats::json_found(*parameters));
+    v.steps[id] = VersionStep{s.string("stage"),       s.int_field("stage_version"),
+                              s.string("run_id"),      s.string("output"),
+                              s.string("file_hash"),   s.string("content_hash"),
+                              s.unsigned_integer("record_count"), s.string("action"),
+                              parameters ? *parameters : nlohmann::json::object()};
+  }
+  v.changes = f.strings_or_empty("changes");
   return v;
+}
+
+std::string read_all(const fs::path& path) {
+  std::error_code error;
+  if (fs::is_directory(path, error)) throw cli::InputError(path.string() + ": is a folder, not a history log");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    if (fs::exists(path, error)) throw cli::InputError(path.string() + ": cannot open for reading");
+    return {};  // no history yet
+  }
+  return {std::istreambuf_iterator<char>(in), {}};
 }
 
 }  // namespace
@@ -44,25 +67,36 @@ HistoryLog::HistoryLog(const fs::path& output_dir, const std::string& pipeline)
 
 fs::path HistoryLog::folder(const fs::path& output_dir) { return output_dir / ".explica" / "log"; }
 
-std::vector<Version> HistoryLog::load() const {
-  std::vector<Version> out;
-  std::ifstream in(path_);
-  std::string line;
-  int number = 0;
-  while (std::getline(in, line)) {
-    ++number;
-    if (line.empty()) continue;
+HistoryText HistoryLog::parse(std::string_view text, const std::string& source) {
+  HistoryText out;
+  const formats::JsonLinesText split = formats::split_json_lines(text);
+  out.warning = formats::torn_line_warning(source, split);
+  out.kept_bytes = split.kept_bytes;
+  out.missing_newline = split.missing_newline;
+  for (std::size_t k = 0; k < split.lines.size(); ++k) {
+    if (split.lines[k].empty()) continue;
+    const std::string where = source + ":" + std::to_string(k + 1) + ": ";
     try {
-      out.push_back(from_json(nlohmann::json::parse(line)));
-    } catch (const nlohmann::json::exception& e) {
-      throw std::runtime_error(path_.string() + ":" + std::to_string(number) + ": not a history entry: " + e.what());
+      out.versions.push_back(from_json(formats::parse_json_text(split.lines[k], where), where));
+    } catch (const formats::JsonFieldError& e) {
+      throw cli::InputError(std::string(e.what()) + " (not a history entry)");
     }
   }
   return out;
 }
 
+HistoryText HistoryLog::read() const { return parse(read_all(path_), path_.string()); }
+
+std::vector<Version> HistoryLog::load() const {
+  HistoryText history = read();
+  if (!history.warning.empty()) std::fprintf(stderr, "warning: %s\n", history.warning.c_str());
+  return std::move(history.versions);
+}
+
 int HistoryLog::append(Version version) const {
-  const auto versions = load();
+  const std::string old = read_all(path_);
+  const HistoryText history = parse(old, path_.string());
+  const auto& versions = history.versions;
   if (!versions.empty()) {
     bool same = versions.back().steps.size() == version.steps.size();
     for (const auto& [id, s] : version.steps) {
@@ -73,12 +107,9 @@ int HistoryLog::append(Version version) const {
     if (same) return 0;
   }
   version.number = versions.empty() ? 1 : versions.back().number + 1;
-  std::string text;
-  {
-    std::ifstream in(path_, std::ios::binary);
-    text.assign(std::istreambuf_iterator<char>(in), {});
-  }
-  if (!text.empty() && text.back() != '\n') text += '\n';
+  // The complete lines as they were; a torn tail is left out, so the new line starts clean.
+  std::string text = old.substr(0, history.kept_bytes);
+  if (history.missing_newline) text += '\n';
   text += to_json(version).dump() + "\n";
   fs::create_directories(path_.parent_path());
   formats::write_file_atomically(path_, text);

@@ -7,6 +7,7 @@
 
 #include "formats/content_hash.hpp"
 #include "formats/dataset_manifest.hpp"
+#include "formats/json_fields.hpp"
 
 namespace explica::pipelines::versioning {
 namespace {
@@ -39,19 +40,25 @@ std::optional<RunCacheEntry> RunCache::load(const std::string& key) const {
   std::ifstream in(entry_path(key));
   if (!in) return std::nullopt;
   const std::string text{std::istreambuf_iterator<char>(in), {}};
-  const auto j = nlohmann::json::parse(text, nullptr, false);
-  if (!j.is_object()) return std::nullopt;  // damaged: as if absent (the step reruns)
   try {
-    RunCacheEntry e{j.at("run_id").get<std::string>(),    j.at("pipeline").get<std::string>(),
-                    j.at("step").get<std::string>(),      j.at("stage").get<std::string>(),
-                    j.at("stage_version").get<int>(),     j.at("file_hash").get<std::string>(),
-                    j.at("content_hash").get<std::string>(), j.at("record_count").get<std::uint64_t>(),
-                    j.contains("identity") ? j.at("identity").dump() : std::string()};
+    const RunCacheEntry e = parse_entry(text, entry_path(key).string());
     if (RunCache::key(e.run_id, e.pipeline, e.step) != key) return std::nullopt;
     return e;
-  } catch (const nlohmann::json::exception&) {
-    return std::nullopt;
+  } catch (const formats::JsonFieldError&) {
+    return std::nullopt;  // damaged: as if absent (the step reruns)
   }
+}
+
+RunCacheEntry RunCache::parse_entry(std::string_view text, const std::string& source) {
+  const std::string where = source + ": ";
+  const auto j = formats::parse_json_text(text, where, 64);
+  const formats::JsonFields<nlohmann::json> f(j, where);
+  RunCacheEntry e{f.string("run_id"),       f.string("pipeline"),
+                  f.string("step"),         f.string("stage"),
+                  f.int_field("stage_version"), f.string("file_hash"),
+                  f.string("content_hash"), f.unsigned_integer("record_count"),
+                  f.has("identity") ? f.at("identity").dump() : std::string()};
+  return e;
 }
 
 std::optional<RunCacheEntry> RunCache::find(const std::string& run_id, const std::string& pipeline,

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace explica::pipelines::versioning {
@@ -33,7 +34,11 @@ class RunCache {
 
   std::optional<RunCacheEntry> find(const std::string& run_id, const std::string& pipeline,
                                     const std::string& step) const;
+  // A damaged entry (not JSON, a field of the wrong JSON type: "stage_version": 1.5 is damage,
+  // not version 1) is as if absent: the step reruns.
   std::optional<RunCacheEntry> load(const std::string& key) const;
+  // An entry's text; throws formats::JsonFieldError naming `source` and the field.
+  static RunCacheEntry parse_entry(std::string_view text, const std::string& source);
   void put(const RunCacheEntry& entry) const;
   // Copies entry `key` of `from` here unless present (push and pull); true when copied.
   bool copy_from(const RunCache& from, const std::string& key) const;

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "formats/dataset_manifest.hpp"
+#include "formats/json_fields.hpp"
 #include "pipelines/versioning/file_hash.hpp"
 
 namespace explica::pipelines::versioning {
@@ -33,16 +34,31 @@ StatCache::StatCache(std::filesystem::path file) : file_(std::move(file)) {
   std::ifstream in(file_);
   if (!in) return;
   const std::string text{std::istreambuf_iterator<char>(in), {}};
-  const auto j = nlohmann::json::parse(text, nullptr, false);
-  if (!j.is_object()) return;  // damaged: start afresh (it is only a cache)
+  entries_ = parse(text, file_.string());
+}
+
+std::map<std::string, StatCache::Entry> StatCache::parse(std::string_view text, const std::string& source) {
+  std::map<std::string, Entry> entries;
+  nlohmann::json j;
+  try {
+    j = formats::parse_json_text(text, source + ": ", 8);
+  } catch (const formats::JsonFieldError&) {
+    return entries;  // damaged: start afresh (it is only a cache)
+  }
+  if (!j.is_object()) return entries;
   for (const auto& [path, e] : j.items()) {
-    if (!e.is_array() || e.size() != 6 || !e[5].is_string()) continue;
+    // An entry of the wrong shape or with a field of the wrong JSON type (a real where an
+    // integer is meant: 1234.5 is not the size 1234) is dropped: the file is hashed again.
+    if (!e.is_array() || e.size() != 6) continue;
     try {
-      entries_[path] = Entry{e[0].get<std::uintmax_t>(), e[1].get<std::int64_t>(), e[2].get<std::uint64_t>(),
-                             e[3].get<std::uint64_t>(), e[4].get<std::int64_t>(), e[5].get<std::string>()};
-    } catch (const nlohmann::json::exception&) {
+      const std::string name = source + ": " + path;
+      entries[path] = Entry{formats::json_unsigned(e[0], name + "[0]"), formats::json_integer(e[1], name + "[1]"),
+                            formats::json_unsigned(e[2], name + "[2]"), formats::json_unsigned(e[3], name + "[3]"),
+                            formats::json_integer(e[4], name + "[4]"), formats::json_string(e[5], name + "[5]")};
+    } catch (const formats::JsonFieldError&) {
     }
   }
+  return entries;
 }
 
 bool StatCache::remember(const std::string& key, const std::filesystem::path& path, const std::string& hash) {

@@ -13,6 +13,7 @@
 #include <map>
 #include <mutex>
 #include <string>
+#include <string_view>
 
 namespace explica::pipelines::versioning {
 
@@ -28,7 +29,6 @@ class StatCache {
   // Writes the cache if it changed (atomically); errors are ignored: it is only a cache.
   void save();
 
- private:
   struct Entry {
     std::uintmax_t size = 0;
     std::int64_t mtime_ns = 0;
@@ -37,6 +37,11 @@ class StatCache {
     std::int64_t hashed_ns = 0;  // when the bytes were hashed
     std::string hash;
   };
+  // The entries of a cache's text: a damaged text is empty, an entry of the wrong shape or with
+  // a field of the wrong JSON type (formats/json_fields.hpp) is left out.
+  static std::map<std::string, Entry> parse(std::string_view text, const std::string& source);
+
+ private:
   bool remember(const std::string& key, const std::filesystem::path& path, const std::string& hash);
 
   std::filesystem::path file_;
