@@ -23,6 +23,7 @@ add_custom_command(
 set(EXPLICA_SERVE_SOURCES
   serve/agreement.cpp
   serve/annotators.cpp
+  serve/api_requests.cpp
   serve/http_server.cpp
   serve/label_journal.cpp
   serve/labeling_service.cpp

@@ -51,6 +51,7 @@ int serve(const ServeArguments& a) {
   } catch (const std::runtime_error& e) {
     throw InputError(e.what());
   }
+  for (const auto& warning : service->warnings()) fmt::print(stderr, "warning: {}\n", warning);
   pipelines::serve::LabelServer server(*service);
   int port = 0;
   try {

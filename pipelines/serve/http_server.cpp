@@ -3,6 +3,7 @@
 
 #include <httplib.h>
 
+#include "pipelines/serve/api_requests.hpp"
 #include "pipelines/serve/page_assets.hpp"
 
 namespace explica::pipelines::serve {
@@ -14,49 +15,7 @@ constexpr const char* kJson = "application/json; charset=utf-8";
 
 void send_error(httplib::Response& res, int status, const std::string& message) {
   res.status = status;
-  res.set_content(Json{{"error", message}}.dump(), kJson);
-}
-
-std::string bearer_token(const httplib::Request& req) {
-  const std::string header = req.get_header_value("Authorization");
-  const std::string prefix = "Bearer ";
-  return header.rfind(prefix, 0) == 0 ? header.substr(prefix.size()) : std::string();
-}
-
-Json body_of(const httplib::Request& req) {
-  try {
-    Json j = Json::parse(req.body);
-    if (!j.is_object()) throw ServiceError(400, "the request body must be a JSON object");
-    return j;
-  } catch (const Json::exception& e) {
-    throw ServiceError(400, std::string("the request body is not JSON: ") + e.what());
-  }
-}
-
-template <class T>
-T field(const Json& body, const char* key) {
-  const auto it = body.find(key);
-  if (it == body.end()) throw ServiceError(400, std::string("missing field '") + key + "'");
-  try {
-    return it->get<T>();
-  } catch (const Json::exception&) {
-    throw ServiceError(400, std::string("field '") + key + "' has the wrong type (" + it->type_name() + ")");
-  }
-}
-
-// Runs `handler`, turning refusals into their status and anything else into 500.
-template <class Handler>
-auto guarded(Handler handler) {
-  return [handler](const httplib::Request& req, httplib::Response& res) {
-    res.set_header("Cache-Control", "no-store");
-    try {
-      handler(req, res);
-    } catch (const ServiceError& e) {
-      send_error(res, e.status(), e.what());
-    } catch (const std::exception& e) {
-      send_error(res, 500, std::string("not saved: ") + e.what());
-    }
-  };
+  res.set_content(Json{{"error", message}}.dump(-1, ' ', false, Json::error_handler_t::replace), kJson);
 }
 
 }  // namespace
@@ -75,37 +34,17 @@ LabelServer::LabelServer(LabelingService& service) : service_(service), server_(
   s.Get("/index.html", page);
   s.Get("/app.js", page);
   s.Get("/style.css", page);
-  s.Get("/api/health", guarded([svc](const httplib::Request&, httplib::Response& res) {
-          res.set_content(Json{{"ok", true}, {"plans", svc->plan_count()}}.dump(), kJson);
-        }));
-  s.Post("/api/join", guarded([svc](const httplib::Request& req, httplib::Response& res) {
-           res.set_content(svc->join(field<std::string>(body_of(req), "annotator")).dump(), kJson);
-         }));
-  s.Get("/api/session", guarded([svc](const httplib::Request& req, httplib::Response& res) {
-          res.set_content(svc->session(svc->authenticate(bearer_token(req))).dump(), kJson);
-        }));
-  s.Get(R"(/api/plans/(\d{1,9}))", guarded([svc](const httplib::Request& req, httplib::Response& res) {
-          const std::string who = svc->authenticate(bearer_token(req));
-          res.set_content(svc->plan(who, std::stoul(req.matches[1].str())), kJson);
-        }));
-  s.Put("/api/labels", guarded([svc](const httplib::Request& req, httplib::Response& res) {
-          const std::string who = svc->authenticate(bearer_token(req));
-          const Json body = body_of(req);
-          const Json reply = svc->label(who, field<std::string>(body, "plan_id"), field<std::size_t>(body, "step"),
-                                        field<std::vector<std::string>>(body, "current"),
-                                        field<std::vector<std::string>>(body, "next"));
-          res.set_content(reply.dump(), kJson);
-        }));
-  s.Post("/api/finish", guarded([svc](const httplib::Request& req, httplib::Response& res) {
-           const std::string who = svc->authenticate(bearer_token(req));
-           res.set_content(svc->finish(who, field<std::string>(body_of(req), "plan_id")).dump(), kJson);
-         }));
-  s.Get("/api/summary", guarded([svc](const httplib::Request& req, httplib::Response& res) {
-          res.set_content(svc->summary(svc->authenticate(bearer_token(req))).dump(), kJson);
-        }));
-  s.Get("/api/export", guarded([svc](const httplib::Request& req, httplib::Response& res) {
-          res.set_content(svc->export_labels(svc->authenticate(bearer_token(req))), "application/x-ndjson");
-        }));
+  // Every /api/ request goes to the service's request handler (api_requests.hpp), which also
+  // answers 404 for a route it does not know.
+  auto api = [svc](const httplib::Request& req, httplib::Response& res) {
+    const ApiReply reply = handle_api_request(*svc, {req.method, req.path, req.get_header_value("Authorization"), req.body});
+    res.set_header("Cache-Control", "no-store");
+    res.status = reply.status;
+    res.set_content(reply.body, reply.content_type.c_str());
+  };
+  s.Get(R"(/api/.*)", api);
+  s.Post(R"(/api/.*)", api);
+  s.Put(R"(/api/.*)", api);
 }
 
 LabelServer::~LabelServer() = default;

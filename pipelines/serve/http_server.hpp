@@ -13,8 +13,10 @@
 //   POST /api/finish    {"plan_id"}
 //   GET  /api/summary                   every plan: labeled steps, finished, agreement
 //   GET  /api/export                    the annotator's finished plans, JSON Lines
-// A refused request answers {"error": "message"} with 400 (bad label or body), 401 (token),
-// 404, 409 (id taken, plan finished) or 500 (the journal could not be written: nothing saved).
+// A refused request answers {"error": "message"} with 400 (bad label or body: a field of the
+// wrong JSON type, ill-formed UTF-8), 401 (token), 404, 409 (id taken, plan finished) or 500
+// (the journal could not be written: nothing saved).  The routes themselves are
+// api_requests.hpp's handle_api_request; this file only carries HTTP to it.
 #include <memory>
 #include <string>
 

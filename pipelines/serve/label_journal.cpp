@@ -9,6 +9,9 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "formats/json_fields.hpp"
+#include "formats/json_lines.hpp"
+
 namespace explica::pipelines::serve {
 namespace {
 
@@ -38,20 +41,11 @@ AppendOnlyFile::AppendOnlyFile(const std::filesystem::path& path, std::vector<st
     std::ifstream in(path, std::ios::binary);
     if (!in) throw std::runtime_error(path.string() + ": cannot open for reading");
     const std::string text{std::istreambuf_iterator<char>(in), {}};
-    std::size_t begin = 0;
-    for (std::size_t end; (end = text.find('\n', begin)) != std::string::npos; begin = end + 1)
-      lines.push_back(text.substr(begin, end - begin));
-    keep = begin;  // bytes up to the last newline; the rest was never acknowledged
-    // ... unless the rest is a whole JSON object (a file someone wrote without a final newline):
-    // no proper prefix of a JSON object is one, so a torn write is never mistaken for it.
-    if (begin < text.size()) {
-      const std::string rest = text.substr(begin);
-      if (formats::Json::accept(rest) && formats::Json::parse(rest).is_object()) {
-        lines.push_back(rest);
-        keep = text.size();
-        complete_last_line = true;
-      }
-    }
+    formats::JsonLinesText split = formats::split_json_lines(text);
+    lines = std::move(split.lines);
+    keep = split.kept_bytes;  // the torn tail, if any, was never acknowledged
+    complete_last_line = split.missing_newline;
+    warning_ = formats::torn_line_warning(path.string(), split);
   }
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (fd_ < 0) fail("cannot open for appending", path);
@@ -96,23 +90,24 @@ JournalEvent parse_journal_line(const std::string& line, const std::string& sour
   const std::string where = source + ":" + std::to_string(line_number) + ": ";
   JournalEvent e;
   try {
-    const auto j = formats::Json::parse(line);
-    e.event = j.at("event").get<std::string>();
-    e.annotator = j.at("annotator").get<std::string>();
+    const auto j = formats::parse_ordered_json_text(line, where);
+    const formats::JsonFields<formats::Json> f(j, where);
+    e.event = f.string("event");
+    e.annotator = f.string("annotator");
     if (e.event == "join") {
-      e.token_digest = j.at("token_digest").get<std::string>();
+      e.token_digest = f.string("token_digest");
     } else if (e.event == "label" || e.event == "finish") {
-      e.plan_id = j.at("plan_id").get<std::string>();
+      e.plan_id = f.string("plan_id");
       if (e.event == "label") {
-        e.step = j.at("step").get<std::size_t>();
-        e.current = j.at("current").get<std::vector<std::string>>();
-        e.next = j.at("next").get<std::vector<std::string>>();
+        e.step = f.unsigned_integer("step");
+        e.current = f.strings("current");
+        e.next = f.strings("next");
       }
     } else {
-      throw std::invalid_argument("unknown event '" + e.event + "'");
+      throw std::invalid_argument(where + "not a journal event: unknown event '" + e.event + "'");
     }
-  } catch (const std::exception& ex) {
-    throw std::invalid_argument(where + "not a journal event: " + ex.what());
+  } catch (const formats::JsonFieldError& ex) {
+    throw std::invalid_argument(std::string(ex.what()) + " (not a journal event)");
   }
   return e;
 }

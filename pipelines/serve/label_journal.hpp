@@ -3,9 +3,10 @@
 // or a power cut.
 //
 // AppendOnlyFile: one line at a time, write(2) with O_APPEND, then fsync(2), before the caller
-// answers the request.  On open, a last line without its newline (a write the crash cut short,
-// never acknowledged) is cut off, so the next append starts on a clean line; a last line that
-// is a whole JSON object only lacks its newline (a label file written by hand) and gets one.
+// answers the request.  On open, the rule of formats/json_lines.hpp: a last line without its
+// newline (a write the crash cut short, never acknowledged) is cut off with a warning, so the
+// next append starts on a clean line; a last line that is a whole JSON object only lacks its
+// newline (a label file written by hand) and gets one.
 //
 // The journal (LABELS.jsonl.journal, JSON Lines) records every event as it happens:
 //   {"event":"join","annotator":"ann","token_digest":"..."}
@@ -41,9 +42,12 @@ class AppendOnlyFile {
   // Appends `line` and '\n' and fsyncs; throws std::runtime_error (the caller answers 500).
   void append(const std::string& line);
   const std::filesystem::path& path() const { return path_; }
+  // Non-empty when a torn last line was cut on open: "FILE: line N is torn (...): dropped".
+  const std::string& warning() const { return warning_; }
 
  private:
   std::filesystem::path path_;
+  std::string warning_;
   int fd_ = -1;
 };
 

@@ -1,6 +1,7 @@
 // The labeling rules and state of `explica serve` (labeling_service.hpp).
 #include "pipelines/serve/labeling_service.hpp"
 
+#include "formats/json_fields.hpp"
 #include "formats/label_files.hpp"
 
 namespace explica::pipelines::serve {
@@ -44,6 +45,7 @@ LabelingService::LabelingService(std::vector<formats::Plan> plans, ServiceOption
   const auto journal_path = journal_path_for(options_.labels);
   std::vector<std::string> lines;
   journal_ = std::make_unique<AppendOnlyFile>(journal_path, lines);
+  if (!journal_->warning().empty()) warnings_.push_back(journal_->warning());
   std::vector<JournalEvent> finishes;
   for (std::size_t k = 0; k < lines.size(); ++k) {
     if (lines[k].empty()) continue;
@@ -56,13 +58,15 @@ LabelingService::LabelingService(std::vector<formats::Plan> plans, ServiceOption
   }
 
   label_file_ = std::make_unique<AppendOnlyFile>(options_.labels, lines);
+  if (!label_file_->warning().empty()) warnings_.push_back(label_file_->warning());
   for (std::size_t k = 0; k < lines.size(); ++k) {
     if (lines[k].empty()) continue;
+    const std::string where = options_.labels.string() + ":" + std::to_string(k + 1) + ": ";
     try {
-      in_label_file_.insert(Json::parse(lines[k]).at("plan_id").get<std::string>());
-    } catch (const std::exception& ex) {
-      throw std::invalid_argument(options_.labels.string() + ":" + std::to_string(k + 1) +
-                                  ": not a label line: " + ex.what());
+      const Json line = formats::parse_ordered_json_text(lines[k], where);
+      in_label_file_.insert(formats::JsonFields<Json>(line, where).string("plan_id"));
+    } catch (const formats::JsonFieldError& ex) {
+      throw std::invalid_argument(std::string(ex.what()) + " (not a label line)");
     }
   }
   // A finish the journal holds but the label file does not: the server died between the two.

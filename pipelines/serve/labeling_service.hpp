@@ -55,6 +55,9 @@ class LabelingService {
   LabelingService(std::vector<formats::Plan> plans, ServiceOptions options);
 
   std::size_t plan_count() const { return plans_.size(); }
+  // What the start found and mended: a torn last line cut from the journal or the label file
+  // (formats/json_lines.hpp), one message each, naming the file.  `explica serve` prints them.
+  const std::vector<std::string>& warnings() const { return warnings_; }
 
   // {"annotator", "token"}; 400 for a bad id, 409 for an id already taken.
   formats::Json join(const std::string& annotator);
@@ -101,6 +104,7 @@ class LabelingService {
   std::map<std::string, std::set<std::string>> finished_;         // annotator -> plan ids
   std::set<std::string> in_label_file_;
   std::unique_ptr<AppendOnlyFile> journal_, label_file_;
+  std::vector<std::string> warnings_;
   mutable std::mutex mutex_;
 };
 
