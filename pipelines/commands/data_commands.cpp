@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "formats/json_file.hpp"
+#include "formats/json_fields.hpp"
 #include "formats/json_view.hpp"
 #include "formats/label_files.hpp"
 #include "formats/record_file_stream.hpp"
@@ -143,11 +144,18 @@ int generate_from_manifest(const GenerateArguments& a) {
   }
   if (!manifest.is_object() || !manifest.contains("problems")) throw InputError(a.manifest + ": not a blocks manifest");
   std::vector<formats::Problem> problems;
-  for (const auto& entry : manifest.at("problems")) {
-    if (!a.split.empty() && entry.at("split").get<std::string>() != a.split) continue;
-    const auto layout = stages::blocks::layout_from_json(entry.at("layout").dump());
-    problems.push_back(stages::blocks::blocks_problem(layout, entry.at("problem_id").get<std::string>(),
-                                                      entry.at("generator_seed").get<std::uint64_t>()));
+  try {  // exact JSON types (formats/json_fields.hpp): a generator_seed of 1.5 is refused, not seed 1
+    const formats::JsonFields<formats::Json> top(manifest, a.manifest + ": ");
+    const auto& list = top.list("problems");
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const auto entry = top.element("problems", i);
+      if (!a.split.empty() && entry.string("split") != a.split) continue;
+      const auto layout = stages::blocks::layout_from_json(entry.at("layout").dump());
+      problems.push_back(
+          stages::blocks::blocks_problem(layout, entry.string("problem_id"), entry.unsigned_integer("generator_seed")));
+    }
+  } catch (const formats::JsonFieldError& e) {
+    throw InputError(std::string(e.what()) + " (not a blocks manifest)");
   }
   formats::Json header;
   header["stage"] = "generate";

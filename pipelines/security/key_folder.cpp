@@ -13,6 +13,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "formats/json_fields.hpp"
 #include "formats/output_files.hpp"
 #include "pipelines/security/key_material.hpp"
 
@@ -98,28 +99,35 @@ void save(const fs::path& dir, const Registry& registry) {
   write_secret(registry_path(dir), j.dump(2) + "\n");
 }
 
-Registry load(const fs::path& dir) {
-  const fs::path path = registry_path(dir);
-  const std::string text = read_key_file(path, "key folder registry");
+Registry parse_registry(std::string_view text, const fs::path& path) {
+  const std::string where = path.string() + ": ";
   Registry registry;
   try {
-    const auto j = nlohmann::json::parse(text);
-    registry.next_serial = j.at("next_serial").get<std::uint64_t>();
-    for (const auto& e : j.at("identities")) {
+    const auto j = formats::parse_json_text(text, where, 16);
+    const formats::JsonFields<nlohmann::json> f(j, where);
+    registry.next_serial = f.unsigned_integer("next_serial");
+    const auto& identities = f.list("identities");
+    for (std::size_t i = 0; i < identities.size(); ++i) {
+      const auto e = f.element("identities", i);
       Entry entry;
-      entry.name = e.at("name").get<std::string>();
-      entry.role = role_from_name(e.at("role").get<std::string>());
-      entry.serial = e.at("serial").get<std::uint64_t>();
-      entry.not_before = e.at("not_before_unix").get<std::time_t>();
-      entry.not_after = e.at("not_after_unix").get<std::time_t>();
-      entry.revoked = e.at("revoked").get<bool>();
-      entry.revoked_at = e.at("revoked_at_unix").get<std::time_t>();
+      entry.name = e.string("name");
+      entry.role = role_from_name(e.string("role"));
+      entry.serial = e.unsigned_integer("serial");
+      entry.not_before = static_cast<std::time_t>(e.integer("not_before_unix"));
+      entry.not_after = static_cast<std::time_t>(e.integer("not_after_unix"));
+      entry.revoked = e.boolean("revoked");
+      entry.revoked_at = static_cast<std::time_t>(e.integer("revoked_at_unix"));
       registry.entries.push_back(entry);
     }
-  } catch (const nlohmann::json::exception& e) {
-    throw SecurityError(fmt::format("{} is damaged: {}", path.string(), e.what()));
+  } catch (const formats::JsonFieldError& e) {
+    throw SecurityError(fmt::format("{} (the key folder's registry is damaged)", e.what()));
   }
   return registry;
+}
+
+Registry load(const fs::path& dir) {
+  const fs::path path = registry_path(dir);
+  return parse_registry(read_key_file(path, "key folder registry"), path);
 }
 
 struct Cas {
@@ -254,6 +262,10 @@ fs::path make_identity(const fs::path& dir, Registry& registry, const Cas& cas, 
 }
 
 }  // namespace
+
+std::size_t check_key_registry(std::string_view text, const fs::path& path) {
+  return parse_registry(text, path).entries.size();
+}
 
 IdentitySpec parse_identity_spec(const std::string& text) {
   IdentitySpec spec;

@@ -28,6 +28,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "pipelines/security/access_documents.hpp"
@@ -59,6 +60,11 @@ std::filesystem::path add_identity(const std::filesystem::path& dir, const Ident
                                    const IdentityTerms& terms);
 // Revokes an identity: CRL entry, grant removed, documents re-signed into every folder.
 void revoke_identity(const std::filesystem::path& dir, const std::string& name);
+
+// Reads the text of a key folder's registry (ca/identities.json) as `dds keys add|revoke` read
+// it, with exact JSON types (formats/json_fields.hpp: a serial of 1.5 is damage, not serial 1);
+// returns how many identities it lists.  Throws SecurityError naming `path` and the field.
+std::size_t check_key_registry(std::string_view text, const std::filesystem::path& path);
 
 // The files an identity folder holds.
 namespace files {
