@@ -42,10 +42,10 @@ AppendOnlyFile::AppendOnlyFile(const std::filesystem::path& path, std::vector<st
     if (!in) throw std::runtime_error(path.string() + ": cannot open for reading");
     const std::string text{std::istreambuf_iterator<char>(in), {}};
     formats::JsonLinesText split = formats::split_json_lines(text);
+    warning_ = formats::torn_line_warning(path.string(), split);  // before the lines move out
     lines = std::move(split.lines);
     keep = split.kept_bytes;  // the torn tail, if any, was never acknowledged
     complete_last_line = split.missing_newline;
-    warning_ = formats::torn_line_warning(path.string(), split);
   }
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (fd_ < 0) fail("cannot open for appending", path);
