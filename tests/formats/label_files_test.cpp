@@ -220,3 +220,34 @@ TEST(LabelSets, NamesTheCrfEncodingReservesAreRefused) {
 
 }  // namespace
 }  // namespace explica::formats
+
+namespace explica::formats {
+namespace {
+
+// Issue 24: ill-formed UTF-8 is named by the field (JSON Lines) or column (CSV) that holds it,
+// instead of a parser message quoting the bad byte; a number where a task name is meant is
+// refused, not converted.
+TEST(LabelFileErrors, IllFormedUtf8NamesTheFieldThatHoldsIt) {
+  auto error_in = [](const std::string& text, LabelFileFormat format) {
+    std::istringstream in(text);
+    try {
+      read_labels(in, format, "labels.txt");
+    } catch (const LabelFileError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(error_in("{\"plan_id\":\"a\",\"labels\":[{\"current\":[\"START\"],\"next\":[\"C\xff\"]}]}\n",
+                     LabelFileFormat::json_lines),
+            "labels.txt:1: field 'labels[0].next[0]': not valid UTF-8 (byte 56 is 0xFF)");
+  EXPECT_EQ(error_in("{\"plan_id\":\"a\xed\xa0\x80\",\"labels\":[]}\n", LabelFileFormat::json_lines),
+            "labels.txt:1: field 'plan_id': not valid UTF-8 (byte 13 is 0xED)");  // an encoded surrogate
+  EXPECT_EQ(error_in("plan_id,step,current,next\np,0,START,C\xfe\n", LabelFileFormat::csv),
+            "labels.txt:2: column next: not valid UTF-8 (byte 1 of the field)");
+  EXPECT_EQ(error_in("{\"plan_id\":\"a\",\"labels\":[{\"current\":[\"START\"],\"next\":[2.0]}]}\n",
+                     LabelFileFormat::json_lines),
+            "labels.txt:1: labels[0].next[0] must be a task name (a string), found number");
+}
+
+}  // namespace
+}  // namespace explica::formats

@@ -17,6 +17,7 @@
 
 #include "formats/label_files.hpp"
 #include "formats/record_file_stream.hpp"
+#include "pipelines/serve/api_requests.hpp"
 #include "pipelines/serve/http_server.hpp"
 #include "pipelines/serve/labeling_service.hpp"
 #include "planner/planner.hpp"
@@ -200,6 +201,7 @@ class ServeProcess {
     pid_ = -1;
   }
   int port() const { return port_; }
+  std::string stderr_text() const { return read_text(err_); }
 
  private:
   static inline int starts_ = 0;
@@ -274,11 +276,81 @@ TEST_F(ServeTest, ATornJournalLineFromACrashIsCutAndTheRestReplayed) {
     journal << R"({"event":"label","annotator":"ann","plan_id":")";  // the write a crash cut short
   }
   LabelingService service(plans, options());
+  ASSERT_EQ(service.warnings().size(), 1u) << "the cut is reported, naming the journal";
+  EXPECT_EQ(service.warnings()[0].rfind(journal_path_for(options().labels).string() + ": line 3 is torn", 0), 0u)
+      << service.warnings()[0];
   EXPECT_EQ(service.authenticate(token), "ann");
   EXPECT_EQ(service.session("ann").at("position").at("step"), 1);
   service.label("ann", plans[0].plan_id, 1, {"COLLECT"}, {});
   LabelingService replayed(plans, options());
+  EXPECT_TRUE(replayed.warnings().empty());
   EXPECT_EQ(replayed.session("ann").at("position").at("step"), 2);
+}
+
+// The same through `explica serve`: after a crash the server starts, says what it cut, and every
+// complete entry is kept.
+TEST_F(ServeTest, TheServerStartsAfterATornJournalWarnsAndKeepsEveryCompleteEntry) {
+  const auto plans = rover_plans(scratch.path());
+  std::string token;
+  {
+    LabelingService service(plans, options());
+    token = service.join("ann").at("token");
+    service.label("ann", plans[0].plan_id, 0, {"START"}, {"STORE"});
+    service.label("ann", plans[0].plan_id, 1, {"STORE"}, {});
+  }
+  { std::ofstream(journal_path_for(options().labels), std::ios::app | std::ios::binary) << R"({"event":"lab)"; }
+  ServeProcess serve(scratch.path(), (scratch.path() / "plans.rec").string(), options().labels.string());
+  ASSERT_GT(serve.port(), 0);
+  EXPECT_NE(serve.stderr_text().find("warning: " + journal_path_for(options().labels).string() + ": line 4 is torn"),
+            std::string::npos)
+      << serve.stderr_text();
+  httplib::Client client("127.0.0.1", serve.port());
+  const auto session = client.Get("/api/session", bearer(token));
+  ASSERT_TRUE(session && session->status == 200);
+  EXPECT_EQ(Json::parse(session->body).at("position").at("step"), 2) << "both acknowledged labels are kept";
+}
+
+// Request bodies (issue 24, item 4): exact JSON types and UTF-8, each refusal a 400 that names
+// the field; through the service's request handler (no socket) and once over HTTP.
+TEST_F(ServeTest, RequestBodiesTakeOnlyExactTypesAndUtf8AndNameTheField) {
+  const auto plans = rover_plans(scratch.path());
+  LabelingService service(plans, options());
+  const std::string token = service.join("ann").at("token");
+  const std::string id = plans[0].plan_id;
+  auto put = [&](const std::string& body) {
+    return handle_api_request(service, {"PUT", "/api/labels", "Bearer " + token, body});
+  };
+  auto expect_400 = [&](const ApiReply& r, const std::string& words) {
+    EXPECT_EQ(r.status, 400) << r.body;
+    const Json reply = Json::parse(r.body);  // always JSON that can be sent
+    EXPECT_NE(reply.at("error").get<std::string>().find(words), std::string::npos) << r.body;
+  };
+  const std::string head = R"({"plan_id":")" + id + R"(","current":["START"],"next":["STORE"],"step":)";
+  expect_400(put(head + "1.5}"), "field 'step' must be a whole number");
+  expect_400(put(head + "1.5}"), "found the real 1.5");
+  expect_400(put(head + "0.0}"), "field 'step'");  // a real is never an integer, whatever its value
+  expect_400(put(head + "-1}"), "field 'step'");
+  expect_400(put(head + "\"0\"}"), "found a string");
+  expect_400(put(R"({"plan_id":7,"step":0,"current":["START"],"next":[]})"), "field 'plan_id' must be a string");
+  expect_400(put(R"({"plan_id":")" + id + R"(","step":0,"current":["START"],"next":[3]})"),
+             "field 'next[0]' must be a string");
+  expect_400(put(R"({"plan_id":")" + id + "\",\"step\":0,\"current\":[\"START\"],\"next\":[\"ST\xff\"]}"),
+             "field 'next[0]': not valid UTF-8");
+  expect_400(handle_api_request(service, {"POST", "/api/join", "", "{\"annotator\":\"b\xc3\x28\"}"}),
+             "field 'annotator': not valid UTF-8");
+  expect_400(handle_api_request(service, {"POST", "/api/join", "", "{\"annotator\":1.0}"}),
+             "field 'annotator' must be a string");
+  EXPECT_EQ(put(head + "0}").status, 200) << "an exact integer is taken";
+  EXPECT_EQ(read_text(journal_path_for(options().labels)).find("\"step\":1"), std::string::npos)
+      << "1.5 never became step 1";
+
+  RunningServer server(service);
+  httplib::Client client("127.0.0.1", server.port());
+  const auto res = client.Post("/api/join", "{\"annotator\":\"b\xff\"}", "application/json");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 400) << res->body;
+  EXPECT_NE(Json::parse(res->body).at("error").get<std::string>().find("not valid UTF-8"), std::string::npos)
+      << res->body;
 }
 
 TEST_F(ServeTest, AgreementCountsTheStepsAnnotatorsShare) {
