@@ -16,7 +16,10 @@ set(explica_fuzz_targets
   labels_fuzz:explica_formats
   crfsuite_fuzz:explica_crf
   pipeline_toml_fuzz:explica_pipelines
-  stage_parameters_fuzz:explica_pipelines)
+  stage_parameters_fuzz:explica_pipelines
+  serve_request_fuzz:explica_pipelines
+  versioning_json_fuzz:explica_pipelines
+  key_folder_fuzz:explica_pipelines)
 
 if(EXPLICA_FUZZ)
   add_custom_target(fuzzers)
