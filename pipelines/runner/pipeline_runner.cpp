@@ -373,7 +373,7 @@ int append_version(Context& ctx) {
                                        identity.is_object() && identity.contains("parameters") ? identity["parameters"]
                                                                                                : nlohmann::json::object()};
   }
-  const auto versions = log.load();
+  const auto versions = log.read().versions;  // its torn-line warning was printed before the steps ran
   if (!versions.empty()) {
     for (const auto& [id, s] : v.steps) {
       const auto it = versions.back().steps.find(id);
@@ -599,6 +599,11 @@ RunSummary run_pipeline_summary(const PipelineDefinition& p, const RunOptions& o
   // Shared with other runs, exclusive of gc, until the history names every object this run
   // stored (folder_lock.hpp, CacheLock).
   const vs::CacheLock cache_lock(ctx.store.root(), vs::CacheLock::Mode::Shared, true, "explica run " + p.name);
+  // The history is read before any step runs: a damaged line stops the run here (file:line,
+  // exit 2) instead of after all its work; a torn last line is reported now and left out by
+  // the append at the end (formats/json_lines.hpp).
+  if (const auto history = vs::HistoryLog(p.output_dir, p.name).read(); !history.warning.empty())
+    fmt::print(stderr, "warning: {}\n", history.warning);
   sweep(p, ctx.store);
   register_root(p, ctx.store);
   LocalStepExecutor local;
