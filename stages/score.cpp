@@ -8,8 +8,7 @@
 
 namespace explica::stages {
 
-std::vector<formats::StepLabel> predict_labels(const crf::Model& model, const std::vector<formats::FeatureItem>& items,
-                                               LabelScheme scheme) {
+crf::EncodedSequence encode_items(const crf::Model& model, const std::vector<formats::FeatureItem>& items) {
   crf::EncodedSequence encoded;
   std::vector<crf::NamedAttribute> named;
   for (const auto& item : items) {
@@ -17,7 +16,12 @@ std::vector<formats::StepLabel> predict_labels(const crf::Model& model, const st
     for (const auto& a : item.attributes) named.push_back({a.name, a.value});
     model.encode_item(named, encoded);
   }
-  const std::vector<std::uint32_t> y = model.tag(encoded);
+  return encoded;
+}
+
+std::vector<formats::StepLabel> predict_labels(const crf::Model& model, const std::vector<formats::FeatureItem>& items,
+                                               LabelScheme scheme) {
+  const std::vector<std::uint32_t> y = model.tag(encode_items(model, items));
   std::vector<formats::StepLabel> labels;
   labels.reserve(y.size());
   for (auto id : y) labels.push_back(decode_step_label(model.label_name(id), scheme));

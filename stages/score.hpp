@@ -25,6 +25,9 @@ struct ScoreParameters {
 void score(formats::RecordSource<formats::LabeledPlan>& plans, const crf::Model& model,
            formats::RecordSink<formats::Score>& out, const ScoreParameters& parameters);
 
+// A plan's feature items in the model's ids (names the model does not know are dropped).
+crf::EncodedSequence encode_items(const crf::Model& model, const std::vector<formats::FeatureItem>& items);
+
 // Predicted labels of one plan (entry 0 for a_0), from its feature items.
 std::vector<formats::StepLabel> predict_labels(const crf::Model& model, const std::vector<formats::FeatureItem>& items,
                                                LabelScheme scheme);

@@ -22,12 +22,7 @@ formats::Plan synthesize_plan(const formats::Problem& problem, const crf::Model&
   plan.plan_id = problem.problem_id + "/" + plan.planner;
   plan.problem = problem;
   const planner::Task task = load_problem_task(problem);
-  ExplicabilityModel m{&model, parameters.templates, parameters.scheme, parameters.explicability,
-                       parameters.predictability};
-  ExplicabilityEvaluator evaluator(task, problem.public_goal, m, parameters.objective, parameters.incremental);
-  planner::EhcOptions options;
-  options.limits = parameters.limits;
-  record_search_result(task, planner::enforced_hill_climbing(task, evaluator, options), parameters.record_wall_time,
+  record_search_result(task, synthesize_task(task, problem.public_goal, model, parameters), parameters.record_wall_time,
                        plan);
   return plan;
 }
@@ -41,6 +36,17 @@ void check(const SynthesizeParameters& p) {
 }
 
 }  // namespace
+
+planner::SearchResult synthesize_task(const planner::Task& task, const std::vector<std::string>& public_goal,
+                                      const crf::Model& model, const SynthesizeParameters& parameters) {
+  check(parameters);
+  ExplicabilityModel m{&model, parameters.templates, parameters.scheme, parameters.explicability,
+                       parameters.predictability};
+  ExplicabilityEvaluator evaluator(task, public_goal, m, parameters.objective, parameters.incremental);
+  planner::EhcOptions options;
+  options.limits = parameters.limits;
+  return planner::enforced_hill_climbing(task, evaluator, options);
+}
 
 void synthesize(formats::RecordSource<formats::Problem>& problems, const crf::Model& model,
                 formats::RecordSink<formats::Plan>& plans, const SynthesizeParameters& parameters) {

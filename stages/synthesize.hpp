@@ -46,4 +46,10 @@ void synthesize(formats::RecordSource<formats::Problem>& problems, const crf::Mo
 formats::Plan synthesize_plan(const formats::Problem& problem, const crf::Model& model,
                               const SynthesizeParameters& parameters);
 
+// FF-EXPD on one grounded task: the search synthesize_plan runs, for `explica plan --search
+// ff-expd` too (one implementation).  `public_goal` is G (what the featurizer sees), the task's
+// goal G'.  Throws std::invalid_argument for bad parameters (alpha < 0, an unknown measure).
+planner::SearchResult synthesize_task(const planner::Task& task, const std::vector<std::string>& public_goal,
+                                      const crf::Model& model, const SynthesizeParameters& parameters);
+
 }  // namespace explica::stages

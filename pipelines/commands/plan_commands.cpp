@@ -1,4 +1,6 @@
-// explica plan | validate: the planner on PDDL files, with IPC plan files in and out.
+// explica plan | validate | explain: the planner on PDDL files, with IPC plan files in and out.
+// `plan --search ff-expd --model MODEL` is FF-EXPD (the synthesize stage's search,
+// stages::synthesize_task) on one task; `explain` prints stages/explanation.hpp's explanation.
 //
 // Exit codes: a file that cannot be read ("FILE: is a folder", "FILE: cannot read: REASON") or
 // a PDDL or plan file error is bad input, exit 2.  Grounding that passes its memory bound
@@ -13,6 +15,7 @@
 #include <cstdlib>
 #include <iostream>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
 #include "formats/text_file.hpp"
@@ -22,6 +25,9 @@
 #include "planner/plan_file.hpp"
 #include "planner/planner.hpp"
 #include "planner/validator.hpp"
+#include "pipelines/stage_adapters/adapter_list.hpp"
+#include "stages/explanation.hpp"
+#include "stages/synthesize.hpp"
 
 namespace explica::cli {
 namespace {
@@ -52,14 +58,42 @@ int limit_reached(const GroundingLimitReached& e) {
 
 struct PlanArguments {
   std::string domain, problem, output, search = "ff", heuristic;
+  std::string model, mode = "theta";   // ff-expd
+  std::vector<std::string> public_goal;
+  double alpha = 1.0;
   double time_limit = 0;
   std::size_t memory_limit = 0;
   std::uint64_t max_expansions = 0, max_evaluations = 0;
   bool quiet = false;
 };
 
+// G for the task (--public-goal, else the problem's goal), a bad atom an input error.
+std::vector<std::string> public_goal_of(const planner::Task& task, const std::vector<std::string>& atoms) {
+  try {
+    return stages::public_goal_atoms(task, atoms);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(std::string("--public-goal: ") + e.what());
+  }
+}
+
+// A plan's θ and β as the model predicts them, for the comparison line on stderr.
+std::string measured(const planner::Task& task, const planner::SearchResult& r, const std::vector<std::string>& goal,
+                     const stages::ExplanationModel& model) {
+  if (r.status != planner::SearchStatus::solved)
+    return std::string(planner::to_string(r.status)) + (r.limit_reached.empty() ? "" : " (" + r.limit_reached + ")");
+  const stages::PlanPrediction p = stages::predict_plan(task, planner::operator_names(task, r.plan), goal, model);
+  return fmt::format("length {}, cost {}, theta {:.4f}, beta {:.4f}", r.plan.size(), r.cost, p.theta, p.beta);
+}
+
 int plan(const PlanArguments& a) {
   const auto start = std::chrono::steady_clock::now();
+  const bool explicable = a.search == "ff-expd";
+  if (!explicable && (!a.model.empty() || !a.public_goal.empty()))
+    throw InputError("--model and --public-goal are for --search ff-expd (explicable planning)");
+  if (explicable && a.model.empty())
+    throw InputError("--search ff-expd needs --model MODEL (a model file the train stage wrote, e.g. out/quickstart/model.rec)");
+  if (explicable && !a.heuristic.empty())
+    throw InputError("--heuristic: ff-expd's heuristic is h_FF plus the CRF term (stages/explicability_evaluator.hpp); drop --heuristic");
   planner::Task task;
   try {
     task = load(a.domain, a.problem, a.memory_limit);
@@ -67,12 +101,28 @@ int plan(const PlanArguments& a) {
     return limit_reached(e);
   }
   planner::PlannerConfig config;
-  config.search = a.search;
+  config.search = explicable ? "ff" : a.search;
   config.heuristic = a.heuristic;
   config.limits = {a.time_limit, a.memory_limit, a.max_expansions, a.max_evaluations};
-  planner::SearchResult r;
+  std::string name;
+  planner::SearchResult r, plain;
+  std::optional<pipelines::ModelInput> model;
+  std::vector<std::string> goal;
+  stages::SynthesizeParameters synthesis;
+  if (explicable) {
+    model = pipelines::load_model_file(a.model);
+    goal = public_goal_of(task, a.public_goal);
+    synthesis.objective.mode = stages::parse_explicability_mode(a.mode);
+    synthesis.objective.alpha = a.alpha;
+    synthesis.templates = model->templates;
+    synthesis.scheme = model->scheme;
+    synthesis.limits = config.limits;
+    name = synthesis.planner_name();
+  } else {
+    name = config.name();
+  }
   try {
-    r = planner::solve_task(task, config);
+    r = explicable ? stages::synthesize_task(task, goal, model->model, synthesis) : planner::solve_task(task, config);
   } catch (const std::invalid_argument& e) {
     throw InputError(e.what());
   }
@@ -88,16 +138,24 @@ int plan(const PlanArguments& a) {
   fmt::print(stderr,
              "planner {}: {}{}\ntime {:.3f} s (search {:.3f} s)\nexpansions {}\nevaluations {}\ngenerated {}\n"
              "evaluations/s {:.0f}\ninitial h {}\n",
-             config.name(), planner::to_string(r.status), r.limit_reached.empty() ? "" : " (" + r.limit_reached + ")", wall,
+             name, planner::to_string(r.status), r.limit_reached.empty() ? "" : " (" + r.limit_reached + ")", wall,
              r.counters.wall_seconds, r.counters.expansions, r.counters.evaluations, r.counters.generated,
              r.counters.wall_seconds > 0 ? static_cast<double>(r.counters.evaluations) / r.counters.wall_seconds : 0.0,
              r.initial_h >= planner::kInfiniteCost ? std::string("infinite") : std::to_string(r.initial_h));
   if (!r.note.empty()) fmt::print(stderr, "note {}\n", r.note);
-  if (r.status == planner::SearchStatus::solved) {
-    fmt::print(stderr, "plan length {}\nplan cost {}\n", r.plan.size(), r.cost);
-    return kExitOk;
+  if (r.status == planner::SearchStatus::solved) fmt::print(stderr, "plan length {}\nplan cost {}\n", r.plan.size(), r.cost);
+  if (explicable) {
+    // Plain FF under the same limits, both plans measured by the same model for the same G.
+    config.search = "ff";
+    plain = planner::solve_task(task, config);
+    const stages::ExplanationModel m{&model->model, model->templates, model->scheme, synthesis.explicability,
+                                     synthesis.predictability};
+    std::string shown;
+    for (const auto& g : goal) shown += (shown.empty() ? "" : " ") + g;
+    fmt::print(stderr, "public goal G: {}\n{} plan: {}\nff plan: {}\n", shown, name, measured(task, r, goal, m),
+               measured(task, plain, goal, m));
   }
-  return kExitNegative;
+  return r.status == planner::SearchStatus::solved ? kExitOk : kExitNegative;
 }
 
 int validate(const std::string& domain, const std::string& problem, const std::string& plan_path,
@@ -123,6 +181,46 @@ int validate(const std::string& domain, const std::string& problem, const std::s
   return kExitNegative;
 }
 
+struct ExplainArguments {
+  std::string domain, problem, plan, model;
+  std::vector<std::string> public_goal;
+  std::size_t memory_limit = 0;
+  bool json = false;
+};
+
+// Validates first (an invalid plan is a negative answer, exit 1, as `explica validate` says it:
+// the step and the precondition), then the explanation of stages/explanation.hpp on stdout.
+int explain(const ExplainArguments& a) {
+  planner::Task task;
+  try {
+    task = load(a.domain, a.problem, a.memory_limit);
+  } catch (const GroundingLimitReached& e) {
+    return limit_reached(e);
+  }
+  std::vector<std::string> steps;
+  try {
+    steps = planner::read_plan_file(a.plan);
+  } catch (const std::runtime_error& e) {
+    throw InputError(e.what());
+  }
+  const std::vector<std::string> goal = public_goal_of(task, a.public_goal);
+  std::optional<pipelines::ModelInput> model;
+  if (!a.model.empty()) model = pipelines::load_model_file(a.model);
+  const planner::PlanValidation v = planner::validate_plan(task, steps);
+  if (!v.valid) {
+    fmt::print(stderr, "explica: {}: invalid: {}\n", a.plan, v.reason);
+    return kExitNegative;
+  }
+  std::optional<stages::ExplanationModel> m;
+  if (model) m = stages::ExplanationModel{&model->model, model->templates, model->scheme};
+  const stages::PlanExplanation e = stages::explain_plan(task, v.operators, goal, m ? &*m : nullptr);
+  if (a.json)
+    fmt::print("{}\n", stages::explanation_json(e).dump(2));
+  else
+    fmt::print("{}", stages::explanation_text(e));
+  return kExitOk;
+}
+
 // `explica plan`'s limits are the solve stage's: one table (stage_adapters/shared_parameters.cpp).
 CLI::Validator solve_check(const std::string& parameter, const std::string& flag) {
   return pipelines::flag_check(pipelines::stage_parameter("solve", parameter), flag);
@@ -138,8 +236,22 @@ const CommandRegistration registration(20, [](CLI::App& app, int& exit_code) {
   plan_cmd->add_option("PROBLEM", args->problem, "PDDL problem file")->required();
   plan_cmd->add_option("--search", args->search,
                        "ff: enforced hill climbing + helpful actions, best-first fallback (FF); "
-                       "gbfs: greedy best-first with preferred operators; astar: A*, optimal with lmcut")
-      ->check(CLI::IsMember({"ff", "gbfs", "astar"}))
+                       "gbfs: greedy best-first with preferred operators; astar: A*, optimal with lmcut; "
+                       "ff-expd: FF-EXPD (paper Alg. 1, the synthesize stage) with --model: FF steered towards plans "
+                       "the model predicts a watcher can explain; θ and β of its plan and of plain FF's on stderr")
+      ->check(CLI::IsMember({"ff", "gbfs", "astar", "ff-expd"}))
+      ->capture_default_str();
+  plan_cmd->add_option("--model", args->model,
+                       "ff-expd: CRF model file (a pipeline's model.rec, or explica train); its feature templates and "
+                       "label scheme come with it");
+  plan_cmd->add_option("--public-goal", args->public_goal,
+                       "ff-expd: the goal G the watcher knows, atoms of the problem's goal \"(at ball1 roomb)\" "
+                       "(repeatable; default: the whole goal)");
+  plan_cmd->add_option("--mode", args->mode, "ff-expd: what the CRF term penalises (theta, beta or both)")
+      ->check(pipelines::flag_check(pipelines::stage_parameter("synthesize", "mode"), "--mode"))
+      ->capture_default_str();
+  plan_cmd->add_option("--alpha", args->alpha, "ff-expd: weight of the CRF term in plan steps (0 = plain FF)")
+      ->check(pipelines::flag_check(pipelines::stage_parameter("synthesize", "alpha"), "--alpha"))
       ->capture_default_str();
   plan_cmd->add_option("--heuristic", args->heuristic, "ff, add, max, lmcut or blind (default: ff; lmcut for astar)")
       ->check(CLI::IsMember({"ff", "add", "max", "lmcut", "blind"}));
@@ -177,6 +289,30 @@ const CommandRegistration registration(20, [](CLI::App& app, int& exit_code) {
   on_run(validate_cmd, exit_code, [paths, validate_memory_limit] {
     return validate((*paths)[0], (*paths)[1], (*paths)[2], *validate_memory_limit);
   });
+
+  auto e = std::make_shared<ExplainArguments>();
+  auto* explain_cmd = app.add_subcommand(
+      "explain",
+      "Explain a plan action by action: the causal links (which earlier actions each needs, with the facts; which "
+      "later actions and goal atoms it supports), and with --model the model's current and next labels with their "
+      "marginal probabilities, the actions a watcher most likely cannot explain (∅) and why, and θ and β.\n"
+      "Exit 0 explained, 1 the plan is invalid (the step and the precondition, as validate says), 2 bad input.");
+  explain_cmd->add_option("DOMAIN", e->domain, "PDDL domain file")->required();
+  explain_cmd->add_option("PROBLEM", e->problem, "PDDL problem file")->required();
+  explain_cmd->add_option("PLAN", e->plan, "plan file: one (action args...) per line; ';' comments")->required();
+  explain_cmd->add_option("--model", e->model, "CRF model file (a pipeline's model.rec); without it, the causal part only");
+  explain_cmd->add_option("--public-goal", e->public_goal,
+                          "the goal G the watcher knows, atoms of the problem's goal \"(at ball1 roomb)\" "
+                          "(repeatable; default: the whole goal)");
+  explain_cmd->add_flag("--json", e->json,
+                        "JSON for a program: one entry per action in \"actions\" (fields: stages/explanation.hpp, "
+                        "docs/own-domain.md)");
+  explain_cmd
+      ->add_option("--memory-limit", e->memory_limit,
+                   "limit of grounding's tables in MB (0 = a quarter of physical memory, at most 4096 MB)")
+      ->check(solve_check("memory_mb", "--memory-limit"))
+      ->capture_default_str();
+  on_run(explain_cmd, exit_code, [e] { return explain(*e); });
 });
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include "formats/records.hpp"
 #include "formats/text_file.hpp"
 #include "pipelines/commands/command_registry.hpp"
+#include "pipelines/stage_adapters/adapter_list.hpp"
 #include "planner/plan_file.hpp"
 #include "planner/task.hpp"
 #include "planner/validator.hpp"
@@ -50,15 +51,11 @@ int score(const ScoreArguments& a) {
     fmt::print(stderr, "explica: {}: {}\n", a.plan, validation.reason);
     return kExitNegative;
   }
-  std::vector<formats::KeyValue> training;
-  const crf::Model model = crf::load_model(a.model, &training);
+  const pipelines::ModelInput loaded = pipelines::load_model_file(a.model);
+  const crf::Model& model = loaded.model;
   stages::FeaturizeParameters parameters;
-  try {
-    parameters.templates = stages::FeatureTemplates::parse(stages::provenance_value(training, "templates", "paper"));
-    parameters.scheme = stages::parse_label_scheme(stages::provenance_value(training, "label_scheme", "pair"));
-  } catch (const std::invalid_argument& e) {
-    throw InputError(a.model + ": " + e.what());
-  }
+  parameters.templates = loaded.templates;
+  parameters.scheme = loaded.scheme;
   formats::LabeledPlan plan;
   plan.plan.plan_id = a.plan;
   plan.plan.actions = steps;

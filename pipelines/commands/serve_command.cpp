@@ -14,12 +14,13 @@
 #include "pipelines/runner/output_paths.hpp"
 #include "pipelines/serve/http_server.hpp"
 #include "pipelines/serve/labeling_service.hpp"
+#include "pipelines/stage_adapters/adapter_list.hpp"
 
 namespace explica::cli {
 namespace {
 
 struct ServeArguments {
-  std::string plans, labels, listen = "127.0.0.1", tasks, view = "auto";
+  std::string plans, labels, listen = "127.0.0.1", tasks, view = "auto", model;
   int port = 8080;
 };
 
@@ -43,6 +44,12 @@ int serve(const ServeArguments& a) {
   options.labels = a.labels;
   options.tasks = split_tasks(a.tasks);
   options.view = a.view == "generic" ? pipelines::serve::ViewKind::generic : pipelines::serve::ViewKind::automatic;
+  if (!a.model.empty()) {
+    pipelines::ModelInput m = pipelines::load_model_file(a.model);
+    options.model = std::make_shared<const crf::Model>(std::move(m.model));
+    options.templates = m.templates;
+    options.scheme = m.scheme;
+  }
   std::unique_ptr<pipelines::serve::LabelingService> service;
   try {
     service = std::make_unique<pipelines::serve::LabelingService>(std::move(plans), options);
@@ -96,6 +103,9 @@ const CommandRegistration registration(37, [](CLI::App& app, int& exit_code) {
                   "HTTP, so only on a network you trust)");
   cmd->add_option("--tasks", a->tasks,
                   "task names for domains explica does not know, comma-separated (rover and heavy-blocks have theirs)");
+  cmd->add_option("--model", a->model,
+                  "CRF model file (a pipeline's model.rec): the explanation shown once a plan is finished gets the "
+                  "model's labels, their probabilities and θ, β (without it: the causal links only)");
   cmd->add_option("--view", a->view, "auto (default: rover grid, blocks towers, else atoms) or generic (always atoms)");
   on_run(cmd, exit_code, [a] { return serve(*a); });
 });

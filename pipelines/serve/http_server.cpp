@@ -88,6 +88,10 @@ LabelServer::LabelServer(LabelingService& service) : service_(service), server_(
           const std::string who = svc->authenticate(bearer_token(req));
           res.set_content(svc->plan(who, std::stoul(req.matches[1].str())), kJson);
         }));
+  s.Get(R"(/api/plans/(\d{1,9})/explanation)", guarded([svc](const httplib::Request& req, httplib::Response& res) {
+          const std::string who = svc->authenticate(bearer_token(req));
+          res.set_content(svc->explanation(who, std::stoul(req.matches[1].str())), kJson);
+        }));
   s.Put("/api/labels", guarded([svc](const httplib::Request& req, httplib::Response& res) {
           const std::string who = svc->authenticate(bearer_token(req));
           const Json body = body_of(req);

@@ -9,6 +9,7 @@
 //   POST /api/join      {"annotator"}   {"annotator", "token"}
 //   GET  /api/session                   where the annotator resumes, agreement so far
 //   GET  /api/plans/K                   plan K (0-based) with the annotator's labels
+//   GET  /api/plans/K/explanation       plan K explained (stages/explanation.hpp), once finished (else 409)
 //   PUT  /api/labels    {"plan_id", "step", "current", "next"}
 //   POST /api/finish    {"plan_id"}
 //   GET  /api/summary                   every plan: labeled steps, finished, agreement

@@ -2,6 +2,9 @@
 #include "pipelines/serve/labeling_service.hpp"
 
 #include "formats/label_files.hpp"
+#include "planner/validator.hpp"
+#include "stages/explanation.hpp"
+#include "stages/solve.hpp"
 
 namespace explica::pipelines::serve {
 namespace {
@@ -36,6 +39,8 @@ LabelingService::LabelingService(std::vector<formats::Plan> plans, ServiceOption
     e.tasks = domain_tasks(plan, options_.tasks);
     e.task_set = {e.tasks.begin(), e.tasks.end()};
     e.view = plan_view(plan, e.tasks, options_.view).dump();
+    e.problem = plan.problem;
+    e.actions = plan.actions;
     index_[e.plan_id] = plans_.size();
     plans_.push_back(std::move(e));
   }
@@ -111,6 +116,30 @@ std::string LabelingService::label_file_line(const std::string& annotator, const
   Json line = Json::parse(formats::label_json_line(labels));
   line["annotator"] = annotator;  // ignored by `explica labels import`; says who
   return line.dump();
+}
+
+std::string LabelingService::explanation(const std::string& annotator, std::size_t index) const {
+  const PlanEntry* plan = nullptr;
+  {
+    std::lock_guard lock(mutex_);
+    if (index >= plans_.size())
+      throw ServiceError(404, "no plan " + std::to_string(index) + " (0 .. " + std::to_string(plans_.size() - 1) + ")");
+    plan = &plans_[index];
+    if (!finished(annotator, plan->plan_id))
+      throw ServiceError(409, "finish plan '" + plan->plan_id + "' first: its explanation is shown once your labels are final");
+  }
+  // Plans are immutable once loaded and the model is read-only: no lock while explaining.
+  const planner::Task task = stages::load_problem_task(plan->problem);
+  const planner::PlanValidation v = planner::validate_plan(task, plan->actions);
+  // Every step must apply; the goal may be unmet (a plan made for the public goal G only).
+  if (v.failing_step) throw ServiceError(500, "plan '" + plan->plan_id + "' does not apply to its problem: " + v.reason);
+  // G as the pipeline featurized it (Problem.public_goal), else the problem's whole goal.
+  const std::vector<std::string> goal =
+      plan->problem.public_goal.empty() ? stages::public_goal_atoms(task, {}) : plan->problem.public_goal;
+  std::optional<stages::ExplanationModel> model;
+  if (options_.model) model = stages::ExplanationModel{options_.model.get(), options_.templates, options_.scheme};
+  const stages::PlanExplanation e = stages::explain_plan(task, v.operators, goal, model ? &*model : nullptr);
+  return Json{{"plan_id", plan->plan_id}, {"explanation", stages::explanation_json(e)}}.dump();
 }
 
 Json LabelingService::join(const std::string& annotator) {

@@ -20,12 +20,15 @@
 #include <string>
 #include <vector>
 
+#include "crf/model.hpp"
 #include "formats/json_view.hpp"
 #include "formats/records.hpp"
 #include "pipelines/serve/agreement.hpp"
 #include "pipelines/serve/annotators.hpp"
 #include "pipelines/serve/label_journal.hpp"
 #include "pipelines/serve/plan_views.hpp"
+#include "stages/label_encoding.hpp"
+#include "stages/plan_features.hpp"
 
 namespace explica::pipelines::serve {
 
@@ -43,6 +46,11 @@ struct ServiceOptions {
   std::filesystem::path labels;    // the label file; the journal is beside it (+ ".journal")
   std::vector<std::string> tasks;  // task names for domains explica does not know
   ViewKind view = ViewKind::automatic;
+  // The CRF model of the explanation shown once a plan is finished (explica serve --model) and
+  // what it was trained with; null: the explanation's causal part only.
+  std::shared_ptr<const crf::Model> model;
+  stages::FeatureTemplates templates;
+  stages::LabelScheme scheme = stages::LabelScheme::Pair;
 };
 
 std::filesystem::path journal_path_for(const std::filesystem::path& labels);
@@ -73,6 +81,10 @@ class LabelingService {
   // Closes the plan for the annotator and writes its line to the label file (first finisher).
   // 400 while a step has no label.  Finishing twice is no error.
   formats::Json finish(const std::string& annotator, const std::string& plan_id);
+  // Plan `index` explained (stages/explanation.hpp's JSON, for the plan's public goal G) as
+  // {"plan_id", "explanation"}.  404 for an index out of range, 409 until the annotator finished
+  // the plan: shown earlier, the explanation would sway the labels it is meant to follow.
+  std::string explanation(const std::string& annotator, std::size_t index) const;
   // Every plan with the annotator's progress and agreement.
   formats::Json summary(const std::string& annotator) const;
   // The annotator's finished plans as a label file (JSON Lines), in plan order.
@@ -85,6 +97,8 @@ class LabelingService {
     std::vector<std::string> tasks;
     std::set<std::string> task_set;
     std::string view;  // rendered JSON
+    formats::Problem problem;  // for the explanation
+    std::vector<std::string> actions;
   };
 
   const PlanEntry& entry(const std::string& plan_id) const;

@@ -23,16 +23,27 @@ std::optional<std::uint64_t> expected_records(const Endpoint& input) {
 ModelInput load_model_input(const StageRun& run, const std::string& stage) {
   const Endpoint& model_in = run.input("model");
   if (!model_in.is_file()) throw cli::InputError(stage + " reads its model from a file");
+  return load_model_file(model_in.location);
+}
+
+ModelInput load_model_file(const std::string& path) {
   std::vector<formats::KeyValue> training;
   ModelInput m;
-  m.model = crf::load_model(model_in.location, &training);
+  try {
+    m.model = crf::load_model(path, &training);
+  } catch (const crf::ModelFileError& e) {
+    throw cli::InputError(path + ": " + e.what());
+  }
   try {
     m.templates = stages::FeatureTemplates::parse(stages::provenance_value(training, "templates", "paper"));
     m.scheme = stages::parse_label_scheme(stages::provenance_value(training, "label_scheme", "pair"));
+    // Every label must decode in that scheme ("current>next" for pair), or scoring and FF-EXPD
+    // would fail in the middle of a plan.
+    for (std::uint32_t j = 0; j < m.model.label_count(); ++j) stages::decode_step_label(m.model.label_name(j), m.scheme);
   } catch (const std::invalid_argument& e) {
-    throw cli::InputError(model_in.location + ": " + e.what());
+    throw cli::InputError(path + ": " + e.what());
   }
-  m.id = formats::RecordFileReader::read_header_and_footer(model_in.location).second.content_hash;
+  m.id = formats::RecordFileReader::read_header_and_footer(path).second.content_hash;
   return m;
 }
 

@@ -41,6 +41,9 @@ struct ModelInput {
   std::string id;
 };
 ModelInput load_model_input(const StageRun& run, const std::string& stage);
+// The same from a model file named on a command line (explica score, plan --search ff-expd,
+// explain, serve --model): bad provenance is a cli::InputError naming the file.
+ModelInput load_model_file(const std::string& path);
 
 // Parameter tables that stages and CLI flags share (shared_parameters.cpp): the search and its
 // limits (solve, synthesize, explica plan) and the CRF trainer options (train, explica train/cv).

@@ -1,7 +1,8 @@
 // The labeling page in a real browser (issue 12): headless Chromium from Debian driven by
 // puppeteer-core.  One annotator labels a whole rover plan with the keyboard only; the page is
 // reloaded mid-plan and must resume at the same action; the server is SIGKILLed mid-plan and
-// restarted, the page reloaded again, and labeling finishes.  Then `explica labels import` and
+// restarted, the page reloaded again, and labeling finishes; the finished plan is then explained
+// (one row per action, issue 22) until Enter moves on.  Then `explica labels import` and
 // `explica measure` on the label file must give exactly the labels that were typed.  Also writes
 // PNG screenshots of the rover, blocks and generic views and prints the load time of a plan of
 // about 200 actions (reported, not asserted).
@@ -139,8 +140,22 @@ try {
   await page.waitForSelector('#labeling:not([hidden])');
   check((await text('#step-line')).startsWith(`Action ${killAt} of ${N}`), 'after the restart the page resumes at action ' + killAt + ', shows ' + (await text('#step-line')));
   for (let i = killAt; i <= N; ++i) await labelStep(i);
+  check(await page.$eval('#explanation', (e) => e.hidden), 'the explanation is hidden while the plan is being labeled');
   await page.keyboard.press('Enter');  // finish the plan
+  // Finished: the plan stays on screen, explained (GET /api/plans/0/explanation): one row per
+  // action with its causal links, the goal atoms it serves, and the summary line.
+  await page.waitForSelector('#explanation:not([hidden])');
+  const rows = await page.$$eval('#explanation-rows tr', (trs) => trs.map((tr) => [...tr.children].map((td) => td.textContent)));
+  check(rows.length === N, `the explanation has one row per action: ${rows.length} rows for ${N} actions`);
+  check(rows.every((r, k) => r[0] === String(k + 1) && r[1] === plan.actions[k]), 'explanation rows name the plan\'s actions in order: ' + JSON.stringify(rows.slice(0, 2)));
+  check(rows.some((r) => r[4] !== 'no goal atom of G'),
+    'some action serves a goal atom: ' + JSON.stringify(rows.map((r) => r[4])));
+  check(rows.every((r) => r[2].includes('←')), 'every action names what it needs and from whom (← action, 0 = start)');
+  check((await text('#explanation-summary')).includes('Goal G:'), 'explanation summary: ' + (await text('#explanation-summary')));
+  await page.screenshot({ path: path.join(artifacts, 'explanation-view.png'), fullPage: true });
+  await page.keyboard.press('Enter');  // on to the next plan
   await page.waitForFunction(() => document.getElementById('progress').textContent.includes('plan 2 of 2'));
+  check(await page.$eval('#explanation', (e) => e.hidden), 'the next plan opens without an explanation');
 
   // The summary page.
   await page.keyboard.press('s');
@@ -200,7 +215,7 @@ try {
   const navigation = await p.evaluate(() => { const e = performance.getEntriesByType('navigation')[0]; return e ? Math.round(e.loadEventEnd) : -1; });
   console.log(`page load with a ${longPlan.actions.length}-action plan: ${loadMs} ms to the plan drawn (load event ${navigation} ms; issue 12 asks < 1000 ms, reported, not asserted)`);
   await kill9(s);
-  console.log('screenshots: ' + ['rover-view', 'summary-view', 'blocks-view', 'generic-view'].map((f) => path.join(artifacts, f + '.png')).join(' '));
+  console.log('screenshots: ' + ['rover-view', 'explanation-view', 'summary-view', 'blocks-view', 'generic-view'].map((f) => path.join(artifacts, f + '.png')).join(' '));
 } catch (e) {
   fail(e.stack || String(e));
 }

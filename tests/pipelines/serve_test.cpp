@@ -12,6 +12,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <thread>
 
@@ -327,6 +328,49 @@ TEST_F(ServeTest, AnyOtherPddlDomainGetsTheGenericView) {
   EXPECT_EQ(view.at("states").at(1).at("deleted"), Json({"(at ball1 rooma)", "(free left)"}));
   EXPECT_THROW(service.label("ann", plan.plan_id, 1, {"COLLECT"}, {}), ServiceError);
   EXPECT_NO_THROW(service.label("ann", plan.plan_id, 1, {"CARRY"}, {"CARRY"}));
+}
+
+// The explanation of a plan (stages/explanation.hpp) is for the annotator who finished it: before
+// that it would sway the labels.  Through the HTTP route, one entry per action, the causal links
+// a person can check: the drop needs the pick's (carry ball1 left) and achieves the goal atom.
+TEST_F(ServeTest, AFinishedPlanIsExplainedToItsAnnotatorOnly) {
+  const std::string dir = std::string(EXPLICA_SOURCE_DIR) + "/datasets/ipc/gripper/";
+  formats::Plan plan;
+  plan.plan_id = "gripper-prob01";
+  plan.status = "solved";
+  plan.problem.problem_id = "prob01";
+  plan.problem.domain_pddl = read_text(dir + "domain.pddl");
+  plan.problem.problem_pddl = read_text(dir + "prob01.pddl");
+  plan.problem.public_goal = {"(at ball1 roomb)"};
+  plan.actions = {"(pick ball1 rooma left)", "(move rooma roomb)", "(drop ball1 roomb left)", "(move roomb rooma)"};
+  auto o = options();
+  o.tasks = {"CARRY"};
+  LabelingService service({plan}, o);
+  RunningServer server(service);
+  httplib::Client client("127.0.0.1", server.port());
+  const std::string ann = join(client, "ann"), ben = join(client, "ben");
+  EXPECT_EQ(client.Get("/api/plans/0/explanation", bearer(ann))->status, 409);
+  EXPECT_EQ(client.Get("/api/plans/0/explanation")->status, 401);
+  ASSERT_EQ(put_label(client, ann, plan.plan_id, 0, {"START"}, {"CARRY"})->status, 200);
+  for (std::size_t step = 1; step <= 4; ++step)
+    ASSERT_EQ(put_label(client, ann, plan.plan_id, step, step == 4 ? Json::array() : Json({"CARRY"}), Json::array())->status, 200);
+  EXPECT_EQ(client.Get("/api/plans/0/explanation", bearer(ann))->status, 409);  // labeled, not finished
+  ASSERT_EQ(client.Post("/api/finish", bearer(ann), Json{{"plan_id", plan.plan_id}}.dump(), "application/json")->status, 200);
+  const auto res = client.Get("/api/plans/0/explanation", bearer(ann));
+  ASSERT_EQ(res->status, 200) << res->body;
+  const Json j = Json::parse(res->body);
+  EXPECT_EQ(j.at("plan_id"), plan.plan_id);
+  const Json& e = j.at("explanation");
+  EXPECT_TRUE(e.at("model").is_null());
+  ASSERT_EQ(e.at("actions").size(), 4u);
+  const Json& drop = e.at("actions").at(2);
+  EXPECT_EQ(drop.at("achieves_goal"), Json({"(at ball1 roomb)"}));
+  std::map<std::string, int> from;
+  for (const Json& n : drop.at("needs")) from[n.at("fact").get<std::string>()] = n.at("from").get<int>();
+  EXPECT_EQ(from, (std::map<std::string, int>{{"(at-robby roomb)", 2}, {"(carry ball1 left)", 1}}));
+  EXPECT_EQ(e.at("most_likely_inexplicable"), Json({4}));
+  EXPECT_EQ(client.Get("/api/plans/0/explanation", bearer(ben))->status, 409);  // ben has not finished it
+  EXPECT_EQ(client.Get("/api/plans/7/explanation", bearer(ann))->status, 404);
 }
 
 TEST_F(ServeTest, TheCommandBindsToLoopbackAndSaysWhereItListens) {

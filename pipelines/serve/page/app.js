@@ -8,7 +8,7 @@ const $ = (id) => document.getElementById(id);
 const SVG = 'http://www.w3.org/2000/svg';
 
 const app = { token: localStorage.getItem(TOKEN_KEY), annotator: '', plans: 0, index: 0, plan: null,
-  step: 0, labels: [], pending: null, finished: false, playing: null, agreement: null, busy: false };
+  step: 0, labels: [], pending: null, finished: false, playing: null, agreement: null, busy: false, nextPlan: null };
 
 async function api(method, path, body) {
   const headers = { 'Content-Type': 'application/json' };
@@ -215,6 +215,47 @@ function render() {
   progressLine();
 }
 
+// ---- the explanation of a finished plan (GET /api/plans/K/explanation, stages/explanation.hpp's JSON)
+
+function cell(tr, text) {
+  const td = document.createElement('td');
+  td.textContent = text;
+  tr.append(td);
+}
+
+function setText(x) { return x && x.length ? x.join('+') : NONE; }
+
+function showExplanation(data) {
+  const e = data.explanation, rows = $('explanation-rows');
+  rows.replaceChildren();
+  for (const a of e.actions) {
+    const tr = document.createElement('tr');
+    if (a.inexplicable) tr.className = 'inexplicable';
+    cell(tr, a.step);
+    cell(tr, a.action);
+    cell(tr, a.needs.map((n) => n.fact + ' ← ' + n.from).join('; ') || '—');
+    cell(tr, [...a.supports.map((s) => s.to + ' (' + s.fact + ')'), ...a.achieves_goal.map((g) => 'goal ' + g)].join('; ') || 'nothing');
+    cell(tr, a.serves_goals.length ? a.serves_goals.map((g) => g.goal + (g.distance === 1 ? ' (achieves it)' : ' in ' + g.distance + ' links')).join('; ') : 'no goal atom of G');
+    const l = a.labels;
+    cell(tr, l ? setText(l.current) + ' ' + l.current_probability.toFixed(2) + (l.next ? ' · ' + setText(l.next) + ' ' + l.next_probability.toFixed(2) : '') +
+      ' · ' + l.empty_probability.toFixed(2) : '—');
+    rows.append(tr);
+  }
+  const odd = e.most_likely_inexplicable.map((k) => k + ' ' + e.actions[k - 1].action + ': ' + e.actions[k - 1].why.join('; '));
+  $('explanation-summary').textContent = (e.model ? 'The model: θ ' + e.model.theta.toFixed(2) + ', β ' + e.model.beta.toFixed(2) + '. ' : '') +
+    'Goal G: ' + (e.public_goal.join(' ') || '—') + '. ' +
+    (odd.length ? 'Likely inexplicable to a watcher: ' + odd.join(' · ') : 'Every action serves a goal atom of G.');
+  $('explanation').hidden = false;
+}
+
+async function loadExplanation() {
+  try {
+    showExplanation(await api('GET', '/api/plans/' + app.index + '/explanation'));
+  } catch (e) {
+    say('no explanation: ' + e.message, true);
+  }
+}
+
 async function openPlan(index, step) {
   const p = await api('GET', '/api/plans/' + index);
   app.plan = p;
@@ -229,9 +270,13 @@ async function openPlan(index, step) {
   list.replaceChildren();
   list.start = 0;
   for (let k = 0; k <= p.view.actions.length; ++k) list.append(document.createElement('li'));
+  app.nextPlan = null;
+  $('next-plan').hidden = true;
+  $('explanation').hidden = true;
   show('labeling');
   render();
   say(app.finished ? 'This plan is finished; its labels are final.' : '');
+  if (app.finished) await loadExplanation();
 }
 
 function firstUnlabeled() {
@@ -271,20 +316,34 @@ async function save(label) {
 }
 
 async function finishPlan() {
+  if (app.finished && app.nextPlan !== null && !app.busy) return nextPlan();
   if (app.finished || app.busy || app.labels.some((l) => !l)) return;
   app.busy = true;
   try {
     const r = await api('POST', '/api/finish', { plan_id: app.plan.view.plan_id });
     const s = await api('GET', '/api/session');
     app.agreement = s.agreement;
+    app.finished = true;
+    app.nextPlan = r.next_plan;
     app.busy = false;
-    if (r.next_plan >= app.plans) return showSummary(true);
-    await openPlan(r.next_plan);
-    say('plan ' + r.next_plan + ' finished and written to the label file');
+    render();
+    // The plan stays on screen, now explained; Enter (or the button) goes on.
+    await loadExplanation();
+    $('next-plan').hidden = false;
+    say('plan finished and written to the label file; why each action is there is below — press Enter for the next plan');
   } catch (e) {
     app.busy = false;
     say(e.message, true);
   }
+}
+
+async function nextPlan() {
+  const next = app.nextPlan;
+  app.nextPlan = null;
+  $('next-plan').hidden = true;
+  if (next >= app.plans) return showSummary(true);
+  await openPlan(next);
+  say('plan ' + next + ' finished and written to the label file');
 }
 
 function move(delta) {
@@ -392,6 +451,7 @@ $('back').addEventListener('click', () => move(-1));
 $('forward').addEventListener('click', () => move(1));
 $('play').addEventListener('click', togglePlay);
 $('finish').addEventListener('click', finishPlan);
+$('next-plan').addEventListener('click', () => { if (app.nextPlan !== null) nextPlan(); });
 $('to-summary').addEventListener('click', () => showSummary(false));
 $('to-label').addEventListener('click', resume);
 
