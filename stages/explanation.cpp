@@ -224,11 +224,14 @@ std::string explanation_text(const PlanExplanation& e) {
   out += "\n";
   const std::string indent(static_cast<std::size_t>(digits) + 2, ' ');
   for (const auto& a : e.actions) {
-    out += fmt::format("{:>{}}  {:<{}}", a.step, digits, a.action, width);
+    out += fmt::format("{:>{}}  ", a.step, digits);
     if (a.labels) {
-      out += fmt::format("  current {} ({:.2f})", set_text(a.labels->current), a.current_probability);
+      out += fmt::format("{:<{}}  current {} ({:.2f})", a.action, width, set_text(a.labels->current),
+                         a.current_probability);
       if (e.label_scheme == "pair") out += fmt::format("  next {} ({:.2f})", set_text(a.labels->next), a.next_probability);
       out += fmt::format("  P(∅) {:.2f}", a.empty_probability);
+    } else {
+      out += a.action;
     }
     out += "\n";
     std::string needs;

@@ -243,7 +243,8 @@ TEST(ExplainCommand, GripperCausalLinksAndTheDetourThatSupportsNoGoal) {
   EXPECT_EQ(e.at("most_likely_inexplicable"), Json({12}));
   const auto text = test::run_explica("explain " + task + " " + plan.string());
   EXPECT_EQ(text.exit_code, 0);
-  EXPECT_THAT(text.output, HasSubstr("12  (move roomb rooma)  supports no goal atom of G"));
+  EXPECT_TRUE(std::regex_search(text.output, std::regex("\\n12  \\(move roomb rooma\\) +supports no goal atom of G\\n")))
+      << text.output;
 }
 
 TEST(ExplainCommand, BadInputsExitTwoNamingTheFileAndLineAndAnInvalidPlanOne) {

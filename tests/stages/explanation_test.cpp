@@ -51,10 +51,12 @@ TEST_F(GripperExplanation, CausalLinksAreTheHandCheckedOnes) {
   EXPECT_EQ(needs_of(e.actions[0]),
             (std::map<std::string, std::size_t>{{"(at ball1 rooma)", 0}, {"(at-robby rooma)", 0}, {"(free left)", 0}}));
   EXPECT_EQ(supports_of(e.actions[0]), (std::map<std::string, std::size_t>{{"(carry ball1 left) -> 4", 4}}));
-  ASSERT_EQ(e.actions[0].serves_goals.size(), 1u);
-  EXPECT_EQ(e.actions[0].serves_goals[0].goal, "(at ball1 roomb)");
-  EXPECT_EQ(e.actions[0].serves_goals[0].distance, 2u);
-  EXPECT_EQ(e.actions[0].serves_goals[0].via, 4u);
+  // It serves ball1's goal atom through the drop (2 links), and ball3's too: the drop frees the
+  // left gripper the pick of ball3 (7) uses, whose drop (10) achieves it (4 links).
+  std::map<std::string, std::pair<std::size_t, std::size_t>> served;
+  for (const auto& s : e.actions[0].serves_goals) served[s.goal] = {s.distance, s.via};
+  EXPECT_EQ(served, (std::map<std::string, std::pair<std::size_t, std::size_t>>{{"(at ball1 roomb)", {2, 4}},
+                                                                               {"(at ball3 roomb)", {4, 10}}}));
   // 4 (drop ball1 roomb left): the pick's carry, the move's place; achieves its goal atom and
   // frees the left gripper for the pick of ball3 (7).
   EXPECT_EQ(needs_of(e.actions[3]),
@@ -104,7 +106,10 @@ TEST_F(GripperExplanation, JsonHasOneEntryPerActionWithTheDocumentedFields) {
   }
   EXPECT_EQ(j.at("most_likely_inexplicable"), formats::Json({12}));
   const std::string text = explanation_text(explain_plan(task, plan(), public_goal_atoms(task, {}), nullptr));
-  EXPECT_NE(text.find("12  (move roomb rooma)"), std::string::npos) << text;
+  EXPECT_NE(text.find("\n12  (move roomb rooma)\n    needs     (at-robby roomb) from 9\n    supports  nothing\n"
+                      "    serves    no goal atom of G\n"),
+            std::string::npos)
+      << text;
   EXPECT_NE(text.find("supports no goal atom of G"), std::string::npos) << text;
 }
 
