@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <fstream>
@@ -49,15 +50,20 @@ std::pair<std::string, std::string> measures_of(const std::string& output, const
   return {m[1].str(), m[2].str()};
 }
 
-// The quickstart pipeline's model, trained once for the suite (about 10 s in Release).
+// The quickstart pipeline's model, trained once for the suite (a few seconds in Release on an idle machine).
 class ExplicablePlanning : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     folder_ = fs::temp_directory_path() / ("explica-ffexpd-" + std::to_string(::getpid()));
     fs::remove_all(folder_);
     fs::create_directories(folder_);
+    // Under the sanitizers (several times slower) a smaller corpus: the test needs a model, not a good one.
+    const std::string smaller = std::getenv("EXPLICA_SANITIZE_BUILD")
+                                    ? " --set train_problems.count=40 --set test_problems.count=5"
+                                    : "";
     const auto r = test::run_explica("run " + std::string(EXPLICA_SOURCE_DIR) + "/pipelines/quickstart.toml --out " +
-                                     (folder_ / "quickstart").string() + " --cache " + (folder_ / "cache").string());
+                                     (folder_ / "quickstart").string() + " --cache " + (folder_ / "cache").string() +
+                                     smaller);
     ASSERT_EQ(r.exit_code, 0) << r.output;
     model_ = (folder_ / "quickstart" / "model.rec").string();
     ASSERT_TRUE(fs::exists(model_)) << r.output;
