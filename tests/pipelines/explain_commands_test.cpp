@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -19,6 +20,8 @@
 
 #include "formats/json_view.hpp"
 #include "formats/record_file_stream.hpp"
+#include "pipelines/serve/labeling_service.hpp"
+#include "pipelines/stage_adapters/adapter_list.hpp"
 #include "planner/planner.hpp"
 #include "planner/validator.hpp"
 #include "stages/explanation.hpp"
@@ -218,6 +221,32 @@ TEST(ExplainCommand, FfExpdOnGripperWithAModelTrainedOnGripperPlans) {
   EXPECT_EQ(detour.at("why").at(0), "supports no goal atom of G");
   const auto& odd = e.at("most_likely_inexplicable");
   EXPECT_NE(std::find(odd.begin(), odd.end(), Json(12)), odd.end()) << odd.dump();
+
+  // The labeling page's explanation with this model (explica serve --model): the same builder,
+  // so the same labels and θ as the command.
+  const pipelines::ModelInput model = pipelines::load_model_file(p("model.rec"));
+  pipelines::serve::ServiceOptions options;
+  options.labels = p("labels.jsonl");
+  options.tasks = {"DELIVER"};
+  options.model = std::make_shared<const crf::Model>(model.model);
+  options.templates = model.templates;
+  options.scheme = model.scheme;
+  formats::Plan served;
+  served.plan_id = "prob01/detour";
+  served.status = "solved";
+  std::ifstream d(gripper("domain.pddl")), q(gripper("prob01.pddl"));
+  served.problem.domain_pddl.assign(std::istreambuf_iterator<char>(d), {});
+  served.problem.problem_pddl.assign(std::istreambuf_iterator<char>(q), {});
+  std::istringstream lines(kGripperPlan);
+  for (std::string line; std::getline(lines, line);) served.actions.push_back(line);
+  pipelines::serve::LabelingService service({served}, options);
+  service.join("ann");
+  for (std::size_t step = 0; step <= 12; ++step)
+    service.label("ann", served.plan_id, step, step == 0 ? std::vector<std::string>{"START"} : std::vector<std::string>{"DELIVER"}, {});
+  service.finish("ann", served.plan_id);
+  const Json page = Json::parse(service.explanation("ann", 0)).at("explanation");
+  EXPECT_EQ(page.at("model"), e.at("model"));
+  EXPECT_EQ(page.at("actions"), e.at("actions"));
 }
 
 TEST(ExplainCommand, GripperCausalLinksAndTheDetourThatSupportsNoGoal) {
