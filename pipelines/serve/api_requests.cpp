@@ -32,11 +32,14 @@ Json body_of(const ApiRequest& request) {
   }
 }
 
-// "/api/plans/K" with K 1 to 9 digits, as the route always was.
-bool plan_index(const std::string& path, std::size_t& index) {
+// "/api/plans/K" (or "/api/plans/K" + suffix, e.g. "/explanation") with K 1 to 9 digits, as the
+// route always was.
+bool plan_index(const std::string& path, std::size_t& index, const std::string& suffix = "") {
   const std::string prefix = "/api/plans/";
   if (path.rfind(prefix, 0) != 0) return false;
-  const std::string digits = path.substr(prefix.size());
+  if (path.size() < prefix.size() + suffix.size() || path.compare(path.size() - suffix.size(), suffix.size(), suffix) != 0)
+    return false;
+  const std::string digits = path.substr(prefix.size(), path.size() - prefix.size() - suffix.size());
   if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) return false;
   index = std::stoul(digits);
   return true;
@@ -56,6 +59,10 @@ ApiReply route(LabelingService& service, const ApiRequest& request) {
   if (m == "GET" && plan_index(path, index)) {
     const std::string annotator = who();
     return {200, service.plan(annotator, index)};
+  }
+  if (m == "GET" && plan_index(path, index, "/explanation")) {
+    const std::string annotator = who();
+    return {200, service.explanation(annotator, index)};
   }
   if (m == "PUT" && path == "/api/labels") {
     const std::string annotator = who();
