@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "formats/json_fields.hpp"
 #include "formats/record_file_reader.hpp"
 #include "pipelines/errors/errors.hpp"
 
@@ -70,11 +71,16 @@ std::optional<MadeBy> made_by(const std::string& header_parameters) {
     j = nlohmann::json::parse(j["run"].get<std::string>(), nullptr, false);
   if (!j.is_object() || !j.contains("run_id") || !j["run_id"].is_string()) return std::nullopt;
   MadeBy m;
-  m.pipeline = j.value("pipeline", "");
-  m.step = j.value("step", "");
-  m.run_id = j.value("run_id", "");
-  m.stage = j.value("stage", "");
-  m.stage_version = j.value("stage_version", 0);
+  try {  // exact JSON types (formats/json_fields.hpp): a header of the wrong types names no run
+    const formats::JsonFields<nlohmann::json> f(j, "");
+    m.pipeline = f.string_or("pipeline", "");
+    m.step = f.string_or("step", "");
+    m.run_id = f.string("run_id");
+    m.stage = f.string_or("stage", "");
+    m.stage_version = f.has("stage_version") ? f.int_field("stage_version") : 0;
+  } catch (const formats::JsonFieldError&) {
+    return std::nullopt;
+  }
   if (j.contains("inputs") && j["inputs"].is_object())
     for (const auto& [role, hash] : j["inputs"].items())
       if (hash.is_string()) m.inputs[role] = hash.get<std::string>();
