@@ -11,6 +11,7 @@ add_library(explica_formats STATIC
   text_file.cpp
   output_files.cpp
   label_files.cpp
+  file_glob.cpp
 )
 target_include_directories(explica_formats PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(explica_formats PRIVATE EXPLICA_WRITER_VERSION="${EXPLICA_WRITER_VERSION}")

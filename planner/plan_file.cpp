@@ -3,6 +3,7 @@
 
 #include <cctype>
 #include <cerrno>
+#include <charconv>
 #include <cstring>
 #include <cstdio>
 #include <fstream>
@@ -117,8 +118,37 @@ class LineReader {
 
 }  // namespace
 
-std::vector<std::string> parse_plan_text(std::string_view text, const std::string& file) {
-  std::vector<std::string> steps;
+namespace {
+
+// "; cost = 12 (unit cost)" -> 12; anything else nullopt.
+std::optional<std::int64_t> cost_comment(std::string_view comment) {
+  std::size_t k = 0;
+  auto blanks = [&] {
+    while (k < comment.size() && is_blank(comment[k])) ++k;
+  };
+  blanks();
+  if (comment.substr(k, 4) != "cost") return std::nullopt;
+  k += 4;
+  blanks();
+  if (k >= comment.size() || comment[k] != '=') return std::nullopt;
+  ++k;
+  blanks();
+  std::int64_t value = 0;
+  const auto [end, ec] = std::from_chars(comment.data() + k, comment.data() + comment.size(), value);
+  if (ec != std::errc() || value < 0) return std::nullopt;
+  k = static_cast<std::size_t>(end - comment.data());
+  if (k < comment.size() && comment[k] == '.') {  // "12.000"
+    ++k;
+    while (k < comment.size() && comment[k] == '0') ++k;
+    if (k < comment.size() && std::isdigit(static_cast<unsigned char>(comment[k]))) return std::nullopt;
+  }
+  return value;
+}
+
+}  // namespace
+
+LocatedPlan parse_located_plan_text(std::string_view text, const std::string& file) {
+  LocatedPlan plan;
   std::size_t line_no = 0, pos = 0;
   while (pos < text.size()) {
     std::size_t end = text.find('\n', pos);
@@ -129,10 +159,23 @@ std::vector<std::string> parse_plan_text(std::string_view text, const std::strin
     if (line.size() > kMaxPlanLineBytes)
       throw std::runtime_error(file + ":" + std::to_string(line_no) + ": line of " + std::to_string(line.size()) +
                                " bytes is longer than the limit of " + std::to_string(kMaxPlanLineBytes));
-    if (auto c = line.find(';'); c != std::string_view::npos) line = line.substr(0, c);
-    LineReader(line, file, line_no).read(steps);
+    if (auto c = line.find(';'); c != std::string_view::npos) {
+      if (!plan.cost) {
+        std::string lower(line.substr(c + 1));
+        for (auto& ch : lower) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+        if ((plan.cost = cost_comment(lower))) plan.cost_line = line_no;
+      }
+      line = line.substr(0, c);
+    }
+    LineReader(line, file, line_no).read(plan.steps);
+    plan.step_lines.resize(plan.steps.size(), line_no);
   }
-  return steps;
+  plan.lines = line_no;
+  return plan;
+}
+
+std::vector<std::string> parse_plan_text(std::string_view text, const std::string& file) {
+  return parse_located_plan_text(text, file).steps;
 }
 
 std::vector<std::string> read_plan_file(const std::string& path) {

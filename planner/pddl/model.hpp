@@ -3,6 +3,15 @@
 // Supported: :strips :typing :negative-preconditions :equality :action-costs (total-cost increased
 // by a constant or by a static cost function), constants, conjunctive preconditions and goals of
 // literals, conjunctive effects of literals.
+//
+// Types as IPC domains write them, read as Fast Downward reads them:
+//   - a type may have several parents: `(:types a - b a - c)` or `(:types a - (either b c))`;
+//     an object of type a is then a b and a c (and everything above them);
+//   - `(either t1 t2 ...)` as the type of a parameter, a predicate argument, an object or a
+//     constant.  A type is a string: a declared name, or the canonical text "(either t1 t2)"
+//     (members resolved, sorted, without repeats; one member is just that name).  A parameter
+//     of an either type ranges over the union of its members; an object (or constant) declared
+//     of an either type belongs to every member, as a type with those parents would.
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -63,7 +72,9 @@ struct Domain {
   std::string file;
   std::vector<std::string> requirements;
   bool has_types_section = false;
-  std::map<std::string, std::string> type_parent;  // every declared type -> its parent ("object" -> "")
+  // Every declared type -> its parents, sorted, no repeats ("object" -> none; a type declared without
+  // a parent -> {"object"}).  Several parents: a type listed twice, or `- (either b c)` in :types.
+  std::map<std::string, std::vector<std::string>> type_parents;
   std::vector<TypedName> constants;
   std::vector<PredicateSignature> predicates;  // declaration order (facts are sorted by it)
   std::map<std::string, int> function_arity;   // total-cost and static cost functions
@@ -71,8 +82,15 @@ struct Domain {
   std::vector<std::string> warnings;  // "file:line:column: text", e.g. an undeclared type treated as object
 
   const PredicateSignature* find_predicate(const std::string& name) const;
+  // Whether an object of `type` is an `ancestor`: either types on either side as model.hpp says
+  // (ancestor "(either a b)": a or b; type "(either a b)": a member is an ancestor).
   bool is_subtype(const std::string& type, const std::string& ancestor) const;
 };
+
+// The members of a type string: {"a", "b"} for "(either a b)", {"t"} for "t".
+std::vector<std::string> type_members(const std::string& type);
+// The canonical type string of a union of member types (sorted, without repeats).
+std::string either_type(std::vector<std::string> members);
 
 struct GroundAtom {
   std::string predicate;
@@ -87,8 +105,9 @@ struct GroundLiteral {
 
 struct Problem {
   std::string name;
-  std::string domain_name;
+  std::string domain_name;               // of (:domain NAME); empty when the file has none
   std::string file;
+  SourceLocation name_where, domain_where;  // of NAME in (problem NAME) and in (:domain NAME)
   std::vector<TypedName> objects;
   std::vector<GroundAtom> init;
   std::map<std::string, std::int64_t> function_values;  // "(travel-slow f0 f1)" -> 6

@@ -28,15 +28,55 @@ const PredicateSignature* Domain::find_predicate(const std::string& predicate) c
 }
 
 bool Domain::is_subtype(const std::string& type, const std::string& ancestor) const {
-  if (ancestor == "object") return true;
-  std::string t = type;
-  for (int guard = 0; guard < 1000 && !t.empty(); ++guard) {
-    if (t == ancestor) return true;
-    auto it = type_parent.find(t);
-    if (it == type_parent.end()) return false;
-    t = it->second;
+  if (ancestor == "object" || type == ancestor) return true;
+  if (!ancestor.empty() && ancestor.front() == '(') {  // a union: any member will do
+    for (const auto& m : type_members(ancestor))
+      if (is_subtype(type, m)) return true;
+    return false;
+  }
+  if (!type.empty() && type.front() == '(') {  // an object of (either a b) is an a and a b
+    for (const auto& m : type_members(type))
+      if (is_subtype(m, ancestor)) return true;
+    return false;
+  }
+  // Up every parent; the hierarchy is acyclic (checked when the domain is read), `seen` only
+  // saves walking a shared ancestor twice.
+  std::vector<const std::string*> todo{&type};
+  std::vector<const std::string*> seen;
+  while (!todo.empty()) {
+    const std::string* t = todo.back();
+    todo.pop_back();
+    if (*t == ancestor) return true;
+    if (std::find_if(seen.begin(), seen.end(), [&](const std::string* s) { return *s == *t; }) != seen.end()) continue;
+    seen.push_back(t);
+    auto it = type_parents.find(*t);
+    if (it == type_parents.end()) continue;
+    for (const auto& parent : it->second) todo.push_back(&parent);
   }
   return false;
+}
+
+std::vector<std::string> type_members(const std::string& type) {
+  if (type.empty() || type.front() != '(') return {type};
+  // "(either a b)": the words after "either".
+  std::vector<std::string> members;
+  std::size_t pos = type.find(' ');
+  while (pos != std::string::npos && pos + 1 < type.size()) {
+    const std::size_t end = type.find_first_of(" )", pos + 1);
+    members.push_back(type.substr(pos + 1, end - pos - 1));
+    pos = type[end] == ' ' ? end : std::string::npos;
+  }
+  return members;
+}
+
+std::string either_type(std::vector<std::string> members) {
+  std::sort(members.begin(), members.end());
+  members.erase(std::unique(members.begin(), members.end()), members.end());
+  if (std::find(members.begin(), members.end(), "object") != members.end()) return "object";  // the union is everything
+  if (members.size() == 1) return members.front();
+  std::string text = "(either";
+  for (const auto& m : members) text += " " + m;
+  return text + ")";
 }
 
 static bool same_tree(const SExpr& a, const SExpr& b) {
@@ -69,7 +109,7 @@ const std::set<std::string, std::less<>> kSupportedRequirements = {
 
 // Constructs we know and reject with their name, so a user learns what to rewrite.
 const std::set<std::string, std::less<>> kUnsupportedConnectives = {
-    "or", "imply", "exists", "forall", "when", "either", "decrease", "assign", "scale-up", "scale-down",
+    "or", "imply", "exists", "forall", "when", "decrease", "assign", "scale-up", "scale-down",
     "<", ">", "<=", ">=", "+", "-", "*", "/", "at", "over", "preference"};
 
 class ParserBase {
@@ -118,12 +158,22 @@ class ParserBase {
       if (item.is_atom("-")) {
         if (i + 1 >= list.items.size()) fail(item, "expected a type name after '-'");
         const SExpr& type = list.items[i + 1];
+        std::string resolved;
         if (type.is_list) {
-          if (type.head() == "either") unsupported(type, "either", "type declarations");
-          fail(type, "expected a type name after '-'");
+          // (either t1 t2 ...): the union of its members, as a canonical type string (model.hpp).
+          if (type.head() != "either") fail(type, "expected a type name or (either TYPE...) after '-'");
+          if (type.items.size() < 2) fail(type, "(either) names no type");
+          if (pending_from == out.size()) fail(item, "'-' (either ...) has no names before it");
+          std::vector<std::string> members;
+          for (std::size_t m = 1; m < type.items.size(); ++m) {
+            if (type.items[m].is_list) fail(type.items[m], "expected a type name in (either ...), found a list");
+            members.push_back(on_type(type.items[m]));
+          }
+          resolved = either_type(std::move(members));
+        } else {
+          if (pending_from == out.size()) fail(item, "'-' " + type.atom + " has no names before it");
+          resolved = on_type(type);
         }
-        if (pending_from == out.size()) fail(item, "'-' " + type.atom + " has no names before it");
-        std::string resolved = on_type(type);
         for (std::size_t k = pending_from; k < out.size(); ++k) out[k].type = resolved;
         pending_from = out.size();
         ++i;
@@ -152,7 +202,7 @@ class DomainParser : ParserBase {
     if (root.items.size() < 2 || root.items[1].head() != "domain" || root.items[1].items.size() != 2)
       fail(root.items.size() < 2 ? root : root.items[1], "expected (domain NAME) after define");
     d_.name = expect_name(root.items[1].items[1], "a domain name");
-    d_.type_parent["object"] = "";
+    d_.type_parents["object"] = {};
     // Sections may come in any order in real files, but types must be known before use: read them first.
     for (std::size_t i = 2; i < root.items.size(); ++i)
       if (root.items[i].head() == ":types") parse_types(root.items[i]);
@@ -187,47 +237,75 @@ class DomainParser : ParserBase {
     return e.atom;
   }
 
+  // A type listed again with another parent (`a - b a - c`, or `a - (either b c)`) has all of
+  // them, as Fast Downward reads it; listed again with the parents it has, a warning.
   void parse_types(const SExpr& s) {
     d_.has_types_section = true;
     std::vector<const SExpr*> where;
     auto types = typed_list(
         s, 1, false,
         [&](const SExpr& t) {
-          if (!d_.type_parent.count(t.atom)) d_.type_parent[t.atom] = "object";
+          if (!d_.type_parents.count(t.atom)) d_.type_parents[t.atom] = {"object"};
           return t.atom;
         },
         &where);
     for (std::size_t k = 0; k < types.size(); ++k) {
       const auto& t = types[k];
       if (t.name == "object") continue;
+      std::vector<std::string> parents = type_members(t.type);
+      auto& current = d_.type_parents[t.name];
       // A type named only as a parent ("- vehicle") is not declared yet; its own entry may follow.
       if (auto it = declared_types_.find(t.name); it != declared_types_.end()) {
-        if (d_.type_parent[t.name] == t.type) {
+        bool known = true;
+        for (const auto& p : parents)
+          known = known && (p == "object" || std::find(current.begin(), current.end(), p) != current.end());
+        if (known) {
           warn_repeat(d_.warnings, *where[k], "type '" + t.name + "'", it->second);
           continue;
         }
-        fail_conflict(*where[k], "type '" + t.name + "'",
-                      "with parent '" + t.type + "' (was '" + d_.type_parent[t.name] + "')", it->second);
+        parents.insert(parents.end(), current.begin(), current.end());
+      } else {
+        declared_types_.emplace(t.name, at(*where[k]));
       }
-      declared_types_.emplace(t.name, at(*where[k]));
-      d_.type_parent[t.name] = t.type;
+      std::sort(parents.begin(), parents.end());
+      parents.erase(std::unique(parents.begin(), parents.end()), parents.end());
+      if (parents.size() > 1) parents.erase(std::remove(parents.begin(), parents.end(), "object"), parents.end());
+      current = std::move(parents);
     }
   }
 
-  // `a - b  b - a` would leave every subtype test to its guard; name it instead.
+  // `a - b  b - a` would leave every subtype test walking in a circle; name it instead.  Depth
+  // first over the parents, iteratively (a hierarchy may be a long chain).
   void check_type_cycles() const {
+    std::map<std::string, int> state;  // 1 on the current path, 2 done
     for (const auto& [name, location] : declared_types_) {
-      std::string t = name;
-      for (std::size_t steps = 0; !t.empty(); ++steps) {
-        if (steps > d_.type_parent.size())
-          throw PddlError(location, "type '" + name + "' is its own ancestor (the :types hierarchy has a cycle)");
-        t = d_.type_parent.at(t);
+      if (state[name] == 2) continue;
+      std::vector<std::pair<const std::string*, std::size_t>> path{{&name, 0}};
+      state[name] = 1;
+      while (!path.empty()) {
+        auto& [type, next] = path.back();
+        const auto it = d_.type_parents.find(*type);
+        if (it == d_.type_parents.end() || next >= it->second.size()) {
+          state[*type] = 2;
+          path.pop_back();
+          continue;
+        }
+        const std::string& parent = it->second[next++];
+        if (state[parent] == 1) {
+          const auto w = declared_types_.find(parent);
+          throw PddlError(w != declared_types_.end() ? w->second : location,
+                          "type '" + parent + "' is its own ancestor (the :types hierarchy has a cycle)");
+        }
+        if (state[parent] == 0) {
+          state[parent] = 1;
+          path.emplace_back(&parent, 0);
+        }
       }
     }
   }
 
   std::string resolve_type(const SExpr& t) {
-    if (d_.type_parent.count(t.atom)) return t.atom;
+    if (d_.type_parents.count(t.atom)) return t.atom;
     if (!d_.has_types_section) {
       warn(d_.warnings, t, "type '" + t.atom + "' used but the domain has no :types section; treated as object");
       return "object";
@@ -498,6 +576,7 @@ class ProblemParser : ParserBase {
     if (root.items.size() < 2 || root.items[1].head() != "problem" || root.items[1].items.size() != 2)
       fail(root.items.size() < 2 ? root : root.items[1], "expected (problem NAME) after define");
     p_.name = expect_name(root.items[1].items[1], "a problem name");
+    p_.name_where = at(root.items[1].items[1]);
     for (const auto& c : d_.constants) declare(c, nullptr);
     // Objects first: init and goal may precede :objects in sloppy files.
     for (std::size_t i = 2; i < root.items.size(); ++i)
@@ -509,6 +588,7 @@ class ProblemParser : ParserBase {
       if (key == ":domain") {
         if (section.items.size() != 2) fail(section, "expected (:domain NAME)");
         p_.domain_name = expect_name(section.items[1], "a domain name");
+        p_.domain_where = at(section.items[1]);
         if (p_.domain_name != d_.name)
           warn(p_.warnings, section.items[1], "problem names domain '" + p_.domain_name + "' but the domain is '" + d_.name + "'");
       } else if (key == ":objects") {
@@ -560,7 +640,7 @@ class ProblemParser : ParserBase {
   void parse_objects(const SExpr& s) {
     std::vector<const SExpr*> where;
     auto objs = typed_list(s, 1, false, [&](const SExpr& t) -> std::string {
-      if (d_.type_parent.count(t.atom)) return t.atom;
+      if (d_.type_parents.count(t.atom)) return t.atom;
       if (!d_.has_types_section) {
         warn(p_.warnings, t, "type '" + t.atom + "' but the domain has no :types section; treated as object");
         return "object";

@@ -122,8 +122,8 @@ TEST(PddlLimits, ConflictingRedeclarationsAreErrorsNamingBothPlaces) {
                         "(first declared at d.pddl:2:15)"));
   EXPECT_THAT(domain_error("(define (domain d) (:types a b - object)\n (:predicates (at ?x - a)\n  (at ?x - b)))"),
               HasSubstr("d.pddl:3:3: predicate 'at' declared again with parameters (b) (was (a))"));
-  EXPECT_THAT(domain_error("(define (domain d) (:types a b - object\n a - b))"),
-              HasSubstr("d.pddl:2:2: type 'a' declared again with parent 'b' (was 'object')"));
+  // A type listed again under another parent has both, as Fast Downward reads it (issue 24):
+  // not a conflict any more; the parents and their cycles are either_types_test.cpp's.
   EXPECT_THAT(domain_error("(define (domain d) (:types a - b\n b - a))"), HasSubstr("is its own ancestor"));
   EXPECT_THAT(domain_error("(define (domain d) (:types a b)\n (:constants c - a\n c - b))"),
               HasSubstr("d.pddl:3:2: constant 'c' declared again with type 'b' (was 'a')"));

@@ -1,0 +1,28 @@
+#pragma once
+// The files a glob pattern names, for the stages that read a set of a user's files (the
+// import_problems and import_plans steps, `problems = "gripper/prob*.pddl"`), and for the runner
+// that hashes that same set into the step's run id.  One expansion for both, so the files a run
+// id covers are the files the stage reads.
+//
+// glob(3) from the C library does the matching: `*`, `?` and `[...]` in any component of the
+// path, no `~` or brace expansion, no `**`.  Only regular files are kept (a folder that matches
+// is not a file to read), sorted by the bytes of their paths (not by locale), so the set and its
+// order depend on nothing but the folder's contents.  A pattern without wildcards names itself
+// when that file exists.
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace explica::formats {
+
+class FileGlobError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Empty when nothing matches (a folder that does not exist included); throws FileGlobError
+// "PATTERN: cannot read FOLDER: REASON" when a folder on the way exists but cannot be read.
+std::vector<std::filesystem::path> expand_file_glob(const std::string& pattern);
+
+}  // namespace explica::formats
