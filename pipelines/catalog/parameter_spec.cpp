@@ -204,6 +204,12 @@ ParameterSpec text_parameter(std::string name, std::string default_text, std::st
   return named_spec(std::move(name), ParameterSpec::Type::Text, std::move(default_text), std::move(help));
 }
 
+ParameterSpec file_glob_parameter(std::string name, std::string default_text, std::string help) {
+  ParameterSpec s = text_parameter(std::move(name), std::move(default_text), std::move(help));
+  s.file_glob = true;
+  return s;
+}
+
 ParameterSpec seed_parameter(std::string default_text, std::string help) {
   return integer_parameter("seed", 0, std::numeric_limits<std::uint64_t>::max(), std::move(default_text),
                            std::move(help));

@@ -50,6 +50,10 @@ struct ParameterSpec {
   // (the same bytes for any count): they stay out of the run id and the header's identity, so a
   // dataset made on a 2-core laptop and on a 32-core node has one run id and one cache entry.
   bool identity = true;
+  // A glob naming a set of the user's files (Text): in a pipeline, relative to the pipeline
+  // file's folder, and every matched file's name and content hash join the run id, as a
+  // `*_file` parameter's content does (pipelines/runner/pipeline_runner.cpp).
+  bool file_glob = false;
 
   // What the value must be, as the message ends: "an integer in [0, 10000000]".
   std::string allowed() const;
@@ -67,6 +71,7 @@ ParameterSpec choice_parameter(std::string name, std::vector<std::string> choice
 ParameterSpec choice_list_parameter(std::string name, std::vector<std::string> choices, std::vector<std::string> items,
                                     std::string default_text, std::string help);
 ParameterSpec text_parameter(std::string name, std::string default_text, std::string help);
+ParameterSpec file_glob_parameter(std::string name, std::string default_text, std::string help);
 // The usual ones.
 ParameterSpec seed_parameter(std::string default_text = "1", std::string help = "seed: same seed, same bytes");
 ParameterSpec threads_parameter(std::string default_text, std::string help, bool zero_is_auto);

@@ -8,6 +8,9 @@ namespace explica::distributed {
 ShardPlan plan_step(const pipelines::StageKind& kind, const pipelines::StageRun& run) {
   for (const auto& [key, value] : run.parameters.values().items())
     if (key.size() > 5 && key.compare(key.size() - 5, 5, "_file") == 0) return {StepPlacement::Coordinator, ""};
+  // A glob of the user's files (import_problems, import_plans) names files only this host has.
+  for (const auto& spec : kind.parameters)
+    if (spec.file_glob && run.parameters.values().contains(spec.name)) return {StepPlacement::Coordinator, ""};
   static const std::map<std::string, std::string> record_wise = {
       {"generate", ""},        {"solve", "problems"}, {"label", "plans"},          {"permute", "plans"},
       {"featurize", "plans"},  {"score", "plans"},    {"synthesize", "problems"},

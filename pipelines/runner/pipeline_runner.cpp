@@ -20,6 +20,7 @@
 
 #include "formats/content_hash.hpp"
 #include "formats/dataset_manifest.hpp"
+#include "formats/file_glob.hpp"
 #include "formats/output_files.hpp"
 #include "formats/record_file_reader.hpp"
 #include "pipelines/catalog/stage_catalog.hpp"
@@ -105,6 +106,38 @@ ResolvedStep resolve(const PipelineDefinition& p, const StepDefinition& step,
     files[key] = formats::content_hash_hex(bytes);
     value = file.string();
   }
+  // A glob parameter (ParameterSpec::file_glob: import_problems' `problems`) names a set of files:
+  // the set enters the run id as [name, content hash] pairs sorted by name (the expansion's
+  // order, formats/file_glob.hpp), each name relative to the pipeline file's folder.  Editing a
+  // file changes its hash, adding, removing or renaming one changes the list: each reruns the
+  // step and what depends on it, and nothing else (DVC's file dependencies, one per file).  The
+  // stage gets the pattern resolved against the pipeline's folder and expands it the same way.
+  const fs::path base = p.source.parent_path();
+  for (auto& [key, value] : r.parameters.items()) {
+    const ParameterSpec* spec = find_parameter(r.kind->parameters, key);
+    if (!spec || !spec->file_glob || !value.is_string()) continue;
+    fs::path pattern = value.get<std::string>();
+    if (pattern.is_relative()) pattern = base / pattern;
+    std::vector<fs::path> matched;
+    try {
+      matched = formats::expand_file_glob(pattern.string());
+    } catch (const formats::FileGlobError& e) {
+      throw cli::InputError("step " + step.id + ": " + key + ": " + e.what());
+    }
+    if (matched.empty())
+      throw cli::InputError("step " + step.id + ": " + key + " '" + value.get<std::string>() + "' matches no file (in " +
+                            (base.empty() ? std::string(".") : base.string()) + ")");
+    nlohmann::json set = nlohmann::json::array();
+    for (const auto& file : matched) {
+      std::ifstream in(file, std::ios::binary);
+      if (!in) throw cli::InputError("step " + step.id + ": cannot read " + key + " file " + file.string());
+      const std::string bytes{std::istreambuf_iterator<char>(in), {}};
+      const fs::path relative = file.lexically_relative(base);
+      set.push_back({relative.empty() ? file.string() : relative.string(), formats::content_hash_hex(bytes)});
+    }
+    files[key] = std::move(set);
+    value = pattern.string();
+  }
   r.identity = step_identity(*r.kind, step.parameters, inputs, files);
   if (r.rerunning_inputs.empty() && r.missing_inputs.empty()) r.run_id = step_run_id(r.identity);
   return r;
@@ -138,7 +171,23 @@ std::string explain_change(const formats::ManifestEntry& entry, const ResolvedSt
     const auto& f_was = old.contains("files") ? old["files"] : nlohmann::json::object();
     if (r.identity.contains("files"))
       for (const auto& [key, hash] : r.identity["files"].items())
-        if (!f_was.contains(key) || f_was[key] != hash) why.push_back("file of " + key + " changed");
+        if (!f_was.contains(key) || f_was[key] != hash) {
+          if (!hash.is_array() || !f_was.contains(key) || !f_was[key].is_array()) {
+            why.push_back("file of " + key + " changed");
+            continue;
+          }
+          // A file set: name the files changed, added and removed.
+          std::map<std::string, nlohmann::json> was_files, now_files;
+          for (const auto& f : f_was[key]) if (f.is_array() && f.size() == 2 && f[0].is_string()) was_files[f[0].get<std::string>()] = f[1];
+          for (const auto& f : hash) now_files[f[0].get<std::string>()] = f[1];
+          for (const auto& [name, h] : now_files) {
+            const auto w = was_files.find(name);
+            if (w == was_files.end()) why.push_back("file " + name + " of " + key + " added");
+            else if (w->second != h) why.push_back("file " + name + " of " + key + " changed");
+          }
+          for (const auto& [name, h] : was_files)
+            if (!now_files.count(name)) why.push_back("file " + name + " of " + key + " removed");
+        }
   }
   if (why.empty()) return "parameters or inputs changed";
   std::string text;

@@ -24,6 +24,8 @@ StageKind score_stage_kind();
 StageKind select_stage_kind();
 StageKind synthesize_stage_kind();
 StageKind cv_stage_kind();
+StageKind import_problems_stage_kind();
+StageKind import_plans_stage_kind();
 
 // The output sink of a run, wrapped so that long stages show progress.
 template <class R>
