@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "formats/record_file_stream.hpp"
+#include "formats/records.hpp"
 #include "tests/pipelines/command_runner.hpp"
 #include "tests/scratch_directory.hpp"
 

@@ -69,11 +69,11 @@ TEST(ImportProblems, IdsGroupsGoalsAndTextsFromTheFiles) {
 }
 
 TEST(ImportProblems, ManifestGivesThePublicGoalAndGroup) {
-  const SourceFile manifest{"observer.json", R"({"name": "gripper, two balls known",
+  const SourceFile manifest{"observer.json", R"json({"name": "gripper, two balls known",
   "problems": [
     {"problem_id": "prob01", "public_goal": ["(AT ball1  roomb)", "(at ball2 roomb)"], "group_id": "g"},
     {"problem_id": "prob02", "group_id": "g"}
-  ]})"};
+  ]})json"};
   const auto r = import_problems(kGripper, {ipc("gripper/prob01.pddl"), ipc("gripper/prob02.pddl")}, &manifest, {});
   EXPECT_EQ(r.problems[0].public_goal, (std::vector<std::string>{"(at ball2 roomb)", "(at ball1 roomb)"}));
   EXPECT_EQ(r.problems[0].hidden_goal, (std::vector<std::string>{"(at ball4 roomb)", "(at ball3 roomb)"}));
