@@ -26,7 +26,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string_view text = explica::fuzz::as_text(data, size);
   Json parameters = Json::parse(text.begin(), text.end(), nullptr, false);
   if (parameters.is_discarded()) return 0;
-  if (parameters.is_object()) parameters.erase("manifest_file");
+  // Parameters naming the user's files (generate's manifest, import_problems' domain): the fuzzer
+  // must not make the stages read arbitrary files of the machine.
+  if (parameters.is_object()) {
+    parameters.erase("manifest_file");
+    parameters.erase("domain_file");
+  }
   for (const StageKind* kind : stage_kinds()) {
     try {
       StageRun run{{}, Endpoint{Endpoint::Kind::File, (blocker.path() / "out.rec").string()},
