@@ -7,7 +7,9 @@
 #   runner/          pipeline definitions (TOML), output paths, the step-by-step runner
 #   reports/         Markdown reports, CSVs and gnuplot scripts of a pipeline's results
 #   security/        DDS Security: key folders (OpenSSL), access documents, secure participants
+#   sharding/        how a step is cut into shards, and shard files (for distributed/ and slurm/)
 #   distributed/     steps handed to `explica worker` processes over DDS (run --distributed)
+#   slurm/           submits the steps of a run as Slurm jobs (run --slurm; explica slurm-task)
 #   versioning/      dataset versions: content-addressed cache, stat cache, run cache, history, remote, gc, lock
 #   commands/        one file per `explica` command family
 #   serve/           the labeling web page (explica serve): HTTP, annotators, journal, plan views
@@ -38,6 +40,8 @@ add_library(explica_pipelines STATIC
   runner/output_paths.cpp
   runner/pipeline_definition.cpp
   runner/pipeline_runner.cpp
+  sharding/shard_plan.cpp
+  sharding/shard_files.cpp
   reports/reports.cpp
   reports/report_claims.cpp
   reports/report_agreement.cpp
@@ -93,3 +97,6 @@ target_link_libraries(explica_pipelines PUBLIC explica_dds)
 # distributed/  run --distributed (coordinator StepExecutor) and explica worker, over DDS
 add_subdirectory(distributed)
 target_link_libraries(explica PRIVATE explica_distributed)
+# slurm/  run --slurm (coordinator StepExecutor: sbatch/squeue/scancel) and explica slurm-task
+add_subdirectory(slurm)
+target_link_libraries(explica PRIVATE explica_slurm)

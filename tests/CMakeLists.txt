@@ -28,6 +28,20 @@ function(explica_layer_tests layer)
     explica_test_binary(${layer}_dds_tests "${dds_sources}" ${ARGN})
     gtest_discover_tests(${layer}_dds_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
       PROPERTIES RESOURCE_LOCK explica_dds)
+    # The Slurm tests (issue 25) start one two-node cluster for the whole binary, so ctest runs
+    # the binary as one test (not one process per case); its own main exits 77 (skipped) with the
+    # reason where Slurm or munge cannot start.  It uses DDS and network namespaces: the DDS lock.
+    set(slurm_sources ${sources})
+    list(FILTER slurm_sources INCLUDE REGEX "/slurm_[^/]*_test\\.cpp$")
+    list(REMOVE_ITEM sources ${slurm_sources})
+    add_executable(${layer}_slurm_tests ${slurm_sources})
+    target_link_libraries(${layer}_slurm_tests PRIVATE ${ARGN} GTest::gtest nlohmann_json::nlohmann_json explica_warnings)
+    target_include_directories(${layer}_slurm_tests PRIVATE ${PROJECT_SOURCE_DIR})
+    target_compile_definitions(${layer}_slurm_tests PRIVATE
+      EXPLICA_SOURCE_DIR="${PROJECT_SOURCE_DIR}" EXPLICA_BINARY="$<TARGET_FILE:explica>")
+    add_dependencies(${layer}_slurm_tests explica)
+    add_test(NAME ${layer}_slurm COMMAND ${layer}_slurm_tests)
+    set_tests_properties(${layer}_slurm PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 RESOURCE_LOCK explica_dds PROCESSORS 2)
   endif()
   explica_test_binary(${layer}_tests "${sources}" ${ARGN})
   gtest_discover_tests(${layer}_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)

@@ -1,6 +1,7 @@
 // explica run | status | stage | stages: pipelines, dataset versioning, single stages.
 #include <fmt/core.h>
 
+#include <csignal>
 #include <filesystem>
 #include <optional>
 
@@ -11,6 +12,7 @@
 #include "pipelines/security/key_material.hpp"
 #include "pipelines/security/secure_participant.hpp"
 #include "pipelines/distributed/distributed_executor.hpp"
+#include "pipelines/slurm/slurm_executor.hpp"
 #include "pipelines/versioning/folder_lock.hpp"
 
 namespace explica::cli {
@@ -29,6 +31,9 @@ struct RunArguments {
   bool distributed = false;                    // --distributed: stale steps go to `explica worker`s
   std::string secure;                          // --secure: DDS Security identity of the coordinator
   explica::distributed::DistributedOptions distribution;
+  bool slurm = false;                          // --slurm: stale steps submitted as Slurm jobs
+  explica::slurm::SlurmOptions slurm_options;
+  bool jobs_given = false;
   bool downstream = false;
   bool wait = false;                           // --wait given: wait for the folder's lock
   std::string wait_text;                       // --wait SECONDS (empty: given alone, or not at all)
@@ -81,11 +86,21 @@ int run(const RunArguments& a) {
       throw InputError(std::string("--secure: ") + e.what());
     }
   }
+  if (a.slurm && a.distributed) throw InputError("--slurm and --distributed: choose one");
   if (a.distributed && !a.dry_run) distributed = std::make_unique<explica::distributed::DistributedStepExecutor>(a.distribution);
+  std::unique_ptr<explica::slurm::SlurmStepExecutor> slurm;
+  if (a.slurm && !a.dry_run) {
+    explica::slurm::SlurmOptions so = a.slurm_options;
+    so.shard_size = a.distribution.shard_size;
+    slurm = std::make_unique<explica::slurm::SlurmStepExecutor>(so);
+  }
   for (const auto& p : pipelines) {
     fmt::print(stderr, "pipeline {}: {} steps, output in {}\n", p.name, p.steps.size(), p.output_dir.string());
     RunOptions o = options_of(a);
-    o.executor = distributed.get();
+    // --slurm: independent steps are submitted at once (the coordinator only waits on squeue).
+    if (a.slurm && !a.jobs_given) o.jobs = 8;
+    if (slurm) o.executor = slurm.get();
+    else o.executor = distributed.get();
     // The folder stays locked through the reports: they read the outputs this run left.
     std::optional<versioning::FolderLock> lock;
     if (!a.dry_run) {
@@ -93,7 +108,17 @@ int run(const RunArguments& a) {
       lock.emplace(p.output_dir, a.wait, "explica run " + p.name);
       o.take_lock = false;
     }
-    const RunSummary s = run_pipeline_summary(p, o);
+    RunSummary s;
+    try {
+      s = run_pipeline_summary(p, o);
+    } catch (const explica::slurm::SlurmInterrupted& e) {
+      fmt::print(stderr, "explica: {}\n", e.what());
+      return 128 + SIGINT;
+    }
+    if (slurm && slurm->interrupted()) {
+      fmt::print(stderr, "explica: interrupted; the steps that finished are kept\n");
+      return 128 + SIGINT;
+    }
     if (!a.dry_run && a.only.empty()) write_reports(p);
     if (a.dry_run)
       fmt::print(stderr, "pipeline {}: {} would run, {} would be restored from cache, {} up to date\n", p.name, s.ran,
@@ -208,11 +233,31 @@ const CommandRegistration registration(50, [](CLI::App& app, int& exit_code) {
   run_cmd->add_option("--min-workers", a->distribution.min_workers,
                       "with --distributed: workers to wait for before the first step (default 1)")
       ->check(CLI::Range(1u, 10000u));
+  // --slurm (pipelines/slurm/slurm_executor.hpp): the same runner, stale steps submitted as Slurm
+  // job arrays; outputs byte-identical to a local run's.  Guide: docs/slurm.md.
+  run_cmd->add_flag("--slurm", a->slurm,
+                    "submit the steps that run as Slurm jobs (sbatch; record-wise stages as job arrays of "
+                    "--shard-size records per task); the output folder must be on a file system every node sees; "
+                    "outputs are byte-identical to a local run's. SIGINT/SIGTERM cancels every job it submitted "
+                    "(exit 130); a failed job fails its step (exit 2) with the job id, Slurm's reason and its log");
+  run_cmd->add_option("--slurm-partition", a->slurm_options.resources.partition, "with --slurm: sbatch --partition");
+  run_cmd->add_option("--slurm-account", a->slurm_options.resources.account, "with --slurm: sbatch --account");
+  run_cmd->add_option("--slurm-time", a->slurm_options.resources.time,
+                      "with --slurm: sbatch --time per job (e.g. 30, 2:00:00, 1-0)");
+  run_cmd->add_option("--slurm-mem", a->slurm_options.resources.mem, "with --slurm: sbatch --mem per job (e.g. 500M, 4G)");
+  run_cmd->add_option("--slurm-cpus", a->slurm_options.resources.cpus,
+                      "with --slurm: sbatch --cpus-per-task (also each stage's threads)")
+      ->check(flag_check(integer_parameter("slurm-cpus", 1, 4096, "cluster default", "CPUs per job"), "--slurm-cpus"));
+  run_cmd->add_option("--slurm-retries", a->slurm_options.retries,
+                      "with --slurm: resubmit a failed job (array task) up to N times (default 0)")
+      ->check(flag_check(integer_parameter("slurm-retries", 0, 100, "0", "resubmissions"), "--slurm-retries"));
   run_cmd->add_option("--shard-size", a->distribution.shard_size,
-                      "with --distributed: input records per shard of a record-wise step (default 25)")
+                      "with --distributed or --slurm: input records per shard (worker shard or array task) of a "
+                      "record-wise step (default 25)")
       ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 32));
-  on_run(run_cmd, exit_code, [a, wait_opt] {
+  on_run(run_cmd, exit_code, [a, wait_opt, run_cmd] {
     a->wait = wait_opt->count() > 0;
+    a->jobs_given = run_cmd->count("--jobs") > 0;
     if (!a->wait_text.empty()) a->distribution.wait_seconds = std::stod(a->wait_text);  // checked above
     return run(*a);
   });

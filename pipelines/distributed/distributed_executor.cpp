@@ -23,13 +23,14 @@
 #include "pipelines/dds/dds_error.hpp"
 #include "pipelines/distributed/distributed_topics.hpp"
 #include "pipelines/distributed/handshake.hpp"
-#include "pipelines/distributed/shard_files.hpp"
-#include "pipelines/distributed/shard_plan.hpp"
 #include "pipelines/distributed/worker_liveness.hpp"
+#include "pipelines/sharding/shard_files.hpp"
+#include "pipelines/sharding/shard_plan.hpp"
 
 namespace explica::distributed {
 
 using dds::checked;
+using namespace sharding;
 using Clock = std::chrono::steady_clock;
 
 namespace {
@@ -392,17 +393,7 @@ struct DistributedStepExecutor::Impl {
       return s;
     }
     if (plan.sharded_role.empty()) {  // generate: shards of problems by index
-      // Read as the generate adapter reads them (same defaults, numbers given as text accepted).
-      pipelines::StageParameters read(kind.name, parameters);
-      const std::uint64_t count = read.get<std::uint64_t>("count", 100);
-      const std::uint64_t first = read.get<std::uint64_t>("first_index", 0);
-      for (std::uint64_t k = 0; k == 0 || k * R < count; ++k) {
-        nlohmann::json p = parameters;
-        p["count"] = std::min(R, count - std::min(count, k * R));
-        p["first_index"] = first + k * R;
-        Shard& shard = add_shard(p.dump());
-        shard.inputs = whole;
-      }
+      for (auto& range : cut_step(kind, run, plan, R)) add_shard(range.parameters.dump()).inputs = whole;
       return s;
     }
     formats::RecordFileReader reader(run.input(plan.sharded_role).location);

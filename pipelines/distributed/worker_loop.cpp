@@ -23,13 +23,14 @@
 #include "pipelines/dds/dds_error.hpp"
 #include "pipelines/dds/termination_signals.hpp"
 #include "pipelines/distributed/handshake.hpp"
-#include "pipelines/distributed/shard_files.hpp"
+#include "pipelines/sharding/shard_files.hpp"
 
 namespace explica::distributed {
 namespace {
 
 namespace fs = std::filesystem;
 using dds::checked;
+using namespace sharding;
 
 struct Input {
   std::string role, header, records, file;

@@ -129,6 +129,23 @@ std::vector<nlohmann::json> expand_foreach(const nlohmann::json& step, const std
   return out;
 }
 
+// [steps.slurm]: the resources of this step's Slurm jobs (pipelines/slurm/); the values are
+// passed to sbatch as they are written (Slurm checks its own formats), cpus is a count.
+void check_slurm_table(const std::filesystem::path& file, const toml::node& node) {
+  const toml::table* t = node.as_table();
+  if (!t) throw cli::InputError(where(file, node) + ": slurm must be a table ([steps.slurm])");
+  check_keys(file, *t, "[steps.slurm]", {"partition", "account", "time", "mem", "cpus"});
+  for (const auto& [key, value] : *t) {
+    if (key.str() == "cpus") {
+      const auto cpus = value.value<std::int64_t>();
+      if (!value.is_integer() || !cpus || *cpus < 1 || *cpus > 4096)
+        throw cli::InputError(where(file, value) + ": slurm.cpus must be an integer 1..4096");
+    } else if (!value.is_string() || value.value<std::string>()->empty()) {
+      throw cli::InputError(where(file, value) + ": slurm." + std::string(key.str()) + " must be a non-empty string");
+    }
+  }
+}
+
 StepDefinition step_from_json(const PipelineDefinition& p, const nlohmann::json& j, const std::string& location) {
   StepDefinition step;
   step.id = text_field(j, "id", location);
@@ -157,6 +174,7 @@ StepDefinition step_from_json(const PipelineDefinition& p, const nlohmann::json&
   } catch (const cli::InputError& e) {
     throw cli::InputError(location + ": step " + step.id + ": " + e.what());
   }
+  step.slurm = j.value("slurm", nlohmann::json());
   const nlohmann::json inputs = j.value("inputs", nlohmann::json::object());
   if (!inputs.is_object()) throw cli::InputError(location + ": step " + step.id + ": inputs must be a table");
   for (const auto& [role, value] : inputs.items()) {
@@ -244,7 +262,8 @@ PipelineDefinition load_pipeline_at_depth(const std::filesystem::path& path, int
   if ((!steps || steps->empty()) && p.steps.empty()) throw cli::InputError(path.string() + ": a pipeline needs [[steps]]");
   if (steps) for (const auto& node : *steps) {
     if (!node.as_table()) throw cli::InputError(where(path, node) + ": each [[steps]] entry is a table");
-    check_keys(path, *node.as_table(), "[[steps]]", {"id", "stage", "inputs", "output", "parameters", "foreach"});
+    check_keys(path, *node.as_table(), "[[steps]]", {"id", "stage", "inputs", "output", "parameters", "foreach", "slurm"});
+    if (const toml::node* slurm = node.as_table()->get("slurm")) check_slurm_table(path, *slurm);
     for (const auto& expanded : expand_foreach(to_json(node), where(path, node))) {
       if (p.steps.size() >= kMaxPipelineSteps)
         throw cli::InputError(where(path, node) + ": more than " + std::to_string(kMaxPipelineSteps) +

@@ -315,7 +315,7 @@ void execute(Context& ctx, const ResolvedStep& r, StepExecutor& executor, const 
   run.header_parameters = header.dump();
   fmt::print(stderr, "[{}] running stage {} -> {} ({})\n", r.step->id, r.kind->name, r.output.string(), reason);
   const auto start = std::chrono::steady_clock::now();
-  executor.execute(*r.kind, run, StepExecution{ctx.p.name, r.step->id, r.run_id});
+  executor.execute(*r.kind, run, StepExecution{ctx.p.name, r.step->id, r.run_id, r.step->slurm});
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const auto footer = formats::RecordFileReader::read_header_and_footer(r.output).second;
   // Throughput of the step: records read (every input's footer) and written, per second.

@@ -2,7 +2,8 @@
 // How one step's stage is executed once the runner has decided that it runs.  The runner owns
 // every decision (what is stale, run ids, the cache, the manifest, the reports); an executor only
 // runs the stage of one step and must leave at run.output exactly the bytes that running it in
-// this process leaves.  The default runs it here; pipelines/distributed/ hands it to workers.
+// this process leaves.  The default runs it here; pipelines/distributed/ hands it to workers,
+// pipelines/slurm/ submits it as Slurm jobs.
 // An executor may be called from several threads at once (independent steps run side by side).
 #include <string>
 
@@ -14,6 +15,7 @@ struct StepExecution {
   std::string pipeline;  // pipeline name
   std::string step_id;   // the step's id in the pipeline
   std::string run_id;    // the step's run id (what the cache and the manifest key on)
+  nlohmann::json slurm;  // the step's [steps.slurm] table (resources for pipelines/slurm/), or null
 };
 
 class StepExecutor {

@@ -1,5 +1,5 @@
 // Record files <-> shard bytes (see shard_files.hpp).
-#include "pipelines/distributed/shard_files.hpp"
+#include "pipelines/sharding/shard_files.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -10,7 +10,7 @@
 #include "formats/output_files.hpp"
 #include "formats/record_file_writer.hpp"
 
-namespace explica::distributed {
+namespace explica::sharding {
 
 std::string header_to_json(const formats::FileHeader& h) {
   nlohmann::json j = {{"format_version", h.format_version}, {"record_type", h.record_type},
@@ -79,4 +79,4 @@ void write_record_file(const std::filesystem::path& path, const formats::FileHea
   writer.commit();
 }
 
-}  // namespace explica::distributed
+}  // namespace explica::sharding

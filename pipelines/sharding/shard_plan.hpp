@@ -1,5 +1,6 @@
 #pragma once
-// How a step is cut for workers — the decisions, per stage kind:
+// How a step is cut into shards, for `explica worker`s over DDS (pipelines/distributed/) and for
+// Slurm array tasks (pipelines/slurm/) alike — the decisions, per stage kind:
 //
 //   record-wise  generate, solve, label, permute, featurize, score, synthesize: each output record
 //                depends on one input record only (and on whole side inputs such as the model),
@@ -16,14 +17,19 @@
 //                input shipped whole, the step's own parameters untouched (train's result may
 //                depend on its thread count).
 //   coordinator  a step with a parameter naming a file (`*_file`: labels_file, manifest_file):
-//                without a shared file system a worker cannot read it, so it runs in the
-//                coordinator's process, as a local run would.
+//                without a shared file system a DDS worker cannot read it, so it runs in the
+//                coordinator's process, as a local run would.  (Slurm assumes a shared file
+//                system: there it is one whole-input job.)
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "pipelines/catalog/stage_catalog.hpp"
 
-namespace explica::distributed {
+namespace explica::sharding {
 
 enum class StepPlacement { RecordWise, WholeInput, Coordinator };
 
@@ -34,4 +40,16 @@ struct ShardPlan {
 
 ShardPlan plan_step(const pipelines::StageKind& kind, const pipelines::StageRun& run);
 
-}  // namespace explica::distributed
+// One shard: its stage parameters (generate: its count and first_index) and, for a step cut by
+// an input role, the range [first, first + count) of that input's records.
+struct ShardRange {
+  nlohmann::json parameters;
+  std::uint64_t first = 0, count = 0;
+};
+
+// The shards of a step as the plan cuts it, `shard_size` records each (the last one the rest; at
+// least one shard, also for an empty input).  Reads only the sharded input's end marker.
+std::vector<ShardRange> cut_step(const pipelines::StageKind& kind, const pipelines::StageRun& run, const ShardPlan& plan,
+                                 std::uint64_t shard_size);
+
+}  // namespace explica::sharding

@@ -1,5 +1,6 @@
 #pragma once
-// Record files <-> the bytes a shard carries over DDS.  No shared file system is assumed: the
+// Record files <-> the bytes a shard carries (over DDS, pipelines/distributed/; the Slurm tasks of
+// pipelines/slurm/ use the same framing and atomic writes).  Over DDS no shared file system is assumed: the
 // coordinator reads a step's inputs and sends their records (or whole files), a worker rebuilds
 // the shard's input files in a private temporary folder, runs the stage there and sends back the
 // output's records (or the whole output file), and the coordinator writes the step's output with
@@ -13,7 +14,7 @@
 
 #include "formats/record_file_format.hpp"
 
-namespace explica::distributed {
+namespace explica::sharding {
 
 std::string header_to_json(const formats::FileHeader& header);
 formats::FileHeader header_from_json(const std::string& json);
@@ -31,4 +32,4 @@ void write_file_atomically(const std::filesystem::path& target, std::string_view
 // A record file of `header` holding the framed records.
 void write_record_file(const std::filesystem::path& path, const formats::FileHeader& header, std::string_view frames);
 
-}  // namespace explica::distributed
+}  // namespace explica::sharding

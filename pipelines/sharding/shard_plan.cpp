@@ -1,0 +1,49 @@
+// Which steps are cut into shards (see shard_plan.hpp for the decisions and why).
+#include "pipelines/sharding/shard_plan.hpp"
+
+#include <algorithm>
+#include <map>
+
+#include "formats/record_file_reader.hpp"
+
+namespace explica::sharding {
+
+ShardPlan plan_step(const pipelines::StageKind& kind, const pipelines::StageRun& run) {
+  for (const auto& [key, value] : run.parameters.values().items())
+    if (key.size() > 5 && key.compare(key.size() - 5, 5, "_file") == 0) return {StepPlacement::Coordinator, ""};
+  static const std::map<std::string, std::string> record_wise = {
+      {"generate", ""},        {"solve", "problems"}, {"label", "plans"},          {"permute", "plans"},
+      {"featurize", "plans"},  {"score", "plans"},    {"synthesize", "problems"},
+  };
+  const auto it = record_wise.find(kind.name);
+  if (it == record_wise.end()) return {StepPlacement::WholeInput, ""};
+  return {StepPlacement::RecordWise, it->second};
+}
+
+std::vector<ShardRange> cut_step(const pipelines::StageKind& kind, const pipelines::StageRun& run, const ShardPlan& plan,
+                                 std::uint64_t shard_size) {
+  const nlohmann::json& parameters = run.parameters.values();
+  if (plan.placement != StepPlacement::RecordWise) return {ShardRange{parameters, 0, 0}};
+  const std::uint64_t R = std::max<std::uint64_t>(1, shard_size);
+  std::vector<ShardRange> out;
+  if (plan.sharded_role.empty()) {  // generate: shards of problems by index
+    // Read as the generate adapter reads them (same defaults, numbers given as text accepted).
+    pipelines::StageParameters read(kind.name, parameters);
+    const std::uint64_t count = read.get<std::uint64_t>("count", 100);
+    const std::uint64_t first = read.get<std::uint64_t>("first_index", 0);
+    for (std::uint64_t k = 0; k == 0 || k * R < count; ++k) {
+      nlohmann::json p = parameters;
+      p["count"] = std::min(R, count - std::min(count, k * R));
+      p["first_index"] = first + k * R;
+      out.push_back({std::move(p), 0, 0});
+    }
+    return out;
+  }
+  const std::uint64_t records =
+      formats::RecordFileReader::read_header_and_footer(run.input(plan.sharded_role).location).second.record_count;
+  for (std::uint64_t k = 0; k == 0 || k * R < records; ++k)
+    out.push_back({parameters, k * R, std::min(R, records - std::min(records, k * R))});
+  return out;
+}
+
+}  // namespace explica::sharding

@@ -1,0 +1,144 @@
+#!/bin/sh
+# A real two-node Slurm cluster on this machine, for the Slurm tests and the Slurm benchmark:
+#   slurm_cluster.sh start DIR   munged, slurmctld and two slurmds (nodea, nodeb), each slurmd in
+#                                its own network namespace joined to a bridge by a veth pair;
+#                                prints "ready" once `sinfo` shows both nodes idle (exit 0), or the
+#                                reason it cannot (exit 77 when this machine cannot run it: not
+#                                root, Slurm or munge missing, no netns; exit 1 on a failure)
+#   slurm_cluster.sh stop DIR    stops every daemon it started and removes every namespace, veth
+#                                and bridge it made (safe to call twice, and after a failed start)
+# Everything lives in DIR (config, spool, state, logs, munge socket); the daemons use only the
+# addresses this script made (10.231.N.1 on the bridge, .2 and .3 in the namespaces, N from the
+# PID so two clusters never share a subnet) and a slurmctld port of their own.  Clients use
+# SLURM_CONF=DIR/slurm.conf (DIR/env holds it).  Recipe: shared/DESIGN.md §10 of the design notes.
+set -u
+cmd=${1:-}; dir=${2:-}
+[ -n "$cmd" ] && [ -n "$dir" ] || { echo "usage: $0 start|stop DIR" >&2; exit 2; }
+
+stop() {
+  d=$1
+  [ -f "$d/names" ] || return 0
+  . "$d/names"
+  for f in "$d"/slurmd-*.pid "$d/slurmctld.pid" "$d/munged.pid"; do
+    [ -f "$f" ] && kill "$(cat "$f")" 2>/dev/null
+  done
+  sleep 0.3
+  for f in "$d"/slurmd-*.pid "$d/slurmctld.pid" "$d/munged.pid"; do
+    [ -f "$f" ] && kill -9 "$(cat "$f")" 2>/dev/null
+    rm -f "$f"
+  done
+  # Job steps left by a slurmd killed hard (slurmstepd of this cluster: its config is in DIR).
+  for p in $(pgrep -f "slurmstepd" 2>/dev/null); do
+    grep -qs "$d" "/proc/$p/environ" && kill -9 "$p" 2>/dev/null
+  done
+  for ns in $NS_A $NS_B; do ip netns del "$ns" 2>/dev/null; done
+  ip link del "$BRIDGE" 2>/dev/null
+  ip link del "${VETH}a" 2>/dev/null
+  ip link del "${VETH}b" 2>/dev/null
+  rm -f "$d/names"
+  return 0
+}
+
+if [ "$cmd" = stop ]; then stop "$dir"; exit 0; fi
+[ "$cmd" = start ] || { echo "usage: $0 start|stop DIR" >&2; exit 2; }
+
+skip() { echo "skip: $*"; exit 77; }
+[ "$(id -u)" = 0 ] || skip "not root (network namespaces and slurmd need root)"
+for p in slurmctld slurmd munged sinfo sbatch ip nsenter runuser; do
+  command -v "$p" >/dev/null 2>&1 || PATH=$PATH:/usr/sbin:/sbin command -v "$p" >/dev/null 2>&1 ||
+    skip "$p is not installed (apt-get install slurm-wlm munge iproute2 util-linux)"
+done
+export PATH=$PATH:/usr/sbin:/sbin
+[ -r /etc/munge/munge.key ] || skip "no /etc/munge/munge.key (the munge package makes it)"
+id munge >/dev/null 2>&1 || skip "no user munge (the munge package makes it)"
+
+mkdir -p "$dir" && dir=$(cd "$dir" && pwd)
+n=$(( $$ % 200 + 20 ))
+tag=$(( $$ % 100000 ))
+cat > "$dir/names" <<EOF
+NS_A=exsl${tag}a
+NS_B=exsl${tag}b
+BRIDGE=exslbr${tag}
+VETH=exslv${tag}
+NET=10.231.$n
+PORT=$(( 17000 + $$ % 2000 ))
+EOF
+. "$dir/names"
+fail() { echo "slurm cluster: $*" >&2; for f in "$dir"/*.log; do [ -f "$f" ] && { echo "== $f" >&2; tail -n 15 "$f" >&2; }; done; stop "$dir"; exit 1; }
+
+# Network: a bridge here, one namespace per node with a veth into the bridge.
+ip link add "$BRIDGE" type bridge || skip "cannot create a bridge (no CAP_NET_ADMIN)"
+ip addr add "$NET.1/24" dev "$BRIDGE" && ip link set "$BRIDGE" up || fail "bridge address"
+i=2
+for node in a b; do
+  ns=$(eval echo "\$NS_$(echo $node | tr a-b A-B)")
+  ip netns add "$ns" || fail "netns add $ns"
+  ip link add "$VETH$node" type veth peer name "${VETH}p$node" || fail "veth"
+  ip link set "${VETH}p$node" netns "$ns" || fail "veth into $ns"
+  ip link set "$VETH$node" master "$BRIDGE" up || fail "veth on the bridge"
+  nsenter --net="/run/netns/$ns" sh -c "ip link set lo up && ip addr add $NET.$i/24 dev ${VETH}p$node && ip link set ${VETH}p$node up" ||
+    fail "addresses in $ns"
+  i=$((i + 1))
+done
+
+# munge: our own daemon and socket (the key is the package's), run as user munge.
+mkdir -p "$dir/munge" && chown munge:munge "$dir/munge" && chmod 0755 "$dir/munge" && chmod a+x "$dir"
+runuser -u munge -- munged --socket="$dir/munge/munge.socket" --pid-file="$dir/munge/munged.pid" \
+  --log-file="$dir/munge/munged.log" --seed-file="$dir/munge/munged.seed" --key-file=/etc/munge/munge.key ||
+  fail "munged did not start"
+cp "$dir/munge/munged.pid" "$dir/munged.pid"
+
+mkdir -p "$dir/state" "$dir/spool/nodea" "$dir/spool/nodeb"
+cat > "$dir/slurm.conf" <<EOF
+ClusterName=explicatest
+SlurmctldHost=localhost($NET.1)
+SlurmctldPort=$PORT
+SlurmUser=root
+SlurmdUser=root
+AuthType=auth/munge
+AuthInfo=socket=$dir/munge/munge.socket
+CredType=cred/munge
+MpiDefault=none
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+SelectType=select/cons_tres
+SelectTypeParameters=CR_CPU_Memory
+SchedulerType=sched/backfill
+SchedulerParameters=batch_sched_delay=0,sched_min_interval=0
+AccountingStorageType=accounting_storage/none
+JobCompType=jobcomp/none
+JobAcctGatherType=jobacct_gather/linux
+JobAcctGatherFrequency=task=1
+JobAcctGatherParams=OverMemoryKill
+ReturnToService=2
+SlurmdTimeout=30
+MinJobAge=600
+KillWait=2
+StateSaveLocation=$dir/state
+SlurmdSpoolDir=$dir/spool/%n
+SlurmctldPidFile=$dir/slurmctld.pid
+SlurmdPidFile=$dir/slurmd-%n.pid
+SlurmctldLogFile=$dir/slurmctld.log
+SlurmdLogFile=$dir/slurmd-%n.log
+NodeName=nodea NodeAddr=$NET.2 CPUs=2 RealMemory=2000 State=UNKNOWN
+NodeName=nodeb NodeAddr=$NET.3 CPUs=2 RealMemory=2000 State=UNKNOWN
+PartitionName=main Nodes=nodea,nodeb Default=YES MaxTime=INFINITE State=UP
+EOF
+echo "export SLURM_CONF=$dir/slurm.conf" > "$dir/env"
+export SLURM_CONF="$dir/slurm.conf"
+
+slurmctld -i || fail "slurmctld did not start"
+for node in a b; do
+  ns=$(eval echo "\$NS_$(echo $node | tr a-b A-B)")
+  # nsenter, not `ip netns exec`: that remounts /sys without cgroups and slurmd exits.
+  nsenter --net="/run/netns/$ns" slurmd -N "node$node" || fail "slurmd node$node did not start"
+done
+t=0
+while :; do
+  states=$(sinfo -h -N -o %t 2>/dev/null | sort -u | tr '\n' ' ')
+  [ "$states" = "idle " ] && break
+  t=$((t + 1))
+  [ $t -gt 150 ] && fail "nodes not idle within 15 s (sinfo: $states)"
+  sleep 0.1
+done
+echo ready

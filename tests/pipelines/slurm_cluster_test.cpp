@@ -1,0 +1,244 @@
+// explica on a real Slurm (issue 25): a two-node cluster started once for this test binary by
+// tests/pipelines/slurm_cluster.sh (munged, slurmctld, one slurmd per network namespace, veth
+// pairs into a bridge; only addresses it made), stopped — daemons, namespaces, veths, bridge —
+// when the binary ends, also after a failed assertion (the environment's TearDown, and atexit
+// for an exit from inside a test).  Where the cluster cannot start (not root, packages missing)
+// the binary prints why and exits 77, which ctest reports as skipped.
+//
+// The pipeline is the quickstart with fewer problems (--set), so a run takes a few seconds:
+//   - quickstart --slurm equals a local run: every content_hash of manifest.json;
+//   - one array task scancelled mid-run is resubmitted (--slurm-retries) and the bytes are the same;
+//   - SIGINT of the coordinator: exit 130, squeue empty within seconds, no output of the
+//     interrupted step;
+//   - a coordinator killed with -9 and started again takes the shards that finished;
+//   - a job over --slurm-mem: the step fails naming the step, the job and "out of memory";
+//   - DDS workers as the tasks of one allocation (sbatch -N2 srun explica worker), the coordinator
+//     outside with --distributed: the same bytes as local.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <regex>
+#include <thread>
+
+#include "tests/child_process.hpp"
+#include "tests/pipelines/command_runner.hpp"
+#include "tests/pipelines/distributed_test_support.hpp"
+#include "tests/scratch_directory.hpp"
+
+namespace explica::test {
+namespace {
+
+const fs::path kScript = fs::path(EXPLICA_SOURCE_DIR) / "tests" / "pipelines" / "slurm_cluster.sh";
+
+fs::path& cluster_dir() {
+  static fs::path dir = fs::temp_directory_path() / ("explica-slurm-cluster-" + std::to_string(::getpid()));
+  return dir;
+}
+
+void stop_cluster() {
+  static bool stopped = false;
+  if (stopped) return;
+  stopped = true;
+  run_shell(kScript.string() + " stop " + cluster_dir().string() + " >/dev/null 2>&1");
+  std::error_code ignored;
+  fs::remove_all(cluster_dir(), ignored);
+}
+
+std::string slurm_conf() { return (cluster_dir() / "slurm.conf").string(); }
+
+// A shell command against the test's cluster.
+CommandResult slurm(const std::string& command) { return run_shell("SLURM_CONF=" + slurm_conf() + " " + command + " 2>&1"); }
+
+class SlurmCluster : public ::testing::Environment {
+ public:
+  void TearDown() override { stop_cluster(); }
+};
+
+// The quickstart, small: arguments of `explica run` after the pipeline.
+const std::string kSmall = "--set train_problems.count=40 --set test_problems.count=16";
+
+std::vector<std::string> run_argv(const fs::path& out, const std::vector<std::string>& more) {
+  std::vector<std::string> argv = {EXPLICA_BINARY, "run", "quickstart", "--set", "train_problems.count=40",
+                                   "--set", "test_problems.count=16", "--out", out.string()};
+  argv.insert(argv.end(), more.begin(), more.end());
+  return argv;
+}
+
+const std::map<std::string, std::string>& local_hashes() {
+  static std::map<std::string, std::string> hashes = [] {
+    const fs::path out = cluster_dir() / "local";
+    const auto r = run_explica("run quickstart " + kSmall + " --out " + out.string());
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return content_hashes(out);
+  }();
+  return hashes;
+}
+
+std::map<std::string, std::string> env() { return {{"SLURM_CONF", slurm_conf()}}; }
+
+// squeue lines of every job of the cluster still pending or running.
+std::string queued() { return slurm("squeue -h -o '%i %T'").output; }
+
+// Waits until squeue shows no job; true if so within `limit`.
+bool queue_empties(std::chrono::seconds limit) {
+  const auto deadline = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (queued().empty()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  return false;
+}
+
+class SlurmTest : public ::testing::Test {
+ protected:
+  void TearDown() override {
+    slurm("scancel --user=root");
+    queue_empties(std::chrono::seconds(10));
+  }
+};
+
+TEST_F(SlurmTest, QuickstartEqualsALocalRun) {
+  ScratchDirectory dir("explica-slurm");
+  const fs::path out = dir.path() / "slurm";
+  ChildProcess run(run_argv(out, {"--slurm", "--shard-size", "8"}), dir.path() / "run", env());
+  ASSERT_EQ(run.wait(std::chrono::seconds(90)), 0) << run.errors();
+  EXPECT_NE(run.errors().find("array task(s)"), std::string::npos) << run.errors();
+  EXPECT_NE(run.errors().find("done, 0 failed"), std::string::npos) << "progress line:\n" << run.errors();
+  const auto hashes = content_hashes(out);
+  ASSERT_EQ(hashes.size(), 9u);
+  EXPECT_EQ(hashes, local_hashes());
+  EXPECT_FALSE(fs::exists(out / ".explica" / "slurm") && !fs::is_empty(out / ".explica" / "slurm"))
+      << "work folders are removed once the step's output is written";
+}
+
+TEST_F(SlurmTest, AScancelledArrayTaskIsResubmittedAndTheBytesAreTheSame) {
+  if (sanitized()) GTEST_SKIP() << "Release only (time budget)";
+  ScratchDirectory dir("explica-slurm");
+  const fs::path out = dir.path() / "slurm";
+  ChildProcess run(run_argv(out, {"--slurm", "--shard-size", "2", "--slurm-retries", "2", "-j", "1"}),
+                   dir.path() / "run", env());
+  // The first array: train_problems, 20 tasks on 4 CPUs: its last task is still pending.
+  ASSERT_TRUE(run.wait_for_stderr("[train_problems] slurm: job ", std::chrono::seconds(30))) << run.errors();
+  std::smatch m;
+  const std::string text = run.errors();
+  ASSERT_TRUE(std::regex_search(text, m, std::regex(R"(\[train_problems\] slurm: job (\d+) submitted)"))) << text;
+  const std::string task = m[1].str() + "_19";
+  slurm("scancel " + task);
+  ASSERT_EQ(run.wait(std::chrono::seconds(90)), 0) << run.errors();
+  EXPECT_NE(run.errors().find("job " + task + " (shard 19 of 20) failed: CANCELLED"), std::string::npos) << run.errors();
+  EXPECT_NE(run.errors().find("resubmitting (attempt 2 of 3)"), std::string::npos) << run.errors();
+  EXPECT_EQ(content_hashes(out), local_hashes());
+}
+
+TEST_F(SlurmTest, SigintCancelsEveryJobAndLeavesNoCompleteLookingOutput) {
+  if (sanitized()) GTEST_SKIP() << "Release only (time budget)";
+  ScratchDirectory dir("explica-slurm");
+  const fs::path out = dir.path() / "slurm";
+  ChildProcess run(run_argv(out, {"--slurm", "--shard-size", "1", "-j", "1"}), dir.path() / "run", env());
+  ASSERT_TRUE(run.wait_for_stderr("[train_problems] slurm: job ", std::chrono::seconds(30))) << run.errors();
+  run.send_signal(SIGINT);
+  EXPECT_EQ(run.wait(std::chrono::seconds(20)), 130) << run.errors();
+  EXPECT_NE(run.errors().find("interrupted (SIGINT): every job of this run was cancelled"), std::string::npos)
+      << run.errors();
+  EXPECT_TRUE(queue_empties(std::chrono::seconds(5))) << "still queued:\n" << queued();
+  EXPECT_FALSE(fs::exists(out / "train_problems.rec")) << "the interrupted step's output must not exist";
+  EXPECT_EQ(content_hashes(out).count("train_problems"), 0u);
+}
+
+TEST_F(SlurmTest, ACoordinatorKilledAndStartedAgainTakesTheFinishedShards) {
+  if (sanitized()) GTEST_SKIP() << "Release only (time budget)";
+  ScratchDirectory dir("explica-slurm");
+  const fs::path out = dir.path() / "slurm";
+  const auto argv = run_argv(out, {"--slurm", "--shard-size", "2", "-j", "1"});
+  {
+    ChildProcess first(argv, dir.path() / "first", env());
+    ASSERT_TRUE(first.wait_for_stderr("[train_plans] slurm: job ", std::chrono::seconds(40))) << first.errors();
+    first.kill_hard();
+  }
+  ChildProcess second(argv, dir.path() / "second", env());
+  ASSERT_EQ(second.wait(std::chrono::seconds(90)), 0) << second.errors();
+  EXPECT_NE(second.errors().find("[train_plans] slurm: resuming"), std::string::npos) << second.errors();
+  EXPECT_EQ(content_hashes(out), local_hashes());
+}
+
+TEST_F(SlurmTest, AJobOverSlurmMemFailsNamingTheStepAndTheJob) {
+  if (sanitized()) GTEST_SKIP() << "Release only (time budget)";
+  ScratchDirectory dir("explica-slurm");
+  // One step whose task outgrows 40 MB for more than Slurm's one-second memory poll.
+  const fs::path pipeline = dir.path() / "big.toml";
+  std::ofstream(pipeline) << "name = \"big\"\noutput_dir = \"out\"\n[[steps]]\nid = \"problems\"\nstage = \"generate\"\n"
+                          << "parameters = { domain = \"rover\", count = 20000, seed = 1 }\n";
+  ChildProcess run({EXPLICA_BINARY, "run", pipeline.string(), "--out", (dir.path() / "out").string(), "--slurm",
+                    "--shard-size", "100000", "--slurm-mem", "40M"},
+                   dir.path() / "run", env());
+  EXPECT_EQ(run.wait(std::chrono::seconds(90)), 2) << run.errors();
+  const std::string e = run.errors();
+  EXPECT_NE(e.find("step problems: Slurm job "), std::string::npos) << e;
+  EXPECT_NE(e.find("out of memory: it exceeded --slurm-mem 40M"), std::string::npos) << e;
+  EXPECT_NE(e.find("exceeded memory limit"), std::string::npos) << "the log's last lines:\n" << e;
+}
+
+TEST_F(SlurmTest, DdsWorkersAsTheTasksOfOneAllocation) {
+  if (sanitized()) GTEST_SKIP() << "Release only (time budget)";
+  ScratchDirectory dir("explica-slurm");
+  std::string net;
+  {
+    std::ifstream names(cluster_dir() / "names");
+    std::string line;
+    while (std::getline(names, line))
+      if (line.rfind("NET=", 0) == 0) net = line.substr(4);
+  }
+  ASSERT_FALSE(net.empty());
+  // Peers only, over the addresses the cluster script made: the coordinator on the bridge
+  // (.1), the workers on their node's veth (.2, .3; the only non-loopback interface there).
+  const auto config = [&](const std::string& interface) {
+    const fs::path path = dir.path() / (interface.empty() ? "workers.xml" : "coordinator.xml");
+    std::ofstream o(path);
+    o << "<CycloneDDS xmlns=\"https://cdds.io/config\"><Domain id=\"any\"><General><Interfaces>"
+      << (interface.empty() ? "<NetworkInterface autodetermine=\"true\"/>"
+                            : "<NetworkInterface address=\"" + interface + "\"/>")
+      << "</Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto"
+      << "</ParticipantIndex><MaxAutoParticipantIndex>16</MaxAutoParticipantIndex><Peers>";
+    for (const char* host : {".1", ".2", ".3"}) o << "<Peer address=\"" << net << host << "\"/>";
+    o << "</Peers><LeaseDuration>3 s</LeaseDuration></Discovery><Tracing><Verbosity>warning</Verbosity>"
+      << "<OutputFile>stderr</OutputFile></Tracing></Domain></CycloneDDS>\n";
+    return path;
+  };
+  const std::string domain = test_domain(3);
+  const auto submitted = slurm("CYCLONEDDS_URI=file://" + config("").string() + " sbatch --parsable -N2 " +
+                               "--ntasks-per-node=1 --output=" + (dir.path() / "workers-%j.txt").string() +
+                               " --wrap '" + EXPLICA_BINARY + " --version >/dev/null && srun " + EXPLICA_BINARY +
+                               " worker --domain " + domain + " --threads 1'");
+  ASSERT_EQ(submitted.exit_code, 0) << submitted.output;
+  const std::string job = submitted.output.substr(0, submitted.output.find_first_of(";\n"));
+  const fs::path out = dir.path() / "dds";
+  ChildProcess run(run_argv(out, {"--distributed", "--domain", domain, "--min-workers", "2", "--shard-size", "8",
+                                  "--wait", "30"}),
+                   dir.path() / "run", {{"CYCLONEDDS_URI", "file://" + config(net + ".1").string()}});
+  const int code = run.wait(std::chrono::seconds(90));
+  slurm("scancel " + job);
+  ASSERT_EQ(code, 0) << run.errors() << "\nworkers:\n" << slurm("cat " + (dir.path() / ("workers-" + job + ".txt")).string()).output;
+  EXPECT_EQ(content_hashes(out), local_hashes());
+  std::smatch m;
+  const std::string e = run.errors();
+  EXPECT_TRUE(std::regex_search(e, m, std::regex("joined[\\s\\S]*joined"))) << "two workers joined:\n" << e;
+}
+
+}  // namespace
+}  // namespace explica::test
+
+int main(int argc, char** argv) {
+  using namespace explica::test;
+  ::testing::InitGoogleTest(&argc, argv);
+  const auto started = run_shell(kScript.string() + " start " + cluster_dir().string() + " 2>&1");
+  if (started.exit_code != 0) {
+    std::printf("Slurm cluster: %s\n", started.output.c_str());
+    stop_cluster();
+    return started.exit_code == 77 ? 77 : 1;
+  }
+  std::atexit(stop_cluster);
+  ::testing::AddGlobalTestEnvironment(new SlurmCluster);
+  return RUN_ALL_TESTS();
+}
