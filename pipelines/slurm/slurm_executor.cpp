@@ -276,8 +276,12 @@ struct SlurmStepExecutor::Impl {
           const auto f = job.find(key);
           return f == job.end() ? fallback : f->second;
         };
-        const std::string state = field("JobState", it != tasks.end() ? it->second.state : "ENDED");
-        const std::string reason = field("Reason", it != tasks.end() ? it->second.reason : "unknown (no longer listed)");
+        // Neither squeue nor scontrol knows it: cancelled while pending (Slurm drops such array
+        // tasks at once), or purged after MinJobAge.
+        const std::string state = field("JobState", it != tasks.end() ? it->second.state : "GONE");
+        const std::string reason =
+            field("Reason", it != tasks.end() ? it->second.reason
+                                              : "no longer known to Slurm (cancelled while pending, or purged)");
         const fs::path log = work / fmt::format("log-{}.{}.txt", k, s.job);
         std::string log_text;
         {

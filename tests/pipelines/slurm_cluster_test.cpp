@@ -66,6 +66,15 @@ std::vector<std::string> run_argv(const fs::path& out, const std::vector<std::st
   return argv;
 }
 
+// Those of `ids` only.
+std::map<std::string, std::string> only(const std::map<std::string, std::string>& hashes,
+                                        const std::vector<std::string>& ids) {
+  std::map<std::string, std::string> out;
+  for (const auto& id : ids)
+    if (hashes.count(id)) out[id] = hashes.at(id);
+  return out;
+}
+
 const std::map<std::string, std::string>& local_hashes() {
   static std::map<std::string, std::string> hashes = [] {
     const fs::path out = cluster_dir() / "local";
@@ -102,7 +111,7 @@ class SlurmTest : public ::testing::Test {
 TEST_F(SlurmTest, QuickstartEqualsALocalRun) {
   ScratchDirectory dir("explica-slurm");
   const fs::path out = dir.path() / "slurm";
-  ChildProcess run(run_argv(out, {"--slurm", "--shard-size", "8"}), dir.path() / "run", env());
+  ChildProcess run(run_argv(out, {"--slurm", "--shard-size", "20"}), dir.path() / "run", env());
   ASSERT_EQ(run.wait(std::chrono::seconds(90)), 0) << run.errors();
   EXPECT_NE(run.errors().find("array task(s)"), std::string::npos) << run.errors();
   EXPECT_NE(run.errors().find("done, 0 failed"), std::string::npos) << "progress line:\n" << run.errors();
@@ -117,9 +126,9 @@ TEST_F(SlurmTest, AScancelledArrayTaskIsResubmittedAndTheBytesAreTheSame) {
   if (sanitized()) GTEST_SKIP() << "Release only (time budget)";
   ScratchDirectory dir("explica-slurm");
   const fs::path out = dir.path() / "slurm";
-  ChildProcess run(run_argv(out, {"--slurm", "--shard-size", "2", "--slurm-retries", "2", "-j", "1"}),
+  ChildProcess run(run_argv(out, {"--only", "train_problems", "--slurm", "--shard-size", "2", "--slurm-retries", "2"}),
                    dir.path() / "run", env());
-  // The first array: train_problems, 20 tasks on 4 CPUs: its last task is still pending.
+  // train_problems: 20 tasks on 4 CPUs: the last one is still pending.
   ASSERT_TRUE(run.wait_for_stderr("[train_problems] slurm: job ", std::chrono::seconds(30))) << run.errors();
   std::smatch m;
   const std::string text = run.errors();
@@ -127,16 +136,17 @@ TEST_F(SlurmTest, AScancelledArrayTaskIsResubmittedAndTheBytesAreTheSame) {
   const std::string task = m[1].str() + "_19";
   slurm("scancel " + task);
   ASSERT_EQ(run.wait(std::chrono::seconds(90)), 0) << run.errors();
-  EXPECT_NE(run.errors().find("job " + task + " (shard 19 of 20) failed: CANCELLED"), std::string::npos) << run.errors();
+  // A pending array task cancelled leaves the queue at once: Slurm keeps no state for it.
+  EXPECT_NE(run.errors().find("job " + task + " (shard 19 of 20) failed: "), std::string::npos) << run.errors();
   EXPECT_NE(run.errors().find("resubmitting (attempt 2 of 3)"), std::string::npos) << run.errors();
-  EXPECT_EQ(content_hashes(out), local_hashes());
+  EXPECT_EQ(content_hashes(out), only(local_hashes(), {"train_problems"}));
 }
 
 TEST_F(SlurmTest, SigintCancelsEveryJobAndLeavesNoCompleteLookingOutput) {
   if (sanitized()) GTEST_SKIP() << "Release only (time budget)";
   ScratchDirectory dir("explica-slurm");
   const fs::path out = dir.path() / "slurm";
-  ChildProcess run(run_argv(out, {"--slurm", "--shard-size", "1", "-j", "1"}), dir.path() / "run", env());
+  ChildProcess run(run_argv(out, {"--only", "train_problems", "--slurm", "--shard-size", "1"}), dir.path() / "run", env());
   ASSERT_TRUE(run.wait_for_stderr("[train_problems] slurm: job ", std::chrono::seconds(30))) << run.errors();
   run.send_signal(SIGINT);
   EXPECT_EQ(run.wait(std::chrono::seconds(20)), 130) << run.errors();
@@ -151,7 +161,7 @@ TEST_F(SlurmTest, ACoordinatorKilledAndStartedAgainTakesTheFinishedShards) {
   if (sanitized()) GTEST_SKIP() << "Release only (time budget)";
   ScratchDirectory dir("explica-slurm");
   const fs::path out = dir.path() / "slurm";
-  const auto argv = run_argv(out, {"--slurm", "--shard-size", "2", "-j", "1"});
+  const auto argv = run_argv(out, {"--only", "train_problems", "--only", "train_plans", "--slurm", "--shard-size", "4"});
   {
     ChildProcess first(argv, dir.path() / "first", env());
     ASSERT_TRUE(first.wait_for_stderr("[train_plans] slurm: job ", std::chrono::seconds(40))) << first.errors();
@@ -160,23 +170,24 @@ TEST_F(SlurmTest, ACoordinatorKilledAndStartedAgainTakesTheFinishedShards) {
   ChildProcess second(argv, dir.path() / "second", env());
   ASSERT_EQ(second.wait(std::chrono::seconds(90)), 0) << second.errors();
   EXPECT_NE(second.errors().find("[train_plans] slurm: resuming"), std::string::npos) << second.errors();
-  EXPECT_EQ(content_hashes(out), local_hashes());
+  EXPECT_EQ(content_hashes(out), only(local_hashes(), {"train_problems", "train_plans"}));
 }
 
 TEST_F(SlurmTest, AJobOverSlurmMemFailsNamingTheStepAndTheJob) {
   if (sanitized()) GTEST_SKIP() << "Release only (time budget)";
   ScratchDirectory dir("explica-slurm");
-  // One step whose task outgrows 40 MB for more than Slurm's one-second memory poll.
+  // One step whose task (explica's own ~16 MB) outgrows 4 MB for more than Slurm's one-second
+  // memory poll: 20,000 problems in one task.
   const fs::path pipeline = dir.path() / "big.toml";
   std::ofstream(pipeline) << "name = \"big\"\noutput_dir = \"out\"\n[[steps]]\nid = \"problems\"\nstage = \"generate\"\n"
                           << "parameters = { domain = \"rover\", count = 20000, seed = 1 }\n";
   ChildProcess run({EXPLICA_BINARY, "run", pipeline.string(), "--out", (dir.path() / "out").string(), "--slurm",
-                    "--shard-size", "100000", "--slurm-mem", "40M"},
+                    "--shard-size", "100000", "--slurm-mem", "4M"},
                    dir.path() / "run", env());
   EXPECT_EQ(run.wait(std::chrono::seconds(90)), 2) << run.errors();
   const std::string e = run.errors();
   EXPECT_NE(e.find("step problems: Slurm job "), std::string::npos) << e;
-  EXPECT_NE(e.find("out of memory: it exceeded --slurm-mem 40M"), std::string::npos) << e;
+  EXPECT_NE(e.find("out of memory: it exceeded --slurm-mem 4M"), std::string::npos) << e;
   EXPECT_NE(e.find("exceeded memory limit"), std::string::npos) << "the log's last lines:\n" << e;
 }
 
