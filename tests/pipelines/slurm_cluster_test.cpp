@@ -2,7 +2,7 @@
 // tests/pipelines/slurm_cluster.sh (munged, slurmctld, one slurmd per network namespace, veth
 // pairs into a bridge; only addresses it made), stopped — daemons, namespaces, veths, bridge —
 // when the binary ends, also after a failed assertion (the environment's TearDown, and atexit
-// for an exit from inside a test).  Where the cluster cannot start (not root, packages missing)
+// for an exit from inside a test); a binary killed outright has its cluster removed by the next.  Where the cluster cannot start (not root, packages missing)
 // the binary prints why and exits 77, which ctest reports as skipped.
 //
 // The pipeline is the quickstart with fewer problems (--set), so a run takes a few seconds:
@@ -11,12 +11,14 @@
 //   - SIGINT of the coordinator: exit 130, squeue empty within seconds, no output of the
 //     interrupted step;
 //   - a coordinator killed with -9 and started again takes the shards that finished;
-//   - a job over --slurm-mem: the step fails naming the step, the job and "out of memory";
+//   - a job over --slurm-mem: the step fails naming the step, the job and "out of memory"; a
+//     step's [steps.slurm] table overrides the run's resources;
 //   - DDS workers as the tasks of one allocation (sbatch -N2 srun explica worker), the coordinator
 //     outside with --distributed: the same bytes as local.
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <regex>
@@ -191,6 +193,26 @@ TEST_F(SlurmTest, AJobOverSlurmMemFailsNamingTheStepAndTheJob) {
   EXPECT_NE(e.find("exceeded memory limit"), std::string::npos) << "the log's last lines:\n" << e;
 }
 
+TEST_F(SlurmTest, AStepsSlurmTableOverridesTheRunsResources) {
+  if (sanitized()) GTEST_SKIP() << "Release only (time budget)";
+  ScratchDirectory dir("explica-slurm");
+  const fs::path pipeline = dir.path() / "big.toml";
+  std::ofstream(pipeline) << "name = \"big\"\noutput_dir = \"out\"\n[[steps]]\nid = \"problems\"\nstage = \"generate\"\n"
+                          << "parameters = { domain = \"rover\", count = 20000, seed = 1 }\n[steps.slurm]\nmem = \"3M\"\n";
+  ChildProcess run({EXPLICA_BINARY, "run", pipeline.string(), "--out", (dir.path() / "out").string(), "--slurm",
+                    "--shard-size", "100000", "--slurm-mem", "1G"},
+                   dir.path() / "run", env());
+  EXPECT_EQ(run.wait(std::chrono::seconds(90)), 2) << run.errors();
+  EXPECT_NE(run.errors().find("out of memory: it exceeded --slurm-mem 3M"), std::string::npos) << run.errors();
+  // A misspelt key is an error naming the file and line, before anything is submitted.
+  std::ofstream(pipeline) << "name = \"big\"\noutput_dir = \"out\"\n[[steps]]\nid = \"problems\"\nstage = \"generate\"\n"
+                          << "[steps.slurm]\nmemory = \"3M\"\n";
+  const auto bad = run_explica("run " + pipeline.string() + " --slurm --dry-run");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("big.toml:7"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("unknown key 'memory' in [steps.slurm]"), std::string::npos) << bad.output;
+}
+
 TEST_F(SlurmTest, DdsWorkersAsTheTasksOfOneAllocation) {
   if (sanitized()) GTEST_SKIP() << "Release only (time budget)";
   ScratchDirectory dir("explica-slurm");
@@ -243,6 +265,16 @@ TEST_F(SlurmTest, DdsWorkersAsTheTasksOfOneAllocation) {
 int main(int argc, char** argv) {
   using namespace explica::test;
   ::testing::InitGoogleTest(&argc, argv);
+  // A cluster of an earlier run of this binary that was killed (SIGKILL by a time limit cannot
+  // be caught): its daemons, namespaces and veths go first.
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(fs::temp_directory_path(), ec)) {
+    long pid = 0;
+    if (std::sscanf(entry.path().filename().c_str(), "explica-slurm-cluster-%ld", &pid) != 1 || pid == ::getpid()) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == 0) continue;
+    run_shell(kScript.string() + " stop " + entry.path().string() + " >/dev/null 2>&1");
+    fs::remove_all(entry.path(), ec);
+  }
   const auto started = run_shell(kScript.string() + " start " + cluster_dir().string() + " 2>&1");
   if (started.exit_code != 0) {
     std::printf("Slurm cluster: %s\n", started.output.c_str());
