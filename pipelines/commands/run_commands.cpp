@@ -34,6 +34,7 @@ struct RunArguments {
   bool slurm = false;                          // --slurm: stale steps submitted as Slurm jobs
   explica::slurm::SlurmOptions slurm_options;
   bool jobs_given = false;
+  std::string slurm_option_given;              // the first --slurm-* option given (an error without --slurm)
   bool downstream = false;
   bool wait = false;                           // --wait given: wait for the folder's lock
   std::string wait_text;                       // --wait SECONDS (empty: given alone, or not at all)
@@ -87,6 +88,7 @@ int run(const RunArguments& a) {
     }
   }
   if (a.slurm && a.distributed) throw InputError("--slurm and --distributed: choose one");
+  if (!a.slurm && !a.slurm_option_given.empty()) throw InputError(a.slurm_option_given + " needs --slurm");
   if (a.distributed && !a.dry_run) distributed = std::make_unique<explica::distributed::DistributedStepExecutor>(a.distribution);
   std::unique_ptr<explica::slurm::SlurmStepExecutor> slurm;
   if (a.slurm && !a.dry_run) {
@@ -207,8 +209,8 @@ const CommandRegistration registration(50, [](CLI::App& app, int& exit_code) {
                       "content-addressed cache folder (default: $EXPLICA_CACHE, else OUT/.cache); share one between "
                       "pipelines and users");
   run_cmd->add_option("-j,--jobs", a->jobs,
-                      "run up to N independent steps at once (0 = one per core); each stage's threads are capped at "
-                      "cores/N, and the outputs are the bytes -j 1 makes")
+                      "run up to N independent steps at once (0 = one per core; default 1, with --slurm 8); each stage's "
+                      "threads are capped at cores/N, and the outputs are the bytes -j 1 makes")
       ->check(flag_check(integer_parameter("jobs", 0, 256, "1", "steps at once"), "--jobs"));
   // One --wait for both things a run may wait for (issue 15's lock, issue 16's workers): given
   // alone it waits for the folder's lock as long as the other run takes; SECONDS also bounds
@@ -258,6 +260,9 @@ const CommandRegistration registration(50, [](CLI::App& app, int& exit_code) {
   on_run(run_cmd, exit_code, [a, wait_opt, run_cmd] {
     a->wait = wait_opt->count() > 0;
     a->jobs_given = run_cmd->count("--jobs") > 0;
+    for (const char* flag : {"--slurm-partition", "--slurm-account", "--slurm-time", "--slurm-mem", "--slurm-cpus",
+                             "--slurm-retries"})
+      if (a->slurm_option_given.empty() && run_cmd->count(flag) > 0) a->slurm_option_given = flag;
     if (!a->wait_text.empty()) a->distribution.wait_seconds = std::stod(a->wait_text);  // checked above
     return run(*a);
   });
