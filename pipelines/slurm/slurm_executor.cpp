@@ -118,6 +118,7 @@ struct SlurmStepExecutor::Impl {
 
   void check_signal(const std::string& step) {
     if (const int s = g_signal.load(); s != 0) {
+      if (::isatty(2)) fmt::print(stderr, "\n");
       cancel_all();
       throw SlurmInterrupted(fmt::format("step {}: {}: every job of this run was cancelled (scancel); the shards that "
                                          "finished are kept, run again to resume",
@@ -314,12 +315,13 @@ struct SlurmStepExecutor::Impl {
       std::this_thread::sleep_for(options.poll);
     }
     if (!error.empty()) {
+      if (::isatty(2)) fmt::print(stderr, "\n");
       cancel_jobs(mine);
       forget(mine);
       throw SlurmRunError(error);
     }
     forget(mine);
-    print_progress(exec, shards, shard_records, failed_attempts, started);
+    print_progress(exec, shards, shard_records, failed_attempts, started, true);
     write_output(exec, work, output, n, cut);
     fs::remove_all(work, ec);
   }
@@ -330,7 +332,8 @@ struct SlurmStepExecutor::Impl {
   }
 
   void print_progress(const pipelines::StepExecution& exec, const std::vector<ShardState>& shards,
-                      const std::vector<std::uint64_t>& records, unsigned failed, Clock::time_point started) {
+                      const std::vector<std::uint64_t>& records, unsigned failed, Clock::time_point started,
+                      bool final = false) {
     std::size_t pending = 0, running = 0, done = 0;
     std::uint64_t records_done = 0;
     for (std::size_t k = 0; k < shards.size(); ++k) {
@@ -344,9 +347,13 @@ struct SlurmStepExecutor::Impl {
       }
     }
     const double seconds = std::chrono::duration<double>(Clock::now() - started).count();
-    fmt::print(stderr, "[{}] slurm: {} job(s): {} pending, {} running, {} done, {} failed; {:.1f} records/s\n",
-               exec.step_id, shards.size(), pending, running, done, failed,
-               seconds > 0 ? double(records_done) / seconds : 0.0);
+    const std::string line = fmt::format("[{}] slurm: {} job(s): {} pending, {} running, {} done, {} failed; {:.1f} records/s",
+                                         exec.step_id, shards.size(), pending, running, done, failed,
+                                         seconds > 0 ? double(records_done) / seconds : 0.0);
+    // On a terminal the line updates in place (the step's last state ends it); in a log, as the
+    // other runners print, one line every 2 s.
+    if (::isatty(2)) fmt::print(stderr, "\r\033[K{}{}", line, final ? "\n" : "");
+    else fmt::print(stderr, "{}\n", line);
   }
 
   // The coordinator's check of every shard and the step's output, as a local run writes it.

@@ -29,7 +29,8 @@
 //                inputs are written; independent steps run side by side (-j, default for --slurm:
 //                8), each its own array.  Decision: no afterok chains between steps — a job
 //                submitted before its input exists could not carry the run id the cache needs.
-//   progress     per step, every 2 s: jobs pending / running / done / failed, records/s.
+//   progress     per step, every 2 s: jobs pending / running / done / failed, records/s (on a
+//                terminal one line that updates in place).
 #include <chrono>
 #include <cstdint>
 #include <memory>
