@@ -24,7 +24,7 @@ done
 [[ -x $explica ]] || { echo "slurm_bench: no explica binary at $explica (build it, or pass --explica BIN)" >&2; exit 2; }
 dir=$(mktemp -d /tmp/explica-slurm-bench.XXXXXX)
 chmod 0755 "$dir"  # munged (user munge) must reach its socket in there
-trap '"$top/tests/pipelines/slurm_cluster.sh" stop "$dir" >/dev/null 2>&1; rm -rf "$dir"' EXIT
+trap '"$top/tests/pipelines/slurm_cluster.sh" stop "$dir/cluster" >/dev/null 2>&1; rm -rf "$dir"' EXIT
 "$top/tests/pipelines/slurm_cluster.sh" start "$dir/cluster" || exit $?
 export SLURM_CONF=$dir/cluster/slurm.conf
 now() { date +%s.%N; }
