@@ -10,7 +10,7 @@
 # Everything lives in DIR (config, spool, state, logs, munge socket); the daemons use only the
 # addresses this script made (10.231.N.1 on the bridge, .2 and .3 in the namespaces, N from the
 # PID so two clusters never share a subnet) and a slurmctld port of their own.  Clients use
-# SLURM_CONF=DIR/slurm.conf (DIR/env holds it).  Recipe: shared/DESIGN.md §10 of the design notes.
+# SLURM_CONF=DIR/slurm.conf (DIR/env holds it).  Recipe: the design note's §10 (Running on Slurm).
 set -u
 cmd=${1:-}; dir=${2:-}
 [ -n "$cmd" ] && [ -n "$dir" ] || { echo "usage: $0 start|stop DIR" >&2; exit 2; }
