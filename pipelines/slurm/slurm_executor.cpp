@@ -252,13 +252,28 @@ struct SlurmStepExecutor::Impl {
     submit_missing();
 
     unsigned failed_attempts = 0;
+    std::optional<Clock::time_point> squeue_failing_since;
     for (;;) {
       check_signal(exec.step_id);
       std::vector<std::string> live;
       for (const auto& s : shards)
         if (!s.done && !s.job.empty() && std::find(live.begin(), live.end(), s.job) == live.end()) live.push_back(s.job);
       if (live.empty()) break;
-      const auto tasks = query_tasks(live);
+      // squeue may fail for a while (slurmctld busy or restarting): asked again at the next poll,
+      // for up to a minute, before the step fails.
+      std::map<std::string, TaskState> tasks;
+      try {
+        tasks = query_tasks(live);
+        squeue_failing_since.reset();
+      } catch (const std::runtime_error& e) {
+        if (!squeue_failing_since) squeue_failing_since = Clock::now();
+        if (Clock::now() - *squeue_failing_since > std::chrono::seconds(60)) {
+          error = fmt::format("step {}: {} (for a minute)", exec.step_id, e.what());
+          break;
+        }
+        std::this_thread::sleep_for(options.poll);
+        continue;
+      }
       for (std::size_t k = 0; k < n && error.empty(); ++k) {
         ShardState& s = shards[k];
         if (s.done || s.job.empty()) continue;
