@@ -265,6 +265,7 @@ TEST_F(SlurmTest, DdsWorkersAsTheTasksOfOneAllocation) {
 int main(int argc, char** argv) {
   using namespace explica::test;
   ::testing::InitGoogleTest(&argc, argv);
+  if (::testing::GTEST_FLAG(list_tests)) return RUN_ALL_TESTS();  // no cluster for a listing
   // A cluster of an earlier run of this binary that was killed (SIGKILL by a time limit cannot
   // be caught): its daemons, namespaces and veths go first.
   std::error_code ec;
