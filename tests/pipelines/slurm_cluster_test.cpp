@@ -175,19 +175,23 @@ TEST_F(SlurmTest, ACoordinatorKilledAndStartedAgainTakesTheFinishedShards) {
   EXPECT_EQ(content_hashes(out), only(local_hashes(), {"train_problems", "train_plans"}));
 }
 
+// One step whose task (explica's own ~16 MB) outgrows a few MB for more than Slurm's one-second
+// memory poll: 20,000 problems in one task.  Its stderr; the run must fail (exit 2).
+std::string run_big_step(const fs::path& dir, const std::string& step_table, const std::string& mem) {
+  const fs::path pipeline = dir / "big.toml";
+  std::ofstream(pipeline) << "name = \"big\"\noutput_dir = \"out\"\n[[steps]]\nid = \"problems\"\nstage = \"generate\"\n"
+                          << "parameters = { domain = \"rover\", count = 20000, seed = 1 }\n" << step_table;
+  ChildProcess run({EXPLICA_BINARY, "run", pipeline.string(), "--out", (dir / "out").string(), "--slurm",
+                    "--shard-size", "100000", "--slurm-mem", mem},
+                   dir / "run", env());
+  EXPECT_EQ(run.wait(std::chrono::seconds(90)), 2) << run.errors();
+  return run.errors();
+}
+
 TEST_F(SlurmTest, AJobOverSlurmMemFailsNamingTheStepAndTheJob) {
   if (sanitized()) GTEST_SKIP() << "Release only (time budget)";
   ScratchDirectory dir("explica-slurm");
-  // One step whose task (explica's own ~16 MB) outgrows 4 MB for more than Slurm's one-second
-  // memory poll: 20,000 problems in one task.
-  const fs::path pipeline = dir.path() / "big.toml";
-  std::ofstream(pipeline) << "name = \"big\"\noutput_dir = \"out\"\n[[steps]]\nid = \"problems\"\nstage = \"generate\"\n"
-                          << "parameters = { domain = \"rover\", count = 20000, seed = 1 }\n";
-  ChildProcess run({EXPLICA_BINARY, "run", pipeline.string(), "--out", (dir.path() / "out").string(), "--slurm",
-                    "--shard-size", "100000", "--slurm-mem", "4M"},
-                   dir.path() / "run", env());
-  EXPECT_EQ(run.wait(std::chrono::seconds(90)), 2) << run.errors();
-  const std::string e = run.errors();
+  const std::string e = run_big_step(dir.path(), "", "4M");
   EXPECT_NE(e.find("step problems: Slurm job "), std::string::npos) << e;
   EXPECT_NE(e.find("out of memory: it exceeded --slurm-mem 4M"), std::string::npos) << e;
   EXPECT_NE(e.find("exceeded memory limit"), std::string::npos) << "the log's last lines:\n" << e;
@@ -196,14 +200,9 @@ TEST_F(SlurmTest, AJobOverSlurmMemFailsNamingTheStepAndTheJob) {
 TEST_F(SlurmTest, AStepsSlurmTableOverridesTheRunsResources) {
   if (sanitized()) GTEST_SKIP() << "Release only (time budget)";
   ScratchDirectory dir("explica-slurm");
+  const std::string e = run_big_step(dir.path(), "[steps.slurm]\nmem = \"3M\"\n", "1G");
+  EXPECT_NE(e.find("out of memory: it exceeded --slurm-mem 3M"), std::string::npos) << e;
   const fs::path pipeline = dir.path() / "big.toml";
-  std::ofstream(pipeline) << "name = \"big\"\noutput_dir = \"out\"\n[[steps]]\nid = \"problems\"\nstage = \"generate\"\n"
-                          << "parameters = { domain = \"rover\", count = 20000, seed = 1 }\n[steps.slurm]\nmem = \"3M\"\n";
-  ChildProcess run({EXPLICA_BINARY, "run", pipeline.string(), "--out", (dir.path() / "out").string(), "--slurm",
-                    "--shard-size", "100000", "--slurm-mem", "1G"},
-                   dir.path() / "run", env());
-  EXPECT_EQ(run.wait(std::chrono::seconds(90)), 2) << run.errors();
-  EXPECT_NE(run.errors().find("out of memory: it exceeded --slurm-mem 3M"), std::string::npos) << run.errors();
   // A misspelt key is an error naming the file and line, before anything is submitted.
   std::ofstream(pipeline) << "name = \"big\"\noutput_dir = \"out\"\n[[steps]]\nid = \"problems\"\nstage = \"generate\"\n"
                           << "[steps.slurm]\nmemory = \"3M\"\n";
