@@ -1,6 +1,7 @@
 // explica run | status | stage | stages: pipelines, dataset versioning, single stages.
 #include <fmt/core.h>
 
+#include <csignal>
 #include <filesystem>
 #include <optional>
 
@@ -12,6 +13,7 @@
 #include "pipelines/security/key_material.hpp"
 #include "pipelines/security/secure_participant.hpp"
 #include "pipelines/distributed/distributed_executor.hpp"
+#include "pipelines/slurm/slurm_executor.hpp"
 #include "pipelines/versioning/folder_lock.hpp"
 
 namespace explica::cli {
@@ -30,6 +32,10 @@ struct RunArguments {
   bool distributed = false;                    // --distributed: stale steps go to `explica worker`s
   std::string secure;                          // --secure: DDS Security identity of the coordinator
   explica::distributed::DistributedOptions distribution;
+  bool slurm = false;                          // --slurm: stale steps submitted as Slurm jobs
+  explica::slurm::SlurmOptions slurm_options;
+  bool jobs_given = false;
+  std::string slurm_option_given;              // the first --slurm-* option given (an error without --slurm)
   bool downstream = false;
   bool wait = false;                           // --wait given: wait for the folder's lock
   std::string wait_text;                       // --wait SECONDS (empty: given alone, or not at all)
@@ -82,11 +88,22 @@ int run(const RunArguments& a) {
       throw InputError(std::string("--secure: ") + e.what());
     }
   }
+  if (a.slurm && a.distributed) throw InputError("--slurm and --distributed: choose one");
+  if (!a.slurm && !a.slurm_option_given.empty()) throw InputError(a.slurm_option_given + " needs --slurm");
   if (a.distributed && !a.dry_run) distributed = std::make_unique<explica::distributed::DistributedStepExecutor>(a.distribution);
+  std::unique_ptr<explica::slurm::SlurmStepExecutor> slurm;
+  if (a.slurm && !a.dry_run) {
+    explica::slurm::SlurmOptions so = a.slurm_options;
+    so.shard_size = a.distribution.shard_size;
+    slurm = std::make_unique<explica::slurm::SlurmStepExecutor>(so);
+  }
   for (const auto& p : pipelines) {
     fmt::print(stderr, "pipeline {}: {} steps, output in {}\n", p.name, p.steps.size(), p.output_dir.string());
     RunOptions o = options_of(a);
-    o.executor = distributed.get();
+    // --slurm: independent steps are submitted at once (the coordinator only waits on squeue).
+    if (a.slurm && !a.jobs_given) o.jobs = 8;
+    if (slurm) o.executor = slurm.get();
+    else o.executor = distributed.get();
     // The folder stays locked through the reports: they read the outputs this run left.
     std::optional<versioning::FolderLock> lock;
     if (!a.dry_run) {
@@ -94,7 +111,17 @@ int run(const RunArguments& a) {
       lock.emplace(p.output_dir, a.wait, "explica run " + p.name);
       o.take_lock = false;
     }
-    const RunSummary s = run_pipeline_summary(p, o);
+    RunSummary s;
+    try {
+      s = run_pipeline_summary(p, o);
+    } catch (const explica::slurm::SlurmInterrupted& e) {
+      fmt::print(stderr, "explica: {}\n", e.what());
+      return 128 + SIGINT;
+    }
+    if (slurm && slurm->interrupted()) {
+      fmt::print(stderr, "explica: interrupted; the steps that finished are kept\n");
+      return 128 + SIGINT;
+    }
     if (!a.dry_run && a.only.empty()) write_reports(p);
     if (a.dry_run)
       fmt::print(stderr, "pipeline {}: {} would run, {} would be restored from cache, {} up to date\n", p.name, s.ran,
@@ -183,8 +210,8 @@ const CommandRegistration registration(50, [](CLI::App& app, int& exit_code) {
                       "content-addressed cache folder (default: $EXPLICA_CACHE, else OUT/.cache); share one between "
                       "pipelines and users");
   run_cmd->add_option("-j,--jobs", a->jobs,
-                      "run up to N independent steps at once (0 = one per core); each stage's threads are capped at "
-                      "cores/N, and the outputs are the bytes -j 1 makes")
+                      "run up to N independent steps at once (0 = one per core; default 1, with --slurm 8); each stage's "
+                      "threads are capped at cores/N, and the outputs are the bytes -j 1 makes")
       ->check(flag_check(integer_parameter("jobs", 0, 256, "1", "steps at once"), "--jobs"));
   // One --wait for both things a run may wait for (issue 15's lock, issue 16's workers): given
   // alone it waits for the folder's lock as long as the other run takes; SECONDS also bounds
@@ -209,11 +236,34 @@ const CommandRegistration registration(50, [](CLI::App& app, int& exit_code) {
   run_cmd->add_option("--min-workers", a->distribution.min_workers,
                       "with --distributed: workers to wait for before the first step (default 1)")
       ->check(flag_check(integer_parameter("min_workers", 1, 10000, "1", "workers"), "--min-workers"));
+  // --slurm (pipelines/slurm/slurm_executor.hpp): the same runner, stale steps submitted as Slurm
+  // job arrays; outputs byte-identical to a local run's.  Guide: docs/slurm.md.
+  run_cmd->add_flag("--slurm", a->slurm,
+                    "submit the steps that run as Slurm jobs (sbatch; record-wise stages as job arrays of "
+                    "--shard-size records per task); the output folder must be on a file system every node sees; "
+                    "outputs are byte-identical to a local run's. SIGINT/SIGTERM cancels every job it submitted "
+                    "(exit 130); a failed job fails its step (exit 2) with the job id, Slurm's reason and its log");
+  run_cmd->add_option("--slurm-partition", a->slurm_options.resources.partition, "with --slurm: sbatch --partition");
+  run_cmd->add_option("--slurm-account", a->slurm_options.resources.account, "with --slurm: sbatch --account");
+  run_cmd->add_option("--slurm-time", a->slurm_options.resources.time,
+                      "with --slurm: sbatch --time per job (e.g. 30, 2:00:00, 1-0)");
+  run_cmd->add_option("--slurm-mem", a->slurm_options.resources.mem, "with --slurm: sbatch --mem per job (e.g. 500M, 4G)");
+  run_cmd->add_option("--slurm-cpus", a->slurm_options.resources.cpus,
+                      "with --slurm: sbatch --cpus-per-task (also each stage's threads)")
+      ->check(flag_check(integer_parameter("slurm-cpus", 1, 4096, "cluster default", "CPUs per job"), "--slurm-cpus"));
+  run_cmd->add_option("--slurm-retries", a->slurm_options.retries,
+                      "with --slurm: resubmit a failed job (array task) up to N times (default 0)")
+      ->check(flag_check(integer_parameter("slurm-retries", 0, 100, "0", "resubmissions"), "--slurm-retries"));
   run_cmd->add_option("--shard-size", a->distribution.shard_size,
-                      "with --distributed: input records per shard of a record-wise step (default 25)")
+                      "with --distributed or --slurm: input records per shard (worker shard or array task) of a "
+                      "record-wise step (default 25)")
       ->check(flag_check(integer_parameter("shard_size", 1, std::uint64_t{1} << 32, "1", "records"), "--shard-size"));
-  on_run(run_cmd, exit_code, [a, wait_opt] {
+  on_run(run_cmd, exit_code, [a, wait_opt, run_cmd] {
     a->wait = wait_opt->count() > 0;
+    a->jobs_given = run_cmd->count("--jobs") > 0;
+    for (const char* flag : {"--slurm-partition", "--slurm-account", "--slurm-time", "--slurm-mem", "--slurm-cpus",
+                             "--slurm-retries"})
+      if (a->slurm_option_given.empty() && run_cmd->count(flag) > 0) a->slurm_option_given = flag;
     if (!a->wait_text.empty()) a->distribution.wait_seconds = std::stod(a->wait_text);  // checked above
     return run(*a);
   });
