@@ -15,6 +15,7 @@
 #include "formats/json_fields.hpp"
 #include "formats/json_view.hpp"
 #include "formats/label_files.hpp"
+#include "formats/output_files.hpp"
 #include "formats/record_file_stream.hpp"
 #include "pipelines/commands/command_registry.hpp"
 #include "pipelines/runner/output_paths.hpp"

@@ -41,8 +41,8 @@ StageKind import_problems_stage_kind() {
     auto& p = run.parameters;
     const std::string domain = p.require<std::string>("domain_file");
     const std::string pattern = p.require<std::string>("problems");
-    const std::string manifest = p.get<std::string>("manifest_file", "");
-    const std::string id_from = p.get<std::string>("problem_id", "file");
+    const std::string manifest = p.get<std::string>("manifest_file");
+    const std::string id_from = p.get<std::string>("problem_id");
     p.finish();
     // Every file read and checked before the output is opened: a bad one leaves no output.
     const auto problems = import_problem_files(domain, problem_files_of_glob(pattern, domain), manifest, id_from);
