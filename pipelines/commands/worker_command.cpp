@@ -24,7 +24,8 @@ const CommandRegistration registration(65, [](CLI::App& app, int& exit_code) {
       "kind, until SIGINT/SIGTERM (then unfinished shards go back to the coordinator and it exits 0). Inputs and "
       "outputs travel over DDS; no shared file system is needed. Refuses work from a coordinator of another explica "
       "or schema version. Cyclone config: $CYCLONEDDS_URI, default explica's loopback config. Exit 0 after a "
-      "signal, 2 on a DDS failure");
+      "signal (128 + its number if it could not leave within 5 s; a second signal leaves at once), 2 on a DDS "
+      "failure");
   cmd->add_option("--domain", o->domain_id, "DDS domain id, 0..230 (the coordinator's --domain; default 0)")
       ->check(pipelines::flag_check(pipelines::integer_parameter("domain", 0, dds::kMaxDomainId, "0", "DDS domain"),
                                     "--domain"));

@@ -74,8 +74,9 @@ TEST(DistributedSignals, AWorkerWhoseLinkIsDownEndsOnSigtermAndSoDoesTheCoordina
                                 << " s of SIGTERM:\n" << far.errors();
   EXPECT_TRUE(worker.code == 0 || worker.code == 143) << worker.code << "\n" << far.errors();
   EXPECT_NE(far.errors().find("SIGTERM, leaving"), std::string::npos) << far.errors();
-  if (worker.code == 143)
+  if (worker.code == 143) {
     EXPECT_NE(far.errors().find("explica: SIGTERM: still running"), std::string::npos) << far.errors();
+  }
 
   // The coordinator, its only worker gone behind a cut link, ends on SIGTERM as well.
   run.send_signal(SIGTERM);
@@ -135,14 +136,14 @@ TEST_P(StreamSignals, ASenderWhoseReaderVanishedEndsOnTheSignal) {
   const int signal_number = GetParam();
   const fs::path source = problems_file(dir_.path(), 20000);
   const std::string topic = "stalled" + std::to_string(signal_number);
-  auto send = concat({EXPLICA_BINARY, "dds", "send", source.string()}, common(topic));
+  auto send = concat({EXPLICA_BINARY, "dds", "send", source.string(), "--max-rate", "2000"}, common(topic));
   auto receive = concat({EXPLICA_BINARY, "dds", "receive", "-o", (dir_.path() / "in.rec").string()}, common(topic));
   ChildProcess receiver(receive, dir_.path() / "receiver", env_);
   ASSERT_TRUE(receiver.wait_for_stderr("waiting for a stream", std::chrono::seconds(20))) << receiver.errors();
-  receiver.send_signal(SIGSTOP);  // the sender's history fills, its writes block
   ChildProcess sender(send, dir_.path() / "sender", env_);
   ASSERT_TRUE(sender.wait_for_stderr("publishing", std::chrono::seconds(20))) << sender.errors();
-  std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  receiver.send_signal(SIGSTOP);  // the sender's history fills, its writes block
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   sender.send_signal(signal_number);
   const Ending e = wait_timed(sender, kBound);
   receiver.send_signal(SIGCONT);
@@ -188,7 +189,7 @@ TEST(WorkerScratch, AWorkerKilledWithSigkillLeavesNoScratchFolder) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Signals, StreamSignals, ::testing::Values(SIGTERM, SIGINT),
-                         [](const auto& info) { return std::string(info.param == SIGTERM ? "Sigterm" : "Sigint"); });
+                         [](const auto& param_info) { return std::string(param_info.param == SIGTERM ? "Sigterm" : "Sigint"); });
 
 }  // namespace
 }  // namespace explica::test

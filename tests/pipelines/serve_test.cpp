@@ -448,7 +448,7 @@ TEST_P(ServeSignals, EndsWithinTheDeadlineWhileAClientTricklesARequest) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Signals, ServeSignals, ::testing::Values(SIGTERM, SIGINT),
-                         [](const auto& info) { return std::string(info.param == SIGTERM ? "Sigterm" : "Sigint"); });
+                         [](const auto& param_info) { return std::string(param_info.param == SIGTERM ? "Sigterm" : "Sigint"); });
 
 }  // namespace
 }  // namespace explica::pipelines::serve

@@ -82,7 +82,9 @@ TEST(StageDefaults, ARunWithEveryDefaultWrittenOutMakesTheSameRecordsAsOneWithNo
     for (const ParameterSpec& spec : pipelines::find_stage_kind(kind)->parameters)
       if (!kDescribedDefaults.count(kind + "." + spec.name) && spec.name != "manifest_file" &&
           spec.name != "labels_file")
-        flags += " -p " + spec.name + "=" + spec.default_text;
+        // A text given as -p is a JSON string when it would read as a number ("0" of lapses).
+        flags += " -p " + spec.name + "=" +
+                 (spec.type == ParameterSpec::Type::Text ? "'\"" + spec.default_text + "\"'" : spec.default_text);
     return flags;
   };
   const fs::path a = dir.path() / "a.rec", b = dir.path() / "b.rec";
@@ -100,9 +102,9 @@ TEST(StageDefaults, ARunWithEveryDefaultWrittenOutMakesTheSameRecordsAsOneWithNo
   EXPECT_EQ(content(pa), content(pb));
 
   const fs::path ma = dir.path() / "ma.rec", mb = dir.path() / "mb.rec";
-  r = test::run_explica("stage permute --in plans=" + pa.string() + " -o " + ma.string());
+  r = test::run_explica("stage label --in plans=" + pa.string() + " -o " + ma.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  r = test::run_explica("stage permute --in plans=" + pa.string() + " -o " + mb.string() + all_defaults("permute"));
+  r = test::run_explica("stage label --in plans=" + pa.string() + " -o " + mb.string() + all_defaults("label"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(content(ma), content(mb));
 }
