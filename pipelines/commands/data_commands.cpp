@@ -14,6 +14,7 @@
 #include "formats/json_file.hpp"
 #include "formats/json_view.hpp"
 #include "formats/label_files.hpp"
+#include "formats/output_files.hpp"
 #include "formats/record_file_stream.hpp"
 #include "pipelines/commands/command_registry.hpp"
 #include "pipelines/runner/output_paths.hpp"
