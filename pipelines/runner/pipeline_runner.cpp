@@ -408,7 +408,10 @@ void sweep(const PipelineDefinition& p, const vs::ObjectStore& store) {
   for (const auto& file : remove_stale_temporaries(p.output_dir))
     fmt::print(stderr, "removed {}, left by an interrupted write\n", file.string());
   std::error_code ec;
-  for (const fs::path& dir : {p.output_dir / ".explica", vs::HistoryLog::folder(p.output_dir), store.root() / "roots"})
+  // report/: the reports replace their files by rename too (formats::replace_file), so a killed
+  // run can leave a temporary there.
+  for (const fs::path& dir : {p.output_dir / ".explica", vs::HistoryLog::folder(p.output_dir), store.root() / "roots",
+                              p.output_dir / "report"})
     if (fs::is_directory(dir, ec)) formats::remove_stale_temporaries_in(dir);
   store.sweep_temporaries();
 }
