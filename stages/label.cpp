@@ -5,6 +5,9 @@
 #include <utility>
 
 #include "stages/blocks/blocks_labeler.hpp"
+#include "stages/causal_labeler.hpp"
+#include "stages/task_cache.hpp"
+#include "stages/task_set.hpp"
 #include "stages/ordered_parallel_map.hpp"
 #include "stages/portable_random.hpp"
 #include "stages/blocks/blocks_world.hpp"
@@ -68,6 +71,25 @@ class BlocksUniformCostHuman final : public PlanLabeler {
   blocks::BlocksDistanceCache cache_;
 };
 
+// The causal simulated human on any domain, with the grounded tasks of the last problems kept.
+class CausalHuman final : public PlanLabeler {
+ public:
+  const std::string& name() const override { return name_; }
+  std::vector<formats::StepLabel> label(const formats::Plan& plan) override {
+    std::shared_ptr<const planner::Task> task;
+    try {
+      task = tasks_.get(plan.problem);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument("plan '" + plan.plan_id + "': " + e.what());
+    }
+    return causal_labels(*task, plan, task_set_of(plan.problem));
+  }
+
+ private:
+  std::string name_{kCausalLabeler};
+  TaskCache tasks_{4};
+};
+
 bool has_attribute(const formats::Problem& problem, std::string_view key) {
   for (const auto& kv : problem.attributes)
     if (kv.key == key) return true;
@@ -89,14 +111,23 @@ class PanelLabeler final : public PlanLabeler {
   const std::string& name() const override { return name_; }
 
   std::vector<std::vector<formats::StepLabel>> annotate(const formats::Plan& plan) {
-    const bool blocks = has_attribute(plan.problem, blocks::kLayoutAttribute) &&
-                        !has_attribute(plan.problem, rover::kLayoutAttribute);
+    const bool rover = has_attribute(plan.problem, rover::kLayoutAttribute);
+    const bool blocks = has_attribute(plan.problem, blocks::kLayoutAttribute) && !rover;
+    const bool causal = panel_.base == PanelBase::causal || (!rover && !blocks);
+    std::vector<formats::StepLabel> causal_judged;
+    std::vector<std::string> causal_tasks;
+    if (causal) {
+      causal_judged = causal_.label(plan);  // one judgement: causal annotators differ by lapses and noise
+      causal_tasks = task_set_of(plan.problem).names;
+    }
     const std::uint64_t identity = identity_hash(plan.plan_id);
     std::vector<std::vector<formats::StepLabel>> out;
     for (std::size_t k = 0; k < panel_.annotators.size(); ++k) {
       const AnnotatorProfile& a = panel_.annotators[k];
       std::vector<formats::StepLabel> labels;
-      if (blocks) {
+      if (causal) {
+        labels = causal_judged;
+      } else if (blocks) {
         if (!is_exact_judgement(a.judgement))
           throw std::invalid_argument("plan '" + plan.plan_id + "': annotator " + std::to_string(k + 1) +
                                       ": a blocks plan has no distance, next task or tie to judge (use noise and "
@@ -106,8 +137,10 @@ class PanelLabeler final : public PlanLabeler {
         labels = rover_.label(plan, a.judgement);
       }
       add_lapses_and_noise(labels, a, derived_seed(annotator_seeds_[k], identity),
-                           blocks ? std::vector<std::string>{std::string(blocks::kBuildTower)} : rover::rover_tasks(),
-                           /*noise_next=*/!blocks);
+                           causal   ? causal_tasks
+                           : blocks ? std::vector<std::string>{std::string(blocks::kBuildTower)}
+                                    : rover::rover_tasks(),
+                           /*noise_next=*/causal || !blocks);
       out.push_back(std::move(labels));
     }
     return out;
@@ -143,7 +176,14 @@ class PanelLabeler final : public PlanLabeler {
   std::vector<std::uint64_t> annotator_seeds_;
   RoverOracle rover_;
   BlocksUniformCostHuman blocks_;
+  CausalHuman causal_;
 };
+
+std::string task_names(const TaskSet& tasks) {
+  std::string text;
+  for (const auto& t : tasks.names) text += (text.empty() ? "" : ", ") + t;
+  return text;
+}
 
 class ImportedLabels final : public PlanLabeler {
  public:
@@ -158,6 +198,14 @@ class ImportedLabels final : public PlanLabeler {
       throw std::invalid_argument("plan '" + plan.plan_id + "' has " + std::to_string(plan.actions.size()) +
                                   " actions but " + std::to_string(it->second.size()) +
                                   " imported labels (expected actions + 1, entry 0 for START)");
+    // Every task named must be one of the plan's task set (stages/task_set.hpp); START only at a_0.
+    const TaskSet tasks = task_set_of(plan.problem);
+    for (std::size_t i = 0; i < it->second.size(); ++i)
+      for (const auto* set : {&it->second[i].current, &it->second[i].next})
+        for (const auto& task : *set)
+          if (!tasks.contains(task) && !(i == 0 && set == &it->second[i].current && task == measures::kStartLabel))
+            throw std::invalid_argument("plan '" + plan.plan_id + "' step " + std::to_string(i) + ": task '" + task +
+                                        "' is not one of the domain's tasks (" + task_names(tasks) + ")");
     return it->second;
   }
 
@@ -180,6 +228,7 @@ std::unique_ptr<PlanLabeler> make_plan_labeler(const LabelParameters& parameters
   const std::string& name = parameters.labeler;
   if (name == "rover-oracle") return std::make_unique<RoverOracle>();
   if (name == "blocks-uniform-cost") return std::make_unique<BlocksUniformCostHuman>();
+  if (name == kCausalLabeler) return std::make_unique<CausalHuman>();
   if (name == "panel") {
     // No annotators given (e.g. `explica label --labeler panel`): the realistic default panel.
     return std::make_unique<PanelLabeler>(parameters.panel.annotators.empty() ? default_panel() : parameters.panel);
@@ -187,11 +236,13 @@ std::unique_ptr<PlanLabeler> make_plan_labeler(const LabelParameters& parameters
   if (name == rover::kMultiLabelLabeler) return rover::make_multilabel_rover_labeler();
   if (name.rfind("import:", 0) == 0) return std::make_unique<ImportedLabels>(name.substr(7), parameters.imported);
   throw std::invalid_argument(
-      "unknown labeler '" + name + "' (rover-oracle, rover-multilabel, blocks-uniform-cost, panel or import:<source>)");
+      "unknown labeler '" + name +
+      "' (rover-oracle, rover-multilabel, blocks-uniform-cost, causal, panel or import:<source>)");
 }
 
 std::vector<std::string> plan_labeler_names() {
-  return {"rover-oracle", "rover-multilabel", "blocks-uniform-cost", "panel", "import:<source>"};
+  return {"rover-oracle", "rover-multilabel", "blocks-uniform-cost", std::string(kCausalLabeler), "panel",
+          "import:<source>"};
 }
 
 LabelSummary label(formats::RecordSource<formats::Plan>& plans, formats::RecordSink<formats::LabeledPlan>& out,
@@ -200,10 +251,12 @@ LabelSummary label(formats::RecordSource<formats::Plan>& plans, formats::RecordS
   class LabelablePlans final : public formats::RecordSource<formats::Plan> {
    public:
     LabelablePlans(formats::RecordSource<formats::Plan>& in, const PlanLabeler& labeler, bool skip_without_labels,
-                   LabelSummary& summary)
-        : in_(in), labeler_(labeler), skip_without_labels_(skip_without_labels), summary_(summary) {}
+                   const LabelParameters& parameters, LabelSummary& summary)
+        : in_(in), labeler_(labeler), skip_without_labels_(skip_without_labels), parameters_(parameters),
+          summary_(summary) {}
     bool next(formats::Plan& plan) override {
       while (in_.next(plan)) {
+        if (!parameters_.tasks.empty()) attach_task_set(plan.problem, parameters_.tasks, parameters_.tasks_source);
         if (plan.status != "solved") {
           ++summary_.skipped_unsolved;
         } else if (skip_without_labels_ && !labeler_.has_labels_for(plan)) {
@@ -219,11 +272,13 @@ LabelSummary label(formats::RecordSource<formats::Plan>& plans, formats::RecordS
     formats::RecordSource<formats::Plan>& in_;
     const PlanLabeler& labeler_;
     bool skip_without_labels_;
+    const LabelParameters& parameters_;
     LabelSummary& summary_;
   };
   const auto filter_labeler = make_plan_labeler(parameters);
   LabelSummary summary;
-  LabelablePlans labelable(plans, *filter_labeler, parameters.skip_plans_without_imported_labels, summary);
+  if (!parameters.tasks.empty()) parse_task_set(parameters.tasks, parameters.tasks_source);  // bad text: before any work
+  LabelablePlans labelable(plans, *filter_labeler, parameters.skip_plans_without_imported_labels, parameters, summary);
   // Writes each plan's records (one, or one per annotator) and counts them; adds a panel's labels
   // to the agreement.  On the calling thread, where the ordered map emits in input order.
   struct Labeled {

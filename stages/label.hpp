@@ -7,9 +7,13 @@
 //                          (stages/rover/rover_multilabel.hpp; the paper's L = 2^T)
 //   "blocks-uniform-cost"  the blocks simulated human (stages/blocks/blocks_labeler.hpp); needs
 //                          "blocks.layout"
+//   "causal"               the domain-independent simulated human (stages/causal_labeler.hpp):
+//                          labels from the plan's causal links to the public goal, tasks from
+//                          the problem's task set (stages/task_set.hpp); any domain
 //   "panel"                simulated annotators, each deviating from the exact labeler of the
 //                          plan's domain in its own seeded way (stages/label_panel.hpp): one
-//                          record per annotator or one majority vote per plan
+//                          record per annotator or one majority vote per plan; over the causal
+//                          labeler for domains other than rover and blocks (or base = causal)
 //   "import:<source>"      labels given by people, matched by plan_id; the caller reads the file
 //                          (formats/label_files.hpp) and passes the labels in `imported` — a
 //                          stage opens no files.  LabeledPlan.labeler = "human:<source>".
@@ -36,6 +40,10 @@ struct LabelParameters {
   std::map<std::string, std::vector<formats::StepLabel>> imported;  // plan_id -> labels, for "import:"
   bool skip_plans_without_imported_labels = false;  // else such a plan is an error
   PanelParameters panel;                             // for "panel"
+  // A tasks text (stages/task_set.hpp) attached to every plan before it is labeled, so that the
+  // labeler and every later stage read this task set; empty = each problem's own or the default.
+  std::string tasks;
+  std::string tasks_source = "tasks";                // names the text in errors
   unsigned threads = 0;                             // 0 = one per core
 };
 
@@ -63,7 +71,7 @@ class PlanLabeler {
 
 // Throws std::invalid_argument for an unknown labeler name.
 std::unique_ptr<PlanLabeler> make_plan_labeler(const LabelParameters& parameters);
-std::vector<std::string> plan_labeler_names();  // "rover-oracle", "blocks-uniform-cost", "panel", "import:<source>"
+std::vector<std::string> plan_labeler_names();  // "rover-oracle", ..., "causal", "panel", "import:<source>"
 
 LabelSummary label(formats::RecordSource<formats::Plan>& plans, formats::RecordSink<formats::LabeledPlan>& out,
                    const LabelParameters& parameters);

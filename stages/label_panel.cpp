@@ -62,7 +62,7 @@ double unit(std::mt19937_64& rng) { return double(rng() >> 11) * 0x1.0p-53; }
 PanelParameters parse_panel_parameters(unsigned annotators, std::uint64_t seed, const std::string& noise,
                                        const std::string& lapses, const std::string& distance,
                                        const std::string& next, const std::string& tie_break,
-                                       const std::string& sequences) {
+                                       const std::string& sequences, const std::string& base) {
   if (annotators == 0 || annotators > 64)
     throw std::invalid_argument("panel parameter annotators = " + std::to_string(annotators) + ": allowed 1..64");
   PanelParameters panel;
@@ -70,6 +70,9 @@ PanelParameters parse_panel_parameters(unsigned annotators, std::uint64_t seed, 
   if (sequences == "each") panel.training = PanelTraining::each;
   else if (sequences == "majority") panel.training = PanelTraining::majority;
   else throw std::invalid_argument("panel parameter sequences = '" + sequences + "': allowed each, majority");
+  if (base == "auto") panel.base = PanelBase::automatic;
+  else if (base == "causal") panel.base = PanelBase::causal;
+  else throw std::invalid_argument("panel parameter base = '" + base + "': allowed auto, causal");
   const auto n = per_annotator("noise", noise, annotators), l = per_annotator("lapses", lapses, annotators),
              d = per_annotator("distance", distance, annotators), x = per_annotator("next", next, annotators),
              t = per_annotator("tie_break", tie_break, annotators);
@@ -110,6 +113,10 @@ std::vector<std::string> describe_panel(const PanelParameters& panel) {
       ties = "ties to ";
       for (std::size_t i = 0; i < a.judgement.tie_preference.size(); ++i)
         ties += (i ? ">" : "") + a.judgement.tie_preference[i];
+    }
+    if (panel.base == PanelBase::causal) {
+      lines.push_back(fmt::format("{}: noise {:.2f}, lapses {:.2f}, causal links", k + 1, a.noise, a.lapses));
+      continue;
     }
     lines.push_back(fmt::format("{}: noise {:.2f}, lapses {:.2f}, {} distance, {} next, {}", k + 1, a.noise, a.lapses,
                                 a.judgement.distance == rover::RoverDistance::grid ? "grid" : "straight-line",

@@ -15,6 +15,11 @@
 //     tie_break none | T1>T2>T3        a tie between tasks gives ∅, or the most preferred task.
 //     Blocks plans (blocks-uniform-cost) have no distance, next or tie to judge: the panel uses
 //     the exact blocks labeler and only rules 2 and 3; other settings there are an error.
+//     Any other domain (or every plan, with base = causal): the annotators judge with the causal
+//     labeler (stages/causal_labeler.hpp), which has no distance, next guess or tie to vary, so
+//     those rover settings are not used there (the defaults fit every domain); the annotators
+//     differ by rules 2 and 3, the noise drawing from the plan's task set (stages/task_set.hpp)
+//     and noising next labels too.
 //  2. Lapses, probability q per action a_i, i >= 2: the annotator was not watching and repeats
 //     the (current, next) labels it wrote for a_{i-1}.  a_1 is always watched (nothing to repeat).
 //  3. Noise, probability p, drawn independently for the current label of each a_i (i >= 1) and
@@ -54,20 +59,27 @@ struct AnnotatorProfile {
 
 enum class PanelTraining { each, majority };
 
+// Whose judgement the annotators deviate from: automatic = the exact labeler of the plan's
+// domain (rover, blocks) and the causal labeler for any other; causal = the causal labeler for
+// every plan.
+enum class PanelBase { automatic, causal };
+
 struct PanelParameters {
   std::vector<AnnotatorProfile> annotators;
   std::uint64_t seed = 0;
   PanelTraining training = PanelTraining::each;
+  PanelBase base = PanelBase::automatic;
 };
 
 // From the label stage's text parameters: each of noise, lapses, distance, next, tie_break is one
 // value for all annotators or a comma-separated list, one per annotator (a shorter list repeats).  distance: grid |
 // straight; next: optimal | greedy; tie_break: none | a '>'-separated task order (OBSERVE>COLLECT).
-// sequences: each | majority (the Output rules above).  Throws std::invalid_argument naming the parameter and the value.
+// sequences: each | majority (the Output rules above); base: auto | causal (PanelBase).  Throws
+// std::invalid_argument naming the parameter and the value.
 PanelParameters parse_panel_parameters(unsigned annotators, std::uint64_t seed, const std::string& noise,
                                        const std::string& lapses, const std::string& distance,
                                        const std::string& next, const std::string& tie_break,
-                                       const std::string& sequences);
+                                       const std::string& sequences, const std::string& base = "auto");
 
 // The realistic panel the figure pipelines use (and the label stage's defaults): three annotators,
 // seed 1, noise 0.1 each, no lapses, the third judging by straight-line distance, optimal next

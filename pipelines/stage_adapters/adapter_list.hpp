@@ -16,6 +16,7 @@ std::vector<StageKindFactory> adapter_factories();
 
 StageKind generate_stage_kind();
 StageKind solve_stage_kind();
+StageKind candidates_stage_kind();
 StageKind label_stage_kind();
 StageKind permute_stage_kind();
 StageKind featurize_stage_kind();
@@ -47,6 +48,11 @@ ModelInput load_model_input(const StageRun& run, const std::string& stage);
 inline constexpr std::uint64_t kMaxFirstIndex = 1'000'000'000'000'000;  // 10^15
 std::vector<ParameterSpec> search_parameters();
 std::vector<ParameterSpec> trainer_parameters();
+
+// A tasks file's text (stages/task_set.hpp), checked: cli::InputError "FILE:LINE: ..." when it
+// does not parse or cannot be read.  The label stage's tasks_file, `labels import --tasks`,
+// `explica serve --tasks`.
+std::string read_tasks_file(const std::string& path);
 
 // Record count of a file input, for progress (nullopt for a stream).
 std::optional<std::uint64_t> expected_records(const Endpoint& input);

@@ -3,8 +3,10 @@
 #include <cmath>
 
 #include "formats/label_files.hpp"
+#include "formats/text_file.hpp"
 #include "pipelines/stage_adapters/adapter_list.hpp"
 #include "stages/label.hpp"
+#include "stages/task_set.hpp"
 
 namespace explica::pipelines {
 namespace {
@@ -26,6 +28,19 @@ std::string kappa_text(double k) { return std::isfinite(k) ? fmt::format("{:.3f}
 
 }  // namespace
 
+std::string read_tasks_file(const std::string& path) {
+  std::string text;
+  try {
+    text = formats::read_text_file(path, "tasks file");
+    stages::parse_task_set(text, path);
+  } catch (const formats::TextFileError& e) {
+    throw cli::InputError(e.what());
+  } catch (const std::invalid_argument& e) {
+    throw cli::InputError(e.what());
+  }
+  return text;
+}
+
 StageKind label_stage_kind() {
   StageKind k;
   k.name = "label";
@@ -39,10 +54,19 @@ StageKind label_stage_kind() {
   // The panel's defaults are the realistic panel the figure pipelines use: three annotators, 10 %
   // label noise, the third judging by straight-line distance (rules: stages/label_panel.hpp).
   k.parameters = {
-      choice_parameter("labeler", {"rover-oracle", "rover-multilabel", "blocks-uniform-cost", "panel", "import", "none"},
+      choice_parameter("labeler",
+                       {"rover-oracle", "rover-multilabel", "blocks-uniform-cost", "causal", "panel", "import", "none"},
                        "rover-oracle",
                        "who labels the plans (rover-oracle = the exact labeler; rover-multilabel = sets where a move "
-                       "serves two tasks; panel = simulated annotators)"),
+                       "serves two tasks; causal = any domain, from the plan's causal links to the public goal; "
+                       "panel = simulated annotators)"),
+      text_parameter("tasks_file", "",
+                     "a tasks file (stages/task_set.hpp: `task NAME: PREDICATE [ARG ...]` lines) attached to every "
+                     "plan: the task set of the labeler and of every later stage (default: each problem's own "
+                     "'tasks' attribute, else one task per goal predicate)"),
+      choice_parameter("base", {"auto", "causal"}, "auto",
+                       "for panel: whose judgement the annotators deviate from (auto = the rover/blocks labeler on "
+                       "those domains, the causal labeler on any other; causal = the causal labeler always)"),
       text_parameter("labels_file", "", "for import: a JSON Lines (.jsonl) or CSV (.csv) label file"),
       boolean_parameter("skip_unlabeled", "false", "for import: skip plans the file has no labels for"),
       integer_parameter("annotators", 1, 64, "3", "for panel: number of simulated annotators"),
@@ -72,15 +96,21 @@ StageKind label_stage_kind() {
     const auto noise = p.get<std::string>("noise", "0.1"), lapses = p.get<std::string>("lapses", "0"),
                distance = p.get<std::string>("distance", "grid,grid,straight"),
                next = p.get<std::string>("next", "optimal"), tie_break = p.get<std::string>("tie_break", "none"),
-               sequences = p.get<std::string>("sequences", "each");
+               sequences = p.get<std::string>("sequences", "each"), base = p.get<std::string>("base", "auto");
+    const std::string tasks_file = p.get<std::string>("tasks_file", "");
     s.threads = p.get<unsigned>("threads", 0);
     p.finish();
     if (s.labeler == "panel") {
       try {
-        s.panel = stages::parse_panel_parameters(annotators, seed, noise, lapses, distance, next, tie_break, sequences);
+        s.panel = stages::parse_panel_parameters(annotators, seed, noise, lapses, distance, next, tie_break, sequences,
+                                                 base);
       } catch (const std::invalid_argument& e) {
         throw cli::InputError(std::string("label: ") + e.what());
       }
+    }
+    if (!tasks_file.empty()) {
+      s.tasks = read_tasks_file(tasks_file);
+      s.tasks_source = tasks_file;
     }
     const Endpoint& in = run.input("plans");
     auto source = open_source<formats::Plan>(in);
