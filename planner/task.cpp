@@ -38,6 +38,22 @@ std::optional<OperatorId> Task::find_operator(std::string_view name) const {
   return it->second;
 }
 
+Task Task::with_operator_order(const std::vector<OperatorId>& order) const {
+  if (order.size() != operators_.size()) throw std::invalid_argument("operator order: not a permutation of the ids");
+  std::vector<char> seen(operators_.size(), 0);
+  Task t = *this;
+  t.operators_.clear();
+  t.operator_index_.clear();
+  for (OperatorId o : order) {
+    if (o < 0 || static_cast<std::size_t>(o) >= operators_.size() || seen[static_cast<std::size_t>(o)])
+      throw std::invalid_argument("operator order: not a permutation of the ids");
+    seen[static_cast<std::size_t>(o)] = 1;
+    t.operator_index_.emplace(operators_[static_cast<std::size_t>(o)].name, static_cast<OperatorId>(t.operators_.size()));
+    t.operators_.push_back(operators_[static_cast<std::size_t>(o)]);
+  }
+  return t;
+}
+
 State Task::initial_state() const {
   State s(num_facts());
   for (FactId f : init_) s.set(f);

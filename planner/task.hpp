@@ -82,6 +82,18 @@ class Task {
     t.goal_ = std::move(goal);
     return t;
   }
+  // A copy that starts in `s` (a state of this task) instead: the second leg of a plan made longer
+  // by a detour (stages/candidates.hpp).
+  Task with_initial_state(const State& s) const {
+    Task t = *this;
+    t.init_ = s.facts();
+    return t;
+  }
+  // A copy whose operator ids come in `order` (a permutation of this task's ids: new id k is old
+  // order[k]); facts, states and names are unchanged.  The searches generate successors in id
+  // order and break ties FIFO, so a seeded permutation is a seeded tie-breaking (the candidates
+  // stage's variants).  Throws std::invalid_argument when `order` is not a permutation.
+  Task with_operator_order(const std::vector<OperatorId>& order) const;
   // Builds a goal from atoms "(p a b)"; static-true atoms are dropped, impossible ones flagged.
   Goal make_goal(const std::vector<std::string>& atoms, const std::vector<std::string>& negated_atoms = {}) const;
 

@@ -9,7 +9,7 @@ ShardPlan plan_step(const pipelines::StageKind& kind, const pipelines::StageRun&
   for (const auto& [key, value] : run.parameters.values().items())
     if (key.size() > 5 && key.compare(key.size() - 5, 5, "_file") == 0) return {StepPlacement::Coordinator, ""};
   static const std::map<std::string, std::string> record_wise = {
-      {"generate", ""},        {"solve", "problems"}, {"label", "plans"},          {"permute", "plans"},
+      {"generate", ""},        {"solve", "problems"}, {"candidates", "problems"}, {"label", "plans"},          {"permute", "plans"},
       {"featurize", "plans"},  {"score", "plans"},    {"synthesize", "problems"},
   };
   const auto it = record_wise.find(kind.name);

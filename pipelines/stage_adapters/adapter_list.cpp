@@ -7,7 +7,7 @@
 namespace explica::pipelines {
 
 std::vector<StageKindFactory> adapter_factories() {
-  return {generate_stage_kind, solve_stage_kind, label_stage_kind, permute_stage_kind, featurize_stage_kind, train_stage_kind, cv_stage_kind, score_stage_kind,
+  return {generate_stage_kind, solve_stage_kind, candidates_stage_kind, label_stage_kind, permute_stage_kind, featurize_stage_kind, train_stage_kind, cv_stage_kind, score_stage_kind,
           select_stage_kind, synthesize_stage_kind};
 }
 

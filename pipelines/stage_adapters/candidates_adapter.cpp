@@ -1,0 +1,74 @@
+// The candidates stage's adapter: K distinct plans per problem from explica's own searches
+// (stages/candidates.hpp has the attempts, the output and what the set is biased towards).
+#include <fmt/core.h>
+
+#include <limits>
+
+#include "pipelines/stage_adapters/adapter_list.hpp"
+#include "stages/candidates.hpp"
+
+namespace explica::pipelines {
+
+StageKind candidates_stage_kind() {
+  StageKind k;
+  k.name = "candidates";
+  k.version = 1;
+  k.summary =
+      "K distinct valid plans per problem (FF, GBFS, A*, seeded tie-breaking, detours), deduplicated, each with its "
+      "search and cost; biased towards near-optimal plans of the searches' styles and detours of one kind";
+  k.inputs = {{"problems", "Problem"}};
+  k.output_type = "Plan";
+  constexpr auto any = std::numeric_limits<std::uint64_t>::max();
+  k.parameters = {
+      integer_parameter("count", 1, 1000, "4", "K: distinct plans wanted per problem (fewer when the attempts run out)"),
+      choice_list_parameter("searches", {}, {"ff", "gbfs", "astar"}, "ff,gbfs,astar",
+                            "the searches, in the order each round tries them"),
+      boolean_parameter("detours", "true",
+                        "from round 1 on, also a plan made longer by an intermediate subgoal (a seeded atom) first"),
+      integer_parameter("attempts", 1, 10000, "16", "search calls per problem at most (each detour counts one)"),
+      seed_parameter("1", "seed of the tie-breaking permutations and the detours' subgoals, per problem_id"),
+      integer_parameter("max_expansions", 0, any, "0", "deterministic expansion limit per search call (0 = none)"),
+      integer_parameter("max_evaluations", 0, any, "0", "deterministic evaluation limit per search call (0 = none)"),
+      real_parameter("time_limit", 0, 1e9, "0", "seconds per search call (0 = none; not reproducible)"),
+      integer_parameter("memory_mb", 0, std::uint64_t{1} << 20, "0", "limit in MB of each search's tables (0 = none)"),
+      threads_parameter("0", "workers (0 = one per core; the same bytes for any count)", true),
+  };
+  k.run = [](StageRun& run) {
+    auto& p = run.parameters;
+    stages::CandidatesParameters s;
+    s.count = p.get<unsigned>("count", 4);
+    const std::string searches = p.get<std::string>("searches", "ff,gbfs,astar");
+    s.searches.clear();
+    for (std::size_t start = 0; start <= searches.size();) {
+      auto comma = searches.find(',', start);
+      if (comma == std::string::npos) comma = searches.size();
+      s.searches.push_back(searches.substr(start, comma - start));
+      start = comma + 1;
+    }
+    s.detours = p.get<bool>("detours", true);
+    s.attempts = p.get<unsigned>("attempts", 16);
+    s.seed = p.get<std::uint64_t>("seed", 1);
+    s.limits.max_expansions = p.get<std::uint64_t>("max_expansions", 0);
+    s.limits.max_evaluations = p.get<std::uint64_t>("max_evaluations", 0);
+    s.limits.time_seconds = p.get<double>("time_limit", 0);
+    s.limits.memory_mb = p.get<std::size_t>("memory_mb", 0);
+    s.threads = p.get<unsigned>("threads", 0);
+    p.finish();
+    const Endpoint& in = run.input("problems");
+    auto source = open_source<formats::Problem>(in);
+    auto sink = progress_sink<formats::Plan>(run, "candidates", std::nullopt);
+    stages::CandidatesSummary summary;
+    try {
+      summary = stages::candidates(*source, *sink, s);
+    } catch (const std::invalid_argument& e) {
+      throw cli::InputError(e.what());
+    } catch (const std::runtime_error& e) {
+      throw cli::InputError(std::string("candidates: ") + e.what());
+    }
+    fmt::print(stderr, "[candidates] {} plans for {} problems ({} with fewer than {}, {} with none)\n", summary.plans,
+               summary.problems, summary.short_sets, s.count, summary.unsolved);
+  };
+  return k;
+}
+
+}  // namespace explica::pipelines
