@@ -1,7 +1,10 @@
 #include "stages/featurize.hpp"
 
+#include <algorithm>
+
 #include "stages/ordered_parallel_map.hpp"
 #include "stages/task_cache.hpp"
+#include "stages/task_set.hpp"
 
 namespace explica::stages {
 
@@ -21,6 +24,18 @@ formats::FeatureSequence featurize_with(const formats::LabeledPlan& plan, PlanFe
     sequence.items = featurizer.featurize(actions);
   } catch (const PlanStepError& e) {
     throw std::runtime_error("plan " + plan.plan.plan_id + ", " + e.what());
+  }
+  // A declared task set (stages/task_set.hpp) is the vocabulary: a label outside it is an error
+  // here, before the CRF learns a task the domain does not have.
+  if (!plan.labels.empty() && std::any_of(plan.plan.problem.attributes.begin(), plan.plan.problem.attributes.end(),
+                                          [](const formats::KeyValue& kv) { return kv.key == kTasksAttribute; })) {
+    const TaskSet tasks = task_set_of(plan.plan.problem);
+    for (std::size_t i = 0; i < plan.labels.size(); ++i)
+      for (const auto* set : {&plan.labels[i].current, &plan.labels[i].next})
+        for (const auto& task : *set)
+          if (!tasks.contains(task) && !(i == 0 && set == &plan.labels[i].current && task == "START"))
+            throw std::runtime_error("plan " + plan.plan.plan_id + ", step " + std::to_string(i) + ": label task '" +
+                                     task + "' is not in the problem's declared task set");
   }
   for (std::size_t i = 0; i < plan.labels.size(); ++i)
     sequence.items[i].label = encode_step_label(plan.labels[i], parameters.scheme);

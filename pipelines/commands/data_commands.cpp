@@ -9,6 +9,7 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <set>
 #include <stdexcept>
 
 #include "formats/json_file.hpp"
@@ -18,10 +19,12 @@
 #include "pipelines/commands/command_registry.hpp"
 #include "pipelines/runner/output_paths.hpp"
 #include "pipelines/catalog/stage_catalog.hpp"
+#include "pipelines/stage_adapters/adapter_list.hpp"
 #include "stages/blocks/blocks_paper_sets.hpp"
 #include "stages/generate.hpp"
 #include "stages/label.hpp"
 #include "stages/measures/label_measures.hpp"
+#include "stages/task_set.hpp"
 
 namespace explica::cli {
 namespace {
@@ -45,9 +48,10 @@ formats::LabelFileFormat input_format(const std::string& path, const std::string
   }
 }
 
-std::vector<formats::PlanLabels> read_labels(const std::string& path, const std::string& format) {
+std::vector<formats::PlanLabels> read_labels(const std::string& path, const std::string& format,
+                                             const std::set<std::string>* tasks = nullptr) {
   try {
-    return formats::read_label_file(path, input_format(path, format));
+    return formats::read_label_file(path, input_format(path, format), tasks);
   } catch (const formats::LabelFileError& e) {
     throw InputError(e.what());
   }
@@ -347,7 +351,7 @@ const CommandRegistration registration(35, [](CLI::App& app, int& exit_code) {
   auto output = std::make_shared<std::string>();
   auto* label_cmd = app.add_subcommand("label", "Label plans with a ground-truth labeler (LabeledPlan records)");
   label_cmd->add_option("PLANS", *plans_path, "record file of Plan records")->required();
-  label_cmd->add_option("--labeler", *labeler, "rover-oracle (default), rover-multilabel (sets where a move serves two tasks), blocks-uniform-cost or panel (the default simulated panel)");
+  label_cmd->add_option("--labeler", *labeler, "rover-oracle (default), rover-multilabel (sets where a move serves two tasks), blocks-uniform-cost, causal (any domain, from causal links) or panel (the default simulated panel)");
   label_cmd->add_option("-o,--output", *output, "output record file of LabeledPlan records")
       ->required()
       ->check(output_folder_exists("-o"));
@@ -383,10 +387,37 @@ const CommandRegistration registration(35, [](CLI::App& app, int& exit_code) {
   import_cmd->add_option("-o,--output", *out, "output record file of LabeledPlan records")
       ->required()
       ->check(output_folder_exists("-o"));
-  on_run(import_cmd, exit_code, [in, labels_file, format, skip, out] {
+  auto tasks_file = std::make_shared<std::string>();
+  import_cmd->add_option("--tasks", *tasks_file,
+                         "tasks file (`task NAME: PREDICATE [ARG ...]` lines, docs/own-domain.md) whose tasks the labels "
+                         "may name; attached to the output records (default: the plans' own task sets)");
+  on_run(import_cmd, exit_code, [in, labels_file, format, skip, out, tasks_file] {
     stages::LabelParameters parameters;
     parameters.labeler = "import:" + fs::path(*labels_file).filename().string();
-    parameters.imported = label_map(read_labels(*labels_file, *format));
+    // A label may name only a task of the domain's set: the tasks file given, else the union of
+    // the plans' task sets (stages/task_set.hpp), checked as the file is read so the error names
+    // FILE:LINE.
+    std::set<std::string> tasks;
+    if (!tasks_file->empty()) {
+      parameters.tasks = pipelines::read_tasks_file(*tasks_file);
+      parameters.tasks_source = *tasks_file;
+    }
+    {
+      formats::RecordFileSource<formats::Plan> source(*in);
+      formats::Plan plan;
+      try {
+        while (source.next(plan)) {
+          if (plan.status != "solved") continue;
+          // A template task (DELIVER-$1) has the tasks of each plan's public goal.
+          if (!parameters.tasks.empty()) stages::attach_task_set(plan.problem, parameters.tasks, *tasks_file);
+          const auto set = stages::task_set_of(plan.problem);
+          tasks.insert(set.names.begin(), set.names.end());
+        }
+      } catch (const std::invalid_argument& e) {
+        throw InputError(*in + ": " + e.what());
+      }
+    }
+    parameters.imported = label_map(read_labels(*labels_file, *format, &tasks));
     parameters.skip_plans_without_imported_labels = *skip;
     return run_label_stage(*in, parameters, *out);
   });

@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <filesystem>
 #include <sstream>
 #include <thread>
 
@@ -14,6 +15,8 @@
 #include "pipelines/runner/output_paths.hpp"
 #include "pipelines/serve/http_server.hpp"
 #include "pipelines/serve/labeling_service.hpp"
+#include "pipelines/stage_adapters/adapter_list.hpp"
+#include "stages/task_set.hpp"
 
 namespace explica::cli {
 namespace {
@@ -41,7 +44,14 @@ int serve(const ServeArguments& a) {
   }
   pipelines::serve::ServiceOptions options;
   options.labels = a.labels;
-  options.tasks = split_tasks(a.tasks);
+  // --tasks FILE (a tasks file, stages/task_set.hpp) or a comma list of names.
+  if (!a.tasks.empty() && std::filesystem::is_regular_file(a.tasks)) {
+    const auto set = stages::parse_task_set(pipelines::read_tasks_file(a.tasks), a.tasks);
+    options.tasks = set.names;
+    options.label_sets = set.sets;
+  } else {
+    options.tasks = split_tasks(a.tasks);
+  }
   options.view = a.view == "generic" ? pipelines::serve::ViewKind::generic : pipelines::serve::ViewKind::automatic;
   std::unique_ptr<pipelines::serve::LabelingService> service;
   try {
@@ -95,7 +105,9 @@ const CommandRegistration registration(37, [](CLI::App& app, int& exit_code) {
                   "address to bind (default 127.0.0.1: this machine only; 0.0.0.0 for every interface — plain "
                   "HTTP, so only on a network you trust)");
   cmd->add_option("--tasks", a->tasks,
-                  "task names for domains explica does not know, comma-separated (rover and heavy-blocks have theirs)");
+                  "a tasks file (docs/own-domain.md) or task names, comma-separated, overriding the plans' own task "
+                  "sets (default: each plan's declared task set, else one task per goal predicate; rover and "
+                  "heavy-blocks have theirs)");
   cmd->add_option("--view", a->view, "auto (default: rover grid, blocks towers, else atoms) or generic (always atoms)");
   on_run(cmd, exit_code, [a] { return serve(*a); });
 });

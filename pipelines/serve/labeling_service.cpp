@@ -33,9 +33,10 @@ LabelingService::LabelingService(std::vector<formats::Plan> plans, ServiceOption
     PlanEntry e;
     e.plan_id = plan.plan_id;
     e.steps = plan.actions.size() + 1;
-    e.tasks = domain_tasks(plan, options_.tasks);
+    bool label_sets = false;
+    e.tasks = domain_tasks(plan, options_.tasks, options_.label_sets, &label_sets);
     e.task_set = {e.tasks.begin(), e.tasks.end()};
-    e.view = plan_view(plan, e.tasks, options_.view).dump();
+    e.view = plan_view(plan, e.tasks, options_.view, label_sets).dump();
     index_[e.plan_id] = plans_.size();
     plans_.push_back(std::move(e));
   }

@@ -41,8 +41,9 @@ class ServiceError : public std::runtime_error {
 
 struct ServiceOptions {
   std::filesystem::path labels;    // the label file; the journal is beside it (+ ".journal")
-  std::vector<std::string> tasks;  // task names for domains explica does not know
+  std::vector<std::string> tasks;  // task names overriding the plans' own task sets (not rover, blocks)
   ViewKind view = ViewKind::automatic;
+  bool label_sets = false;         // with `tasks`: labels are sets of them (a tasks file's labels: sets)
 };
 
 std::filesystem::path journal_path_for(const std::filesystem::path& labels);

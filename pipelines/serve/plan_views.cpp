@@ -10,6 +10,7 @@
 #include "stages/rover/rover_labeler.hpp"
 #include "stages/rover/rover_layout.hpp"
 #include "stages/rover/rover_simulator.hpp"
+#include "stages/task_set.hpp"
 
 namespace explica::pipelines::serve {
 namespace {
@@ -107,22 +108,27 @@ Json generic_view(const formats::Plan& plan, Json view) {
 
 }  // namespace
 
-std::vector<std::string> domain_tasks(const formats::Plan& plan, const std::vector<std::string>& given) {
-  if (is_rover(plan))
-    return {std::string(stages::rover::kCollect), std::string(stages::rover::kStore),
-            std::string(stages::rover::kObserve)};
-  if (is_blocks(plan)) return {std::string(stages::blocks::kBuildTower)};
-  if (given.empty())
-    throw std::invalid_argument("plan '" + plan.plan_id + "': explica knows no task names for domain '" +
-                                plan.problem.domain_name + "'; give them with --tasks A,B,C");
-  return given;
+std::vector<std::string> domain_tasks(const formats::Plan& plan, const std::vector<std::string>& given, bool given_sets,
+                                      bool* label_sets) {
+  if (!given.empty() && !is_rover(plan) && !is_blocks(plan)) {
+    if (label_sets) *label_sets = given_sets;
+    return given;
+  }
+  const stages::TaskSet set = stages::task_set_of(plan.problem);
+  if (set.names.empty())
+    throw std::invalid_argument("plan '" + plan.plan_id + "': its public goal is empty and its domain '" +
+                                plan.problem.domain_name + "' declares no tasks; give them with --tasks A,B,C or FILE");
+  if (label_sets) *label_sets = set.sets;
+  return set.names;
 }
 
-formats::Json plan_view(const formats::Plan& plan, const std::vector<std::string>& tasks, ViewKind kind) {
+formats::Json plan_view(const formats::Plan& plan, const std::vector<std::string>& tasks, ViewKind kind,
+                        bool label_sets) {
   Json view;
   view["plan_id"] = plan.plan_id;
   view["domain"] = plan.problem.domain_name;
   view["tasks"] = tasks;
+  view["label_sets"] = label_sets;
   view["actions"] = plan.actions;
   view["public_goal"] = plan.problem.public_goal;
   try {

@@ -1,6 +1,9 @@
 // explica serve: the labeling page's behaviour.  The server is the only memory: every label is
 // PUT as soon as both of its parts are chosen and shown as saved only once the server answered
 // (it fsyncs its journal first); a reload asks the server where this annotator stopped.
+// Domains whose labels are sets (view.label_sets, a tasks file's `labels: sets`): a task key or
+// button toggles the task in the group's draft set, Space (or the group's Confirm button)
+// confirms it, 0 is ∅ at once.
 'use strict';
 const TOKEN_KEY = 'explica-serve-token';
 const NONE = '∅';
@@ -8,7 +11,7 @@ const $ = (id) => document.getElementById(id);
 const SVG = 'http://www.w3.org/2000/svg';
 
 const app = { token: localStorage.getItem(TOKEN_KEY), annotator: '', plans: 0, index: 0, plan: null,
-  step: 0, labels: [], pending: null, finished: false, playing: null, agreement: null, busy: false };
+  step: 0, labels: [], pending: null, finished: false, playing: null, agreement: null, busy: false, draft: null };
 
 async function api(method, path, body) {
   const headers = { 'Content-Type': 'application/json' };
@@ -170,6 +173,18 @@ function choiceButtons(container, which) {
   };
   tasks.forEach((t, k) => make(t, String(k + 1)));
   make(null, '0');
+  if (app.plan.view.label_sets) {
+    const c = document.createElement('button');
+    c.type = 'button';
+    c.dataset.confirm = which;
+    c.setAttribute('aria-label', 'Confirm the ' + which + ' set of tasks (Space)');
+    c.append(document.createTextNode('Confirm set '));
+    const k = document.createElement('kbd');
+    k.textContent = 'Space';
+    c.append(k);
+    c.addEventListener('click', () => confirmDraft(which));
+    container.append(c);
+  }
 }
 
 function labelText(l) {
@@ -190,7 +205,8 @@ function render() {
   const chosen = app.pending || label || { current: i === 0 ? ['START'] : null, next: null };
   for (const [which, group] of [['current', 'current-buttons'], ['next', 'next-buttons']]) {
     for (const b of $(group).children) {
-      const value = chosen[which];
+      if (b.dataset.confirm) { b.disabled = !(app.draft && app.draft.which === which && app.draft.set.length); continue; }
+      const value = app.draft && app.draft.which === which ? app.draft.set : chosen[which];
       const on = value !== null && value !== undefined && (b.dataset.task === '' ? value.length === 0 : value.includes(b.dataset.task));
       b.setAttribute('aria-pressed', on ? 'true' : 'false');
     }
@@ -222,6 +238,7 @@ async function openPlan(index, step) {
   app.labels = p.labels;
   app.finished = p.finished;
   app.pending = null;
+  app.draft = null;
   app.step = Math.min(step === undefined ? firstUnlabeled() : step, p.view.actions.length);
   choiceButtons($('current-buttons'), 'current');
   choiceButtons($('next-buttons'), 'next');
@@ -241,8 +258,28 @@ function firstUnlabeled() {
 
 function choose(which, task) {
   if (app.finished || app.busy || !app.plan) return;
-  const i = app.step, value = task === null ? [] : [task];
-  if (i === 0 && which === 'current') return;
+  if (app.step === 0 && which === 'current') return;
+  if (app.plan.view.label_sets && task !== null) {
+    const set = app.draft && app.draft.which === which ? app.draft.set : [];
+    app.draft = { which, set: set.includes(task) ? set.filter((t) => t !== task) : [...set, task] };
+    render();
+    return say(which + ' set: ' + (app.draft.set.length ? app.draft.set.join('+') : NONE) + ' — Space to confirm');
+  }
+  commit(which, task === null ? [] : [task]);
+}
+
+// The set drafted for `which` (the group the keys act on when not given) becomes its label.
+function confirmDraft(which) {
+  if (app.finished || app.busy || !app.plan || !app.plan.view.label_sets) return;
+  if (!app.draft || (which && app.draft.which !== which) || !app.draft.set.length)
+    return say('choose one or more tasks first (or 0 for ∅)', true);
+  const order = app.plan.view.tasks;
+  commit(app.draft.which, order.filter((t) => app.draft.set.includes(t)));
+}
+
+function commit(which, value) {
+  app.draft = null;
+  const i = app.step;
   const base = app.pending || { current: i === 0 ? ['START'] : null, next: null };
   app.pending = { ...base, [which]: value };
   if (which === 'current' && app.labels[i] && !app.pending.next && app.pending.current) app.pending.next = null;
@@ -294,6 +331,7 @@ function move(delta) {
   if (delta > 0 && !app.labels[app.step]) return say('label this action first', true);
   app.step = target;
   app.pending = null;
+  app.draft = null;
   render();
 }
 
@@ -411,6 +449,7 @@ document.addEventListener('keydown', (ev) => {
     ev.preventDefault();
     return choose(which, task);
   }
+  if (ev.key === ' ' && app.plan && app.plan.view.label_sets) { ev.preventDefault(); return confirmDraft(); }
   if (ev.key === 'ArrowLeft') { ev.preventDefault(); return move(-1); }
   if (ev.key === 'ArrowRight') { ev.preventDefault(); return move(1); }
   if (ev.key === 'p') return togglePlay();
