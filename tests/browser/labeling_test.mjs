@@ -182,6 +182,28 @@ try {
     await kill9(s);
   }
   await screenshotOf(['--plans', 'blocks-plans.rec'], 'blocks-view', 2);
+
+  // Labels as sets (a tasks file's `labels: sets`): task keys toggle, Space confirms, 0 is ∅.
+  fs.writeFileSync(path.join(work, 'sets.tasks'), 'task BUILD: on * *\ntask CLEAR: clear *\nlabels: sets\n');
+  {
+    const s = await serve(['--plans', 'blocks-plans.rec', '--tasks', 'sets.tasks', '--labels', 'sets.jsonl', '--port', '0']);
+    const p = await browser.newPage();
+    await p.goto(`http://127.0.0.1:${s.port}/`);
+    await p.waitForSelector('#annotator-id', { visible: true });
+    await p.type('#annotator-id', 'dana');
+    await p.keyboard.press('Enter');
+    await p.waitForSelector('#labeling:not([hidden])');
+    for (const key of ['1', '2', '2', '2', ' ']) await p.keyboard.press(key);  // next of a_0: {BUILD, CLEAR}
+    await p.waitForFunction(() => document.getElementById('status').textContent.startsWith('saved step 0'));
+    for (const key of ['2', ' ', '0']) await p.keyboard.press(key);  // a_1: current {CLEAR}, next ∅
+    await p.waitForFunction(() => document.getElementById('status').textContent.startsWith('saved step 1'));
+    const steps = await p.$$eval('#steps li', (items) => items.slice(0, 2).map((e) => e.textContent));
+    check(steps[0].endsWith('[START → BUILD+CLEAR]') && steps[1].endsWith('[CLEAR → ∅]'), 'set labels shown as ' + JSON.stringify(steps));
+    const journal = fs.readFileSync(path.join(work, 'sets.jsonl.journal'), 'utf8');
+    check(/"next":\["BUILD","CLEAR"\]/.test(journal), 'the journal holds the set {BUILD, CLEAR}: ' + journal);
+    await p.close();
+    await kill9(s);
+  }
   await screenshotOf(['--plans', 'blocks-plans.rec', '--view', 'generic'], 'generic-view', 2);
 
   // Load time of a plan of about 200 actions: navigation start to the scene drawn.

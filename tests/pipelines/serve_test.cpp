@@ -312,7 +312,7 @@ TEST_F(ServeTest, AnyOtherPddlDomainGetsTheGenericView) {
   plan.problem.domain_pddl = read_text(dir + "domain.pddl");
   plan.problem.problem_pddl = read_text(dir + "prob01.pddl");
   plan.actions = {"(pick ball1 rooma left)", "(move rooma roomb)", "(drop ball1 roomb left)"};
-  // explica knows no tasks for gripper: the researcher must name them.
+  // No public goal and no declared tasks: no task to choose from, the researcher must name them.
   EXPECT_THROW(LabelingService({plan}, options()), std::invalid_argument);
   auto o = options();
   o.tasks = {"CARRY", "RETURN"};
@@ -327,6 +327,38 @@ TEST_F(ServeTest, AnyOtherPddlDomainGetsTheGenericView) {
   EXPECT_EQ(view.at("states").at(1).at("deleted"), Json({"(at ball1 rooma)", "(free left)"}));
   EXPECT_THROW(service.label("ann", plan.plan_id, 1, {"COLLECT"}, {}), ServiceError);
   EXPECT_NO_THROW(service.label("ann", plan.plan_id, 1, {"CARRY"}, {"CARRY"}));
+}
+
+TEST_F(ServeTest, ADomainsTasksComeFromItsRecordsAndMayBeSets) {
+  const std::string dir = std::string(EXPLICA_SOURCE_DIR) + "/datasets/ipc/gripper/";
+  formats::Plan plan;
+  plan.plan_id = "gripper-prob01";
+  plan.status = "solved";
+  plan.problem.problem_id = "prob01";
+  plan.problem.domain_name = "gripper-strips";
+  plan.problem.domain_pddl = read_text(dir + "domain.pddl");
+  plan.problem.problem_pddl = read_text(dir + "prob01.pddl");
+  plan.problem.public_goal = {"(at ball1 roomb)", "(at ball2 roomb)"};
+  plan.actions = {"(pick ball1 rooma left)", "(pick ball2 rooma right)", "(move rooma roomb)"};
+  {
+    // Nothing declared: one task per goal predicate.
+    LabelingService service({plan}, options());
+    service.join("ann");
+    const Json view = Json::parse(service.plan("ann", 0)).at("view");
+    EXPECT_EQ(view.at("tasks"), Json({"AT"}));
+    EXPECT_EQ(view.at("label_sets"), false);
+  }
+  // The domain's tasks file on the record, labels as sets: the page offers sets, the server takes them.
+  plan.problem.attributes.push_back({"tasks", read_text(dir + "domain.tasks") + "labels: sets\n"});
+  fs::remove(scratch.path() / "labels.jsonl");
+  fs::remove(scratch.path() / "labels.jsonl.journal");
+  LabelingService service({plan}, options());
+  service.join("ann");
+  const Json view = Json::parse(service.plan("ann", 0)).at("view");
+  EXPECT_EQ(view.at("tasks"), Json({"DELIVER-BALL1", "DELIVER-BALL2"}));
+  EXPECT_EQ(view.at("label_sets"), true);
+  EXPECT_NO_THROW(service.label("ann", plan.plan_id, 3, {"DELIVER-BALL1", "DELIVER-BALL2"}, {"DELIVER-BALL1"}));
+  EXPECT_THROW(service.label("ann", plan.plan_id, 3, {"DELIVER-BALL3"}, {}), ServiceError);
 }
 
 TEST_F(ServeTest, TheCommandBindsToLoopbackAndSaysWhereItListens) {
