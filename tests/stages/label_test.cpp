@@ -83,6 +83,11 @@ TEST(LabelStage, ImportedLabelsMatchedByPlanId) {
   parameters.labeler = "import:annotator-7.jsonl";
   std::vector<formats::StepLabel> labels(a.actions.size() + 1, formats::StepLabel{{"C"}, {}});
   parameters.imported[a.plan_id] = labels;
+  parameters.skip_plans_without_imported_labels = true;
+  EXPECT_THROW(run({a, b}, parameters), std::invalid_argument) << "C is not a rover task";
+  parameters.skip_plans_without_imported_labels = false;
+  for (auto& l : labels) l.current = {"COLLECT"};
+  parameters.imported[a.plan_id] = labels;
   EXPECT_THROW(run({a, b}, parameters), std::invalid_argument) << "plan b has no labels";
   parameters.skip_plans_without_imported_labels = true;
   LabelSummary summary;
