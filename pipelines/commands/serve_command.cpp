@@ -105,9 +105,9 @@ const CommandRegistration registration(37, [](CLI::App& app, int& exit_code) {
                   "address to bind (default 127.0.0.1: this machine only; 0.0.0.0 for every interface — plain "
                   "HTTP, so only on a network you trust)");
   cmd->add_option("--tasks", a->tasks,
-                  "a tasks file (docs/own-domain.md) or task names, comma-separated, overriding the plans' own task "
-                  "sets (default: each plan's declared task set, else one task per goal predicate; rover and "
-                  "heavy-blocks have theirs)");
+                  "a tasks file (docs/own-domain.md) or task names, comma-separated, replacing the plans' own task "
+                  "sets (default: rover and heavy-blocks theirs, any other plan its declared task set, else one "
+                  "task per goal predicate)");
   cmd->add_option("--view", a->view, "auto (default: rover grid, blocks towers, else atoms) or generic (always atoms)");
   on_run(cmd, exit_code, [a] { return serve(*a); });
 });

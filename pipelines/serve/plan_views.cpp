@@ -110,7 +110,7 @@ Json generic_view(const formats::Plan& plan, Json view) {
 
 std::vector<std::string> domain_tasks(const formats::Plan& plan, const std::vector<std::string>& given, bool given_sets,
                                       bool* label_sets) {
-  if (!given.empty() && !is_rover(plan) && !is_blocks(plan)) {
+  if (!given.empty()) {  // the researcher's explicit choice wins, on any domain
     if (label_sets) *label_sets = given_sets;
     return given;
   }

@@ -18,9 +18,9 @@
 //         fluent atoms true in s_i and what a_i added to and deleted from s_{i-1}.
 //
 // The domain's task set (stages/task_set.hpp): rover COLLECT/STORE/OBSERVE, heavy-blocks
-// BUILD-TOWER, any other domain the set the caller gives (`explica serve --tasks`), else the
-// plan's own (its problem's "tasks" attribute, declared once in a tasks file, or one task per
-// goal predicate).  "label_sets": true when the set's labels are sets (labels: sets, L = 2^T):
+// BUILD-TOWER, any other domain its own (its problem's "tasks" attribute, declared once in a
+// tasks file, else one task per goal predicate); the set the caller gives (`explica serve
+// --tasks`) replaces them on any domain.  "label_sets": true when the set's labels are sets (labels: sets, L = 2^T):
 // the page then lets an annotator choose several tasks for one label.  Throws
 // std::invalid_argument naming the plan when a plan cannot be simulated.
 #include <set>
@@ -34,8 +34,7 @@ namespace explica::pipelines::serve {
 
 enum class ViewKind { automatic, generic };
 
-// The task names of `plan`'s domain, in the order the page shows them; `given` (when not empty)
-// for domains other than rover and blocks.  `label_sets`, when not null, says whether labels are
+// The task names of `plan`'s domain, in the order the page shows them; `given` when not empty.  `label_sets`, when not null, says whether labels are
 // sets (given_sets for `given`, else the plan's task set's).
 std::vector<std::string> domain_tasks(const formats::Plan& plan, const std::vector<std::string>& given,
                                       bool given_sets = false, bool* label_sets = nullptr);
