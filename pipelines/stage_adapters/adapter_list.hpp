@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "crf/model.hpp"
+#include "planner/search/search.hpp"
 #include "pipelines/runner/progress.hpp"
 #include "stages/label_encoding.hpp"
 #include "stages/plan_features.hpp"
@@ -47,6 +48,8 @@ ModelInput load_model_input(const StageRun& run, const std::string& stage);
 // limits (solve, synthesize, explica plan) and the CRF trainer options (train, explica train/cv).
 inline constexpr std::uint64_t kMaxFirstIndex = 1'000'000'000'000'000;  // 10^15
 std::vector<ParameterSpec> search_parameters();
+// The limits of search_parameters() as a step gave them (solve, candidates, synthesize).
+planner::SearchLimits search_limits(StageParameters& parameters);
 std::vector<ParameterSpec> trainer_parameters();
 
 // A tasks file's text (stages/task_set.hpp), checked: cli::InputError "FILE:LINE: ..." when it

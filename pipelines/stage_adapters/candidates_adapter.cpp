@@ -48,10 +48,7 @@ StageKind candidates_stage_kind() {
     s.detours = p.get<bool>("detours", true);
     s.attempts = p.get<unsigned>("attempts", 16);
     s.seed = p.get<std::uint64_t>("seed", 1);
-    s.limits.max_expansions = p.get<std::uint64_t>("max_expansions", 0);
-    s.limits.max_evaluations = p.get<std::uint64_t>("max_evaluations", 0);
-    s.limits.time_seconds = p.get<double>("time_limit", 0);
-    s.limits.memory_mb = p.get<std::size_t>("memory_mb", 0);
+    s.limits = search_limits(p);
     s.threads = p.get<unsigned>("threads", 0);
     p.finish();
     const Endpoint& in = run.input("problems");

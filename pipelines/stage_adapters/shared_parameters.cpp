@@ -23,6 +23,15 @@ std::vector<ParameterSpec> search_parameters() {
   };
 }
 
+planner::SearchLimits search_limits(StageParameters& p) {
+  planner::SearchLimits limits;
+  limits.max_expansions = p.get<std::uint64_t>("max_expansions", 0);
+  limits.max_evaluations = p.get<std::uint64_t>("max_evaluations", 0);
+  limits.time_seconds = p.get<double>("time_limit", 0);
+  limits.memory_mb = p.get<std::size_t>("memory_mb", 0);
+  return limits;
+}
+
 std::vector<ParameterSpec> trainer_parameters() {
   constexpr auto int_max = static_cast<std::uint64_t>(std::numeric_limits<int>::max());
   return {

@@ -17,10 +17,7 @@ StageKind solve_stage_kind() {
     stages::SolveParameters s;
     s.search = p.get<std::string>("search", "ff");
     s.heuristic = p.get<std::string>("heuristic", "");
-    s.limits.max_expansions = p.get<std::uint64_t>("max_expansions", 0);
-    s.limits.max_evaluations = p.get<std::uint64_t>("max_evaluations", 0);
-    s.limits.time_seconds = p.get<double>("time_limit", 0);
-    s.limits.memory_mb = p.get<std::size_t>("memory_mb", 0);
+    s.limits = search_limits(p);
     s.threads = p.get<unsigned>("threads", 0);
     s.public_goal = p.get<bool>("public_goal", false);
     p.finish();

@@ -34,10 +34,7 @@ StageKind synthesize_stage_kind() {
     s.objective.alpha = p.get<double>("alpha", 1.0);
     s.explicability = p.get<std::string>("explicability", "eq6");
     s.predictability = p.get<std::string>("predictability", "eq7");
-    s.limits.max_expansions = p.get<std::uint64_t>("max_expansions", 0);
-    s.limits.max_evaluations = p.get<std::uint64_t>("max_evaluations", 0);
-    s.limits.time_seconds = p.get<double>("time_limit", 0);
-    s.limits.memory_mb = p.get<std::size_t>("memory_mb", 0);
+    s.limits = search_limits(p);
     s.threads = p.get<unsigned>("threads", 0);
     p.finish();
     const ModelInput m = load_model_input(run, "synthesize");

@@ -162,16 +162,22 @@ try {
   check(measured === measuredWant, `measure differs: ${measured} vs ${measuredWant}`);
   console.log(`labeled ${N + 1} steps of ${plan.plan_id} with the keyboard, through a reload and a SIGKILL: ${labelingSeconds.toFixed(1)} s; measure: ${measured.trim()}`);
 
-  // Screenshots of the blocks and the generic views (a person must be able to label from them).
-  async function screenshotOf(args, file, steps) {
-    const s = await serve([...args, '--labels', file + '.jsonl', '--port', '0']);
+  // A new page on server `s`, joined as `annotator`, showing the first plan.
+  async function joinedPage(s, annotator) {
     const p = await browser.newPage();
     await p.setViewport({ width: 1280, height: 860 });
     await p.goto(`http://127.0.0.1:${s.port}/`);
     await p.waitForSelector('#annotator-id', { visible: true });
-    await p.type('#annotator-id', 'bob');
+    await p.type('#annotator-id', annotator);
     await p.keyboard.press('Enter');
     await p.waitForSelector('#labeling:not([hidden])');
+    return p;
+  }
+
+  // Screenshots of the blocks and the generic views (a person must be able to label from them).
+  async function screenshotOf(args, file, steps) {
+    const s = await serve([...args, '--labels', file + '.jsonl', '--port', '0']);
+    const p = await joinedPage(s, 'bob');
     for (let i = 0; i < steps; ++i) {
       if (i > 0) await p.keyboard.press('1');
       await p.keyboard.press('1');
@@ -187,12 +193,7 @@ try {
   fs.writeFileSync(path.join(work, 'sets.tasks'), 'task BUILD: on * *\ntask CLEAR: clear *\nlabels: sets\n');
   {
     const s = await serve(['--plans', 'blocks-plans.rec', '--tasks', 'sets.tasks', '--labels', 'sets.jsonl', '--port', '0']);
-    const p = await browser.newPage();
-    await p.goto(`http://127.0.0.1:${s.port}/`);
-    await p.waitForSelector('#annotator-id', { visible: true });
-    await p.type('#annotator-id', 'dana');
-    await p.keyboard.press('Enter');
-    await p.waitForSelector('#labeling:not([hidden])');
+    const p = await joinedPage(s, 'dana');
     for (const key of ['1', '2', '2', '2', ' ']) await p.keyboard.press(key);  // next of a_0: {BUILD, CLEAR}
     await p.waitForFunction(() => document.getElementById('status').textContent.startsWith('saved step 0'));
     for (const key of ['2', ' ', '0']) await p.keyboard.press(key);  // a_1: current {CLEAR}, next ∅

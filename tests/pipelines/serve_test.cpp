@@ -302,7 +302,8 @@ TEST_F(ServeTest, AgreementCountsTheStepsAnnotatorsShare) {
   EXPECT_TRUE(service.summary("ben").at("rows").at(1).at("agreement").at("rate").is_null());
 }
 
-TEST_F(ServeTest, AnyOtherPddlDomainGetsTheGenericView) {
+// A gripper plan (IPC prob01): a domain explica has no rules for.
+formats::Plan gripper_plan() {
   const std::string dir = std::string(EXPLICA_SOURCE_DIR) + "/datasets/ipc/gripper/";
   formats::Plan plan;
   plan.plan_id = "gripper-prob01";
@@ -311,6 +312,11 @@ TEST_F(ServeTest, AnyOtherPddlDomainGetsTheGenericView) {
   plan.problem.domain_name = "gripper-strips";
   plan.problem.domain_pddl = read_text(dir + "domain.pddl");
   plan.problem.problem_pddl = read_text(dir + "prob01.pddl");
+  return plan;
+}
+
+TEST_F(ServeTest, AnyOtherPddlDomainGetsTheGenericView) {
+  formats::Plan plan = gripper_plan();
   plan.actions = {"(pick ball1 rooma left)", "(move rooma roomb)", "(drop ball1 roomb left)"};
   // No public goal and no declared tasks: no task to choose from, the researcher must name them.
   EXPECT_THROW(LabelingService({plan}, options()), std::invalid_argument);
@@ -331,13 +337,7 @@ TEST_F(ServeTest, AnyOtherPddlDomainGetsTheGenericView) {
 
 TEST_F(ServeTest, ADomainsTasksComeFromItsRecordsAndMayBeSets) {
   const std::string dir = std::string(EXPLICA_SOURCE_DIR) + "/datasets/ipc/gripper/";
-  formats::Plan plan;
-  plan.plan_id = "gripper-prob01";
-  plan.status = "solved";
-  plan.problem.problem_id = "prob01";
-  plan.problem.domain_name = "gripper-strips";
-  plan.problem.domain_pddl = read_text(dir + "domain.pddl");
-  plan.problem.problem_pddl = read_text(dir + "prob01.pddl");
+  formats::Plan plan = gripper_plan();
   plan.problem.public_goal = {"(at ball1 roomb)", "(at ball2 roomb)"};
   plan.actions = {"(pick ball1 rooma left)", "(pick ball2 rooma right)", "(move rooma roomb)"};
   {

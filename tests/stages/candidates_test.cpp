@@ -13,28 +13,13 @@
 #include "formats/memory_stream.hpp"
 #include "planner/validator.hpp"
 #include "stages/solve.hpp"
+#include "tests/stages/ipc_problems.hpp"
 
 namespace explica::stages {
 namespace {
 
-std::string read(const std::string& relative) {
-  std::ifstream in(std::string(EXPLICA_SOURCE_DIR) + "/datasets/ipc/" + relative);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 std::vector<formats::Problem> problems() {
-  std::vector<formats::Problem> out;
-  for (auto [dir, file] : {std::pair{"gripper", "prob01.pddl"}, {"elevators-opt08-strips", "p01.pddl"}}) {
-    formats::Problem p;
-    p.problem_id = std::string(dir) + "-" + file;
-    p.domain_name = dir;
-    p.domain_pddl = read(std::string(dir) + "/domain.pddl");
-    p.problem_pddl = read(std::string(dir) + "/" + file);
-    out.push_back(std::move(p));
-  }
-  return out;
+  return {testing::ipc_problem("gripper", "prob01.pddl"), testing::ipc_problem("elevators-opt08-strips", "p01.pddl")};
 }
 
 std::vector<formats::Plan> run(const CandidatesParameters& parameters, CandidatesSummary* summary = nullptr) {

@@ -14,27 +14,13 @@
 #include "stages/label.hpp"
 #include "stages/solve.hpp"
 #include "stages/task_set.hpp"
+#include "tests/stages/ipc_problems.hpp"
 
 namespace explica::stages {
 namespace {
 
-std::string read(const std::string& relative) {
-  std::ifstream in(std::string(EXPLICA_SOURCE_DIR) + "/datasets/ipc/" + relative);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-formats::Problem ipc_problem(const std::string& dir, const std::string& file, std::vector<std::string> public_goal) {
-  formats::Problem p;
-  p.problem_id = dir + "-" + file;
-  p.group_id = p.problem_id;
-  p.domain_name = dir;
-  p.domain_pddl = read(dir + "/domain.pddl");
-  p.problem_pddl = read(dir + "/" + file);
-  p.public_goal = std::move(public_goal);
-  return p;
-}
+using testing::ipc_problem;
+using testing::read_ipc;
 
 formats::Plan plan_of(formats::Problem problem, std::vector<std::string> actions) {
   formats::Plan plan;
@@ -69,7 +55,7 @@ TEST(TaskSet, ParsesPatternsTemplatesAndLabelsKind) {
   EXPECT_EQ(t.task_name_of_atom("(AT Ball1 roomb)"), "B1");
   EXPECT_EQ(t.task_of_atom("(at ball3 roomb)"), TaskSet::npos);
 
-  TaskSet g = parse_task_set(read("gripper/domain.tasks"), "domain.tasks");
+  TaskSet g = parse_task_set(read_ipc("gripper/domain.tasks"), "domain.tasks");
   g.resolve({"(at ball3 roomb)", "(at ball1 roomb)"});
   EXPECT_EQ(g.names, (std::vector<std::string>{"DELIVER-BALL3", "DELIVER-BALL1"}));
 
@@ -86,7 +72,7 @@ TEST(TaskSet, ParsesPatternsTemplatesAndLabelsKind) {
 TEST(TaskSet, DefaultIsOneTaskPerGoalPredicate) {
   auto problem = ipc_problem("elevators-opt08-strips", "p01.pddl", {"(passenger-at p0 n4)", "(passenger-at p1 n6)"});
   EXPECT_EQ(task_set_of(problem).names, std::vector<std::string>{"PASSENGER-AT"});
-  attach_task_set(problem, read("elevators-opt08-strips/domain.tasks"), "domain.tasks");
+  attach_task_set(problem, read_ipc("elevators-opt08-strips/domain.tasks"), "domain.tasks");
   EXPECT_EQ(task_set_of(problem).names, (std::vector<std::string>{"SERVE-P0", "SERVE-P1"}));
 }
 
@@ -144,9 +130,9 @@ TEST(CausalLabeler, DetourAndHiddenGoalActionsAreEmpty) {
 std::vector<formats::Plan> solved_plans() {
   std::vector<formats::Plan> plans;
   auto g = ipc_problem("gripper", "prob02.pddl", {"(at ball1 roomb)", "(at ball2 roomb)", "(at ball3 roomb)"});
-  attach_task_set(g, read("gripper/domain.tasks"), "gripper/domain.tasks");
+  attach_task_set(g, read_ipc("gripper/domain.tasks"), "gripper/domain.tasks");
   auto e = ipc_problem("elevators-opt08-strips", "p01.pddl", {"(passenger-at p0 n4)", "(passenger-at p1 n6)"});
-  attach_task_set(e, read("elevators-opt08-strips/domain.tasks"), "elevators/domain.tasks");
+  attach_task_set(e, read_ipc("elevators-opt08-strips/domain.tasks"), "elevators/domain.tasks");
   for (const auto* p : {&g, &e}) {
     SolveParameters s;
     s.search = "ff";

@@ -8,26 +8,19 @@
 #include "planner/task.hpp"
 #include "planner/validator.hpp"
 #include "stages/solve.hpp"
+#include "tests/stages/ipc_problems.hpp"
 
 namespace explica::stages {
 namespace {
 
-std::string read(const std::string& relative) {
-  std::ifstream in(std::string(EXPLICA_SOURCE_DIR) + "/datasets/ipc/" + relative);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using testing::read_ipc;
 
 std::vector<formats::Problem> problems() {
   std::vector<formats::Problem> out;
   for (auto [dir, file] : {std::pair{"rovers", "p01.pddl"}, {"blocks", "probBLOCKS-5-0.pddl"}, {"gripper", "prob01.pddl"},
                            {"rovers", "p03.pddl"}, {"blocks", "probBLOCKS-4-0.pddl"}, {"tiny-negprec", "p01.pddl"}}) {
-    formats::Problem p;
-    p.problem_id = std::string(dir) + "-" + file;
-    p.domain_name = dir;
-    p.domain_pddl = read(std::string(dir) + "/domain.pddl");
-    p.problem_pddl = read(std::string(dir) + "/" + file);
+    formats::Problem p = testing::ipc_problem(dir, file);
+    p.group_id.clear();
     out.push_back(std::move(p));
   }
   return out;
