@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <filesystem>
 #include <sstream>
 #include <thread>
 
@@ -16,6 +17,7 @@
 #include "pipelines/serve/http_server.hpp"
 #include "pipelines/serve/labeling_service.hpp"
 #include "pipelines/stage_adapters/adapter_list.hpp"
+#include "stages/task_set.hpp"
 
 namespace explica::cli {
 namespace {
@@ -43,7 +45,14 @@ int serve(const ServeArguments& a) {
   }
   pipelines::serve::ServiceOptions options;
   options.labels = a.labels;
-  options.tasks = split_tasks(a.tasks);
+  // --tasks FILE (a tasks file, stages/task_set.hpp) or a comma list of names.
+  if (!a.tasks.empty() && std::filesystem::is_regular_file(a.tasks)) {
+    const auto set = stages::parse_task_set(pipelines::read_tasks_file(a.tasks), a.tasks);
+    options.tasks = set.names;
+    options.label_sets = set.sets;
+  } else {
+    options.tasks = split_tasks(a.tasks);
+  }
   options.view = a.view == "generic" ? pipelines::serve::ViewKind::generic : pipelines::serve::ViewKind::automatic;
   if (!a.model.empty()) {
     pipelines::ModelInput m = pipelines::load_model_file(a.model);
@@ -104,7 +113,9 @@ const CommandRegistration registration(37, [](CLI::App& app, int& exit_code) {
                   "address to bind (default 127.0.0.1: this machine only; 0.0.0.0 for every interface — plain "
                   "HTTP, so only on a network you trust)");
   cmd->add_option("--tasks", a->tasks,
-                  "task names for domains explica does not know, comma-separated (rover and heavy-blocks have theirs)");
+                  "a tasks file (docs/own-domain.md) or task names, comma-separated, replacing the plans' own task "
+                  "sets (default: rover and heavy-blocks theirs, any other plan its declared task set, else one "
+                  "task per goal predicate)");
   cmd->add_option("--model", a->model,
                   "CRF model file (a pipeline's model.rec): the explanation shown once a plan is finished gets the "
                   "model's labels, their probabilities and θ, β (without it: the causal links only)");

@@ -44,8 +44,9 @@ class ServiceError : public std::runtime_error {
 
 struct ServiceOptions {
   std::filesystem::path labels;    // the label file; the journal is beside it (+ ".journal")
-  std::vector<std::string> tasks;  // task names for domains explica does not know
+  std::vector<std::string> tasks;  // task names overriding the plans' own task sets (not rover, blocks)
   ViewKind view = ViewKind::automatic;
+  bool label_sets = false;         // with `tasks`: labels are sets of them (a tasks file's labels: sets)
   // The CRF model of the explanation shown once a plan is finished (explica serve --model) and
   // what it was trained with; null: the explanation's causal part only.
   std::shared_ptr<const crf::Model> model;

@@ -16,7 +16,7 @@ ShardPlan plan_step(const pipelines::StageKind& kind, const pipelines::StageRun&
   for (const auto& spec : kind.parameters)
     if (spec.file_glob && run.parameters.values().contains(spec.name)) return {StepPlacement::Coordinator, ""};
   static const std::map<std::string, std::string> record_wise = {
-      {"generate", ""},        {"solve", "problems"}, {"label", "plans"},          {"permute", "plans"},
+      {"generate", ""},        {"solve", "problems"}, {"candidates", "problems"}, {"label", "plans"},          {"permute", "plans"},
       {"featurize", "plans"},  {"score", "plans"},    {"synthesize", "problems"},
   };
   const auto it = record_wise.find(kind.name);

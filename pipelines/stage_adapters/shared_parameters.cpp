@@ -26,6 +26,15 @@ std::vector<ParameterSpec> search_parameters() {
   };
 }
 
+planner::SearchLimits search_limits(StageParameters& p) {
+  planner::SearchLimits limits;
+  limits.max_expansions = p.get<std::uint64_t>("max_expansions");
+  limits.max_evaluations = p.get<std::uint64_t>("max_evaluations");
+  limits.time_seconds = p.get<double>("time_limit");
+  limits.memory_mb = p.get<std::size_t>("memory_mb");
+  return limits;
+}
+
 // The numeric trainer options: bounds from the crf layer's one table (crf::trainer_option_ranges),
 // defaults from a default TrainerOptions (what the trainer uses when the option is not given);
 // only the help texts are the pipelines'.

@@ -17,10 +17,7 @@ StageKind solve_stage_kind() {
     stages::SolveParameters s;
     s.search = p.get<std::string>("search");
     s.heuristic = p.optional<std::string>("heuristic").value_or("");
-    s.limits.max_expansions = p.get<std::uint64_t>("max_expansions");
-    s.limits.max_evaluations = p.get<std::uint64_t>("max_evaluations");
-    s.limits.time_seconds = p.get<double>("time_limit");
-    s.limits.memory_mb = p.get<std::size_t>("memory_mb");
+    s.limits = search_limits(p);
     s.threads = p.get<unsigned>("threads");
     s.public_goal = p.get<bool>("public_goal");
     p.finish();

@@ -34,10 +34,7 @@ StageKind synthesize_stage_kind() {
     s.objective.alpha = p.get<double>("alpha");
     s.explicability = p.get<std::string>("explicability");
     s.predictability = p.get<std::string>("predictability");
-    s.limits.max_expansions = p.get<std::uint64_t>("max_expansions");
-    s.limits.max_evaluations = p.get<std::uint64_t>("max_evaluations");
-    s.limits.time_seconds = p.get<double>("time_limit");
-    s.limits.memory_mb = p.get<std::size_t>("memory_mb");
+    s.limits = search_limits(p);
     s.threads = p.get<unsigned>("threads");
     p.finish();
     const ModelInput m = load_model_input(run, "synthesize");

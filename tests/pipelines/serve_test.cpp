@@ -395,7 +395,8 @@ TEST_F(ServeTest, AgreementCountsTheStepsAnnotatorsShare) {
   EXPECT_TRUE(service.summary("ben").at("rows").at(1).at("agreement").at("rate").is_null());
 }
 
-TEST_F(ServeTest, AnyOtherPddlDomainGetsTheGenericView) {
+// A gripper plan (IPC prob01): a domain explica has no rules for.
+formats::Plan gripper_plan() {
   const std::string dir = std::string(EXPLICA_SOURCE_DIR) + "/datasets/ipc/gripper/";
   formats::Plan plan;
   plan.plan_id = "gripper-prob01";
@@ -404,8 +405,13 @@ TEST_F(ServeTest, AnyOtherPddlDomainGetsTheGenericView) {
   plan.problem.domain_name = "gripper-strips";
   plan.problem.domain_pddl = read_text(dir + "domain.pddl");
   plan.problem.problem_pddl = read_text(dir + "prob01.pddl");
+  return plan;
+}
+
+TEST_F(ServeTest, AnyOtherPddlDomainGetsTheGenericView) {
+  formats::Plan plan = gripper_plan();
   plan.actions = {"(pick ball1 rooma left)", "(move rooma roomb)", "(drop ball1 roomb left)"};
-  // explica knows no tasks for gripper: the researcher must name them.
+  // No public goal and no declared tasks: no task to choose from, the researcher must name them.
   EXPECT_THROW(LabelingService({plan}, options()), std::invalid_argument);
   auto o = options();
   o.tasks = {"CARRY", "RETURN"};
@@ -463,6 +469,32 @@ TEST_F(ServeTest, AFinishedPlanIsExplainedToItsAnnotatorOnly) {
   EXPECT_EQ(e.at("most_likely_inexplicable"), Json({4}));
   EXPECT_EQ(client.Get("/api/plans/0/explanation", bearer(ben))->status, 409);  // ben has not finished it
   EXPECT_EQ(client.Get("/api/plans/7/explanation", bearer(ann))->status, 404);
+}
+
+TEST_F(ServeTest, ADomainsTasksComeFromItsRecordsAndMayBeSets) {
+  const std::string dir = std::string(EXPLICA_SOURCE_DIR) + "/datasets/ipc/gripper/";
+  formats::Plan plan = gripper_plan();
+  plan.problem.public_goal = {"(at ball1 roomb)", "(at ball2 roomb)"};
+  plan.actions = {"(pick ball1 rooma left)", "(pick ball2 rooma right)", "(move rooma roomb)"};
+  {
+    // Nothing declared: one task per goal predicate.
+    LabelingService service({plan}, options());
+    service.join("ann");
+    const Json view = Json::parse(service.plan("ann", 0)).at("view");
+    EXPECT_EQ(view.at("tasks"), Json({"AT"}));
+    EXPECT_EQ(view.at("label_sets"), false);
+  }
+  // The domain's tasks file on the record, labels as sets: the page offers sets, the server takes them.
+  plan.problem.attributes.push_back({"tasks", read_text(dir + "domain.tasks") + "labels: sets\n"});
+  fs::remove(scratch.path() / "labels.jsonl");
+  fs::remove(scratch.path() / "labels.jsonl.journal");
+  LabelingService service({plan}, options());
+  service.join("ann");
+  const Json view = Json::parse(service.plan("ann", 0)).at("view");
+  EXPECT_EQ(view.at("tasks"), Json({"DELIVER-BALL1", "DELIVER-BALL2"}));
+  EXPECT_EQ(view.at("label_sets"), true);
+  EXPECT_NO_THROW(service.label("ann", plan.plan_id, 3, {"DELIVER-BALL1", "DELIVER-BALL2"}, {"DELIVER-BALL1"}));
+  EXPECT_THROW(service.label("ann", plan.plan_id, 3, {"DELIVER-BALL3"}, {}), ServiceError);
 }
 
 TEST_F(ServeTest, TheCommandBindsToLoopbackAndSaysWhereItListens) {
