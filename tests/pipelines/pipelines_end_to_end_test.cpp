@@ -170,6 +170,53 @@ TEST_F(PipelineEndToEnd, Blocks) {
   run_twice("blocks", "--set train_permuted.per_plan=3", {"blocks.csv"}, "OPT");
 }
 
+// The own-domain template (issue 22 item 7) on IPC domains the code has no rules for: import,
+// candidates, the causal panel, train, score, select and FF-EXPD, with the claims checked (they
+// may hold or not: the test asserts they are checked and stated, not their outcome).
+void expect_own_domain_report(const fs::path& out) {
+  const std::string page = slurp(out / "report.md");
+  EXPECT_NE(page.find("EXPD-SELECT chooses significantly better plans than RAND-SELECT"), std::string::npos) << page;
+  EXPECT_NE(page.find("RAND-SELECT < EXPD-SELECT < ORACLE-SELECT at every level"), std::string::npos) << page;
+  EXPECT_EQ(page.find("are alike at level 1"), std::string::npos) << "the paper's level claims on another domain";
+  EXPECT_NE(page.find("FF-EXPD"), std::string::npos) << page;
+  EXPECT_NE(page.find("Fleiss' κ"), std::string::npos) << page;
+}
+
+TEST_F(PipelineEndToEnd, OwnDomainOnGripper) {
+  if (sanitized()) GTEST_SKIP() << "Release only (slow under the sanitizers)";
+  run_twice("own-domain", "--set train_permuted.per_plan=3", {"selection.csv", "synthesis.csv"}, "Selection on your domain");
+  expect_own_domain_report(out_);
+  // Every plan of the held-out candidate sets was made by one of explica's searches and is valid.
+  formats::RecordFileSource<formats::Plan> plans((out_ / "candidate_plans.rec").string());
+  formats::Plan plan;
+  std::size_t count = 0;
+  while (plans.next(plan)) {
+    ++count;
+    EXPECT_EQ(plan.status, "solved") << plan.plan_id;
+  }
+  EXPECT_GE(count, 4u);
+}
+
+TEST_F(PipelineEndToEnd, OwnDomainOnElevatorsAndRoversWithTheirFilesSet) {
+  if (sanitized()) GTEST_SKIP() << "Release only (slow under the sanitizers)";
+  const std::string elevators = std::string(EXPLICA_SOURCE_DIR) + "/datasets/ipc/elevators-opt08-strips";
+  run_twice("own-domain",
+            "--set '*_problems.domain_file=" + elevators + "/domain.pddl' --set 'train_problems.problems=" + elevators +
+                "/p0[1-3].pddl' --set 'test_problems.problems=" + elevators + "/p0[4-5].pddl' --set '*_labeled.tasks_file=" +
+                elevators + "/domain.tasks' --set train_permuted.per_plan=3",
+            {"selection.csv"}, "Selection on your domain");
+  expect_own_domain_report(out_);
+  // Rovers without a tasks file: one task per goal predicate (communicated_soil_data, ...).
+  fs::remove_all(out_);
+  const std::string rovers = std::string(EXPLICA_SOURCE_DIR) + "/datasets/ipc/rovers";
+  const auto run = test::run_explica(
+      "run " + pipeline("own-domain") + " --out " + out_.string() + " --set '*_problems.domain_file=" + rovers +
+      "/domain.pddl' --set 'train_problems.problems=" + rovers + "/p0[1-2].pddl' --set 'test_problems.problems=" + rovers +
+      "/p0[3-4].pddl' --set '*_labeled.tasks_file=' --set train_permuted.per_plan=2 --set candidate_plans.count=4");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  expect_own_domain_report(out_);
+}
+
 TEST(ScoreCommand, PrintsEveryStepAndThetaBeta) {
   // Train a small model through the quickstart, then score one of its test plans from PDDL files.
   const fs::path out = fs::temp_directory_path() / ("explica-score-" + std::to_string(::getpid()));
