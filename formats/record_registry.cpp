@@ -62,6 +62,30 @@ const RecordTypeInfo* find_record_type(std::string_view name, std::uint32_t sche
   return version == it->second.end() ? nullptr : version->second.get();
 }
 
+const RecordTypeInfo& known_record_type(const RecordFileReader& reader) {
+  const auto& header = reader.header();
+  const auto* newest = find_record_type(header.record_type);
+  if (!newest) reader.fail("unknown record type '" + header.record_type + "'", false);
+  const auto* info = find_record_type(header.record_type, header.schema_version);
+  if (!info)
+    reader.fail("unknown schema version " + std::to_string(header.schema_version) + " of " + newest->name +
+                    " (this build reads version " + std::to_string(newest->schema_version) + ")",
+                false);
+  if (info->schema_hash != header.schema_hash) reader.fail("schema hash of " + info->name + " differs from this build's", false);
+  return *info;
+}
+
+bool JsonRecordReader::next(Json& json) {
+  std::string_view payload;
+  if (!reader_.next(payload)) return false;
+  try {
+    json = info_.payload_to_json(payload);
+  } catch (const DecodeError& e) {
+    reader_.fail(std::string("does not decode as ") + info_.name + ": " + e.what());
+  }
+  return true;
+}
+
 std::vector<const RecordTypeInfo*> record_types() {
   auto& r = registry();
   std::lock_guard lock(r.mutex);

@@ -9,6 +9,7 @@
 
 #include "formats/binary_codec.hpp"
 #include "formats/json_view.hpp"
+#include "formats/record_file_reader.hpp"
 #include "formats/schema.hpp"
 
 namespace explica::formats {
@@ -28,6 +29,31 @@ const RecordTypeInfo* find_record_type(std::string_view name);
 const RecordTypeInfo* find_record_type(std::string_view name, std::uint32_t schema_version);
 // Every type and version, by name then version.
 std::vector<const RecordTypeInfo*> record_types();
+
+// The type of an open file, checked against this build: an unknown type, schema version or hash
+// throws RecordFileError ("PATH: unknown record type 'X'", ...).
+const RecordTypeInfo& known_record_type(const RecordFileReader& reader);
+
+// A file's records decoded to JSON one at a time (`explica records cat|verify` and the Python
+// module's explica.read): the field names and order of the schema.  Throws RecordFileError on the
+// type (at construction) and on the first defect, naming the frame, its file offset and the record.
+class JsonRecordReader {
+ public:
+  explicit JsonRecordReader(RecordFileReader& reader) : reader_(reader), info_(known_record_type(reader)) {}
+  bool next(Json& json);  // false at the verified end
+  const RecordTypeInfo& type() const { return info_; }
+
+ private:
+  RecordFileReader& reader_;
+  const RecordTypeInfo& info_;
+};
+
+template <class OnRecord>
+void for_each_json_record(RecordFileReader& reader, OnRecord&& on_record) {
+  JsonRecordReader records(reader);
+  Json json;
+  while (records.next(json)) on_record(json);
+}
 
 template <RecordType R>
 void add_record_type() {

@@ -59,4 +59,27 @@ void score(formats::RecordSource<formats::LabeledPlan>& plans, const crf::Model&
   out.close();
 }
 
+PlanScore score_plan(const planner::Task& task, const std::vector<std::string>& steps,
+                     const std::vector<std::string>& public_goal, const crf::Model& model,
+                     const FeatureTemplates& templates, LabelScheme scheme, const std::string& plan_id) {
+  formats::LabeledPlan plan;
+  plan.plan.plan_id = plan_id;
+  plan.plan.actions = steps;
+  plan.plan.problem.problem_id = task.problem_name();
+  if (!public_goal.empty()) {
+    plan.plan.problem.public_goal = public_goal;
+  } else {
+    for (const auto f : task.goal().facts) plan.plan.problem.public_goal.push_back(task.fact_name(f));
+  }
+  FeaturizeParameters parameters;
+  parameters.templates = templates;
+  parameters.scheme = scheme;
+  const auto sequence = featurize_plan(plan, task, parameters);
+  PlanScore out;
+  out.labels = predict_labels(model, sequence.items, scheme);
+  out.theta = measures::explicability(out.labels);
+  out.beta = measures::predictability(out.labels);
+  return out;
+}
+
 }  // namespace explica::stages

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "crf/model.hpp"
+#include "planner/task.hpp"
 #include "formats/record_stream.hpp"
 #include "formats/records.hpp"
 #include "stages/label_encoding.hpp"
@@ -28,5 +29,18 @@ void score(formats::RecordSource<formats::LabeledPlan>& plans, const crf::Model&
 // Predicted labels of one plan (entry 0 for a_0), from its feature items.
 std::vector<formats::StepLabel> predict_labels(const crf::Model& model, const std::vector<formats::FeatureItem>& items,
                                                LabelScheme scheme);
+
+// One plan given as steps on a task (`explica score`, the Python module's explica.score): the
+// steps featurized as the featurize stage does (public goal G: `public_goal`, or the task's goal
+// when empty), labeled by the model, θ by Eq. 6 and β by Eq. 7.  The steps must be valid on the
+// task (the caller validates them first).
+struct PlanScore {
+  std::vector<formats::StepLabel> labels;  // entry 0 for a_0
+  double theta = formats::kUndefined;
+  double beta = formats::kUndefined;
+};
+PlanScore score_plan(const planner::Task& task, const std::vector<std::string>& steps,
+                     const std::vector<std::string>& public_goal, const crf::Model& model,
+                     const FeatureTemplates& templates, LabelScheme scheme, const std::string& plan_id);
 
 }  // namespace explica::stages

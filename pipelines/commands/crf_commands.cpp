@@ -66,19 +66,7 @@ crf::TrainerOptions trainer_options(const std::vector<std::string>& parameters, 
   for (const auto& p : parameters) {
     const auto eq = p.find('=');
     if (eq == std::string::npos) throw InputError("-p expects name=value, got '" + p + "'");
-    // The train stage's table checks the value (type, range, nan) before the trainer sees it.
-    const std::string name = p.substr(0, eq);
-    static const auto specs = pipelines::trainer_parameters();
-    if (const auto* spec = pipelines::find_parameter(specs, name)) {
-      const auto value = pipelines::parameter_value_from_text(p.substr(eq + 1));
-      if (const auto why = spec->problem(value))
-        throw InputError("option -p, parameter '" + name + "' = " + pipelines::shown_value(value) + ": " + *why);
-    }
-    try {
-      crf::set_trainer_option(options, p.substr(0, eq), p.substr(eq + 1));
-    } catch (const std::invalid_argument& e) {
-      throw InputError(e.what());
-    }
+    pipelines::set_checked_trainer_option(options, p.substr(0, eq), p.substr(eq + 1), "option -p");
   }
   return options;
 }

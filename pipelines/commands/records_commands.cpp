@@ -15,39 +15,10 @@ namespace {
 using formats::RecordFileError;
 using formats::RecordFileReader;
 
-const formats::RecordTypeInfo& known_type(const RecordFileReader& reader) {
-  const auto* newest = formats::find_record_type(reader.header().record_type);
-  if (!newest) reader.fail("unknown record type '" + reader.header().record_type + "'", false);
-  const auto* info = formats::find_record_type(reader.header().record_type, reader.header().schema_version);
-  if (!info)
-    reader.fail("unknown schema version " + std::to_string(reader.header().schema_version) + " of " + newest->name +
-                    " (this build reads version " + std::to_string(newest->schema_version) + ")",
-                false);
-  if (info->schema_hash != reader.header().schema_hash)
-    reader.fail("schema hash of " + info->name + " differs from this build's", false);
-  return *info;
-}
-
-// Reads every record, decoding each with its schema; throws on the first defect.
-template <class OnRecord>
-void read_all(RecordFileReader& reader, OnRecord&& on_record) {
-  const auto& info = known_type(reader);
-  std::string_view payload;
-  while (reader.next(payload)) {
-    formats::Json json;
-    try {
-      json = info.payload_to_json(payload);
-    } catch (const formats::DecodeError& e) {
-      reader.fail(std::string("does not decode as ") + info.name + ": " + e.what());
-    }
-    on_record(json);
-  }
-}
-
 int cat(const std::string& path) {
   RecordFileReader reader(path);
   std::ios::sync_with_stdio(false);
-  read_all(reader, [](const formats::Json& json) { std::cout << json.dump() << '\n'; });
+  formats::for_each_json_record(reader, [](const formats::Json& json) { std::cout << json.dump() << '\n'; });
   std::cout.flush();
   return kExitOk;
 }
@@ -55,7 +26,7 @@ int cat(const std::string& path) {
 int verify(const std::string& path) {
   try {
     RecordFileReader reader(path);
-    read_all(reader, [](const formats::Json&) {});
+    formats::for_each_json_record(reader, [](const formats::Json&) {});
     fmt::print("{}: ok, {} {} records, content {}\n", path, reader.footer().record_count,
                reader.header().record_type, reader.footer().content_hash);
     return kExitOk;
@@ -66,26 +37,11 @@ int verify(const std::string& path) {
 }
 
 int stat(const std::string& path, bool as_json) {
-  auto [header, footer] = RecordFileReader::read_header_and_footer(path);
-  formats::Json j;
-  j["path"] = path;
-  j["record_type"] = header.record_type;
-  j["schema_version"] = header.schema_version;
-  j["schema_hash"] = fmt::format("{:016x}", header.schema_hash);
-  j["writer_version"] = header.writer_version;
-  j["record_count"] = footer.record_count;
-  j["payload_bytes"] = footer.payload_bytes;
-  j["content_hash"] = footer.content_hash;
-  j["parameters"] = formats::Json::parse(header.parameters.empty() ? "{}" : header.parameters, nullptr, false);
-  // Lineage: the run that made the file, when a pipeline run made it (its header says so).
-  const auto made = pipelines::versioning::made_by(header.parameters);
-  if (made) {
-    j["made_by"] = {{"pipeline", made->pipeline}, {"step", made->step}, {"run_id", made->run_id},
-                    {"stage", made->stage}, {"stage_version", made->stage_version}, {"inputs", made->inputs}};
-  }
   if (as_json) {
-    std::cout << j.dump() << '\n';
+    std::cout << pipelines::versioning::describe_record_file(path).dump() << '\n';
   } else {
+    auto [header, footer] = RecordFileReader::read_header_and_footer(path);
+    const auto made = pipelines::versioning::made_by(header.parameters);
     fmt::print("path            {}\nrecord type     {} (schema version {}, hash {:016x})\nwriter          {}\n"
                "records         {}\npayload bytes   {}\ncontent hash    {}\nparameters      {}\n",
                path, header.record_type, header.schema_version, header.schema_hash, header.writer_version,

@@ -8,6 +8,7 @@
 #include "formats/records.hpp"
 #include "formats/text_file.hpp"
 #include "pipelines/commands/command_registry.hpp"
+#include "pipelines/stage_adapters/adapter_list.hpp"
 #include "planner/plan_file.hpp"
 #include "planner/task.hpp"
 #include "planner/validator.hpp"
@@ -50,27 +51,10 @@ int score(const ScoreArguments& a) {
     fmt::print(stderr, "explica: {}: {}\n", a.plan, validation.reason);
     return kExitNegative;
   }
-  std::vector<formats::KeyValue> training;
-  const crf::Model model = crf::load_model(a.model, &training);
-  stages::FeaturizeParameters parameters;
-  try {
-    parameters.templates = stages::FeatureTemplates::parse(stages::provenance_value(training, "templates", "paper"));
-    parameters.scheme = stages::parse_label_scheme(stages::provenance_value(training, "label_scheme", "pair"));
-  } catch (const std::invalid_argument& e) {
-    throw InputError(a.model + ": " + e.what());
-  }
-  formats::LabeledPlan plan;
-  plan.plan.plan_id = a.plan;
-  plan.plan.actions = steps;
-  plan.plan.problem.problem_id = task.problem_name();
-  if (!a.public_goal.empty()) {
-    plan.plan.problem.public_goal = a.public_goal;
-  } else {
-    for (const auto f : task.goal().facts) plan.plan.problem.public_goal.push_back(task.fact_name(f));
-  }
-  const auto sequence = stages::featurize_plan(plan, task, parameters);
-  const auto labels = stages::predict_labels(model, sequence.items, parameters.scheme);
-  const double theta = stages::measures::explicability(labels), beta = stages::measures::predictability(labels);
+  const pipelines::ModelInput m = pipelines::load_model_file(a.model);
+  const auto scored = stages::score_plan(task, steps, a.public_goal, m.model, m.templates, m.scheme, a.plan);
+  const auto& labels = scored.labels;
+  const double theta = scored.theta, beta = scored.beta;
   if (a.json) {
     formats::Json j;
     j["plan_id"] = a.plan;

@@ -23,16 +23,20 @@ std::optional<std::uint64_t> expected_records(const Endpoint& input) {
 ModelInput load_model_input(const StageRun& run, const std::string& stage) {
   const Endpoint& model_in = run.input("model");
   if (!model_in.is_file()) throw cli::InputError(stage + " reads its model from a file");
+  return load_model_file(model_in.location);
+}
+
+ModelInput load_model_file(const std::string& path) {
   std::vector<formats::KeyValue> training;
   ModelInput m;
-  m.model = crf::load_model(model_in.location, &training);
+  m.model = crf::load_model(path, &training);
   try {
     m.templates = stages::FeatureTemplates::parse(stages::provenance_value(training, "templates", "paper"));
     m.scheme = stages::parse_label_scheme(stages::provenance_value(training, "label_scheme", "pair"));
   } catch (const std::invalid_argument& e) {
-    throw cli::InputError(model_in.location + ": " + e.what());
+    throw cli::InputError(path + ": " + e.what());
   }
-  m.id = formats::RecordFileReader::read_header_and_footer(model_in.location).second.content_hash;
+  m.id = formats::RecordFileReader::read_header_and_footer(path).second.content_hash;
   return m;
 }
 

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "crf/model.hpp"
+#include "crf/trainer.hpp"
 #include "pipelines/runner/progress.hpp"
 #include "stages/label_encoding.hpp"
 #include "stages/plan_features.hpp"
@@ -41,12 +42,20 @@ struct ModelInput {
   std::string id;
 };
 ModelInput load_model_input(const StageRun& run, const std::string& stage);
+// The same from a path (explica score, the Python module): templates and label scheme from the
+// model file's training list; a bad value there throws cli::InputError "PATH: ...".
+ModelInput load_model_file(const std::string& path);
 
 // Parameter tables that stages and CLI flags share (shared_parameters.cpp): the search and its
 // limits (solve, synthesize, explica plan) and the CRF trainer options (train, explica train/cv).
 inline constexpr std::uint64_t kMaxFirstIndex = 1'000'000'000'000'000;  // 10^15
 std::vector<ParameterSpec> search_parameters();
 std::vector<ParameterSpec> trainer_parameters();
+// Sets one CRF trainer option from text (crf::set_trainer_option's names) after the train
+// stage's table checked the value (type, range, nan); `where` starts the message of the
+// cli::InputError it throws ("option -p, parameter 'c2' = -1: must be ...").
+void set_checked_trainer_option(crf::TrainerOptions& options, const std::string& name, const std::string& value,
+                                const std::string& where);
 
 // Record count of a file input, for progress (nullopt for a stream).
 std::optional<std::uint64_t> expected_records(const Endpoint& input);

@@ -3,6 +3,7 @@
 #include <limits>
 
 #include "pipelines/stage_adapters/adapter_list.hpp"
+#include "pipelines/errors/errors.hpp"
 
 namespace explica::pipelines {
 
@@ -41,6 +42,21 @@ std::vector<ParameterSpec> trainer_parameters() {
       real_parameter("cg_tolerance", 0, 1, "0.1", "newton: CG stops at this fraction of the initial residual"),
       choice_parameter("preconditioner", {"cholmod", "none"}, "cholmod", "newton: the CG preconditioner"),
   };
+}
+
+void set_checked_trainer_option(crf::TrainerOptions& options, const std::string& name, const std::string& value,
+                                const std::string& where) {
+  static const auto specs = trainer_parameters();
+  if (const auto* spec = find_parameter(specs, name)) {
+    const auto parsed = parameter_value_from_text(value);
+    if (const auto why = spec->problem(parsed))
+      throw cli::InputError(where + ", parameter '" + name + "' = " + shown_value(parsed) + ": " + *why);
+  }
+  try {
+    crf::set_trainer_option(options, name, value);
+  } catch (const std::invalid_argument& e) {
+    throw cli::InputError(e.what());
+  }
 }
 
 }  // namespace explica::pipelines

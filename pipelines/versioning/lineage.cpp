@@ -63,6 +63,26 @@ void walk(const PipelineDefinition& p, const std::string& id, const std::string&
 
 }  // namespace
 
+nlohmann::ordered_json describe_record_file(const std::filesystem::path& path) {
+  auto [header, footer] = formats::RecordFileReader::read_header_and_footer(path);
+  nlohmann::ordered_json j;
+  j["path"] = path.string();
+  j["record_type"] = header.record_type;
+  j["schema_version"] = header.schema_version;
+  j["schema_hash"] = fmt::format("{:016x}", header.schema_hash);
+  j["writer_version"] = header.writer_version;
+  j["record_count"] = footer.record_count;
+  j["payload_bytes"] = footer.payload_bytes;
+  j["content_hash"] = footer.content_hash;
+  j["parameters"] = nlohmann::ordered_json::parse(header.parameters.empty() ? "{}" : header.parameters, nullptr, false);
+  // Lineage: the run that made the file, when a pipeline run made it (its header says so).
+  if (const auto made = made_by(header.parameters)) {
+    j["made_by"] = {{"pipeline", made->pipeline}, {"step", made->step}, {"run_id", made->run_id},
+                    {"stage", made->stage}, {"stage_version", made->stage_version}, {"inputs", made->inputs}};
+  }
+  return j;
+}
+
 std::optional<MadeBy> made_by(const std::string& header_parameters) {
   auto j = nlohmann::json::parse(header_parameters.empty() ? "{}" : header_parameters, nullptr, false);
   // A model's header holds its training report, with the run's identity as text under "run".

@@ -26,6 +26,12 @@ struct MadeBy {
 // non-pipeline file).
 std::optional<MadeBy> made_by(const std::string& header_parameters);
 
+// `explica records stat --json` of one file (and the Python module's explica.header): path, record
+// type, schema version and hash, writer, record count, payload bytes, content hash, the header's
+// parameters as JSON and, for a pipeline's output, made_by (pipeline, step, run id, stage, inputs).
+// Reads the header and end marker only; throws formats::RecordFileError.
+nlohmann::ordered_json describe_record_file(const std::filesystem::path& path);
+
 // One line a level, indented two spaces per level.
 std::vector<std::string> lineage(const PipelineDefinition& pipeline, const std::string& step);
 
