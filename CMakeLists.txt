@@ -38,6 +38,16 @@ endif()
 
 include(cmake/dependencies.cmake)
 
+# The Python module links the static libraries below into one shared object, so their code must
+# be position-independent; -fno-semantic-interposition keeps GCC inlining and calling them
+# directly as it does in the executable.  Only when the module is built (cmake/dependencies.cmake).
+if(EXPLICA_BUILD_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options($<$<COMPILE_LANGUAGE:CXX,C>:-fno-semantic-interposition>)
+  endif()
+endif()
+
 add_library(explica_warnings INTERFACE)
 target_compile_options(explica_warnings INTERFACE
   $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wno-missing-field-initializers>)

@@ -25,3 +25,22 @@ if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
   find_package(GTest REQUIRED)
   find_package(benchmark REQUIRED)
 endif()
+
+# Python module (pipelines/python): pybind11-dev and python3-dev, optional.  Without them (or in
+# the sanitized build, whose ASan runtime a stock python3 cannot load) the module is left out and
+# everything else builds as before; EXPLICA_PYTHON=OFF leaves it out on purpose.
+option(EXPLICA_PYTHON "build the Python module explica (pipelines/python) when pybind11 is found" ON)
+if(EXPLICA_PYTHON AND NOT CMAKE_BUILD_TYPE STREQUAL "Sanitize")
+  find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+  if(Python3_FOUND)
+    set(PYBIND11_FINDPYTHON ON)
+    find_package(pybind11 CONFIG QUIET)
+  endif()
+endif()
+if(EXPLICA_PYTHON AND pybind11_FOUND AND Python3_FOUND AND NOT CMAKE_BUILD_TYPE STREQUAL "Sanitize")
+  set(EXPLICA_BUILD_PYTHON ON)
+  message(STATUS "explica: building the Python module (pybind11 ${pybind11_VERSION}, Python ${Python3_VERSION}) in ${PROJECT_BINARY_DIR}/python")
+else()
+  set(EXPLICA_BUILD_PYTHON OFF)
+  message(STATUS "explica: not building the Python module (needs pybind11-dev and python3-dev; never in Sanitize)")
+endif()

@@ -10,6 +10,7 @@
 #   distributed/     steps handed to `explica worker` processes over DDS (run --distributed)
 #   versioning/      dataset versions: content-addressed cache, stat cache, run cache, history, remote, gc, lock
 #   commands/        one file per `explica` command family
+#   python/          the Python module `explica` (pybind11), built only when pybind11 is found
 #   serve/           the labeling web page (explica serve): HTTP, annotators, journal, plan views
 # serve/: the page's files are compiled into the binary (serve/embed_page.cmake).
 file(GLOB EXPLICA_PAGE_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/serve/page/*)
@@ -93,3 +94,7 @@ target_link_libraries(explica_pipelines PUBLIC explica_dds)
 # distributed/  run --distributed (coordinator StepExecutor) and explica worker, over DDS
 add_subdirectory(distributed)
 target_link_libraries(explica PRIVATE explica_distributed)
+# python/  the Python module explica (pybind11), in build/python; only when pybind11 is found
+if(EXPLICA_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()

@@ -1,0 +1,20 @@
+# The Python module `explica` (pybind11), built from the same libraries as the `explica` binary.
+# Layout: build/python/explica/ is a package: __init__.py (the pandas helpers, pure Python, copied
+# from explica/) and _explica.<abi>.so (the bindings), so `PYTHONPATH=build/python python3 -c
+# "import explica"` works without pip.  cmake/dependencies.cmake decides whether it is built.
+set(EXPLICA_PYTHON_PACKAGE ${PROJECT_BINARY_DIR}/python/explica)
+# NO_EXTRAS: no LTO and no strip (pybind11's defaults), so linking stays as quick as the binary's.
+pybind11_add_module(explica_python MODULE NO_EXTRAS
+  module.cpp
+  python_json.cpp
+  records_bindings.cpp
+  planning_bindings.cpp
+  crf_bindings.cpp)
+set_target_properties(explica_python PROPERTIES
+  OUTPUT_NAME _explica
+  LIBRARY_OUTPUT_DIRECTORY ${EXPLICA_PYTHON_PACKAGE}
+  CXX_VISIBILITY_PRESET hidden)
+target_compile_definitions(explica_python PRIVATE EXPLICA_VERSION_TEXT="${EXPLICA_WRITER_VERSION}")
+target_link_libraries(explica_python PRIVATE explica_pipelines explica_stages explica_planner explica_crf
+  explica_formats explica_warnings)
+configure_file(explica/__init__.py ${EXPLICA_PYTHON_PACKAGE}/__init__.py COPYONLY)
