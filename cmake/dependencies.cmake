@@ -31,6 +31,11 @@ endif()
 # everything else builds as before; EXPLICA_PYTHON=OFF leaves it out on purpose.
 option(EXPLICA_PYTHON "build the Python module explica (pipelines/python) when pybind11 is found" ON)
 if(EXPLICA_PYTHON AND NOT CMAKE_BUILD_TYPE STREQUAL "Sanitize")
+  # Debian's interpreter (the one python3-numpy, -pandas and -pytest are for) even when another
+  # python3 comes first on PATH; -DPython3_EXECUTABLE=... chooses another.
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
   find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
   if(Python3_FOUND)
     set(PYBIND11_FINDPYTHON ON)

@@ -43,7 +43,9 @@ def test_header_is_records_stat_json(runs):
 
 
 def frames_equal(ours, theirs):
-    assert list(ours.columns) == list(theirs.columns)
+    # The same columns; ours in the schema's field order (json_normalize puts nested ones last).
+    assert sorted(ours.columns) == sorted(theirs.columns)
+    theirs = theirs[list(ours.columns)]
     assert len(ours) == len(theirs)
     for column in ours.columns:
         for a, b in zip(ours[column], theirs[column]):
