@@ -12,6 +12,7 @@
 #   slurm/           submits the steps of a run as Slurm jobs (run --slurm; explica slurm-task)
 #   versioning/      dataset versions: content-addressed cache, stat cache, run cache, history, remote, gc, lock
 #   commands/        one file per `explica` command family
+#   python/          the Python module `explica` (pybind11), built only when pybind11 is found
 #   serve/           the labeling web page (explica serve): HTTP, annotators, journal, plan views
 # serve/: the page's files are compiled into the binary (serve/embed_page.cmake).
 file(GLOB EXPLICA_PAGE_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/serve/page/*)
@@ -108,3 +109,7 @@ target_link_libraries(explica PRIVATE explica_distributed)
 # slurm/  run --slurm (coordinator StepExecutor: sbatch/squeue/scancel) and explica slurm-task
 add_subdirectory(slurm)
 target_link_libraries(explica PRIVATE explica_slurm)
+# python/  the Python module explica (pybind11), in build/python; only when pybind11 is found
+if(EXPLICA_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()

@@ -5,6 +5,7 @@
 
 #include "crf/model.hpp"
 #include "planner/search/search.hpp"
+#include "crf/trainer.hpp"
 #include "pipelines/runner/progress.hpp"
 #include "stages/label_encoding.hpp"
 #include "stages/plan_features.hpp"
@@ -46,7 +47,7 @@ struct ModelInput {
 };
 ModelInput load_model_input(const StageRun& run, const std::string& stage);
 // The same from a model file named on a command line (explica score, plan --search ff-expd,
-// explain, serve --model): bad provenance is a cli::InputError naming the file.
+// explain, serve --model, the Python module): bad provenance is a cli::InputError naming the file.
 ModelInput load_model_file(const std::string& path);
 
 // Parameter tables that stages and CLI flags share (shared_parameters.cpp): the search and its
@@ -56,6 +57,11 @@ std::vector<ParameterSpec> search_parameters();
 // The limits of search_parameters() as a step gave them (solve, candidates, synthesize).
 planner::SearchLimits search_limits(StageParameters& parameters);
 std::vector<ParameterSpec> trainer_parameters();
+// Sets one CRF trainer option from text (crf::set_trainer_option's names) after the train
+// stage's table checked the value (type, range, nan); `where` starts the message of the
+// cli::InputError it throws ("option -p, parameter 'c2' = -1: must be ...").
+void set_checked_trainer_option(crf::TrainerOptions& options, const std::string& name, const std::string& value,
+                                const std::string& where);
 
 // A tasks file's text (stages/task_set.hpp), checked: cli::InputError "FILE:LINE: ..." when it
 // does not parse or cannot be read.  The label stage's tasks_file, `labels import --tasks`,
