@@ -21,6 +21,8 @@ add_library(SuiteSparse::cholmod INTERFACE IMPORTED)
 target_include_directories(SuiteSparse::cholmod INTERFACE ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(SuiteSparse::cholmod INTERFACE ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
 
+# Only the tests need these (their packages are marked `tests` in cmake/debian-packages.txt): the
+# main job (cmake/bootstrap --main) configures with BUILD_TESTING=OFF and does without them.
 if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
   find_package(GTest REQUIRED)
   find_package(benchmark REQUIRED)
