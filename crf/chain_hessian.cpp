@@ -58,7 +58,7 @@ void ChainHessian::point_block(Block& block, std::span<const double> w, Scratch&
   Workspace& ws = scratch.ws;
   std::fill(block.pair_sums.begin(), block.pair_sums.end(), 0.0);
   for (std::size_t n = block.first; n < block.last; ++n) {
-    const SequenceView view = sequence_view(data_, sequences_[n]);
+    const SequenceView view = sequence_view(data_, sequences_[n], scratch.ws.attribute_ids);
     const std::size_t T = view.length();
     compute_state_scores(index_, w, view, ws.scores);
     forward_backward(tables_, T, ws, block.pair_sums);
@@ -89,7 +89,7 @@ void ChainHessian::product_block(Block& block, std::span<const double> v, Scratc
   double* tmp = scratch.tmp.data();
   double* r_tmp = scratch.r_tmp.data();
   for (std::size_t n = block.first; n < block.last; ++n) {
-    const SequenceView view = sequence_view(data_, sequences_[n]);
+    const SequenceView view = sequence_view(data_, sequences_[n], scratch.ws.attribute_ids);
     const std::size_t T = view.length();
     if (T == 0) continue;
     compute_state_scores(index_, v, view, scratch.r_scores);
@@ -156,7 +156,7 @@ void ChainHessian::product_block(Block& block, std::span<const double> v, Scratc
     for (std::size_t k = 0; k < T * L; ++k) ar[k] = ar[k] * b[k] + a[k] * (br[k] - b[k] * expected_r);
     for (std::size_t t = 0; t < T; ++t) {
       const double* dp = ar + t * L;
-      for (auto k = view.item_begin[t]; k < view.item_begin[t + 1]; ++k) {
+      for (auto k = view.item_begin[t] - view.item_begin[0]; k < view.item_begin[t + 1] - view.item_begin[0]; ++k) {
         const std::uint32_t attribute = view.attribute_ids[k];
         const double x = view.values ? view.values[k] : 1.0;
         for (std::uint32_t f = begin[attribute]; f < begin[attribute + 1]; ++f) out[f] += x * dp[label[f]];

@@ -17,11 +17,12 @@
 
 namespace explica::crf {
 
-SequenceView sequence_view(const Dataset& data, std::size_t sequence) {
+SequenceView sequence_view(const Dataset& data, std::size_t sequence, std::vector<std::uint32_t>& ids) {
   const auto first = data.sequence_begin[sequence];
   const auto length = data.sequence_begin[sequence + 1] - first;
-  return SequenceView{std::span<const std::uint64_t>(data.item_begin).subspan(first, length + 1),
-                      data.attribute_ids.data(), data.values.empty() ? nullptr : data.values.data()};
+  data.decode_attributes(sequence, ids);
+  return SequenceView{std::span<const std::uint64_t>(data.item_begin).subspan(first, length + 1), ids.data(),
+                      data.sequence_value_data(sequence)};
 }
 
 TransitionTables make_transition_tables(const FeatureIndex& index, std::span<const double> weights) {
@@ -79,9 +80,11 @@ void compute_state_scores(const FeatureIndex& index, std::span<const double> wei
   const std::uint32_t* label = index.feature_label.data();
   const double* w = weights.data();
   const std::size_t attributes = index.attribute_count();
+  if (T == 0) return;
+  const std::uint64_t origin = sequence.item_begin.front();
   for (std::size_t t = 0; t < T; ++t) {
     double* row = scores.data() + t * L;
-    for (auto k = sequence.item_begin[t]; k < sequence.item_begin[t + 1]; ++k) {
+    for (auto k = sequence.item_begin[t] - origin; k < sequence.item_begin[t + 1] - origin; ++k) {
       const std::uint32_t a = sequence.attribute_ids[k];
       if (a >= attributes) continue;  // an attribute the features do not cover
       const double v = sequence.values ? sequence.values[k] : 1.0;

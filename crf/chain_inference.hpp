@@ -17,15 +17,18 @@
 namespace explica::crf {
 
 // A view of consecutive items in CSR form: item t's attributes are
-// attribute_ids[item_begin[t] .. item_begin[t+1]), values likewise (values == nullptr: all 1).
+// attribute_ids[item_begin[t] - item_begin[0] .. item_begin[t+1] - item_begin[0]), values
+// likewise (values == nullptr: all 1).  The pointers are the sequence's first attribute.
 struct SequenceView {
-  std::span<const std::uint64_t> item_begin;  // length + 1 entries, absolute offsets
+  std::span<const std::uint64_t> item_begin;  // length + 1 entries (offsets of any origin)
   const std::uint32_t* attribute_ids = nullptr;
   const double* values = nullptr;
   std::size_t length() const { return item_begin.empty() ? 0 : item_begin.size() - 1; }
 };
 
-SequenceView sequence_view(const Dataset& data, std::size_t sequence);
+// Sequence `sequence` of a data set, its attribute ids decoded into `ids` (the caller's buffer,
+// one per thread; the view is valid while both live and `ids` is untouched).
+SequenceView sequence_view(const Dataset& data, std::size_t sequence, std::vector<std::uint32_t>& ids);
 
 // Transition weights in the forms the recursions want, computed once per weight vector.
 struct TransitionTables {
@@ -55,6 +58,7 @@ struct Workspace {
   std::vector<double> scratch;      // L
   std::vector<std::uint32_t> backpointers;  // T x L
   std::vector<std::uint32_t> ranges;        // the training objective's per-chain feature ranges
+  std::vector<std::uint32_t> attribute_ids; // a data set sequence's decoded ids (sequence_view)
   void reserve(std::size_t length, std::uint32_t labels);
 };
 

@@ -70,13 +70,13 @@ namespace {
 // CoNLL-2000 weight vector is 3.6 MB, read at random).
 void feature_ranges(const FeatureIndex& index, const SequenceView& view, std::vector<std::uint32_t>& ranges,
                     const double* weights) {
-  const std::uint64_t first = view.item_begin.front(), last = view.item_begin.back();
-  ranges.resize(2 * (last - first));
+  const std::uint64_t count = view.item_begin.back() - view.item_begin.front();
+  ranges.resize(2 * count);
   const std::uint32_t* begin = index.attribute_begin.data();
   const std::uint32_t* label = index.feature_label.data();
   const std::size_t attributes = index.attribute_count();
   std::uint32_t* out = ranges.data();
-  for (std::uint64_t k = first; k < last; ++k, out += 2) {
+  for (std::uint64_t k = 0; k < count; ++k, out += 2) {
     const std::uint32_t a = view.attribute_ids[k];
     if (a >= attributes) {  // an attribute the features do not cover
       out[0] = out[1] = 0;
@@ -108,7 +108,7 @@ void state_scores(const FeatureIndex& index, std::span<const double> weights, co
         for (std::uint32_t p = r[0]; p < r[1]; ++p) row[label[p]] += w[p];
     } else {
       for (std::uint64_t k = k0; k < k1; ++k, r += 2) {
-        const double v = view.values[k];
+        const double v = view.values[k - origin];
         for (std::uint32_t p = r[0]; p < r[1]; ++p) row[label[p]] += w[p] * v;
       }
     }
@@ -132,14 +132,18 @@ ChainObjective::ChainObjective(const Dataset& data, std::vector<std::uint32_t> s
   const std::uint32_t L = index_.label_count;
   observed_.assign(index_.feature_count(), 0.0);
   std::size_t longest = 0;
+  std::vector<std::uint32_t> ids;
   for (const auto s : sequences_) {
     const auto first = data_.sequence_begin[s], last = data_.sequence_begin[s + 1];
     longest = std::max<std::size_t>(longest, last - first);
+    data_.decode_attributes(s, ids);
+    const double* values = data_.sequence_value_data(s);
+    const std::uint64_t origin = data_.item_begin[first];
     for (auto i = first; i < last; ++i) {
       const std::uint32_t y = data_.item_labels[i];
-      for (auto k = data_.item_begin[i]; k < data_.item_begin[i + 1]; ++k) {
-        const auto f = index_.state_feature(data_.attribute_ids[k], y);
-        if (f >= 0) observed_[static_cast<std::size_t>(f)] += data_.value_at(k);
+      for (auto k = data_.item_begin[i] - origin; k < data_.item_begin[i + 1] - origin; ++k) {
+        const auto f = index_.state_feature(ids[k], y);
+        if (f >= 0) observed_[static_cast<std::size_t>(f)] += values ? values[k] : 1.0;
       }
       if (i == first) observed_[index_.start_offset() + y] += 1;
       else observed_[index_.transition_offset() + std::size_t{data_.item_labels[i - 1]} * L + y] += 1;
@@ -184,7 +188,7 @@ void ChainObjective::add_state_expectations(const SequenceView& view, const std:
         for (std::uint32_t f = r[0]; f < r[1]; ++f) g[f] += p[label[f]];
     } else {
       for (std::uint64_t k = k0; k < k1; ++k, r += 2) {
-        const double v = view.values[k];
+        const double v = view.values[k - origin];
         for (std::uint32_t f = r[0]; f < r[1]; ++f) g[f] += v * p[label[f]];
       }
     }
@@ -200,7 +204,7 @@ void ChainObjective::add_state_expectations(const SequenceView& view, const std:
 void ChainObjective::run_chain(std::size_t n, std::span<const double> w, const TransitionTables& tables,
                                Workspace& ws) {
   const std::uint32_t L = index_.label_count;
-  const SequenceView view = sequence_view(data_, sequences_[n]);
+  const SequenceView view = sequence_view(data_, sequences_[n], ws.attribute_ids);
   const std::size_t T = view.length();
   feature_ranges(index_, view, ws.ranges, w.data());
   state_scores(index_, w, view, ws.ranges.data(), ws.scores);
@@ -220,7 +224,7 @@ void ChainObjective::sum_block(Block& block, Workspace& ws) const {
   double* g = block.gradient.data();
   std::span<double> pair_sums(g + index_.transition_offset(), std::size_t{L} * L);
   for (std::size_t n = block.first; n < block.last; ++n) {
-    const SequenceView view = sequence_view(data_, sequences_[n]);
+    const SequenceView view = sequence_view(data_, sequences_[n], ws.attribute_ids);
     const std::size_t T = view.length();
     if (T == 0) continue;
     const std::size_t row = item_offset_[n] * L;
@@ -239,7 +243,7 @@ void ChainObjective::run_block(Block& block, std::span<const double> w, const Tr
   double* g = block.gradient.data();
   std::span<double> pair_sums(g + index_.transition_offset(), std::size_t{L} * L);
   for (std::size_t n = block.first; n < block.last; ++n) {
-    const SequenceView view = sequence_view(data_, sequences_[n]);
+    const SequenceView view = sequence_view(data_, sequences_[n], ws.attribute_ids);
     const std::size_t T = view.length();
     if (T == 0) continue;
     feature_ranges(index_, view, ws.ranges, w.data());

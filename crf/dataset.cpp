@@ -1,26 +1,79 @@
 #include "crf/dataset.hpp"
 
+#include <algorithm>
 #include <numeric>
+#include <stdexcept>
 
 namespace explica::crf {
+
+template <class T>
+std::uint64_t ChunkArena<T>::append(const T* first, std::size_t count) {
+  if (count > 0xffffffffu) throw std::length_error("a sequence of more than 2^32 attribute occurrences");
+  if (chunks_.empty() || chunks_.back().capacity() - chunks_.back().size() < count) {
+    chunks_.emplace_back();
+    chunks_.back().reserve(std::max(kChunk, count));
+  }
+  auto& chunk = chunks_.back();
+  const std::uint64_t position = (std::uint64_t{chunks_.size() - 1} << 32) | chunk.size();
+  chunk.insert(chunk.end(), first, first + count);
+  return position;
+}
+
+template <class T>
+std::size_t ChunkArena<T>::bytes() const {
+  std::size_t total = 0;
+  for (const auto& c : chunks_) total += c.capacity() * sizeof(T);
+  return total;
+}
+
+template class ChunkArena<std::uint8_t>;
+template class ChunkArena<double>;
+
+void Dataset::decode_attributes(std::size_t s, std::vector<std::uint32_t>& ids) const {
+  const std::uint64_t n = sequence_occurrences(s);
+  ids.resize(n);
+  const std::uint8_t* p = codes.at(sequence_codes[s]);
+  for (std::uint64_t k = 0; k < n; ++k) {
+    std::uint32_t id = *p++;
+    if (id >= 0x80) {  // more bytes follow: seven bits each, low first
+      id &= 0x7f;
+      for (unsigned shift = 7;; shift += 7) {
+        const std::uint32_t b = *p++;
+        id |= (b & 0x7f) << shift;
+        if (b < 0x80) break;
+      }
+    }
+    ids[k] = id;
+  }
+}
+
+std::vector<AttributeValue> Dataset::item_attributes(std::size_t item) const {
+  const auto after = std::upper_bound(sequence_begin.begin(), sequence_begin.end(), static_cast<std::uint32_t>(item));
+  const auto s = static_cast<std::size_t>(after - sequence_begin.begin()) - 1;
+  std::vector<std::uint32_t> ids;
+  decode_attributes(s, ids);
+  const double* v = sequence_value_data(s);
+  const std::uint64_t origin = item_begin[sequence_begin[s]];
+  std::vector<AttributeValue> out;
+  for (auto k = item_begin[item]; k < item_begin[item + 1]; ++k)
+    out.push_back({ids[k - origin], v ? v[k - origin] : 1.0});
+  return out;
+}
+
+std::size_t Dataset::storage_bytes() const {
+  return codes.bytes() + values.bytes() +
+         (item_begin.capacity() + sequence_codes.capacity() + sequence_values.capacity()) * sizeof(std::uint64_t);
+}
 
 DatasetBuilder::DatasetBuilder() = default;
 
 void DatasetBuilder::add_item(std::span<const NamedAttribute> attributes, std::string_view label) {
   for (const auto& a : attributes) {
-    const std::uint32_t id = data_.attributes.intern(a.name);
-    // Values are stored only once one differs from 1; then every attribute so far gets its 1.
-    // (Tested on the flag, not on values' emptiness: the data set's very first attribute may be
-    // the one whose value differs, and its value was lost when values was still empty.)
-    bool weighted = !data_.values.empty();
-    if (a.value != 1.0 && !weighted) {
-      data_.values.assign(data_.attribute_ids.size(), 1.0);
-      weighted = true;
-    }
-    data_.attribute_ids.push_back(id);
-    if (weighted) data_.values.push_back(a.value);
+    pending_ids_.push_back(data_.attributes.intern(a.name));
+    pending_values_.push_back(a.value);
+    pending_weighted_ = pending_weighted_ || a.value != 1.0;
   }
-  data_.item_begin.push_back(data_.attribute_ids.size());
+  data_.item_begin.push_back(data_.item_begin.back() + attributes.size());
   data_.item_labels.push_back(data_.labels.intern(label));
 }
 
@@ -28,6 +81,24 @@ std::size_t DatasetBuilder::pending_items() const { return data_.item_labels.siz
 
 void DatasetBuilder::end_sequence(std::string sequence_id, std::string group_id) {
   if (pending_items() == 0) return;
+  pending_codes_.clear();
+  for (std::uint32_t id : pending_ids_) {
+    while (id >= 0x80) {
+      pending_codes_.push_back(static_cast<std::uint8_t>(id | 0x80));
+      id >>= 7;
+    }
+    pending_codes_.push_back(static_cast<std::uint8_t>(id));
+  }
+  data_.sequence_codes.push_back(data_.codes.append(pending_codes_.data(), pending_codes_.size()));
+  if (pending_weighted_) {
+    data_.sequence_values.push_back(data_.values.append(pending_values_.data(), pending_values_.size()));
+    ++data_.weighted_sequences;
+  } else {
+    data_.sequence_values.push_back(Dataset::kNoValues);
+  }
+  pending_ids_.clear();
+  pending_values_.clear();
+  pending_weighted_ = false;
   data_.sequence_begin.push_back(static_cast<std::uint32_t>(data_.item_labels.size()));
   if (sequence_id.empty()) sequence_id = std::to_string(data_.sequence_ids.size());
   if (group_id.empty()) group_id = sequence_id;

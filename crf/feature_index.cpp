@@ -1,6 +1,7 @@
 #include "crf/feature_index.hpp"
 
 #include <algorithm>
+#include <iterator>
 
 namespace explica::crf {
 
@@ -38,11 +39,13 @@ FeatureIndex build_feature_index(const Dataset& data, std::span<const std::uint3
   const std::size_t attributes = data.attributes.size();
   index.label_count = labels;
   index.attribute_begin.assign(attributes + 1, 0);
+  std::vector<std::uint32_t> ids;
   if (options.all_state_pairs) {
     std::vector<char> used(attributes, 0);
-    for (const auto s : sequences)
-      for (auto i = data.sequence_begin[s]; i < data.sequence_begin[s + 1]; ++i)
-        for (auto k = data.item_begin[i]; k < data.item_begin[i + 1]; ++k) used[data.attribute_ids[k]] = 1;
+    for (const auto s : sequences) {
+      data.decode_attributes(s, ids);
+      for (const auto a : ids) used[a] = 1;
+    }
     for (std::size_t a = 0; a < attributes; ++a) {
       index.attribute_begin[a + 1] = index.attribute_begin[a] + (used[a] ? labels : 0);
       if (used[a])
@@ -50,14 +53,28 @@ FeatureIndex build_feature_index(const Dataset& data, std::span<const std::uint3
     }
     return index;
   }
-  // Pairs seen in training: collect (attribute, label) keys, sort, deduplicate.
-  std::vector<std::uint64_t> pairs;
-  for (const auto s : sequences)
+  // Pairs seen in training: the sorted set of (attribute, label) keys.  Collected a batch at a
+  // time and merged into the set, so memory follows the distinct pairs, not the occurrences (a
+  // key per occurrence was 8 bytes each, 1.2 GB at 150,000 plan sequences).
+  std::vector<std::uint64_t> pairs, batch, merged;
+  constexpr std::size_t kBatch = std::size_t{1} << 20;
+  const auto merge_batch = [&] {
+    std::sort(batch.begin(), batch.end());
+    batch.erase(std::unique(batch.begin(), batch.end()), batch.end());
+    merged.clear();
+    std::set_union(pairs.begin(), pairs.end(), batch.begin(), batch.end(), std::back_inserter(merged));
+    pairs.swap(merged);
+    batch.clear();
+  };
+  for (const auto s : sequences) {
+    data.decode_attributes(s, ids);
+    const std::uint64_t origin = data.item_begin[data.sequence_begin[s]];
     for (auto i = data.sequence_begin[s]; i < data.sequence_begin[s + 1]; ++i)
       for (auto k = data.item_begin[i]; k < data.item_begin[i + 1]; ++k)
-        pairs.push_back((std::uint64_t{data.attribute_ids[k]} << 32) | data.item_labels[i]);
-  std::sort(pairs.begin(), pairs.end());
-  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+        batch.push_back((std::uint64_t{ids[k - origin]} << 32) | data.item_labels[i]);
+    if (batch.size() >= kBatch) merge_batch();
+  }
+  merge_batch();
   index.feature_label.reserve(pairs.size());
   for (const auto key : pairs) {
     ++index.attribute_begin[(key >> 32) + 1];

@@ -58,9 +58,13 @@ void Model::encode_item(std::span<const NamedAttribute> attributes, EncodedSeque
 EncodedSequence Model::encode(const Dataset& data, std::size_t sequence) const {
   EncodedSequence out;
   const bool same_dictionary = &data.attributes == &attributes_;
+  std::vector<std::uint32_t> ids;
+  data.decode_attributes(sequence, ids);
+  const double* values = data.sequence_value_data(sequence);
+  const std::uint64_t origin = data.item_begin[data.sequence_begin[sequence]];
   for (auto i = data.sequence_begin[sequence]; i < data.sequence_begin[sequence + 1]; ++i) {
-    for (auto k = data.item_begin[i]; k < data.item_begin[i + 1]; ++k) {
-      const std::uint32_t a = data.attribute_ids[k];
+    for (auto k = data.item_begin[i] - origin; k < data.item_begin[i + 1] - origin; ++k) {
+      const std::uint32_t a = ids[k];
       std::uint32_t id = a;
       if (!same_dictionary) {
         auto found = attributes_.find(data.attributes.name(a));
@@ -68,7 +72,7 @@ EncodedSequence Model::encode(const Dataset& data, std::size_t sequence) const {
         id = *found;
       }
       out.attribute_ids.push_back(id);
-      out.values.push_back(data.value_at(k));
+      out.values.push_back(values ? values[k] : 1.0);
     }
     out.item_begin.push_back(out.attribute_ids.size());
   }

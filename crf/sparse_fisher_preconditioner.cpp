@@ -197,14 +197,15 @@ void SparseFisherPreconditioner::assemble() {
     }
   };
   const auto& sequences = hessian_.sequences();
+  std::vector<std::uint32_t> ids;
   for (std::size_t n = 0; n < sequences.size(); ++n) {
-    const SequenceView view = sequence_view(data, sequences[n]);
+    const SequenceView view = sequence_view(data, sequences[n], ids);
     const std::size_t T = view.length();
     for (std::size_t t = 0; t < T; ++t) {
       const double* a = hessian_.forward(n, t);
       const double* b = hessian_.backward(n, t);
       for (std::uint32_t j = 0; j < L; ++j) mu[j] = a[j] * b[j];
-      for (auto k = view.item_begin[t]; k < view.item_begin[t + 1]; ++k) {
+      for (auto k = view.item_begin[t] - view.item_begin[0]; k < view.item_begin[t + 1] - view.item_begin[0]; ++k) {
         const std::uint32_t attribute = view.attribute_ids[k];
         const double v = view.values ? view.values[k] : 1.0;
         const double v2 = v * v;
@@ -299,11 +300,14 @@ CrossAttributeFillIn analyze_cross_attribute_fill_in(const Dataset& data, std::s
   result.features = index.feature_count();
   std::size_t items = 0;
   std::vector<std::int32_t> column{0}, rows, item_rows;
-  for (const auto s : sequences)
+  std::vector<std::uint32_t> ids;
+  for (const auto s : sequences) {
+    data.decode_attributes(s, ids);
+    const std::uint64_t origin = data.item_begin[data.sequence_begin[s]];
     for (auto i = data.sequence_begin[s]; i < data.sequence_begin[s + 1]; ++i, ++items) {
       item_rows.clear();
       for (auto k = data.item_begin[i]; k < data.item_begin[i + 1]; ++k) {
-        const std::uint32_t a = data.attribute_ids[k];
+        const std::uint32_t a = ids[k - origin];
         for (auto p = index.attribute_begin[a]; p < index.attribute_begin[a + 1]; ++p)
           item_rows.push_back(static_cast<std::int32_t>(p));
       }
@@ -312,6 +316,7 @@ CrossAttributeFillIn analyze_cross_attribute_fill_in(const Dataset& data, std::s
       rows.insert(rows.end(), item_rows.begin(), item_rows.end());
       column.push_back(static_cast<std::int32_t>(rows.size()));
     }
+  }
   result.incidence_nonzeros = rows.size();
   CholmodCommon common;
   cholmod_common* c = common.get();

@@ -60,13 +60,17 @@ void check_smooth(const TrainerOptions& options) {
 // Attribute values must be finite: one nan makes every objective nan.
 void check_values(const Dataset& data, std::span<const std::uint32_t> sequences) {
   if (data.binary()) return;
+  std::vector<std::uint32_t> ids;
   for (const auto s : sequences) {
-    const auto first = data.item_begin[data.sequence_begin[s]], last = data.item_begin[data.sequence_begin[s + 1]];
-    for (auto k = first; k < last; ++k)
-      if (!std::isfinite(data.values[k]))
+    const double* values = data.sequence_value_data(s);
+    if (!values) continue;
+    const auto n = data.sequence_occurrences(s);
+    for (std::uint64_t k = 0; k < n; ++k)
+      if (!std::isfinite(values[k])) {
+        data.decode_attributes(s, ids);
         throw std::invalid_argument(fmt::format("sequence '{}': attribute '{}' has the value {}, which is not finite",
-                                                data.sequence_ids[s], data.attributes.name(data.attribute_ids[k]),
-                                                data.values[k]));
+                                                data.sequence_ids[s], data.attributes.name(ids[k]), values[k]));
+      }
   }
 }
 

@@ -14,3 +14,6 @@ add_dependencies(planner_bench explica)
 # distributed_bench starts `explica worker` and `explica run --distributed` processes.
 target_compile_definitions(distributed_bench PRIVATE EXPLICA_BINARY="$<TARGET_FILE:explica>")
 add_dependencies(distributed_bench explica)
+# crfsuite_export: FeatureSequence records as CRFsuite text, to train CRFsuite on the same corpus.
+add_executable(crfsuite_export crfsuite_export.cpp)
+target_link_libraries(crfsuite_export PRIVATE explica_crf explica_formats CLI11::CLI11 fmt::fmt explica_warnings)

@@ -120,10 +120,13 @@ TEST(DatasetBuilder, KeepsTheWeightOfTheVeryFirstAttribute) {
   builder.end_sequence("s", "");
   const Dataset data = builder.finish();
   ASSERT_FALSE(data.binary());
-  EXPECT_EQ(data.value_at(0), 2.5);
-  EXPECT_EQ(data.value_at(1), 1.0);
-  EXPECT_EQ(data.value_at(2), 1.0);
-  EXPECT_EQ(data.value_at(3), 0.5);
+  const auto first_item = data.item_attributes(0), second_item = data.item_attributes(1);
+  ASSERT_EQ(first_item.size(), 2u);
+  ASSERT_EQ(second_item.size(), 2u);
+  EXPECT_EQ(first_item[0].value, 2.5);
+  EXPECT_EQ(first_item[1].value, 1.0);
+  EXPECT_EQ(second_item[0].value, 1.0);
+  EXPECT_EQ(second_item[1].value, 0.5);
 }
 
 }  // namespace

@@ -36,7 +36,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     });
     const Dataset dataset = builder.finish();
     if (dataset.sequence_count() == 0 || dataset.item_count() > kMaxTrainItems ||
-        dataset.attribute_ids.size() > kMaxTrainAttributes)
+        dataset.attribute_occurrences() > kMaxTrainAttributes)
       return 0;
     TrainerOptions options;
     options.max_iterations = 3;

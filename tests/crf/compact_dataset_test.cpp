@@ -1,0 +1,126 @@
+// The training data's compact storage (issue 26 item 1): sequences are kept as varint-coded
+// attribute ids with only the values that differ from 1, and a model trained from it must be
+// the bytes the old storage (4-byte ids, a double for every attribute of a weighted data set)
+// gave.  The expected hashes below were made by the old storage's trainer (main at f6cebdb) from
+// the same corpora; a change to them is a change of every model explica trains.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "crf/trainer.hpp"
+#include "crf_test_support.hpp"
+
+namespace explica::crf {
+namespace {
+
+// Items mixing binary attributes and real ones (negative, zero, an explicit 1.0, large).  With
+// `padding`, a first sequence of one item with that many attributes makes every later id large
+// (longer codes).
+Dataset mixed_dataset(std::uint32_t seed, std::size_t sequences, std::size_t attributes, bool first_real,
+                      std::size_t padding = 0) {
+  std::mt19937 rng(seed);
+  DatasetBuilder builder;
+  const std::vector<std::string> labels{"A", "B", "C", "D", "E"};
+  bool first = true;
+  if (padding > 0) {
+    std::vector<std::string> names;
+    for (std::size_t i = 0; i < padding; ++i) names.push_back("pad" + std::to_string(i));
+    std::vector<NamedAttribute> item;
+    for (const auto& n : names) item.push_back({n, 1.0});
+    builder.add_item(item, "A");
+    builder.end_sequence({}, "padding");
+  }
+  for (std::size_t s = 0; s < sequences; ++s) {
+    const std::size_t length = 1 + rng() % 8;
+    for (std::size_t t = 0; t < length; ++t) {
+      std::vector<std::string> names;
+      std::vector<NamedAttribute> item;
+      const std::size_t k = 1 + rng() % 6;
+      for (std::size_t i = 0; i < k; ++i) names.push_back("f" + std::to_string(rng() % attributes));
+      names.push_back("bias");
+      for (const auto& n : names) {
+        double v = 1.0;
+        switch (rng() % 8) {
+          case 0: v = std::uniform_real_distribution<double>(-2.0, 2.0)(rng); break;
+          case 1: v = 0.0; break;
+          case 2: v = 1.0; break;
+          case 3: v = 0.25 * double(1 + rng() % 12); break;
+          default: break;
+        }
+        if (first && first_real) v = 0.5;
+        first = false;
+        item.push_back({n, v});
+      }
+      const std::size_t y = (std::hash<std::string>{}(names.front()) + t) % labels.size();
+      builder.add_item(item, labels[y]);
+    }
+    builder.end_sequence({}, "g" + std::to_string(s % 4));
+  }
+  return builder.finish();
+}
+
+// FNV-1a over the weights' bytes (any change of any bit changes it).
+std::uint64_t bytes_hash(const std::vector<double>& w) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  const auto* p = reinterpret_cast<const unsigned char*>(w.data());
+  for (std::size_t i = 0; i < w.size() * sizeof(double); ++i) h = (h ^ p[i]) * 0x100000001b3ull;
+  return h;
+}
+
+struct Outcome {
+  std::uint64_t weights_hash = 0;
+  std::uint64_t objective_bits = 0;
+  int iterations = 0;
+};
+
+Outcome trained(const Dataset& data, Algorithm algorithm, unsigned threads, int iterations) {
+  TrainerOptions options;
+  options.algorithm = algorithm;
+  options.max_iterations = iterations;
+  options.threads = threads;
+  TrainingReport report;
+  const Model model = train(data, all_sequences(data), options, nullptr, &report);
+  Outcome out;
+  out.weights_hash = bytes_hash(model.weights());
+  std::memcpy(&out.objective_bits, &report.objective, sizeof(double));
+  out.iterations = report.iterations;
+  return out;
+}
+
+struct Case {
+  const char* name;
+  Outcome expected;
+};
+
+void expect_outcome(const char* name, const Outcome& got, const Outcome& expected) {
+  EXPECT_EQ(got.weights_hash, expected.weights_hash) << name;
+  EXPECT_EQ(got.objective_bits, expected.objective_bits) << name;
+  EXPECT_EQ(got.iterations, expected.iterations) << name;
+  if (got.weights_hash == expected.weights_hash && got.objective_bits == expected.objective_bits) return;
+  std::printf("  now: {\"%s\", {0x%016llxull, 0x%016llxull, %d}},\n", name,
+              static_cast<unsigned long long>(got.weights_hash), static_cast<unsigned long long>(got.objective_bits),
+              got.iterations);
+}
+
+TEST(CompactDataset, ModelsAreTheBytesOfTheOldStorage) {
+  const Dataset binary = testing::random_dataset(11, 150, 9, 40, 4, false);
+  const Dataset real = testing::random_dataset(12, 150, 9, 40, 4, true);
+  const Dataset mixed = mixed_dataset(13, 200, 300, false);
+  const Dataset mixed_first_real = mixed_dataset(14, 120, 20000, true);
+  const Dataset wide = mixed_dataset(15, 80, 400, false, 17'000);  // ids past 2^14: three-byte codes
+  expect_outcome("binary", trained(binary, Algorithm::lbfgs, 1, 30), {0xa9f088092c8cf7a1ull, 0x408cefb0b4c12566ull, 21});
+  expect_outcome("real", trained(real, Algorithm::lbfgs, 1, 30), {0x7f975217d045f95dull, 0x408dfe6aeba04152ull, 18});
+  expect_outcome("mixed", trained(mixed, Algorithm::lbfgs, 1, 30), {0x418fac9389269699ull, 0x4092820c47b577a6ull, 30});
+  expect_outcome("mixed, 3 threads", trained(mixed, Algorithm::lbfgs, 3, 30), {0x418fac9389269699ull, 0x4092820c47b577a6ull, 30});
+  expect_outcome("mixed, 6 threads", trained(mixed, Algorithm::lbfgs, 6, 30), {0x418fac9389269699ull, 0x4092820c47b577a6ull, 30});
+  expect_outcome("mixed, newton", trained(mixed, Algorithm::newton, 2, 5), {0x0d6d723d2e9e7820ull, 0x40928201e6d13ff5ull, 5});
+  expect_outcome("mixed, first value real", trained(mixed_first_real, Algorithm::lbfgs, 2, 30), {0xcb7b9abb122f78caull, 0x4084c957bd29d6f5ull, 30});
+  expect_outcome("wide ids", trained(wide, Algorithm::lbfgs, 1, 20), {0xc99e5cb07e811340ull, 0x407a6ae8dba3161full, 20});
+}
+
+}  // namespace
+}  // namespace explica::crf
