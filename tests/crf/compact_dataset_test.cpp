@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <algorithm>
 #include <cstring>
 #include <random>
 #include <string>
@@ -120,6 +121,68 @@ TEST(CompactDataset, ModelsAreTheBytesOfTheOldStorage) {
   expect_outcome("mixed, newton", trained(mixed, Algorithm::newton, 2, 5), {0x0d6d723d2e9e7820ull, 0x40928201e6d13ff5ull, 5});
   expect_outcome("mixed, first value real", trained(mixed_first_real, Algorithm::lbfgs, 2, 30), {0xcb7b9abb122f78caull, 0x4084c957bd29d6f5ull, 30});
   expect_outcome("wide ids", trained(wide, Algorithm::lbfgs, 1, 20), {0xc99e5cb07e811340ull, 0x407a6ae8dba3161full, 20});
+}
+
+// Every item reads back as it was added: ids of one to three code bytes, values kept for the
+// sequences that have one other than 1 (and 1 for the others).
+TEST(CompactDataset, ItemsReadBackAsAdded) {
+  DatasetBuilder builder;
+  std::vector<std::vector<NamedAttribute>> added;
+  std::vector<std::string> names;
+  for (std::size_t i = 0; i < 20'000; ++i) names.push_back("n" + std::to_string(i));
+  std::mt19937 rng(7);
+  // A first item with every name, in a shuffled order, so that later items meet ids of every size.
+  std::shuffle(names.begin(), names.end(), rng);
+  added.emplace_back();
+  for (const auto& n : names) added.back().push_back({n, 1.0});
+  builder.add_item(added.back(), "x");
+  builder.end_sequence();
+  for (std::size_t s = 0; s < 300; ++s) {
+    const bool weighted = s % 3 == 0;
+    for (std::size_t t = 0; t < 1 + s % 5; ++t) {
+      std::vector<NamedAttribute> item;
+      for (std::size_t k = 0; k < 1 + rng() % 4; ++k)
+        item.push_back({names[rng() % names.size()], weighted && k == 0 ? 0.5 * double(rng() % 7) : 1.0});
+      builder.add_item(item, "y");
+      added.push_back(item);
+    }
+    builder.end_sequence();
+  }
+  const Dataset data = builder.finish();
+  ASSERT_EQ(data.item_count(), added.size());
+  std::size_t long_codes = 0;
+  for (std::size_t i = 0; i < added.size(); ++i) {
+    const auto got = data.item_attributes(i);
+    ASSERT_EQ(got.size(), added[i].size()) << "item " << i;
+    for (std::size_t k = 0; k < got.size(); ++k) {
+      EXPECT_EQ(data.attributes.name(got[k].id), added[i][k].name) << "item " << i;
+      EXPECT_EQ(got[k].value, added[i][k].value) << "item " << i;
+      long_codes += got[k].id >= (1u << 14);
+    }
+  }
+  EXPECT_GT(long_codes, 0u);  // three-byte codes were exercised
+  EXPECT_FALSE(data.binary());
+}
+
+// What the storage costs a user: binary attributes about a byte and a half per occurrence
+// (with the item offsets), where the old storage took 4, or 12 once any value differed from 1.
+TEST(CompactDataset, BinaryAttributesCostLessThanTwoBytesEach) {
+  DatasetBuilder builder;
+  std::vector<std::string> names;
+  for (std::size_t i = 0; i < 100; ++i) names.push_back("a" + std::to_string(i));
+  std::vector<NamedAttribute> item;
+  for (std::size_t s = 0; s < 10'000; ++s) {
+    for (std::size_t t = 0; t < 10; ++t) {
+      item.clear();
+      for (std::size_t k = 0; k < 30; ++k) item.push_back({names[(s + 7 * t + k) % names.size()], 1.0});
+      builder.add_item(item, "y");
+    }
+    builder.end_sequence();
+  }
+  const Dataset data = builder.finish();
+  EXPECT_TRUE(data.binary());
+  EXPECT_LT(double(data.storage_bytes()) / double(data.attribute_occurrences()), 2.0)
+      << data.storage_bytes() << " bytes for " << data.attribute_occurrences() << " occurrences";
 }
 
 }  // namespace
