@@ -27,8 +27,15 @@ std::vector<ReductionBlock> reduction_blocks(const Dataset& data, std::span<cons
 
 void run_reduction_blocks(std::size_t blocks, unsigned threads, const std::function<void(std::size_t, unsigned)>& work) {
   threads = static_cast<unsigned>(std::clamp<std::size_t>(threads, 1, std::max<std::size_t>(1, blocks)));
+  // Each worker takes the next block not yet taken, rather than a fixed share, so that a worker
+  // thread waiting for a core (a busy machine) does not leave the calling thread idle at the
+  // join.  Which worker sums a block does not change its sums.  (Not shown to be faster: at load
+  // 4-5 on 2 cores, two-thread runs of the 15,000-sample corpus took 31-33 wall s either way.)
+  std::atomic<std::size_t> next{0};
   auto worker = [&](unsigned id) {
-    for (std::size_t b = id; b < blocks; b += threads) work(b, id);
+    for (std::size_t b = next.fetch_add(1, std::memory_order_relaxed); b < blocks;
+         b = next.fetch_add(1, std::memory_order_relaxed))
+      work(b, id);
   };
   if (threads == 1) {
     worker(0);

@@ -36,9 +36,9 @@ struct ReductionBlock {
   std::size_t first = 0, last = 0;
 };
 std::vector<ReductionBlock> reduction_blocks(const Dataset& data, std::span<const std::uint32_t> sequences);
-// Runs work(b, worker) for every block b < blocks, block b on worker b % min(threads, blocks)
-// (worker 0 is the calling thread).  Workers write only their blocks' sums, which the caller
-// adds in block order.
+// Runs work(b, worker) for every block b < blocks on min(threads, blocks) workers, each taking the
+// next block not yet taken (worker 0 is the calling thread).  Workers write only their blocks'
+// sums, which the caller adds in block order.
 void run_reduction_blocks(std::size_t blocks, unsigned threads, const std::function<void(std::size_t, unsigned)>& work);
 // Runs work(i, worker) for every i < count on `threads` workers taking the next i as they come
 // free (worker 0 is the calling thread); for work whose results do not depend on who did it.

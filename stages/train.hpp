@@ -1,7 +1,7 @@
 #pragma once
 // The train stage: FeatureSequence records -> a CRF model (crf/).  L-BFGS and its relatives are
-// batch methods, so the stage holds the corpus, in the CRF's compact CSR form (about 12 bytes
-// per attribute occurrence), not as records; everything before and after it streams.
+// batch methods, so the stage holds the corpus, in the CRF's compact form (crf/dataset.hpp: about
+// 1.4 bytes per binary attribute occurrence), not as records; everything before and after it streams.
 #include <vector>
 
 #include "crf/model.hpp"
