@@ -2,9 +2,9 @@
 # catalog/stage_adapters/reports/endpoints → stages, formats):
 #   catalog/         what stages exist and the one parameter checker
 #   stage_adapters/  one adapter per stage kind: records in, stage call, records out
-#   endpoints/       where a stage reads and writes: record files or DDS topics
+#   endpoints/       where a stage reads and writes: record files or DDS topics, output folders
 #   dds/             record streams over Cyclone DDS
-#   runner/          pipeline definitions (TOML), output paths, the step-by-step runner
+#   runner/          pipeline definitions (TOML), the step-by-step runner, lineage
 #   reports/         Markdown reports, CSVs and gnuplot scripts of a pipeline's results
 #   security/        DDS Security: key folders (OpenSSL), access documents, secure participants
 #   sharding/        how a step is cut into shards, and shard files (for distributed/ and slurm/)
@@ -14,6 +14,7 @@
 #   commands/        one file per `explica` command family
 #   python/          the Python module `explica` (pybind11), built only when pybind11 is found
 #   serve/           the labeling web page (explica serve): HTTP, annotators, journal, plan views
+#   errors/          the exit codes and InputError, at the bottom: every room includes it
 # serve/: the page's files are compiled into the binary (serve/embed_page.cmake).
 file(GLOB EXPLICA_PAGE_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/serve/page/*)
 string(REPLACE ";" "|" EXPLICA_PAGE_LIST "${EXPLICA_PAGE_FILES}")
@@ -39,7 +40,7 @@ add_library(explica_pipelines STATIC
   endpoints/dds_endpoints.cpp
   catalog/stage_catalog.cpp
   catalog/parameter_spec.cpp
-  runner/output_paths.cpp
+  endpoints/output_paths.cpp
   runner/pipeline_definition.cpp
   runner/pipeline_runner.cpp
   sharding/shard_plan.cpp
@@ -59,7 +60,7 @@ add_library(explica_pipelines STATIC
   versioning/folder_lock.cpp
   versioning/remote.cpp
   versioning/garbage_collection.cpp
-  versioning/lineage.cpp
+  runner/lineage.cpp
   security/key_material.cpp
   security/access_documents.cpp
   security/key_folder.cpp
@@ -108,7 +109,7 @@ target_link_libraries(explica_commands PUBLIC explica_distributed)
 target_link_libraries(explica PRIVATE explica_distributed)
 # slurm/  run --slurm (coordinator StepExecutor: sbatch/squeue/scancel) and explica slurm-task
 add_subdirectory(slurm)
-target_link_libraries(explica PRIVATE explica_slurm)
+target_link_libraries(explica_commands PUBLIC explica_slurm)
 # python/  the Python module explica (pybind11), in build/python; only when pybind11 is found
 if(EXPLICA_BUILD_PYTHON)
   add_subdirectory(python)

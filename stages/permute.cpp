@@ -1,5 +1,6 @@
 #include "stages/permute.hpp"
 
+#include <algorithm>
 #include <map>
 #include <set>
 #include <sstream>
@@ -8,6 +9,7 @@
 #include "planner/pddl/model.hpp"
 #include "planner/pddl/problem_writer.hpp"
 #include "stages/portable_random.hpp"
+#include "stages/task_set.hpp"
 
 namespace explica::stages {
 namespace {
@@ -57,6 +59,28 @@ formats::LabeledPlan renamed_copy(const formats::LabeledPlan& source, const plan
   for (auto& atom : p.hidden_goal) atom = planner::rename_atom_text(atom, rename);
   for (auto& kv : p.attributes) kv.value = rename_tokens(kv.value, rename);
   for (auto& action : copy.plan.actions) action = planner::rename_atom_text(action, rename);
+  // Tasks named after objects (a tasks file's NAME-$k templates, stages/task_set.hpp: DELIVER-BALL4)
+  // follow their objects: the set is resolved from the public goal's atoms in their order, which
+  // renaming keeps, so the k-th task before is the k-th after.  Without this a renamed copy's labels
+  // would name the tasks of other objects (or none of its set).  Fixed task sets (rover, blocks,
+  // one task per goal predicate) are left as they are.
+  const auto before = task_set_of(source.plan.problem).names, after = task_set_of(p).names;
+  std::map<std::string, std::string> task_rename;
+  if (before.size() == after.size())
+    for (std::size_t k = 0; k < before.size(); ++k)
+      if (before[k] != after[k]) task_rename.emplace(before[k], after[k]);
+  if (!task_rename.empty()) {
+    const auto rename_label = [&](std::vector<std::string>& tasks) {
+      bool changed = false;
+      for (auto& t : tasks)
+        if (const auto it = task_rename.find(t); it != task_rename.end()) t = it->second, changed = true;
+      if (changed && tasks.size() > 1) std::sort(tasks.begin(), tasks.end());
+    };
+    for (auto& label : copy.labels) {
+      rename_label(label.current);
+      rename_label(label.next);
+    }
+  }
   const std::string& suffix = source.plan.plan_id.substr(std::min(source.plan.plan_id.size(), source_id.size()));
   copy.plan.plan_id = p.problem_id + suffix;
   return copy;

@@ -18,7 +18,7 @@
 #include "formats/record_file_stream.hpp"
 #include "formats/record_registry.hpp"
 #include "pipelines/commands/command_registry.hpp"
-#include "pipelines/runner/output_paths.hpp"
+#include "pipelines/endpoints/output_paths.hpp"
 #include "pipelines/catalog/parameter_spec.hpp"
 #include "pipelines/stage_adapters/adapter_list.hpp"
 #include "pipelines/catalog/stage_catalog.hpp"

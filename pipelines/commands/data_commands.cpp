@@ -19,7 +19,7 @@
 #include "formats/output_files.hpp"
 #include "formats/record_file_stream.hpp"
 #include "pipelines/commands/command_registry.hpp"
-#include "pipelines/runner/output_paths.hpp"
+#include "pipelines/endpoints/output_paths.hpp"
 #include "pipelines/catalog/stage_catalog.hpp"
 #include "pipelines/stage_adapters/adapter_list.hpp"
 #include "stages/blocks/blocks_paper_sets.hpp"

@@ -12,7 +12,7 @@
 #include "formats/record_file_writer.hpp"
 #include "formats/record_registry.hpp"
 #include "pipelines/commands/command_registry.hpp"
-#include "pipelines/runner/output_paths.hpp"
+#include "pipelines/endpoints/output_paths.hpp"
 #include "pipelines/catalog/parameter_spec.hpp"
 #include "pipelines/dds/dds_error.hpp"
 #include "pipelines/dds/dds_stream_options.hpp"

@@ -19,7 +19,7 @@
 #include "formats/json_view.hpp"
 #include "formats/record_file_stream.hpp"
 #include "pipelines/commands/command_registry.hpp"
-#include "pipelines/runner/output_paths.hpp"
+#include "pipelines/endpoints/output_paths.hpp"
 #include "pipelines/stage_adapters/import_files.hpp"
 
 namespace explica::cli {

@@ -20,7 +20,7 @@
 
 #include "formats/text_file.hpp"
 #include "pipelines/commands/command_registry.hpp"
-#include "pipelines/runner/output_paths.hpp"
+#include "pipelines/endpoints/output_paths.hpp"
 #include "pipelines/catalog/stage_catalog.hpp"
 #include "planner/plan_file.hpp"
 #include "planner/planner.hpp"

@@ -7,7 +7,7 @@
 #include "formats/record_file_reader.hpp"
 #include "formats/record_registry.hpp"
 #include "pipelines/commands/command_registry.hpp"
-#include "pipelines/versioning/lineage.hpp"
+#include "pipelines/runner/lineage.hpp"
 
 namespace explica::cli {
 namespace {

@@ -13,7 +13,7 @@
 #include "pipelines/catalog/parameter_spec.hpp"
 #include "pipelines/commands/command_registry.hpp"
 #include "pipelines/dds/termination_signals.hpp"
-#include "pipelines/runner/output_paths.hpp"
+#include "pipelines/endpoints/output_paths.hpp"
 #include "pipelines/serve/http_server.hpp"
 #include "pipelines/serve/labeling_service.hpp"
 #include "pipelines/stage_adapters/adapter_list.hpp"

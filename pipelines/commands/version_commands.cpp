@@ -15,7 +15,7 @@
 #include "pipelines/versioning/folder_lock.hpp"
 #include "pipelines/versioning/garbage_collection.hpp"
 #include "pipelines/versioning/history_log.hpp"
-#include "pipelines/versioning/lineage.hpp"
+#include "pipelines/runner/lineage.hpp"
 #include "pipelines/versioning/object_store.hpp"
 #include "pipelines/versioning/remote.hpp"
 #include "pipelines/versioning/run_cache.hpp"

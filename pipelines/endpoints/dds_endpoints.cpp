@@ -1,7 +1,9 @@
 // dds:// endpoints of `explica stage`: dds://TOPIC[?domain=N&readers=N&stream=KEY&timeout=SECONDS].
 // Without `domain`, EXPLICA_DDS_DOMAIN (or 0) is used, so every process of one distributed
 // pipeline can be pointed at one domain from its environment.
+#include <charconv>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 
 #include "formats/records.hpp"
@@ -12,11 +14,35 @@
 namespace explica::pipelines {
 namespace {
 
+// The values of a dds:// query, read exactly (the numeric rule of the parameter checker,
+// catalog/parameter_spec.hpp, which this room below the catalog cannot include): a whole
+// unsigned integer in range, never wrapped ("-1") or truncated ("1.5"); a finite real in range,
+// never nan or inf.  The message names the endpoint, the option and the value.
+std::uint64_t exact_integer(const std::string& where, const std::string& key, const std::string& value,
+                            std::uint64_t low, std::uint64_t high) {
+  std::uint64_t v = 0;
+  const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), v);
+  if (value.empty() || ec != std::errc() || end != value.data() + value.size() || v < low || v > high)
+    throw cli::InputError(where + ": option '" + key + "' = " + value + ": must be an integer in [" + std::to_string(low) +
+                          ", " + std::to_string(high) + "]");
+  return v;
+}
+
+double finite_real(const std::string& where, const std::string& key, const std::string& value, double low, double high) {
+  char* end = nullptr;
+  const double v = value.empty() ? NAN : std::strtod(value.c_str(), &end);
+  if (value.empty() || end != value.c_str() + value.size() || !std::isfinite(v) || v < low || v > high)
+    throw cli::InputError(where + ": option '" + key + "' = " + value + ": must be a finite real in [" +
+                          std::to_string(static_cast<long>(low)) + ", " + std::to_string(static_cast<long>(high)) + "]");
+  return v;
+}
+
 dds::DdsStreamOptions parse_options(const std::string& location) {
   dds::DdsStreamOptions options;
   const auto question = location.find('?');
   options.topic = location.substr(0, question);
-  if (const char* domain = std::getenv("EXPLICA_DDS_DOMAIN")) options.domain_id = static_cast<std::uint32_t>(std::stoul(domain));
+  if (const char* domain = std::getenv("EXPLICA_DDS_DOMAIN"))
+    options.domain_id = static_cast<std::uint32_t>(exact_integer("EXPLICA_DDS_DOMAIN", "domain", domain, 0, dds::kMaxDomainId));
   if (question == std::string::npos) return options;
   std::string query = location.substr(question + 1);
   while (!query.empty()) {
@@ -26,19 +52,19 @@ dds::DdsStreamOptions parse_options(const std::string& location) {
     const auto eq = pair.find('=');
     if (eq == std::string::npos) throw cli::InputError("dds://" + location + ": '" + pair + "' is not KEY=VALUE");
     const std::string key = pair.substr(0, eq), value = pair.substr(eq + 1);
-    try {
-      if (key == "domain") options.domain_id = static_cast<std::uint32_t>(std::stoul(value));
-      else if (key == "readers") options.readers = static_cast<std::uint32_t>(std::stoul(value));
-      else if (key == "stream") options.stream = value;
-      else if (key == "timeout") {
-        const auto ms = std::chrono::milliseconds(static_cast<long>(std::stod(value) * 1000));
-        options.discovery_timeout = ms;
-        options.ack_timeout = ms;
-      } else {
-        throw cli::InputError("dds://" + location + ": unknown option '" + key + "' (domain, readers, stream, timeout)");
-      }
-    } catch (const std::logic_error&) {
-      throw cli::InputError("dds://" + location + ": bad value for '" + key + "'");
+    const std::string where = "dds://" + location;
+    if (key == "domain") {
+      options.domain_id = static_cast<std::uint32_t>(exact_integer(where, key, value, 0, dds::kMaxDomainId));
+    } else if (key == "readers") {
+      options.readers = static_cast<std::uint32_t>(exact_integer(where, key, value, 1, 1000));
+    } else if (key == "stream") {
+      options.stream = value;
+    } else if (key == "timeout") {
+      const auto ms = std::chrono::milliseconds(static_cast<long>(finite_real(where, key, value, 0, 86400) * 1000));
+      options.discovery_timeout = ms;
+      options.ack_timeout = ms;
+    } else {
+      throw cli::InputError(where + ": unknown option '" + key + "' (domain, readers, stream, timeout)");
     }
   }
   if (options.domain_id > dds::kMaxDomainId) throw cli::InputError("dds://" + location + ": domain id above 230");

@@ -9,7 +9,7 @@
 #include "formats/record_file_stream.hpp"
 #include "formats/record_stream.hpp"
 #include "pipelines/errors/errors.hpp"
-#include "pipelines/runner/output_paths.hpp"
+#include "pipelines/endpoints/output_paths.hpp"
 
 namespace explica::pipelines {
 

@@ -16,7 +16,7 @@
 #include "formats/records.hpp"
 #include "pipelines/python/bindings.hpp"
 #include "pipelines/python/python_json.hpp"
-#include "pipelines/versioning/lineage.hpp"
+#include "pipelines/runner/lineage.hpp"
 
 namespace explica::python {
 namespace {

@@ -7,7 +7,7 @@
 #include <set>
 
 #include "pipelines/errors/errors.hpp"
-#include "pipelines/runner/output_paths.hpp"
+#include "pipelines/endpoints/output_paths.hpp"
 #include "pipelines/catalog/stage_catalog.hpp"
 
 #ifndef EXPLICA_SOURCE_TREE

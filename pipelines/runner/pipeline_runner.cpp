@@ -24,7 +24,7 @@
 #include "formats/output_files.hpp"
 #include "formats/record_file_reader.hpp"
 #include "pipelines/catalog/stage_catalog.hpp"
-#include "pipelines/runner/output_paths.hpp"
+#include "pipelines/endpoints/output_paths.hpp"
 #include "pipelines/versioning/file_hash.hpp"
 #include "pipelines/versioning/folder_lock.hpp"
 #include "pipelines/versioning/history_log.hpp"

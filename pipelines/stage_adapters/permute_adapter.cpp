@@ -7,8 +7,9 @@ StageKind permute_stage_kind() {
   StageKind k;
   k.name = "permute";
   // 2: the domain's constants are no longer renamed (version 1 exchanged them with objects of
-  // their type, which changed what a copy means).
-  k.version = 2;
+  // their type, which changed what a copy means).  3: labels naming tasks made from objects (a
+  // tasks file's NAME-$k) are renamed with those objects (rover and blocks copies are unchanged).
+  k.version = 3;
   k.summary = "k object-name permutations per labeled plan (within types; labels unchanged; group kept)";
   k.inputs = {{"plans", "LabeledPlan"}};
   k.output_type = "LabeledPlan";

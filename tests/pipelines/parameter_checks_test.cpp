@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "pipelines/runner/output_paths.hpp"
+#include "pipelines/endpoints/output_paths.hpp"
 #include "pipelines/catalog/parameter_spec.hpp"
 #include "tests/pipelines/command_runner.hpp"
 #include "tests/scratch_directory.hpp"
@@ -58,6 +58,17 @@ TEST_F(ParameterChecks, NegativeCountIsRefusedOnTheCommandLine) {
     expect_refused(std::string("generate --count ") + bad + " -o " + (dir_ / "x.rec").string(),
                    "must be an integer in [0, 10000000]");
   EXPECT_FALSE(fs::exists(dir_ / "x.rec"));
+}
+
+// The values of a dds:// endpoint's query are numbers like any flag's (issue 24 item 3): nan,
+// inf, a real where an integer is meant, a wrapped negative are refused before any DDS work.
+TEST_F(ParameterChecks, DdsEndpointOptionsAreExactNumbers) {
+  for (const char* query : {"timeout=nan", "timeout=inf", "timeout=-1", "timeout=1e400", "timeout=", "domain=-1",
+                            "domain=231", "domain=1.5", "readers=0", "readers=abc"}) {
+    const std::string option = std::string(query).substr(0, std::string(query).find('='));
+    expect_refused("stage generate -p count=1 -o 'dds://checked?" + std::string(query) + "'",
+                   "option '" + option + "' = ");
+  }
 }
 
 TEST_F(ParameterChecks, NegativeCountIsRefusedInAStageRun) {

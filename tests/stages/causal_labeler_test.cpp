@@ -12,6 +12,7 @@
 #include "planner/planner.hpp"
 #include "planner/validator.hpp"
 #include "stages/label.hpp"
+#include "stages/permute.hpp"
 #include "stages/solve.hpp"
 #include "stages/task_set.hpp"
 #include "tests/stages/ipc_problems.hpp"
@@ -95,6 +96,34 @@ TEST(CausalLabeler, GripperHandCheckedPlan) {
   const auto set_labels = causal_labels(task, plan_of(sets, plan.actions), task_set_of(sets));
   EXPECT_EQ(set_labels[3].current, (std::vector<std::string>{"B1", "B2"}));
   EXPECT_EQ(set_labels[1].current, std::vector<std::string>{"B1"});
+}
+
+// Tasks made from objects (DELIVER-$1) follow their objects when permute renames them: a renamed
+// copy's labels are exactly the causal labels of the copy itself (renaming commutes with
+// labeling), never a task of another object or one outside the copy's set.
+TEST(CausalLabeler, PermutedCopiesOfObjectTasksAreLabeledAsThemselves) {
+  auto problem = ipc_problem("gripper", "prob01.pddl", kTwoBalls);
+  attach_task_set(problem, "task DELIVER-$1: at * *\n", "test");
+  const planner::Task task = load_problem_task(problem);
+  formats::LabeledPlan labeled;
+  labeled.plan = plan_of(problem, {"(pick ball1 rooma left)", "(pick ball2 rooma right)", "(move rooma roomb)",
+                                   "(drop ball1 roomb left)", "(drop ball2 roomb right)"});
+  labeled.labels = causal_labels(task, labeled.plan, task_set_of(labeled.plan.problem));
+  labeled.labeler = "causal";
+  ASSERT_EQ(labeled.labels[1].current, std::vector<std::string>{"DELIVER-BALL1"});
+  formats::VectorSource<formats::LabeledPlan> in({labeled});
+  formats::VectorSink<formats::LabeledPlan> out;
+  permute(in, out, {.per_plan = 12, .seed = 3, .keep_original = false});
+  ASSERT_GE(out.records.size(), 6u);
+  std::size_t renamed_tasks = 0;
+  for (const auto& copy : out.records) {
+    const planner::Task copy_task = load_problem_task(copy.plan.problem);
+    const auto expected = causal_labels(copy_task, copy.plan, task_set_of(copy.plan.problem));
+    EXPECT_EQ(currents(copy.labels), currents(expected)) << copy.plan.plan_id;
+    EXPECT_EQ(nexts(copy.labels), nexts(expected)) << copy.plan.plan_id;
+    renamed_tasks += copy.labels[1].current != labeled.labels[1].current;
+  }
+  EXPECT_GT(renamed_tasks, 0u) << "no copy renamed ball1";
 }
 
 TEST(CausalLabeler, DetourAndHiddenGoalActionsAreEmpty) {

@@ -1,5 +1,5 @@
 // Lineage from the record files' headers (lineage.hpp).
-#include "pipelines/versioning/lineage.hpp"
+#include "pipelines/runner/lineage.hpp"
 
 #include <fmt/core.h>
 

@@ -1,6 +1,6 @@
 // Output folders: checked, never created behind the user's back; stale temporaries removed by
 // the runner only (output_paths.hpp).
-#include "pipelines/runner/output_paths.hpp"
+#include "pipelines/endpoints/output_paths.hpp"
 
 #include <CLI/CLI.hpp>
 

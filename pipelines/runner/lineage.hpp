@@ -5,6 +5,8 @@
 // lineage() walks a pipeline's step up through its inputs to the committed ones (files the
 // pipeline reads, and steps without inputs), checking at each level that the input file there
 // now still has the content hash the output was made from (`explica lineage`).
+// It stands in runner/ (its namespace is still versioning's) because it walks a pipeline
+// definition: versioning/ below it knows no pipelines.
 #include <filesystem>
 #include <map>
 #include <optional>
