@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <memory>
 
+#include "pipelines/catalog/parameter_spec.hpp"
 #include "pipelines/commands/command_registry.hpp"
 #include "pipelines/slurm/slurm_task.hpp"
 
@@ -17,7 +18,8 @@ const CommandRegistration registration(66, [](CLI::App& app, int& exit_code) {
                                  "coordinator writes SPEC)");
   cmd->group("");  // hidden
   cmd->add_option("SPEC", *spec, "the step's spec.json in its work folder")->required();
-  cmd->add_option("--shard", *shard, "shard index (default $SLURM_ARRAY_TASK_ID)")->check(CLI::Range(0L, 1L << 40));
+  cmd->add_option("--shard", *shard, "shard index (default $SLURM_ARRAY_TASK_ID)")
+      ->check(pipelines::flag_check(pipelines::integer_parameter("shard", 0, std::uint64_t{1} << 40, "$SLURM_ARRAY_TASK_ID", "shard index"), "--shard"));
   on_run(cmd, exit_code, [spec, shard] {
     long k = *shard;
     if (k < 0) {

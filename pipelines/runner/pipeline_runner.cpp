@@ -98,8 +98,13 @@ ResolvedStep resolve(const PipelineDefinition& p, const StepDefinition& step,
   nlohmann::json files = nlohmann::json::object();
   for (auto& [key, value] : r.parameters.items()) {
     if (key.size() < 5 || key.compare(key.size() - 5, 5, "_file") != 0 || !value.is_string()) continue;
+    // An empty value is no file (`--set '*_labeled.tasks_file='` takes a template's file away).
+    if (value.get<std::string>().empty()) continue;
     fs::path file = value.get<std::string>();
     if (file.is_relative()) file = p.source.parent_path() / file;
+    std::error_code ec;
+    if (!fs::is_regular_file(file, ec))
+      throw cli::InputError("step " + step.id + ": " + key + " " + file.string() + " is not a file");
     std::ifstream in(file, std::ios::binary);
     if (!in) throw cli::InputError("step " + step.id + ": cannot read " + key + " " + file.string());
     const std::string bytes{std::istreambuf_iterator<char>(in), {}};

@@ -176,13 +176,14 @@ TEST_F(SlurmTest, ACoordinatorKilledAndStartedAgainTakesTheFinishedShards) {
 }
 
 // One step whose task (explica's own ~16 MB) outgrows a few MB for more than Slurm's one-second
-// memory poll: 20,000 problems in one task.  Its stderr; the run must fail (exit 2).
+// memory poll: 100,000 problems in one task (about 5 s on an idle machine; 20,000 took 1 s there,
+// finishing before the first poll).  Its stderr; the run must fail (exit 2).
 std::string run_big_step(const fs::path& dir, const std::string& step_table, const std::string& mem) {
   const fs::path pipeline = dir / "big.toml";
   std::ofstream(pipeline) << "name = \"big\"\noutput_dir = \"out\"\n[[steps]]\nid = \"problems\"\nstage = \"generate\"\n"
-                          << "parameters = { domain = \"rover\", count = 20000, seed = 1 }\n" << step_table;
+                          << "parameters = { domain = \"rover\", count = 100000, seed = 1 }\n" << step_table;
   ChildProcess run({EXPLICA_BINARY, "run", pipeline.string(), "--out", (dir / "out").string(), "--slurm",
-                    "--shard-size", "100000", "--slurm-mem", mem},
+                    "--shard-size", "1000000", "--slurm-mem", mem},
                    dir / "run", env());
   EXPECT_EQ(run.wait(std::chrono::seconds(90)), 2) << run.errors();
   return run.errors();
