@@ -47,8 +47,9 @@ std::uint64_t permutation_count(const std::map<std::string, std::vector<std::str
   return n;
 }
 
+// `before`: the source's task names (task_set_of(source's problem).names), resolved once per source.
 formats::LabeledPlan renamed_copy(const formats::LabeledPlan& source, const planner::Problem& parsed,
-                                  const Renaming& rename, std::uint32_t index) {
+                                  const Renaming& rename, std::uint32_t index, const std::vector<std::string>& before) {
   formats::LabeledPlan copy = source;
   formats::Problem& p = copy.plan.problem;
   const std::string source_id = source.plan.problem.problem_id;
@@ -64,7 +65,7 @@ formats::LabeledPlan renamed_copy(const formats::LabeledPlan& source, const plan
   // renaming keeps, so the k-th task before is the k-th after.  Without this a renamed copy's labels
   // would name the tasks of other objects (or none of its set).  Fixed task sets (rover, blocks,
   // one task per goal predicate) are left as they are.
-  const auto before = task_set_of(source.plan.problem).names, after = task_set_of(p).names;
+  const auto after = task_set_of(p).names;
   std::map<std::string, std::string> task_rename;
   if (before.size() == after.size())
     for (std::size_t k = 0; k < before.size(); ++k)
@@ -115,6 +116,7 @@ void permute(formats::RecordSource<formats::LabeledPlan>& plans, formats::Record
     std::set<Renaming> seen;
     seen.insert(Renaming{});  // the identity, stored as "nothing renamed"
     std::uint32_t written = 0;
+    const std::vector<std::string> before = task_set_of(source.plan.problem).names;
     while (written < wanted) {
       Renaming rename;
       for (const auto& [type, names] : by_type) {
@@ -124,7 +126,7 @@ void permute(formats::RecordSource<formats::LabeledPlan>& plans, formats::Record
           if (names[k] != shuffled[k]) rename.emplace(names[k], shuffled[k]);
       }
       if (!seen.insert(rename).second) continue;
-      out.put(renamed_copy(source, parsed, rename, ++written));
+      out.put(renamed_copy(source, parsed, rename, ++written, before));
     }
   }
   out.close();
