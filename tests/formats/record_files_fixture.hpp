@@ -11,15 +11,13 @@
 #include "formats/record_file_stream.hpp"
 #include "tests/formats/test_records.hpp"
 #include "tests/scratch_directory.hpp"
+#include "tests/text_files.hpp"
 
 namespace explica::formats::testing {
 
 namespace fs = std::filesystem;
 
-inline std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
+using explica::test::slurp;
 
 inline void spit(const fs::path& path, const std::string& bytes) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);

@@ -13,25 +13,15 @@
 #include "formats/json_view.hpp"
 #include "tests/pipelines/command_runner.hpp"
 #include "tests/scratch_directory.hpp"
+#include "tests/text_files.hpp"
 
 namespace explica {
 namespace {
+using explica::test::slurp;
+using explica::test::count;
 
 namespace fs = std::filesystem;
 using test::run_explica;
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::size_t count(const std::string& text, const std::string& what) {
-  std::size_t n = 0;
-  for (auto pos = text.find(what); pos != std::string::npos; pos = text.find(what, pos + 1)) ++n;
-  return n;
-}
 
 const std::string kSmall =
     " --set train_problems.count=24 --set test_problems.count=8 --set test_problems.max_hidden=3";

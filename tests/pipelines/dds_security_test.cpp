@@ -49,22 +49,17 @@
 #include "pipelines/security/secure_participant.hpp"
 #include "tests/child_process.hpp"
 #include "tests/pipelines/command_runner.hpp"
+#include "tests/text_files.hpp"
 
 namespace explica {
 namespace {
+using explica::test::slurp;
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 
 bool sanitized() { return std::getenv("EXPLICA_SANITIZE_BUILD") != nullptr; }
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // A child process (explica or any program), stdout and stderr together in one log; environment
 // as NAME=VALUE strings.

@@ -17,9 +17,11 @@
 
 #include "formats/record_file_stream.hpp"
 #include "formats/records.hpp"
+#include "tests/text_files.hpp"
 
 namespace explica {
 namespace {
+using explica::test::slurp;
 
 namespace fs = std::filesystem;
 
@@ -48,13 +50,6 @@ int finish(pid_t pid) {
   ::kill(pid, SIGKILL);
   ::waitpid(pid, nullptr, 0);
   return -1;
-}
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 class DdsSendBatching : public ::testing::TestWithParam<std::vector<std::string>> {

@@ -16,22 +16,18 @@
 #include "formats/records.hpp"
 #include "tests/pipelines/command_runner.hpp"
 #include "tests/scratch_directory.hpp"
+#include "tests/text_files.hpp"
 
 namespace explica {
 namespace {
+using explica::test::slurp;
+using explica::test::count;
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using test::run_explica;
 
 const fs::path kIpc = fs::path(EXPLICA_SOURCE_DIR) / "datasets" / "ipc";
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 void write(const fs::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
@@ -44,12 +40,6 @@ std::vector<R> read_records(const fs::path& file) {
   formats::RecordFileSource<R> source(file);
   for (R r; source.next(r);) out.push_back(r);
   return out;
-}
-
-std::size_t count(const std::string& text, const std::string& what) {
-  std::size_t n = 0;
-  for (auto pos = text.find(what); pos != std::string::npos; pos = text.find(what, pos + 1)) ++n;
-  return n;
 }
 
 class Import : public ::testing::Test {

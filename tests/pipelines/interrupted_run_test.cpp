@@ -23,9 +23,11 @@
 #include "formats/record_file_reader.hpp"
 #include "tests/pipelines/command_runner.hpp"
 #include "tests/scratch_directory.hpp"
+#include "tests/text_files.hpp"
 
 namespace explica {
 namespace {
+using explica::test::slurp;
 
 namespace fs = std::filesystem;
 using test::run_explica;
@@ -34,13 +36,6 @@ bool sanitized() { return std::getenv("EXPLICA_SANITIZE_BUILD") != nullptr; }
 
 const std::string kTiny =
     " --set train_problems.count=12 --set test_problems.count=4 --set test_problems.max_hidden=2";
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 std::map<std::string, std::string> outputs(const fs::path& out) {
   std::map<std::string, std::string> files;

@@ -22,19 +22,14 @@
 #include "pipelines/errors/errors.hpp"
 #include "tests/pipelines/command_runner.hpp"
 #include "tests/scratch_directory.hpp"
+#include "tests/text_files.hpp"
 
 namespace explica {
 namespace {
+using explica::test::slurp;
 
 namespace fs = std::filesystem;
 namespace vs = pipelines::versioning;
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 void replace(std::string& text, const std::string& from, const std::string& to) {
   const auto at = text.find(from);

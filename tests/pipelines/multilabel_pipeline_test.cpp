@@ -14,18 +14,13 @@
 #include "formats/records.hpp"
 #include "stages/train.hpp"
 #include "tests/pipelines/command_runner.hpp"
+#include "tests/text_files.hpp"
 
 namespace explica {
 namespace {
+using explica::test::slurp;
 
 namespace fs = std::filesystem;
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 bool sanitized() { return std::getenv("EXPLICA_SANITIZE_BUILD") != nullptr; }
 

@@ -12,18 +12,13 @@
 #include "formats/record_file_stream.hpp"
 #include "formats/records.hpp"
 #include "tests/pipelines/command_runner.hpp"
+#include "tests/text_files.hpp"
 
 namespace explica {
 namespace {
+using explica::test::slurp;
 
 namespace fs = std::filesystem;
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 class PipelineEndToEnd : public ::testing::Test {
  protected:

@@ -16,19 +16,14 @@
 #include "pipelines/versioning/run_cache.hpp"
 #include "pipelines/versioning/stat_cache.hpp"
 #include "tests/scratch_directory.hpp"
+#include "tests/text_files.hpp"
 
 namespace explica {
 namespace {
+using explica::test::slurp;
 
 namespace fs = std::filesystem;
 namespace vs = pipelines::versioning;
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 TEST(ObjectStore, AnObjectIsNotChangedByALaterWriteOfItsOutputPath) {
   test::ScratchDirectory scratch("explica-objects");

@@ -30,19 +30,16 @@
 #include "planner/validator.hpp"
 #include "tests/pipelines/command_runner.hpp"
 #include "tests/scratch_directory.hpp"
+#include "tests/text_files.hpp"
 
 extern char** environ;
 
 namespace explica::pipelines::serve {
 namespace {
+using explica::test::slurp;
 
 namespace fs = std::filesystem;
 using formats::Json;
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
 
 // Two small rover plans, made the way a user makes them.
 std::vector<formats::Plan> rover_plans(const fs::path& folder) {
@@ -144,7 +141,7 @@ TEST_F(ServeTest, TokensKeepAnnotatorsApart) {
   const auto bob_plan = Json::parse(client.Get("/api/plans/0", bearer(bob))->body);
   EXPECT_EQ(bob_plan.at("labels").at(0).at("next"), Json({"OBSERVE"}));
   // The journal names who gave each label, and keeps no token.
-  const std::string journal = read_text(journal_path_for(options().labels));
+  const std::string journal = slurp(journal_path_for(options().labels));
   EXPECT_NE(journal.find(R"("event":"label","annotator":"bob")"), std::string::npos);
   EXPECT_EQ(journal.find(bob), std::string::npos);
   EXPECT_EQ(journal.find(alice), std::string::npos);
@@ -175,7 +172,7 @@ TEST_F(ServeTest, ALabelThatIsNotADomainTaskIsRefusedWithAMessage) {
   EXPECT_EQ(res->status, 400);
   EXPECT_NE(res->body.find("step 0 of plan"), std::string::npos);
   // Nothing refused reached the journal.
-  EXPECT_EQ(read_text(journal_path_for(options().labels)).find("\"label\""), std::string::npos);
+  EXPECT_EQ(slurp(journal_path_for(options().labels)).find("\"label\""), std::string::npos);
 }
 
 // `explica serve` as a process: label, SIGKILL, restart, resume, finish, import.
@@ -192,11 +189,11 @@ class ServeProcess {
     const std::regex address(R"(http://127\.0\.0\.1:(\d+)/)");
     for (int k = 0; k < 200 && port_ == 0; ++k) {
       std::smatch m;
-      const std::string text = read_text(err_);
+      const std::string text = slurp(err_);
       if (std::regex_search(text, m, address)) port_ = std::stoi(m[1].str());
       else std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
-    EXPECT_GT(port_, 0) << read_text(err_);
+    EXPECT_GT(port_, 0) << slurp(err_);
   }
   ~ServeProcess() { kill9(); }
   void kill9() {
@@ -221,8 +218,7 @@ class ServeProcess {
     kill9();
     return -1000;
   }
-  std::string errors() const { return read_text(err_); }
-  std::string stderr_text() const { return read_text(err_); }
+  std::string errors() const { return slurp(err_); }
 
  private:
   static inline int starts_ = 0;
@@ -322,9 +318,9 @@ TEST_F(ServeTest, TheServerStartsAfterATornJournalWarnsAndKeepsEveryCompleteEntr
   { std::ofstream(journal_path_for(options().labels), std::ios::app | std::ios::binary) << R"({"event":"lab)"; }
   ServeProcess serve(scratch.path(), (scratch.path() / "plans.rec").string(), options().labels.string());
   ASSERT_GT(serve.port(), 0);
-  EXPECT_NE(serve.stderr_text().find("warning: " + journal_path_for(options().labels).string() + ": line 4 is torn"),
+  EXPECT_NE(serve.errors().find("warning: " + journal_path_for(options().labels).string() + ": line 4 is torn"),
             std::string::npos)
-      << serve.stderr_text();
+      << serve.errors();
   httplib::Client client("127.0.0.1", serve.port());
   const auto session = client.Get("/api/session", bearer(token));
   ASSERT_TRUE(session && session->status == 200);
@@ -362,7 +358,7 @@ TEST_F(ServeTest, RequestBodiesTakeOnlyExactTypesAndUtf8AndNameTheField) {
   expect_400(handle_api_request(service, {"POST", "/api/join", "", "{\"annotator\":1.0}"}),
              "field 'annotator' must be a string");
   EXPECT_EQ(put(head + "0}").status, 200) << "an exact integer is taken";
-  EXPECT_EQ(read_text(journal_path_for(options().labels)).find("\"step\":1"), std::string::npos)
+  EXPECT_EQ(slurp(journal_path_for(options().labels)).find("\"step\":1"), std::string::npos)
       << "1.5 never became step 1";
 
   RunningServer server(service);
@@ -403,8 +399,8 @@ formats::Plan gripper_plan() {
   plan.status = "solved";
   plan.problem.problem_id = "prob01";
   plan.problem.domain_name = "gripper-strips";
-  plan.problem.domain_pddl = read_text(dir + "domain.pddl");
-  plan.problem.problem_pddl = read_text(dir + "prob01.pddl");
+  plan.problem.domain_pddl = slurp(dir + "domain.pddl");
+  plan.problem.problem_pddl = slurp(dir + "prob01.pddl");
   return plan;
 }
 
@@ -437,8 +433,8 @@ TEST_F(ServeTest, AFinishedPlanIsExplainedToItsAnnotatorOnly) {
   plan.plan_id = "gripper-prob01";
   plan.status = "solved";
   plan.problem.problem_id = "prob01";
-  plan.problem.domain_pddl = read_text(dir + "domain.pddl");
-  plan.problem.problem_pddl = read_text(dir + "prob01.pddl");
+  plan.problem.domain_pddl = slurp(dir + "domain.pddl");
+  plan.problem.problem_pddl = slurp(dir + "prob01.pddl");
   plan.problem.public_goal = {"(at ball1 roomb)"};
   plan.actions = {"(pick ball1 rooma left)", "(move rooma roomb)", "(drop ball1 roomb left)", "(move roomb rooma)"};
   auto o = options();
@@ -485,7 +481,7 @@ TEST_F(ServeTest, ADomainsTasksComeFromItsRecordsAndMayBeSets) {
     EXPECT_EQ(view.at("label_sets"), false);
   }
   // The domain's tasks file on the record, labels as sets: the page offers sets, the server takes them.
-  plan.problem.attributes.push_back({"tasks", read_text(dir + "domain.tasks") + "labels: sets\n"});
+  plan.problem.attributes.push_back({"tasks", slurp(dir + "domain.tasks") + "labels: sets\n"});
   fs::remove(scratch.path() / "labels.jsonl");
   fs::remove(scratch.path() / "labels.jsonl.journal");
   LabelingService service({plan}, options());
@@ -527,7 +523,7 @@ TEST_F(ServeTest, TheHumanPipelineRunsOnTheCommittedSimulatedExample) {
                                      (scratch.path() / "out").string());
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_TRUE(fs::exists(scratch.path() / "out/scores.rec"));
-  EXPECT_NE(read_text(scratch.path() / "out/report.md").find("test plans (12)"), std::string::npos);
+  EXPECT_NE(slurp(scratch.path() / "out/report.md").find("test plans (12)"), std::string::npos);
 }
 
 }  // namespace

@@ -19,27 +19,17 @@
 #include "pipelines/versioning/object_store.hpp"
 #include "tests/pipelines/command_runner.hpp"
 #include "tests/scratch_directory.hpp"
+#include "tests/text_files.hpp"
 
 namespace explica {
 namespace {
+using explica::test::slurp;
+using explica::test::count;
 
 namespace fs = std::filesystem;
 using test::run_explica;
 
 bool sanitized() { return std::getenv("EXPLICA_SANITIZE_BUILD") != nullptr; }
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::size_t count(const std::string& text, const std::string& what) {
-  std::size_t n = 0;
-  for (auto pos = text.find(what); pos != std::string::npos; pos = text.find(what, pos + 1)) ++n;
-  return n;
-}
 
 // The quickstart at a few seconds' scale.
 const std::string kSmall =

@@ -8,18 +8,13 @@
 #include <sstream>
 
 #include "stages/import.hpp"
+#include "tests/text_files.hpp"
 
 namespace explica::stages {
 namespace {
+using explica::test::slurp;
 
 using ::testing::HasSubstr;
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 SourceFile ipc(const std::string& relative) {
   const std::string path = std::string(EXPLICA_SOURCE_DIR) + "/datasets/ipc/" + relative;
