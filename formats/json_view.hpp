@@ -2,10 +2,13 @@
 // Records as JSON (`explica records cat`, label import/export, reports).  Field order follows
 // the schema, so the JSON of the same record is the same text.
 #include <cmath>
+#include <limits>
+#include <type_traits>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "formats/binary_codec.hpp"
+#include "formats/json_fields.hpp"
 #include "formats/schema.hpp"
 
 namespace explica::formats {
@@ -58,10 +61,20 @@ class JsonDecoder {
   template <class T>
   static void from_json(const Json& j, T& value, std::string_view name = "") {
     try {
+      // Exact types (formats/json_fields.hpp): an integer field takes only a JSON integer in its
+      // range (2.5 or 2.0 into a cost, -1 into a count are refused, never truncated or wrapped), a
+      // boolean only true/false, a string only a string; a real any number, null meaning NaN.
+      const std::string field = "field '" + std::string(name) + "'";
       if constexpr (std::floating_point<T>) {
-        value = j.is_null() ? std::numeric_limits<T>::quiet_NaN() : j.get<T>();
-      } else if constexpr (ScalarField<T> || std::same_as<T, std::string>) {
-        value = j.get<T>();
+        value = j.is_null() ? std::numeric_limits<T>::quiet_NaN() : static_cast<T>(json_number(j, field));
+      } else if constexpr (std::same_as<T, bool>) {
+        value = json_boolean(j, field);
+      } else if constexpr (std::integral<T> && std::is_unsigned_v<T>) {
+        value = static_cast<T>(json_unsigned(j, field, std::numeric_limits<T>::max()));
+      } else if constexpr (std::integral<T>) {
+        value = static_cast<T>(json_integer(j, field, std::numeric_limits<T>::min(), std::numeric_limits<T>::max()));
+      } else if constexpr (std::same_as<T, std::string>) {
+        value = json_string(j, field);
       } else if constexpr (is_vector<T>::value) {
         if (!j.is_array()) throw DecodeError("expected an array");
         value.resize(j.size());
@@ -71,6 +84,8 @@ class JsonDecoder {
         JsonDecoder nested(j);
         T::fields(value, nested);
       }
+    } catch (const JsonFieldError& e) {
+      throw DecodeError(e.what());
     } catch (const nlohmann::json::exception& e) {
       throw DecodeError("field '" + std::string(name) + "': " + e.what());
     }

@@ -41,6 +41,35 @@ TEST(Codec, EmptyRecordsRoundTrip) {
   EXPECT_TRUE(std::isnan(back.theta_true));
 }
 
+// Records from JSON (the Python RecordWriter, label import) take exact types: a real, a
+// negative number or a string in an integer field is refused naming the field, never truncated
+// or wrapped into a count.
+TEST(Codec, JsonOfTheWrongTypeIsRefusedNamingTheField) {
+  const Json good = to_json(test::sample_plan(1));
+  auto refused = [&](const std::string& pointer, const Json& value, const std::string& found) {
+    Json bad = good;
+    bad[Json::json_pointer(pointer)] = value;
+    try {
+      (void)from_json<Plan>(bad);
+      ADD_FAILURE() << pointer << " = " << value.dump() << " was accepted";
+    } catch (const DecodeError& e) {
+      const std::string name = pointer.substr(pointer.rfind('/') + 1);
+      EXPECT_NE(std::string(e.what()).find("'" + name + "'"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(found), std::string::npos) << e.what();
+    }
+  };
+  refused("/statistics/expansions", 2.5, "the real 2.5");
+  refused("/statistics/expansions", 3.0, "the real 3.0");
+  refused("/statistics/expansions", -1, "the integer -1");
+  refused("/statistics/generated", "7", "a string");
+  refused("/plan_id", 5, "the integer 5");
+  refused("/cost", "1", "a string");
+  refused("/actions", Json::array({1}), "the integer 1");
+  Json fine = good;
+  fine["cost"] = 4;  // an integer where a real is meant is a number
+  EXPECT_EQ(from_json<Plan>(fine).cost, 4.0);
+}
+
 TEST(Codec, TruncatedPayloadIsAnErrorNamingTheField) {
   const std::string bytes = encode_record(test::sample_plan(3));
   for (std::size_t cut = 0; cut < bytes.size(); ++cut) {
