@@ -10,6 +10,7 @@ add_library(explica_formats STATIC
   json_file.cpp
   json_fields.cpp
   json_lines.cpp
+  number_text.cpp
   text_file.cpp
   output_files.cpp
   label_files.cpp

@@ -5,9 +5,9 @@
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
 
-#include <charconv>
 #include <cmath>
 
+#include "formats/number_text.hpp"
 #include "pipelines/errors/errors.hpp"
 
 namespace explica::pipelines {
@@ -19,30 +19,14 @@ std::string joined(const std::vector<std::string>& words) {
   return out;
 }
 
-// Strict decimal integer text: optional '-', digits, nothing else.
+// The number rules of formats/number_text.hpp, as JSON values for the checks below.
 std::optional<formats::Json> integer_from_text(const std::string& text) {
-  if (text.empty()) return std::nullopt;
-  const char* first = text.data();
-  const char* last = text.data() + text.size();
-  if (text[0] == '-') {
-    std::int64_t v = 0;
-    const auto [end, ec] = std::from_chars(first, last, v);
-    if (ec != std::errc() || end != last) return std::nullopt;
-    return formats::Json(v);
-  }
-  std::uint64_t v = 0;
-  const auto [end, ec] = std::from_chars(first, last, v);
-  if (ec != std::errc() || end != last) return std::nullopt;
-  return formats::Json(v);
+  const auto v = formats::integer_from_text(text);
+  if (!v) return std::nullopt;
+  return std::visit([](auto x) { return formats::Json(x); }, *v);
 }
 
-std::optional<double> real_from_text(const std::string& text) {
-  if (text.empty()) return std::nullopt;
-  double v = 0;
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (ec != std::errc() || end != text.data() + text.size()) return std::nullopt;
-  return v;
-}
+using formats::real_from_text;
 
 bool integer_allowed(const formats::Json& v, std::int64_t min, std::uint64_t max) {
   if (v.is_number_unsigned()) {

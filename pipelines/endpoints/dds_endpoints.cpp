@@ -1,12 +1,12 @@
 // dds:// endpoints of `explica stage`: dds://TOPIC[?domain=N&readers=N&stream=KEY&timeout=SECONDS].
 // Without `domain`, EXPLICA_DDS_DOMAIN (or 0) is used, so every process of one distributed
 // pipeline can be pointed at one domain from its environment.
-#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 
 #include "formats/records.hpp"
+#include "formats/number_text.hpp"
 #include "pipelines/dds/dds_record_stream.hpp"
 #include "pipelines/endpoints/endpoint.hpp"
 #include "stages/select.hpp"
@@ -14,27 +14,25 @@
 namespace explica::pipelines {
 namespace {
 
-// The values of a dds:// query, read exactly (the numeric rule of the parameter checker,
-// catalog/parameter_spec.hpp, which this room below the catalog cannot include): a whole
-// unsigned integer in range, never wrapped ("-1") or truncated ("1.5"); a finite real in range,
-// never nan or inf.  The message names the endpoint, the option and the value.
+// The values of a dds:// query, read by the one number rule (formats/number_text.hpp, the
+// parameter checker's too): a whole unsigned integer in range, never wrapped ("-1") or
+// truncated ("1.5"); a finite real in range, never nan or inf, no leading space or hex.  The
+// message names the endpoint, the option and the value.
 std::uint64_t exact_integer(const std::string& where, const std::string& key, const std::string& value,
                             std::uint64_t low, std::uint64_t high) {
-  std::uint64_t v = 0;
-  const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), v);
-  if (value.empty() || ec != std::errc() || end != value.data() + value.size() || v < low || v > high)
+  const auto v = formats::unsigned_from_text(value);
+  if (!v || *v < low || *v > high)
     throw cli::InputError(where + ": option '" + key + "' = " + value + ": must be an integer in [" + std::to_string(low) +
                           ", " + std::to_string(high) + "]");
-  return v;
+  return *v;
 }
 
 double finite_real(const std::string& where, const std::string& key, const std::string& value, double low, double high) {
-  char* end = nullptr;
-  const double v = value.empty() ? NAN : std::strtod(value.c_str(), &end);
-  if (value.empty() || end != value.c_str() + value.size() || !std::isfinite(v) || v < low || v > high)
+  const auto v = formats::real_from_text(value);
+  if (!v || !std::isfinite(*v) || *v < low || *v > high)
     throw cli::InputError(where + ": option '" + key + "' = " + value + ": must be a finite real in [" +
                           std::to_string(static_cast<long>(low)) + ", " + std::to_string(static_cast<long>(high)) + "]");
-  return v;
+  return *v;
 }
 
 dds::DdsStreamOptions parse_options(const std::string& location) {
