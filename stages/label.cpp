@@ -96,6 +96,15 @@ bool has_attribute(const formats::Problem& problem, std::string_view key) {
   return false;
 }
 
+// The rule a panel judges this plan by (stages/label_panel.hpp): the causal labeler when the
+// panel's base says so or the plan is neither a rover nor a blocks plan.
+PanelJudgement panel_judgement(const PanelParameters& panel, const formats::Problem& problem) {
+  const bool rover = has_attribute(problem, rover::kLayoutAttribute);
+  const bool blocks = has_attribute(problem, blocks::kLayoutAttribute) && !rover;
+  if (panel.base == PanelBase::causal || (!rover && !blocks)) return PanelJudgement::causal;
+  return rover ? PanelJudgement::rover : PanelJudgement::blocks;
+}
+
 bool is_exact_judgement(const rover::RoverJudgement& j) {
   return j.distance == rover::RoverDistance::grid && j.next == rover::RoverNextGuess::optimal &&
          j.tie_preference.empty();
@@ -111,9 +120,9 @@ class PanelLabeler final : public PlanLabeler {
   const std::string& name() const override { return name_; }
 
   std::vector<std::vector<formats::StepLabel>> annotate(const formats::Plan& plan) {
-    const bool rover = has_attribute(plan.problem, rover::kLayoutAttribute);
-    const bool blocks = has_attribute(plan.problem, blocks::kLayoutAttribute) && !rover;
-    const bool causal = panel_.base == PanelBase::causal || (!rover && !blocks);
+    const PanelJudgement judgement = panel_judgement(panel_, plan.problem);
+    const bool blocks = judgement == PanelJudgement::blocks;
+    const bool causal = judgement == PanelJudgement::causal;
     std::vector<formats::StepLabel> causal_judged;
     std::vector<std::string> causal_tasks;
     if (causal) {
@@ -286,23 +295,32 @@ LabelSummary label(formats::RecordSource<formats::Plan>& plans, formats::RecordS
   };
   class FlatteningSink final : public formats::RecordSink<Labeled> {
    public:
-    FlatteningSink(formats::RecordSink<formats::LabeledPlan>& out, LabelSummary& summary) : out_(out), summary_(summary) {}
+    FlatteningSink(formats::RecordSink<formats::LabeledPlan>& out, LabelSummary& summary, PanelParameters panel)
+        : out_(out), summary_(summary), panel_(std::move(panel)) {}
     void put(const Labeled& labeled) override {
       ++summary_.labeled;
       for (const auto& record : labeled.records) {
         out_.put(record);
         ++summary_.records;
       }
-      if (!labeled.records.empty() && labeled.records.front().labeler.rfind("panel", 0) == 0)
-        summary_.agreement.add(measures::panel_labels_of(labeled.records.front().plan.problem));
+      if (!labeled.records.empty() && labeled.records.front().labeler.rfind("panel", 0) == 0) {
+        const formats::Problem& problem = labeled.records.front().plan.problem;
+        summary_.agreement.add(measures::panel_labels_of(problem));
+        switch (panel_judgement(panel_, problem)) {
+          case PanelJudgement::rover: ++summary_.judged.rover; break;
+          case PanelJudgement::blocks: ++summary_.judged.blocks; break;
+          case PanelJudgement::causal: ++summary_.judged.causal; break;
+        }
+      }
     }
     void close() override { out_.close(); }
 
    private:
     formats::RecordSink<formats::LabeledPlan>& out_;
     LabelSummary& summary_;
+    PanelParameters panel_;
   };
-  FlatteningSink flattened(out, summary);
+  FlatteningSink flattened(out, summary, parameters.panel.annotators.empty() ? default_panel() : parameters.panel);
   ordered_parallel_map_with_state(
       labelable, flattened, parameters.threads, [&] { return make_plan_labeler(parameters); },
       [](std::unique_ptr<PlanLabeler>& labeler, formats::Plan& plan) {  // the job's own copy: moved out

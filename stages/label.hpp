@@ -53,6 +53,7 @@ struct LabelSummary {
   std::uint64_t skipped_without_labels = 0;
   std::uint64_t records = 0;                 // written: labeled x annotators for a panel's "each"
   measures::PanelAgreement agreement;        // a panel's agreement over the plans labeled
+  PanelJudgementCounts judged;               // a panel's plans by the rule that judged them
 };
 
 // One labeler, reusable across plans (the rover and blocks labelers cache the exact distances of

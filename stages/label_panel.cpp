@@ -104,23 +104,37 @@ PanelParameters default_panel() {
   return parse_panel_parameters(3, 1, "0.1", "0", "grid,grid,straight", "optimal", "none", "each");
 }
 
-std::vector<std::string> describe_panel(const PanelParameters& panel) {
+std::vector<std::string> describe_panel(const PanelParameters& panel, const PanelJudgementCounts& judged) {
+  const bool none = judged.rover + judged.blocks + judged.causal == 0;
+  const bool rover = none ? panel.base != PanelBase::causal : judged.rover > 0;
+  const bool blocks = !none && judged.blocks > 0;
+  const bool causal = none ? panel.base == PanelBase::causal : judged.causal > 0;
+  const int rules = int{rover} + int{blocks} + int{causal};
+  auto counted = [&](const std::string& what, std::uint64_t plans) {
+    return rules > 1 ? fmt::format("{} ({} plans)", what, plans) : what;
+  };
   std::vector<std::string> lines;
   for (std::size_t k = 0; k < panel.annotators.size(); ++k) {
     const auto& a = panel.annotators[k];
-    std::string ties = "ties ∅";
-    if (!a.judgement.tie_preference.empty()) {
-      ties = "ties to ";
-      for (std::size_t i = 0; i < a.judgement.tie_preference.size(); ++i)
-        ties += (i ? ">" : "") + a.judgement.tie_preference[i];
+    std::vector<std::string> parts;
+    if (rover) {
+      std::string ties = "ties ∅";
+      if (!a.judgement.tie_preference.empty()) {
+        ties = "ties to ";
+        for (std::size_t i = 0; i < a.judgement.tie_preference.size(); ++i)
+          ties += (i ? ">" : "") + a.judgement.tie_preference[i];
+      }
+      parts.push_back(counted(fmt::format("{} distance, {} next, {}",
+                                          a.judgement.distance == rover::RoverDistance::grid ? "grid" : "straight-line",
+                                          a.judgement.next == rover::RoverNextGuess::optimal ? "optimal" : "greedy",
+                                          ties),
+                              judged.rover));
     }
-    if (panel.base == PanelBase::causal) {
-      lines.push_back(fmt::format("{}: noise {:.2f}, lapses {:.2f}, causal links", k + 1, a.noise, a.lapses));
-      continue;
-    }
-    lines.push_back(fmt::format("{}: noise {:.2f}, lapses {:.2f}, {} distance, {} next, {}", k + 1, a.noise, a.lapses,
-                                a.judgement.distance == rover::RoverDistance::grid ? "grid" : "straight-line",
-                                a.judgement.next == rover::RoverNextGuess::optimal ? "optimal" : "greedy", ties));
+    if (blocks) parts.push_back(counted("the blocks rule", judged.blocks));
+    if (causal) parts.push_back(counted("causal links", judged.causal));
+    std::string line = fmt::format("{}: noise {:.2f}, lapses {:.2f}", k + 1, a.noise, a.lapses);
+    for (std::size_t i = 0; i < parts.size(); ++i) line += (i ? "; " : ", ") + parts[i];
+    lines.push_back(std::move(line));
   }
   return lines;
 }

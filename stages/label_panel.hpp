@@ -71,6 +71,14 @@ struct PanelParameters {
   PanelBase base = PanelBase::automatic;
 };
 
+// Which rule the annotators judged a plan by (PanelBase and the plan's domain decide it), and how
+// many plans of a run each rule judged: the log describes the settings of the rules used only
+// (a causal-links panel on gripper has no grid distance to report).
+enum class PanelJudgement { rover, blocks, causal };
+struct PanelJudgementCounts {
+  std::uint64_t rover = 0, blocks = 0, causal = 0;
+};
+
 // From the label stage's text parameters: each of noise, lapses, distance, next, tie_break is one
 // value for all annotators or a comma-separated list, one per annotator (a shorter list repeats).  distance: grid |
 // straight; next: optimal | greedy; tie_break: none | a '>'-separated task order (OBSERVE>COLLECT).
@@ -86,8 +94,11 @@ PanelParameters parse_panel_parameters(unsigned annotators, std::uint64_t seed, 
 // guesses, ties ∅, sequences each.
 PanelParameters default_panel();
 
-// One line per annotator, for logs and reports: "1: noise 0.10, lapses 0.00, grid, optimal, ties ∅".
-std::vector<std::string> describe_panel(const PanelParameters& panel);
+// One line per annotator, for logs and reports, naming the settings of the rules that judged
+// plans (all of them when `judged` counts none): "1: noise 0.10, lapses 0.00, grid distance,
+// optimal next, ties ∅"; "1: noise 0.10, lapses 0.00, causal links"; with several rules used,
+// each with its plan count.
+std::vector<std::string> describe_panel(const PanelParameters& panel, const PanelJudgementCounts& judged = {});
 
 // FNV-1a 64 of the text: a record identity that does not depend on stream order.
 std::uint64_t identity_hash(const std::string& text);

@@ -127,7 +127,7 @@ StageKind label_stage_kind() {
         fmt::print(stderr, "[label] {} labeled, {} unsolved skipped, {} without imported labels skipped\n",
                    summary.labeled, summary.skipped_unsolved, summary.skipped_without_labels);
       if (s.labeler == "panel") {
-        for (const auto& line : stages::describe_panel(s.panel)) fmt::print(stderr, "[label] annotator {}\n", line);
+        for (const auto& line : stages::describe_panel(s.panel, summary.judged)) fmt::print(stderr, "[label] annotator {}\n", line);
         const auto& a = summary.agreement;
         fmt::print(stderr,
                    "[label] panel agreement over {} actions of {} plans: Fleiss' kappa current {}, next {}, pair {}; "

@@ -265,5 +265,36 @@ TEST(LabelPanel, BlocksPlansTakeNoiseButNoRoverJudgement) {
   EXPECT_THROW(run({plan}, panel("0", "straight")), std::invalid_argument);
 }
 
+// The log names the settings of the rules that judged the plans: rover settings for rover plans,
+// "the blocks rule" for blocks plans, never rover's grid distance for a panel that judged none.
+TEST(LabelPanel, TheDescriptionNamesOnlyTheRulesThatJudgedPlans) {
+  LabelSummary summary;
+  run(rover_plans(3), panel("0.1", "straight", "greedy"), &summary);
+  EXPECT_EQ(summary.judged.rover, 3u);
+  EXPECT_EQ(summary.judged.blocks + summary.judged.causal, 0u);
+  const auto rover_lines = describe_panel(panel("0.1", "straight", "greedy").panel, summary.judged);
+  ASSERT_EQ(rover_lines.size(), 1u);
+  EXPECT_EQ(rover_lines[0], "1: noise 0.10, lapses 0.00, straight-line distance, greedy next, ties ∅");
+
+  const blocks::BlocksProblemGenerator generator({}, 8);
+  formats::Plan plan;
+  plan.problem = generator.problem(0);
+  plan.plan_id = "b0";
+  plan.status = "solved";
+  plan.actions = blocks::cost_optimal_plan(blocks::layout_of(plan.problem))->actions;
+  run({plan}, panel("0.1"), &summary);
+  EXPECT_EQ(summary.judged.blocks, 1u);
+  EXPECT_EQ(summary.judged.rover, 0u);
+  const auto blocks_lines = describe_panel(panel("0.1").panel, summary.judged);
+  EXPECT_EQ(blocks_lines.at(0), "1: noise 0.10, lapses 0.00, the blocks rule");
+  EXPECT_EQ(blocks_lines.at(0).find("distance"), std::string::npos);
+
+  PanelJudgementCounts mixed;
+  mixed.rover = 2;
+  mixed.causal = 5;
+  EXPECT_EQ(describe_panel(panel("0").panel, mixed).at(0),
+            "1: noise 0.00, lapses 0.00, grid distance, optimal next, ties ∅ (2 plans); causal links (5 plans)");
+}
+
 }  // namespace
 }  // namespace explica::stages
