@@ -125,6 +125,11 @@ def test_writer_refuses_unknown_fields_types_and_records(tmp_path):
         explica.write(tmp_path / "a.rec", "Plan", [{"plan_id": "x"}, {"problem": {"seeed": 3}}])
     with pytest.raises(ValueError, match="field 'cost'"):
         explica.write(tmp_path / "a.rec", "Plan", [{"cost": "cheap"}])
+    # exact types: a count is never truncated from a real or wrapped from a negative number
+    with pytest.raises(ValueError, match="field 'expansions' must be .* found the real 2.5"):
+        explica.write(tmp_path / "a.rec", "Plan", [{"statistics": {"expansions": 2.5}}])
+    with pytest.raises(ValueError, match="field 'seed' .* found the integer -1"):
+        explica.write(tmp_path / "a.rec", "Problem", [{"seed": -1}])
     with pytest.raises(ValueError, match="writes Problem, Plan and LabeledPlan"):
         explica.RecordWriter(tmp_path / "a.rec", "Score")
     assert not (tmp_path / "a.rec").exists()  # nothing half-written is left
