@@ -171,6 +171,13 @@ struct DistributedStepExecutor::Impl {
   }
 
   void follow_workers() {
+    // The statuses that woke the waitset are reset here: one left set triggers the waitset at
+    // once on every wait, and the service thread spun on it, taking a core from the workers
+    // (3.3 CPU s of the coordinator against 1.75 of its one worker, 300 problems).  What they
+    // announce is read below from the peers themselves.
+    std::uint32_t status = 0;
+    dds_take_status(peer_reader, &status, DDS_LIVELINESS_CHANGED_STATUS | DDS_SUBSCRIPTION_MATCHED_STATUS);
+    dds_take_status(work_writer, &status, DDS_PUBLICATION_MATCHED_STATUS);
     for (const auto& e : liveness->update()) {
       switch (e.kind) {
         case LivenessEvent::Kind::Joined:
