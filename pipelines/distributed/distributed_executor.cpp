@@ -15,9 +15,11 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 #include <thread>
 
 #include "distributed_topics.h"
+#include "formats/content_hash.hpp"
 #include "formats/record_file_reader.hpp"
 #include "formats/record_file_writer.hpp"
 #include "pipelines/dds/dds_error.hpp"
@@ -38,7 +40,8 @@ namespace {
 struct InputData {
   std::string role, header;
   std::uint32_t record_count = 0;
-  std::shared_ptr<const std::string> records, file;  // side inputs shared by every shard
+  std::shared_ptr<const std::string> records, file;  // whole inputs shared by every shard
+  std::string file_hash;  // a side input of a record-wise step: sent by hash (`file` stays unsent)
 };
 
 struct Result {
@@ -90,6 +93,7 @@ struct DistributedStepExecutor::Impl {
   std::unique_ptr<DistributedParticipant> participant;
   DistributedTopics topics;
   dds_entity_t peer_writer = 0, peer_reader = 0, work_writer = 0, result_reader = 0, waitset = 0;
+  dds_entity_t side_request_reader = 0, side_input_writer = 0;
   std::unique_ptr<WorkerLiveness> liveness;
 
   std::mutex mutex;
@@ -102,6 +106,11 @@ struct DistributedStepExecutor::Impl {
   std::thread service;
   std::uint64_t step_counter = 0;
   std::atomic<bool> started_any{false};
+  // Side inputs by content hash: the bytes (kept for the coordinator's life: a worker may join
+  // or restart in a later step), whether they were published, and what answering cost.
+  std::map<std::string, std::shared_ptr<const std::string>> side_inputs;
+  std::set<std::string> side_published;
+  std::uint64_t side_sent = 0, side_bytes_sent = 0, side_requests = 0;
 
   explicit Impl(DistributedOptions o) : options(o) {
     participant = create_participant(options.domain_id, participant_qos);
@@ -111,6 +120,8 @@ struct DistributedStepExecutor::Impl {
     peer_reader = create_peer_reader(pp, topics.peers);
     work_writer = create_work_writer(pp, topics.work);
     result_reader = create_result_reader(pp, topics.results);
+    side_request_reader = create_side_reader(pp, topics.side_requests);
+    side_input_writer = create_side_writer(pp, topics.side_inputs);
     liveness = std::make_unique<WorkerLiveness>(peer_reader, build);
     // Wake-ups: peers announced, lost (liveliness changed) or matched, results arrived, workers
     // matched on the work topic.
@@ -125,6 +136,9 @@ struct DistributedStepExecutor::Impl {
             "attaching to a waitset");
     checked(dds_waitset_attach(
                 waitset, checked(dds_create_readcondition(result_reader, DDS_ANY_STATE), "a read condition"), 0),
+            "attaching to a waitset");
+    checked(dds_waitset_attach(
+                waitset, checked(dds_create_readcondition(side_request_reader, DDS_ANY_STATE), "a read condition"), 0),
             "attaching to a waitset");
     explica_distributed_Peer announce{};
     announce.peer_id = text(me.peer_id);
@@ -157,6 +171,7 @@ struct DistributedStepExecutor::Impl {
         try {
           follow_workers();
           take_results();
+          answer_side_requests();
           hand_out();
           check_no_workers();
           print_progress();
@@ -273,6 +288,37 @@ struct DistributedStepExecutor::Impl {
     }
   }
 
+  // A worker lacking a side input asks for it by hash; the bytes go out once (transient-local:
+  // workers that join later get them from the writer's history), again only when a worker asks
+  // again after waiting (attempt > 0).  A hash this coordinator does not hold is not answered.
+  void answer_side_requests() {
+    void* samples[8] = {};
+    dds_sample_info_t infos[8];
+    for (;;) {
+      samples[0] = nullptr;
+      const dds_return_t n = checked(dds_take(side_request_reader, samples, infos, 8, 8), "taking side-input requests");
+      if (n == 0) break;
+      for (dds_return_t i = 0; i < n; ++i) {
+        if (!infos[i].valid_data || infos[i].instance_state != DDS_IST_ALIVE) continue;
+        const auto& r = *static_cast<const explica_distributed_SideInputRequest*>(samples[i]);
+        if (me.peer_id != r.coordinator) continue;
+        ++side_requests;
+        const auto it = side_inputs.find(r.file_hash);
+        if (it == side_inputs.end()) continue;
+        if (side_published.count(it->first) && r.attempt == 0) continue;
+        explica_distributed_SideInput side{};
+        side.file_hash = text(it->first);
+        side.coordinator = text(me.peer_id);
+        side.file = octets(it->second.get());
+        checked(dds_write(side_input_writer, &side), "sending a side input");
+        side_published.insert(it->first);
+        ++side_sent;
+        side_bytes_sent += it->second->size();
+      }
+      dds_return_loan(side_request_reader, samples, n);
+    }
+  }
+
   void hand_out() {
     for (auto* s : steps) {
       if (!s->error.empty()) continue;
@@ -297,7 +343,8 @@ struct DistributedStepExecutor::Impl {
       inputs[i].header = text(in.header);
       inputs[i].record_count = in.record_count;
       inputs[i].records = octets(in.records.get());
-      inputs[i].file = octets(in.file.get());
+      inputs[i].file = in.file_hash.empty() ? octets(in.file.get()) : dds_sequence_octet{};
+      inputs[i].file_hash = text(in.file_hash);
     }
     explica_distributed_WorkItem w{};
     w.work_id = text(shard.work_id);
@@ -392,6 +439,7 @@ struct DistributedStepExecutor::Impl {
       InputData in;
       in.role = role;
       in.file = std::make_shared<const std::string>(read_file_bytes(endpoint.location));
+      if (!s.whole) in.file_hash = formats::content_hash_hex(*in.file);
       whole.push_back(std::move(in));
     }
     if (s.whole) {
@@ -444,6 +492,9 @@ struct DistributedStepExecutor::Impl {
                step.whole ? " (whole-input stage: one worker)" : fmt::format(" of up to {} records", options.shard_size));
     {
       std::lock_guard lock(mutex);
+      if (!step.shards.empty())
+        for (const auto& in : step.shards.front().inputs)
+          if (!in.file_hash.empty()) side_inputs.emplace(in.file_hash, in.file);
       steps.push_back(&step);
     }
     struct Unregister {
@@ -487,6 +538,10 @@ struct DistributedStepExecutor::Impl {
     const double seconds = std::chrono::duration<double>(Clock::now() - step.started).count();
     fmt::print(stderr, "[{}] distributed: {}/{} shards done, {} worker(s) alive, {:.1f} records/s\n", step.step_id,
                step.done, step.shards.size(), alive, seconds > 0 ? double(step.records_done) / seconds : 0.0);
+    std::lock_guard relock(mutex);
+    if (side_requests > 0)
+      fmt::print(stderr, "[{}] distributed: side inputs sent {} time(s) ({} bytes) on {} request(s) so far\n",
+                 step.step_id, side_sent, side_bytes_sent, side_requests);
   }
 };
 

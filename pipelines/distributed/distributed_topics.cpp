@@ -83,6 +83,11 @@ DistributedTopics create_topics(dds_entity_t pp) {
                    "creating topic explica_work");
   t.results = checked(dds_create_topic(pp, &explica_distributed_ShardResult_desc, "explica_results", nullptr, nullptr),
                       "creating topic explica_results");
+  t.side_requests = checked(
+      dds_create_topic(pp, &explica_distributed_SideInputRequest_desc, "explica_side_requests", nullptr, nullptr),
+      "creating topic explica_side_requests");
+  t.side_inputs = checked(dds_create_topic(pp, &explica_distributed_SideInput_desc, "explica_side_inputs", nullptr, nullptr),
+                          "creating topic explica_side_inputs");
   return t;
 }
 
@@ -138,6 +143,18 @@ dds_entity_t create_result_reader(dds_entity_t pp, dds_entity_t topic) {
   dds_qset_durability(q.get(), DDS_DURABILITY_VOLATILE);
   dds_qset_history(q.get(), DDS_HISTORY_KEEP_ALL, 0);
   return checked(dds_create_reader(pp, topic, q.get(), nullptr), "creating the result reader");
+}
+
+dds_entity_t create_side_writer(dds_entity_t pp, dds_entity_t topic) {
+  Qos q;
+  durable(q);
+  return checked(dds_create_writer(pp, topic, q.get(), nullptr), "creating a side-input writer");
+}
+
+dds_entity_t create_side_reader(dds_entity_t pp, dds_entity_t topic) {
+  Qos q;
+  durable(q);
+  return checked(dds_create_reader(pp, topic, q.get(), nullptr), "creating a side-input reader");
 }
 
 std::string PeerIdentity::describe(const std::string& role) const {

@@ -8,6 +8,8 @@
 //            the shards handed to it, and a reassignment replaces the old sample
 //   results  reliable, volatile, KEEP_ALL (the coordinator's reader exists before any work is
 //            handed out, so nothing is published before it can be received)
+//   side_requests, side_inputs   reliable, transient-local, KEEP_LAST 1 per instance: an answer
+//            (or a request) written before its reader matched still arrives
 //
 // Every participant of a distributed run is created by create_participant(): the one place where
 // DDS Security properties (--secure: dds::process_participant_properties()) join the
@@ -55,7 +57,7 @@ std::unique_ptr<DistributedParticipant> create_participant(std::uint32_t domain_
 inline constexpr std::chrono::milliseconds kDefaultLease{2000};
 
 struct DistributedTopics {
-  dds_entity_t peers = 0, work = 0, results = 0;
+  dds_entity_t peers = 0, work = 0, results = 0, side_requests = 0, side_inputs = 0;
 };
 DistributedTopics create_topics(dds_entity_t participant);
 
@@ -65,6 +67,9 @@ dds_entity_t create_work_writer(dds_entity_t participant, dds_entity_t topic);
 dds_entity_t create_work_reader(dds_entity_t participant, dds_entity_t topic);
 dds_entity_t create_result_writer(dds_entity_t participant, dds_entity_t topic);
 dds_entity_t create_result_reader(dds_entity_t participant, dds_entity_t topic);
+// Side-input requests and side inputs (one QoS for both topics and both ends).
+dds_entity_t create_side_writer(dds_entity_t participant, dds_entity_t topic);
+dds_entity_t create_side_reader(dds_entity_t participant, dds_entity_t topic);
 
 // This process as a peer: host name, pid, and a peer_id unique to this process.
 struct PeerIdentity {

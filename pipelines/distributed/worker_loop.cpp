@@ -10,7 +10,9 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <algorithm>
 #include <deque>
+#include <list>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -19,6 +21,7 @@
 #include <thread>
 
 #include "distributed_topics.h"
+#include "formats/content_hash.hpp"
 #include "formats/record_file_reader.hpp"
 #include "pipelines/catalog/stage_catalog.hpp"
 #include "pipelines/dds/dds_error.hpp"
@@ -35,6 +38,8 @@ using namespace sharding;
 
 struct Input {
   std::string role, header, records, file;
+  std::string file_hash;  // a side input: `path` is this worker's copy (SideInputs)
+  fs::path path;
 };
 
 struct Job {
@@ -65,7 +70,7 @@ Job job_from(const explica_distributed_WorkItem& w) {
   Job j{w.work_id, w.coordinator, w.step, w.stage, w.parameters, w.header_parameters, w.whole, w.shard, w.shard_count, {}};
   for (std::uint32_t i = 0; i < w.inputs._length; ++i) {
     const auto& in = w.inputs._buffer[i];
-    j.inputs.push_back({in.role, in.header, bytes_of(in.records), bytes_of(in.file)});
+    j.inputs.push_back({in.role, in.header, bytes_of(in.records), bytes_of(in.file), in.file_hash, {}});
   }
   return j;
 }
@@ -80,6 +85,10 @@ Outcome run_shard(const Job& job, const fs::path& folder, unsigned threads) {
     pipelines::StageRun run{{}, pipelines::Endpoint{pipelines::Endpoint::Kind::File, (folder / "output.rec").string()},
                             pipelines::StageParameters(kind->name, {}), job.header_parameters};
     for (const auto& in : job.inputs) {
+      if (!in.file_hash.empty()) {  // this worker's copy, kept across shards (read, never written, here)
+        run.inputs[in.role] = pipelines::Endpoint{pipelines::Endpoint::Kind::File, in.path.string()};
+        continue;
+      }
       const fs::path path = folder / (in.role + ".rec");
       if (!in.file.empty()) write_file_bytes(path, in.file);
       else write_record_file(path, header_from_json(in.header), in.records);
@@ -145,6 +154,53 @@ void start_scratch_reaper(const fs::path& folder) {
   ::close(ends[0]);  // the writing end stays open, unused, until this process ends
 }
 
+// The side inputs this worker holds (distributed_topics.idl): files in its scratch folder named
+// by their content hash, kept across shards, steps and coordinators, so that a worker receives a
+// model once, and the stage adapters' cache by file hash (load_model_input) loads it once.  At
+// most kCapacity files (least recently used out, never one a queued or running shard names):
+// decision: a handful of models is what a pipeline's record-wise steps use; more would only fill
+// /dev/shm.
+class SideInputs {
+ public:
+  static constexpr std::size_t kCapacity = 8;
+  explicit SideInputs(fs::path folder) : folder_(std::move(folder)) {}
+
+  const fs::path* find(const std::string& hash) {
+    const auto it = std::find_if(held_.begin(), held_.end(), [&](const auto& h) { return h.first == hash; });
+    if (it == held_.end()) return nullptr;
+    held_.splice(held_.begin(), held_, it);  // most recent first
+    return &held_.front().second;
+  }
+
+  // Keeps `bytes` when they are what `hash` says and not held yet; false when they are not.
+  bool keep(const std::string& hash, std::string_view bytes, const std::set<std::string>& in_use) {
+    if (formats::content_hash_hex(bytes) != hash) return false;
+    if (find(hash)) return true;
+    std::error_code made;
+    fs::create_directories(folder_, made);
+    const fs::path path = folder_ / (hash + ".rec");
+    write_file_atomically(path, bytes);
+    held_.emplace_front(hash, path);
+    for (auto it = std::prev(held_.end()); held_.size() > kCapacity && it != held_.begin();) {
+      auto victim = it--;
+      if (in_use.count(victim->first)) continue;
+      std::error_code ignored;
+      fs::remove(victim->second, ignored);
+      held_.erase(victim);
+    }
+    return true;
+  }
+
+ private:
+  fs::path folder_;
+  std::list<std::pair<std::string, fs::path>> held_;
+};
+
+// How long a worker waits for a side input it asked for before asking again (the coordinator
+// then sends it again).  A request and its answer take a few ms on loopback; decision: 2 s, so
+// that a lost answer costs a shard two seconds, not the run.
+constexpr std::chrono::milliseconds kSideInputRetry{2000};
+
 // How long leaving may spend deleting the participant (normally a few ms; Cyclone lingers at
 // most its WriterLingerDuration, 1 s, for unacknowledged data).  Well inside the shutdown
 // deadline of termination_signals.hpp, so the worker ends by its own choice, with exit 0.
@@ -195,10 +251,14 @@ int run_worker(const WorkerOptions& options) {
   const dds_entity_t peer_reader = create_peer_reader(pp, topics.peers);
   const dds_entity_t work_reader = create_work_reader(pp, topics.work);
   const dds_entity_t result_writer = create_result_writer(pp, topics.results);
+  const dds_entity_t side_request_writer = create_side_writer(pp, topics.side_requests);
+  const dds_entity_t side_input_reader = create_side_reader(pp, topics.side_inputs);
   const dds_entity_t waitset = checked(dds_create_waitset(pp), "creating a waitset");
   checked(dds_waitset_attach(waitset, checked(dds_create_readcondition(peer_reader, DDS_ANY_STATE), "a read condition"), 0),
           "attaching to a waitset");
   checked(dds_waitset_attach(waitset, checked(dds_create_readcondition(work_reader, DDS_ANY_STATE), "a read condition"), 0),
+          "attaching to a waitset");
+  checked(dds_waitset_attach(waitset, checked(dds_create_readcondition(side_input_reader, DDS_ANY_STATE), "a read condition"), 0),
           "attaching to a waitset");
 
   // The stage thread wakes the loop the moment a shard is done (its result leaves at once).
@@ -230,6 +290,30 @@ int run_worker(const WorkerOptions& options) {
   bool busy = false;
   std::chrono::steady_clock::time_point started;
   std::uint64_t shards_done = 0;
+  SideInputs side_inputs(scratch / "side-inputs");
+  struct Asked {
+    std::string coordinator;
+    std::uint32_t attempt = 0;
+    std::chrono::steady_clock::time_point at;
+  };
+  std::map<std::string, Asked> asked;  // side inputs asked for and not received, by hash
+  const auto in_use = [&] {
+    std::set<std::string> hashes;
+    for (const auto& j : queue)
+      for (const auto& in : j.inputs) hashes.insert(in.file_hash);
+    if (busy)
+      for (const auto& in : current.inputs) hashes.insert(in.file_hash);
+    return hashes;
+  };
+  const auto ask = [&](const std::string& hash, const std::string& coordinator, std::uint32_t attempt) {
+    explica_distributed_SideInputRequest r{};
+    r.worker = const_cast<char*>(me.peer_id.c_str());
+    r.file_hash = const_cast<char*>(hash.c_str());
+    r.coordinator = const_cast<char*>(coordinator.c_str());
+    r.attempt = attempt;
+    checked(dds_write(side_request_writer, &r), "asking for a side input");
+    asked[hash] = Asked{coordinator, attempt, std::chrono::steady_clock::now()};
+  };
 
   const auto finish = [&](int signal_number) {
     // Hand back: deleting the participant unregisters this worker at once.
@@ -332,6 +416,36 @@ int run_worker(const WorkerOptions& options) {
       dds_return_loan(work_reader, samples, n);
     }
 
+    // Side inputs: kept when they are what their hash says (any coordinator's: this worker is
+    // likely to need them), and the request that asked for them withdrawn.
+    for (;;) {
+      samples[0] = nullptr;
+      const dds_return_t n = checked(dds_take(side_input_reader, samples, infos, 16, 16), "taking side inputs");
+      if (n == 0) break;
+      const std::set<std::string> used = in_use();
+      for (dds_return_t i = 0; i < n; ++i) {
+        if (!infos[i].valid_data) continue;
+        const auto& side = *static_cast<const explica_distributed_SideInput*>(samples[i]);
+        const std::string hash = side.file_hash;
+        const std::string_view bytes(reinterpret_cast<const char*>(side.file._buffer), side.file._length);
+        if (!side_inputs.keep(hash, bytes, used)) {
+          fmt::print(stderr, "explica {}: dropped side input {}: its bytes do not have that hash\n", who, hash);
+          continue;
+        }
+        if (const auto it = asked.find(hash); it != asked.end()) {
+          explica_distributed_SideInputRequest key{};
+          key.worker = const_cast<char*>(me.peer_id.c_str());
+          key.file_hash = const_cast<char*>(hash.c_str());
+          key.coordinator = const_cast<char*>(it->second.coordinator.c_str());
+          dds_dispose(side_request_writer, &key);
+          asked.erase(it);
+          fmt::print(stderr, "explica {}: received side input {} ({} bytes), kept for later shards\n", who, hash,
+                     bytes.size());
+        }
+      }
+      dds_return_loan(side_input_reader, samples, n);
+    }
+
     if (busy && stage_done.load()) {
       stage_thread.join();
       dds_set_guardcondition(shard_done, false);
@@ -354,7 +468,23 @@ int run_worker(const WorkerOptions& options) {
                    current.shard + 1, current.shard_count, outcome.record_count,
                    std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
     }
-    if (!busy && !queue.empty()) {
+    // The next shard starts once this worker holds its side inputs; those it lacks it asks for
+    // (again after kSideInputRetry without an answer).
+    bool ready = !busy && !queue.empty();
+    if (ready)
+      for (auto& in : queue.front().inputs) {
+        if (in.file_hash.empty()) continue;
+        if (const fs::path* path = side_inputs.find(in.file_hash)) {
+          in.path = *path;
+          continue;
+        }
+        ready = false;
+        const auto it = asked.find(in.file_hash);
+        if (it == asked.end()) ask(in.file_hash, queue.front().coordinator, 0);
+        else if (std::chrono::steady_clock::now() - it->second.at >= kSideInputRetry)
+          ask(in.file_hash, queue.front().coordinator, it->second.attempt + 1);
+      }
+    if (ready) {
       current = std::move(queue.front());
       queue.pop_front();
       busy = true;

@@ -1,6 +1,7 @@
 #pragma once
 // The stage adapters compiled into the runner, in the order `explica stages` lists them.  Each
 // reads its parameters (refusing unknown ones), opens its endpoints and calls the pure stage.
+#include <memory>
 #include <vector>
 
 #include "crf/model.hpp"
@@ -45,7 +46,11 @@ struct ModelInput {
   stages::LabelScheme scheme = stages::LabelScheme::Pair;
   std::string id;
 };
-ModelInput load_model_input(const StageRun& run, const std::string& stage);
+// The model input of a step, loaded once per process for each model file: kept (a few, least
+// recently used out) by the file's path, size, modification time and end-marker file hash, so a
+// distributed worker running shard after shard with the same model (its copy kept by content
+// hash, pipelines/distributed/worker_loop.cpp) parses it once, as a local run does.
+std::shared_ptr<const ModelInput> load_model_input(const StageRun& run, const std::string& stage);
 // The same from a model file named on a command line (explica score, plan --search ff-expd,
 // explain, serve --model, the Python module): bad provenance is a cli::InputError naming the file.
 ModelInput load_model_file(const std::string& path);

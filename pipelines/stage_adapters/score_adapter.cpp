@@ -28,14 +28,14 @@ StageKind score_stage_kind() {
     s.predictability = p.get<std::string>("predictability");
     s.threads = p.get<unsigned>("threads");
     p.finish();
-    const ModelInput m = load_model_input(run, "score");
-    s.templates = m.templates;
-    s.scheme = m.scheme;
-    s.model_id = m.id;
+    const auto m = load_model_input(run, "score");
+    s.templates = m->templates;
+    s.scheme = m->scheme;
+    s.model_id = m->id;
     const Endpoint& in = run.input("plans");
     auto source = open_source<formats::LabeledPlan>(in);
     auto sink = progress_sink<formats::Score>(run, "score", expected_records(in));
-    stages::score(*source, m.model, *sink, s);
+    stages::score(*source, m->model, *sink, s);
   };
   return k;
 }

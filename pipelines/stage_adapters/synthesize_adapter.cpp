@@ -37,14 +37,14 @@ StageKind synthesize_stage_kind() {
     s.limits = search_limits(p);
     s.threads = p.get<unsigned>("threads");
     p.finish();
-    const ModelInput m = load_model_input(run, "synthesize");
-    s.templates = m.templates;
-    s.scheme = m.scheme;
+    const auto m = load_model_input(run, "synthesize");
+    s.templates = m->templates;
+    s.scheme = m->scheme;
     const Endpoint& in = run.input("problems");
     auto source = open_source<formats::Problem>(in);
     auto sink = progress_sink<formats::Plan>(run, "synthesize", expected_records(in));
     try {
-      stages::synthesize(*source, m.model, *sink, s);
+      stages::synthesize(*source, m->model, *sink, s);
     } catch (const std::invalid_argument& e) {
       throw cli::InputError(std::string("synthesize: ") + e.what());
     }

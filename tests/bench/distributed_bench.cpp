@@ -15,6 +15,7 @@
 // On a shared machine: compare ratios, and read the figures as measured under that load.
 #include <fmt/core.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -47,9 +48,15 @@ pid_t spawn(const std::vector<std::string>& argv, const fs::path& log) {
   return pid;
 }
 
+// CPU seconds (user + system) of the process waited for last.
+double last_cpu_seconds = 0;
+
 int wait_for(pid_t pid) {
   int status = 0;
-  ::waitpid(pid, &status, 0);
+  struct rusage usage {};
+  ::wait4(pid, &status, 0, &usage);
+  last_cpu_seconds = usage.ru_utime.tv_sec + usage.ru_stime.tv_sec +
+                     1e-6 * double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
@@ -112,6 +119,8 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "the local run failed: see {}\n", (dir / "local.log").string());
     return 1;
   }
+  fmt::print("local run: CPU s {:.2f} (every step, training included)\n", last_cpu_seconds);
+  std::fflush(stdout);
   const auto reference = manifest_steps(local);
 
   // A distributed run with `workers` workers: the other outputs are the local run's (copied), so
@@ -131,8 +140,16 @@ int main(int argc, char** argv) {
                                      "--force", "--only", "problems", "--only", "solve", "--only", "synthesize", "--out",
                                      out.string()},
                                     dir / fmt::format("dist-{}.log", workers)));
+    const double coordinator_cpu = last_cpu_seconds;
     for (pid_t pid : pids) ::kill(pid, SIGTERM);
-    for (pid_t pid : pids) wait_for(pid);
+    std::string worker_cpu;
+    for (pid_t pid : pids) {
+      wait_for(pid);
+      worker_cpu += fmt::format("{}{:.2f}", worker_cpu.empty() ? "" : ", ", last_cpu_seconds);
+    }
+    fmt::print("{} worker(s): CPU s of the coordinator {:.2f}, of the worker(s) {}\n", workers, coordinator_cpu,
+               worker_cpu);
+    std::fflush(stdout);
     if (code != 0) {
       fmt::print(stderr, "the distributed run with {} worker(s) failed: see {}\n", workers,
                  (dir / fmt::format("dist-{}.log", workers)).string());
