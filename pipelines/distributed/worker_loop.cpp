@@ -3,6 +3,7 @@
 
 #include <fmt/core.h>
 #include <fcntl.h>
+#include <malloc.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -217,6 +218,13 @@ struct PeerInfo {
 
 int run_worker(const WorkerOptions& options) {
   dds::TerminationSignalScope signals;
+  // Every shard opens record files, and each reader and writer allocates zstd tables of a few
+  // hundred KB: above glibc's mmap threshold, so each came as fresh pages from the kernel and
+  // went back at the shard's end (page faults and zeroing: a good part of the 1.6 ms of worker
+  // CPU a shard cost beside its records, 300 rover problems in shards of 1 vs of 300).  Kept in
+  // the heap instead, they are reused shard after shard; the worker's peak memory is a shard's.
+  ::mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  ::mallopt(M_TRIM_THRESHOLD, 256 << 20);
   const PeerIdentity me = this_process(options.name);
   const BuildIdentity build = this_build();
   const std::string who = me.describe("worker");

@@ -3,16 +3,22 @@
 //   local      `explica run` with every stage at threads = 1
 //   dist-1     `explica run --distributed` with one `explica worker --threads 1`
 //   dist-2     the same with two workers
-// on loopback (explica's default Cyclone config), and prints per step wall seconds (the
-// manifest's), records/s, the speed-up of two workers over one (goal >= 1.8x on a 2-core
-// machine) and the cost of --distributed with one worker against the local one-thread run
-// (goal <= 10 % slower).  Each run's outputs are checked equal to the local run's (content
-// hashes).  The model synthesize uses is trained once, by the local run, and copied.
+// on loopback (explica's default Cyclone config) or, with --netns, across two network namespaces
+// joined by a veth pair that the bench makes and removes itself (root only; addresses
+// 10.231.N.1/2 on that pair only): the coordinator in one, the workers in the other, so every
+// shard and result crosses the link.  It prints per step wall seconds (the manifest's),
+// records/s, the speed-up of two workers over one (goal >= 1.8x on a 2-core machine) and the
+// cost of --distributed with one worker against the local one-thread run (goal <= 10 % slower),
+// then CPU seconds per process (coordinator, each worker; the local run of the same steps) and
+// the worker CPU a shard costs beside its records (from a run in shards of 1 against one of
+// one shard per step), which a shared machine's load changes little.  Each run's outputs are
+// checked equal to the local run's (content hashes).  The model synthesize uses is trained once,
+// by the local run, and copied.
 //
-//   distributed_bench [--problems N (300)] [--shard-size R (20)] [--max-evaluations E (20000)]
-//                     [--domain D (pid-derived)] [--work DIR (a temporary folder)]
+//   distributed_bench [--problems N (300)] [--shard-size R (explica's default)] [--max-evaluations E (20000)]
+//                     [--netns] [--overhead] [--domain D (pid-derived)] [--work DIR (a temporary folder)]
 //
-// On a shared machine: compare ratios, and read the figures as measured under that load.
+// On a shared machine: compare ratios and CPU seconds, and give the load average beside them.
 #include <fmt/core.h>
 #include <signal.h>
 #include <sys/resource.h>
@@ -30,13 +36,16 @@
 #include <thread>
 #include <vector>
 
+#include "tests/pipelines/two_hosts.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-pid_t spawn(const std::vector<std::string>& argv, const fs::path& log) {
+pid_t spawn(const std::vector<std::string>& argv, const fs::path& log, const std::string& cyclone_uri = "") {
   const pid_t pid = ::fork();
   if (pid == 0) {
+    if (!cyclone_uri.empty()) ::setenv("CYCLONEDDS_URI", cyclone_uri.c_str(), 1);
     std::freopen(log.c_str(), "w", stderr);
     std::freopen("/dev/null", "w", stdout);
     std::vector<char*> args;
@@ -80,11 +89,14 @@ std::map<std::string, Step> manifest_steps(const fs::path& dir) {
 
 int main(int argc, char** argv) {
   CLI::App app{"distributed_bench: solve and synthesize over explica workers vs a local run"};
-  int problems = 300, shard_size = 20, max_evaluations = 20000;
+  int problems = 300, shard_size = 0, max_evaluations = 20000;
+  bool netns = false, overhead = false;
   int domain = 100 + ::getpid() % 120;
   std::string work;
   app.add_option("--problems", problems, "rover problems solved and synthesized");
-  app.add_option("--shard-size", shard_size, "records per shard");
+  app.add_option("--shard-size", shard_size, "records per shard (default: explica run's own default)");
+  app.add_flag("--netns", netns, "coordinator and workers in two network namespaces joined by a veth pair (root)");
+  app.add_flag("--overhead", overhead, "also measure the worker CPU per shard (two more one-worker runs)");
   app.add_option("--max-evaluations", max_evaluations, "synthesize's evaluation limit per problem");
   app.add_option("--domain", domain, "DDS domain id");
   app.add_option("--work", work, "working folder (kept)");
@@ -111,54 +123,94 @@ int main(int argc, char** argv) {
         << "[[steps]]\nid = \"synthesize\"\nstage = \"synthesize\"\ninputs = { problems = \"problems\", model = \"model\" }\n"
         << "parameters = { mode = \"theta\", alpha = 1.0, max_evaluations = " << max_evaluations << ", threads = 1 }\n";
   }
-  fmt::print("distributed_bench: {} rover problems, shard size {}, synthesize max_evaluations {}, domain {}, in {}\n",
-             problems, shard_size, max_evaluations, domain, dir.string());
+  // --netns: the coordinator in namespace A, the workers in B (made here, removed at the end).
+  std::unique_ptr<explica::test::TwoHosts> hosts;
+  std::vector<std::string> coordinator_prefix, worker_prefix;
+  std::string coordinator_uri, worker_uri;
+  if (netns) {
+    if (::geteuid() != 0) {
+      fmt::print(stderr, "--netns needs root (ip netns)\n");
+      return 2;
+    }
+    hosts = std::make_unique<explica::test::TwoHosts>();
+    if (!hosts->problem().empty()) {
+      fmt::print(stderr, "--netns: {}\n", hosts->problem());
+      return 2;
+    }
+    coordinator_prefix = hosts->prefix_a();
+    worker_prefix = hosts->prefix_b();
+    coordinator_uri = "file://" + hosts->write_config(dir, true).string();
+    worker_uri = "file://" + hosts->write_config(dir, false).string();
+  }
+  const auto prefixed = [](std::vector<std::string> prefix, const std::vector<std::string>& command) {
+    prefix.insert(prefix.end(), command.begin(), command.end());
+    return prefix;
+  };
+  fmt::print("distributed_bench: {} rover problems, shard size {}, synthesize max_evaluations {}, domain {}, {}, in {}\n",
+             problems, shard_size ? std::to_string(shard_size) : std::string("explica's default"), max_evaluations,
+             domain, netns ? "coordinator and workers in two network namespaces (veth)" : "loopback", dir.string());
   std::fflush(stdout);
   const fs::path local = dir / "local";
   if (wait_for(spawn({explica, "run", toml.string(), "--out", local.string()}, dir / "local.log")) != 0) {
     fmt::print(stderr, "the local run failed: see {}\n", (dir / "local.log").string());
     return 1;
   }
-  fmt::print("local run: CPU s {:.2f} (every step, training included)\n", last_cpu_seconds);
-  std::fflush(stdout);
-  const auto reference = manifest_steps(local);
+  // The same steps again, forced, for their CPU seconds beside the distributed runs'.
+  const fs::path local_again = dir / "local-again";
+  fs::remove_all(local_again);
+  fs::copy(local, local_again, fs::copy_options::recursive);
+  if (wait_for(spawn({explica, "run", toml.string(), "--force", "--only", "problems", "--only", "solve", "--only",
+                      "synthesize", "--out", local_again.string()},
+                     dir / "local-again.log")) != 0) {
+    fmt::print(stderr, "the local run failed: see {}\n", (dir / "local-again.log").string());
+    return 1;
+  }
+  const double local_cpu = last_cpu_seconds;
+  const auto reference = manifest_steps(local_again);
 
   // A distributed run with `workers` workers: the other outputs are the local run's (copied), so
   // only problems (generate), solve and synthesize run, forced.  The first of them absorbs the
   // wait for the workers' discovery (--min-workers), so solve's and synthesize's seconds do not.
-  auto distributed = [&](int workers) {
-    const fs::path out = dir / fmt::format("dist-{}", workers);
+  struct Cpu {
+    double coordinator = 0;
+    std::vector<double> workers;
+    double total() const {
+      double t = coordinator;
+      for (double w : workers) t += w;
+      return t;
+    }
+  };
+  std::map<std::string, Cpu> cpu;
+  auto distributed = [&](int workers, int shard, const std::string& name) {
+    const fs::path out = dir / name;
     fs::remove_all(out);
     fs::copy(local, out, fs::copy_options::recursive);
     std::vector<pid_t> pids;
     for (int w = 0; w < workers; ++w)
-      pids.push_back(spawn({explica, "worker", "--domain", std::to_string(domain), "--threads", "1", "--name",
-                            fmt::format("bench{}", w)},
-                           dir / fmt::format("worker-{}-{}.log", workers, w)));
-    const int code = wait_for(spawn({explica, "run", toml.string(), "--distributed", "--domain", std::to_string(domain),
-                                     "--min-workers", std::to_string(workers), "--shard-size", std::to_string(shard_size),
-                                     "--force", "--only", "problems", "--only", "solve", "--only", "synthesize", "--out",
-                                     out.string()},
-                                    dir / fmt::format("dist-{}.log", workers)));
-    const double coordinator_cpu = last_cpu_seconds;
+      pids.push_back(spawn(prefixed(worker_prefix, {explica, "worker", "--domain", std::to_string(domain), "--threads",
+                                                    "1", "--name", fmt::format("bench{}", w)}),
+                           dir / fmt::format("{}-worker-{}.log", name, w), worker_uri));
+    std::vector<std::string> run_argv = {explica, "run", toml.string(), "--distributed", "--domain", std::to_string(domain),
+                                     "--min-workers", std::to_string(workers), "--force", "--only", "problems", "--only",
+                                     "solve", "--only", "synthesize", "--out", out.string()};
+    if (shard > 0) run_argv.insert(run_argv.end(), {"--shard-size", std::to_string(shard)});
+    const int code = wait_for(spawn(prefixed(coordinator_prefix, run_argv), dir / (name + ".log"), coordinator_uri));
+    Cpu& c = cpu[name];
+    c.coordinator = last_cpu_seconds;
     for (pid_t pid : pids) ::kill(pid, SIGTERM);
-    std::string worker_cpu;
     for (pid_t pid : pids) {
       wait_for(pid);
-      worker_cpu += fmt::format("{}{:.2f}", worker_cpu.empty() ? "" : ", ", last_cpu_seconds);
+      c.workers.push_back(last_cpu_seconds);
     }
-    fmt::print("{} worker(s): CPU s of the coordinator {:.2f}, of the worker(s) {}\n", workers, coordinator_cpu,
-               worker_cpu);
-    std::fflush(stdout);
     if (code != 0) {
-      fmt::print(stderr, "the distributed run with {} worker(s) failed: see {}\n", workers,
-                 (dir / fmt::format("dist-{}.log", workers)).string());
+      fmt::print(stderr, "the distributed run {} failed: see {}\n", name, (dir / (name + ".log")).string());
+      hosts.reset();  // the namespaces go with a failed run too
       std::exit(1);
     }
     return manifest_steps(out);
   };
-  const auto one = distributed(1);
-  const auto two = distributed(2);
+  const auto one = distributed(1, shard_size, "dist-1");
+  const auto two = distributed(2, shard_size, "dist-2");
 
   bool same = true;
   fmt::print("\n{:<12} {:>8} {:>11} {:>11} {:>11} {:>9} {:>10}\n", "step", "records", "local s", "1 worker s",
@@ -173,8 +225,31 @@ int main(int argc, char** argv) {
     fmt::print("{:<12} records/s: local {:.1f}, 1 worker {:.1f}, 2 workers {:.1f} (over DDS)\n", "", l.records / l.seconds,
                a.records / a.seconds, b.records / b.seconds);
   }
+  fmt::print("\nCPU s (problems, solve and synthesize): local run {:.2f}\n", local_cpu);
+  for (const std::string name : {"dist-1", "dist-2"}) {
+    const Cpu& c = cpu.at(name);
+    std::string workers;
+    for (double w : c.workers) workers += fmt::format("{}{:.2f}", workers.empty() ? "" : ", ", w);
+    fmt::print("  {} worker(s): coordinator {:.2f}, worker(s) {}; all {:.2f} ({:+.1f}% over local)\n",
+               c.workers.size(), c.coordinator, workers, c.total(), 100.0 * (c.total() / local_cpu - 1.0));
+  }
+  if (overhead) {
+    // The same three steps in shards of 1 record and in one shard each: the difference in
+    // worker CPU per extra shard is what a shard costs beside its records.
+    const auto fine = distributed(1, 1, "shards-of-1");
+    const auto coarse = distributed(1, problems, "one-shard");
+    for (const auto* m : {&fine, &coarse})
+      for (const std::string id : {"solve", "synthesize"}) same = same && m->at(id).hash == reference.at(id).hash;
+    const double extra_shards = 3.0 * (problems - 1);
+    const Cpu& f = cpu.at("shards-of-1");
+    const Cpu& g = cpu.at("one-shard");
+    fmt::print("per shard beside its records: worker {:.2f} ms CPU, coordinator {:.2f} ms CPU ({} vs 3 shards)\n",
+               1000.0 * (f.workers.at(0) - g.workers.at(0)) / extra_shards,
+               1000.0 * (f.coordinator - g.coordinator) / extra_shards, 3 * problems);
+  }
   fmt::print("\ngoals: speed-up of 2 workers over 1 >= 1.8x; --distributed with 1 worker <= 10% slower than local\n");
   fmt::print("outputs equal to the local run's: {}\n", same ? "yes" : "NO");
+  hosts.reset();
   if (!keep) fs::remove_all(dir);
   return same ? 0 : 1;
 }
