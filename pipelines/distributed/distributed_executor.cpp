@@ -94,6 +94,7 @@ struct DistributedStepExecutor::Impl {
   DistributedTopics topics;
   dds_entity_t peer_writer = 0, peer_reader = 0, work_writer = 0, result_reader = 0, waitset = 0;
   dds_entity_t side_request_reader = 0, side_input_writer = 0;
+  dds_entity_t step_added = 0;  // guard condition: execute() registered a step (hand it out now)
   std::unique_ptr<WorkerLiveness> liveness;
 
   std::mutex mutex;
@@ -140,6 +141,9 @@ struct DistributedStepExecutor::Impl {
     checked(dds_waitset_attach(
                 waitset, checked(dds_create_readcondition(side_request_reader, DDS_ANY_STATE), "a read condition"), 0),
             "attaching to a waitset");
+    // Without it a new step's first shards waited for the wait's timeout (up to 50 ms per step).
+    step_added = checked(dds_create_guardcondition(pp), "creating a guard condition");
+    checked(dds_waitset_attach(waitset, step_added, 0), "attaching to a waitset");
     explica_distributed_Peer announce{};
     announce.peer_id = text(me.peer_id);
     announce.role = const_cast<char*>("coordinator");
@@ -159,6 +163,7 @@ struct DistributedStepExecutor::Impl {
       std::lock_guard lock(mutex);
       stopping = true;
     }
+    dds_set_guardcondition(step_added, true);
     service.join();
     participant->close();
   }
@@ -168,6 +173,7 @@ struct DistributedStepExecutor::Impl {
       {
         std::unique_lock lock(mutex);
         if (stopping) return;
+        dds_set_guardcondition(step_added, false);
         try {
           follow_workers();
           take_results();
@@ -497,6 +503,7 @@ struct DistributedStepExecutor::Impl {
           if (!in.file_hash.empty()) side_inputs.emplace(in.file_hash, in.file);
       steps.push_back(&step);
     }
+    dds_set_guardcondition(step_added, true);
     struct Unregister {
       Impl& impl;
       ActiveStep* step;

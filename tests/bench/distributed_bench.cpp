@@ -85,6 +85,20 @@ std::map<std::string, Step> manifest_steps(const fs::path& dir) {
   return steps;
 }
 
+// Seconds a worker's log says its shards of `step` took ("step S shard K/N done (... , T s)").
+double shard_seconds(const fs::path& log, const std::string& step) {
+  std::ifstream in(log);
+  std::string line;
+  double total = 0;
+  const std::string marker = "step " + step + " shard ";
+  while (std::getline(in, line)) {
+    if (line.find(marker) == std::string::npos || line.find(" done (") == std::string::npos) continue;
+    const auto comma = line.rfind(", ");
+    if (comma != std::string::npos) total += std::atof(line.c_str() + comma + 2);
+  }
+  return total;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -224,6 +238,16 @@ int main(int argc, char** argv) {
                b.seconds, a.seconds / b.seconds, 100.0 * (a.seconds / l.seconds - 1.0));
     fmt::print("{:<12} records/s: local {:.1f}, 1 worker {:.1f}, 2 workers {:.1f} (over DDS)\n", "", l.records / l.seconds,
                a.records / a.seconds, b.records / b.seconds);
+    // What serialises workers shows as time a worker spends without a shard while the step runs
+    // (waiting for one to be handed out); a loaded machine stretches the shards, not this gap.
+    std::string idle;
+    for (const auto& [name, step] : {std::pair{std::string("dist-1"), a}, std::pair{std::string("dist-2"), b}})
+      for (std::size_t w = 0; w < cpu.at(name).workers.size(); ++w) {
+        const double busy = shard_seconds(dir / fmt::format("{}-worker-{}.log", name, w), id);
+        idle += fmt::format("{}{} worker {}: {:.0f} ms ({:.1f}%)", idle.empty() ? "" : ", ", name, w,
+                            1000.0 * (step.seconds - busy), 100.0 * (1.0 - busy / step.seconds));
+      }
+    fmt::print("{:<12} worker idle during the step: {}\n", "", idle);
   }
   fmt::print("\nCPU s (problems, solve and synthesize): local run {:.2f}\n", local_cpu);
   for (const std::string name : {"dist-1", "dist-2"}) {
