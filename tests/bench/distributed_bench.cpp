@@ -51,7 +51,7 @@ pid_t spawn(const std::vector<std::string>& argv, const fs::path& log, const std
     std::vector<char*> args;
     for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
     args.push_back(nullptr);
-    ::execv(args[0], args.data());
+    ::execvp(args[0], args.data());  // `ip` (--netns) from PATH
     ::_exit(127);
   }
   return pid;
