@@ -1,6 +1,8 @@
 #include "stages/featurize.hpp"
 
 #include <algorithm>
+#include <mutex>
+#include <vector>
 
 #include "stages/ordered_parallel_map.hpp"
 #include "stages/task_cache.hpp"
@@ -80,11 +82,37 @@ formats::FeatureSequence featurize_plan(const formats::LabeledPlan& plan, Featur
   return featurize_with(plan, featurizer, parameters);
 }
 
+namespace {
+
+std::mutex pool_mutex;
+std::vector<std::unique_ptr<FeaturizeCache>> pool;  // caches no stage run holds now
+
+}  // namespace
+
+PooledFeaturizeCache::PooledFeaturizeCache() {
+  {
+    const std::lock_guard lock(pool_mutex);
+    if (!pool.empty()) {
+      cache_ = std::move(pool.back());
+      pool.pop_back();
+    }
+  }
+  if (!cache_) cache_ = std::make_unique<FeaturizeCache>();
+}
+
+PooledFeaturizeCache::~PooledFeaturizeCache() {
+  if (!cache_) return;  // moved from
+  const std::lock_guard lock(pool_mutex);
+  pool.push_back(std::move(cache_));
+}
+
 void featurize(formats::RecordSource<formats::LabeledPlan>& plans, formats::RecordSink<formats::FeatureSequence>& out,
                const FeaturizeParameters& parameters) {
   ordered_parallel_map_with_state(
-      plans, out, parameters.threads, [] { return FeaturizeCache(); },
-      [&](FeaturizeCache& cache, const formats::LabeledPlan& plan) { return featurize_plan(plan, cache, parameters); });
+      plans, out, parameters.threads, [] { return PooledFeaturizeCache(); },
+      [&](PooledFeaturizeCache& cache, const formats::LabeledPlan& plan) {
+        return featurize_plan(plan, cache.get(), parameters);
+      });
   out.close();
 }
 

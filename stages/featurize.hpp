@@ -56,6 +56,26 @@ struct FeaturizeCache {
   TaskTables tables;
 };
 
+// A FeaturizeCache borrowed from this process's pool for one worker thread of a stage run, and
+// given back when the run ends, so the next run (a distributed worker's next shard, a
+// pipeline's score step after featurize) finds the tasks and tables already made.  Both caches
+// are keyed by content (the problem texts, a task's shape), so what a record gets does not
+// depend on what ran before.  Measured: featurize of 930 permuted rover plans (30 problems x 31
+// copies) in shards of 25 cost a worker 1.0 CPU s against 0.66 for the local run, most of it
+// grounding and enumerating again the problem whose copies a shard boundary split.  The pool
+// keeps at most as many caches as were ever used at once (one per thread), each bounded.
+class PooledFeaturizeCache {
+ public:
+  PooledFeaturizeCache();
+  ~PooledFeaturizeCache();
+  PooledFeaturizeCache(PooledFeaturizeCache&& other) noexcept : cache_(std::move(other.cache_)) {}
+  PooledFeaturizeCache& operator=(PooledFeaturizeCache&&) = delete;
+  FeaturizeCache& get() { return *cache_; }
+
+ private:
+  std::unique_ptr<FeaturizeCache> cache_;
+};
+
 // featurize_plan with the task and its tables taken from (and kept in) `cache`; the
 // same items as featurize_plan on a freshly grounded task.
 formats::FeatureSequence featurize_plan(const formats::LabeledPlan& plan, FeaturizeCache& cache,

@@ -59,7 +59,10 @@ void score(formats::RecordSource<formats::LabeledPlan>& plans, const crf::Model&
     s.plan_cost = plan.plan.cost;
     return s;
   };
-  ordered_parallel_map_with_state(plans, out, parameters.threads, [] { return FeaturizeCache(); }, score_plan);
+  ordered_parallel_map_with_state(plans, out, parameters.threads, [] { return PooledFeaturizeCache(); },
+                                  [&](PooledFeaturizeCache& cache, const formats::LabeledPlan& plan) {
+                                    return score_plan(cache.get(), plan);
+                                  });
   out.close();
 }
 
