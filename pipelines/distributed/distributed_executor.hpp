@@ -29,15 +29,16 @@ struct DistributedOptions {
   std::uint32_t domain_id = 0;
   unsigned min_workers = 1;       // workers to wait for before the first step is handed out
   // Input records per shard of a record-wise step (also Slurm's array tasks: --shard-size).
-  // Measured (distributed_bench --overhead, 300 rover problems, shards of 1 against one shard per
-  // step, load average 7 on 2 cores): a shard costs 1.1 ms of worker CPU and 0.2 ms of
-  // coordinator CPU beside its records; a record costs 0.57 ms (solve, FF) and 4.7 ms
-  // (synthesize, max_evaluations 20000).  Per step, the share lost is o/(R c) for the overhead
-  // plus about R W / (2 N) for the last shards, when W workers share N records; that is least at
-  // R = sqrt(2 N o / (W c)): 24 for synthesize and 67 for solve at N = 2,000, W = 2.  Decision:
-  // 25, best for the CPU-bound stage the scaling goal is about (2.4 % lost there), and solve
-  // then loses 7.5 % with one worker (its shards' overhead: 1.1 ms on 25 x 0.57 ms), inside the
-  // +10 % goal; larger runs (N >> 2,000) would gain little from larger shards.
+  // Measured (distributed_bench --problems 300 --overhead: shards of 1 against one shard per
+  // step, load average 7 on 2 cores): a shard costs 0.64 ms of worker CPU and 0.12 ms of
+  // coordinator CPU beside its records (1.6 ms and 0.2 ms before side inputs were kept and the
+  // worker kept its stage thread, folder and heap); a record costs 0.57 ms (solve, FF) and
+  // 4.7 ms (synthesize, max_evaluations 20000).  Per step, the share lost is o/(R c) for the
+  // overhead plus about R W / (2 N) for the last shards when W workers share N records; least
+  // at R = sqrt(2 N o / (W c)): 18 for synthesize and 52 for solve at N = 2,000, W = 2.
+  // Decision: 25, near the best for the CPU-bound stage the scaling goal is about (1.9 % lost
+  // there, against 1.8 % at 18), while solve with one worker loses 4.5 % to its shards'
+  // overhead (0.64 ms on 25 x 0.57 ms), inside the +10 % goal.
   std::uint64_t shard_size = 25;
   double wait_seconds = 60;       // longest time without any worker while work is left
   std::chrono::milliseconds lease{2000};  // the coordinator's own liveliness lease

@@ -6,19 +6,22 @@
 #include <malloc.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
-#include <csignal>
 #include <cerrno>
+#include <condition_variable>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
-#include <algorithm>
 #include <deque>
-#include <list>
 #include <filesystem>
+#include <list>
 #include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <set>
+#include <stop_token>
 #include <thread>
 
 #include "distributed_topics.h"
@@ -76,9 +79,12 @@ Job job_from(const explica_distributed_WorkItem& w) {
   return j;
 }
 
-// Runs one shard's stage in `folder`; every failure becomes the outcome's error.
+// Runs one shard's stage in `folder`; every failure becomes the outcome's error.  The folder is
+// the same for every shard and keeps no file of a shard after it (its files are unlinked by name:
+// making and removing a folder per shard cost a directory walk each time).
 Outcome run_shard(const Job& job, const fs::path& folder, unsigned threads) {
   Outcome out;
+  std::vector<fs::path> made;
   try {
     const pipelines::StageKind* kind = pipelines::find_stage_kind(job.stage);
     if (!kind) throw std::runtime_error("this worker has no stage kind '" + job.stage + "'");
@@ -91,6 +97,7 @@ Outcome run_shard(const Job& job, const fs::path& folder, unsigned threads) {
         continue;
       }
       const fs::path path = folder / (in.role + ".rec");
+      made.push_back(path);
       if (!in.file.empty()) write_file_bytes(path, in.file);
       else write_record_file(path, header_from_json(in.header), in.records);
       run.inputs[in.role] = pipelines::Endpoint{pipelines::Endpoint::Kind::File, path.string()};
@@ -100,6 +107,7 @@ Outcome run_shard(const Job& job, const fs::path& folder, unsigned threads) {
       for (const auto& spec : kind->parameters)
         if (spec.name == "threads") parameters["threads"] = threads;
     run.parameters = pipelines::StageParameters(kind->name, parameters, kind->parameters);
+    made.push_back(folder / "output.rec");
     kind->run(run);
     const fs::path output = folder / "output.rec";
     if (job.whole) {
@@ -115,8 +123,10 @@ Outcome run_shard(const Job& job, const fs::path& folder, unsigned threads) {
   } catch (const std::exception& e) {
     out.error = e.what();
   }
-  std::error_code ignored;
-  fs::remove_all(folder, ignored);
+  for (const auto& path : made) {
+    std::error_code ignored;
+    fs::remove(path, ignored);
+  }
   return out;
 }
 
@@ -291,7 +301,6 @@ int run_worker(const WorkerOptions& options) {
   std::map<std::string, PeerInfo> coordinators;  // peer_id -> who
   std::set<std::string> refused;                  // coordinators told once
   std::deque<Job> queue;
-  std::thread stage_thread;
   std::atomic<bool> stage_done{false};
   Job current;
   Outcome outcome;
@@ -322,6 +331,26 @@ int run_worker(const WorkerOptions& options) {
     checked(dds_write(side_request_writer, &r), "asking for a side input");
     asked[hash] = Asked{coordinator, attempt, std::chrono::steady_clock::now()};
   };
+
+  // One stage thread for the worker's life, woken per shard (a thread made per shard cost a
+  // clone, a stack and its page faults each time).  Destroyed first on any way out of this
+  // function: a jthread asks it to stop and joins it.
+  std::mutex stage_mutex;
+  std::condition_variable_any stage_wanted;
+  bool stage_has_job = false;
+  const fs::path shard_folder = scratch / "shard";
+  std::jthread stage_thread([&](std::stop_token stop) {
+    for (;;) {
+      {
+        std::unique_lock lock(stage_mutex);
+        if (!stage_wanted.wait(lock, stop, [&] { return stage_has_job; })) return;
+        stage_has_job = false;
+      }
+      outcome = run_shard(current, shard_folder, options.threads);
+      stage_done = true;
+      dds_set_guardcondition(shard_done, true);
+    }
+  });
 
   const auto finish = [&](int signal_number) {
     // Hand back: deleting the participant unregisters this worker at once.
@@ -455,7 +484,6 @@ int run_worker(const WorkerOptions& options) {
     }
 
     if (busy && stage_done.load()) {
-      stage_thread.join();
       dds_set_guardcondition(shard_done, false);
       busy = false;
       explica_distributed_ShardResult r{};
@@ -499,12 +527,11 @@ int run_worker(const WorkerOptions& options) {
       stage_done = false;
       outcome = Outcome{};
       started = std::chrono::steady_clock::now();
-      const fs::path folder = scratch / fmt::format("shard-{}", shards_done);
-      stage_thread = std::thread([&, folder] {
-        outcome = run_shard(current, folder, options.threads);
-        stage_done = true;
-        dds_set_guardcondition(shard_done, true);
-      });
+      {
+        const std::lock_guard lock(stage_mutex);
+        stage_has_job = true;
+      }
+      stage_wanted.notify_one();
     }
     dds_waitset_wait(waitset, nullptr, 0, DDS_MSECS(100));
   }
