@@ -61,9 +61,10 @@ struct FeaturizeCache {
 // pipeline's score step after featurize) finds the tasks and tables already made.  Both caches
 // are keyed by content (the problem texts, a task's shape), so what a record gets does not
 // depend on what ran before.  Measured: featurize of 930 permuted rover plans (30 problems x 31
-// copies) in shards of 25 cost a worker 1.0 CPU s against 0.66 for the local run, most of it
-// grounding and enumerating again the problem whose copies a shard boundary split.  The pool
-// keeps at most as many caches as were ever used at once (one per thread), each bounded.
+// copies) in 38 shards of 25 on one worker grounded 66 tasks without the pool (each shard
+// grounds again the problem whose copies a shard boundary split), 30 with it, as the local run
+// does.  The pool keeps at most as many caches as were ever used at once (one per thread), each
+// bounded (TaskCache, TaskTables).
 class PooledFeaturizeCache {
  public:
   PooledFeaturizeCache();
