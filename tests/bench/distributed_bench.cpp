@@ -43,6 +43,8 @@ namespace fs = std::filesystem;
 namespace {
 
 pid_t spawn(const std::vector<std::string>& argv, const fs::path& log, const std::string& cyclone_uri = "") {
+  std::fflush(stdout);  // or the child's freopen writes what this process had not yet written
+  std::fflush(stderr);
   const pid_t pid = ::fork();
   if (pid == 0) {
     if (!cyclone_uri.empty()) ::setenv("CYCLONEDDS_URI", cyclone_uri.c_str(), 1);
