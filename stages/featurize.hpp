@@ -56,6 +56,27 @@ struct FeaturizeCache {
   TaskTables tables;
 };
 
+// A FeaturizeCache borrowed from this process's pool for one worker thread of a stage run, and
+// given back when the run ends, so the next run (a distributed worker's next shard, a
+// pipeline's score step after featurize) finds the tasks and tables already made.  Both caches
+// are keyed by content (the problem texts, a task's shape), so what a record gets does not
+// depend on what ran before.  Measured: featurize of 930 permuted rover plans (30 problems x 31
+// copies) in 38 shards of 25 on one worker grounded 66 tasks without the pool (each shard
+// grounds again the problem whose copies a shard boundary split), 30 with it, as the local run
+// does.  The pool keeps at most as many caches as were ever used at once (one per thread), each
+// bounded (TaskCache, TaskTables).
+class PooledFeaturizeCache {
+ public:
+  PooledFeaturizeCache();
+  ~PooledFeaturizeCache();
+  PooledFeaturizeCache(PooledFeaturizeCache&& other) noexcept : cache_(std::move(other.cache_)) {}
+  PooledFeaturizeCache& operator=(PooledFeaturizeCache&&) = delete;
+  FeaturizeCache& get() { return *cache_; }
+
+ private:
+  std::unique_ptr<FeaturizeCache> cache_;
+};
+
 // featurize_plan with the task and its tables taken from (and kept in) `cache`; the
 // same items as featurize_plan on a freshly grounded task.
 formats::FeatureSequence featurize_plan(const formats::LabeledPlan& plan, FeaturizeCache& cache,
