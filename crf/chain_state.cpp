@@ -42,14 +42,20 @@ ChainState start_chain(const Model&) { return ChainState(); }
 
 ChainState extend(const Model& model, const ChainState& state, std::span<const AttributeValue> item,
                   ChainScores what) {
+  std::vector<double>& scores = thread_scratch().scores;
+  scores.resize(model.label_count());
+  model.item_scores(item, scores);
+  return extend_scored(model, state, scores, what);
+}
+
+ChainState extend_scored(const Model& model, const ChainState& state, std::span<const double> scores,
+                         ChainScores what) {
   const std::uint32_t L = model.label_count();
   const TransitionTables& tables = model.tables();
   const bool with_forward = what == ChainScores::viterbi_and_forward;
   if (with_forward && state.last() && state.last()->forward.empty())
     throw std::logic_error("extend: the forward vector of a chain extended for Viterbi only cannot be continued");
-  std::vector<double>& scores = thread_scratch().scores;
-  scores.resize(L);
-  model.item_scores(item, scores);
+  if (scores.size() < L) throw std::invalid_argument("extend_scored: one state score per label expected");
 
   auto step = std::make_shared<ChainStep>(L);
   step->previous = state.last();

@@ -72,7 +72,7 @@ class ChainState {
  private:
   explicit ChainState(std::shared_ptr<const ChainStep> last) : last_(std::move(last)) {}
   std::shared_ptr<const ChainStep> last_;
-  friend ChainState extend(const Model&, const ChainState&, std::span<const AttributeValue>, ChainScores);
+  friend ChainState extend_scored(const Model&, const ChainState&, std::span<const double>, ChainScores);
 };
 
 ChainState start_chain(const Model& model);
@@ -82,6 +82,11 @@ ChainState start_chain(const Model& model);
 ChainState extend(const Model& model, const ChainState& state, std::span<const AttributeValue> item,
                   ChainScores scores = ChainScores::viterbi_and_forward);
 ChainState extend(const Model& model, const ChainState& state, const EncodedSequence& items);
+// The same from the item's state scores (at least label_count() of them, e.g. Model::item_scores
+// of the item, or a row the caller summed the same way): extend(model, state, item, scores) is
+// extend_scored(model, state, item_scores(item), scores), bit for bit.
+ChainState extend_scored(const Model& model, const ChainState& state, std::span<const double> state_scores,
+                         ChainScores scores = ChainScores::viterbi_and_forward);
 // Best labels of prefix + suffix.
 std::vector<std::uint32_t> viterbi_from(const Model& model, const ChainState& state, const EncodedSequence& suffix);
 // The same on the suffix's state scores (|suffix| x L, row-major, e.g. rows of Model::item_scores

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "stages/score.hpp"
@@ -82,17 +83,7 @@ ExplicabilityEvaluator::ExplicabilityEvaluator(const planner::Task& task, const 
   action_only_scores_.resize(task.num_operators() * L);
   action_only_scored_.assign(task.num_operators(), 0);
   cached_steps_ = featurizer_.step_items_decompose();
-  if (cached_steps_) {
-    const crf::Dictionary& names = model_.model->attributes();
-    const auto id_of = [&](const std::string& name) { return names.find(name).value_or(crf::Dictionary::kUnknown); };
-    for (std::size_t f = 0; f < task.num_facts(); ++f) {
-      const auto fact = static_cast<planner::FactId>(f);
-      state_ids_.push_back(model_.templates.state ? id_of(featurizer_.state_attribute(fact)) : crf::Dictionary::kUnknown);
-      added_ids_.push_back(model_.templates.added ? id_of(featurizer_.added_attribute(fact)) : crf::Dictionary::kUnknown);
-      deleted_ids_.push_back(model_.templates.deleted ? id_of(featurizer_.deleted_attribute(fact))
-                                                      : crf::Dictionary::kUnknown);
-    }
-  }
+  if (cached_steps_) step_scorer_ = std::make_unique<StepScorer>(task, *model_.model, featurizer_, model_.templates);
   // A step encoded from cached ids reads its `before` state only for the added and deleted
   // templates; without them (the paper's templates) a node need not copy its state.
   keep_states_ = !cached_steps_ || model_.templates.added || model_.templates.deleted;
@@ -138,24 +129,64 @@ std::span<const double> ExplicabilityEvaluator::action_only_scores(planner::Oper
   return row;
 }
 
+namespace {
+// Eight doubles read and written in place (any address of a double); GCC lowers the additions to
+// whatever vectors the target has.
+typedef double EightDoubles __attribute__((vector_size(64), aligned(8), may_alias));
+}  // namespace
+
+StepScorer::StepScorer(const planner::Task& task, const crf::Model& model, const PlanFeaturizer& featurizer,
+                       const FeatureTemplates& templates)
+    : task_(task), templates_(templates), labels_(model.label_count()), stride_((labels_ + 7) / 8 * 8) {
+  if (!featurizer.step_items_decompose()) throw std::invalid_argument("StepScorer: the templates' step items do not decompose");
+  const crf::Dictionary& names = model.attributes();
+  const auto dense_rows = [&](bool on, auto attribute, std::vector<double>& rows, std::vector<char>& known) {
+    if (!on) return;
+    rows.assign(task.num_facts() * stride_, 0.0);
+    known.assign(task.num_facts(), 0);
+    for (std::size_t f = 0; f < task.num_facts(); ++f) {
+      const std::optional<std::uint32_t> id = names.find(attribute(static_cast<planner::FactId>(f)));
+      if (!id) continue;
+      const crf::AttributeValue one{*id, 1.0};
+      model.item_scores(std::span<const crf::AttributeValue>(&one, 1), std::span<double>(rows.data() + f * stride_, labels_));
+      known[f] = 1;
+    }
+  };
+  dense_rows(templates.state, [&](planner::FactId f) { return featurizer.state_attribute(f); }, state_rows_, state_known_);
+  dense_rows(templates.added, [&](planner::FactId f) { return featurizer.added_attribute(f); }, added_rows_, added_known_);
+  dense_rows(templates.deleted, [&](planner::FactId f) { return featurizer.deleted_attribute(f); }, deleted_rows_,
+             deleted_known_);
+  row_.assign(stride_, 0.0);
+}
+
+std::span<const double> StepScorer::score(std::span<const double> action_row, const planner::State& before,
+                                          planner::OperatorId op, const planner::State& after) {
+  if (action_row.size() != labels_) throw std::invalid_argument("StepScorer: one action-only score per label expected");
+  std::copy(action_row.begin(), action_row.end(), row_.begin());
+  std::fill(row_.begin() + static_cast<std::ptrdiff_t>(labels_), row_.end(), 0.0);
+  auto* row = reinterpret_cast<EightDoubles*>(row_.data());
+  const std::size_t vectors = stride_ / 8;
+  const auto add = [&](const std::vector<double>& rows, const std::vector<char>& known, planner::FactId f) {
+    const auto k = static_cast<std::size_t>(f);
+    if (!known[k]) return;
+    const auto* dense = reinterpret_cast<const EightDoubles*>(rows.data() + k * stride_);
+    for (std::size_t v = 0; v < vectors; ++v) row[v] += dense[v];
+  };
+  // The order of PlanFeaturizer::step_item: added, deleted, then state facts (in id order).
+  const planner::Operator& o = task_.op(op);
+  if (templates_.added)
+    for (auto f : o.add)
+      if (!before.test(f)) add(added_rows_, added_known_, f);
+  if (templates_.deleted)
+    for (auto f : o.del)
+      if (before.test(f) && !after.test(f)) add(deleted_rows_, deleted_known_, f);
+  if (templates_.state) for_each_fact(after, [&](planner::FactId f) { add(state_rows_, state_known_, f); });
+  return {row_.data(), labels_};
+}
+
 void ExplicabilityEvaluator::encode_step(const planner::State& before, planner::OperatorId op,
                                          const planner::State& after) {
-  if (!cached_steps_) {
-    encode(featurizer_.step_item(before, op, after));
-    return;
-  }
-  item_ = action_only_encoding(op);
-  const auto push = [&](std::uint32_t id) {
-    if (id != crf::Dictionary::kUnknown) item_.push_back({id, 1.0});
-  };
-  const planner::Operator& o = task_.op(op);
-  if (model_.templates.added)
-    for (auto f : o.add)
-      if (!before.test(f)) push(added_ids_[static_cast<std::size_t>(f)]);
-  if (model_.templates.deleted)
-    for (auto f : o.del)
-      if (before.test(f) && !after.test(f)) push(deleted_ids_[static_cast<std::size_t>(f)]);
-  if (model_.templates.state) for_each_fact(after, [&](planner::FactId f) { push(state_ids_[static_cast<std::size_t>(f)]); });
+  encode(featurizer_.step_item(before, op, after));
 }
 
 void ExplicabilityEvaluator::measure_labels(const std::vector<std::uint32_t>& y) {
@@ -209,8 +240,13 @@ void ExplicabilityEvaluator::evaluate_incrementally(const planner::EvaluationCon
     // (kept on the parent: recomputing it with start_item(parent->state) cost a fifth of an
     // evaluation under the "ours" templates).
     if (model_.templates.goal_progress) featurizer_.set_previous_goal_distance(parent->goal_distance);
-    encode_step(parent->state, c.via, c.state);
-    node->chain = crf::extend(model, parent->chain, item_, crf::ChainScores::viterbi);
+    if (cached_steps_) {
+      const std::span<const double> row = step_scorer_->score(action_only_scores(c.via), parent->state, c.via, c.state);
+      node->chain = crf::extend_scored(model, parent->chain, row, crf::ChainScores::viterbi);
+    } else {
+      encode_step(parent->state, c.via, c.state);
+      node->chain = crf::extend(model, parent->chain, item_, crf::ChainScores::viterbi);
+    }
   }
   if (keep_states_) node->state = c.state;
   if (model_.templates.goal_progress) node->goal_distance = featurizer_.previous_goal_distance();

@@ -73,6 +73,37 @@ struct PredictedExplicability {
   std::int64_t h_cost = 0;  // h_FF to G'
 };
 
+// The state scores of a step whose item decomposes (PlanFeaturizer::step_items_decompose: the
+// action-only item, then the added, deleted and state facts' attributes), from cached rows: what
+// Model::item_scores makes of the encoded step_item(before, op, after), bit for bit.  item_scores
+// adds an item's attributes in order, and the action-only attributes come first, so the
+// action-only item's row (cached per operator by the caller) is the sum's first part; then one
+// dense row per added, deleted and state fact in the item's order: the attribute's weight per
+// label and +0.0 where the model has no feature.  Adding +0.0 leaves each sum as the scalar loop
+// has it (the sums start at +0.0 and so are never -0.0), and a dense row is two or four vector
+// additions where the scalar loop made one indexed addition per feature (issue 26: the step's
+// item_scores was a fifth of FF-EXPD's CRF part).
+class StepScorer {
+ public:
+  // The featurizer's templates must decompose (throws std::invalid_argument otherwise).
+  StepScorer(const planner::Task& task, const crf::Model& model, const PlanFeaturizer& featurizer,
+             const FeatureTemplates& templates);
+  // action_row: Model::item_scores of the encoded action_only_item(op), label_count() entries.
+  // The span (label_count() entries, more behind them) stays valid until the next call.
+  std::span<const double> score(std::span<const double> action_row, const planner::State& before,
+                                planner::OperatorId op, const planner::State& after);
+
+ private:
+  const planner::Task& task_;
+  FeatureTemplates templates_;
+  std::size_t labels_ = 0, stride_ = 0;  // L and L padded to eight
+  // Per fact: its state / added / deleted attribute's dense row (num_facts x stride_, padding 0),
+  // and whether the model has that attribute at all (no row to add when not).
+  std::vector<double> state_rows_, added_rows_, deleted_rows_;
+  std::vector<char> state_known_, added_known_, deleted_known_;
+  std::vector<double> row_;  // stride_
+};
+
 class ExplicabilityEvaluator final : public planner::Evaluator {
  public:
   // `public_goal` (G) is what the featurizer sees; the task's goal (G') is what h_FF and the
@@ -92,8 +123,7 @@ class ExplicabilityEvaluator final : public planner::Evaluator {
                               planner::Evaluation& out);
   void evaluate_from_scratch(const planner::EvaluationContext& context, const planner::RelaxedPlan& relaxed);
   void encode(const formats::FeatureItem& item);
-  // The step's item in model ids into item_: from the caches below when the featurizer's step
-  // items decompose (the same attributes in the same order as encode(step_item(...))).
+  // The step's item in model ids into item_ (templates whose step items do not decompose).
   void encode_step(const planner::State& before, planner::OperatorId op, const planner::State& after);
   const std::vector<crf::AttributeValue>& action_only_encoding(planner::OperatorId op);
   std::span<const double> action_only_scores(planner::OperatorId op);
@@ -126,11 +156,10 @@ class ExplicabilityEvaluator final : public planner::Evaluator {
   std::vector<char> action_only_known_;
   std::vector<double> action_only_scores_;  // num_operators x L
   std::vector<char> action_only_scored_;
-  // Model ids of each fact's state / added / deleted attribute (Dictionary::kUnknown when the
-  // model has none), when step items decompose.
+  // When step items decompose: the step's state scores from cached rows.
   bool cached_steps_ = false;
   bool keep_states_ = true;  // nodes keep their state (their children's `before`)
-  std::vector<std::uint32_t> state_ids_, added_ids_, deleted_ids_;
+  std::unique_ptr<StepScorer> step_scorer_;
 
   // Scratch, reused across evaluations.
   std::vector<crf::NamedAttribute> named_;

@@ -1,6 +1,7 @@
 // Incremental decoding (ChainState) must equal from-scratch Viterbi on prefix + suffix.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
 
 #include "crf/chain_state.hpp"
@@ -84,6 +85,44 @@ TEST(ChainState, ViterbiOnlyChainsDecodeAlike) {
       EXPECT_THROW(viterbi_only.prefix_log_partition(model), std::logic_error);
       EXPECT_THROW(extend(model, viterbi_only, item_of(seq, 0)), std::logic_error);
     }
+  }
+}
+
+// FF-EXPD sums a step's state scores itself (from cached rows) and extends from the row:
+// extend_scored on Model::item_scores of an item is extend on the item, bit for bit (Viterbi
+// vectors, backpointers, forward vectors and scale).
+TEST(ChainState, ExtendFromStateScoresEqualsExtendFromTheItemBitForBit) {
+  for (const std::size_t labels : {3u, 14u, 17u}) {
+    const Dataset data = random_dataset(41, 6, 10, 8, labels, true);
+    const Model model = random_model(data, 42, 2.0);
+    const std::size_t L = model.label_count();
+    std::vector<double> row(L);
+    for (std::size_t s = 0; s < data.sequence_count(); ++s) {
+      const EncodedSequence seq = model.encode(data, s);
+      for (const ChainScores what : {ChainScores::viterbi_and_forward, ChainScores::viterbi}) {
+        ChainState a = start_chain(model), b = start_chain(model);
+        for (std::size_t t = 0; t < seq.length(); ++t) {
+          const auto item = item_of(seq, t);
+          a = extend(model, a, item, what);
+          model.item_scores(item, row);
+          b = extend_scored(model, b, row, what);
+          const ChainStep &x = *a.last(), &y = *b.last();
+          ASSERT_EQ(x.length, y.length);
+          for (std::size_t j = 0; j < L; ++j) {
+            EXPECT_EQ(std::bit_cast<std::uint64_t>(x.viterbi()[j]), std::bit_cast<std::uint64_t>(y.viterbi()[j]));
+            if (t > 0) {
+              EXPECT_EQ(x.backpointers()[j], y.backpointers()[j]);
+            }
+          }
+          ASSERT_EQ(x.forward.size(), y.forward.size());
+          for (std::size_t j = 0; j < x.forward.size(); ++j)
+            EXPECT_EQ(std::bit_cast<std::uint64_t>(x.forward[j]), std::bit_cast<std::uint64_t>(y.forward[j]));
+          EXPECT_EQ(std::bit_cast<std::uint64_t>(x.log_forward_scale), std::bit_cast<std::uint64_t>(y.log_forward_scale));
+        }
+      }
+    }
+    EXPECT_THROW(extend_scored(model, start_chain(model), std::span<const double>(row.data(), L - 1)),
+                 std::invalid_argument);
   }
 }
 }  // namespace

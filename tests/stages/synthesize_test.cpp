@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cstdlib>
 #include <memory>
 
@@ -186,6 +187,64 @@ TEST(Synthesize, IncrementalEvaluationFromCachedIdsMatchesFromScratchWithAddedAn
                   .step_items_decompose());
   static const crf::Model trained = train_tiny_model(FeatureTemplates::parse(templates));
   expect_incremental_matches_scratch(trained, templates);
+}
+
+// The incremental path's step scores (StepScorer: the cached action-only row plus dense fact
+// rows) are Model::item_scores of the encoded step item, bit for bit, on every step of FF's plans
+// and on every applicable step off them, with and without the added/deleted templates.
+TEST(Synthesize, StepScoresFromCachedRowsEqualTheItemsScoresBitForBit) {
+  const char* with_changes = "action,action_args,state,added,deleted";
+  static const crf::Model changes_model = train_tiny_model(FeatureTemplates::parse(with_changes));
+  const std::pair<const crf::Model*, const char*> cases[] = {{&tiny_model(), "paper"}, {&changes_model, with_changes}};
+  for (const auto& [model, spec] : cases) {
+    const FeatureTemplates templates = FeatureTemplates::parse(spec);
+    const std::size_t L = model->label_count();
+    const auto scores_of = [&](const formats::FeatureItem& item) {
+      std::vector<crf::NamedAttribute> named;
+      for (const auto& a : item.attributes) named.push_back({a.name, a.value});
+      crf::EncodedSequence encoded;
+      model->encode_item(named, encoded);
+      std::vector<crf::AttributeValue> ids;
+      for (std::size_t k = 0; k < encoded.attribute_ids.size(); ++k) ids.push_back({encoded.attribute_ids[k], encoded.values[k]});
+      std::vector<double> row(L);
+      model->item_scores(ids, row);
+      return row;
+    };
+    std::size_t steps = 0;
+    for (const auto& problem : problems(sanitize_build() ? 2 : 4, 43)) {
+      const planner::Task task = task_of(problem);
+      PlanFeaturizer featurizer(task, problem.public_goal, templates);
+      ASSERT_TRUE(featurizer.step_items_decompose());
+      StepScorer scorer(task, *model, featurizer, templates);
+      planner::PlannerConfig ff;
+      ff.search = "ff";
+      const planner::SearchResult solved = planner::solve_task(task, ff);
+      ASSERT_EQ(solved.status, planner::SearchStatus::solved);
+      planner::State state = task.initial_state();
+      for (const planner::OperatorId on_plan : solved.plan) {
+        for (std::size_t o = 0; o < task.num_operators(); ++o) {
+          const auto op = static_cast<planner::OperatorId>(o);
+          if (!task.applicable(op, state)) continue;
+          planner::State after = state;
+          task.apply_in_place(op, after);
+          const std::vector<double> expected = scores_of(featurizer.step_item(state, op, after));
+          const std::vector<double> action = scores_of(featurizer.action_only_item(op));
+          const std::span<const double> got = scorer.score(action, state, op, after);
+          ASSERT_EQ(got.size(), L);
+          for (std::size_t y = 0; y < L; ++y)
+            ASSERT_EQ(std::bit_cast<std::uint64_t>(got[y]), std::bit_cast<std::uint64_t>(expected[y]))
+                << spec << " " << problem.problem_id << " step " << steps << " label " << y;
+          ++steps;
+        }
+        task.apply_in_place(on_plan, state);
+      }
+    }
+    EXPECT_GT(steps, 100u) << spec;
+  }
+  // Templates whose step items depend on more than the step (goal_progress): no cached rows.
+  const planner::Task task = task_of(problems(1, 43).front());
+  const FeatureTemplates path = FeatureTemplates::parse(kPathTemplates);
+  EXPECT_THROW(StepScorer(task, tiny_model(), PlanFeaturizer(task, {}, path), path), std::invalid_argument);
 }
 
 TEST(Synthesize, ValueCombinesRelaxedCostWithPredictedInexplicableActions) {
