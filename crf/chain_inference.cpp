@@ -275,15 +275,60 @@ void viterbi_step_default(const TransitionTables& tables, const double* previous
 // AVX-512 may serve too: every version gives the same bits.  Chosen once, by the loader (ifunc).
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
 #define EXPLICA_CRF_VITERBI_DISPATCH 1
+#include <immintrin.h>
 __attribute__((target("avx2"))) void viterbi_step_avx2(const TransitionTables& tables, const double* previous,
                                                        const double* scores_row, double* next, std::uint32_t* back) {
   viterbi_step_with<4, 4>(tables, previous, scores_row, next, back);
 }
 
+// Up to sixteen labels (FF-EXPD's models have 14) in two registers of eight, written with
+// AVX-512's masks: the labels of all sixteen lanes in one register of 32-bit lanes, and the
+// results added to the state scores and stored through masks, where the generic version
+// extracted, added and stored the sixteen lanes one by one (a third of its step at L = 14).
+// The same operations as viterbi_labels: each candidate one addition previous[i] +
+// log_transition[i][j]; `c > best ? c : best` compiles to
+// MAXPD (which returns its second operand unless the first is greater, NaN and equal zeros included), and a label is replaced when the
+// candidate is strictly greater (an ordered comparison: never by a NaN).
+template <bool kTwoVectors>
+__attribute__((target("avx512f"))) inline void viterbi_step_avx512_16(const TransitionTables& tables,
+                                                                     const double* previous,
+                                                                     const double* scores_row, double* next,
+                                                                     std::uint32_t* back) {
+  const std::uint32_t L = tables.labels;
+  const std::size_t stride = tables.padded_stride;
+  const double* row = tables.log_transition_padded.data();
+  __m512d p = _mm512_set1_pd(previous[0]);
+  __m512d best0 = _mm512_add_pd(p, _mm512_loadu_pd(row));
+  __m512d best1 = kTwoVectors ? _mm512_add_pd(p, _mm512_loadu_pd(row + 8)) : _mm512_setzero_pd();
+  __m512i labels = _mm512_setzero_si512();
+  for (std::uint32_t i = 1; i < L; ++i) {
+    row += stride;
+    p = _mm512_set1_pd(previous[i]);
+    const __m512d c0 = _mm512_add_pd(p, _mm512_loadu_pd(row));
+    __mmask16 better = _mm512_cmp_pd_mask(c0, best0, _CMP_GT_OQ);
+    best0 = c0 > best0 ? c0 : best0;  // MAXPD (GCC 12's _mm512_max_pd warns of its own undefined operand)
+    if constexpr (kTwoVectors) {
+      const __m512d c1 = _mm512_add_pd(p, _mm512_loadu_pd(row + 8));
+      better = _mm512_kunpackb(_mm512_cmp_pd_mask(c1, best1, _CMP_GT_OQ), better);
+      best1 = c1 > best1 ? c1 : best1;
+    }
+    labels = _mm512_mask_set1_epi32(labels, better, static_cast<int>(i));
+  }
+  const __mmask8 low = L >= 8 ? __mmask8(0xff) : __mmask8((1u << L) - 1);
+  _mm512_mask_storeu_pd(next, low, _mm512_add_pd(best0, _mm512_maskz_loadu_pd(low, scores_row)));
+  if constexpr (kTwoVectors) {
+    const __mmask8 high = __mmask8((1u << (L - 8)) - 1);
+    _mm512_mask_storeu_pd(next + 8, high, _mm512_add_pd(best1, _mm512_maskz_loadu_pd(high, scores_row + 8)));
+  }
+  _mm512_mask_storeu_epi32(back, __mmask16((1u << L) - 1), labels);
+}
+
 __attribute__((target("avx512f"))) void viterbi_step_avx512(const TransitionTables& tables, const double* previous,
                                                             const double* scores_row, double* next,
                                                             std::uint32_t* back) {
-  viterbi_step_with<8, 2>(tables, previous, scores_row, next, back);
+  if (tables.labels <= 8) viterbi_step_avx512_16<false>(tables, previous, scores_row, next, back);
+  else if (tables.labels <= 16) viterbi_step_avx512_16<true>(tables, previous, scores_row, next, back);
+  else viterbi_step_with<8, 2>(tables, previous, scores_row, next, back);
 }
 #endif
 
