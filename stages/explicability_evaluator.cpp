@@ -130,9 +130,33 @@ std::span<const double> ExplicabilityEvaluator::action_only_scores(planner::Oper
 }
 
 namespace {
-// Eight doubles read and written in place (any address of a double); GCC lowers the additions to
-// whatever vectors the target has.
-typedef double EightDoubles __attribute__((vector_size(64), aligned(8), may_alias));
+
+// Two doubles, one SSE2 register (every x86-64 has it; other targets get GCC's generic vectors).
+typedef double Pair __attribute__((vector_size(16), may_alias));
+
+// row[0 .. 2N) += each of rows[k][0 .. 2N), k in order, in registers (a loop over memory made GCC
+// spill and reload its generic vectors through the stack at every row).  Rows are 16-byte aligned.
+template <int N>
+void add_rows(double* row, const double* const* rows, std::size_t count) {
+  Pair sum[N];
+#pragma GCC unroll 16
+  for (int n = 0; n < N; ++n) sum[n] = reinterpret_cast<const Pair*>(row)[n];
+  for (std::size_t k = 0; k < count; ++k) {
+    const auto* dense = reinterpret_cast<const Pair*>(rows[k]);
+#pragma GCC unroll 16
+    for (int n = 0; n < N; ++n) sum[n] += dense[n];
+  }
+#pragma GCC unroll 16
+  for (int n = 0; n < N; ++n) reinterpret_cast<Pair*>(row)[n] = sum[n];
+}
+
+void add_rows(double* row, std::size_t width, const double* const* rows, std::size_t count) {
+  if (width == 8) return add_rows<4>(row, rows, count);
+  if (width == 16) return add_rows<8>(row, rows, count);
+  for (std::size_t k = 0; k < count; ++k)
+    for (std::size_t y = 0; y < width; ++y) row[y] += rows[k][y];
+}
+
 }  // namespace
 
 StepScorer::StepScorer(const planner::Task& task, const crf::Model& model, const PlanFeaturizer& featurizer,
@@ -164,13 +188,10 @@ std::span<const double> StepScorer::score(std::span<const double> action_row, co
   if (action_row.size() != labels_) throw std::invalid_argument("StepScorer: one action-only score per label expected");
   std::copy(action_row.begin(), action_row.end(), row_.begin());
   std::fill(row_.begin() + static_cast<std::ptrdiff_t>(labels_), row_.end(), 0.0);
-  auto* row = reinterpret_cast<EightDoubles*>(row_.data());
-  const std::size_t vectors = stride_ / 8;
+  rows_to_add_.clear();
   const auto add = [&](const std::vector<double>& rows, const std::vector<char>& known, planner::FactId f) {
     const auto k = static_cast<std::size_t>(f);
-    if (!known[k]) return;
-    const auto* dense = reinterpret_cast<const EightDoubles*>(rows.data() + k * stride_);
-    for (std::size_t v = 0; v < vectors; ++v) row[v] += dense[v];
+    if (known[k]) rows_to_add_.push_back(rows.data() + k * stride_);
   };
   // The order of PlanFeaturizer::step_item: added, deleted, then state facts (in id order).
   const planner::Operator& o = task_.op(op);
@@ -181,6 +202,7 @@ std::span<const double> StepScorer::score(std::span<const double> action_row, co
     for (auto f : o.del)
       if (before.test(f) && !after.test(f)) add(deleted_rows_, deleted_known_, f);
   if (templates_.state) for_each_fact(after, [&](planner::FactId f) { add(state_rows_, state_known_, f); });
+  add_rows(row_.data(), stride_, rows_to_add_.data(), rows_to_add_.size());
   return {row_.data(), labels_};
 }
 

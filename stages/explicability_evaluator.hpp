@@ -101,7 +101,8 @@ class StepScorer {
   // and whether the model has that attribute at all (no row to add when not).
   std::vector<double> state_rows_, added_rows_, deleted_rows_;
   std::vector<char> state_known_, added_known_, deleted_known_;
-  std::vector<double> row_;  // stride_
+  std::vector<double> row_;                 // stride_
+  std::vector<const double*> rows_to_add_;  // the dense rows of one step, in order
 };
 
 class ExplicabilityEvaluator final : public planner::Evaluator {
