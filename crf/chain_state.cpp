@@ -36,59 +36,6 @@ ChainScratch& thread_scratch() {
   thread_local ChainScratch scratch;
   return scratch;
 }
-
-
-// Chain steps come from a per-thread free list of the steps freed last (a search frees a
-// breadth-first layer's nodes at once and makes as many again): the next extend reuses a block
-// still in cache, where malloc handed out fresh ones from its top chunk and consolidated the
-// freed ones (issue 26: a step is ~300 bytes, past glibc's fast bins; allocation and the cache
-// misses it caused in h_FF's tables were a tenth of an FF-EXPD evaluation).  Blocks are plain
-// ::operator new memory, so a step freed on another thread simply joins that thread's list.
-thread_local bool step_pool_gone = false;  // trivially destructible: readable during thread exit
-struct StepPool {
-  static constexpr std::size_t kMaxBlocks = std::size_t{1} << 14;
-  std::vector<void*> free;
-  ~StepPool() {
-    step_pool_gone = true;
-    for (void* p : free) ::operator delete(p);
-  }
-};
-StepPool& step_pool() {
-  thread_local StepPool pool;
-  return pool;
-}
-
-template <class T>
-struct StepAllocator {
-  using value_type = T;
-  StepAllocator() = default;
-  template <class U>
-  StepAllocator(const StepAllocator<U>&) {}
-  T* allocate(std::size_t n) {
-    if (n == 1 && !step_pool_gone) {
-      StepPool& pool = step_pool();
-      if (!pool.free.empty()) {
-        void* p = pool.free.back();
-        pool.free.pop_back();
-        return static_cast<T*>(p);
-      }
-    }
-    return static_cast<T*>(::operator new(n * sizeof(T)));
-  }
-  void deallocate(T* p, std::size_t n) {
-    if (n == 1 && !step_pool_gone) {
-      StepPool& pool = step_pool();
-      if (pool.free.size() < StepPool::kMaxBlocks) {
-        pool.free.push_back(p);
-        return;
-      }
-    }
-    ::operator delete(p);
-  }
-  template <class U>
-  bool operator==(const StepAllocator<U>&) const { return true; }
-};
-
 }  // namespace
 
 ChainState start_chain(const Model&) { return ChainState(); }
@@ -110,7 +57,11 @@ ChainState extend_scored(const Model& model, const ChainState& state, std::span<
     throw std::logic_error("extend: the forward vector of a chain extended for Viterbi only cannot be continued");
   if (scores.size() < L) throw std::invalid_argument("extend_scored: one state score per label expected");
 
-  auto step = std::allocate_shared<ChainStep>(StepAllocator<ChainStep>{}, L);
+  // From the blocks freed last (RecycledAllocator): a search frees a breadth-first layer's nodes
+  // at once and makes as many again; a step is ~300 bytes, past glibc's fast bins, and malloc's
+  // fresh blocks and consolidation, with the cache misses they caused in h_FF's tables, were a
+  // tenth of an FF-EXPD evaluation (issue 26).
+  auto step = std::allocate_shared<ChainStep>(RecycledAllocator<ChainStep>{}, L);
   step->previous = state.last();
   step->length = state.length() + 1;
   if (!state.last()) viterbi_first(tables, scores.data(), step->viterbi().data());

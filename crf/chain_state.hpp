@@ -12,14 +12,72 @@
 // change once the suffix is known.  States share their prefix steps (immutable, reference
 // counted), so extending a node's state for each child costs one step, not a copy of the
 // prefix.  A ChainState is tied to the Model that made it and must not outlive it.
+#include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <new>
 #include <span>
 #include <vector>
 
 #include "crf/model.hpp"
 
 namespace explica::crf {
+
+// An allocator of single objects from a per-thread free list of the blocks of that size freed
+// last, so that the next allocation reuses a block still in cache (FF-EXPD's chain steps and
+// search-node data: a search frees a breadth-first layer's nodes at once and makes as many
+// again).  Blocks are plain ::operator new memory: one freed on another thread joins that
+// thread's list; a thread's list holds at most kMaxBlocks and is freed when the thread ends.
+namespace detail {
+template <std::size_t kSize>
+struct RecycledBlocks {
+  static constexpr std::size_t kMaxBlocks = std::size_t{1} << 14;
+  std::vector<void*> free;
+  ~RecycledBlocks() {
+    gone() = true;
+    for (void* p : free) ::operator delete(p);
+  }
+  // Trivially destructible, so readable while the thread's other thread_locals are destroyed.
+  static bool& gone() {
+    thread_local bool flag = false;
+    return flag;
+  }
+  static RecycledBlocks* get() {
+    if (gone()) return nullptr;
+    thread_local RecycledBlocks blocks;
+    return &blocks;
+  }
+};
+}  // namespace detail
+
+template <class T>
+struct RecycledAllocator {
+  static_assert(alignof(T) <= __STDCPP_DEFAULT_NEW_ALIGNMENT__);
+  using value_type = T;
+  RecycledAllocator() = default;
+  template <class U>
+  RecycledAllocator(const RecycledAllocator<U>&) {}
+  T* allocate(std::size_t n) {
+    if (n == 1)
+      if (auto* blocks = detail::RecycledBlocks<sizeof(T)>::get(); blocks && !blocks->free.empty()) {
+        void* p = blocks->free.back();
+        blocks->free.pop_back();
+        return static_cast<T*>(p);
+      }
+    return static_cast<T*>(::operator new(n * sizeof(T)));
+  }
+  void deallocate(T* p, std::size_t n) {
+    if (n == 1)
+      if (auto* blocks = detail::RecycledBlocks<sizeof(T)>::get();
+          blocks && blocks->free.size() < detail::RecycledBlocks<sizeof(T)>::kMaxBlocks) {
+        blocks->free.push_back(p);
+        return;
+      }
+    ::operator delete(p);
+  }
+  template <class U>
+  bool operator==(const RecycledAllocator<U>&) const { return true; }
+};
 
 // What extend computes for the new item: the Viterbi vector and backpointers always (decoding),
 // the forward vector only when asked (prefix_log_partition).  FF-EXPD only decodes, and the

@@ -251,7 +251,7 @@ void ExplicabilityEvaluator::measure_labels(const std::vector<std::uint32_t>& y)
 void ExplicabilityEvaluator::evaluate_incrementally(const planner::EvaluationContext& c,
                                                     const planner::RelaxedPlan& relaxed, planner::Evaluation& out) {
   const crf::Model& model = *model_.model;
-  auto node = std::make_shared<PrefixChain>();
+  auto node = std::allocate_shared<PrefixChain>(crf::RecycledAllocator<PrefixChain>{});
   const auto* parent = static_cast<const PrefixChain*>(c.parent_data);
   if (!parent || c.via == planner::kNoOperator) {
     encode(featurizer_.start_item(c.state));
