@@ -19,9 +19,12 @@
 // read it, and its h_FF(G) under goal_progress; a child costs one featurized step, one chain
 // extend and a Viterbi pass over the relaxed suffix — O(suffix), not O(plan).  The suffix's
 // state-score rows are cached per operator, and with templates whose step items decompose
-// (PlanFeaturizer::step_items_decompose: the paper's) a step is encoded from model ids cached per
-// operator and fact, without building attribute names (tests/bench/ffexpd_bench: an evaluation
-// about 1.4x a plain FF one).
+// (PlanFeaturizer::step_items_decompose: the paper's) a step's state scores are summed from cached
+// rows (StepScorer below), without attribute names or the indexed feature loop.  Chain steps and
+// node data come from crf::RecycledAllocator (blocks freed last, still in cache), and the Viterbi
+// steps run in AVX-512 masks where the CPU has them; every one of these gives the bits of the
+// plain computation (tests/stages/synthesize_test.cpp, tests/crf).  tests/bench/ffexpd_bench
+// --problems 60 --repeat 5: an evaluation about 1.4x a plain FF one (1.6x before issue 26).
 // Constructed with incremental = false, the evaluator recomputes everything from the path (context.prefix()) with
 // the featurizer and the CRF's own tagger, the reference the incremental path must equal.
 #include <cstdint>

@@ -3,6 +3,7 @@
 
 #include <bit>
 #include <cmath>
+#include <thread>
 
 #include "crf/chain_state.hpp"
 #include "crf_test_support.hpp"
@@ -123,6 +124,42 @@ TEST(ChainState, ExtendFromStateScoresEqualsExtendFromTheItemBitForBit) {
     }
     EXPECT_THROW(extend_scored(model, start_chain(model), std::span<const double>(row.data(), L - 1)),
                  std::invalid_argument);
+  }
+}
+// FF-EXPD's chain steps and node data come from RecycledAllocator: a freed block is the next one
+// handed out (still in cache), blocks of other sizes never mix, and a block freed on another
+// thread is memory like any other.
+TEST(ChainState, RecycledAllocatorReusesTheBlockFreedLastOfItsSize) {
+  struct Small { double a[3]; };
+  struct Large { double a[40]; };
+  RecycledAllocator<Small> small;
+  RecycledAllocator<Large> large;
+  Small* s1 = small.allocate(1);
+  Large* l1 = large.allocate(1);
+  small.deallocate(s1, 1);
+  Large* l2 = large.allocate(1);
+  EXPECT_NE(static_cast<void*>(l2), static_cast<void*>(s1));  // not the small block
+  Small* s2 = small.allocate(1);
+  EXPECT_EQ(s2, s1);
+  Small* many = small.allocate(4);  // arrays bypass the lists
+  small.deallocate(many, 4);
+  std::thread([&] {
+    RecycledAllocator<Large>{}.deallocate(l1, 1);
+    Large* l3 = RecycledAllocator<Large>{}.allocate(1);
+    EXPECT_EQ(l3, l1);
+    RecycledAllocator<Large>{}.deallocate(l3, 1);
+  }).join();
+  large.deallocate(l2, 1);
+  small.deallocate(s2, 1);
+  // Shared states built from it outlive nothing they need: extend, drop, extend again.
+  const Dataset data = random_dataset(43, 2, 6, 5, 3, false);
+  const Model model = random_model(data, 44, 1.0);
+  const EncodedSequence seq = model.encode(data, 0);
+  const auto expected = model.tag(seq);
+  for (int round = 0; round < 3; ++round) {
+    ChainState chain = start_chain(model);
+    for (std::size_t t = 0; t < seq.length(); ++t) chain = extend(model, chain, item_of(seq, t), ChainScores::viterbi);
+    EXPECT_EQ(viterbi_from(model, chain, seq.slice(seq.length(), 0)), expected);
   }
 }
 }  // namespace
