@@ -1,5 +1,6 @@
 // FF-EXPD's cost per node evaluation beside plain FF's, on the same generated rover problems
-// (issue 17 goal: an FF-EXPD evaluation costs <= 1.5x a plain FF one), and the plan-length ratio.
+// (issue 17 goal: an FF-EXPD evaluation costs <= 1.5x a plain FF one; issue 26: on the wider set,
+// --problems 60 --repeat 5, every run), and the plan-length ratio.
 //
 //   build-*/tests/bench/ffexpd_bench [--problems N (20)] [--max-hidden H (6)] [--train N (200)]
 //                                    [--alpha A (1)] [--mode theta|beta|both (theta)] [--seed S (1)]
@@ -213,7 +214,10 @@ int main(int argc, char** argv) {
   fmt::print("FF-EXPD incremental: {:>10.0f} evaluations/CPU s  ({:.2f} us each)\n", expd_rate, ratio(1e6, expd_rate));
   fmt::print("FF-EXPD from scratch:{:>10.0f} evaluations/CPU s  ({:.2f} us each)\n", scratch_rate,
              ratio(1e6, scratch_rate));
-  fmt::print("cost of an FF-EXPD evaluation / plain FF: {:.2f}x (goal <= 1.5x); from scratch / incremental: {:.2f}x\n",
+  // Anchors: the goal, and the figure of --problems 60 --repeat 5 before issue 26's changes (main
+  // 945833e, this machine, load average 5-9: 1.58-1.64x; tests/bench/README.md, "FF-EXPD").
+  fmt::print("cost of an FF-EXPD evaluation / plain FF: {:.2f}x (goal <= 1.5x; --problems 60 --repeat 5 before "
+             "issue 26: 1.58-1.64x); from scratch / incremental: {:.2f}x\n",
              ratio(ff_rate, expd_rate), ratio(expd_rate, scratch_rate));
   fmt::print("plan length FF-EXPD / FF: {:.3f} ({} vs {} actions)\n", double(expd_length) / double(ff_length),
              expd_length, ff_length);
