@@ -78,8 +78,6 @@ ExplicabilityEvaluator::ExplicabilityEvaluator(const planner::Task& task, const 
     sets_.push_back(sets);
     decoded_.push_back(std::move(label));
   }
-  action_only_.resize(task.num_operators());
-  action_only_known_.assign(task.num_operators(), 0);
   action_only_scores_.resize(task.num_operators() * L);
   action_only_scored_.assign(task.num_operators(), 0);
   cached_steps_ = featurizer_.step_items_decompose();
@@ -108,22 +106,14 @@ void ExplicabilityEvaluator::encode(const formats::FeatureItem& item) {
     item_.push_back({encoded_.attribute_ids[k], encoded_.values[k]});
 }
 
-const std::vector<crf::AttributeValue>& ExplicabilityEvaluator::action_only_encoding(planner::OperatorId op) {
-  const auto o = static_cast<std::size_t>(op);
-  if (!action_only_known_[o]) {
-    encode(featurizer_.action_only_item(op));
-    action_only_[o] = item_;
-    action_only_known_[o] = 1;
-  }
-  return action_only_[o];
-}
-
 std::span<const double> ExplicabilityEvaluator::action_only_scores(planner::OperatorId op) {
   const auto o = static_cast<std::size_t>(op);
   const std::size_t L = model_.model->label_count();
   const std::span<double> row(action_only_scores_.data() + o * L, L);
   if (!action_only_scored_[o]) {
-    model_.model->item_scores(action_only_encoding(op), row);
+    featurizer_.action_only_item(op, action_item_);
+    encode(action_item_);
+    model_.model->item_scores(item_, row);
     action_only_scored_[o] = 1;
   }
   return row;

@@ -129,7 +129,6 @@ class ExplicabilityEvaluator final : public planner::Evaluator {
   void encode(const formats::FeatureItem& item);
   // The step's item in model ids into item_ (templates whose step items do not decompose).
   void encode_step(const planner::State& before, planner::OperatorId op, const planner::State& after);
-  const std::vector<crf::AttributeValue>& action_only_encoding(planner::OperatorId op);
   std::span<const double> action_only_scores(planner::OperatorId op);
   std::uint32_t intern_label_set(std::vector<std::string> set);
   void measure_labels(const std::vector<std::uint32_t>& labels);
@@ -155,9 +154,7 @@ class ExplicabilityEvaluator final : public planner::Evaluator {
   std::uint32_t start_set_ = 0, empty_set_ = 0;
   std::vector<std::vector<std::string>> interned_sets_;
 
-  // Encodings of action-only items by operator and their state-score rows, filled on first use.
-  std::vector<std::vector<crf::AttributeValue>> action_only_;
-  std::vector<char> action_only_known_;
+  // The state-score rows of action-only items by operator, filled on first use.
   std::vector<double> action_only_scores_;  // num_operators x L
   std::vector<char> action_only_scored_;
   // When step items decompose: the step's state scores from cached rows.
@@ -166,6 +163,7 @@ class ExplicabilityEvaluator final : public planner::Evaluator {
   std::unique_ptr<StepScorer> step_scorer_;
 
   // Scratch, reused across evaluations.
+  formats::FeatureItem action_item_;  // an action-only item (its strings' storage reused)
   std::vector<crf::NamedAttribute> named_;
   crf::EncodedSequence encoded_;
   std::vector<const double*> suffix_rows_;  // rows of action_only_scores_ (never reallocated)

@@ -297,11 +297,24 @@ formats::FeatureItem PlanFeaturizer::start_item(const planner::State& initial) {
 
 formats::FeatureItem PlanFeaturizer::action_only_item(planner::OperatorId op) const {
   formats::FeatureItem item;
-  const std::string& name = task_.op(op).name;
-  if (templates_.action) add(item, "a=" + std::string(action_name_of(name)));
-  if (templates_.action_args) add(item, "aa=" + name);
-  if (templates_.lifted) add(item, "la=" + lifted(name));
+  action_only_item(op, item);
   return item;
+}
+
+void PlanFeaturizer::action_only_item(planner::OperatorId op, formats::FeatureItem& item) const {
+  const std::string& name = task_.op(op).name;
+  std::size_t n = 0;
+  const auto next = [&](std::string_view prefix) -> std::string& {
+    if (item.attributes.size() <= n) item.attributes.emplace_back();
+    formats::Attribute& a = item.attributes[n++];
+    a.value = 1.0;
+    return a.name.assign(prefix);
+  };
+  if (templates_.action) next("a=").append(action_name_of(name));
+  if (templates_.action_args) next("aa=").append(name);
+  if (templates_.lifted) next("la=").append(lifted(name));
+  item.attributes.resize(n);
+  item.label.clear();
 }
 
 bool PlanFeaturizer::step_items_decompose() const {

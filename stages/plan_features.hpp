@@ -97,6 +97,9 @@ class PlanFeaturizer {
   formats::FeatureItem start_item(const planner::State& initial);
   formats::FeatureItem step_item(const planner::State& before, planner::OperatorId op, const planner::State& after);
   formats::FeatureItem action_only_item(planner::OperatorId op) const;
+  // The same into `item`, reusing its vector's and strings' storage (FF-EXPD encodes one an
+  // operator, on its first use in a search).
+  void action_only_item(planner::OperatorId op, formats::FeatureItem& item) const;
 
   // True when step_item(before, op, after) is exactly action_only_item(op), then
   // added_attribute(f) for op's adds false in `before`, deleted_attribute(f) for its deletes true
