@@ -215,9 +215,9 @@ int main(int argc, char** argv) {
   fmt::print("FF-EXPD from scratch:{:>10.0f} evaluations/CPU s  ({:.2f} us each)\n", scratch_rate,
              ratio(1e6, scratch_rate));
   // Anchors: the goal, and the figure of --problems 60 --repeat 5 before issue 26's changes (main
-  // 945833e, this machine, load average 5-9: 1.58-1.64x; tests/bench/README.md, "FF-EXPD").
+  // 945833e, this machine, load average 3-9: 1.57-1.64x; tests/bench/README.md, "FF-EXPD").
   fmt::print("cost of an FF-EXPD evaluation / plain FF: {:.2f}x (goal <= 1.5x; --problems 60 --repeat 5 before "
-             "issue 26: 1.58-1.64x); from scratch / incremental: {:.2f}x\n",
+             "issue 26: 1.57-1.64x); from scratch / incremental: {:.2f}x\n",
              ratio(ff_rate, expd_rate), ratio(expd_rate, scratch_rate));
   fmt::print("plan length FF-EXPD / FF: {:.3f} ({} vs {} actions)\n", double(expd_length) / double(ff_length),
              expd_length, ff_length);
