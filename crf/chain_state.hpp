@@ -12,14 +12,72 @@
 // change once the suffix is known.  States share their prefix steps (immutable, reference
 // counted), so extending a node's state for each child costs one step, not a copy of the
 // prefix.  A ChainState is tied to the Model that made it and must not outlive it.
+#include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <new>
 #include <span>
 #include <vector>
 
 #include "crf/model.hpp"
 
 namespace explica::crf {
+
+// An allocator of single objects from a per-thread free list of the blocks of that size freed
+// last, so that the next allocation reuses a block still in cache (FF-EXPD's chain steps and
+// search-node data: a search frees a breadth-first layer's nodes at once and makes as many
+// again).  Blocks are plain ::operator new memory: one freed on another thread joins that
+// thread's list; a thread's list holds at most kMaxBlocks and is freed when the thread ends.
+namespace detail {
+template <std::size_t kSize>
+struct RecycledBlocks {
+  static constexpr std::size_t kMaxBlocks = std::size_t{1} << 14;
+  std::vector<void*> free;
+  ~RecycledBlocks() {
+    gone() = true;
+    for (void* p : free) ::operator delete(p);
+  }
+  // Trivially destructible, so readable while the thread's other thread_locals are destroyed.
+  static bool& gone() {
+    thread_local bool flag = false;
+    return flag;
+  }
+  static RecycledBlocks* get() {
+    if (gone()) return nullptr;
+    thread_local RecycledBlocks blocks;
+    return &blocks;
+  }
+};
+}  // namespace detail
+
+template <class T>
+struct RecycledAllocator {
+  static_assert(alignof(T) <= __STDCPP_DEFAULT_NEW_ALIGNMENT__);
+  using value_type = T;
+  RecycledAllocator() = default;
+  template <class U>
+  RecycledAllocator(const RecycledAllocator<U>&) {}
+  T* allocate(std::size_t n) {
+    if (n == 1)
+      if (auto* blocks = detail::RecycledBlocks<sizeof(T)>::get(); blocks && !blocks->free.empty()) {
+        void* p = blocks->free.back();
+        blocks->free.pop_back();
+        return static_cast<T*>(p);
+      }
+    return static_cast<T*>(::operator new(n * sizeof(T)));
+  }
+  void deallocate(T* p, std::size_t n) {
+    if (n == 1)
+      if (auto* blocks = detail::RecycledBlocks<sizeof(T)>::get();
+          blocks && blocks->free.size() < detail::RecycledBlocks<sizeof(T)>::kMaxBlocks) {
+        blocks->free.push_back(p);
+        return;
+      }
+    ::operator delete(p);
+  }
+  template <class U>
+  bool operator==(const RecycledAllocator<U>&) const { return true; }
+};
 
 // What extend computes for the new item: the Viterbi vector and backpointers always (decoding),
 // the forward vector only when asked (prefix_log_partition).  FF-EXPD only decodes, and the
@@ -72,7 +130,7 @@ class ChainState {
  private:
   explicit ChainState(std::shared_ptr<const ChainStep> last) : last_(std::move(last)) {}
   std::shared_ptr<const ChainStep> last_;
-  friend ChainState extend(const Model&, const ChainState&, std::span<const AttributeValue>, ChainScores);
+  friend ChainState extend_scored(const Model&, const ChainState&, std::span<const double>, ChainScores);
 };
 
 ChainState start_chain(const Model& model);
@@ -82,6 +140,11 @@ ChainState start_chain(const Model& model);
 ChainState extend(const Model& model, const ChainState& state, std::span<const AttributeValue> item,
                   ChainScores scores = ChainScores::viterbi_and_forward);
 ChainState extend(const Model& model, const ChainState& state, const EncodedSequence& items);
+// The same from the item's state scores (at least label_count() of them, e.g. Model::item_scores
+// of the item, or a row the caller summed the same way): extend(model, state, item, scores) is
+// extend_scored(model, state, item_scores(item), scores), bit for bit.
+ChainState extend_scored(const Model& model, const ChainState& state, std::span<const double> state_scores,
+                         ChainScores scores = ChainScores::viterbi_and_forward);
 // Best labels of prefix + suffix.
 std::vector<std::uint32_t> viterbi_from(const Model& model, const ChainState& state, const EncodedSequence& suffix);
 // The same on the suffix's state scores (|suffix| x L, row-major, e.g. rows of Model::item_scores

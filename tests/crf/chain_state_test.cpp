@@ -1,7 +1,9 @@
 // Incremental decoding (ChainState) must equal from-scratch Viterbi on prefix + suffix.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <thread>
 
 #include "crf/chain_state.hpp"
 #include "crf_test_support.hpp"
@@ -84,6 +86,80 @@ TEST(ChainState, ViterbiOnlyChainsDecodeAlike) {
       EXPECT_THROW(viterbi_only.prefix_log_partition(model), std::logic_error);
       EXPECT_THROW(extend(model, viterbi_only, item_of(seq, 0)), std::logic_error);
     }
+  }
+}
+
+// FF-EXPD sums a step's state scores itself (from cached rows) and extends from the row:
+// extend_scored on Model::item_scores of an item is extend on the item, bit for bit (Viterbi
+// vectors, backpointers, forward vectors and scale).
+TEST(ChainState, ExtendFromStateScoresEqualsExtendFromTheItemBitForBit) {
+  for (const std::size_t labels : {3u, 14u, 17u}) {
+    const Dataset data = random_dataset(41, 6, 10, 8, labels, true);
+    const Model model = random_model(data, 42, 2.0);
+    const std::size_t L = model.label_count();
+    std::vector<double> row(L);
+    for (std::size_t s = 0; s < data.sequence_count(); ++s) {
+      const EncodedSequence seq = model.encode(data, s);
+      for (const ChainScores what : {ChainScores::viterbi_and_forward, ChainScores::viterbi}) {
+        ChainState a = start_chain(model), b = start_chain(model);
+        for (std::size_t t = 0; t < seq.length(); ++t) {
+          const auto item = item_of(seq, t);
+          a = extend(model, a, item, what);
+          model.item_scores(item, row);
+          b = extend_scored(model, b, row, what);
+          const ChainStep &x = *a.last(), &y = *b.last();
+          ASSERT_EQ(x.length, y.length);
+          for (std::size_t j = 0; j < L; ++j) {
+            EXPECT_EQ(std::bit_cast<std::uint64_t>(x.viterbi()[j]), std::bit_cast<std::uint64_t>(y.viterbi()[j]));
+            if (t > 0) {
+              EXPECT_EQ(x.backpointers()[j], y.backpointers()[j]);
+            }
+          }
+          ASSERT_EQ(x.forward.size(), y.forward.size());
+          for (std::size_t j = 0; j < x.forward.size(); ++j)
+            EXPECT_EQ(std::bit_cast<std::uint64_t>(x.forward[j]), std::bit_cast<std::uint64_t>(y.forward[j]));
+          EXPECT_EQ(std::bit_cast<std::uint64_t>(x.log_forward_scale), std::bit_cast<std::uint64_t>(y.log_forward_scale));
+        }
+      }
+    }
+    EXPECT_THROW(extend_scored(model, start_chain(model), std::span<const double>(row.data(), L - 1)),
+                 std::invalid_argument);
+  }
+}
+// FF-EXPD's chain steps and node data come from RecycledAllocator: a freed block is the next one
+// handed out (still in cache), blocks of other sizes never mix, and a block freed on another
+// thread is memory like any other.
+TEST(ChainState, RecycledAllocatorReusesTheBlockFreedLastOfItsSize) {
+  struct Small { double a[3]; };
+  struct Large { double a[40]; };
+  RecycledAllocator<Small> small;
+  RecycledAllocator<Large> large;
+  Small* s1 = small.allocate(1);
+  Large* l1 = large.allocate(1);
+  small.deallocate(s1, 1);
+  Large* l2 = large.allocate(1);
+  EXPECT_NE(static_cast<void*>(l2), static_cast<void*>(s1));  // not the small block
+  Small* s2 = small.allocate(1);
+  EXPECT_EQ(s2, s1);
+  Small* many = small.allocate(4);  // arrays bypass the lists
+  small.deallocate(many, 4);
+  std::thread([&] {
+    RecycledAllocator<Large>{}.deallocate(l1, 1);
+    Large* l3 = RecycledAllocator<Large>{}.allocate(1);
+    EXPECT_EQ(l3, l1);
+    RecycledAllocator<Large>{}.deallocate(l3, 1);
+  }).join();
+  large.deallocate(l2, 1);
+  small.deallocate(s2, 1);
+  // Shared states built from it outlive nothing they need: extend, drop, extend again.
+  const Dataset data = random_dataset(43, 2, 6, 5, 3, false);
+  const Model model = random_model(data, 44, 1.0);
+  const EncodedSequence seq = model.encode(data, 0);
+  const auto expected = model.tag(seq);
+  for (int round = 0; round < 3; ++round) {
+    ChainState chain = start_chain(model);
+    for (std::size_t t = 0; t < seq.length(); ++t) chain = extend(model, chain, item_of(seq, t), ChainScores::viterbi);
+    EXPECT_EQ(viterbi_from(model, chain, seq.slice(seq.length(), 0)), expected);
   }
 }
 }  // namespace
