@@ -6,5 +6,5 @@ target_link_libraries(explica_crf PUBLIC explica_formats Eigen3::Eigen SuiteSpar
   PRIVATE explica_warnings fmt::fmt PkgConfig::XXHASH)
 # The forward-backward and scoring loops are short dense loops over labels; -O3 lets GCC
 # vectorise them (Release only, so Sanitize and Debug builds keep their flags).
-set_source_files_properties(chain_inference.cpp chain_objective.cpp chain_hessian.cpp quasi_newton.cpp
+set_source_files_properties(chain_inference.cpp chain_objective.cpp state_kernels.cpp chain_hessian.cpp quasi_newton.cpp
   PROPERTIES COMPILE_OPTIONS $<$<CONFIG:Release>:-O3>)

@@ -67,63 +67,6 @@ void run_each(std::size_t count, unsigned threads, const std::function<void(std:
   worker(0);
 }
 
-namespace {
-
-// A chain's feature ranges: for occurrence k of the chain (k counted from its first
-// attribute), the features [ranges[2k], ranges[2k+1]) of its attribute.  Looked up once per chain
-// and used by both sparse kernels (state scores before forward-backward, expected counts after):
-// the lookups are independent loads the processor overlaps, and each range's weights and labels
-// are prefetched while the rest are looked up.  Training time is mostly these cache misses (a
-// CoNLL-2000 weight vector is 3.6 MB, read at random).
-void feature_ranges(const FeatureIndex& index, const SequenceView& view, std::vector<std::uint32_t>& ranges,
-                    const double* weights) {
-  const std::uint64_t count = view.item_begin.back() - view.item_begin.front();
-  ranges.resize(2 * count);
-  const std::uint32_t* begin = index.attribute_begin.data();
-  const std::uint32_t* label = index.feature_label.data();
-  const std::size_t attributes = index.attribute_count();
-  std::uint32_t* out = ranges.data();
-  for (std::uint64_t k = 0; k < count; ++k, out += 2) {
-    const std::uint32_t a = view.attribute_ids[k];
-    if (a >= attributes) {  // an attribute the features do not cover
-      out[0] = out[1] = 0;
-      continue;
-    }
-    out[0] = begin[a];
-    out[1] = begin[a + 1];
-    __builtin_prefetch(weights + out[0]);
-    __builtin_prefetch(label + out[0]);
-  }
-}
-
-// compute_state_scores (crf/chain_inference.cpp) over precomputed ranges: the same additions in
-// the same order (w * 1.0 is w, so binary data skips the product and keeps the bits).
-void state_scores(const FeatureIndex& index, std::span<const double> weights, const SequenceView& view,
-                  const std::uint32_t* ranges, std::span<double> scores) {
-  const std::uint32_t L = index.label_count;
-  const std::size_t T = view.length();
-  std::fill(scores.begin(), scores.begin() + static_cast<std::ptrdiff_t>(T * L), 0.0);
-  const std::uint32_t* label = index.feature_label.data();
-  const double* w = weights.data();
-  const std::uint64_t origin = view.item_begin.front();
-  for (std::size_t t = 0; t < T; ++t) {
-    double* row = scores.data() + t * L;
-    const std::uint64_t k0 = view.item_begin[t], k1 = view.item_begin[t + 1];
-    const std::uint32_t* r = ranges + 2 * (k0 - origin);
-    if (!view.values) {
-      for (std::uint64_t k = k0; k < k1; ++k, r += 2)
-        for (std::uint32_t p = r[0]; p < r[1]; ++p) row[label[p]] += w[p];
-    } else {
-      for (std::uint64_t k = k0; k < k1; ++k, r += 2) {
-        const double v = view.values[k - origin];
-        for (std::uint32_t p = r[0]; p < r[1]; ++p) row[label[p]] += w[p] * v;
-      }
-    }
-  }
-}
-
-}  // namespace
-
 ChainSums::ChainSums(const Dataset& data, std::vector<std::uint32_t> sequences, const FeatureIndex& index, double c2,
                      unsigned threads, std::vector<std::uint32_t> disabled)
     : data_(data),
@@ -135,7 +78,7 @@ ChainSums::ChainSums(const Dataset& data, std::vector<std::uint32_t> sequences, 
 
 ChainObjective::ChainObjective(const Dataset& data, std::vector<std::uint32_t> sequences, const FeatureIndex& index,
                                double c2, unsigned threads, std::vector<std::uint32_t> disabled)
-    : ChainSums(data, std::move(sequences), index, c2, threads, std::move(disabled)) {
+    : ChainSums(data, std::move(sequences), index, c2, threads, std::move(disabled)), kernels_(index_) {
   const std::uint32_t L = index_.label_count;
   observed_.assign(index_.feature_count(), 0.0);
   std::size_t longest = 0;
@@ -163,6 +106,7 @@ ChainObjective::ChainObjective(const Dataset& data, std::vector<std::uint32_t> s
     blocks_[b].first = cut[b].first;
     blocks_[b].last = cut[b].last;
     blocks_[b].gradient.assign(index_.feature_count(), 0.0);
+    blocks_[b].dense.resize(kernels_.dense_size());
   }
   workspaces_.resize(threads_);
   for (auto& ws : workspaces_) ws.reserve(longest, L);
@@ -180,26 +124,8 @@ ChainObjective::ChainObjective(const Dataset& data, std::vector<std::uint32_t> s
   }
 }
 
-void ChainObjective::add_state_expectations(const SequenceView& view, const std::uint32_t* ranges,
-                                            const double* marginals, double* g) const {
+void ChainObjective::add_start_end_expectations(std::size_t T, const double* marginals, double* g) const {
   const std::uint32_t L = index_.label_count;
-  const std::size_t T = view.length();
-  const std::uint32_t* label = index_.feature_label.data();
-  const std::uint64_t origin = view.item_begin.front();
-  for (std::size_t t = 0; t < T; ++t) {
-    const double* p = marginals + t * L;
-    const std::uint64_t k0 = view.item_begin[t], k1 = view.item_begin[t + 1];
-    const std::uint32_t* r = ranges + 2 * (k0 - origin);
-    if (!view.values) {  // 1.0 * p is p: the same bits without the product
-      for (std::uint64_t k = k0; k < k1; ++k, r += 2)
-        for (std::uint32_t f = r[0]; f < r[1]; ++f) g[f] += p[label[f]];
-    } else {
-      for (std::uint64_t k = k0; k < k1; ++k, r += 2) {
-        const double v = view.values[k - origin];
-        for (std::uint32_t f = r[0]; f < r[1]; ++f) g[f] += v * p[label[f]];
-      }
-    }
-  }
   const double* first = marginals;
   const double* last = marginals + (T - 1) * L;
   for (std::uint32_t j = 0; j < L; ++j) {
@@ -213,8 +139,7 @@ void ChainObjective::run_chain(std::size_t n, std::span<const double> w, const T
   const std::uint32_t L = index_.label_count;
   const SequenceView view = sequence_view(data_, sequences_[n], ws.attribute_ids);
   const std::size_t T = view.length();
-  feature_ranges(index_, view, ws.ranges, w.data());
-  state_scores(index_, w, view, ws.ranges.data(), ws.scores);
+  kernels_.scores(w, view, ws.scores.data());
   chain_log_z_[n] = forward_backward(tables, T, ws);
   const auto row = static_cast<std::ptrdiff_t>(item_offset_[n] * L);
   const auto cells = static_cast<std::ptrdiff_t>(T * L);
@@ -227,6 +152,7 @@ void ChainObjective::sum_block(Block& block, Workspace& ws) const {
   // Exactly run_block's additions in run_block's order, from the kept chains.
   const std::uint32_t L = index_.label_count;
   std::fill(block.gradient.begin(), block.gradient.end(), 0.0);
+  std::fill(block.dense.begin(), block.dense.end(), 0.0);
   block.log_z = 0;
   double* g = block.gradient.data();
   std::span<double> pair_sums(g + index_.transition_offset(), std::size_t{L} * L);
@@ -237,15 +163,17 @@ void ChainObjective::sum_block(Block& block, Workspace& ws) const {
     const std::size_t row = item_offset_[n] * L;
     block.log_z += chain_log_z_[n];
     add_pair_marginal_sums(L, T, chain_alpha_.data() + row, chain_next_factor_.data() + row, pair_sums);
-    feature_ranges(index_, view, ws.ranges, g);
-    add_state_expectations(view, ws.ranges.data(), chain_marginals_.data() + row, g);
+    kernels_.add_expectations(view, chain_marginals_.data() + row, g, block.dense.data());
+    add_start_end_expectations(T, chain_marginals_.data() + row, g);
   }
+  kernels_.gather(block.dense.data(), g);
 }
 
 void ChainObjective::run_block(Block& block, std::span<const double> w, const TransitionTables& tables,
                                Workspace& ws) const {
   const std::uint32_t L = index_.label_count;
   std::fill(block.gradient.begin(), block.gradient.end(), 0.0);
+  std::fill(block.dense.begin(), block.dense.end(), 0.0);
   block.log_z = 0;
   double* g = block.gradient.data();
   std::span<double> pair_sums(g + index_.transition_offset(), std::size_t{L} * L);
@@ -253,15 +181,17 @@ void ChainObjective::run_block(Block& block, std::span<const double> w, const Tr
     const SequenceView view = sequence_view(data_, sequences_[n], ws.attribute_ids);
     const std::size_t T = view.length();
     if (T == 0) continue;
-    feature_ranges(index_, view, ws.ranges, w.data());
-    state_scores(index_, w, view, ws.ranges.data(), ws.scores);
+    kernels_.scores(w, view, ws.scores.data());
     block.log_z += forward_backward(tables, T, ws, pair_sums);
-    add_state_expectations(view, ws.ranges.data(), ws.marginals.data(), g);
+    kernels_.add_expectations(view, ws.marginals.data(), g, block.dense.data());
+    add_start_end_expectations(T, ws.marginals.data(), g);
   }
+  kernels_.gather(block.dense.data(), g);
 }
 
 double ChainObjective::evaluate(std::span<const double> w, std::span<double> gradient) {
   const TransitionTables tables = make_transition_tables(index_, w);
+  kernels_.set_weights(w);
   if (threads_ <= kReductionBlocks) {
     run_reduction_blocks(blocks_.size(), threads_, [&](std::size_t b, unsigned worker) {
       run_block(blocks_[b], w, tables, workspaces_[worker]);

@@ -25,6 +25,7 @@
 #include "crf/chain_inference.hpp"
 #include "crf/dataset.hpp"
 #include "crf/feature_index.hpp"
+#include "crf/state_kernels.hpp"
 
 namespace explica::crf {
 
@@ -82,6 +83,7 @@ class ChainObjective : public ChainSums {
   struct Block {
     std::size_t first = 0, last = 0;  // range in sequences_
     std::vector<double> gradient;      // expected counts of this block (state part and pair sums)
+    std::vector<double> dense;          // the dense attributes' counts (crf/state_kernels.hpp)
     double log_z = 0;
   };
   void run_block(Block& block, std::span<const double> w, const TransitionTables& tables, Workspace& ws) const;
@@ -89,11 +91,10 @@ class ChainObjective : public ChainSums {
   // a block's sums from them.
   void run_chain(std::size_t n, std::span<const double> w, const TransitionTables& tables, Workspace& ws);
   void sum_block(Block& block, Workspace& ws) const;
-  // The state, START and END parts of one chain's expected counts (T >= 1 marginal rows) into g,
-  // over the chain's feature ranges (feature_ranges in chain_objective.cpp).
-  void add_state_expectations(const SequenceView& view, const std::uint32_t* ranges, const double* marginals,
-                              double* g) const;
+  // The START and END parts of one chain's expected counts (T >= 1 marginal rows) into g.
+  void add_start_end_expectations(std::size_t T, const double* marginals, double* g) const;
 
+  StateKernels kernels_;  // the state scores and expected counts (dense rows for wide attributes)
   std::vector<double> observed_;
   std::vector<Block> blocks_;
   std::vector<Workspace> workspaces_;

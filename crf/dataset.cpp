@@ -33,7 +33,19 @@ void Dataset::decode_attributes(std::size_t s, std::vector<std::uint32_t>& ids) 
   const std::uint64_t n = sequence_occurrences(s);
   ids.resize(n);
   const std::uint8_t* p = codes.at(sequence_codes[s]);
-  for (std::uint64_t k = 0; k < n; ++k) {
+  std::uint64_t k = 0;
+  // Codes of one to three bytes without a branch on their length (which is data dependent: the
+  // branch mispredicted on a third of the rover corpus's ids, ~10 % of training time): read three
+  // bytes and mask off what belongs to the next codes.  Only while two more codes follow, so the
+  // bytes read are this sequence's.  Four- and five-byte codes (ids past 2^21) take the loop.
+  for (; k + 2 < n; ++k) {
+    const std::uint32_t b0 = p[0], b1 = p[1], b2 = p[2];
+    const std::uint32_t more0 = b0 >> 7, more1 = more0 & (b1 >> 7);
+    if (__builtin_expect(more1 & (b2 >> 7), 0)) break;
+    ids[k] = (b0 & 0x7f) | (((b1 & 0x7f) << 7) & (0u - more0)) | ((b2 << 14) & (0u - more1));
+    p += 1 + more0 + more1;
+  }
+  for (; k < n; ++k) {
     std::uint32_t id = *p++;
     if (id >= 0x80) {  // more bytes follow: seven bits each, low first
       id &= 0x7f;

@@ -1,0 +1,237 @@
+#include "crf/state_kernels.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+// Each kernel is compiled for SSE2 (the baseline every x86-64 runs) and AVX2, and the constructor
+// picks one per machine.  Not AVX-512 and not "arch=haswell": both carry FMA, which GCC (whose
+// default is -ffp-contract=fast) would use to fuse w * v + acc into one rounding.  Additions and
+// products only, elementwise: every version gives the same bits.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+#define EXPLICA_CRF_STATE_DISPATCH 1
+#endif
+
+namespace explica::crf {
+
+namespace {
+
+// Dense rows cost `quads` vector additions an occurrence where a sparse attribute costs one
+// scattered scalar addition a feature (and, between dense ones in an item's row, a spill of the
+// row to memory), so an attribute is dense when it has at least this many features a quad.
+// Measured on the rover corpus (every attribute dense: 10.8 features on 4 quads) and CoNLL-2000
+// (L = 22, 6 quads; its words have 1 to 3 features and stay sparse).
+constexpr std::uint32_t kFeaturesPerQuad = 2;
+constexpr std::uint32_t kMaxQuads = 8;  // L <= 32; wider label sets stay sparse throughout
+constexpr std::uint32_t kEmpty = ~std::uint32_t{0} - 1;  // an attribute without features
+
+}  // namespace
+
+// Four doubles, the unit of a dense row (one AVX2 register, two SSE2 ones); Memory is a Quad in
+// memory at any double's address (the rows live in std::vector<double>, 8-byte aligned).
+typedef double Quad __attribute__((vector_size(32)));
+typedef double MemoryQuad __attribute__((vector_size(32), aligned(8), may_alias));
+
+template <int V>
+struct StateKernelBodies {
+
+  [[gnu::always_inline]] static inline void scores(const StateKernels& k, const double* w, const SequenceView& view,
+                                                   double* out) {
+    const std::uint32_t L = k.index_.label_count;
+    const std::size_t T = view.length();
+    const std::size_t A = k.index_.attribute_count();
+    const std::uint32_t* row_of = k.row_of_.data();
+    const std::uint32_t* begin = k.index_.attribute_begin.data();
+    const std::uint32_t* label = k.index_.feature_label.data();
+    const auto* rows = reinterpret_cast<const MemoryQuad*>(k.dense_weights_.data());
+    const std::uint32_t* ids = view.attribute_ids;
+    const double* values = view.values;
+    const std::uint64_t origin = view.item_begin.front();
+    if constexpr (V == 0) {  // no dense rows: compute_state_scores' loop
+      for (std::size_t t = 0; t < T; ++t) {
+        double* row = out + t * L;
+        std::fill(row, row + L, 0.0);
+        for (auto i = view.item_begin[t] - origin; i < view.item_begin[t + 1] - origin; ++i) {
+          const std::uint32_t a = ids[i];
+          if (a >= A) continue;
+          const double v = values ? values[i] : 1.0;
+          for (std::uint32_t p = begin[a]; p < begin[a + 1]; ++p) row[label[p]] += w[p] * v;
+        }
+      }
+    } else {
+      alignas(32) double spill[4 * V];
+      for (std::size_t t = 0; t < T; ++t) {
+        Quad acc[V];
+#pragma GCC unroll 8
+        for (int q = 0; q < V; ++q) acc[q] = Quad{};  // +0.0
+        const std::uint64_t i0 = view.item_begin[t] - origin, i1 = view.item_begin[t + 1] - origin;
+        for (std::uint64_t i = i0; i < i1; ++i) {
+          const std::uint32_t a = ids[i];
+          if (a >= A) continue;
+          const std::uint32_t r = row_of[a];
+          const double v = values ? values[i] : 1.0;
+          if (r < kEmpty && (!values || std::isfinite(v))) {
+            const MemoryQuad* src = rows + std::size_t{r} * V;
+            if (!values) {
+#pragma GCC unroll 8
+              for (int q = 0; q < V; ++q) acc[q] += src[q];
+            } else {
+#pragma GCC unroll 8
+              for (int q = 0; q < V; ++q) acc[q] += src[q] * v;
+            }
+          } else if (r != kEmpty) {  // sparse (or dense with a non-finite value): in the row's memory
+#pragma GCC unroll 8
+            for (int q = 0; q < V; ++q) std::memcpy(spill + 4 * q, &acc[q], sizeof(Quad));
+            if (!values) {  // w * 1.0 is w: the same bits without the product
+              for (std::uint32_t p = begin[a]; p < begin[a + 1]; ++p) spill[label[p]] += w[p];
+            } else {
+              for (std::uint32_t p = begin[a]; p < begin[a + 1]; ++p) spill[label[p]] += w[p] * v;
+            }
+#pragma GCC unroll 8
+            for (int q = 0; q < V; ++q) std::memcpy(&acc[q], spill + 4 * q, sizeof(Quad));
+          }
+        }
+#pragma GCC unroll 8
+        for (int q = 0; q < V; ++q) std::memcpy(spill + 4 * q, &acc[q], sizeof(Quad));
+        std::memcpy(out + t * L, spill, sizeof(double) * L);
+      }
+    }
+  }
+
+  [[gnu::always_inline]] static inline void expectations(const StateKernels& k, const SequenceView& view,
+                                                         const double* marginals, double* g, double* dense) {
+    const std::uint32_t L = k.index_.label_count;
+    const std::size_t T = view.length();
+    const std::size_t A = k.index_.attribute_count();
+    const std::uint32_t* row_of = k.row_of_.data();
+    const std::uint32_t* begin = k.index_.attribute_begin.data();
+    const std::uint32_t* label = k.index_.feature_label.data();
+    const std::uint32_t* ids = view.attribute_ids;
+    const double* values = view.values;
+    const std::uint64_t origin = view.item_begin.front();
+    constexpr int kLanes = V == 0 ? 1 : 4 * V;
+    alignas(32) double padded[kLanes] = {};
+    for (std::size_t t = 0; t < T; ++t) {
+      const double* p = marginals + t * L;
+      Quad pv[V == 0 ? 1 : V];
+      if constexpr (V > 0) {
+        std::memcpy(padded, p, sizeof(double) * L);
+#pragma GCC unroll 8
+        for (int q = 0; q < V; ++q) std::memcpy(&pv[q], padded + 4 * q, sizeof(Quad));
+      }
+      const std::uint64_t i0 = view.item_begin[t] - origin, i1 = view.item_begin[t + 1] - origin;
+      for (std::uint64_t i = i0; i < i1; ++i) {
+        const std::uint32_t a = ids[i];
+        if (a >= A) continue;
+        const std::uint32_t r = V == 0 ? kEmpty + 1 : row_of[a];
+        if (r == kEmpty) continue;
+        if (!values) {  // 1.0 * p is p: the same bits without the product
+          if (r < kEmpty) {
+            MemoryQuad* dst = reinterpret_cast<MemoryQuad*>(dense) + std::size_t{r} * V;
+#pragma GCC unroll 8
+            for (int q = 0; q < V; ++q) dst[q] += pv[q];
+          } else {
+            for (std::uint32_t f = begin[a]; f < begin[a + 1]; ++f) g[f] += p[label[f]];
+          }
+        } else {
+          const double v = values[i];
+          if (r < kEmpty) {
+            MemoryQuad* dst = reinterpret_cast<MemoryQuad*>(dense) + std::size_t{r} * V;
+#pragma GCC unroll 8
+            for (int q = 0; q < V; ++q) dst[q] += v * pv[q];
+          } else {
+            for (std::uint32_t f = begin[a]; f < begin[a + 1]; ++f) g[f] += v * p[label[f]];
+          }
+        }
+      }
+    }
+  }
+
+  static void scores_default(const StateKernels& k, const double* w, const SequenceView& view, double* out) {
+    scores(k, w, view, out);
+  }
+  static void expectations_default(const StateKernels& k, const SequenceView& view, const double* marginals,
+                                   double* g, double* dense) {
+    expectations(k, view, marginals, g, dense);
+  }
+#ifdef EXPLICA_CRF_STATE_DISPATCH
+  __attribute__((target("avx2"))) static void scores_avx2(const StateKernels& k, const double* w,
+                                                          const SequenceView& view, double* out) {
+    scores(k, w, view, out);
+  }
+  __attribute__((target("avx2"))) static void expectations_avx2(const StateKernels& k, const SequenceView& view,
+                                                                const double* marginals, double* g, double* dense) {
+    expectations(k, view, marginals, g, dense);
+  }
+#endif
+
+  static void pick(StateKernels::ScoresFunction& s, StateKernels::ExpectationsFunction& e) {
+    s = scores_default;
+    e = expectations_default;
+#ifdef EXPLICA_CRF_STATE_DISPATCH
+    __builtin_cpu_init();
+    if (__builtin_cpu_supports("avx2")) {
+      s = scores_avx2;
+      e = expectations_avx2;
+    }
+#endif
+  }
+};
+
+StateKernels::StateKernels(const FeatureIndex& index) : index_(index) {
+  const std::uint32_t L = index.label_count;
+  quads_ = (L + 3) / 4;
+  const std::size_t A = index.attribute_count();
+  row_of_.assign(A, kSparse);
+  for (std::size_t a = 0; a < A; ++a) {
+    const std::uint32_t n = index.attribute_begin[a + 1] - index.attribute_begin[a];
+    if (n == 0) row_of_[a] = kEmpty;
+    else if (quads_ <= kMaxQuads && n >= kFeaturesPerQuad * quads_) {
+      row_of_[a] = static_cast<std::uint32_t>(dense_rows_++);
+      dense_attribute_.push_back(static_cast<std::uint32_t>(a));
+    }
+  }
+  dense_weights_.assign(dense_size(), 0.0);
+  switch (dense_rows_ == 0 ? 0 : quads_) {
+    case 1: StateKernelBodies<1>::pick(scores_, expectations_); break;
+    case 2: StateKernelBodies<2>::pick(scores_, expectations_); break;
+    case 3: StateKernelBodies<3>::pick(scores_, expectations_); break;
+    case 4: StateKernelBodies<4>::pick(scores_, expectations_); break;
+    case 5: StateKernelBodies<5>::pick(scores_, expectations_); break;
+    case 6: StateKernelBodies<6>::pick(scores_, expectations_); break;
+    case 7: StateKernelBodies<7>::pick(scores_, expectations_); break;
+    case 8: StateKernelBodies<8>::pick(scores_, expectations_); break;
+    default: StateKernelBodies<0>::pick(scores_, expectations_); break;
+  }
+}
+
+void StateKernels::set_weights(std::span<const double> w) {
+  std::fill(dense_weights_.begin(), dense_weights_.end(), 0.0);
+  const std::uint32_t* begin = index_.attribute_begin.data();
+  const std::uint32_t* label = index_.feature_label.data();
+  for (std::size_t r = 0; r < dense_rows_; ++r) {
+    double* row = dense_weights_.data() + r * quads_ * 4;
+    const std::uint32_t a = dense_attribute_[r];
+    for (std::uint32_t f = begin[a]; f < begin[a + 1]; ++f) row[label[f]] = w[f];
+  }
+}
+
+void StateKernels::scores(std::span<const double> w, const SequenceView& view, double* out) const {
+  scores_(*this, w.data(), view, out);
+}
+
+void StateKernels::add_expectations(const SequenceView& view, const double* marginals, double* g, double* dense) const {
+  expectations_(*this, view, marginals, g, dense);
+}
+
+void StateKernels::gather(const double* dense, double* g) const {
+  const std::uint32_t* begin = index_.attribute_begin.data();
+  const std::uint32_t* label = index_.feature_label.data();
+  for (std::size_t r = 0; r < dense_rows_; ++r) {
+    const double* row = dense + r * quads_ * 4;
+    const std::uint32_t a = dense_attribute_[r];
+    for (std::uint32_t f = begin[a]; f < begin[a + 1]; ++f) g[f] = row[label[f]];
+  }
+}
+
+}  // namespace explica::crf

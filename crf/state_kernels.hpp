@@ -1,0 +1,70 @@
+#pragma once
+// The two state-feature kernels of training, scores = X * W before forward-backward and expected
+// counts += X^T * P after it, with "wide" attributes stored as dense rows (issue 26 item 2).
+//
+// Why: on the rover plan corpora an item has ~38 attributes whose features cover ~11 of 14
+// labels, and the sparse loops (row[label[p]] += w[p], g[f] += p[label[f]]) were half of the
+// training time: one scattered scalar update per (attribute, label) pair.  An attribute whose
+// features cover many labels instead keeps a dense row of `stride` weights (L rounded up to four,
+// +0.0 where it has no feature) and the scores kernel adds the whole row to the item's row, a
+// vector of four labels at a time; the expected-count kernel adds the item's marginal row to the
+// attribute's dense gradient row, and each feature's count is read out of that row at the end.
+//
+// Why the bits are the sparse loops' (a model must stay the same bytes whatever the kernel):
+//   * scores: per label, the item's additions happen in the item's attribute order whichever
+//     kernel an attribute takes (a dense or sparse attribute is applied where it occurs).  A lane
+//     with no feature adds +0.0 (binary data) or 0.0 * v = +-0.0 (v finite), and x + +-0.0 == x
+//     for every x but -0.0, which a row never holds: it starts at +0.0, and a round-to-nearest sum
+//     is -0.0 only when both addends are.  An occurrence with a non-finite value (0 * inf is NaN)
+//     takes the sparse loop.  Products are w * v as before; no FMA may contract them (the clones
+//     below are SSE2 and AVX2, neither has FMA).
+//   * expected counts: a feature's count gets exactly the additions it got before (its
+//     attribute's occurrences, in order, from +0.0); the lanes of labels without a feature
+//     collect sums nobody reads.
+// Attributes with few features (CoNLL-2000's long tail of words) stay sparse: a dense row would
+// cost more additions than it saves, and memory per reduction block.
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "crf/chain_inference.hpp"
+#include "crf/feature_index.hpp"
+
+namespace explica::crf {
+
+class StateKernels {
+ public:
+  explicit StateKernels(const FeatureIndex& index);
+  // Doubles of one dense gradient (zero it before a block's first chain).
+  std::size_t dense_size() const { return dense_rows_ * quads_ * 4; }
+  std::size_t dense_attributes() const { return dense_rows_; }
+
+  // Copies the state weights of the dense attributes into their rows; call once per weight
+  // vector, before scores().
+  void set_weights(std::span<const double> w);
+  // The state scores of one chain, T x L into `scores`, the bits of compute_state_scores.
+  void scores(std::span<const double> w, const SequenceView& view, double* scores) const;
+  // Adds a chain's expected state counts (marginals T x L): sparse attributes' into g (indexed by
+  // feature), dense ones' into `dense` (dense_size() doubles).
+  void add_expectations(const SequenceView& view, const double* marginals, double* g, double* dense) const;
+  // g[f] = the dense count of each feature f of a dense attribute (g's other entries untouched).
+  void gather(const double* dense, double* g) const;
+
+ private:
+  static constexpr std::uint32_t kSparse = ~std::uint32_t{0};
+  using ScoresFunction = void (*)(const StateKernels&, const double*, const SequenceView&, double*);
+  using ExpectationsFunction = void (*)(const StateKernels&, const SequenceView&, const double*, double*, double*);
+  template <int V>
+  friend struct StateKernelBodies;
+
+  const FeatureIndex& index_;
+  std::uint32_t quads_ = 0;        // quads a dense row: ceil(L / 4)
+  std::size_t dense_rows_ = 0;
+  std::vector<std::uint32_t> row_of_;  // per attribute: its dense row, or kSparse
+  std::vector<std::uint32_t> dense_attribute_;  // per dense row: its attribute
+  std::vector<double> dense_weights_;  // dense_rows_ x quads_ x 4
+  ScoresFunction scores_ = nullptr;
+  ExpectationsFunction expectations_ = nullptr;
+};
+
+}  // namespace explica::crf
