@@ -14,6 +14,7 @@ std::uint64_t ChunkArena<T>::append(const T* first, std::size_t count) {
     chunks_.back().reserve(std::max(kChunk, count));
   }
   auto& chunk = chunks_.back();
+  // (The top two bits stay free for Dataset's code formats: 2^30 chunks would be a petabyte.)
   const std::uint64_t position = (std::uint64_t{chunks_.size() - 1} << 32) | chunk.size();
   chunk.insert(chunk.end(), first, first + count);
   return position;
@@ -32,20 +33,20 @@ template class ChunkArena<double>;
 void Dataset::decode_attributes(std::size_t s, std::vector<std::uint32_t>& ids) const {
   const std::uint64_t n = sequence_occurrences(s);
   ids.resize(n);
-  const std::uint8_t* p = codes.at(sequence_codes[s]);
-  std::uint64_t k = 0;
-  // Codes of one to three bytes without a branch on their length (which is data dependent: the
-  // branch mispredicted on a third of the rover corpus's ids, ~10 % of training time): read three
-  // bytes and mask off what belongs to the next codes.  Only while two more codes follow, so the
-  // bytes read are this sequence's.  Four- and five-byte codes (ids past 2^21) take the loop.
-  for (; k + 2 < n; ++k) {
-    const std::uint32_t b0 = p[0], b1 = p[1], b2 = p[2];
-    const std::uint32_t more0 = b0 >> 7, more1 = more0 & (b1 >> 7);
-    if (__builtin_expect(more1 & (b2 >> 7), 0)) break;
-    ids[k] = (b0 & 0x7f) | (((b1 & 0x7f) << 7) & (0u - more0)) | ((b2 << 14) & (0u - more1));
-    p += 1 + more0 + more1;
+  const std::uint64_t position = sequence_codes[s];
+  const std::uint8_t* p = codes.at(position & kPositionMask);
+  std::uint32_t* out = ids.data();
+  switch (position >> kFormatShift) {
+    case kOneByte:
+      for (std::uint64_t k = 0; k < n; ++k) out[k] = p[k];
+      return;
+    case kTwoBytes:
+      for (std::uint64_t k = 0; k < n; ++k) out[k] = std::uint32_t{p[2 * k]} | std::uint32_t{p[2 * k + 1]} << 8;
+      return;
+    default:
+      break;
   }
-  for (; k < n; ++k) {
+  for (std::uint64_t k = 0; k < n; ++k) {
     std::uint32_t id = *p++;
     if (id >= 0x80) {  // more bytes follow: seven bits each, low first
       id &= 0x7f;
@@ -55,7 +56,7 @@ void Dataset::decode_attributes(std::size_t s, std::vector<std::uint32_t>& ids) 
         if (b < 0x80) break;
       }
     }
-    ids[k] = id;
+    out[k] = id;
   }
 }
 
@@ -94,14 +95,29 @@ std::size_t DatasetBuilder::pending_items() const { return data_.item_labels.siz
 void DatasetBuilder::end_sequence(std::string sequence_id, std::string group_id) {
   if (pending_items() == 0) return;
   pending_codes_.clear();
-  for (std::uint32_t id : pending_ids_) {
-    while (id >= 0x80) {
-      pending_codes_.push_back(static_cast<std::uint8_t>(id | 0x80));
-      id >>= 7;
+  const std::uint32_t largest =
+      pending_ids_.empty() ? 0 : *std::max_element(pending_ids_.begin(), pending_ids_.end());
+  std::uint64_t format = Dataset::kVarint;
+  if (largest < (1u << 8)) {
+    format = Dataset::kOneByte;
+    for (const std::uint32_t id : pending_ids_) pending_codes_.push_back(static_cast<std::uint8_t>(id));
+  } else if (largest < (1u << 16)) {
+    format = Dataset::kTwoBytes;
+    for (const std::uint32_t id : pending_ids_) {
+      pending_codes_.push_back(static_cast<std::uint8_t>(id));
+      pending_codes_.push_back(static_cast<std::uint8_t>(id >> 8));
     }
-    pending_codes_.push_back(static_cast<std::uint8_t>(id));
+  } else {
+    for (std::uint32_t id : pending_ids_) {
+      while (id >= 0x80) {
+        pending_codes_.push_back(static_cast<std::uint8_t>(id | 0x80));
+        id >>= 7;
+      }
+      pending_codes_.push_back(static_cast<std::uint8_t>(id));
+    }
   }
-  data_.sequence_codes.push_back(data_.codes.append(pending_codes_.data(), pending_codes_.size()));
+  data_.sequence_codes.push_back(data_.codes.append(pending_codes_.data(), pending_codes_.size()) |
+                                 format << Dataset::kFormatShift);
   if (pending_weighted_) {
     data_.sequence_values.push_back(data_.values.append(pending_values_.data(), pending_values_.size()));
     ++data_.weighted_sequences;

@@ -7,9 +7,14 @@
 //
 // Stored compactly (issue 26: a batch trainer holds the whole corpus, and at 150,000 plan
 // sequences the old 4-byte ids, plus a double for every attribute once any value differed from
-// 1, took 2.75 GB): each sequence's attribute ids are LEB128 varints (one byte below 128, two
-// below 16,384) in an arena of 1 MiB chunks that never reallocates, and only a sequence with some
-// value other than 1 keeps its values (all of them, so the kernels index them like the ids).
+// 1, took 2.75 GB): each sequence's attribute ids are in an arena of 1 MiB chunks that never
+// reallocates, one byte each when all of the sequence's ids are below 256, two bytes each when
+// below 65,536, else LEB128 varints (one byte below 128, two below 16,384, three below 2^21);
+// only a sequence with some value other than 1 keeps its values (all of them, so the kernels
+// index them like the ids).  Fixed widths because training decodes every sequence at every
+// evaluation: a varint's length is known only once its bytes are read, so decoding was one
+// dependent load after another, 15 % of the training time on the rover corpus (596 attributes,
+// whose varints take 1.7 bytes on average: two bytes each is 18 % more for the ids, 4x faster).
 // Binary attributes cost no value at all.  The kernels decode one sequence at a time into a
 // per-thread buffer (sequence_view in crf/chain_inference.hpp); the ids, values and their order
 // are exactly the old storage's, so every sum and every model is the same bits.
@@ -65,9 +70,12 @@ struct Dataset {
   std::vector<std::uint32_t> item_labels;
   std::vector<std::string> sequence_ids;
   std::vector<std::string> group_ids;            // grouped cross-validation key per sequence
-  // Per sequence: where its varint-coded ids start in `codes`, and where its values start in
-  // `values`, or kNoValues when every value of the sequence is 1.
+  // Per sequence: where its ids start in `codes` (their format in the top two bits), and where
+  // its values start in `values`, or kNoValues when every value of the sequence is 1.
   static constexpr std::uint64_t kNoValues = ~std::uint64_t{0};
+  static constexpr unsigned kFormatShift = 62;
+  static constexpr std::uint64_t kPositionMask = (std::uint64_t{1} << kFormatShift) - 1;
+  static constexpr std::uint64_t kVarint = 0, kOneByte = 1, kTwoBytes = 2;
   std::vector<std::uint64_t> sequence_codes;
   std::vector<std::uint64_t> sequence_values;
   ChunkArena<std::uint8_t> codes;

@@ -123,13 +123,14 @@ TEST(CompactDataset, ModelsAreTheBytesOfTheOldStorage) {
   expect_outcome("wide ids", trained(wide, Algorithm::lbfgs, 1, 20), {0xc99e5cb07e811340ull, 0x407a6ae8dba3161full, 20});
 }
 
-// Every item reads back as it was added: ids of one to three code bytes, values kept for the
-// sequences that have one other than 1 (and 1 for the others).
+// Every item reads back as it was added: sequences of one-byte ids (all below 256), two-byte ids
+// (below 65,536) and varints of up to three bytes, values kept for the sequences that have one
+// other than 1 (and 1 for the others).
 TEST(CompactDataset, ItemsReadBackAsAdded) {
   DatasetBuilder builder;
   std::vector<std::vector<NamedAttribute>> added;
   std::vector<std::string> names;
-  for (std::size_t i = 0; i < 20'000; ++i) names.push_back("n" + std::to_string(i));
+  for (std::size_t i = 0; i < 70'000; ++i) names.push_back("n" + std::to_string(i));
   std::mt19937 rng(7);
   // A first item with every name, in a shuffled order, so that later items meet ids of every size.
   std::shuffle(names.begin(), names.end(), rng);
@@ -141,8 +142,11 @@ TEST(CompactDataset, ItemsReadBackAsAdded) {
     const bool weighted = s % 3 == 0;
     for (std::size_t t = 0; t < 1 + s % 5; ++t) {
       std::vector<NamedAttribute> item;
+      // Name i has id i (the first item interned them in order); a sequence's largest id picks
+      // its format.
+      const std::size_t range = s % 4 == 0 ? 200 : s % 4 == 1 ? 60'000 : names.size();
       for (std::size_t k = 0; k < 1 + rng() % 4; ++k)
-        item.push_back({names[rng() % names.size()], weighted && k == 0 ? 0.5 * double(rng() % 7) : 1.0});
+        item.push_back({names[rng() % range], weighted && k == 0 ? 0.5 * double(rng() % 7) : 1.0});
       builder.add_item(item, "y");
       added.push_back(item);
     }
@@ -150,7 +154,7 @@ TEST(CompactDataset, ItemsReadBackAsAdded) {
   }
   const Dataset data = builder.finish();
   ASSERT_EQ(data.item_count(), added.size());
-  std::size_t long_codes = 0;
+  std::size_t long_codes = 0, varint_codes = 0;
   for (std::size_t i = 0; i < added.size(); ++i) {
     const auto got = data.item_attributes(i);
     ASSERT_EQ(got.size(), added[i].size()) << "item " << i;
@@ -158,9 +162,11 @@ TEST(CompactDataset, ItemsReadBackAsAdded) {
       EXPECT_EQ(data.attributes.name(got[k].id), added[i][k].name) << "item " << i;
       EXPECT_EQ(got[k].value, added[i][k].value) << "item " << i;
       long_codes += got[k].id >= (1u << 14);
+      varint_codes += got[k].id >= (1u << 16);
     }
   }
-  EXPECT_GT(long_codes, 0u);  // three-byte codes were exercised
+  EXPECT_GT(long_codes, 0u);
+  EXPECT_GT(varint_codes, 0u);  // three-byte varints were exercised
   EXPECT_FALSE(data.binary());
 }
 
