@@ -53,7 +53,33 @@ FeatureIndex build_feature_index(const Dataset& data, std::span<const std::uint3
     }
     return index;
   }
-  // Pairs seen in training: the sorted set of (attribute, label) keys.  Collected a batch at a
+  // Pairs seen in training, in (attribute, label) order.  When the attribute x label table is
+  // small enough (up to 2^27 bits, 16 MB; CoNLL-2000's is 1 MB, the rover corpora's 1 kB), a bit
+  // per pair: one pass, no sort (the sort below was a serial half second of a 15,000-sample
+  // training, which a second thread cannot share).
+  if (attributes * labels <= (std::size_t{1} << 27)) {
+    std::vector<std::uint64_t> seen((attributes * labels + 63) / 64, 0);
+    for (const auto s : sequences) {
+      data.decode_attributes(s, ids);
+      const std::uint64_t origin = data.item_begin[data.sequence_begin[s]];
+      for (auto i = data.sequence_begin[s]; i < data.sequence_begin[s + 1]; ++i) {
+        const std::size_t y = data.item_labels[i];
+        for (auto k = data.item_begin[i]; k < data.item_begin[i + 1]; ++k) {
+          const std::size_t bit = std::size_t{ids[k - origin]} * labels + y;
+          seen[bit / 64] |= std::uint64_t{1} << (bit % 64);
+        }
+      }
+    }
+    for (std::size_t a = 0; a < attributes; ++a) {
+      for (std::uint32_t y = 0; y < labels; ++y) {
+        const std::size_t bit = a * labels + y;
+        if (seen[bit / 64] >> (bit % 64) & 1) index.feature_label.push_back(y);
+      }
+      index.attribute_begin[a + 1] = static_cast<std::uint32_t>(index.feature_label.size());
+    }
+    return index;
+  }
+  // Else the sorted set of (attribute, label) keys.  Collected a batch at a
   // time and merged into the set, so memory follows the distinct pairs, not the occurrences (a
   // key per occurrence was 8 bytes each, 1.2 GB at 150,000 plan sequences).
   std::vector<std::uint64_t> pairs, batch, merged;

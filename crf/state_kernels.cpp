@@ -16,12 +16,14 @@ namespace explica::crf {
 
 namespace {
 
-// Dense rows cost `quads` vector additions an occurrence where a sparse attribute costs one
-// scattered scalar addition a feature (and, between dense ones in an item's row, a spill of the
-// row to memory), so an attribute is dense when it has at least this many features a quad.
-// Measured on the rover corpus (every attribute dense: 10.8 features on 4 quads) and CoNLL-2000
-// (L = 22, 6 quads; its words have 1 to 3 features and stay sparse).
-constexpr std::uint32_t kFeaturesPerQuad = 2;
+// Which attributes get a dense row.  A dense occurrence costs `quads` vector additions; a sparse
+// one a scattered scalar addition a feature, and, between dense ones in an item's row, a spill of
+// the row to memory and a reload that waits for the scalar stores (~20 cycles, most of the
+// kernel's time when a few of the rover corpus's attributes were sparse).  So every attribute is
+// dense when all the dense rows fit in a few hundred kilobytes (the rover corpora: 596 x 16
+// doubles, 76 kB), else those with at least one feature a quad (at most 4x padding; CoNLL-2000's
+// words, with 1 to 3 of its 22 labels, stay sparse, and memory stays within 4x the state weights
+// a reduction block).
 constexpr std::uint32_t kMaxQuads = 8;  // L <= 32; wider label sets stay sparse throughout
 constexpr std::uint32_t kEmpty = ~std::uint32_t{0} - 1;  // an attribute without features
 
@@ -178,15 +180,19 @@ struct StateKernelBodies {
   }
 };
 
-StateKernels::StateKernels(const FeatureIndex& index) : index_(index) {
+StateKernels::StateKernels(const FeatureIndex& index, std::size_t all_dense_bytes, std::uint32_t features_per_quad)
+    : index_(index) {
   const std::uint32_t L = index.label_count;
   quads_ = (L + 3) / 4;
   const std::size_t A = index.attribute_count();
   row_of_.assign(A, kSparse);
+  std::size_t covered = 0;
+  for (std::size_t a = 0; a < A; ++a) covered += index.attribute_begin[a + 1] > index.attribute_begin[a];
+  const bool all_dense = covered * quads_ * sizeof(Quad) <= all_dense_bytes;
   for (std::size_t a = 0; a < A; ++a) {
     const std::uint32_t n = index.attribute_begin[a + 1] - index.attribute_begin[a];
     if (n == 0) row_of_[a] = kEmpty;
-    else if (quads_ <= kMaxQuads && n >= kFeaturesPerQuad * quads_) {
+    else if (quads_ <= kMaxQuads && (all_dense || n >= std::uint64_t{features_per_quad} * quads_)) {
       row_of_[a] = static_cast<std::uint32_t>(dense_rows_++);
       dense_attribute_.push_back(static_cast<std::uint32_t>(a));
     }

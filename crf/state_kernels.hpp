@@ -34,7 +34,13 @@ namespace explica::crf {
 
 class StateKernels {
  public:
-  explicit StateKernels(const FeatureIndex& index);
+  // Which attributes get a dense row (state_kernels.cpp says why): all of them when their rows
+  // take at most all_dense_bytes, else those with at least features_per_quad features for every
+  // four labels.  (Tests pass other values to exercise every mix.)
+  static constexpr std::size_t kAllDenseBytes = std::size_t{256} << 10;
+  static constexpr std::uint32_t kFeaturesPerQuad = 1;
+  explicit StateKernels(const FeatureIndex& index, std::size_t all_dense_bytes = kAllDenseBytes,
+                        std::uint32_t features_per_quad = kFeaturesPerQuad);
   // Doubles of one dense gradient (zero it before a block's first chain).
   std::size_t dense_size() const { return dense_rows_ * quads_ * 4; }
   std::size_t dense_attributes() const { return dense_rows_; }
