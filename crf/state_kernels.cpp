@@ -17,9 +17,8 @@ namespace explica::crf {
 namespace {
 
 // Which attributes get a dense row.  A dense occurrence costs `quads` vector additions; a sparse
-// one a scattered scalar addition a feature, and, between dense ones in an item's row, a spill of
-// the row to memory and a reload that waits for the scalar stores (~20 cycles, most of the
-// kernel's time when a few of the rover corpus's attributes were sparse).  So every attribute is
+// one `quads` masked vector additions a feature (state scores) or a scattered scalar addition a
+// feature (expected counts).  So every attribute is
 // dense when all the dense rows fit in a few hundred kilobytes (the rover corpora: 596 x 16
 // doubles, 76 kB), else those with at least one feature a quad (at most 4x padding; CoNLL-2000's
 // words, with 1 to 3 of its 22 labels, stay sparse, and memory stays within 4x the state weights
@@ -33,9 +32,35 @@ constexpr std::uint32_t kEmpty = ~std::uint32_t{0} - 1;  // an attribute without
 // memory at any double's address (the rows live in std::vector<double>, 8-byte aligned).
 typedef double Quad __attribute__((vector_size(32)));
 typedef double MemoryQuad __attribute__((vector_size(32), aligned(8), may_alias));
+typedef std::uint64_t Lanes __attribute__((vector_size(32)));
+typedef std::uint64_t MemoryLanes __attribute__((vector_size(32), aligned(8), may_alias));
 
 template <int V>
 struct StateKernelBodies {
+  // Before a kernel walks a chain: start the loads of every occurrence's weights (or counts) and
+  // labels, independent loads the processor overlaps, where the kernel's own loads wait one after
+  // another.  CoNLL-2000's 453,000 weights (3.6 MB) are read at random: without this its sparse
+  // loops spent most of their time on cache misses.  (For a dense attribute, its row.)
+  [[gnu::always_inline]] static inline void prefetch(const StateKernels& k, const SequenceView& view,
+                                                     const double* sparse, const double* dense) {
+    const std::size_t A = k.index_.attribute_count();
+    const std::uint32_t* row_of = k.row_of_.data();
+    const std::uint32_t* begin = k.index_.attribute_begin.data();
+    const std::uint32_t* label = k.index_.feature_label.data();
+    const std::uint64_t count = view.item_begin.back() - view.item_begin.front();
+    for (std::uint64_t i = 0; i < count; ++i) {
+      const std::uint32_t a = view.attribute_ids[i];
+      if (a >= A) continue;
+      const std::uint32_t r = row_of[a];
+      if (r < kEmpty) {
+        __builtin_prefetch(dense + std::size_t{r} * V * 4);
+      } else if (r == StateKernels::kSparse) {
+        __builtin_prefetch(sparse + begin[a]);
+        __builtin_prefetch(label + begin[a]);
+      }
+    }
+  }
+
 
   [[gnu::always_inline]] static inline void scores(const StateKernels& k, const double* w, const SequenceView& view,
                                                    double* out) {
@@ -46,9 +71,11 @@ struct StateKernelBodies {
     const std::uint32_t* begin = k.index_.attribute_begin.data();
     const std::uint32_t* label = k.index_.feature_label.data();
     const auto* rows = reinterpret_cast<const MemoryQuad*>(k.dense_weights_.data());
+    const auto* masks = reinterpret_cast<const MemoryLanes*>(k.lane_masks_.data());
     const std::uint32_t* ids = view.attribute_ids;
     const double* values = view.values;
     const std::uint64_t origin = view.item_begin.front();
+    if (k.prefetch_) prefetch(k, view, w, k.dense_weights_.data());
     if constexpr (V == 0) {  // no dense rows: compute_state_scores' loop
       for (std::size_t t = 0; t < T; ++t) {
         double* row = out + t * L;
@@ -61,7 +88,7 @@ struct StateKernelBodies {
         }
       }
     } else {
-      alignas(32) double spill[4 * V];
+      alignas(32) double row[4 * V];
       for (std::size_t t = 0; t < T; ++t) {
         Quad acc[V];
 #pragma GCC unroll 8
@@ -81,21 +108,24 @@ struct StateKernelBodies {
 #pragma GCC unroll 8
               for (int q = 0; q < V; ++q) acc[q] += src[q] * v;
             }
-          } else if (r != kEmpty) {  // sparse (or dense with a non-finite value): in the row's memory
+          } else if (r != kEmpty) {
+            // Sparse (or dense with a non-finite value): each feature's weight, broadcast and
+            // masked to its label's lane, is added to every quad (+0.0 elsewhere: the identity,
+            // as above).  The row stays in registers; storing it for a scalar addition and
+            // reloading it waited on store forwarding, most of CoNLL-2000's kernel time.
+            for (std::uint32_t p = begin[a]; p < begin[a + 1]; ++p) {
+              const double x = values ? w[p] * v : w[p];  // w * 1.0 is w: the same bits
+              const Quad broadcast = {x, x, x, x};
+              const Lanes bits = reinterpret_cast<Lanes>(broadcast);
+              const MemoryLanes* mask = masks + std::size_t{label[p]} * V;
 #pragma GCC unroll 8
-            for (int q = 0; q < V; ++q) std::memcpy(spill + 4 * q, &acc[q], sizeof(Quad));
-            if (!values) {  // w * 1.0 is w: the same bits without the product
-              for (std::uint32_t p = begin[a]; p < begin[a + 1]; ++p) spill[label[p]] += w[p];
-            } else {
-              for (std::uint32_t p = begin[a]; p < begin[a + 1]; ++p) spill[label[p]] += w[p] * v;
+              for (int q = 0; q < V; ++q) acc[q] += reinterpret_cast<Quad>(bits & mask[q]);
             }
-#pragma GCC unroll 8
-            for (int q = 0; q < V; ++q) std::memcpy(&acc[q], spill + 4 * q, sizeof(Quad));
           }
         }
 #pragma GCC unroll 8
-        for (int q = 0; q < V; ++q) std::memcpy(spill + 4 * q, &acc[q], sizeof(Quad));
-        std::memcpy(out + t * L, spill, sizeof(double) * L);
+        for (int q = 0; q < V; ++q) std::memcpy(row + 4 * q, &acc[q], sizeof(Quad));
+        std::memcpy(out + t * L, row, sizeof(double) * L);
       }
     }
   }
@@ -111,6 +141,7 @@ struct StateKernelBodies {
     const std::uint32_t* ids = view.attribute_ids;
     const double* values = view.values;
     const std::uint64_t origin = view.item_begin.front();
+    if (k.prefetch_) prefetch(k, view, g, dense);
     constexpr int kLanes = V == 0 ? 1 : 4 * V;
     alignas(32) double padded[kLanes] = {};
     for (std::size_t t = 0; t < T; ++t) {
@@ -198,6 +229,12 @@ StateKernels::StateKernels(const FeatureIndex& index, std::size_t all_dense_byte
     }
   }
   dense_weights_.assign(dense_size(), 0.0);
+  // Label j's mask: all ones in lane j of a row of quads_ quads, zeros elsewhere.
+  lane_masks_.assign(std::size_t{L} * quads_ * 4, 0);
+  for (std::uint32_t j = 0; j < L; ++j) lane_masks_[std::size_t{j} * quads_ * 4 + j] = ~std::uint64_t{0};
+  // Prefetching pays where the weights do not stay in the caches (CoNLL-2000's 3.6 MB); the rover
+  // corpora's 43 kB of weights do.
+  prefetch_ = (index.state_count() + dense_size()) * sizeof(double) > kPrefetchBytes;
   switch (dense_rows_ == 0 ? 0 : quads_) {
     case 1: StateKernelBodies<1>::pick(scores_, expectations_); break;
     case 2: StateKernelBodies<2>::pick(scores_, expectations_); break;

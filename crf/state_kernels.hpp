@@ -68,7 +68,10 @@ class StateKernels {
   std::size_t dense_rows_ = 0;
   std::vector<std::uint32_t> row_of_;  // per attribute: its dense row, or kSparse
   std::vector<std::uint32_t> dense_attribute_;  // per dense row: its attribute
+  std::vector<std::uint64_t> lane_masks_;  // per label: quads_ x 4 lanes, ones in its lane
   std::vector<double> dense_weights_;  // dense_rows_ x quads_ x 4
+  static constexpr std::size_t kPrefetchBytes = std::size_t{1} << 20;
+  bool prefetch_ = false;  // the state weights and dense rows exceed kPrefetchBytes
   ScoresFunction scores_ = nullptr;
   ExpectationsFunction expectations_ = nullptr;
 };
