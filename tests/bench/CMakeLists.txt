@@ -14,6 +14,9 @@ add_dependencies(planner_bench explica)
 # distributed_bench starts `explica worker` and `explica run --distributed` processes.
 target_compile_definitions(distributed_bench PRIVATE EXPLICA_BINARY="$<TARGET_FILE:explica>")
 add_dependencies(distributed_bench explica)
+# train_bench times whole `explica train` processes (issue 26: CPU s, RSS, thread speed-up).
+target_compile_definitions(train_bench PRIVATE EXPLICA_BINARY="$<TARGET_FILE:explica>")
+add_dependencies(train_bench explica)
 # crfsuite_export: FeatureSequence records as CRFsuite text, to train CRFsuite on the same corpus.
 add_executable(crfsuite_export crfsuite_export.cpp)
 target_link_libraries(crfsuite_export PRIVATE explica_crf explica_formats CLI11::CLI11 fmt::fmt explica_warnings)
