@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 // The label loops of forward-backward (a[j] += p_i * M[i][j] and the like, L = 22 on CoNLL-2000)
@@ -46,6 +47,15 @@ TransitionTables make_transition_tables(const FeatureIndex& index, std::span<con
                 t.log_transition_padded.begin() + std::ptrdiff_t{i} * t.padded_stride);
   t.transition = exp_of(t.log_transition);
   t.transition_transposed = exp_of(t.log_transition_transposed);
+  t.quad_stride = (L + 3) / 4 * 4;
+  t.transition_quads.assign(std::size_t{L} * t.quad_stride, 0.0);
+  t.transition_transposed_quads.assign(std::size_t{L} * t.quad_stride, 0.0);
+  for (std::uint32_t i = 0; i < L; ++i) {
+    std::copy_n(t.transition.begin() + std::ptrdiff_t{i} * L, L,
+                t.transition_quads.begin() + std::ptrdiff_t{i} * t.quad_stride);
+    std::copy_n(t.transition_transposed.begin() + std::ptrdiff_t{i} * L, L,
+                t.transition_transposed_quads.begin() + std::ptrdiff_t{i} * t.quad_stride);
+  }
   t.log_start.assign(weights.begin() + index.start_offset(), weights.begin() + index.start_offset() + L);
   t.log_end.assign(weights.begin() + index.end_offset(), weights.begin() + index.end_offset() + L);
   t.start = exp_of(t.log_start);
@@ -106,6 +116,57 @@ void exponentiate_scores(std::size_t T, std::uint32_t L, Workspace& ws) {
   }
 }
 
+// The products over the transition matrix with the row of labels in Q vector registers of four
+// doubles (L <= 4Q), for L up to 32.  The loops below kept a[j] in memory, so each of the L
+// additions into it waited for the previous one's store to be forwarded (a third of the rover
+// corpus's forward-backward time).  Every lane does what the scalar loop did for its label, in
+// the same order: out[j] = +0.0, then out[j] += x[k] * M[k][j] (forward; M = transition) or
+// M[k][j] * x[k] (backward; M = the transposed table) for k ascending; lanes past L read the
+// tables' +0.0 padding and are dropped.  Products and sums only, no FMA in either clone.
+typedef double Quad __attribute__((vector_size(32)));
+typedef double MemoryQuad __attribute__((vector_size(32), aligned(8), may_alias));
+
+template <int Q, bool kFactorFirst>
+[[gnu::always_inline]] inline void quad_product(const TransitionTables& tables, const double* table, const double* x,
+                                                double* out) {
+  const std::uint32_t L = tables.labels;
+  const auto* m = reinterpret_cast<const MemoryQuad*>(table);
+  Quad acc[Q];
+#pragma GCC unroll 8
+  for (int q = 0; q < Q; ++q) acc[q] = Quad{};
+  for (std::uint32_t k = 0; k < L; ++k, m += Q) {
+    const double xk = x[k];
+    const Quad b = {xk, xk, xk, xk};
+#pragma GCC unroll 8
+    for (int q = 0; q < Q; ++q) {
+      if constexpr (kFactorFirst) acc[q] += b * m[q];
+      else acc[q] += m[q] * b;
+    }
+  }
+  alignas(32) double row[4 * Q];
+#pragma GCC unroll 8
+  for (int q = 0; q < Q; ++q) std::memcpy(row + 4 * q, &acc[q], sizeof(Quad));
+  std::memcpy(out, row, sizeof(double) * L);
+}
+
+// out = x * M (forward) or M * x (backward, M transposed), through quad_product when L allows.
+template <bool kFactorFirst>
+[[gnu::always_inline]] inline bool quad_product_of(const TransitionTables& tables, const std::vector<double>& table,
+                                                   const double* x, double* out) {
+  if (table.empty()) return false;  // tables not made by make_transition_tables
+  switch (tables.quad_stride / 4) {
+    case 1: quad_product<1, kFactorFirst>(tables, table.data(), x, out); return true;
+    case 2: quad_product<2, kFactorFirst>(tables, table.data(), x, out); return true;
+    case 3: quad_product<3, kFactorFirst>(tables, table.data(), x, out); return true;
+    case 4: quad_product<4, kFactorFirst>(tables, table.data(), x, out); return true;
+    case 5: quad_product<5, kFactorFirst>(tables, table.data(), x, out); return true;
+    case 6: quad_product<6, kFactorFirst>(tables, table.data(), x, out); return true;
+    case 7: quad_product<7, kFactorFirst>(tables, table.data(), x, out); return true;
+    case 8: quad_product<8, kFactorFirst>(tables, table.data(), x, out); return true;
+    default: return false;
+  }
+}
+
 // Normalised forward vectors into ws.alpha, normalisers into ws.norm; returns log Z.
 EXPLICA_CRF_LABEL_LOOPS double forward(const TransitionTables& tables, std::size_t T, Workspace& ws) {
   const std::uint32_t L = tables.labels;
@@ -117,11 +178,13 @@ EXPLICA_CRF_LABEL_LOOPS double forward(const TransitionTables& tables, std::size
       for (std::uint32_t j = 0; j < L; ++j) a[j] = tables.start[j] * e[j];
     } else {
       const double* prev = a - L;
-      std::fill(a, a + L, 0.0);
-      for (std::uint32_t i = 0; i < L; ++i) {
-        const double pi = prev[i];
-        const double* row = tables.transition.data() + std::size_t{i} * L;
-        for (std::uint32_t j = 0; j < L; ++j) a[j] += pi * row[j];
+      if (!quad_product_of<true>(tables, tables.transition_quads, prev, a)) {
+        std::fill(a, a + L, 0.0);
+        for (std::uint32_t i = 0; i < L; ++i) {
+          const double pi = prev[i];
+          const double* row = tables.transition.data() + std::size_t{i} * L;
+          for (std::uint32_t j = 0; j < L; ++j) a[j] += pi * row[j];
+        }
       }
       for (std::uint32_t j = 0; j < L; ++j) a[j] *= e[j];
     }
@@ -163,6 +226,7 @@ EXPLICA_CRF_LABEL_LOOPS double forward_backward(const TransitionTables& tables, 
     double* tmp = ws.next_factor.data() + t * L;
     for (std::uint32_t j = 0; j < L; ++j) tmp[j] = e[j] * next_beta[j] * inv;
     double* b = ws.beta.data() + t * L;
+    if (quad_product_of<false>(tables, tables.transition_transposed_quads, tmp, b)) continue;
     std::fill(b, b + L, 0.0);
     for (std::uint32_t j = 0; j < L; ++j) {
       const double tj = tmp[j];

@@ -41,6 +41,10 @@ struct TransitionTables {
   std::vector<double> log_transition_padded;
   std::vector<double> transition;                 // exp, [i*L + j]
   std::vector<double> transition_transposed;      // exp, [j*L + i]
+  // transition and transition_transposed with rows padded to a multiple of four labels (+0.0
+  // past L), [i*quad_stride + j]: forward-backward keeps a row of labels in vector registers.
+  std::uint32_t quad_stride = 0;
+  std::vector<double> transition_quads, transition_transposed_quads;
   std::vector<double> log_start, log_end, start, end;
 };
 
