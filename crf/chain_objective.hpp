@@ -17,6 +17,9 @@
 //                 levels off near 8x (not measured: the build machine has 2 cores).
 // Four blocks, not one per thread, because the block cut is part of the bits: it was
 // max(4, threads) blocks before, so models trained with 1 to 4 threads keep their bytes.
+// The state parts of each chain (scores before forward-backward, expected counts after) are
+// crf/state_kernels.hpp's: wide attributes as dense rows, the same bits as the sparse loops; each
+// block keeps its dense attributes' counts beside its gradient (rover: 76 kB a block).
 #include <cstdint>
 #include <functional>
 #include <span>
