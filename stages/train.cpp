@@ -37,7 +37,7 @@ class TemplateWatcher final : public formats::RecordSource<formats::FeatureSeque
 TrainResult train(formats::RecordSource<formats::FeatureSequence>& sequences, const crf::TrainerOptions& options,
                   const std::string* required_templates) {
   TemplateWatcher watched(sequences, required_templates);
-  const crf::Dataset data = crf::read_feature_sequences(watched, options.threads);
+  const crf::Dataset data = crf::read_feature_sequences(watched);
   if (data.sequence_count() == 0) throw std::runtime_error("no training sequences");
   TrainResult result;
   result.model = crf::train(data, crf::all_sequences(data), options, nullptr, &result.report);
