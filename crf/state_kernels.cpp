@@ -1,0 +1,280 @@
+#include "crf/state_kernels.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+// Each kernel is compiled for SSE2 (the baseline every x86-64 runs) and AVX2, and the constructor
+// picks one per machine.  Not AVX-512 and not "arch=haswell": both carry FMA, which GCC (whose
+// default is -ffp-contract=fast) would use to fuse w * v + acc into one rounding.  Additions and
+// products only, elementwise: every version gives the same bits.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+#define EXPLICA_CRF_STATE_DISPATCH 1
+#endif
+
+namespace explica::crf {
+
+namespace {
+
+// Which attributes get a dense row.  A dense occurrence costs `quads` vector additions; a sparse
+// one `quads` masked vector additions a feature (state scores) or a scattered scalar addition a
+// feature (expected counts).  So every attribute is
+// dense when all the dense rows fit in a few hundred kilobytes (the rover corpora: 596 x 16
+// doubles, 76 kB), else those with at least one feature a quad (at most 4x padding; CoNLL-2000's
+// words, with 1 to 3 of its 22 labels, stay sparse, and memory stays within 4x the state weights
+// a reduction block).
+constexpr std::uint32_t kMaxQuads = 8;  // L <= 32; wider label sets stay sparse throughout
+constexpr std::uint32_t kEmpty = ~std::uint32_t{0} - 1;  // an attribute without features
+
+}  // namespace
+
+// Four doubles, the unit of a dense row (one AVX2 register, two SSE2 ones); Memory is a Quad in
+// memory at any double's address (the rows live in std::vector<double>, 8-byte aligned).
+typedef double Quad __attribute__((vector_size(32)));
+typedef double MemoryQuad __attribute__((vector_size(32), aligned(8), may_alias));
+typedef std::uint64_t Lanes __attribute__((vector_size(32)));
+typedef std::uint64_t MemoryLanes __attribute__((vector_size(32), aligned(8), may_alias));
+
+template <int V>
+struct StateKernelBodies {
+  // Before a kernel walks a chain: start the loads of every occurrence's weights (or counts) and
+  // labels, independent loads the processor overlaps, where the kernel's own loads wait one after
+  // another.  CoNLL-2000's 453,000 weights (3.6 MB) are read at random: without this its sparse
+  // loops spent most of their time on cache misses.  (For a dense attribute, its row.)
+  [[gnu::always_inline]] static inline void prefetch(const StateKernels& k, const SequenceView& view,
+                                                     const double* sparse, const double* dense) {
+    const std::size_t A = k.index_.attribute_count();
+    const std::uint32_t* row_of = k.row_of_.data();
+    const std::uint32_t* begin = k.index_.attribute_begin.data();
+    const std::uint32_t* label = k.index_.feature_label.data();
+    const std::uint64_t count = view.item_begin.back() - view.item_begin.front();
+    for (std::uint64_t i = 0; i < count; ++i) {
+      const std::uint32_t a = view.attribute_ids[i];
+      if (a >= A) continue;
+      const std::uint32_t r = row_of[a];
+      if (r < kEmpty) {
+        __builtin_prefetch(dense + std::size_t{r} * V * 4);
+      } else if (r == StateKernels::kSparse) {
+        __builtin_prefetch(sparse + begin[a]);
+        __builtin_prefetch(label + begin[a]);
+      }
+    }
+  }
+
+
+  [[gnu::always_inline]] static inline void scores(const StateKernels& k, const double* w, const SequenceView& view,
+                                                   double* out) {
+    const std::uint32_t L = k.index_.label_count;
+    const std::size_t T = view.length();
+    const std::size_t A = k.index_.attribute_count();
+    const std::uint32_t* row_of = k.row_of_.data();
+    const std::uint32_t* begin = k.index_.attribute_begin.data();
+    const std::uint32_t* label = k.index_.feature_label.data();
+    const auto* rows = reinterpret_cast<const MemoryQuad*>(k.dense_weights_.data());
+    const auto* masks = reinterpret_cast<const MemoryLanes*>(k.lane_masks_.data());
+    const std::uint32_t* ids = view.attribute_ids;
+    const double* values = view.values;
+    const std::uint64_t origin = view.item_begin.front();
+    if (k.prefetch_) prefetch(k, view, w, k.dense_weights_.data());
+    if constexpr (V == 0) {  // no dense rows: compute_state_scores' loop
+      for (std::size_t t = 0; t < T; ++t) {
+        double* row = out + t * L;
+        std::fill(row, row + L, 0.0);
+        for (auto i = view.item_begin[t] - origin; i < view.item_begin[t + 1] - origin; ++i) {
+          const std::uint32_t a = ids[i];
+          if (a >= A) continue;
+          const double v = values ? values[i] : 1.0;
+          for (std::uint32_t p = begin[a]; p < begin[a + 1]; ++p) row[label[p]] += w[p] * v;
+        }
+      }
+    } else {
+      alignas(32) double row[4 * V];
+      for (std::size_t t = 0; t < T; ++t) {
+        Quad acc[V];
+#pragma GCC unroll 8
+        for (int q = 0; q < V; ++q) acc[q] = Quad{};  // +0.0
+        const std::uint64_t i0 = view.item_begin[t] - origin, i1 = view.item_begin[t + 1] - origin;
+        for (std::uint64_t i = i0; i < i1; ++i) {
+          const std::uint32_t a = ids[i];
+          if (a >= A) continue;
+          const std::uint32_t r = row_of[a];
+          const double v = values ? values[i] : 1.0;
+          if (r < kEmpty && (!values || std::isfinite(v))) {
+            const MemoryQuad* src = rows + std::size_t{r} * V;
+            if (!values) {
+#pragma GCC unroll 8
+              for (int q = 0; q < V; ++q) acc[q] += src[q];
+            } else {
+#pragma GCC unroll 8
+              for (int q = 0; q < V; ++q) acc[q] += src[q] * v;
+            }
+          } else if (r != kEmpty) {
+            // Sparse (or dense with a non-finite value): each feature's weight, broadcast and
+            // masked to its label's lane, is added to every quad (+0.0 elsewhere: the identity,
+            // as above).  The row stays in registers; storing it for a scalar addition and
+            // reloading it waited on store forwarding, most of CoNLL-2000's kernel time.
+            for (std::uint32_t p = begin[a]; p < begin[a + 1]; ++p) {
+              const double x = values ? w[p] * v : w[p];  // w * 1.0 is w: the same bits
+              const Quad broadcast = {x, x, x, x};
+              const Lanes bits = reinterpret_cast<Lanes>(broadcast);
+              const MemoryLanes* mask = masks + std::size_t{label[p]} * V;
+#pragma GCC unroll 8
+              for (int q = 0; q < V; ++q) acc[q] += reinterpret_cast<Quad>(bits & mask[q]);
+            }
+          }
+        }
+#pragma GCC unroll 8
+        for (int q = 0; q < V; ++q) std::memcpy(row + 4 * q, &acc[q], sizeof(Quad));
+        std::memcpy(out + t * L, row, sizeof(double) * L);
+      }
+    }
+  }
+
+  [[gnu::always_inline]] static inline void expectations(const StateKernels& k, const SequenceView& view,
+                                                         const double* marginals, double* g, double* dense) {
+    const std::uint32_t L = k.index_.label_count;
+    const std::size_t T = view.length();
+    const std::size_t A = k.index_.attribute_count();
+    const std::uint32_t* row_of = k.row_of_.data();
+    const std::uint32_t* begin = k.index_.attribute_begin.data();
+    const std::uint32_t* label = k.index_.feature_label.data();
+    const std::uint32_t* ids = view.attribute_ids;
+    const double* values = view.values;
+    const std::uint64_t origin = view.item_begin.front();
+    if (k.prefetch_) prefetch(k, view, g, dense);
+    constexpr int kLanes = V == 0 ? 1 : 4 * V;
+    alignas(32) double padded[kLanes] = {};
+    for (std::size_t t = 0; t < T; ++t) {
+      const double* p = marginals + t * L;
+      Quad pv[V == 0 ? 1 : V];
+      if constexpr (V > 0) {
+        std::memcpy(padded, p, sizeof(double) * L);
+#pragma GCC unroll 8
+        for (int q = 0; q < V; ++q) std::memcpy(&pv[q], padded + 4 * q, sizeof(Quad));
+      }
+      const std::uint64_t i0 = view.item_begin[t] - origin, i1 = view.item_begin[t + 1] - origin;
+      for (std::uint64_t i = i0; i < i1; ++i) {
+        const std::uint32_t a = ids[i];
+        if (a >= A) continue;
+        const std::uint32_t r = V == 0 ? kEmpty + 1 : row_of[a];
+        if (r == kEmpty) continue;
+        if (!values) {  // 1.0 * p is p: the same bits without the product
+          if (r < kEmpty) {
+            MemoryQuad* dst = reinterpret_cast<MemoryQuad*>(dense) + std::size_t{r} * V;
+#pragma GCC unroll 8
+            for (int q = 0; q < V; ++q) dst[q] += pv[q];
+          } else {
+            for (std::uint32_t f = begin[a]; f < begin[a + 1]; ++f) g[f] += p[label[f]];
+          }
+        } else {
+          const double v = values[i];
+          if (r < kEmpty) {
+            MemoryQuad* dst = reinterpret_cast<MemoryQuad*>(dense) + std::size_t{r} * V;
+#pragma GCC unroll 8
+            for (int q = 0; q < V; ++q) dst[q] += v * pv[q];
+          } else {
+            for (std::uint32_t f = begin[a]; f < begin[a + 1]; ++f) g[f] += v * p[label[f]];
+          }
+        }
+      }
+    }
+  }
+
+  static void scores_default(const StateKernels& k, const double* w, const SequenceView& view, double* out) {
+    scores(k, w, view, out);
+  }
+  static void expectations_default(const StateKernels& k, const SequenceView& view, const double* marginals,
+                                   double* g, double* dense) {
+    expectations(k, view, marginals, g, dense);
+  }
+#ifdef EXPLICA_CRF_STATE_DISPATCH
+  __attribute__((target("avx2"))) static void scores_avx2(const StateKernels& k, const double* w,
+                                                          const SequenceView& view, double* out) {
+    scores(k, w, view, out);
+  }
+  __attribute__((target("avx2"))) static void expectations_avx2(const StateKernels& k, const SequenceView& view,
+                                                                const double* marginals, double* g, double* dense) {
+    expectations(k, view, marginals, g, dense);
+  }
+#endif
+
+  static void pick(StateKernels::ScoresFunction& s, StateKernels::ExpectationsFunction& e) {
+    s = scores_default;
+    e = expectations_default;
+#ifdef EXPLICA_CRF_STATE_DISPATCH
+    __builtin_cpu_init();
+    if (__builtin_cpu_supports("avx2")) {
+      s = scores_avx2;
+      e = expectations_avx2;
+    }
+#endif
+  }
+};
+
+StateKernels::StateKernels(const FeatureIndex& index, std::size_t all_dense_bytes, std::uint32_t features_per_quad)
+    : index_(index) {
+  const std::uint32_t L = index.label_count;
+  quads_ = (L + 3) / 4;
+  const std::size_t A = index.attribute_count();
+  row_of_.assign(A, kSparse);
+  std::size_t covered = 0;
+  for (std::size_t a = 0; a < A; ++a) covered += index.attribute_begin[a + 1] > index.attribute_begin[a];
+  const bool all_dense = covered * quads_ * sizeof(Quad) <= all_dense_bytes;
+  for (std::size_t a = 0; a < A; ++a) {
+    const std::uint32_t n = index.attribute_begin[a + 1] - index.attribute_begin[a];
+    if (n == 0) row_of_[a] = kEmpty;
+    else if (quads_ <= kMaxQuads && (all_dense || n >= std::uint64_t{features_per_quad} * quads_)) {
+      row_of_[a] = static_cast<std::uint32_t>(dense_rows_++);
+      dense_attribute_.push_back(static_cast<std::uint32_t>(a));
+    }
+  }
+  dense_weights_.assign(dense_size(), 0.0);
+  // Label j's mask: all ones in lane j of a row of quads_ quads, zeros elsewhere.
+  lane_masks_.assign(std::size_t{L} * quads_ * 4, 0);
+  for (std::uint32_t j = 0; j < L; ++j) lane_masks_[std::size_t{j} * quads_ * 4 + j] = ~std::uint64_t{0};
+  // Prefetching pays where the weights do not stay in the caches (CoNLL-2000's 3.6 MB); the rover
+  // corpora's 43 kB of weights do.
+  prefetch_ = (index.state_count() + dense_size()) * sizeof(double) > kPrefetchBytes;
+  switch (dense_rows_ == 0 ? 0 : quads_) {
+    case 1: StateKernelBodies<1>::pick(scores_, expectations_); break;
+    case 2: StateKernelBodies<2>::pick(scores_, expectations_); break;
+    case 3: StateKernelBodies<3>::pick(scores_, expectations_); break;
+    case 4: StateKernelBodies<4>::pick(scores_, expectations_); break;
+    case 5: StateKernelBodies<5>::pick(scores_, expectations_); break;
+    case 6: StateKernelBodies<6>::pick(scores_, expectations_); break;
+    case 7: StateKernelBodies<7>::pick(scores_, expectations_); break;
+    case 8: StateKernelBodies<8>::pick(scores_, expectations_); break;
+    default: StateKernelBodies<0>::pick(scores_, expectations_); break;
+  }
+}
+
+void StateKernels::set_weights(std::span<const double> w) {
+  std::fill(dense_weights_.begin(), dense_weights_.end(), 0.0);
+  const std::uint32_t* begin = index_.attribute_begin.data();
+  const std::uint32_t* label = index_.feature_label.data();
+  for (std::size_t r = 0; r < dense_rows_; ++r) {
+    double* row = dense_weights_.data() + r * quads_ * 4;
+    const std::uint32_t a = dense_attribute_[r];
+    for (std::uint32_t f = begin[a]; f < begin[a + 1]; ++f) row[label[f]] = w[f];
+  }
+}
+
+void StateKernels::scores(std::span<const double> w, const SequenceView& view, double* out) const {
+  scores_(*this, w.data(), view, out);
+}
+
+void StateKernels::add_expectations(const SequenceView& view, const double* marginals, double* g, double* dense) const {
+  expectations_(*this, view, marginals, g, dense);
+}
+
+void StateKernels::gather(const double* dense, double* g) const {
+  const std::uint32_t* begin = index_.attribute_begin.data();
+  const std::uint32_t* label = index_.feature_label.data();
+  for (std::size_t r = 0; r < dense_rows_; ++r) {
+    const double* row = dense + r * quads_ * 4;
+    const std::uint32_t a = dense_attribute_[r];
+    for (std::uint32_t f = begin[a]; f < begin[a + 1]; ++f) g[f] = row[label[f]];
+  }
+}
+
+}  // namespace explica::crf
