@@ -14,6 +14,7 @@
 #include "stages/label_panel.hpp"
 #include "stages/measures/panel_truth.hpp"
 #include "tests/stages/rover_corpus.hpp"
+#include "tests/stages/blocks_plan.hpp"
 
 namespace explica::stages {
 namespace {
@@ -253,12 +254,7 @@ TEST(LabelPanel, BadParametersNameTheParameterAndTheValue) {
 }
 
 TEST(LabelPanel, BlocksPlansTakeNoiseButNoRoverJudgement) {
-  const blocks::BlocksProblemGenerator generator({}, 8);
-  formats::Plan plan;
-  plan.problem = generator.problem(0);
-  plan.plan_id = "b0";
-  plan.status = "solved";
-  plan.actions = blocks::cost_optimal_plan(blocks::layout_of(plan.problem))->actions;
+  const formats::Plan plan = test::solved_blocks_plan();
   const auto out = run({plan}, panel("1", "grid", "optimal", "none", "majority", 3));
   ASSERT_EQ(out.size(), 1u);
   for (const auto& step : out[0].labels) EXPECT_TRUE(step.next.empty());
@@ -276,12 +272,7 @@ TEST(LabelPanel, TheDescriptionNamesOnlyTheRulesThatJudgedPlans) {
   ASSERT_EQ(rover_lines.size(), 1u);
   EXPECT_EQ(rover_lines[0], "1: noise 0.10, lapses 0.00, straight-line distance, greedy next, ties ∅");
 
-  const blocks::BlocksProblemGenerator generator({}, 8);
-  formats::Plan plan;
-  plan.problem = generator.problem(0);
-  plan.plan_id = "b0";
-  plan.status = "solved";
-  plan.actions = blocks::cost_optimal_plan(blocks::layout_of(plan.problem))->actions;
+  const formats::Plan plan = test::solved_blocks_plan();
   run({plan}, panel("0.1"), &summary);
   EXPECT_EQ(summary.judged.blocks, 1u);
   EXPECT_EQ(summary.judged.rover, 0u);

@@ -10,6 +10,7 @@
 #include "stages/label.hpp"
 #include "stages/rover/rover_generator.hpp"
 #include "stages/rover/rover_solver.hpp"
+#include "tests/stages/blocks_plan.hpp"
 
 namespace explica::stages {
 namespace {
@@ -63,12 +64,7 @@ TEST(LabelStage, InapplicableActionIsAnErrorNamingThePlan) {
 }
 
 TEST(LabelStage, BlocksSimulatedHuman) {
-  const blocks::BlocksProblemGenerator generator({}, 8);
-  formats::Plan plan;
-  plan.problem = generator.problem(0);
-  plan.plan_id = "b0";
-  plan.status = "solved";
-  plan.actions = blocks::cost_optimal_plan(blocks::layout_of(plan.problem))->actions;
+  const formats::Plan plan = test::solved_blocks_plan();
   LabelParameters parameters;
   parameters.labeler = "blocks-uniform-cost";
   const auto out = run({plan}, parameters);
