@@ -30,6 +30,7 @@
 #include <cerrno>
 #include <cstring>
 #include <chrono>
+#include <algorithm>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
@@ -209,7 +210,21 @@ TEST_F(DdsSecurity, PlainDdsperfReceivesNoSampleOfASecureDdsperf) {
   const int secure_code = secure.wait(20s);
   publisher.wait(20s);
   // The secure subscriber proves samples were flowing; the plain one got none of them.
-  EXPECT_EQ(secure_code, 0) << secure.output();
+  // ddsperf ends with status 1 when some participant it discovered did not match its endpoints:
+  // now and then the secure subscriber discovers the plain one (which can never match it), and
+  // says "error: vm:PID failed to match ...".  That error is the point of the test, not a failure
+  // of it, so the secure side is judged by the samples it received and by having no other error.
+  const std::string secure_log = secure.output();
+  std::size_t received = 0;
+  for (auto pos = secure_log.find(" total "); pos != std::string::npos; pos = secure_log.find(" total ", pos + 1))
+    received = std::max<std::size_t>(received, std::strtoull(secure_log.c_str() + pos + 7, nullptr, 10));
+  EXPECT_GT(received, 0u) << secure_log;
+  if (secure_code != 0) {
+    std::istringstream lines(secure_log);
+    for (std::string line; std::getline(lines, line);)
+      if (line.find("error") != std::string::npos)
+        EXPECT_NE(line.find("failed to match"), std::string::npos) << "exit " << secure_code << ":\n" << secure_log;
+  }
   EXPECT_NE(plain_code, 0) << plain.output();
   EXPECT_EQ(plain.output().find("total"), std::string::npos) << plain.output();
 }

@@ -196,7 +196,11 @@ TEST(Synthesize, StepScoresFromCachedRowsEqualTheItemsScoresBitForBit) {
   const char* with_changes = "action,action_args,state,added,deleted";
   static const crf::Model changes_model = train_tiny_model(FeatureTemplates::parse(with_changes));
   const std::pair<const crf::Model*, const char*> cases[] = {{&tiny_model(), "paper"}, {&changes_model, with_changes}};
-  for (const auto& [model, spec] : cases) {
+  for (const auto& test_case : cases) {
+    // Named copies, not structured bindings: clang 14 (the sanitized CI build) does not let a
+    // lambda capture a structured binding.
+    const crf::Model* const model = test_case.first;
+    const char* const spec = test_case.second;
     const FeatureTemplates templates = FeatureTemplates::parse(spec);
     const std::size_t L = model->label_count();
     const auto scores_of = [&](const formats::FeatureItem& item) {
