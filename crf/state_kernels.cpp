@@ -76,17 +76,8 @@ struct StateKernelBodies {
     const double* values = view.values;
     const std::uint64_t origin = view.item_begin.front();
     if (k.prefetch_) prefetch(k, view, w, k.dense_weights_.data());
-    if constexpr (V == 0) {  // no dense rows: compute_state_scores' loop
-      for (std::size_t t = 0; t < T; ++t) {
-        double* row = out + t * L;
-        std::fill(row, row + L, 0.0);
-        for (auto i = view.item_begin[t] - origin; i < view.item_begin[t + 1] - origin; ++i) {
-          const std::uint32_t a = ids[i];
-          if (a >= A) continue;
-          const double v = values ? values[i] : 1.0;
-          for (std::uint32_t p = begin[a]; p < begin[a + 1]; ++p) row[label[p]] += w[p] * v;
-        }
-      }
+    if constexpr (V == 0) {  // no dense rows: the plain sparse loop itself
+      compute_state_scores(k.index_, {w, k.index_.feature_count()}, view, {out, T * L});
     } else {
       alignas(32) double row[4 * V];
       for (std::size_t t = 0; t < T; ++t) {
