@@ -68,9 +68,7 @@ void write_file_bytes(const std::filesystem::path& path, std::string_view bytes)
 void write_file_atomically(const std::filesystem::path& target, std::string_view bytes) {
   formats::check_output_folder(target);
   formats::remove_stale_temporaries(target);
-  const auto temporary = formats::temporary_path_for(target);
-  write_file_bytes(temporary, bytes);
-  std::filesystem::rename(temporary, target);
+  formats::replace_file(target, bytes);  // the one temporary-and-rename writer (formats/output_files)
 }
 
 void write_record_file(const std::filesystem::path& path, const formats::FileHeader& header, std::string_view frames) {
