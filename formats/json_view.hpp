@@ -64,7 +64,8 @@ class JsonDecoder {
       // Exact types (formats/json_fields.hpp): an integer field takes only a JSON integer in its
       // range (2.5 or 2.0 into a cost, -1 into a count are refused, never truncated or wrapped), a
       // boolean only true/false, a string only a string; a real any number, null meaning NaN.
-      const std::string field = "field '" + std::string(name) + "'";
+      // The field's name joins the message only on a refusal (below): no string built per value.
+      static const std::string field;
       if constexpr (std::floating_point<T>) {
         value = j.is_null() ? std::numeric_limits<T>::quiet_NaN() : static_cast<T>(json_number(j, field));
       } else if constexpr (std::same_as<T, bool>) {
@@ -84,8 +85,8 @@ class JsonDecoder {
         JsonDecoder nested(j);
         T::fields(value, nested);
       }
-    } catch (const JsonFieldError& e) {
-      throw DecodeError(e.what());
+    } catch (const JsonFieldError& e) {  // " must be ..., found ..."
+      throw DecodeError("field '" + std::string(name) + "'" + e.what());
     } catch (const nlohmann::json::exception& e) {
       throw DecodeError("field '" + std::string(name) + "': " + e.what());
     }
