@@ -30,34 +30,40 @@ std::size_t ChunkArena<T>::bytes() const {
 template class ChunkArena<std::uint8_t>;
 template class ChunkArena<double>;
 
-void Dataset::decode_attributes(std::size_t s, std::vector<std::uint32_t>& ids) const {
-  const std::uint64_t n = sequence_occurrences(s);
-  ids.resize(n);
-  const std::uint64_t position = sequence_codes[s];
-  const std::uint8_t* p = codes.at(position & kPositionMask);
-  std::uint32_t* out = ids.data();
-  switch (position >> kFormatShift) {
+std::uint64_t Dataset::encode_ids(std::span<const std::uint32_t> ids, std::vector<std::uint8_t>& codes) {
+  const std::uint32_t largest = ids.empty() ? 0 : *std::max_element(ids.begin(), ids.end());
+  const unsigned width = largest < (1u << 8) ? 1 : largest < (1u << 16) ? 2 : largest < (1u << 24) ? 3 : 4;
+  for (const std::uint32_t id : ids)
+    for (unsigned b = 0; b < width; ++b) codes.push_back(static_cast<std::uint8_t>(id >> (8 * b)));
+  return width == 4 ? kFourBytes : width;
+}
+
+void Dataset::decode_ids(std::uint64_t format, const std::uint8_t* p, std::uint64_t n, std::uint32_t* out) {
+  // One loop per width, each a fixed stride the compiler unrolls (no length to find first).
+  switch (format) {
     case kOneByte:
       for (std::uint64_t k = 0; k < n; ++k) out[k] = p[k];
       return;
     case kTwoBytes:
       for (std::uint64_t k = 0; k < n; ++k) out[k] = std::uint32_t{p[2 * k]} | std::uint32_t{p[2 * k + 1]} << 8;
       return;
+    case kThreeBytes:
+      for (std::uint64_t k = 0; k < n; ++k)
+        out[k] = std::uint32_t{p[3 * k]} | std::uint32_t{p[3 * k + 1]} << 8 | std::uint32_t{p[3 * k + 2]} << 16;
+      return;
     default:
-      break;
+      for (std::uint64_t k = 0; k < n; ++k)
+        out[k] = std::uint32_t{p[4 * k]} | std::uint32_t{p[4 * k + 1]} << 8 | std::uint32_t{p[4 * k + 2]} << 16 |
+                 std::uint32_t{p[4 * k + 3]} << 24;
+      return;
   }
-  for (std::uint64_t k = 0; k < n; ++k) {
-    std::uint32_t id = *p++;
-    if (id >= 0x80) {  // more bytes follow: seven bits each, low first
-      id &= 0x7f;
-      for (unsigned shift = 7;; shift += 7) {
-        const std::uint32_t b = *p++;
-        id |= (b & 0x7f) << shift;
-        if (b < 0x80) break;
-      }
-    }
-    out[k] = id;
-  }
+}
+
+void Dataset::decode_attributes(std::size_t s, std::vector<std::uint32_t>& ids) const {
+  const std::uint64_t n = sequence_occurrences(s);
+  ids.resize(n);
+  const std::uint64_t position = sequence_codes[s];
+  decode_ids(position >> kFormatShift, codes.at(position & kPositionMask), n, ids.data());
 }
 
 std::vector<AttributeValue> Dataset::item_attributes(std::size_t item) const {
@@ -95,27 +101,7 @@ std::size_t DatasetBuilder::pending_items() const { return data_.item_labels.siz
 void DatasetBuilder::end_sequence(std::string sequence_id, std::string group_id) {
   if (pending_items() == 0) return;
   pending_codes_.clear();
-  const std::uint32_t largest =
-      pending_ids_.empty() ? 0 : *std::max_element(pending_ids_.begin(), pending_ids_.end());
-  std::uint64_t format = Dataset::kVarint;
-  if (largest < (1u << 8)) {
-    format = Dataset::kOneByte;
-    for (const std::uint32_t id : pending_ids_) pending_codes_.push_back(static_cast<std::uint8_t>(id));
-  } else if (largest < (1u << 16)) {
-    format = Dataset::kTwoBytes;
-    for (const std::uint32_t id : pending_ids_) {
-      pending_codes_.push_back(static_cast<std::uint8_t>(id));
-      pending_codes_.push_back(static_cast<std::uint8_t>(id >> 8));
-    }
-  } else {
-    for (std::uint32_t id : pending_ids_) {
-      while (id >= 0x80) {
-        pending_codes_.push_back(static_cast<std::uint8_t>(id | 0x80));
-        id >>= 7;
-      }
-      pending_codes_.push_back(static_cast<std::uint8_t>(id));
-    }
-  }
+  const std::uint64_t format = Dataset::encode_ids(pending_ids_, pending_codes_);
   data_.sequence_codes.push_back(data_.codes.append(pending_codes_.data(), pending_codes_.size()) |
                                  format << Dataset::kFormatShift);
   if (pending_weighted_) {

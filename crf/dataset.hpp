@@ -8,13 +8,15 @@
 // Stored compactly (issue 26: a batch trainer holds the whole corpus, and at 150,000 plan
 // sequences the old 4-byte ids, plus a double for every attribute once any value differed from
 // 1, took 2.75 GB): each sequence's attribute ids are in an arena of 1 MiB chunks that never
-// reallocates, one byte each when all of the sequence's ids are below 256, two bytes each when
-// below 65,536, else LEB128 varints (one byte below 128, two below 16,384, three below 2^21);
+// reallocates, in the narrowest fixed width that holds the sequence's largest id: one byte
+// each when all are below 256, two below 65,536, three below 2^24, else four;
 // only a sequence with some value other than 1 keeps its values (all of them, so the kernels
 // index them like the ids).  Fixed widths because training decodes every sequence at every
 // evaluation: a varint's length is known only once its bytes are read, so decoding was one
 // dependent load after another, 15 % of the training time on the rover corpus (596 attributes,
-// whose varints take 1.7 bytes on average: two bytes each is 18 % more for the ids, 4x faster).
+// whose varints took 1.7 bytes on average: two bytes each is 18 % more for the ids, 4x faster;
+// CoNLL-2000's 336,000 attributes in three bytes each, where varints were 6.6 % of its training
+// time).
 // Binary attributes cost no value at all.  The kernels decode one sequence at a time into a
 // per-thread buffer (sequence_view in crf/chain_inference.hpp); the ids, values and their order
 // are exactly the old storage's, so every sum and every model is the same bits.
@@ -75,7 +77,11 @@ struct Dataset {
   static constexpr std::uint64_t kNoValues = ~std::uint64_t{0};
   static constexpr unsigned kFormatShift = 62;
   static constexpr std::uint64_t kPositionMask = (std::uint64_t{1} << kFormatShift) - 1;
-  static constexpr std::uint64_t kVarint = 0, kOneByte = 1, kTwoBytes = 2;
+  static constexpr std::uint64_t kFourBytes = 0, kOneByte = 1, kTwoBytes = 2, kThreeBytes = 3;
+  // One sequence's ids as codes, appended to `codes`, in the narrowest width that holds the
+  // largest; returns the format.  decode_ids reverses it (n ids into out).
+  static std::uint64_t encode_ids(std::span<const std::uint32_t> ids, std::vector<std::uint8_t>& codes);
+  static void decode_ids(std::uint64_t format, const std::uint8_t* codes, std::uint64_t n, std::uint32_t* out);
   std::vector<std::uint64_t> sequence_codes;
   std::vector<std::uint64_t> sequence_values;
   ChunkArena<std::uint8_t> codes;

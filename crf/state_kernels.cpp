@@ -24,7 +24,6 @@ namespace {
 // words, with 1 to 3 of its 22 labels, stay sparse, and memory stays within 4x the state weights
 // a reduction block).
 constexpr std::uint32_t kMaxQuads = 8;  // L <= 32; wider label sets stay sparse throughout
-constexpr std::uint32_t kEmpty = ~std::uint32_t{0} - 1;  // an attribute without features
 
 }  // namespace
 
@@ -39,37 +38,45 @@ template <int V>
 struct StateKernelBodies {
   // Before a kernel walks a chain: start the loads of every occurrence's weights (or counts) and
   // labels, independent loads the processor overlaps, where the kernel's own loads wait one after
-  // another.  CoNLL-2000's 453,000 weights (3.6 MB) are read at random: without this its sparse
-  // loops spent most of their time on cache misses.  (For a dense attribute, its row.)
+  // another.  CoNLL-2000's 453,000 weights (3.6 MB) and 336,000 attribute slots (2.7 MB) are read
+  // at random, beyond the 1 MB L2: without this its loops spent most of their time on cache misses.
+  // Two passes: the first starts every occurrence's slot load and branches on nothing; the second
+  // reads the slots (by then arriving) and starts the loads they point at — every cache line of a
+  // dense row, a sparse attribute's first weights and labels.  (One pass branched on a slot still
+  // in flight: each mispredicted branch threw away the loads started after it.)
   [[gnu::always_inline]] static inline void prefetch(const StateKernels& k, const SequenceView& view,
                                                      const double* sparse, const double* dense) {
     const std::size_t A = k.index_.attribute_count();
-    const std::uint32_t* row_of = k.row_of_.data();
-    const std::uint32_t* begin = k.index_.attribute_begin.data();
-    const std::uint32_t* label = k.index_.feature_label.data();
+    const StateKernels::Slot* slots = k.slots_.data();
     const std::uint64_t count = view.item_begin.back() - view.item_begin.front();
+    const std::uint32_t* ids = view.attribute_ids;
+    for (std::uint64_t i = 0; i < count; ++i) __builtin_prefetch(slots + std::min<std::size_t>(ids[i], A - 1));
+    constexpr std::size_t kRowBytes = std::size_t{V} * sizeof(Quad);
     for (std::uint64_t i = 0; i < count; ++i) {
-      const std::uint32_t a = view.attribute_ids[i];
+      const std::uint32_t a = ids[i];
       if (a >= A) continue;
-      const std::uint32_t r = row_of[a];
-      if (r < kEmpty) {
-        __builtin_prefetch(dense + std::size_t{r} * V * 4);
-      } else if (r == StateKernels::kSparse) {
-        __builtin_prefetch(sparse + begin[a]);
-        __builtin_prefetch(label + begin[a]);
+      const StateKernels::Slot s = slots[a];
+      if (s.count == StateKernels::kDense) {
+        const char* row = reinterpret_cast<const char*>(dense + std::size_t{s.first} * V * 4);
+#pragma GCC unroll 8
+        for (std::size_t b = 0; b < kRowBytes; b += 64) __builtin_prefetch(row + b);
+        __builtin_prefetch(row + kRowBytes - 1);  // a row need not start on a line
+      } else {
+        __builtin_prefetch(sparse + s.first);
+        if constexpr (V == 0) __builtin_prefetch(k.index_.feature_label.data() + s.first);
+        else __builtin_prefetch(k.labels_.data() + s.first);
       }
     }
   }
-
 
   [[gnu::always_inline]] static inline void scores(const StateKernels& k, const double* w, const SequenceView& view,
                                                    double* out) {
     const std::uint32_t L = k.index_.label_count;
     const std::size_t T = view.length();
     const std::size_t A = k.index_.attribute_count();
-    const std::uint32_t* row_of = k.row_of_.data();
+    const StateKernels::Slot* slots = k.slots_.data();
     const std::uint32_t* begin = k.index_.attribute_begin.data();
-    const std::uint32_t* label = k.index_.feature_label.data();
+    const std::uint8_t* label = k.labels_.data();
     const auto* rows = reinterpret_cast<const MemoryQuad*>(k.dense_weights_.data());
     const auto* masks = reinterpret_cast<const MemoryLanes*>(k.lane_masks_.data());
     const std::uint32_t* ids = view.attribute_ids;
@@ -88,10 +95,10 @@ struct StateKernelBodies {
         for (std::uint64_t i = i0; i < i1; ++i) {
           const std::uint32_t a = ids[i];
           if (a >= A) continue;
-          const std::uint32_t r = row_of[a];
+          const StateKernels::Slot s = slots[a];
           const double v = values ? values[i] : 1.0;
-          if (r < kEmpty && (!values || std::isfinite(v))) {
-            const MemoryQuad* src = rows + std::size_t{r} * V;
+          if (s.count == StateKernels::kDense && (!values || std::isfinite(v))) {
+            const MemoryQuad* src = rows + std::size_t{s.first} * V;
             if (!values) {
 #pragma GCC unroll 8
               for (int q = 0; q < V; ++q) acc[q] += src[q];
@@ -99,12 +106,14 @@ struct StateKernelBodies {
 #pragma GCC unroll 8
               for (int q = 0; q < V; ++q) acc[q] += src[q] * v;
             }
-          } else if (r != kEmpty) {
+          } else if (s.count != 0) {
             // Sparse (or dense with a non-finite value): each feature's weight, broadcast and
             // masked to its label's lane, is added to every quad (+0.0 elsewhere: the identity,
             // as above).  The row stays in registers; storing it for a scalar addition and
             // reloading it waited on store forwarding, most of CoNLL-2000's kernel time.
-            for (std::uint32_t p = begin[a]; p < begin[a + 1]; ++p) {
+            const bool dense = s.count == StateKernels::kDense;
+            const std::uint32_t p0 = dense ? begin[a] : s.first, p1 = dense ? begin[a + 1] : s.first + s.count;
+            for (std::uint32_t p = p0; p < p1; ++p) {
               const double x = values ? w[p] * v : w[p];  // w * 1.0 is w: the same bits
               const Quad broadcast = {x, x, x, x};
               const Lanes bits = reinterpret_cast<Lanes>(broadcast);
@@ -114,9 +123,16 @@ struct StateKernelBodies {
             }
           }
         }
+        if (t * L + 4 * V <= T * L) {
+          // The whole padded row, its tail over the next item's (written after this one): a
+          // copy of fixed size, not a call to memcpy for L doubles on every item.
 #pragma GCC unroll 8
-        for (int q = 0; q < V; ++q) std::memcpy(row + 4 * q, &acc[q], sizeof(Quad));
-        std::memcpy(out + t * L, row, sizeof(double) * L);
+          for (int q = 0; q < V; ++q) std::memcpy(out + t * L + 4 * q, &acc[q], sizeof(Quad));
+        } else {
+#pragma GCC unroll 8
+          for (int q = 0; q < V; ++q) std::memcpy(row + 4 * q, &acc[q], sizeof(Quad));
+          std::memcpy(out + t * L, row, sizeof(double) * L);
+        }
       }
     }
   }
@@ -126,9 +142,9 @@ struct StateKernelBodies {
     const std::uint32_t L = k.index_.label_count;
     const std::size_t T = view.length();
     const std::size_t A = k.index_.attribute_count();
-    const std::uint32_t* row_of = k.row_of_.data();
-    const std::uint32_t* begin = k.index_.attribute_begin.data();
-    const std::uint32_t* label = k.index_.feature_label.data();
+    const StateKernels::Slot* slots = k.slots_.data();
+    const std::uint32_t* label32 = k.index_.feature_label.data();
+    const std::uint8_t* label8 = k.labels_.data();
     const std::uint32_t* ids = view.attribute_ids;
     const double* values = view.values;
     const std::uint64_t origin = view.item_begin.front();
@@ -139,32 +155,42 @@ struct StateKernelBodies {
       const double* p = marginals + t * L;
       Quad pv[V == 0 ? 1 : V];
       if constexpr (V > 0) {
-        std::memcpy(padded, p, sizeof(double) * L);
+        // Lanes past L: the next item's marginals where there is a next item (they go to
+        // dense-row lanes without a feature, which nobody reads), else zeros.
+        const double* from = padded;
+        if (t * L + 4 * V <= T * L) from = p;
+        else std::memcpy(padded, p, sizeof(double) * L);
 #pragma GCC unroll 8
-        for (int q = 0; q < V; ++q) std::memcpy(&pv[q], padded + 4 * q, sizeof(Quad));
+        for (int q = 0; q < V; ++q) std::memcpy(&pv[q], from + 4 * q, sizeof(Quad));
       }
       const std::uint64_t i0 = view.item_begin[t] - origin, i1 = view.item_begin[t + 1] - origin;
       for (std::uint64_t i = i0; i < i1; ++i) {
         const std::uint32_t a = ids[i];
         if (a >= A) continue;
-        const std::uint32_t r = V == 0 ? kEmpty + 1 : row_of[a];
-        if (r == kEmpty) continue;
+        const StateKernels::Slot s = slots[a];
+        if (s.count == 0) continue;
+        const bool is_dense = V > 0 && s.count == StateKernels::kDense;
+        const std::uint32_t f0 = s.first, f1 = s.first + s.count;
         if (!values) {  // 1.0 * p is p: the same bits without the product
-          if (r < kEmpty) {
-            MemoryQuad* dst = reinterpret_cast<MemoryQuad*>(dense) + std::size_t{r} * V;
+          if (is_dense) {
+            MemoryQuad* dst = reinterpret_cast<MemoryQuad*>(dense) + std::size_t{s.first} * V;
 #pragma GCC unroll 8
             for (int q = 0; q < V; ++q) dst[q] += pv[q];
+          } else if constexpr (V == 0) {
+            for (std::uint32_t f = f0; f < f1; ++f) g[f] += p[label32[f]];
           } else {
-            for (std::uint32_t f = begin[a]; f < begin[a + 1]; ++f) g[f] += p[label[f]];
+            for (std::uint32_t f = f0; f < f1; ++f) g[f] += p[label8[f]];
           }
         } else {
           const double v = values[i];
-          if (r < kEmpty) {
-            MemoryQuad* dst = reinterpret_cast<MemoryQuad*>(dense) + std::size_t{r} * V;
+          if (is_dense) {
+            MemoryQuad* dst = reinterpret_cast<MemoryQuad*>(dense) + std::size_t{s.first} * V;
 #pragma GCC unroll 8
             for (int q = 0; q < V; ++q) dst[q] += v * pv[q];
+          } else if constexpr (V == 0) {
+            for (std::uint32_t f = f0; f < f1; ++f) g[f] += v * p[label32[f]];
           } else {
-            for (std::uint32_t f = begin[a]; f < begin[a + 1]; ++f) g[f] += v * p[label[f]];
+            for (std::uint32_t f = f0; f < f1; ++f) g[f] += v * p[label8[f]];
           }
         }
       }
@@ -207,18 +233,21 @@ StateKernels::StateKernels(const FeatureIndex& index, std::size_t all_dense_byte
   const std::uint32_t L = index.label_count;
   quads_ = (L + 3) / 4;
   const std::size_t A = index.attribute_count();
-  row_of_.assign(A, kSparse);
+  slots_.resize(A);
   std::size_t covered = 0;
   for (std::size_t a = 0; a < A; ++a) covered += index.attribute_begin[a + 1] > index.attribute_begin[a];
   const bool all_dense = covered * quads_ * sizeof(Quad) <= all_dense_bytes;
   for (std::size_t a = 0; a < A; ++a) {
     const std::uint32_t n = index.attribute_begin[a + 1] - index.attribute_begin[a];
-    if (n == 0) row_of_[a] = kEmpty;
-    else if (quads_ <= kMaxQuads && (all_dense || n >= std::uint64_t{features_per_quad} * quads_)) {
-      row_of_[a] = static_cast<std::uint32_t>(dense_rows_++);
+    slots_[a] = Slot{index.attribute_begin[a], n};  // sparse (or, n = 0, without features)
+    if (n != 0 && quads_ <= kMaxQuads && (all_dense || n >= std::uint64_t{features_per_quad} * quads_)) {
+      slots_[a] = Slot{static_cast<std::uint32_t>(dense_rows_++), kDense};
       dense_attribute_.push_back(static_cast<std::uint32_t>(a));
     }
   }
+  // The kernels with dense rows read labels from a byte each (L <= 32 there): 453,000 of
+  // CoNLL-2000's labels in 0.45 MB instead of 1.8, more of them in the L2 beside the weights.
+  if (quads_ <= kMaxQuads) labels_.assign(index.feature_label.begin(), index.feature_label.end());
   dense_weights_.assign(dense_size(), 0.0);
   // Label j's mask: all ones in lane j of a row of quads_ quads, zeros elsewhere.
   lane_masks_.assign(std::size_t{L} * quads_ * 4, 0);

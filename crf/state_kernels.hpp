@@ -57,7 +57,13 @@ class StateKernels {
   void gather(const double* dense, double* g) const;
 
  private:
-  static constexpr std::uint32_t kSparse = ~std::uint32_t{0};
+  // Per attribute, what the kernels need in one 8-byte load (one cache miss, not two): a dense
+  // attribute's row (count == kDense), else its features [first, first + count) (none: count 0).
+  struct Slot {
+    std::uint32_t first = 0;
+    std::uint32_t count = 0;
+  };
+  static constexpr std::uint32_t kDense = ~std::uint32_t{0};
   using ScoresFunction = void (*)(const StateKernels&, const double*, const SequenceView&, double*);
   using ExpectationsFunction = void (*)(const StateKernels&, const SequenceView&, const double*, double*, double*);
   template <int V>
@@ -66,7 +72,8 @@ class StateKernels {
   const FeatureIndex& index_;
   std::uint32_t quads_ = 0;        // quads a dense row: ceil(L / 4)
   std::size_t dense_rows_ = 0;
-  std::vector<std::uint32_t> row_of_;  // per attribute: its dense row, or kSparse
+  std::vector<Slot> slots_;            // per attribute
+  std::vector<std::uint8_t> labels_;   // feature_label as bytes, when L <= 32 (else empty)
   std::vector<std::uint32_t> dense_attribute_;  // per dense row: its attribute
   std::vector<std::uint64_t> lane_masks_;  // per label: quads_ x 4 lanes, ones in its lane
   std::vector<double> dense_weights_;  // dense_rows_ x quads_ x 4

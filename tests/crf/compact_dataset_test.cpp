@@ -1,4 +1,4 @@
-// The training data's compact storage (issue 26 item 1): sequences are kept as varint-coded
+// The training data's compact storage (issue 26 item 1): sequences are kept as fixed-width (1-4 byte)
 // attribute ids with only the values that differ from 1, and a model trained from it must be
 // the bytes the old storage (4-byte ids, a double for every attribute of a weighted data set)
 // gave.  The expected hashes below were made by the old storage's trainer (main at f6cebdb) from
@@ -124,7 +124,7 @@ TEST(CompactDataset, ModelsAreTheBytesOfTheOldStorage) {
 }
 
 // Every item reads back as it was added: sequences of one-byte ids (all below 256), two-byte ids
-// (below 65,536) and varints of up to three bytes, values kept for the sequences that have one
+// (below 65,536) and three-byte ids, values kept for the sequences that have one
 // other than 1 (and 1 for the others).
 TEST(CompactDataset, ItemsReadBackAsAdded) {
   DatasetBuilder builder;
@@ -154,7 +154,7 @@ TEST(CompactDataset, ItemsReadBackAsAdded) {
   }
   const Dataset data = builder.finish();
   ASSERT_EQ(data.item_count(), added.size());
-  std::size_t long_codes = 0, varint_codes = 0;
+  std::size_t long_codes = 0, three_byte_codes = 0;
   for (std::size_t i = 0; i < added.size(); ++i) {
     const auto got = data.item_attributes(i);
     ASSERT_EQ(got.size(), added[i].size()) << "item " << i;
@@ -162,12 +162,33 @@ TEST(CompactDataset, ItemsReadBackAsAdded) {
       EXPECT_EQ(data.attributes.name(got[k].id), added[i][k].name) << "item " << i;
       EXPECT_EQ(got[k].value, added[i][k].value) << "item " << i;
       long_codes += got[k].id >= (1u << 14);
-      varint_codes += got[k].id >= (1u << 16);
+      three_byte_codes += got[k].id >= (1u << 16);
     }
   }
   EXPECT_GT(long_codes, 0u);
-  EXPECT_GT(varint_codes, 0u);  // three-byte varints were exercised
+  EXPECT_GT(three_byte_codes, 0u);  // three-byte ids were exercised
   EXPECT_FALSE(data.binary());
+}
+
+// Each width's codes decode to the ids encoded, at the edges of every width (a data set with
+// 2^24 attributes to reach the four-byte one would not fit a test).
+TEST(CompactDataset, EveryIdWidthDecodesToTheIdsEncoded) {
+  const std::vector<std::vector<std::uint32_t>> cases = {
+      {0, 255, 7},
+      {256, 0, 65'535},
+      {65'536, 1, (1u << 24) - 1, 300},
+      {1u << 24, 0, 0xffff'ffffu, 12'345'678, 255},
+  };
+  const std::uint64_t formats[] = {Dataset::kOneByte, Dataset::kTwoBytes, Dataset::kThreeBytes, Dataset::kFourBytes};
+  for (std::size_t c = 0; c < cases.size(); ++c) {
+    std::vector<std::uint8_t> codes = {0xAA};  // appended after what is there
+    const std::uint64_t format = Dataset::encode_ids(cases[c], codes);
+    EXPECT_EQ(format, formats[c]) << "case " << c;
+    EXPECT_EQ(codes.size(), 1 + cases[c].size() * (c + 1)) << "case " << c;
+    std::vector<std::uint32_t> back(cases[c].size());
+    Dataset::decode_ids(format, codes.data() + 1, back.size(), back.data());
+    EXPECT_EQ(back, cases[c]) << "case " << c;
+  }
 }
 
 // What the storage costs a user: binary attributes about a byte and a half per occurrence
