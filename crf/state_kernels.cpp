@@ -7,7 +7,9 @@
 // Each kernel is compiled for SSE2 (the baseline every x86-64 runs) and AVX2, and the constructor
 // picks one per machine.  Not AVX-512 and not "arch=haswell": both carry FMA, which GCC (whose
 // default is -ffp-contract=fast) would use to fuse w * v + acc into one rounding.  Additions and
-// products only, elementwise: every version gives the same bits.
+// products only, elementwise: every version gives the same bits.  (Vectors of 8 doubles with
+// AVX-512, this file compiled without contraction, were tried: the same CPU time on CoNLL-2000
+// and the rover corpus, where these loops wait on loads and branches, not on additions.)
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
 #define EXPLICA_CRF_STATE_DISPATCH 1
 #endif
