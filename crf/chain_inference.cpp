@@ -240,8 +240,79 @@ EXPLICA_CRF_LABEL_LOOPS double forward_backward(const TransitionTables& tables, 
   return log_z;
 }
 
+namespace {
+
+// Rows i0 .. i0 + R - 1 of the pair sums, Q quads a row (L <= 4Q), kept in registers for the whole
+// chain: the loop below loaded and stored every row at every step (L x L additions a step, each
+// through memory).  For each (i, j) the additions are the loop's, in its order (t descending),
+// and the products the same ai * tmp[j]; lanes past L compute on whatever follows a row and are
+// never stored.
+template <int Q, int R>
+[[gnu::always_inline]] inline void pair_sum_rows(std::uint32_t L, std::size_t T, const double* alpha,
+                                                 const double* next_factor, double* sums, std::uint32_t i0) {
+  Quad acc[R][Q];
+  alignas(32) double buffer[4 * Q] = {};
+#pragma GCC unroll 4
+  for (int r = 0; r < R; ++r) {
+    std::memcpy(buffer, sums + std::size_t{i0 + r} * L, sizeof(double) * L);
+#pragma GCC unroll 8
+    for (int q = 0; q < Q; ++q) std::memcpy(&acc[r][q], buffer + 4 * q, sizeof(Quad));
+  }
+  alignas(32) double padded[4 * Q] = {};
+  // Rows 0 .. T-2 of next_factor exist (the caller's storage may end there): a step's quads
+  // are read in place when they end inside them, else from a padded copy.
+  const std::size_t rows_end = (T - 1) * L;
+  for (std::size_t t = T - 1; t-- > 0;) {
+    const double* tmp = next_factor + t * L;
+    if (t * L + 4 * Q > rows_end) {
+      std::memcpy(padded, tmp, sizeof(double) * L);
+      tmp = padded;
+    }
+    Quad m[Q];
+#pragma GCC unroll 8
+    for (int q = 0; q < Q; ++q) std::memcpy(&m[q], tmp + 4 * q, sizeof(Quad));
+#pragma GCC unroll 4
+    for (int r = 0; r < R; ++r) {
+      const double ai = alpha[t * L + i0 + r];
+      const Quad b = {ai, ai, ai, ai};
+#pragma GCC unroll 8
+      for (int q = 0; q < Q; ++q) acc[r][q] += b * m[q];
+    }
+  }
+#pragma GCC unroll 4
+  for (int r = 0; r < R; ++r) {
+#pragma GCC unroll 8
+    for (int q = 0; q < Q; ++q) std::memcpy(buffer + 4 * q, &acc[r][q], sizeof(Quad));
+    std::memcpy(sums + std::size_t{i0 + r} * L, buffer, sizeof(double) * L);
+  }
+}
+
+// All rows, R at a time (as many as sixteen vector registers hold beside a step's quads).
+template <int Q>
+[[gnu::always_inline]] inline void pair_sums_in_registers(std::uint32_t L, std::size_t T, const double* alpha,
+                                                          const double* next_factor, double* sums) {
+  constexpr int R = Q <= 2 ? 4 : Q <= 4 ? 3 : Q <= 6 ? 2 : 1;
+  std::uint32_t i = 0;
+  for (; i + R <= L; i += R) pair_sum_rows<Q, R>(L, T, alpha, next_factor, sums, i);
+  for (; i < L; ++i) pair_sum_rows<Q, 1>(L, T, alpha, next_factor, sums, i);
+}
+
+}  // namespace
+
 EXPLICA_CRF_LABEL_LOOPS void add_pair_marginal_sums(std::uint32_t L, std::size_t T, const double* alpha,
                                                     const double* next_factor, std::span<double> pair_sums) {
+  if (T < 2) return;
+  switch ((L + 3) / 4) {
+    case 1: return pair_sums_in_registers<1>(L, T, alpha, next_factor, pair_sums.data());
+    case 2: return pair_sums_in_registers<2>(L, T, alpha, next_factor, pair_sums.data());
+    case 3: return pair_sums_in_registers<3>(L, T, alpha, next_factor, pair_sums.data());
+    case 4: return pair_sums_in_registers<4>(L, T, alpha, next_factor, pair_sums.data());
+    case 5: return pair_sums_in_registers<5>(L, T, alpha, next_factor, pair_sums.data());
+    case 6: return pair_sums_in_registers<6>(L, T, alpha, next_factor, pair_sums.data());
+    case 7: return pair_sums_in_registers<7>(L, T, alpha, next_factor, pair_sums.data());
+    case 8: return pair_sums_in_registers<8>(L, T, alpha, next_factor, pair_sums.data());
+    default: break;
+  }
   // t descending, as the backward pass met them (the order of the additions is the bits).
   for (std::size_t t = T - 1; t-- > 0;) {
     const double* a = alpha + t * L;

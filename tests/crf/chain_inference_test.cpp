@@ -129,6 +129,31 @@ TEST(Model, UnknownAttributesAreIgnored) {
 // FF-EXPD writes depend on every maximum and tie): same sums, the smallest maximising label on
 // ties, a NaN candidate never taken, for every label count around the vector widths, in every
 // version this CPU runs.
+// The pair-marginal sums kept in registers (a row block at a time) give the plain loop's bits:
+// every (i, j) gets its additions in the loop's order.  next_factor holds exactly the T - 1 rows
+// the caller's storage may hold (the sanitized build catches a read past them).
+TEST(PairMarginalSums, EqualThePlainLoopBitForBit) {
+  std::uint64_t state = 99;
+  const auto uniform = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) / 9007199254740992.0;
+  };
+  for (const std::uint32_t L : {1u, 2u, 3u, 4u, 5u, 9u, 14u, 23u, 32u, 37u}) {
+    for (const std::size_t T : {std::size_t{1}, std::size_t{2}, std::size_t{3}, std::size_t{8}, std::size_t{41}}) {
+      std::vector<double> alpha(T * L), next_factor((T - 1) * L), sums(std::size_t{L} * L);
+      for (auto& x : alpha) x = uniform();
+      for (auto& x : next_factor) x = uniform() * 3.0;
+      for (auto& x : sums) x = uniform() * 100.0;  // sums of earlier chains
+      std::vector<double> expected = sums;
+      for (std::size_t t = T - 1; t-- > 0;)
+        for (std::uint32_t i = 0; i < L; ++i)
+          for (std::uint32_t j = 0; j < L; ++j) expected[i * L + j] += alpha[t * L + i] * next_factor[t * L + j];
+      add_pair_marginal_sums(L, T, alpha.data(), next_factor.data(), sums);
+      EXPECT_TRUE(testing::same_bytes(expected, sums)) << "L " << L << " T " << T;
+    }
+  }
+}
+
 TEST(ViterbiStep, EqualsThePlainScanBitForBit) {
   std::uint64_t state = 12345;
   const auto next_random = [&] {
