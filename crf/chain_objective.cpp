@@ -100,6 +100,18 @@ ChainObjective::ChainObjective(const Dataset& data, std::vector<std::uint32_t> s
       if (i + 1 == last) observed_[index_.end_offset() + y] += 1;
     }
   }
+  if (kernels_.coded()) {
+    code_offset_.reserve(sequences_.size() + 1);
+    std::uint64_t occurrences = 0;
+    for (const auto s : sequences_) occurrences += data_.sequence_occurrences(s);
+    codes_.reserve(occurrences);
+    for (const auto s : sequences_) {
+      code_offset_.push_back(codes_.size());
+      data_.decode_attributes(s, ids);
+      for (const std::uint32_t a : ids) codes_.push_back(kernels_.code(a));
+    }
+    code_offset_.push_back(codes_.size());
+  }
   const auto cut = reduction_blocks(data_, sequences_);
   blocks_.resize(cut.size());
   for (std::size_t b = 0; b < cut.size(); ++b) {
@@ -124,6 +136,26 @@ ChainObjective::ChainObjective(const Dataset& data, std::vector<std::uint32_t> s
   }
 }
 
+SequenceView ChainObjective::view_of(std::size_t n, Workspace& ws) const {
+  if (!kernels_.coded()) return sequence_view(data_, sequences_[n], ws.attribute_ids);
+  const std::size_t s = sequences_[n];
+  const auto first = data_.sequence_begin[s];
+  const auto length = data_.sequence_begin[s + 1] - first;
+  return SequenceView{std::span<const std::uint64_t>(data_.item_begin).subspan(first, length + 1),
+                      codes_.data() + code_offset_[n], data_.sequence_value_data(s)};
+}
+
+void ChainObjective::state_scores(std::span<const double> w, const SequenceView& view, double* out) const {
+  if (kernels_.coded()) kernels_.coded_scores(w, view, out);
+  else kernels_.scores(w, view, out);
+}
+
+void ChainObjective::add_state_expectations(const SequenceView& view, const double* marginals, double* g,
+                                            double* dense) const {
+  if (kernels_.coded()) kernels_.add_coded_expectations(view, marginals, g, dense);
+  else kernels_.add_expectations(view, marginals, g, dense);
+}
+
 void ChainObjective::add_start_end_expectations(std::size_t T, const double* marginals, double* g) const {
   const std::uint32_t L = index_.label_count;
   const double* first = marginals;
@@ -137,9 +169,9 @@ void ChainObjective::add_start_end_expectations(std::size_t T, const double* mar
 void ChainObjective::run_chain(std::size_t n, std::span<const double> w, const TransitionTables& tables,
                                Workspace& ws) {
   const std::uint32_t L = index_.label_count;
-  const SequenceView view = sequence_view(data_, sequences_[n], ws.attribute_ids);
+  const SequenceView view = view_of(n, ws);
   const std::size_t T = view.length();
-  kernels_.scores(w, view, ws.scores.data());
+  state_scores(w, view, ws.scores.data());
   chain_log_z_[n] = forward_backward(tables, T, ws);
   const auto row = static_cast<std::ptrdiff_t>(item_offset_[n] * L);
   const auto cells = static_cast<std::ptrdiff_t>(T * L);
@@ -157,13 +189,13 @@ void ChainObjective::sum_block(Block& block, Workspace& ws) const {
   double* g = block.gradient.data();
   std::span<double> pair_sums(g + index_.transition_offset(), std::size_t{L} * L);
   for (std::size_t n = block.first; n < block.last; ++n) {
-    const SequenceView view = sequence_view(data_, sequences_[n], ws.attribute_ids);
+    const SequenceView view = view_of(n, ws);
     const std::size_t T = view.length();
     if (T == 0) continue;
     const std::size_t row = item_offset_[n] * L;
     block.log_z += chain_log_z_[n];
     add_pair_marginal_sums(L, T, chain_alpha_.data() + row, chain_next_factor_.data() + row, pair_sums);
-    kernels_.add_expectations(view, chain_marginals_.data() + row, g, block.dense.data());
+    add_state_expectations(view, chain_marginals_.data() + row, g, block.dense.data());
     add_start_end_expectations(T, chain_marginals_.data() + row, g);
   }
   kernels_.gather(block.dense.data(), g);
@@ -178,12 +210,12 @@ void ChainObjective::run_block(Block& block, std::span<const double> w, const Tr
   double* g = block.gradient.data();
   std::span<double> pair_sums(g + index_.transition_offset(), std::size_t{L} * L);
   for (std::size_t n = block.first; n < block.last; ++n) {
-    const SequenceView view = sequence_view(data_, sequences_[n], ws.attribute_ids);
+    const SequenceView view = view_of(n, ws);
     const std::size_t T = view.length();
     if (T == 0) continue;
-    kernels_.scores(w, view, ws.scores.data());
+    state_scores(w, view, ws.scores.data());
     block.log_z += forward_backward(tables, T, ws, pair_sums);
-    kernels_.add_expectations(view, ws.marginals.data(), g, block.dense.data());
+    add_state_expectations(view, ws.marginals.data(), g, block.dense.data());
     add_start_end_expectations(T, ws.marginals.data(), g);
   }
   kernels_.gather(block.dense.data(), g);

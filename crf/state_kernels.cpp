@@ -46,18 +46,25 @@ struct StateKernelBodies {
   // reads the slots (by then arriving) and starts the loads they point at — every cache line of a
   // dense row, a sparse attribute's first weights and labels.  (One pass branched on a slot still
   // in flight: each mispredicted branch threw away the loads started after it.)
+  template <bool Coded>
   [[gnu::always_inline]] static inline void prefetch(const StateKernels& k, const SequenceView& view,
                                                      const double* sparse, const double* dense) {
     const std::size_t A = k.index_.attribute_count();
     const StateKernels::Slot* slots = k.slots_.data();
     const std::uint64_t count = view.item_begin.back() - view.item_begin.front();
     const std::uint32_t* ids = view.attribute_ids;
-    for (std::uint64_t i = 0; i < count; ++i) __builtin_prefetch(slots + std::min<std::size_t>(ids[i], A - 1));
+    if (A == 0) return;
+    if constexpr (!Coded)  // a code is its slot: nothing to fetch first
+      for (std::uint64_t i = 0; i < count; ++i) __builtin_prefetch(slots + std::min<std::size_t>(ids[i], A - 1));
     constexpr std::size_t kRowBytes = std::size_t{V} * sizeof(Quad);
     for (std::uint64_t i = 0; i < count; ++i) {
-      const std::uint32_t a = ids[i];
-      if (a >= A) continue;
-      const StateKernels::Slot s = slots[a];
+      StateKernels::Slot s;
+      if constexpr (Coded) {
+        s = StateKernels::slot_of_code(ids[i]);
+      } else {
+        if (ids[i] >= A) continue;
+        s = slots[ids[i]];
+      }
       if (s.count == StateKernels::kDense) {
         const char* row = reinterpret_cast<const char*>(dense + std::size_t{s.first} * V * 4);
 #pragma GCC unroll 8
@@ -71,6 +78,7 @@ struct StateKernelBodies {
     }
   }
 
+  template <bool Coded>
   [[gnu::always_inline]] static inline void scores(const StateKernels& k, const double* w, const SequenceView& view,
                                                    double* out) {
     const std::uint32_t L = k.index_.label_count;
@@ -84,7 +92,7 @@ struct StateKernelBodies {
     const std::uint32_t* ids = view.attribute_ids;
     const double* values = view.values;
     const std::uint64_t origin = view.item_begin.front();
-    if (k.prefetch_) prefetch(k, view, w, k.dense_weights_.data());
+    if (k.prefetch_) prefetch<Coded>(k, view, w, k.dense_weights_.data());
     if constexpr (V == 0) {  // no dense rows: the plain sparse loop itself
       compute_state_scores(k.index_, {w, k.index_.feature_count()}, view, {out, T * L});
     } else {
@@ -95,9 +103,13 @@ struct StateKernelBodies {
         for (int q = 0; q < V; ++q) acc[q] = Quad{};  // +0.0
         const std::uint64_t i0 = view.item_begin[t] - origin, i1 = view.item_begin[t + 1] - origin;
         for (std::uint64_t i = i0; i < i1; ++i) {
-          const std::uint32_t a = ids[i];
-          if (a >= A) continue;
-          const StateKernels::Slot s = slots[a];
+          StateKernels::Slot s;
+          if constexpr (Coded) {
+            s = StateKernels::slot_of_code(ids[i]);
+          } else {
+            if (ids[i] >= A) continue;
+            s = slots[ids[i]];
+          }
           const double v = values ? values[i] : 1.0;
           if (s.count == StateKernels::kDense && (!values || std::isfinite(v))) {
             const MemoryQuad* src = rows + std::size_t{s.first} * V;
@@ -114,6 +126,7 @@ struct StateKernelBodies {
             // as above).  The row stays in registers; storing it for a scalar addition and
             // reloading it waited on store forwarding, most of CoNLL-2000's kernel time.
             const bool dense = s.count == StateKernels::kDense;
+            const std::uint32_t a = !dense ? 0 : Coded ? k.dense_attribute_[s.first] : ids[i];
             const std::uint32_t p0 = dense ? begin[a] : s.first, p1 = dense ? begin[a + 1] : s.first + s.count;
             for (std::uint32_t p = p0; p < p1; ++p) {
               const double x = values ? w[p] * v : w[p];  // w * 1.0 is w: the same bits
@@ -139,6 +152,7 @@ struct StateKernelBodies {
     }
   }
 
+  template <bool Coded>
   [[gnu::always_inline]] static inline void expectations(const StateKernels& k, const SequenceView& view,
                                                          const double* marginals, double* g, double* dense) {
     const std::uint32_t L = k.index_.label_count;
@@ -150,7 +164,7 @@ struct StateKernelBodies {
     const std::uint32_t* ids = view.attribute_ids;
     const double* values = view.values;
     const std::uint64_t origin = view.item_begin.front();
-    if (k.prefetch_) prefetch(k, view, g, dense);
+    if (k.prefetch_) prefetch<Coded>(k, view, g, dense);
     constexpr int kLanes = V == 0 ? 1 : 4 * V;
     alignas(32) double padded[kLanes] = {};
     for (std::size_t t = 0; t < T; ++t) {
@@ -167,9 +181,13 @@ struct StateKernelBodies {
       }
       const std::uint64_t i0 = view.item_begin[t] - origin, i1 = view.item_begin[t + 1] - origin;
       for (std::uint64_t i = i0; i < i1; ++i) {
-        const std::uint32_t a = ids[i];
-        if (a >= A) continue;
-        const StateKernels::Slot s = slots[a];
+        StateKernels::Slot s;
+        if constexpr (Coded) {
+          s = StateKernels::slot_of_code(ids[i]);
+        } else {
+          if (ids[i] >= A) continue;
+          s = slots[ids[i]];
+        }
         if (s.count == 0) continue;
         const bool is_dense = V > 0 && s.count == StateKernels::kDense;
         const std::uint32_t f0 = s.first, f1 = s.first + s.count;
@@ -199,38 +217,47 @@ struct StateKernelBodies {
     }
   }
 
+  template <bool Coded>
   static void scores_default(const StateKernels& k, const double* w, const SequenceView& view, double* out) {
-    scores(k, w, view, out);
+    scores<Coded>(k, w, view, out);
   }
+  template <bool Coded>
   static void expectations_default(const StateKernels& k, const SequenceView& view, const double* marginals,
                                    double* g, double* dense) {
-    expectations(k, view, marginals, g, dense);
+    expectations<Coded>(k, view, marginals, g, dense);
   }
 #ifdef EXPLICA_CRF_STATE_DISPATCH
+  template <bool Coded>
   __attribute__((target("avx2"))) static void scores_avx2(const StateKernels& k, const double* w,
                                                           const SequenceView& view, double* out) {
-    scores(k, w, view, out);
+    scores<Coded>(k, w, view, out);
   }
+  template <bool Coded>
   __attribute__((target("avx2"))) static void expectations_avx2(const StateKernels& k, const SequenceView& view,
                                                                 const double* marginals, double* g, double* dense) {
-    expectations(k, view, marginals, g, dense);
+    expectations<Coded>(k, view, marginals, g, dense);
   }
 #endif
 
-  static void pick(StateKernels::ScoresFunction& s, StateKernels::ExpectationsFunction& e) {
-    s = scores_default;
-    e = expectations_default;
+  static void pick(StateKernels& k) {
+    k.scores_ = scores_default<false>;
+    k.expectations_ = expectations_default<false>;
+    k.coded_scores_ = scores_default<true>;
+    k.coded_expectations_ = expectations_default<true>;
 #ifdef EXPLICA_CRF_STATE_DISPATCH
     __builtin_cpu_init();
     if (__builtin_cpu_supports("avx2")) {
-      s = scores_avx2;
-      e = expectations_avx2;
+      k.scores_ = scores_avx2<false>;
+      k.expectations_ = expectations_avx2<false>;
+      k.coded_scores_ = scores_avx2<true>;
+      k.coded_expectations_ = expectations_avx2<true>;
     }
 #endif
   }
 };
 
-StateKernels::StateKernels(const FeatureIndex& index, std::size_t all_dense_bytes, std::uint32_t features_per_quad)
+StateKernels::StateKernels(const FeatureIndex& index, std::size_t all_dense_bytes, std::uint32_t features_per_quad,
+                           std::size_t prefetch_bytes)
     : index_(index) {
   const std::uint32_t L = index.label_count;
   quads_ = (L + 3) / 4;
@@ -256,17 +283,22 @@ StateKernels::StateKernels(const FeatureIndex& index, std::size_t all_dense_byte
   for (std::uint32_t j = 0; j < L; ++j) lane_masks_[std::size_t{j} * quads_ * 4 + j] = ~std::uint64_t{0};
   // Prefetching pays where the weights do not stay in the caches (CoNLL-2000's 3.6 MB); the rover
   // corpora's 43 kB of weights do.
-  prefetch_ = (index.state_count() + dense_size()) * sizeof(double) > kPrefetchBytes;
+  prefetch_ = (index.state_count() + dense_size()) * sizeof(double) > prefetch_bytes;
+  // Codes where the slot table does not stay in the caches either (the same corpora), and every
+  // slot fits a code (first feature below 2^26, at most 31 features to a sparse attribute).
+  coded_ = prefetch_ && dense_rows_ > 0 && quads_ <= kMaxQuads && index.state_count() < (std::size_t{1} << 26) &&
+           dense_rows_ < (std::size_t{1} << 31);
+  for (std::size_t a = 0; coded_ && a < A; ++a) coded_ = slots_[a].count == kDense || slots_[a].count <= kMaxCodeCount;
   switch (dense_rows_ == 0 ? 0 : quads_) {
-    case 1: StateKernelBodies<1>::pick(scores_, expectations_); break;
-    case 2: StateKernelBodies<2>::pick(scores_, expectations_); break;
-    case 3: StateKernelBodies<3>::pick(scores_, expectations_); break;
-    case 4: StateKernelBodies<4>::pick(scores_, expectations_); break;
-    case 5: StateKernelBodies<5>::pick(scores_, expectations_); break;
-    case 6: StateKernelBodies<6>::pick(scores_, expectations_); break;
-    case 7: StateKernelBodies<7>::pick(scores_, expectations_); break;
-    case 8: StateKernelBodies<8>::pick(scores_, expectations_); break;
-    default: StateKernelBodies<0>::pick(scores_, expectations_); break;
+    case 1: StateKernelBodies<1>::pick(*this); break;
+    case 2: StateKernelBodies<2>::pick(*this); break;
+    case 3: StateKernelBodies<3>::pick(*this); break;
+    case 4: StateKernelBodies<4>::pick(*this); break;
+    case 5: StateKernelBodies<5>::pick(*this); break;
+    case 6: StateKernelBodies<6>::pick(*this); break;
+    case 7: StateKernelBodies<7>::pick(*this); break;
+    case 8: StateKernelBodies<8>::pick(*this); break;
+    default: StateKernelBodies<0>::pick(*this); break;
   }
 }
 
@@ -287,6 +319,22 @@ void StateKernels::scores(std::span<const double> w, const SequenceView& view, d
 
 void StateKernels::add_expectations(const SequenceView& view, const double* marginals, double* g, double* dense) const {
   expectations_(*this, view, marginals, g, dense);
+}
+
+std::uint32_t StateKernels::code(std::uint32_t attribute) const {
+  if (attribute >= slots_.size()) return 0;  // no features: nothing to add
+  const Slot s = slots_[attribute];
+  if (s.count == kDense) return kDenseCode | s.first;
+  return s.count << kCodeCountShift | s.first;
+}
+
+void StateKernels::coded_scores(std::span<const double> w, const SequenceView& view, double* out) const {
+  coded_scores_(*this, w.data(), view, out);
+}
+
+void StateKernels::add_coded_expectations(const SequenceView& view, const double* marginals, double* g,
+                                          double* dense) const {
+  coded_expectations_(*this, view, marginals, g, dense);
 }
 
 void StateKernels::gather(const double* dense, double* g) const {

@@ -39,8 +39,10 @@ class StateKernels {
   // four labels.  (Tests pass other values to exercise every mix.)
   static constexpr std::size_t kAllDenseBytes = std::size_t{256} << 10;
   static constexpr std::uint32_t kFeaturesPerQuad = 1;
+  // Prefetching and codes (below) where the weights and dense rows take more than prefetch_bytes.
+  static constexpr std::size_t kPrefetchBytes = std::size_t{1} << 20;
   explicit StateKernels(const FeatureIndex& index, std::size_t all_dense_bytes = kAllDenseBytes,
-                        std::uint32_t features_per_quad = kFeaturesPerQuad);
+                        std::uint32_t features_per_quad = kFeaturesPerQuad, std::size_t prefetch_bytes = kPrefetchBytes);
   // Doubles of one dense gradient (zero it before a block's first chain).
   std::size_t dense_size() const { return dense_rows_ * quads_ * 4; }
   std::size_t dense_attributes() const { return dense_rows_; }
@@ -53,6 +55,17 @@ class StateKernels {
   // Adds a chain's expected state counts (marginals T x L): sparse attributes' into g (indexed by
   // feature), dense ones' into `dense` (dense_size() doubles).
   void add_expectations(const SequenceView& view, const double* marginals, double* g, double* dense) const;
+  // Kernel codes: where the weights and the per-attribute slots do not stay in the caches
+  // (CoNLL-2000: 3.6 MB of weights, 2.7 MB of slots, read at random), the caller replaces a
+  // chain's attribute ids, once, by code(id) and calls the coded_ kernels on views whose
+  // attribute_ids are those codes: a code carries the slot itself (a dense row, or a sparse
+  // attribute's first feature and count), so no slot is read per occurrence.  coded() says
+  // whether they pay and every slot fits one (else code() must not be used).  The sums are the
+  // same additions in the same order: the same bits as scores() and add_expectations().
+  bool coded() const { return coded_; }
+  std::uint32_t code(std::uint32_t attribute) const;
+  void coded_scores(std::span<const double> w, const SequenceView& view, double* scores) const;
+  void add_coded_expectations(const SequenceView& view, const double* marginals, double* g, double* dense) const;
   // g[f] = the dense count of each feature f of a dense attribute (g's other entries untouched).
   void gather(const double* dense, double* g) const;
 
@@ -64,6 +77,15 @@ class StateKernels {
     std::uint32_t count = 0;
   };
   static constexpr std::uint32_t kDense = ~std::uint32_t{0};
+  // A code: the top bit set and a dense row in the rest, else a count in bits 26-30 and a first
+  // feature in bits 0-25.
+  static constexpr std::uint32_t kDenseCode = std::uint32_t{1} << 31;
+  static constexpr unsigned kCodeCountShift = 26;
+  static constexpr std::uint32_t kMaxCodeCount = 31;
+  static Slot slot_of_code(std::uint32_t c) {
+    if (c & kDenseCode) return Slot{c & ~kDenseCode, kDense};
+    return Slot{c & ((std::uint32_t{1} << kCodeCountShift) - 1), c >> kCodeCountShift};
+  }
   using ScoresFunction = void (*)(const StateKernels&, const double*, const SequenceView&, double*);
   using ExpectationsFunction = void (*)(const StateKernels&, const SequenceView&, const double*, double*, double*);
   template <int V>
@@ -77,10 +99,12 @@ class StateKernels {
   std::vector<std::uint32_t> dense_attribute_;  // per dense row: its attribute
   std::vector<std::uint64_t> lane_masks_;  // per label: quads_ x 4 lanes, ones in its lane
   std::vector<double> dense_weights_;  // dense_rows_ x quads_ x 4
-  static constexpr std::size_t kPrefetchBytes = std::size_t{1} << 20;
-  bool prefetch_ = false;  // the state weights and dense rows exceed kPrefetchBytes
+  bool prefetch_ = false;  // the state weights and dense rows exceed prefetch_bytes
+  bool coded_ = false;
   ScoresFunction scores_ = nullptr;
   ExpectationsFunction expectations_ = nullptr;
+  ScoresFunction coded_scores_ = nullptr;
+  ExpectationsFunction coded_expectations_ = nullptr;
 };
 
 }  // namespace explica::crf

@@ -1,6 +1,6 @@
 // The training kernels with dense rows (crf/state_kernels.hpp) give the bits of the plain sparse
 // loops: state scores those of compute_state_scores, expected counts those of g[f] += v * p, for
-// every mix of dense and sparse attributes, label counts that fill the quads or not (and past the
+// every mix of dense and sparse attributes, with and without prefetching and codes, label counts that fill the quads or not (and past the
 // dense rows' limit), binary and real values (negative and zero ones: 0 * v = -0.0 lanes), and
 // weights with signed zeros.  A difference here would be a different model file.
 #include <gtest/gtest.h>
@@ -46,22 +46,37 @@ void expect_same_bits(const Dataset& data, const char* what) {
   const std::uint32_t L = index.label_count;
   const std::vector<double> w = weights_with_signed_zeros(3, index.feature_count());
   std::mt19937 rng(4);
+  // Each mix plain, then with prefetching and, where the slots fit them, codes (what the kernels
+  // do above 1 MB of weights: CoNLL-2000).
+  for (const bool large : {false, true})
   for (const Mix& mix : kMixes) {
-    StateKernels kernels(index, mix.all_dense_bytes, mix.features_per_quad);
+    SCOPED_TRACE(large ? "prefetching, codes" : "plain");
+    StateKernels kernels(index, mix.all_dense_bytes, mix.features_per_quad, large ? 0 : StateKernels::kPrefetchBytes);
+    if (large && kernels.dense_attributes() > 0) EXPECT_TRUE(kernels.coded());
     kernels.set_weights(w);
     std::vector<double> g(index.feature_count(), 0.0), dense(kernels.dense_size(), 0.0);
     std::vector<double> g_expected(index.feature_count(), 0.0);
     std::vector<std::uint32_t> ids;
+    std::vector<std::uint32_t> codes;
     for (std::size_t s = 0; s < data.sequence_count(); ++s) {
       const SequenceView view = sequence_view(data, s, ids);
       const std::size_t T = view.length();
       std::vector<double> expected(T * L), got(T * L);
       compute_state_scores(index, w, view, expected);
-      kernels.scores(w, view, got.data());
+      SequenceView coded_view = view;
+      if (kernels.coded()) {
+        codes.clear();
+        for (std::size_t k = 0; k < ids.size(); ++k) codes.push_back(kernels.code(ids[k]));
+        coded_view.attribute_ids = codes.data();
+        kernels.coded_scores(w, coded_view, got.data());
+      } else {
+        kernels.scores(w, view, got.data());
+      }
       ASSERT_TRUE(testing::same_bytes(expected, got)) << what << ", " << mix.name << ", sequence " << s;
       std::vector<double> marginals(T * L);
       for (auto& p : marginals) p = rng() % 5 == 0 ? 0.0 : std::uniform_real_distribution<double>(0.0, 1.0)(rng);
-      kernels.add_expectations(view, marginals.data(), g.data(), dense.data());
+      if (kernels.coded()) kernels.add_coded_expectations(coded_view, marginals.data(), g.data(), dense.data());
+      else kernels.add_expectations(view, marginals.data(), g.data(), dense.data());
       const std::uint64_t origin = view.item_begin.front();
       for (std::size_t t = 0; t < T; ++t)
         for (auto k = view.item_begin[t] - origin; k < view.item_begin[t + 1] - origin; ++k) {
