@@ -46,6 +46,20 @@ struct StateKernelBodies {
   // reads the slots (by then arriving) and starts the loads they point at — every cache line of a
   // dense row, a sparse attribute's first weights and labels.  (One pass branched on a slot still
   // in flight: each mispredicted branch threw away the loads started after it.)
+  // An occurrence's slot: decoded from its code, or read from the table by attribute id (false
+  // for an attribute the features do not cover).
+  template <bool Coded>
+  [[gnu::always_inline]] static inline bool slot_at(const StateKernels::Slot* slots, std::size_t A, std::uint32_t id,
+                                                    StateKernels::Slot& s) {
+    if constexpr (Coded) {
+      s = StateKernels::slot_of_code(id);
+    } else {
+      if (id >= A) return false;
+      s = slots[id];
+    }
+    return true;
+  }
+
   template <bool Coded>
   [[gnu::always_inline]] static inline void prefetch(const StateKernels& k, const SequenceView& view,
                                                      const double* sparse, const double* dense) {
@@ -59,12 +73,7 @@ struct StateKernelBodies {
     constexpr std::size_t kRowBytes = std::size_t{V} * sizeof(Quad);
     for (std::uint64_t i = 0; i < count; ++i) {
       StateKernels::Slot s;
-      if constexpr (Coded) {
-        s = StateKernels::slot_of_code(ids[i]);
-      } else {
-        if (ids[i] >= A) continue;
-        s = slots[ids[i]];
-      }
+      if (!slot_at<Coded>(slots, A, ids[i], s)) continue;
       if (s.count == StateKernels::kDense) {
         const char* row = reinterpret_cast<const char*>(dense + std::size_t{s.first} * V * 4);
 #pragma GCC unroll 8
@@ -104,12 +113,7 @@ struct StateKernelBodies {
         const std::uint64_t i0 = view.item_begin[t] - origin, i1 = view.item_begin[t + 1] - origin;
         for (std::uint64_t i = i0; i < i1; ++i) {
           StateKernels::Slot s;
-          if constexpr (Coded) {
-            s = StateKernels::slot_of_code(ids[i]);
-          } else {
-            if (ids[i] >= A) continue;
-            s = slots[ids[i]];
-          }
+          if (!slot_at<Coded>(slots, A, ids[i], s)) continue;
           const double v = values ? values[i] : 1.0;
           if (s.count == StateKernels::kDense && (!values || std::isfinite(v))) {
             const MemoryQuad* src = rows + std::size_t{s.first} * V;
@@ -182,12 +186,7 @@ struct StateKernelBodies {
       const std::uint64_t i0 = view.item_begin[t] - origin, i1 = view.item_begin[t + 1] - origin;
       for (std::uint64_t i = i0; i < i1; ++i) {
         StateKernels::Slot s;
-        if constexpr (Coded) {
-          s = StateKernels::slot_of_code(ids[i]);
-        } else {
-          if (ids[i] >= A) continue;
-          s = slots[ids[i]];
-        }
+        if (!slot_at<Coded>(slots, A, ids[i], s)) continue;
         if (s.count == 0) continue;
         const bool is_dense = V > 0 && s.count == StateKernels::kDense;
         const std::uint32_t f0 = s.first, f1 = s.first + s.count;
