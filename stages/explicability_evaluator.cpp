@@ -52,8 +52,7 @@ struct ExplicabilityEvaluator::PrefixChain final : planner::NodeData {
 ExplicabilityEvaluator::ExplicabilityEvaluator(const planner::Task& task, const std::vector<std::string>& public_goal,
                                                const ExplicabilityModel& model, ExplicabilityObjective objective,
                                                bool incremental)
-    : task_(task),
-      model_(model),
+    : model_(model),
       objective_(objective),
       incremental_(incremental),
       // The relaxed plans of the "ff" configuration (planner::solve_task), so α = 0 is FF exactly.

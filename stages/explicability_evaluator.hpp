@@ -133,7 +133,6 @@ class ExplicabilityEvaluator final : public planner::Evaluator {
   std::uint32_t intern_label_set(std::vector<std::string> set);
   void measure_labels(const std::vector<std::uint32_t>& labels);
 
-  const planner::Task& task_;
   ExplicabilityModel model_;
   ExplicabilityObjective objective_;
   bool incremental_;
