@@ -10,6 +10,7 @@
 #include <limits>
 
 #include "crf/model_file.hpp"
+#include "crf/state_kernels.hpp"
 #include "crf/trainer.hpp"
 #include "crf_test_support.hpp"
 
@@ -102,6 +103,39 @@ TEST_P(SameModelForAnyThreadCount, WeightsObjectiveAndFileBytes) {
 INSTANTIATE_TEST_SUITE_P(LbfgsAndNewton, SameModelForAnyThreadCount,
                          ::testing::Values(Algorithm::lbfgs, Algorithm::newton),
                          [](const auto& info) { return info.param == Algorithm::lbfgs ? "lbfgs" : "newton"; });
+
+// The same where the weights leave the caches and the kernels take codes instead of attribute
+// ids (crf/state_kernels.hpp; CoNLL-2000's case): 1 thread, 2 (the blocks path) and 6 (the
+// per-chain path) give the same weights and objective.
+TEST(Train, SameModelForAnyThreadCountWithKernelCodes) {
+  std::mt19937 rng(11);
+  DatasetBuilder builder;
+  for (std::size_t s = 0; s < 40'000; ++s) {
+    for (std::size_t t = 0, T = 1 + rng() % 9; t < T; ++t) {
+      // One of 40 frequent attributes (dense rows) and two of 200,000 rare ones (sparse).
+      const std::vector<NamedAttribute> item = {{"f" + std::to_string(rng() % 40), 1.0},
+                                                {"r" + std::to_string(rng() % 200'000), 1.0},
+                                                {"r" + std::to_string(rng() % 200'000), 1.0}};
+      builder.add_item(item, "y" + std::to_string(rng() % 23));
+    }
+    builder.end_sequence();
+  }
+  const Dataset data = builder.finish();
+  const FeatureIndex index = build_feature_index(data, all_sequences(data), {});
+  ASSERT_TRUE(StateKernels(index).coded()) << index.state_count() << " state features";
+  TrainerOptions options;
+  options.max_iterations = 3;
+  TrainingReport reference;
+  options.threads = 1;
+  const Model one = train(data, all_sequences(data), options, nullptr, &reference);
+  for (const unsigned threads : {2u, 6u}) {
+    options.threads = threads;
+    TrainingReport report;
+    const Model many = train(data, all_sequences(data), options, nullptr, &report);
+    EXPECT_TRUE(testing::same_bytes(one.weights(), many.weights())) << threads << " threads";
+    EXPECT_EQ(std::memcmp(&report.objective, &reference.objective, sizeof(double)), 0) << threads << " threads";
+  }
+}
 
 TEST(Train, ResumingStartsFromThePreviousModel) {
   const Dataset data = testing::random_dataset(4, 50, 6, 8, 3, false);
