@@ -8,3 +8,6 @@ target_link_libraries(explica_crf PUBLIC explica_formats Eigen3::Eigen SuiteSpar
 # vectorise them (Release only, so Sanitize and Debug builds keep their flags).
 set_source_files_properties(chain_inference.cpp chain_objective.cpp state_kernels.cpp chain_hessian.cpp quasi_newton.cpp
   PROPERTIES COMPILE_OPTIONS $<$<CONFIG:Release>:-O3>)
+# Forward-backward's AVX-512 version (chain_inference.cpp) would otherwise let GCC fuse products
+# and sums into FMA: another rounding, other model bytes.  (Replaces the line above for this file.)
+set_source_files_properties(chain_inference.cpp PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:Release>:-O3>;-ffp-contract=off")

@@ -10,8 +10,13 @@
 // loader picks one per machine.  Only elementwise products and sums are vectorised (GCC never
 // reorders a floating-point sum without -ffast-math, and AVX2 without FMA rounds each operation as
 // SSE2 does), so both clones give the same bits.  Not "arch=haswell": that would allow FMA.
+// Where AVX-512 runs, forward-backward and the pair sums take vectors of 8 doubles instead
+// (forward_backward_avx512 below): AVX-512 brings FMA, so this file is compiled with
+// -ffp-contract=off (crf/CMakeLists.txt) and every product is rounded before its sum, as in
+// the other versions: the same bits.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
 #define EXPLICA_CRF_LABEL_LOOPS __attribute__((target_clones("avx2", "default")))
+#define EXPLICA_CRF_WIDE_LABEL_LOOPS 1
 #else
 #define EXPLICA_CRF_LABEL_LOOPS
 #endif
@@ -123,52 +128,61 @@ void exponentiate_scores(std::size_t T, std::uint32_t L, Workspace& ws) {
 // the same order: out[j] = +0.0, then out[j] += x[k] * M[k][j] (forward; M = transition) or
 // M[k][j] * x[k] (backward; M = the transposed table) for k ascending; lanes past L read the
 // tables' +0.0 padding and are dropped.  Products and sums only, no FMA in either clone.
-typedef double Quad __attribute__((vector_size(32)));
-typedef double MemoryQuad __attribute__((vector_size(32), aligned(8), may_alias));
+// W doubles a vector (4: AVX2, or two SSE2 registers; 8: AVX-512), in registers and in memory at
+// any double's address.
+template <int W>
+struct LaneVectors {
+  typedef double Vec __attribute__((vector_size(8 * W)));
+  typedef double Memory __attribute__((vector_size(8 * W), aligned(8), may_alias));
+};
+typedef LaneVectors<4>::Vec Quad;
 
-template <int Q, bool kFactorFirst>
-[[gnu::always_inline]] inline void quad_product(const TransitionTables& tables, const double* table, const double* x,
-                                                double* out) {
+// V vectors of W labels a row (L <= W * V; the tables' rows padded to quad_stride, which W divides).
+template <int W, int V, bool kFactorFirst>
+[[gnu::always_inline]] inline void vector_product(const TransitionTables& tables, const double* table, const double* x,
+                                                  double* out) {
+  using Vec = typename LaneVectors<W>::Vec;
   const std::uint32_t L = tables.labels;
-  const auto* m = reinterpret_cast<const MemoryQuad*>(table);
-  Quad acc[Q];
+  const std::uint32_t stride = tables.quad_stride / W;  // vectors a table row
+  const auto* m = reinterpret_cast<const typename LaneVectors<W>::Memory*>(table);
+  Vec acc[V];
 #pragma GCC unroll 8
-  for (int q = 0; q < Q; ++q) acc[q] = Quad{};
-  for (std::uint32_t k = 0; k < L; ++k, m += Q) {
-    const double xk = x[k];
-    const Quad b = {xk, xk, xk, xk};
+  for (int q = 0; q < V; ++q) acc[q] = Vec{};
+  for (std::uint32_t k = 0; k < L; ++k, m += stride) {
+    const Vec b = x[k] - Vec{};  // x[k] in every lane (x - +0.0 is x, -0.0 included)
 #pragma GCC unroll 8
-    for (int q = 0; q < Q; ++q) {
+    for (int q = 0; q < V; ++q) {
       if constexpr (kFactorFirst) acc[q] += b * m[q];
       else acc[q] += m[q] * b;
     }
   }
-  alignas(32) double row[4 * Q];
+  alignas(64) double row[W * V];
 #pragma GCC unroll 8
-  for (int q = 0; q < Q; ++q) std::memcpy(row + 4 * q, &acc[q], sizeof(Quad));
+  for (int q = 0; q < V; ++q) std::memcpy(row + W * q, &acc[q], sizeof(Vec));
   std::memcpy(out, row, sizeof(double) * L);
 }
 
-// out = x * M (forward) or M * x (backward, M transposed), through quad_product when L allows.
-template <bool kFactorFirst>
-[[gnu::always_inline]] inline bool quad_product_of(const TransitionTables& tables, const std::vector<double>& table,
-                                                   const double* x, double* out) {
-  if (table.empty()) return false;  // tables not made by make_transition_tables
-  switch (tables.quad_stride / 4) {
-    case 1: quad_product<1, kFactorFirst>(tables, table.data(), x, out); return true;
-    case 2: quad_product<2, kFactorFirst>(tables, table.data(), x, out); return true;
-    case 3: quad_product<3, kFactorFirst>(tables, table.data(), x, out); return true;
-    case 4: quad_product<4, kFactorFirst>(tables, table.data(), x, out); return true;
-    case 5: quad_product<5, kFactorFirst>(tables, table.data(), x, out); return true;
-    case 6: quad_product<6, kFactorFirst>(tables, table.data(), x, out); return true;
-    case 7: quad_product<7, kFactorFirst>(tables, table.data(), x, out); return true;
-    case 8: quad_product<8, kFactorFirst>(tables, table.data(), x, out); return true;
+// out = x * M (forward) or M * x (backward, M transposed), through vector_product when L allows.
+template <int W, bool kFactorFirst>
+[[gnu::always_inline]] inline bool product_of(const TransitionTables& tables, const std::vector<double>& table,
+                                              const double* x, double* out) {
+  if (table.empty() || tables.quad_stride % W != 0) return false;  // tables not made by make_transition_tables
+  switch (tables.quad_stride / W) {
+    case 1: vector_product<W, 1, kFactorFirst>(tables, table.data(), x, out); return true;
+    case 2: vector_product<W, 2, kFactorFirst>(tables, table.data(), x, out); return true;
+    case 3: vector_product<W, 3, kFactorFirst>(tables, table.data(), x, out); return true;
+    case 4: vector_product<W, 4, kFactorFirst>(tables, table.data(), x, out); return true;
+    case 5: if constexpr (W == 4) { vector_product<W, 5, kFactorFirst>(tables, table.data(), x, out); return true; } return false;
+    case 6: if constexpr (W == 4) { vector_product<W, 6, kFactorFirst>(tables, table.data(), x, out); return true; } return false;
+    case 7: if constexpr (W == 4) { vector_product<W, 7, kFactorFirst>(tables, table.data(), x, out); return true; } return false;
+    case 8: if constexpr (W == 4) { vector_product<W, 8, kFactorFirst>(tables, table.data(), x, out); return true; } return false;
     default: return false;
   }
 }
 
 // Normalised forward vectors into ws.alpha, normalisers into ws.norm; returns log Z.
-EXPLICA_CRF_LABEL_LOOPS double forward(const TransitionTables& tables, std::size_t T, Workspace& ws) {
+template <int W>
+[[gnu::always_inline]] inline double forward_with(const TransitionTables& tables, std::size_t T, Workspace& ws) {
   const std::uint32_t L = tables.labels;
   double log_z = 0;
   for (std::size_t t = 0; t < T; ++t) {
@@ -178,7 +192,7 @@ EXPLICA_CRF_LABEL_LOOPS double forward(const TransitionTables& tables, std::size
       for (std::uint32_t j = 0; j < L; ++j) a[j] = tables.start[j] * e[j];
     } else {
       const double* prev = a - L;
-      if (!quad_product_of<true>(tables, tables.transition_quads, prev, a)) {
+      if (!product_of<W, true>(tables, tables.transition_quads, prev, a)) {
         std::fill(a, a + L, 0.0);
         for (std::uint32_t i = 0; i < L; ++i) {
           const double pi = prev[i];
@@ -202,6 +216,10 @@ EXPLICA_CRF_LABEL_LOOPS double forward(const TransitionTables& tables, std::size
   return log_z + std::log(z_end);
 }
 
+EXPLICA_CRF_LABEL_LOOPS double forward(const TransitionTables& tables, std::size_t T, Workspace& ws) {
+  return forward_with<4>(tables, T, ws);
+}
+
 }  // namespace
 
 double log_partition(const TransitionTables& tables, std::size_t length, Workspace& ws) {
@@ -210,12 +228,102 @@ double log_partition(const TransitionTables& tables, std::size_t length, Workspa
   return forward(tables, length, ws);
 }
 
-EXPLICA_CRF_LABEL_LOOPS double forward_backward(const TransitionTables& tables, std::size_t T, Workspace& ws,
-                        std::span<double> pair_sums) {
+namespace {
+
+// Rows i0 .. i0 + R - 1 of the pair sums, Q vectors of W a row (L <= W Q), kept in registers for the whole
+// chain: the loop below loaded and stored every row at every step (L x L additions a step, each
+// through memory).  For each (i, j) the additions are the loop's, in its order (t descending),
+// and the products the same ai * tmp[j]; lanes past L compute on whatever follows a row and are
+// never stored.
+template <int W, int Q, int R>
+[[gnu::always_inline]] inline void pair_sum_rows(std::uint32_t L, std::size_t T, const double* alpha,
+                                                 const double* next_factor, double* sums, std::uint32_t i0) {
+  using Vec = typename LaneVectors<W>::Vec;
+  Vec acc[R][Q];
+  alignas(64) double buffer[W * Q] = {};
+#pragma GCC unroll 4
+  for (int r = 0; r < R; ++r) {
+    std::memcpy(buffer, sums + std::size_t{i0 + r} * L, sizeof(double) * L);
+#pragma GCC unroll 8
+    for (int q = 0; q < Q; ++q) std::memcpy(&acc[r][q], buffer + W * q, sizeof(Vec));
+  }
+  alignas(64) double padded[W * Q] = {};
+  // Rows 0 .. T-2 of next_factor exist (the caller's storage may end there): a step's quads
+  // are read in place when they end inside them, else from a padded copy.
+  const std::size_t rows_end = (T - 1) * L;
+  for (std::size_t t = T - 1; t-- > 0;) {
+    const double* tmp = next_factor + t * L;
+    if (t * L + W * Q > rows_end) {
+      std::memcpy(padded, tmp, sizeof(double) * L);
+      tmp = padded;
+    }
+    Vec m[Q];
+#pragma GCC unroll 8
+    for (int q = 0; q < Q; ++q) std::memcpy(&m[q], tmp + W * q, sizeof(Vec));
+#pragma GCC unroll 4
+    for (int r = 0; r < R; ++r) {
+      const Vec b = alpha[t * L + i0 + r] - Vec{};  // in every lane
+#pragma GCC unroll 8
+      for (int q = 0; q < Q; ++q) acc[r][q] += b * m[q];
+    }
+  }
+#pragma GCC unroll 4
+  for (int r = 0; r < R; ++r) {
+#pragma GCC unroll 8
+    for (int q = 0; q < Q; ++q) std::memcpy(buffer + W * q, &acc[r][q], sizeof(Vec));
+    std::memcpy(sums + std::size_t{i0 + r} * L, buffer, sizeof(double) * L);
+  }
+}
+
+// All rows, R at a time (as many as the vector registers hold beside a step's vectors: 16 of
+// AVX2's, 32 of AVX-512's).
+template <int W, int Q>
+[[gnu::always_inline]] inline void pair_sums_in_registers(std::uint32_t L, std::size_t T, const double* alpha,
+                                                          const double* next_factor, double* sums) {
+  constexpr int R = W == 8 ? (Q <= 3 ? 8 : 6) : Q <= 2 ? 4 : Q <= 4 ? 3 : Q <= 6 ? 2 : 1;
+  std::uint32_t i = 0;
+  for (; i + R <= L; i += R) pair_sum_rows<W, Q, R>(L, T, alpha, next_factor, sums, i);
+  for (; i < L; ++i) pair_sum_rows<W, Q, 1>(L, T, alpha, next_factor, sums, i);
+}
+
+// False where L is past the vectors' reach (the caller's plain loop then).
+template <int W>
+[[gnu::always_inline]] inline bool pair_sums_with(std::uint32_t L, std::size_t T, const double* alpha,
+                                                  const double* next_factor, double* sums) {
+  switch ((L + W - 1) / W) {
+    case 1: pair_sums_in_registers<W, 1>(L, T, alpha, next_factor, sums); return true;
+    case 2: pair_sums_in_registers<W, 2>(L, T, alpha, next_factor, sums); return true;
+    case 3: pair_sums_in_registers<W, 3>(L, T, alpha, next_factor, sums); return true;
+    case 4: pair_sums_in_registers<W, 4>(L, T, alpha, next_factor, sums); return true;
+    case 5: if constexpr (W == 4) { pair_sums_in_registers<W, 5>(L, T, alpha, next_factor, sums); return true; } return false;
+    case 6: if constexpr (W == 4) { pair_sums_in_registers<W, 6>(L, T, alpha, next_factor, sums); return true; } return false;
+    case 7: if constexpr (W == 4) { pair_sums_in_registers<W, 7>(L, T, alpha, next_factor, sums); return true; } return false;
+    case 8: if constexpr (W == 4) { pair_sums_in_registers<W, 8>(L, T, alpha, next_factor, sums); return true; } return false;
+    default: return false;
+  }
+}
+
+void plain_pair_sums(std::uint32_t L, std::size_t T, const double* alpha, const double* next_factor, double* sums) {
+  // t descending, as the backward pass met them (the order of the additions is the bits).
+  for (std::size_t t = T - 1; t-- > 0;) {
+    const double* a = alpha + t * L;
+    const double* tmp = next_factor + t * L;
+    for (std::uint32_t i = 0; i < L; ++i) {
+      const double ai = a[i];
+      double* row = sums + std::size_t{i} * L;
+      for (std::uint32_t j = 0; j < L; ++j) row[j] += ai * tmp[j];
+    }
+  }
+}
+
+// Forward-backward (the public forward_backward's contract), with vectors of W labels.
+template <int W>
+[[gnu::always_inline]] inline double forward_backward_with(const TransitionTables& tables, std::size_t T,
+                                                           Workspace& ws, std::span<double> pair_sums) {
   if (T == 0) return 0.0;
   const std::uint32_t L = tables.labels;
   exponentiate_scores(T, L, ws);
-  const double log_z = forward(tables, T, ws);
+  const double log_z = forward_with<W>(tables, T, ws);
   const double z_end = ws.scratch[0];
   double* last_beta = ws.beta.data() + (T - 1) * L;
   for (std::uint32_t i = 0; i < L; ++i) last_beta[i] = tables.end[i] / z_end;
@@ -226,7 +334,7 @@ EXPLICA_CRF_LABEL_LOOPS double forward_backward(const TransitionTables& tables, 
     double* tmp = ws.next_factor.data() + t * L;
     for (std::uint32_t j = 0; j < L; ++j) tmp[j] = e[j] * next_beta[j] * inv;
     double* b = ws.beta.data() + t * L;
-    if (quad_product_of<false>(tables, tables.transition_transposed_quads, tmp, b)) continue;
+    if (product_of<W, false>(tables, tables.transition_transposed_quads, tmp, b)) continue;
     std::fill(b, b + L, 0.0);
     for (std::uint32_t j = 0; j < L; ++j) {
       const double tj = tmp[j];
@@ -234,95 +342,62 @@ EXPLICA_CRF_LABEL_LOOPS double forward_backward(const TransitionTables& tables, 
       for (std::uint32_t i = 0; i < L; ++i) b[i] += column[i] * tj;
     }
   }
-  if (!pair_sums.empty()) add_pair_marginal_sums(L, T, ws.alpha.data(), ws.next_factor.data(), pair_sums);
+  if (!pair_sums.empty() && T > 1 &&
+      !pair_sums_with<W>(L, T, ws.alpha.data(), ws.next_factor.data(), pair_sums.data()))
+    plain_pair_sums(L, T, ws.alpha.data(), ws.next_factor.data(), pair_sums.data());
   const std::size_t n = T * L;
   for (std::size_t k = 0; k < n; ++k) ws.marginals[k] = ws.alpha[k] * ws.beta[k];
   return log_z;
 }
 
-namespace {
-
-// Rows i0 .. i0 + R - 1 of the pair sums, Q quads a row (L <= 4Q), kept in registers for the whole
-// chain: the loop below loaded and stored every row at every step (L x L additions a step, each
-// through memory).  For each (i, j) the additions are the loop's, in its order (t descending),
-// and the products the same ai * tmp[j]; lanes past L compute on whatever follows a row and are
-// never stored.
-template <int Q, int R>
-[[gnu::always_inline]] inline void pair_sum_rows(std::uint32_t L, std::size_t T, const double* alpha,
-                                                 const double* next_factor, double* sums, std::uint32_t i0) {
-  Quad acc[R][Q];
-  alignas(32) double buffer[4 * Q] = {};
-#pragma GCC unroll 4
-  for (int r = 0; r < R; ++r) {
-    std::memcpy(buffer, sums + std::size_t{i0 + r} * L, sizeof(double) * L);
-#pragma GCC unroll 8
-    for (int q = 0; q < Q; ++q) std::memcpy(&acc[r][q], buffer + 4 * q, sizeof(Quad));
-  }
-  alignas(32) double padded[4 * Q] = {};
-  // Rows 0 .. T-2 of next_factor exist (the caller's storage may end there): a step's quads
-  // are read in place when they end inside them, else from a padded copy.
-  const std::size_t rows_end = (T - 1) * L;
-  for (std::size_t t = T - 1; t-- > 0;) {
-    const double* tmp = next_factor + t * L;
-    if (t * L + 4 * Q > rows_end) {
-      std::memcpy(padded, tmp, sizeof(double) * L);
-      tmp = padded;
-    }
-    Quad m[Q];
-#pragma GCC unroll 8
-    for (int q = 0; q < Q; ++q) std::memcpy(&m[q], tmp + 4 * q, sizeof(Quad));
-#pragma GCC unroll 4
-    for (int r = 0; r < R; ++r) {
-      const double ai = alpha[t * L + i0 + r];
-      const Quad b = {ai, ai, ai, ai};
-#pragma GCC unroll 8
-      for (int q = 0; q < Q; ++q) acc[r][q] += b * m[q];
-    }
-  }
-#pragma GCC unroll 4
-  for (int r = 0; r < R; ++r) {
-#pragma GCC unroll 8
-    for (int q = 0; q < Q; ++q) std::memcpy(buffer + 4 * q, &acc[r][q], sizeof(Quad));
-    std::memcpy(sums + std::size_t{i0 + r} * L, buffer, sizeof(double) * L);
-  }
+#ifdef EXPLICA_CRF_WIDE_LABEL_LOOPS
+__attribute__((target("avx512f"))) double forward_backward_avx512(const TransitionTables& tables, std::size_t T,
+                                                                  Workspace& ws, std::span<double> pair_sums) {
+  return forward_backward_with<8>(tables, T, ws, pair_sums);
 }
-
-// All rows, R at a time (as many as sixteen vector registers hold beside a step's quads).
-template <int Q>
-[[gnu::always_inline]] inline void pair_sums_in_registers(std::uint32_t L, std::size_t T, const double* alpha,
-                                                          const double* next_factor, double* sums) {
-  constexpr int R = Q <= 2 ? 4 : Q <= 4 ? 3 : Q <= 6 ? 2 : 1;
-  std::uint32_t i = 0;
-  for (; i + R <= L; i += R) pair_sum_rows<Q, R>(L, T, alpha, next_factor, sums, i);
-  for (; i < L; ++i) pair_sum_rows<Q, 1>(L, T, alpha, next_factor, sums, i);
+__attribute__((target("avx512f"))) bool pair_sums_avx512(std::uint32_t L, std::size_t T, const double* alpha,
+                                                         const double* next_factor, double* sums) {
+  return pair_sums_with<8>(L, T, alpha, next_factor, sums);
 }
+// AVX-512 here, and the tables' rows a whole number of its vectors (L = 5-8, 13-16, 21-24, 29-32).
+bool wide_vectors() {
+  static const bool has = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx512f") != 0;
+  }();
+  return has;
+}
+#endif
 
 }  // namespace
+
+EXPLICA_CRF_LABEL_LOOPS double forward_backward(const TransitionTables& tables, std::size_t T, Workspace& ws,
+                                                std::span<double> pair_sums) {
+#ifdef EXPLICA_CRF_WIDE_LABEL_LOOPS
+  if (wide_vectors() && tables.quad_stride % 8 == 0) return forward_backward_avx512(tables, T, ws, pair_sums);
+#endif
+  return forward_backward_with<4>(tables, T, ws, pair_sums);
+}
+
+std::vector<ForwardBackwardFunction> forward_backward_versions() {
+  std::vector<ForwardBackwardFunction> versions{
+      [](const TransitionTables& tables, std::size_t T, Workspace& ws, std::span<double> pair_sums) {
+        return forward_backward_with<4>(tables, T, ws, pair_sums);
+      }};
+#ifdef EXPLICA_CRF_WIDE_LABEL_LOOPS
+  if (wide_vectors()) versions.push_back(forward_backward_avx512);
+#endif
+  return versions;
+}
 
 EXPLICA_CRF_LABEL_LOOPS void add_pair_marginal_sums(std::uint32_t L, std::size_t T, const double* alpha,
                                                     const double* next_factor, std::span<double> pair_sums) {
   if (T < 2) return;
-  switch ((L + 3) / 4) {
-    case 1: return pair_sums_in_registers<1>(L, T, alpha, next_factor, pair_sums.data());
-    case 2: return pair_sums_in_registers<2>(L, T, alpha, next_factor, pair_sums.data());
-    case 3: return pair_sums_in_registers<3>(L, T, alpha, next_factor, pair_sums.data());
-    case 4: return pair_sums_in_registers<4>(L, T, alpha, next_factor, pair_sums.data());
-    case 5: return pair_sums_in_registers<5>(L, T, alpha, next_factor, pair_sums.data());
-    case 6: return pair_sums_in_registers<6>(L, T, alpha, next_factor, pair_sums.data());
-    case 7: return pair_sums_in_registers<7>(L, T, alpha, next_factor, pair_sums.data());
-    case 8: return pair_sums_in_registers<8>(L, T, alpha, next_factor, pair_sums.data());
-    default: break;
-  }
-  // t descending, as the backward pass met them (the order of the additions is the bits).
-  for (std::size_t t = T - 1; t-- > 0;) {
-    const double* a = alpha + t * L;
-    const double* tmp = next_factor + t * L;
-    for (std::uint32_t i = 0; i < L; ++i) {
-      const double ai = a[i];
-      double* row = pair_sums.data() + std::size_t{i} * L;
-      for (std::uint32_t j = 0; j < L; ++j) row[j] += ai * tmp[j];
-    }
-  }
+#ifdef EXPLICA_CRF_WIDE_LABEL_LOOPS
+  if (wide_vectors() && pair_sums_avx512(L, T, alpha, next_factor, pair_sums.data())) return;
+#endif
+  if (!pair_sums_with<4>(L, T, alpha, next_factor, pair_sums.data()))
+    plain_pair_sums(L, T, alpha, next_factor, pair_sums.data());
 }
 
 void viterbi_first(const TransitionTables& tables, const double* scores_row, double* first) {

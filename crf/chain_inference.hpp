@@ -93,6 +93,12 @@ double log_partition(const TransitionTables& tables, std::size_t length, Workspa
 // incremental and from-scratch decoding perform the same arithmetic.
 void viterbi_step(const TransitionTables& tables, const double* previous, const double* scores_row, double* next,
                   std::uint32_t* back);
+// Every version of forward_backward this CPU runs (vectors of 4 doubles; of 8 where AVX-512
+// runs, which forward_backward takes when the tables' rows are a whole number of them), so
+// that tests can check that they give the same bits.
+using ForwardBackwardFunction = double (*)(const TransitionTables&, std::size_t, Workspace&, std::span<double>);
+std::vector<ForwardBackwardFunction> forward_backward_versions();
+
 using ViterbiStepFunction = void (*)(const TransitionTables&, const double*, const double*, double*, std::uint32_t*);
 // Every compiled version of viterbi_step that this CPU can run (SSE2, AVX2, AVX-512; the loader
 // picks the widest), so that tests can check that they give the same bits.

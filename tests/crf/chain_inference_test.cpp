@@ -154,6 +154,45 @@ TEST(PairMarginalSums, EqualThePlainLoopBitForBit) {
   }
 }
 
+// Forward-backward with vectors of 4 and (where AVX-512 runs) 8 doubles: the same log Z,
+// marginals and pair sums, bit for bit, for every label count up to past the vectors' reach.
+TEST(ForwardBackward, EveryVectorWidthGivesTheSameBits) {
+  const auto versions = forward_backward_versions();
+  if (versions.size() < 2) GTEST_SKIP() << "this CPU runs one version (no AVX-512)";
+  std::uint64_t state = 7;
+  const auto uniform = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) / 9007199254740992.0;
+  };
+  for (std::uint32_t L = 1; L <= 34; ++L) {
+    FeatureIndex index;
+    index.label_count = L;
+    std::vector<double> weights(index.feature_count());
+    for (auto& x : weights) x = 4.0 * uniform() - 2.0;
+    const TransitionTables tables = make_transition_tables(index, weights);
+    for (const std::size_t T : {std::size_t{1}, std::size_t{2}, std::size_t{5}, std::size_t{17}}) {
+      std::vector<double> scores(T * L);
+      for (auto& x : scores) x = 6.0 * uniform() - 3.0;
+      std::vector<std::vector<double>> marginals, sums;
+      std::vector<double> log_z;
+      for (const auto version : versions) {
+        Workspace ws;
+        ws.reserve(T, L);
+        std::copy(scores.begin(), scores.end(), ws.scores.begin());
+        std::vector<double> pair_sums(std::size_t{L} * L, 0.5);
+        log_z.push_back(version(tables, T, ws, pair_sums));
+        marginals.emplace_back(ws.marginals.begin(), ws.marginals.begin() + static_cast<std::ptrdiff_t>(T * L));
+        sums.push_back(pair_sums);
+      }
+      for (std::size_t v = 1; v < versions.size(); ++v) {
+        EXPECT_TRUE(testing::same_bytes(std::vector<double>{log_z[0]}, std::vector<double>{log_z[v]})) << "L " << L << " T " << T;
+        EXPECT_TRUE(testing::same_bytes(marginals[0], marginals[v])) << "L " << L << " T " << T;
+        EXPECT_TRUE(testing::same_bytes(sums[0], sums[v])) << "L " << L << " T " << T;
+      }
+    }
+  }
+}
+
 TEST(ViterbiStep, EqualsThePlainScanBitForBit) {
   std::uint64_t state = 12345;
   const auto next_random = [&] {
