@@ -113,9 +113,9 @@ TEST(Train, SameModelForAnyThreadCountWithKernelCodes) {
   for (std::size_t s = 0; s < 40'000; ++s) {
     for (std::size_t t = 0, T = 1 + rng() % 9; t < T; ++t) {
       // One of 40 frequent attributes (dense rows) and two of 200,000 rare ones (sparse).
-      const std::vector<NamedAttribute> item = {{"f" + std::to_string(rng() % 40), 1.0},
-                                                {"r" + std::to_string(rng() % 200'000), 1.0},
-                                                {"r" + std::to_string(rng() % 200'000), 1.0}};
+      const std::string names[] = {"f" + std::to_string(rng() % 40), "r" + std::to_string(rng() % 200'000),
+                                   "r" + std::to_string(rng() % 200'000)};
+      const std::vector<NamedAttribute> item = {{names[0], 1.0}, {names[1], 1.0}, {names[2], 1.0}};
       builder.add_item(item, "y" + std::to_string(rng() % 23));
     }
     builder.end_sequence();
