@@ -7,7 +7,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cerrno>
 #include <condition_variable>
 #include <csignal>
@@ -278,7 +277,6 @@ int run_worker(const WorkerOptions& options) {
           "attaching to a waitset");
   checked(dds_waitset_attach(waitset, checked(dds_create_readcondition(side_input_reader, DDS_ANY_STATE), "a read condition"), 0),
           "attaching to a waitset");
-
   // The stage thread wakes the loop the moment a shard is done (its result leaves at once).
   const dds_entity_t shard_done = checked(dds_create_guardcondition(pp), "creating a guard condition");
   checked(dds_waitset_attach(waitset, shard_done, 0), "attaching to a waitset");
@@ -300,13 +298,20 @@ int run_worker(const WorkerOptions& options) {
 
   std::map<std::string, PeerInfo> coordinators;  // peer_id -> who
   std::set<std::string> refused;                  // coordinators told once
-  std::deque<Job> queue;
-  std::atomic<bool> stage_done{false};
-  Job current;
-  Outcome outcome;
-  bool busy = false;
-  std::chrono::steady_clock::time_point started;
-  std::uint64_t shards_done = 0;
+  std::deque<Job> queue;  // shards received whose side inputs this worker does not hold yet
+  // Shared with the stage thread (stage_mutex): the shards ready to run (side inputs held), in
+  // the order they arrived, the one running, and those run whose results are not published yet.
+  struct Done {
+    Job job;
+    Outcome outcome;
+    double seconds = 0;
+  };
+  std::mutex stage_mutex;
+  std::condition_variable_any stage_wanted;
+  std::deque<Job> ready;
+  std::deque<Done> finished;
+  Job current;  // written by the stage thread under the mutex only
+  bool busy = false, leaving = false;
   SideInputs side_inputs(scratch / "side-inputs");
   struct Asked {
     std::string coordinator;
@@ -316,11 +321,18 @@ int run_worker(const WorkerOptions& options) {
   std::map<std::string, Asked> asked;  // side inputs asked for and not received, by hash
   const auto in_use = [&] {
     std::set<std::string> hashes;
-    for (const auto& j : queue)
-      for (const auto& in : j.inputs) hashes.insert(in.file_hash);
+    const std::lock_guard lock(stage_mutex);
+    for (const auto* jobs : {&queue, &ready})
+      for (const auto& j : *jobs)
+        for (const auto& in : j.inputs) hashes.insert(in.file_hash);
     if (busy)
       for (const auto& in : current.inputs) hashes.insert(in.file_hash);
     return hashes;
+  };
+  // Drops the shards `gone` says, whether waiting for a side input or ready; how many.
+  const auto drop = [&](const auto& gone) {
+    const std::lock_guard lock(stage_mutex);
+    return std::erase_if(queue, gone) + std::erase_if(ready, gone);
   };
   const auto ask = [&](const std::string& hash, const std::string& coordinator, std::uint32_t attempt) {
     explica_distributed_SideInputRequest r{};
@@ -332,30 +344,75 @@ int run_worker(const WorkerOptions& options) {
     asked[hash] = Asked{coordinator, attempt, std::chrono::steady_clock::now()};
   };
 
-  // One stage thread for the worker's life, woken per shard (a thread made per shard cost a
-  // clone, a stack and its page faults each time).  Destroyed first on any way out of this
+  // One stage thread for the worker's life (a thread made per shard cost a clone, a stack and
+  // its page faults each time).  It takes the next ready shard itself as soon as one is done and
+  // leaves the result to the loop below, which publishes it on another core while the next
+  // shard runs: when the loop handed each shard to the stage thread and published its result
+  // first, a shard's end and the next one's start waited for the loop to wake from its waitset
+  // and for dds_write (0.4-0.6 ms of a 5.6 KB result on loopback): 1.2 ms per shard, 96 ms of a
+  // 1.3 s solve step of 80 shards with one worker.  Destroyed first on any way out of this
   // function: a jthread asks it to stop and joins it.
-  std::mutex stage_mutex;
-  std::condition_variable_any stage_wanted;
-  bool stage_has_job = false;
   const fs::path shard_folder = scratch / "shard";
   std::jthread stage_thread([&](std::stop_token stop) {
     for (;;) {
       {
         std::unique_lock lock(stage_mutex);
-        if (!stage_wanted.wait(lock, stop, [&] { return stage_has_job; })) return;
-        stage_has_job = false;
+        busy = false;
+        if (!stage_wanted.wait(lock, stop, [&] { return !ready.empty() && !leaving; })) return;
+        current = std::move(ready.front());
+        ready.pop_front();
+        busy = true;
       }
-      outcome = run_shard(current, shard_folder, options.threads);
-      stage_done = true;
+      const auto started = std::chrono::steady_clock::now();
+      Outcome outcome = run_shard(current, shard_folder, options.threads);
+      {
+        const std::lock_guard lock(stage_mutex);
+        finished.push_back(
+            {std::move(current), std::move(outcome),
+             std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()});
+      }
       dds_set_guardcondition(shard_done, true);
     }
   });
+  const auto publish_finished = [&] {
+    dds_set_guardcondition(shard_done, false);
+    std::deque<Done> results;
+    {
+      const std::lock_guard lock(stage_mutex);
+      results.swap(finished);
+    }
+    for (const Done& d : results) {
+      explica_distributed_ShardResult r{};
+      r.work_id = const_cast<char*>(d.job.work_id.c_str());
+      r.worker = const_cast<char*>(me.peer_id.c_str());
+      const std::string error = d.outcome.error.empty()
+                                    ? ""
+                                    : fmt::format("{}: step {} shard {}: {}", who, d.job.step, d.job.shard, d.outcome.error);
+      r.error = const_cast<char*>(error.c_str());
+      r.record_count = d.outcome.record_count;
+      r.header = const_cast<char*>(d.outcome.header.c_str());
+      r.records = octets(d.outcome.records);
+      r.file = octets(d.outcome.file);
+      checked(dds_write(result_writer, &r), "publishing a shard's result");
+      if (!error.empty()) fmt::print(stderr, "explica {}\n", error);
+      else
+        fmt::print(stderr, "explica {}: step {} shard {}/{} done ({} records out, {:.4f} s)\n", who, d.job.step,
+                   d.job.shard + 1, d.job.shard_count, d.outcome.record_count, d.seconds);
+    }
+  };
 
   const auto finish = [&](int signal_number) {
     // Hand back: deleting the participant unregisters this worker at once.
+    std::size_t unfinished = 0;
+    {
+      const std::lock_guard lock(stage_mutex);
+      leaving = true;  // the stage thread starts no other shard
+      // Results not yet published go back too: publishing may block with the link down.
+      unfinished = queue.size() + ready.size() + (busy ? 1 : 0) + finished.size();
+      ready.clear();
+    }
     fmt::print(stderr, "explica {}: {}, leaving; {} unfinished shard(s) go back to the coordinator\n", who,
-               signal_number == SIGINT ? "SIGINT" : "SIGTERM", queue.size() + (busy ? 1 : 0));
+               signal_number == SIGINT ? "SIGINT" : "SIGTERM", unfinished);
     announce.leaving = true;
     dds_write(peer_writer, &announce);
     dds_wait_for_acks(peer_writer, DDS_MSECS(500));
@@ -371,7 +428,7 @@ int run_worker(const WorkerOptions& options) {
       std::fflush(stderr);
       ::_exit(0);
     }
-    if (busy) {
+    if (const std::lock_guard lock(stage_mutex); busy) {
       // The stage cannot be interrupted; it only writes into the scratch folder, removed here.
       std::error_code ignored;
       fs::remove_all(scratch, ignored);
@@ -413,11 +470,10 @@ int run_worker(const WorkerOptions& options) {
         } else if (infos[i].instance_state != DDS_IST_ALIVE) {
           const auto it = coordinators.find(id);
           if (it == coordinators.end()) continue;
-          const auto before = queue.size();
-          std::erase_if(queue, [&](const Job& j) { return j.coordinator == id; });
+          const auto dropped = drop([&](const Job& j) { return j.coordinator == id; });
           fmt::print(stderr, "explica {}: {} {}; dropped its {} queued shard(s)\n", who, it->second.describe(),
                      infos[i].instance_state == DDS_IST_NOT_ALIVE_DISPOSED ? "finished" : "is gone (lease expired)",
-                     before - queue.size());
+                     dropped);
           coordinators.erase(it);
         }
       }
@@ -433,7 +489,7 @@ int run_worker(const WorkerOptions& options) {
         const auto& w = *static_cast<const explica_distributed_WorkItem*>(samples[i]);
         const std::string work_id = w.work_id;
         if (!infos[i].valid_data || infos[i].instance_state != DDS_IST_ALIVE || std::string(w.worker) != me.peer_id) {
-          std::erase_if(queue, [&](const Job& j) { return j.work_id == work_id; });
+          drop([&](const Job& j) { return j.work_id == work_id; });
           continue;
         }
         const std::string why = incompatibility(build, BuildIdentity{w.explica_version, w.schema});
@@ -445,10 +501,14 @@ int run_worker(const WorkerOptions& options) {
         }
         // A shard seen again (rediscovery after a cut link, or handed back to this worker) runs
         // again: outputs are deterministic and the coordinator takes a shard's result once.
-        if (busy && current.work_id == work_id) continue;
-        bool queued = false;
-        for (const auto& j : queue) queued = queued || j.work_id == work_id;
-        if (!queued) queue.push_back(job_from(w));
+        bool known = false;
+        {
+          const std::lock_guard lock(stage_mutex);
+          known = busy && current.work_id == work_id;
+          for (const auto* jobs : {&queue, &ready})
+            for (const auto& j : *jobs) known = known || j.work_id == work_id;
+        }
+        if (!known) queue.push_back(job_from(w));
       }
       dds_return_loan(work_reader, samples, n);
     }
@@ -483,56 +543,34 @@ int run_worker(const WorkerOptions& options) {
       dds_return_loan(side_input_reader, samples, n);
     }
 
-    if (busy && stage_done.load()) {
-      dds_set_guardcondition(shard_done, false);
-      busy = false;
-      explica_distributed_ShardResult r{};
-      r.work_id = const_cast<char*>(current.work_id.c_str());
-      r.worker = const_cast<char*>(me.peer_id.c_str());
-      const std::string error =
-          outcome.error.empty() ? "" : fmt::format("{}: step {} shard {}: {}", who, current.step, current.shard, outcome.error);
-      r.error = const_cast<char*>(error.c_str());
-      r.record_count = outcome.record_count;
-      r.header = const_cast<char*>(outcome.header.c_str());
-      r.records = octets(outcome.records);
-      r.file = octets(outcome.file);
-      checked(dds_write(result_writer, &r), "publishing a shard's result");
-      ++shards_done;
-      if (!error.empty()) fmt::print(stderr, "explica {}\n", error);
-      else
-        fmt::print(stderr, "explica {}: step {} shard {}/{} done ({} records out, {:.2f} s)\n", who, current.step,
-                   current.shard + 1, current.shard_count, outcome.record_count,
-                   std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
-    }
-    // The next shard starts once this worker holds its side inputs; those it lacks it asks for
-    // (again after kSideInputRetry without an answer).
-    bool ready = !busy && !queue.empty();
-    if (ready)
-      for (auto& in : queue.front().inputs) {
-        if (in.file_hash.empty()) continue;
-        if (const fs::path* path = side_inputs.find(in.file_hash)) {
-          in.path = *path;
-          continue;
-        }
-        ready = false;
+    publish_finished();
+    // Shards go to the stage thread in the order they arrived, once this worker holds their side
+    // inputs.  Those it lacks it asks for as soon as a shard naming them arrives (again after
+    // kSideInputRetry without an answer), so the answer is on its way while earlier shards run.
+    for (const auto& job : queue)
+      for (const auto& in : job.inputs) {
+        if (in.file_hash.empty() || side_inputs.find(in.file_hash)) continue;
         const auto it = asked.find(in.file_hash);
-        if (it == asked.end()) ask(in.file_hash, queue.front().coordinator, 0);
+        if (it == asked.end()) ask(in.file_hash, job.coordinator, 0);
         else if (std::chrono::steady_clock::now() - it->second.at >= kSideInputRetry)
-          ask(in.file_hash, queue.front().coordinator, it->second.attempt + 1);
+          ask(in.file_hash, job.coordinator, it->second.attempt + 1);
       }
-    if (ready) {
-      current = std::move(queue.front());
+    bool handed = false;
+    while (!queue.empty()) {
+      Job& next = queue.front();
+      const bool held = std::all_of(next.inputs.begin(), next.inputs.end(), [&](Input& in) {
+        if (in.file_hash.empty()) return true;
+        const fs::path* path = side_inputs.find(in.file_hash);
+        if (path) in.path = *path;
+        return path != nullptr;
+      });
+      if (!held) break;
+      const std::lock_guard lock(stage_mutex);
+      ready.push_back(std::move(next));
       queue.pop_front();
-      busy = true;
-      stage_done = false;
-      outcome = Outcome{};
-      started = std::chrono::steady_clock::now();
-      {
-        const std::lock_guard lock(stage_mutex);
-        stage_has_job = true;
-      }
-      stage_wanted.notify_one();
+      handed = true;
     }
+    if (handed) stage_wanted.notify_one();
     dds_waitset_wait(waitset, nullptr, 0, DDS_MSECS(100));
   }
 }
