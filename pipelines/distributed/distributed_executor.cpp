@@ -61,8 +61,11 @@ struct Shard {
 
 struct ActiveStep {
   std::string step_id, stage, header_parameters;
+  std::string parameters, prefix;  // the stage parameters as JSON; "<coordinator>/<n>/<run>/<step>"
+  std::vector<InputData> whole_inputs;
   bool whole = false;
-  std::vector<Shard> shards;
+  std::vector<Shard> shards;  // a record-wise step's grow while execute() reads its input
+  std::size_t shard_count = 0;  // all of them, known before the first is cut
   std::size_t done = 0;
   std::uint64_t records_done = 0;
   std::string error;
@@ -364,7 +367,7 @@ struct DistributedStepExecutor::Impl {
     w.header_parameters = text(s.header_parameters);
     w.whole = s.whole;
     w.shard = shard.index;
-    w.shard_count = s.shards.size();
+    w.shard_count = s.shard_count;
     w.inputs._length = w.inputs._maximum = static_cast<std::uint32_t>(inputs.size());
     w.inputs._buffer = inputs.data();
     checked(dds_write(work_writer, &w), "handing out a shard");
@@ -372,7 +375,7 @@ struct DistributedStepExecutor::Impl {
 
   bool work_left() const {
     for (const auto* s : steps)
-      if (s->error.empty() && s->done < s->shards.size()) return true;
+      if (s->error.empty() && s->done < s->shard_count) return true;
     return false;
   }
 
@@ -389,7 +392,7 @@ struct DistributedStepExecutor::Impl {
         s->error = fmt::format(
             "step {}: no worker alive for {:.0f} s (--wait) with {} of {} shard(s) left; the steps that finished are "
             "kept, rerun to resume (start `explica worker --domain {}`)",
-            s->step_id, options.wait_seconds, s->shards.size() - s->done, s->shards.size(), options.domain_id);
+            s->step_id, options.wait_seconds, s->shard_count - s->done, s->shard_count, options.domain_id);
   }
 
   void print_progress() {
@@ -399,7 +402,7 @@ struct DistributedStepExecutor::Impl {
       s->last_progress = now;
       const double seconds = std::chrono::duration<double>(now - s->started).count();
       fmt::print(stderr, "[{}] distributed: {}/{} shards done, {} worker(s) alive, {:.1f} records/s\n", s->step_id,
-                 s->done, s->shards.size(), alive, seconds > 0 ? double(s->records_done) / seconds : 0.0);
+                 s->done, s->shard_count, alive, seconds > 0 ? double(s->records_done) / seconds : 0.0);
     }
   }
 
@@ -421,6 +424,7 @@ struct DistributedStepExecutor::Impl {
     }
   }
 
+  // The step with its whole inputs read and, unless its records are cut into shards, every shard.
   ActiveStep build_step(const pipelines::StageKind& kind, const pipelines::StageRun& run,
                         const pipelines::StepExecution& exec, const ShardPlan& plan) {
     ActiveStep s;
@@ -428,59 +432,80 @@ struct DistributedStepExecutor::Impl {
     s.stage = kind.name;
     s.header_parameters = run.header_parameters;
     s.whole = plan.placement == StepPlacement::WholeInput;
-    const nlohmann::json& parameters = run.parameters.values();
-    const std::uint64_t R = std::max<std::uint64_t>(1, options.shard_size);
-    const std::string prefix = fmt::format("{}/{}/{}/{}", me.peer_id, step_counter++, exec.run_id, exec.step_id);
-    auto add_shard = [&](std::string shard_parameters) -> Shard& {
-      Shard& shard = s.shards.emplace_back();
-      shard.index = s.shards.size() - 1;
-      shard.work_id = fmt::format("{}/{}", prefix, shard.index);
-      shard.parameters = std::move(shard_parameters);
-      return shard;
-    };
+    s.parameters = run.parameters.values().dump();
+    s.prefix = fmt::format("{}/{}/{}/{}", me.peer_id, step_counter++, exec.run_id, exec.step_id);
     // Whole inputs (every input of a whole-input step, side inputs of a record-wise one).
-    std::vector<InputData> whole;
     for (const auto& [role, endpoint] : run.inputs) {
       if (role == plan.sharded_role && !s.whole) continue;
       InputData in;
       in.role = role;
       in.file = std::make_shared<const std::string>(read_file_bytes(endpoint.location));
       if (!s.whole) in.file_hash = formats::content_hash_hex(*in.file);
-      whole.push_back(std::move(in));
+      s.whole_inputs.push_back(std::move(in));
     }
     if (s.whole) {
-      Shard& shard = add_shard(parameters.dump());
-      shard.inputs = whole;
+      add_shard(s, s.parameters).inputs = s.whole_inputs;
+    } else if (plan.sharded_role.empty()) {  // generate: shards of problems by index
+      for (auto& range : cut_step(kind, run, plan, shard_records()))
+        add_shard(s, range.parameters.dump()).inputs = s.whole_inputs;
+    } else {
+      const std::uint64_t n =
+          formats::RecordFileReader::read_header_and_footer(run.input(plan.sharded_role).location).second.record_count;
+      s.shard_count = std::max<std::uint64_t>(1, (n + shard_records() - 1) / shard_records());
       return s;
     }
-    if (plan.sharded_role.empty()) {  // generate: shards of problems by index
-      for (auto& range : cut_step(kind, run, plan, R)) add_shard(range.parameters.dump()).inputs = whole;
-      return s;
-    }
+    s.shard_count = s.shards.size();
+    return s;
+  }
+
+  std::uint64_t shard_records() const { return std::max<std::uint64_t>(1, options.shard_size); }
+
+  static Shard& add_shard(ActiveStep& s, std::string shard_parameters) {
+    Shard& shard = s.shards.emplace_back();
+    shard.index = s.shards.size() - 1;
+    shard.work_id = fmt::format("{}/{}", s.prefix, shard.index);
+    shard.parameters = std::move(shard_parameters);
+    return shard;
+  }
+
+  // Cuts the sharded input of a registered record-wise step into shards as it reads it, each one
+  // handed out as soon as it is cut: the worker starts on the first shard while the rest of the
+  // input is read (reading 2,000 problems took 25-38 ms, 2-3 % of a one-worker solve step, during
+  // which the worker waited).
+  void cut_records(ActiveStep& s, const pipelines::StageRun& run, const ShardPlan& plan) {
     formats::RecordFileReader reader(run.input(plan.sharded_role).location);
     const std::string header = header_to_json(reader.header());
+    const std::uint64_t R = shard_records();
     std::string_view payload;
     auto records = std::make_shared<std::string>();
     std::uint32_t in_shard = 0;
+    std::size_t cut = 0;
     auto close_shard = [&] {
-      Shard& shard = add_shard(parameters.dump());
-      shard.inputs = whole;
-      InputData in;
-      in.role = plan.sharded_role;
-      in.header = header;
-      in.record_count = in_shard;
-      in.records = records;
-      shard.inputs.push_back(std::move(in));
-      shard.input_records = in_shard;
+      {
+        std::lock_guard lock(mutex);
+        Shard& shard = add_shard(s, s.parameters);
+        shard.inputs = s.whole_inputs;
+        InputData in;
+        in.role = plan.sharded_role;
+        in.header = header;
+        in.record_count = in_shard;
+        in.records = records;
+        shard.inputs.push_back(std::move(in));
+        shard.input_records = in_shard;
+      }
+      dds_set_guardcondition(step_added, true);
       records = std::make_shared<std::string>();
       in_shard = 0;
+      ++cut;
     };
     while (reader.next(payload)) {
       append_frame(*records, payload);
       if (++in_shard == R) close_shard();
     }
-    if (in_shard > 0 || s.shards.empty()) close_shard();
-    return s;
+    if (in_shard > 0 || cut == 0) close_shard();
+    if (cut != s.shard_count)
+      throw std::runtime_error(fmt::format("step {}: {} holds {} shard(s) of records, its footer said {}", s.step_id,
+                                           run.input(plan.sharded_role).location, cut, s.shard_count));
   }
 
   void execute(const pipelines::StageKind& kind, pipelines::StageRun& run, const pipelines::StepExecution& exec) {
@@ -494,13 +519,12 @@ struct DistributedStepExecutor::Impl {
     // --min-workers holds back the first step only; later, losing workers is what --wait is for.
     if (!started_any.exchange(true)) wait_for_workers(options.min_workers);
     ActiveStep step = build_step(kind, run, exec, plan);
-    fmt::print(stderr, "[{}] distributed: {} shard(s){}\n", exec.step_id, step.shards.size(),
+    fmt::print(stderr, "[{}] distributed: {} shard(s){}\n", exec.step_id, step.shard_count,
                step.whole ? " (whole-input stage: one worker)" : fmt::format(" of up to {} records", options.shard_size));
     {
       std::lock_guard lock(mutex);
-      if (!step.shards.empty())
-        for (const auto& in : step.shards.front().inputs)
-          if (!in.file_hash.empty()) side_inputs.emplace(in.file_hash, in.file);
+      for (const auto& in : step.whole_inputs)
+        if (!in.file_hash.empty()) side_inputs.emplace(in.file_hash, in.file);
       steps.push_back(&step);
     }
     dds_set_guardcondition(step_added, true);
@@ -517,6 +541,7 @@ struct DistributedStepExecutor::Impl {
           }
       }
     } unregister{*this, &step};
+    if (step.shards.size() < step.shard_count) cut_records(step, run, plan);
 
     std::optional<formats::RecordFileWriter> writer;
     std::size_t next = 0;
