@@ -27,12 +27,11 @@
 #include "tests/child_process.hpp"
 #include "tests/pipelines/command_runner.hpp"
 #include "tests/pipelines/distributed_test_support.hpp"
+#include "tests/pipelines/slurm_cluster.hpp"
 #include "tests/scratch_directory.hpp"
 
 namespace explica::test {
 namespace {
-
-const fs::path kScript = fs::path(EXPLICA_SOURCE_DIR) / "tests" / "pipelines" / "slurm_cluster.sh";
 
 fs::path& cluster_dir() {
   static fs::path dir = fs::temp_directory_path() / ("explica-slurm-cluster-" + std::to_string(::getpid()));
@@ -43,7 +42,7 @@ void stop_cluster() {
   static bool stopped = false;
   if (stopped) return;
   stopped = true;
-  run_shell(kScript.string() + " stop " + cluster_dir().string() + " >/dev/null 2>&1");
+  stop_slurm_cluster(cluster_dir());
   std::error_code ignored;
   fs::remove_all(cluster_dir(), ignored);
 }
@@ -51,7 +50,7 @@ void stop_cluster() {
 std::string slurm_conf() { return (cluster_dir() / "slurm.conf").string(); }
 
 // A shell command against the test's cluster.
-CommandResult slurm(const std::string& command) { return run_shell("SLURM_CONF=" + slurm_conf() + " " + command + " 2>&1"); }
+CommandResult slurm(const std::string& command) { return slurm_command(cluster_dir(), command); }
 
 class SlurmCluster : public ::testing::Environment {
  public:
@@ -216,31 +215,10 @@ TEST_F(SlurmTest, AStepsSlurmTableOverridesTheRunsResources) {
 TEST_F(SlurmTest, DdsWorkersAsTheTasksOfOneAllocation) {
   if (sanitized()) GTEST_SKIP() << "Release only (time budget)";
   ScratchDirectory dir("explica-slurm");
-  std::string net;
-  {
-    std::ifstream names(cluster_dir() / "names");
-    std::string line;
-    while (std::getline(names, line))
-      if (line.rfind("NET=", 0) == 0) net = line.substr(4);
-  }
+  const std::string net = slurm_cluster_net(cluster_dir());
   ASSERT_FALSE(net.empty());
-  // Peers only, over the addresses the cluster script made: the coordinator on the bridge
-  // (.1), the workers on their node's veth (.2, .3; the only non-loopback interface there).
-  const auto config = [&](const std::string& interface) {
-    const fs::path path = dir.path() / (interface.empty() ? "workers.xml" : "coordinator.xml");
-    std::ofstream o(path);
-    o << "<CycloneDDS xmlns=\"https://cdds.io/config\"><Domain id=\"any\"><General><Interfaces>"
-      << (interface.empty() ? "<NetworkInterface autodetermine=\"true\"/>"
-                            : "<NetworkInterface address=\"" + interface + "\"/>")
-      << "</Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto"
-      << "</ParticipantIndex><MaxAutoParticipantIndex>16</MaxAutoParticipantIndex><Peers>";
-    for (const char* host : {".1", ".2", ".3"}) o << "<Peer address=\"" << net << host << "\"/>";
-    o << "</Peers><LeaseDuration>3 s</LeaseDuration></Discovery><Tracing><Verbosity>warning</Verbosity>"
-      << "<OutputFile>stderr</OutputFile></Tracing></Domain></CycloneDDS>\n";
-    return path;
-  };
   const std::string domain = test_domain(3);
-  const auto submitted = slurm("CYCLONEDDS_URI=file://" + config("").string() + " sbatch --parsable -N2 " +
+  const auto submitted = slurm("CYCLONEDDS_URI=file://" + write_slurm_dds_config(dir.path(), net, false).string() + " sbatch --parsable -N2 " +
                                "--ntasks-per-node=1 --output=" + (dir.path() / "workers-%j.txt").string() +
                                " --wrap '" + EXPLICA_BINARY + " --version >/dev/null && srun " + EXPLICA_BINARY +
                                " worker --domain " + domain + " --threads 1'");
@@ -249,7 +227,8 @@ TEST_F(SlurmTest, DdsWorkersAsTheTasksOfOneAllocation) {
   const fs::path out = dir.path() / "dds";
   ChildProcess run(run_argv(out, {"--distributed", "--domain", domain, "--min-workers", "2", "--shard-size", "8",
                                   "--wait", "30"}),
-                   dir.path() / "run", {{"CYCLONEDDS_URI", "file://" + config(net + ".1").string()}});
+                   dir.path() / "run",
+                   {{"CYCLONEDDS_URI", "file://" + write_slurm_dds_config(dir.path(), net, true).string()}});
   const int code = run.wait(std::chrono::seconds(90));
   slurm("scancel " + job);
   ASSERT_EQ(code, 0) << run.errors() << "\nworkers:\n" << slurm("cat " + (dir.path() / ("workers-" + job + ".txt")).string()).output;
@@ -273,10 +252,10 @@ int main(int argc, char** argv) {
     long pid = 0;
     if (std::sscanf(entry.path().filename().c_str(), "explica-slurm-cluster-%ld", &pid) != 1 || pid == ::getpid()) continue;
     if (::kill(static_cast<pid_t>(pid), 0) == 0) continue;
-    run_shell(kScript.string() + " stop " + entry.path().string() + " >/dev/null 2>&1");
+    stop_slurm_cluster(entry.path());
     fs::remove_all(entry.path(), ec);
   }
-  const auto started = run_shell(kScript.string() + " start " + cluster_dir().string() + " 2>&1");
+  const auto started = start_slurm_cluster(cluster_dir());
   if (started.exit_code != 0) {
     std::printf("Slurm cluster: %s\n", started.output.c_str());
     stop_cluster();
