@@ -6,7 +6,11 @@
 // on loopback (explica's default Cyclone config) or, with --netns, across two network namespaces
 // joined by a veth pair that the bench makes and removes itself (root only; addresses
 // 10.231.N.1/2 on that pair only): the coordinator in one, the workers in the other, so every
-// shard and result crosses the link.  It prints per step wall seconds (the manifest's),
+// shard and result crosses the link; or, with --slurm, with the workers started as the tasks of one
+// Slurm allocation on the two nodes of the test cluster (tests/pipelines/slurm_cluster.sh, started
+// and stopped here, root only: munged, slurmctld, one slurmd per network namespace, veth pairs
+// into a bridge; `sbatch -N W --ntasks-per-node=1 --wrap "srun explica worker"`, so two workers
+// run on two nodes), the coordinator outside on the bridge.  It prints per step wall seconds (the manifest's),
 // records/s, the speed-up of two workers over one (goal >= 1.8x on a 2-core machine) and the
 // cost of --distributed with one worker against the local one-thread run (goal <= 10 % slower),
 // then CPU seconds per process (coordinator, each worker; the local run of the same steps) and
@@ -16,7 +20,7 @@
 // by the local run, and copied.
 //
 //   distributed_bench [--problems N (300)] [--shard-size R (explica's default)] [--max-evaluations E (20000)]
-//                     [--netns] [--overhead] [--domain D (pid-derived)] [--work DIR (a temporary folder)]
+//                     [--netns | --slurm] [--overhead] [--domain D (pid-derived)] [--work DIR (a temporary folder)]
 //
 // On a shared machine: compare ratios and CPU seconds, and give the load average beside them.
 #include <fmt/core.h>
@@ -30,12 +34,15 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
+#include <sstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "tests/pipelines/slurm_cluster.hpp"
 #include "tests/pipelines/two_hosts.hpp"
 
 namespace fs = std::filesystem;
@@ -57,6 +64,35 @@ pid_t spawn(const std::vector<std::string>& argv, const fs::path& log, const std
     ::_exit(127);
   }
   return pid;
+}
+
+// CPU seconds (user + system) so far of a process that is not this one's child (a Slurm task);
+// -1 when it is gone.
+double cpu_seconds_of(long pid) {
+  std::ifstream in(fmt::format("/proc/{}/stat", pid));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto paren = text.rfind(')');
+  if (paren == std::string::npos) return -1;
+  std::istringstream fields(text.substr(paren + 2));
+  std::string field;
+  double utime = 0, stime = 0;
+  for (int i = 3; i <= 15 && fields >> field; ++i) {  // field 3 is the state; 14 utime, 15 stime
+    if (i == 14) utime = std::stod(field);
+    if (i == 15) stime = std::stod(field);
+  }
+  return (utime + stime) / double(::sysconf(_SC_CLK_TCK));
+}
+
+// The pid a worker's log names ("explica worker NAME (host H, pid P): joined ...").
+long worker_pid(const fs::path& log) {
+  std::ifstream in(log);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto at = line.find(", pid ");
+    if (line.find("joined DDS domain") != std::string::npos && at != std::string::npos)
+      return std::atol(line.c_str() + at + 6);
+  }
+  return 0;
 }
 
 // CPU seconds (user + system) of the process waited for last.
@@ -106,19 +142,23 @@ double shard_seconds(const fs::path& log, const std::string& step) {
 int main(int argc, char** argv) {
   CLI::App app{"distributed_bench: solve and synthesize over explica workers vs a local run"};
   int problems = 300, shard_size = 0, max_evaluations = 20000;
-  bool netns = false, overhead = false;
+  bool netns = false, slurm = false, overhead = false;
   int domain = 100 + ::getpid() % 120;
   std::string work;
   app.add_option("--problems", problems, "rover problems solved and synthesized");
   app.add_option("--shard-size", shard_size, "records per shard (default: explica run's own default)");
   app.add_flag("--netns", netns, "coordinator and workers in two network namespaces joined by a veth pair (root)");
+  app.add_flag("--slurm", slurm,
+               "workers as the tasks of one Slurm allocation on the two nodes of the test cluster, the coordinator "
+               "outside (root; starts and stops the cluster)")
+      ->excludes(app.get_option("--netns"));
   app.add_flag("--overhead", overhead, "also measure the worker CPU per shard (two more one-worker runs)");
   app.add_option("--max-evaluations", max_evaluations, "synthesize's evaluation limit per problem");
   app.add_option("--domain", domain, "DDS domain id");
   app.add_option("--work", work, "working folder (kept)");
   CLI11_PARSE(app, argc, argv);
   const bool keep = !work.empty();
-  const fs::path dir = keep ? fs::path(work) : fs::temp_directory_path() / fmt::format("explica-dbench-{}", ::getpid());
+  const fs::path dir = fs::absolute(keep ? fs::path(work) : fs::temp_directory_path() / fmt::format("explica-dbench-{}", ::getpid()));
   fs::create_directories(dir);
   const std::string explica = EXPLICA_BINARY;
   if (!std::getenv("CYCLONEDDS_URI"))
@@ -158,13 +198,35 @@ int main(int argc, char** argv) {
     coordinator_uri = "file://" + hosts->write_config(dir, true).string();
     worker_uri = "file://" + hosts->write_config(dir, false).string();
   }
+  // --slurm: the cluster lives in DIR/cluster; stopped (daemons, namespaces, bridge) on every way
+  // out of main below, including std::exit after a failed run (atexit).
+  static fs::path cluster;
+  if (slurm) {
+    cluster = dir / "cluster";
+    std::error_code ignored;
+    fs::permissions(dir, fs::perms::others_exec | fs::perms::group_exec, fs::perm_options::add, ignored);  // munged
+    const auto started = explica::test::start_slurm_cluster(cluster);
+    if (started.exit_code != 0) {
+      explica::test::stop_slurm_cluster(cluster);
+      fmt::print(stderr, "--slurm: the test cluster did not start: {}", started.output);
+      return 2;
+    }
+    std::atexit([] { explica::test::stop_slurm_cluster(cluster); });
+    const std::string net = explica::test::slurm_cluster_net(cluster);
+    coordinator_uri = "file://" + explica::test::write_slurm_dds_config(dir, net, true).string();
+    worker_uri = "file://" + explica::test::write_slurm_dds_config(dir, net, false).string();
+  }
   const auto prefixed = [](std::vector<std::string> prefix, const std::vector<std::string>& command) {
     prefix.insert(prefix.end(), command.begin(), command.end());
     return prefix;
   };
   fmt::print("distributed_bench: {} rover problems, shard size {}, synthesize max_evaluations {}, domain {}, {}, in {}\n",
              problems, shard_size ? std::to_string(shard_size) : std::string("explica's default"), max_evaluations,
-             domain, netns ? "coordinator and workers in two network namespaces (veth)" : "loopback", dir.string());
+             domain,
+             slurm   ? "workers as Slurm tasks on the two nodes of the test cluster (network namespaces, bridge)"
+             : netns ? "coordinator and workers in two network namespaces (veth)"
+                     : "loopback",
+             dir.string());
   std::fflush(stdout);
   const fs::path local = dir / "local";
   if (wait_for(spawn({explica, "run", toml.string(), "--out", local.string()}, dir / "local.log")) != 0) {
@@ -197,12 +259,27 @@ int main(int argc, char** argv) {
     }
   };
   std::map<std::string, Cpu> cpu;
+  std::map<std::string, std::string> slurm_jobs;  // --slurm: run name -> its job and nodes
   auto distributed = [&](int workers, int shard, const std::string& name) {
     const fs::path out = dir / name;
     fs::remove_all(out);
     fs::copy(local, out, fs::copy_options::recursive);
     std::vector<pid_t> pids;
-    for (int w = 0; w < workers; ++w)
+    std::string job;  // --slurm: the allocation whose tasks are the workers
+    if (slurm) {
+      // One task per node: two workers run on two nodes.  Each task's stderr is its own log.
+      const auto submitted = explica::test::slurm_command(
+          cluster, fmt::format("CYCLONEDDS_URI={} sbatch --parsable -N{} --ntasks-per-node=1 --output={} --wrap '"
+                               "srun --error={} {} worker --domain {} --threads 1'",
+                               worker_uri, workers, (dir / (name + "-sbatch.txt")).string(),
+                               (dir / (name + "-worker-%t.log")).string(), explica, domain));
+      if (submitted.exit_code != 0) {
+        fmt::print(stderr, "sbatch of the workers failed: {}", submitted.output);
+        std::exit(1);
+      }
+      job = submitted.output.substr(0, submitted.output.find_first_of(";\n"));
+    }
+    for (int w = 0; w < workers && !slurm; ++w)
       pids.push_back(spawn(prefixed(worker_prefix, {explica, "worker", "--domain", std::to_string(domain), "--threads",
                                                     "1", "--name", fmt::format("bench{}", w)}),
                            dir / fmt::format("{}-worker-{}.log", name, w), worker_uri));
@@ -213,6 +290,18 @@ int main(int argc, char** argv) {
     const int code = wait_for(spawn(prefixed(coordinator_prefix, run_argv), dir / (name + ".log"), coordinator_uri));
     Cpu& c = cpu[name];
     c.coordinator = last_cpu_seconds;
+    if (slurm) {
+      // The tasks' CPU seconds from /proc before they are cancelled (they are not children here).
+      for (int w = 0; w < workers; ++w)
+        c.workers.push_back(cpu_seconds_of(worker_pid(dir / fmt::format("{}-worker-{}.log", name, w))));
+      std::string nodes = explica::test::slurm_command(cluster, "squeue -h -o %N -j " + job).output;
+      nodes.erase(nodes.find_last_not_of(" \n") + 1);
+      slurm_jobs[name] = fmt::format("Slurm job {} on node(s) {}", job, nodes);
+      explica::test::slurm_command(cluster, "scancel " + job);
+      const std::string live = "squeue -h -t PENDING,RUNNING,CONFIGURING,COMPLETING -j " + job;
+      for (int i = 0; i < 150 && !explica::test::slurm_command(cluster, live).output.empty(); ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
     for (pid_t pid : pids) ::kill(pid, SIGTERM);
     for (pid_t pid : pids) {
       wait_for(pid);
@@ -256,8 +345,9 @@ int main(int argc, char** argv) {
     const Cpu& c = cpu.at(name);
     std::string workers;
     for (double w : c.workers) workers += fmt::format("{}{:.2f}", workers.empty() ? "" : ", ", w);
-    fmt::print("  {} worker(s): coordinator {:.2f}, worker(s) {}; all {:.2f} ({:+.1f}% over local)\n",
-               c.workers.size(), c.coordinator, workers, c.total(), 100.0 * (c.total() / local_cpu - 1.0));
+    fmt::print("  {} worker(s): coordinator {:.2f}, worker(s) {}; all {:.2f} ({:+.1f}% over local){}\n",
+               c.workers.size(), c.coordinator, workers, c.total(), 100.0 * (c.total() / local_cpu - 1.0),
+               slurm_jobs.count(name) ? "; " + slurm_jobs.at(name) : std::string());
   }
   if (overhead) {
     // The same three steps in shards of 1 record and in one shard each: the difference in
@@ -276,6 +366,7 @@ int main(int argc, char** argv) {
   fmt::print("\ngoals: speed-up of 2 workers over 1 >= 1.8x; --distributed with 1 worker <= 10% slower than local\n");
   fmt::print("outputs equal to the local run's: {}\n", same ? "yes" : "NO");
   hosts.reset();
+  if (slurm) explica::test::stop_slurm_cluster(cluster);
   if (!keep) fs::remove_all(dir);
   return same ? 0 : 1;
 }
