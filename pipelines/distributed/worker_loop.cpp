@@ -50,6 +50,11 @@ struct Job {
   bool whole = false;
   std::uint64_t shard = 0, shard_count = 0;
   std::vector<Input> inputs;
+  // Made by prepare() on the loop's thread before the shard is ready to run:
+  const pipelines::StageKind* kind = nullptr;
+  std::shared_ptr<pipelines::StageRun> run;
+  std::vector<fs::path> made;  // its files in the shard folder (inputs written, the output)
+  std::string error;           // why it failed (before, or while, its stage ran)
 };
 
 struct Outcome {
@@ -78,51 +83,74 @@ Job job_from(const explica_distributed_WorkItem& w) {
   return j;
 }
 
-// Runs one shard's stage in `folder`; every failure becomes the outcome's error.  The folder is
-// the same for every shard and keeps no file of a shard after it (its files are unlinked by name:
-// making and removing a folder per shard cost a directory walk each time).
-Outcome run_shard(const Job& job, const fs::path& folder, unsigned threads) {
-  Outcome out;
-  std::vector<fs::path> made;
+// A shard's files live in one folder for every shard under names of their own ("N-ROLE.rec",
+// "N-output.rec") and are unlinked by name after it: making and removing a folder per shard cost
+// a directory walk each time, and the next shard's inputs are written (on the loop's thread)
+// while the one before runs.  prepare() writes the inputs and makes the stage run; every failure
+// becomes the job's error.
+void prepare(Job& job, const fs::path& folder, std::uint64_t n, unsigned threads) {
   try {
     const pipelines::StageKind* kind = pipelines::find_stage_kind(job.stage);
     if (!kind) throw std::runtime_error("this worker has no stage kind '" + job.stage + "'");
     fs::create_directories(folder);
-    pipelines::StageRun run{{}, pipelines::Endpoint{pipelines::Endpoint::Kind::File, (folder / "output.rec").string()},
-                            pipelines::StageParameters(kind->name, {}), job.header_parameters};
-    for (const auto& in : job.inputs) {
-      if (!in.file_hash.empty()) {  // this worker's copy, kept across shards (read, never written, here)
-        run.inputs[in.role] = pipelines::Endpoint{pipelines::Endpoint::Kind::File, in.path.string()};
-        continue;
+    const fs::path output = folder / fmt::format("{}-output.rec", n);
+    job.made.push_back(output);
+    auto run = std::make_shared<pipelines::StageRun>(
+        pipelines::StageRun{{}, pipelines::Endpoint{pipelines::Endpoint::Kind::File, output.string()},
+                            pipelines::StageParameters(kind->name, {}), job.header_parameters});
+    for (auto& in : job.inputs) {
+      if (in.file_hash.empty()) {  // a side input's `path` is this worker's copy (read, never written, here)
+        in.path = folder / fmt::format("{}-{}.rec", n, in.role);
+        job.made.push_back(in.path);
+        if (!in.file.empty()) write_file_bytes(in.path, in.file);
+        else write_record_file(in.path, header_from_json(in.header), in.records);
+        in.file = std::string();
+        in.records = std::string();
       }
-      const fs::path path = folder / (in.role + ".rec");
-      made.push_back(path);
-      if (!in.file.empty()) write_file_bytes(path, in.file);
-      else write_record_file(path, header_from_json(in.header), in.records);
-      run.inputs[in.role] = pipelines::Endpoint{pipelines::Endpoint::Kind::File, path.string()};
+      run->inputs[in.role] = pipelines::Endpoint{pipelines::Endpoint::Kind::File, in.path.string()};
     }
     nlohmann::json parameters = nlohmann::json::parse(job.parameters);
     if (!job.whole)
       for (const auto& spec : kind->parameters)
         if (spec.name == "threads") parameters["threads"] = threads;
-    run.parameters = pipelines::StageParameters(kind->name, parameters, kind->parameters);
-    made.push_back(folder / "output.rec");
-    kind->run(run);
-    const fs::path output = folder / "output.rec";
-    if (job.whole) {
-      out.file = read_file_bytes(output);
-      out.record_count = formats::RecordFileReader::read_header_and_footer(output).second.record_count;
-    } else {
-      formats::RecordFileReader reader(output);
-      out.header = header_to_json(reader.header());
-      std::string_view payload;
-      while (reader.next(payload)) append_frame(out.records, payload);
-      out.record_count = reader.records_read();
-    }
+    run->parameters = pipelines::StageParameters(kind->name, parameters, kind->parameters);
+    job.kind = kind;
+    job.run = std::move(run);
   } catch (const std::exception& e) {
-    out.error = e.what();
+    job.error = e.what();
   }
-  for (const auto& path : made) {
+}
+
+// Runs a prepared shard's stage (on the stage thread).
+void run_stage(Job& job) {
+  if (!job.error.empty()) return;
+  try {
+    job.kind->run(*job.run);
+  } catch (const std::exception& e) {
+    job.error = e.what();
+  }
+}
+
+// The outcome of a shard that ran, from its output file (on the loop's thread); its files go.
+Outcome collect(const Job& job) {
+  Outcome out;
+  out.error = job.error;
+  if (out.error.empty()) try {
+      const fs::path output = job.run->output.location;
+      if (job.whole) {
+        out.file = read_file_bytes(output);
+        out.record_count = formats::RecordFileReader::read_header_and_footer(output).second.record_count;
+      } else {
+        formats::RecordFileReader reader(output);
+        out.header = header_to_json(reader.header());
+        std::string_view payload;
+        while (reader.next(payload)) append_frame(out.records, payload);
+        out.record_count = reader.records_read();
+      }
+    } catch (const std::exception& e) {
+      out.error = e.what();
+    }
+  for (const auto& path : job.made) {
     std::error_code ignored;
     fs::remove(path, ignored);
   }
@@ -303,7 +331,6 @@ int run_worker(const WorkerOptions& options) {
   // the order they arrived, the one running, and those run whose results are not published yet.
   struct Done {
     Job job;
-    Outcome outcome;
     double seconds = 0;
   };
   std::mutex stage_mutex;
@@ -329,10 +356,27 @@ int run_worker(const WorkerOptions& options) {
       for (const auto& in : current.inputs) hashes.insert(in.file_hash);
     return hashes;
   };
-  // Drops the shards `gone` says, whether waiting for a side input or ready; how many.
+  // Drops the shards `gone` says, whether waiting for a side input or ready (their files go);
+  // how many.
   const auto drop = [&](const auto& gone) {
-    const std::lock_guard lock(stage_mutex);
-    return std::erase_if(queue, gone) + std::erase_if(ready, gone);
+    std::vector<Job> dropped;
+    {
+      const std::lock_guard lock(stage_mutex);
+      for (auto* jobs : {&queue, &ready})
+        for (auto it = jobs->begin(); it != jobs->end();)
+          if (gone(*it)) {
+            dropped.push_back(std::move(*it));
+            it = jobs->erase(it);
+          } else {
+            ++it;
+          }
+    }
+    for (const auto& job : dropped)
+      for (const auto& path : job.made) {
+        std::error_code ignored;
+        fs::remove(path, ignored);
+      }
+    return dropped.size();
   };
   const auto ask = [&](const std::string& hash, const std::string& coordinator, std::uint32_t attempt) {
     explica_distributed_SideInputRequest r{};
@@ -345,14 +389,17 @@ int run_worker(const WorkerOptions& options) {
   };
 
   // One stage thread for the worker's life (a thread made per shard cost a clone, a stack and
-  // its page faults each time).  It takes the next ready shard itself as soon as one is done and
-  // leaves the result to the loop below, which publishes it on another core while the next
-  // shard runs: when the loop handed each shard to the stage thread and published its result
-  // first, a shard's end and the next one's start waited for the loop to wake from its waitset
-  // and for dds_write (0.4-0.6 ms of a 5.6 KB result on loopback): 1.2 ms per shard, 96 ms of a
-  // 1.3 s solve step of 80 shards with one worker.  Destroyed first on any way out of this
-  // function: a jthread asks it to stop and joins it.
+  // its page faults each time).  It runs stages only: the loop below writes a shard's inputs
+  // before it is ready and, once it is done, reads its output and publishes the result, on
+  // another core while the next shard runs; the stage thread takes the next ready shard itself.
+  // When the loop handed each shard to the stage thread and published its result first, and the
+  // stage thread wrote the inputs and read the output, a shard's end and the next one's start
+  // waited for the loop to wake from its waitset, for dds_write (0.4-0.6 ms for a 5.6 KB result
+  // on loopback) and for the shard's files (0.5 ms): about 1.7 ms per shard, 10 % of a 1.3 s
+  // solve step of 80 shards with one worker.  Destroyed first on any way out of this function:
+  // a jthread asks it to stop and joins it.
   const fs::path shard_folder = scratch / "shard";
+  std::uint64_t prepared = 0;  // shards prepared: their files' numbers
   std::jthread stage_thread([&](std::stop_token stop) {
     for (;;) {
       {
@@ -364,12 +411,11 @@ int run_worker(const WorkerOptions& options) {
         busy = true;
       }
       const auto started = std::chrono::steady_clock::now();
-      Outcome outcome = run_shard(current, shard_folder, options.threads);
+      run_stage(current);
       {
         const std::lock_guard lock(stage_mutex);
         finished.push_back(
-            {std::move(current), std::move(outcome),
-             std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()});
+            {std::move(current), std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()});
       }
       dds_set_guardcondition(shard_done, true);
     }
@@ -382,22 +428,23 @@ int run_worker(const WorkerOptions& options) {
       results.swap(finished);
     }
     for (const Done& d : results) {
+      const Outcome outcome = collect(d.job);
       explica_distributed_ShardResult r{};
       r.work_id = const_cast<char*>(d.job.work_id.c_str());
       r.worker = const_cast<char*>(me.peer_id.c_str());
-      const std::string error = d.outcome.error.empty()
+      const std::string error = outcome.error.empty()
                                     ? ""
-                                    : fmt::format("{}: step {} shard {}: {}", who, d.job.step, d.job.shard, d.outcome.error);
+                                    : fmt::format("{}: step {} shard {}: {}", who, d.job.step, d.job.shard, outcome.error);
       r.error = const_cast<char*>(error.c_str());
-      r.record_count = d.outcome.record_count;
-      r.header = const_cast<char*>(d.outcome.header.c_str());
-      r.records = octets(d.outcome.records);
-      r.file = octets(d.outcome.file);
+      r.record_count = outcome.record_count;
+      r.header = const_cast<char*>(outcome.header.c_str());
+      r.records = octets(outcome.records);
+      r.file = octets(outcome.file);
       checked(dds_write(result_writer, &r), "publishing a shard's result");
       if (!error.empty()) fmt::print(stderr, "explica {}\n", error);
       else
         fmt::print(stderr, "explica {}: step {} shard {}/{} done ({} records out, {:.4f} s)\n", who, d.job.step,
-                   d.job.shard + 1, d.job.shard_count, d.outcome.record_count, d.seconds);
+                   d.job.shard + 1, d.job.shard_count, outcome.record_count, d.seconds);
     }
   };
 
@@ -544,8 +591,8 @@ int run_worker(const WorkerOptions& options) {
     }
 
     publish_finished();
-    // Shards go to the stage thread in the order they arrived, once this worker holds their side
-    // inputs.  Those it lacks it asks for as soon as a shard naming them arrives (again after
+    // Shards go to the stage thread in the order they arrived, with their input files written,
+    // once this worker holds their side inputs.  Those it lacks it asks for as soon as a shard naming them arrives (again after
     // kSideInputRetry without an answer), so the answer is on its way while earlier shards run.
     for (const auto& job : queue)
       for (const auto& in : job.inputs) {
@@ -555,7 +602,6 @@ int run_worker(const WorkerOptions& options) {
         else if (std::chrono::steady_clock::now() - it->second.at >= kSideInputRetry)
           ask(in.file_hash, job.coordinator, it->second.attempt + 1);
       }
-    bool handed = false;
     while (!queue.empty()) {
       Job& next = queue.front();
       const bool held = std::all_of(next.inputs.begin(), next.inputs.end(), [&](Input& in) {
@@ -565,12 +611,14 @@ int run_worker(const WorkerOptions& options) {
         return path != nullptr;
       });
       if (!held) break;
-      const std::lock_guard lock(stage_mutex);
-      ready.push_back(std::move(next));
-      queue.pop_front();
-      handed = true;
+      prepare(next, shard_folder, prepared++, options.threads);
+      {
+        const std::lock_guard lock(stage_mutex);
+        ready.push_back(std::move(next));
+        queue.pop_front();
+      }
+      stage_wanted.notify_one();  // at once: the stage thread need not wait for the next one's files
     }
-    if (handed) stage_wanted.notify_one();
     dds_waitset_wait(waitset, nullptr, 0, DDS_MSECS(100));
   }
 }
