@@ -362,6 +362,16 @@ int main(int argc, char** argv) {
     fmt::print("per shard beside its records: worker {:.2f} ms CPU, coordinator {:.2f} ms CPU ({} vs 3 shards)\n",
                1000.0 * (f.workers.at(0) - g.workers.at(0)) / extra_shards,
                1000.0 * (f.coordinator - g.coordinator) / extra_shards, 3 * problems);
+    // What a shard adds to the worker's stage thread, the path the step's wall time follows
+    // (the worker writes a shard's inputs and publishes its result on another thread): the
+    // seconds its log gives the shards, in shards of 1 against one shard.
+    std::string path;
+    for (const std::string id : {"solve", "synthesize"}) {
+      const double fine_s = shard_seconds(dir / "shards-of-1-worker-0.log", id);
+      const double coarse_s = shard_seconds(dir / "one-shard-worker-0.log", id);
+      path += fmt::format("{}{} {:.2f} ms", path.empty() ? "" : ", ", id, 1000.0 * (fine_s - coarse_s) / (problems - 1));
+    }
+    fmt::print("per shard on the worker's stage thread (wall): {}\n", path);
   }
   fmt::print("\ngoals: speed-up of 2 workers over 1 >= 1.8x; --distributed with 1 worker <= 10% slower than local\n");
   fmt::print("outputs equal to the local run's: {}\n", same ? "yes" : "NO");
