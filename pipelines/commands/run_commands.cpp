@@ -256,7 +256,7 @@ const CommandRegistration registration(50, [](CLI::App& app, int& exit_code) {
       ->check(flag_check(integer_parameter("slurm-retries", 0, 100, "0", "resubmissions"), "--slurm-retries"));
   run_cmd->add_option("--shard-size", a->distribution.shard_size,
                       "with --distributed or --slurm: input records per shard (worker shard or array task) of a "
-                      "record-wise step (default 25)")
+                      "record-wise step (default 50)")
       ->check(flag_check(integer_parameter("shard_size", 1, std::uint64_t{1} << 32, "1", "records"), "--shard-size"));
   on_run(run_cmd, exit_code, [a, wait_opt, run_cmd] {
     a->wait = wait_opt->count() > 0;

@@ -31,15 +31,23 @@ struct DistributedOptions {
   // Input records per shard of a record-wise step (also Slurm's array tasks: --shard-size).
   // Measured (distributed_bench --problems 300 --overhead: shards of 1 against one shard per
   // step, load average 7 on 2 cores): a shard costs 0.64 ms of worker CPU and 0.12 ms of
-  // coordinator CPU beside its records (1.6 ms and 0.2 ms before side inputs were kept and the
-  // worker kept its stage thread, folder and heap); a record costs 0.57 ms (solve, FF) and
-  // 4.7 ms (synthesize, max_evaluations 20000).  Per step, the share lost is o/(R c) for the
-  // overhead plus about R W / (2 N) for the last shards when W workers share N records; least
-  // at R = sqrt(2 N o / (W c)): 18 for synthesize and 52 for solve at N = 2,000, W = 2.
-  // Decision: 25, near the best for the CPU-bound stage the scaling goal is about (1.9 % lost
-  // there, against 1.8 % at 18), while solve with one worker loses 4.5 % to its shards'
-  // overhead (0.64 ms on 25 x 0.57 ms), inside the +10 % goal.
-  std::uint64_t shard_size = 25;
+  // coordinator CPU beside its records; a record costs 0.57 ms (solve, FF) and 4.7 ms
+  // (synthesize, max_evaluations 20000).  Per step, the share lost is o/(R c) for the overhead
+  // plus about R W / (2 N) for the last shards when W workers share N records.  The decision
+  // was 25 from these, with solve on one worker expected to lose 4.5 %; it lost 12-16 %
+  // (distributed_bench --problems 2000, idle machine, issue 26).  With the waits between shards
+  // gone (worker_loop.cpp: the stage thread takes the next shard itself, inputs written and
+  // results published on another thread; the coordinator hands a shard out as it is cut) the
+  // worker's stage thread is busy 97.5 % of the step, so what is left is the stage's own cost
+  // per call on the stage thread (opening, compressing, fsyncing and renaming its files, its
+  // thread): about 1-1.4 ms, `distributed_bench --overhead` "per shard on the worker's stage
+  // thread", twice the CPU figure above.  Decision (measured, loopback, 2,000 problems, three
+  // rounds of 25 and 50 alternated, each started with the machine >= 90 % idle, load average
+  // 1.7-2.6 from other work): 50.  Solve on one worker +5.9 % and +4.0 % against +15.3 %,
+  // +13.6 % and +11.8 % at 25 (a third round at 50, disturbed: +24.2 %); synthesize on two
+  // workers 1.90x against 1.88x in the one undisturbed round (the tail, R W / (2 N) = 2.5 %,
+  // costs about what the halved overhead gives back there).
+  std::uint64_t shard_size = 50;
   double wait_seconds = 60;       // longest time without any worker while work is left
   std::chrono::milliseconds lease{2000};  // the coordinator's own liveliness lease
 };

@@ -50,7 +50,7 @@ struct SlurmResources {
 struct SlurmOptions {
   SlurmResources resources;                   // for every step; [steps.slurm] overrides per step
   unsigned retries = 0;                       // resubmissions of a failed task
-  std::uint64_t shard_size = 25;              // input records per array task of a record-wise step
+  std::uint64_t shard_size = 50;              // input records per array task of a record-wise step
   std::chrono::milliseconds poll{300};        // squeue at most this often per step
   std::string explica;                        // the binary the jobs run; empty: this process's
 };
