@@ -40,8 +40,9 @@ struct DistributedOptions {
   // results published on another thread; the coordinator hands a shard out as it is cut) the
   // worker's stage thread is busy 97.5 % of the step, so what is left is the stage's own cost
   // per call on the stage thread (opening, compressing, fsyncing and renaming its files, its
-  // thread): about 1-1.4 ms, `distributed_bench --overhead` "per shard on the worker's stage
-  // thread", twice the CPU figure above.  Decision (measured, loopback, 2,000 problems, three
+  // thread): `distributed_bench --problems 300 --overhead`, "per shard on the worker's stage
+  // thread": solve 0.58 ms and synthesize 0.98 ms at load average 0.2 (1.0 and 1.4-2.8 ms at
+  // load 3); 0.77 ms of worker CPU per shard.  Decision (measured, loopback, 2,000 problems, three
   // rounds of 25 and 50 alternated, each started with the machine >= 90 % idle, load average
   // 1.7-2.6 from other work): 50.  Solve on one worker +5.9 % and +4.0 % against +15.3 %,
   // +13.6 % and +11.8 % at 25 (a third round at 50, disturbed: +24.2 %); synthesize on two
