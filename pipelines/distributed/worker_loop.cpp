@@ -7,7 +7,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cerrno>
 #include <condition_variable>
 #include <csignal>
@@ -51,6 +50,11 @@ struct Job {
   bool whole = false;
   std::uint64_t shard = 0, shard_count = 0;
   std::vector<Input> inputs;
+  // Made by prepare() on the loop's thread before the shard is ready to run:
+  const pipelines::StageKind* kind = nullptr;
+  std::shared_ptr<pipelines::StageRun> run;
+  std::vector<fs::path> made;  // its files in the shard folder (inputs written, the output)
+  std::string error;           // why it failed (before, or while, its stage ran)
 };
 
 struct Outcome {
@@ -79,51 +83,74 @@ Job job_from(const explica_distributed_WorkItem& w) {
   return j;
 }
 
-// Runs one shard's stage in `folder`; every failure becomes the outcome's error.  The folder is
-// the same for every shard and keeps no file of a shard after it (its files are unlinked by name:
-// making and removing a folder per shard cost a directory walk each time).
-Outcome run_shard(const Job& job, const fs::path& folder, unsigned threads) {
-  Outcome out;
-  std::vector<fs::path> made;
+// A shard's files live in one folder for every shard under names of their own ("N-ROLE.rec",
+// "N-output.rec") and are unlinked by name after it: making and removing a folder per shard cost
+// a directory walk each time, and the next shard's inputs are written (on the loop's thread)
+// while the one before runs.  prepare() writes the inputs and makes the stage run; every failure
+// becomes the job's error.
+void prepare(Job& job, const fs::path& folder, std::uint64_t n, unsigned threads) {
   try {
     const pipelines::StageKind* kind = pipelines::find_stage_kind(job.stage);
     if (!kind) throw std::runtime_error("this worker has no stage kind '" + job.stage + "'");
     fs::create_directories(folder);
-    pipelines::StageRun run{{}, pipelines::Endpoint{pipelines::Endpoint::Kind::File, (folder / "output.rec").string()},
-                            pipelines::StageParameters(kind->name, {}), job.header_parameters};
-    for (const auto& in : job.inputs) {
-      if (!in.file_hash.empty()) {  // this worker's copy, kept across shards (read, never written, here)
-        run.inputs[in.role] = pipelines::Endpoint{pipelines::Endpoint::Kind::File, in.path.string()};
-        continue;
+    const fs::path output = folder / fmt::format("{}-output.rec", n);
+    job.made.push_back(output);
+    auto run = std::make_shared<pipelines::StageRun>(
+        pipelines::StageRun{{}, pipelines::Endpoint{pipelines::Endpoint::Kind::File, output.string()},
+                            pipelines::StageParameters(kind->name, {}), job.header_parameters});
+    for (auto& in : job.inputs) {
+      if (in.file_hash.empty()) {  // a side input's `path` is this worker's copy (read, never written, here)
+        in.path = folder / fmt::format("{}-{}.rec", n, in.role);
+        job.made.push_back(in.path);
+        if (!in.file.empty()) write_file_bytes(in.path, in.file);
+        else write_record_file(in.path, header_from_json(in.header), in.records);
+        in.file = std::string();
+        in.records = std::string();
       }
-      const fs::path path = folder / (in.role + ".rec");
-      made.push_back(path);
-      if (!in.file.empty()) write_file_bytes(path, in.file);
-      else write_record_file(path, header_from_json(in.header), in.records);
-      run.inputs[in.role] = pipelines::Endpoint{pipelines::Endpoint::Kind::File, path.string()};
+      run->inputs[in.role] = pipelines::Endpoint{pipelines::Endpoint::Kind::File, in.path.string()};
     }
     nlohmann::json parameters = nlohmann::json::parse(job.parameters);
     if (!job.whole)
       for (const auto& spec : kind->parameters)
         if (spec.name == "threads") parameters["threads"] = threads;
-    run.parameters = pipelines::StageParameters(kind->name, parameters, kind->parameters);
-    made.push_back(folder / "output.rec");
-    kind->run(run);
-    const fs::path output = folder / "output.rec";
-    if (job.whole) {
-      out.file = read_file_bytes(output);
-      out.record_count = formats::RecordFileReader::read_header_and_footer(output).second.record_count;
-    } else {
-      formats::RecordFileReader reader(output);
-      out.header = header_to_json(reader.header());
-      std::string_view payload;
-      while (reader.next(payload)) append_frame(out.records, payload);
-      out.record_count = reader.records_read();
-    }
+    run->parameters = pipelines::StageParameters(kind->name, parameters, kind->parameters);
+    job.kind = kind;
+    job.run = std::move(run);
   } catch (const std::exception& e) {
-    out.error = e.what();
+    job.error = e.what();
   }
-  for (const auto& path : made) {
+}
+
+// Runs a prepared shard's stage (on the stage thread).
+void run_stage(Job& job) {
+  if (!job.error.empty()) return;
+  try {
+    job.kind->run(*job.run);
+  } catch (const std::exception& e) {
+    job.error = e.what();
+  }
+}
+
+// The outcome of a shard that ran, from its output file (on the loop's thread); its files go.
+Outcome collect(const Job& job) {
+  Outcome out;
+  out.error = job.error;
+  if (out.error.empty()) try {
+      const fs::path output = job.run->output.location;
+      if (job.whole) {
+        out.file = read_file_bytes(output);
+        out.record_count = formats::RecordFileReader::read_header_and_footer(output).second.record_count;
+      } else {
+        formats::RecordFileReader reader(output);
+        out.header = header_to_json(reader.header());
+        std::string_view payload;
+        while (reader.next(payload)) append_frame(out.records, payload);
+        out.record_count = reader.records_read();
+      }
+    } catch (const std::exception& e) {
+      out.error = e.what();
+    }
+  for (const auto& path : job.made) {
     std::error_code ignored;
     fs::remove(path, ignored);
   }
@@ -278,7 +305,6 @@ int run_worker(const WorkerOptions& options) {
           "attaching to a waitset");
   checked(dds_waitset_attach(waitset, checked(dds_create_readcondition(side_input_reader, DDS_ANY_STATE), "a read condition"), 0),
           "attaching to a waitset");
-
   // The stage thread wakes the loop the moment a shard is done (its result leaves at once).
   const dds_entity_t shard_done = checked(dds_create_guardcondition(pp), "creating a guard condition");
   checked(dds_waitset_attach(waitset, shard_done, 0), "attaching to a waitset");
@@ -300,13 +326,19 @@ int run_worker(const WorkerOptions& options) {
 
   std::map<std::string, PeerInfo> coordinators;  // peer_id -> who
   std::set<std::string> refused;                  // coordinators told once
-  std::deque<Job> queue;
-  std::atomic<bool> stage_done{false};
-  Job current;
-  Outcome outcome;
-  bool busy = false;
-  std::chrono::steady_clock::time_point started;
-  std::uint64_t shards_done = 0;
+  std::deque<Job> queue;  // shards received whose side inputs this worker does not hold yet
+  // Shared with the stage thread (stage_mutex): the shards ready to run (side inputs held), in
+  // the order they arrived, the one running, and those run whose results are not published yet.
+  struct Done {
+    Job job;
+    double seconds = 0;
+  };
+  std::mutex stage_mutex;
+  std::condition_variable_any stage_wanted;
+  std::deque<Job> ready;
+  std::deque<Done> finished;
+  Job current;  // written by the stage thread under the mutex only
+  bool busy = false, leaving = false;
   SideInputs side_inputs(scratch / "side-inputs");
   struct Asked {
     std::string coordinator;
@@ -316,11 +348,35 @@ int run_worker(const WorkerOptions& options) {
   std::map<std::string, Asked> asked;  // side inputs asked for and not received, by hash
   const auto in_use = [&] {
     std::set<std::string> hashes;
-    for (const auto& j : queue)
-      for (const auto& in : j.inputs) hashes.insert(in.file_hash);
+    const std::lock_guard lock(stage_mutex);
+    for (const auto* jobs : {&queue, &ready})
+      for (const auto& j : *jobs)
+        for (const auto& in : j.inputs) hashes.insert(in.file_hash);
     if (busy)
       for (const auto& in : current.inputs) hashes.insert(in.file_hash);
     return hashes;
+  };
+  // Drops the shards `gone` says, whether waiting for a side input or ready (their files go);
+  // how many.
+  const auto drop = [&](const auto& gone) {
+    std::vector<Job> dropped;
+    {
+      const std::lock_guard lock(stage_mutex);
+      for (auto* jobs : {&queue, &ready})
+        for (auto it = jobs->begin(); it != jobs->end();)
+          if (gone(*it)) {
+            dropped.push_back(std::move(*it));
+            it = jobs->erase(it);
+          } else {
+            ++it;
+          }
+    }
+    for (const auto& job : dropped)
+      for (const auto& path : job.made) {
+        std::error_code ignored;
+        fs::remove(path, ignored);
+      }
+    return dropped.size();
   };
   const auto ask = [&](const std::string& hash, const std::string& coordinator, std::uint32_t attempt) {
     explica_distributed_SideInputRequest r{};
@@ -332,30 +388,78 @@ int run_worker(const WorkerOptions& options) {
     asked[hash] = Asked{coordinator, attempt, std::chrono::steady_clock::now()};
   };
 
-  // One stage thread for the worker's life, woken per shard (a thread made per shard cost a
-  // clone, a stack and its page faults each time).  Destroyed first on any way out of this
-  // function: a jthread asks it to stop and joins it.
-  std::mutex stage_mutex;
-  std::condition_variable_any stage_wanted;
-  bool stage_has_job = false;
+  // One stage thread for the worker's life (a thread made per shard cost a clone, a stack and
+  // its page faults each time).  It runs stages only: the loop below writes a shard's inputs
+  // before it is ready and, once it is done, reads its output and publishes the result, on
+  // another core while the next shard runs; the stage thread takes the next ready shard itself.
+  // When the loop handed each shard to the stage thread and published its result first, and the
+  // stage thread wrote the inputs and read the output, a shard's end and the next one's start
+  // waited for the loop to wake from its waitset, for dds_write (0.4-0.6 ms for a 5.6 KB result
+  // on loopback) and for the shard's files (0.5 ms): about 1.7 ms per shard, 10 % of a 1.3 s
+  // solve step of 80 shards with one worker.  Destroyed first on any way out of this function:
+  // a jthread asks it to stop and joins it.
   const fs::path shard_folder = scratch / "shard";
+  std::uint64_t prepared = 0;  // shards prepared: their files' numbers
   std::jthread stage_thread([&](std::stop_token stop) {
     for (;;) {
       {
         std::unique_lock lock(stage_mutex);
-        if (!stage_wanted.wait(lock, stop, [&] { return stage_has_job; })) return;
-        stage_has_job = false;
+        busy = false;
+        if (!stage_wanted.wait(lock, stop, [&] { return !ready.empty() && !leaving; })) return;
+        current = std::move(ready.front());
+        ready.pop_front();
+        busy = true;
       }
-      outcome = run_shard(current, shard_folder, options.threads);
-      stage_done = true;
+      const auto started = std::chrono::steady_clock::now();
+      run_stage(current);
+      {
+        const std::lock_guard lock(stage_mutex);
+        finished.push_back(
+            {std::move(current), std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()});
+      }
       dds_set_guardcondition(shard_done, true);
     }
   });
+  const auto publish_finished = [&] {
+    dds_set_guardcondition(shard_done, false);
+    std::deque<Done> results;
+    {
+      const std::lock_guard lock(stage_mutex);
+      results.swap(finished);
+    }
+    for (const Done& d : results) {
+      const Outcome outcome = collect(d.job);
+      explica_distributed_ShardResult r{};
+      r.work_id = const_cast<char*>(d.job.work_id.c_str());
+      r.worker = const_cast<char*>(me.peer_id.c_str());
+      const std::string error = outcome.error.empty()
+                                    ? ""
+                                    : fmt::format("{}: step {} shard {}: {}", who, d.job.step, d.job.shard, outcome.error);
+      r.error = const_cast<char*>(error.c_str());
+      r.record_count = outcome.record_count;
+      r.header = const_cast<char*>(outcome.header.c_str());
+      r.records = octets(outcome.records);
+      r.file = octets(outcome.file);
+      checked(dds_write(result_writer, &r), "publishing a shard's result");
+      if (!error.empty()) fmt::print(stderr, "explica {}\n", error);
+      else
+        fmt::print(stderr, "explica {}: step {} shard {}/{} done ({} records out, {:.4f} s)\n", who, d.job.step,
+                   d.job.shard + 1, d.job.shard_count, outcome.record_count, d.seconds);
+    }
+  };
 
   const auto finish = [&](int signal_number) {
     // Hand back: deleting the participant unregisters this worker at once.
+    std::size_t unfinished = 0;
+    {
+      const std::lock_guard lock(stage_mutex);
+      leaving = true;  // the stage thread starts no other shard
+      // Results not yet published go back too: publishing may block with the link down.
+      unfinished = queue.size() + ready.size() + (busy ? 1 : 0) + finished.size();
+      ready.clear();
+    }
     fmt::print(stderr, "explica {}: {}, leaving; {} unfinished shard(s) go back to the coordinator\n", who,
-               signal_number == SIGINT ? "SIGINT" : "SIGTERM", queue.size() + (busy ? 1 : 0));
+               signal_number == SIGINT ? "SIGINT" : "SIGTERM", unfinished);
     announce.leaving = true;
     dds_write(peer_writer, &announce);
     dds_wait_for_acks(peer_writer, DDS_MSECS(500));
@@ -371,7 +475,7 @@ int run_worker(const WorkerOptions& options) {
       std::fflush(stderr);
       ::_exit(0);
     }
-    if (busy) {
+    if (const std::lock_guard lock(stage_mutex); busy) {
       // The stage cannot be interrupted; it only writes into the scratch folder, removed here.
       std::error_code ignored;
       fs::remove_all(scratch, ignored);
@@ -413,11 +517,10 @@ int run_worker(const WorkerOptions& options) {
         } else if (infos[i].instance_state != DDS_IST_ALIVE) {
           const auto it = coordinators.find(id);
           if (it == coordinators.end()) continue;
-          const auto before = queue.size();
-          std::erase_if(queue, [&](const Job& j) { return j.coordinator == id; });
+          const auto dropped = drop([&](const Job& j) { return j.coordinator == id; });
           fmt::print(stderr, "explica {}: {} {}; dropped its {} queued shard(s)\n", who, it->second.describe(),
                      infos[i].instance_state == DDS_IST_NOT_ALIVE_DISPOSED ? "finished" : "is gone (lease expired)",
-                     before - queue.size());
+                     dropped);
           coordinators.erase(it);
         }
       }
@@ -433,7 +536,7 @@ int run_worker(const WorkerOptions& options) {
         const auto& w = *static_cast<const explica_distributed_WorkItem*>(samples[i]);
         const std::string work_id = w.work_id;
         if (!infos[i].valid_data || infos[i].instance_state != DDS_IST_ALIVE || std::string(w.worker) != me.peer_id) {
-          std::erase_if(queue, [&](const Job& j) { return j.work_id == work_id; });
+          drop([&](const Job& j) { return j.work_id == work_id; });
           continue;
         }
         const std::string why = incompatibility(build, BuildIdentity{w.explica_version, w.schema});
@@ -445,10 +548,14 @@ int run_worker(const WorkerOptions& options) {
         }
         // A shard seen again (rediscovery after a cut link, or handed back to this worker) runs
         // again: outputs are deterministic and the coordinator takes a shard's result once.
-        if (busy && current.work_id == work_id) continue;
-        bool queued = false;
-        for (const auto& j : queue) queued = queued || j.work_id == work_id;
-        if (!queued) queue.push_back(job_from(w));
+        bool known = false;
+        {
+          const std::lock_guard lock(stage_mutex);
+          known = busy && current.work_id == work_id;
+          for (const auto* jobs : {&queue, &ready})
+            for (const auto& j : *jobs) known = known || j.work_id == work_id;
+        }
+        if (!known) queue.push_back(job_from(w));
       }
       dds_return_loan(work_reader, samples, n);
     }
@@ -483,55 +590,34 @@ int run_worker(const WorkerOptions& options) {
       dds_return_loan(side_input_reader, samples, n);
     }
 
-    if (busy && stage_done.load()) {
-      dds_set_guardcondition(shard_done, false);
-      busy = false;
-      explica_distributed_ShardResult r{};
-      r.work_id = const_cast<char*>(current.work_id.c_str());
-      r.worker = const_cast<char*>(me.peer_id.c_str());
-      const std::string error =
-          outcome.error.empty() ? "" : fmt::format("{}: step {} shard {}: {}", who, current.step, current.shard, outcome.error);
-      r.error = const_cast<char*>(error.c_str());
-      r.record_count = outcome.record_count;
-      r.header = const_cast<char*>(outcome.header.c_str());
-      r.records = octets(outcome.records);
-      r.file = octets(outcome.file);
-      checked(dds_write(result_writer, &r), "publishing a shard's result");
-      ++shards_done;
-      if (!error.empty()) fmt::print(stderr, "explica {}\n", error);
-      else
-        fmt::print(stderr, "explica {}: step {} shard {}/{} done ({} records out, {:.2f} s)\n", who, current.step,
-                   current.shard + 1, current.shard_count, outcome.record_count,
-                   std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
-    }
-    // The next shard starts once this worker holds its side inputs; those it lacks it asks for
-    // (again after kSideInputRetry without an answer).
-    bool ready = !busy && !queue.empty();
-    if (ready)
-      for (auto& in : queue.front().inputs) {
-        if (in.file_hash.empty()) continue;
-        if (const fs::path* path = side_inputs.find(in.file_hash)) {
-          in.path = *path;
-          continue;
-        }
-        ready = false;
+    publish_finished();
+    // Shards go to the stage thread in the order they arrived, with their input files written,
+    // once this worker holds their side inputs.  Those it lacks it asks for as soon as a shard naming them arrives (again after
+    // kSideInputRetry without an answer), so the answer is on its way while earlier shards run.
+    for (const auto& job : queue)
+      for (const auto& in : job.inputs) {
+        if (in.file_hash.empty() || side_inputs.find(in.file_hash)) continue;
         const auto it = asked.find(in.file_hash);
-        if (it == asked.end()) ask(in.file_hash, queue.front().coordinator, 0);
+        if (it == asked.end()) ask(in.file_hash, job.coordinator, 0);
         else if (std::chrono::steady_clock::now() - it->second.at >= kSideInputRetry)
-          ask(in.file_hash, queue.front().coordinator, it->second.attempt + 1);
+          ask(in.file_hash, job.coordinator, it->second.attempt + 1);
       }
-    if (ready) {
-      current = std::move(queue.front());
-      queue.pop_front();
-      busy = true;
-      stage_done = false;
-      outcome = Outcome{};
-      started = std::chrono::steady_clock::now();
+    while (!queue.empty()) {
+      Job& next = queue.front();
+      const bool held = std::all_of(next.inputs.begin(), next.inputs.end(), [&](Input& in) {
+        if (in.file_hash.empty()) return true;
+        const fs::path* path = side_inputs.find(in.file_hash);
+        if (path) in.path = *path;
+        return path != nullptr;
+      });
+      if (!held) break;
+      prepare(next, shard_folder, prepared++, options.threads);
       {
         const std::lock_guard lock(stage_mutex);
-        stage_has_job = true;
+        ready.push_back(std::move(next));
+        queue.pop_front();
       }
-      stage_wanted.notify_one();
+      stage_wanted.notify_one();  // at once: the stage thread need not wait for the next one's files
     }
     dds_waitset_wait(waitset, nullptr, 0, DDS_MSECS(100));
   }
