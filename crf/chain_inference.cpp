@@ -286,23 +286,6 @@ template <int W, int Q>
   for (; i < L; ++i) pair_sum_rows<W, Q, 1>(L, T, alpha, next_factor, sums, i);
 }
 
-// False where L is past the vectors' reach (the caller's plain loop then).
-template <int W>
-[[gnu::always_inline]] inline bool pair_sums_with(std::uint32_t L, std::size_t T, const double* alpha,
-                                                  const double* next_factor, double* sums) {
-  switch ((L + W - 1) / W) {
-    case 1: pair_sums_in_registers<W, 1>(L, T, alpha, next_factor, sums); return true;
-    case 2: pair_sums_in_registers<W, 2>(L, T, alpha, next_factor, sums); return true;
-    case 3: pair_sums_in_registers<W, 3>(L, T, alpha, next_factor, sums); return true;
-    case 4: pair_sums_in_registers<W, 4>(L, T, alpha, next_factor, sums); return true;
-    case 5: if constexpr (W == 4) { pair_sums_in_registers<W, 5>(L, T, alpha, next_factor, sums); return true; } return false;
-    case 6: if constexpr (W == 4) { pair_sums_in_registers<W, 6>(L, T, alpha, next_factor, sums); return true; } return false;
-    case 7: if constexpr (W == 4) { pair_sums_in_registers<W, 7>(L, T, alpha, next_factor, sums); return true; } return false;
-    case 8: if constexpr (W == 4) { pair_sums_in_registers<W, 8>(L, T, alpha, next_factor, sums); return true; } return false;
-    default: return false;
-  }
-}
-
 void plain_pair_sums(std::uint32_t L, std::size_t T, const double* alpha, const double* next_factor, double* sums) {
   // t descending, as the backward pass met them (the order of the additions is the bits).
   for (std::size_t t = T - 1; t-- > 0;) {
@@ -314,6 +297,26 @@ void plain_pair_sums(std::uint32_t L, std::size_t T, const double* alpha, const 
       for (std::uint32_t j = 0; j < L; ++j) row[j] += ai * tmp[j];
     }
   }
+}
+
+// add_pair_marginal_sums' contract with vectors of W labels, or the plain loop where L is past
+// their reach.
+template <int W>
+[[gnu::always_inline]] inline void pair_sums_with(std::uint32_t L, std::size_t T, const double* alpha,
+                                                  const double* next_factor, double* sums) {
+  if (T < 2) return;
+  switch ((L + W - 1) / W) {
+    case 1: return pair_sums_in_registers<W, 1>(L, T, alpha, next_factor, sums);
+    case 2: return pair_sums_in_registers<W, 2>(L, T, alpha, next_factor, sums);
+    case 3: return pair_sums_in_registers<W, 3>(L, T, alpha, next_factor, sums);
+    case 4: return pair_sums_in_registers<W, 4>(L, T, alpha, next_factor, sums);
+    case 5: if constexpr (W == 4) return pair_sums_in_registers<W, 5>(L, T, alpha, next_factor, sums); break;
+    case 6: if constexpr (W == 4) return pair_sums_in_registers<W, 6>(L, T, alpha, next_factor, sums); break;
+    case 7: if constexpr (W == 4) return pair_sums_in_registers<W, 7>(L, T, alpha, next_factor, sums); break;
+    case 8: if constexpr (W == 4) return pair_sums_in_registers<W, 8>(L, T, alpha, next_factor, sums); break;
+    default: break;
+  }
+  plain_pair_sums(L, T, alpha, next_factor, sums);
 }
 
 // Forward-backward (the public forward_backward's contract), with vectors of W labels.
@@ -342,9 +345,7 @@ template <int W>
       for (std::uint32_t i = 0; i < L; ++i) b[i] += column[i] * tj;
     }
   }
-  if (!pair_sums.empty() && T > 1 &&
-      !pair_sums_with<W>(L, T, ws.alpha.data(), ws.next_factor.data(), pair_sums.data()))
-    plain_pair_sums(L, T, ws.alpha.data(), ws.next_factor.data(), pair_sums.data());
+  if (!pair_sums.empty()) pair_sums_with<W>(L, T, ws.alpha.data(), ws.next_factor.data(), pair_sums.data());
   const std::size_t n = T * L;
   for (std::size_t k = 0; k < n; ++k) ws.marginals[k] = ws.alpha[k] * ws.beta[k];
   return log_z;
@@ -355,9 +356,9 @@ __attribute__((target("avx512f"))) double forward_backward_avx512(const Transiti
                                                                   Workspace& ws, std::span<double> pair_sums) {
   return forward_backward_with<8>(tables, T, ws, pair_sums);
 }
-__attribute__((target("avx512f"))) bool pair_sums_avx512(std::uint32_t L, std::size_t T, const double* alpha,
+__attribute__((target("avx512f"))) void pair_sums_avx512(std::uint32_t L, std::size_t T, const double* alpha,
                                                          const double* next_factor, double* sums) {
-  return pair_sums_with<8>(L, T, alpha, next_factor, sums);
+  pair_sums_with<8>(L, T, alpha, next_factor, sums);
 }
 // AVX-512 here, and the tables' rows a whole number of its vectors (L = 5-8, 13-16, 21-24, 29-32).
 bool wide_vectors() {
@@ -392,12 +393,10 @@ std::vector<ForwardBackwardFunction> forward_backward_versions() {
 
 EXPLICA_CRF_LABEL_LOOPS void add_pair_marginal_sums(std::uint32_t L, std::size_t T, const double* alpha,
                                                     const double* next_factor, std::span<double> pair_sums) {
-  if (T < 2) return;
 #ifdef EXPLICA_CRF_WIDE_LABEL_LOOPS
-  if (wide_vectors() && pair_sums_avx512(L, T, alpha, next_factor, pair_sums.data())) return;
+  if (wide_vectors()) return pair_sums_avx512(L, T, alpha, next_factor, pair_sums.data());
 #endif
-  if (!pair_sums_with<4>(L, T, alpha, next_factor, pair_sums.data()))
-    plain_pair_sums(L, T, alpha, next_factor, pair_sums.data());
+  pair_sums_with<4>(L, T, alpha, next_factor, pair_sums.data());
 }
 
 void viterbi_first(const TransitionTables& tables, const double* scores_row, double* first) {
