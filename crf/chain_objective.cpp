@@ -83,10 +83,20 @@ ChainObjective::ChainObjective(const Dataset& data, std::vector<std::uint32_t> s
   observed_.assign(index_.feature_count(), 0.0);
   std::size_t longest = 0;
   std::vector<std::uint32_t> ids;
+  if (kernels_.coded()) {
+    code_offset_.reserve(sequences_.size() + 1);
+    std::uint64_t occurrences = 0;
+    for (const auto s : sequences_) occurrences += data_.sequence_occurrences(s);
+    codes_.reserve(occurrences);
+  }
   for (const auto s : sequences_) {
     const auto first = data_.sequence_begin[s], last = data_.sequence_begin[s + 1];
     longest = std::max<std::size_t>(longest, last - first);
     data_.decode_attributes(s, ids);
+    if (kernels_.coded()) {
+      code_offset_.push_back(codes_.size());
+      for (const std::uint32_t a : ids) codes_.push_back(kernels_.code(a));
+    }
     const double* values = data_.sequence_value_data(s);
     const std::uint64_t origin = data_.item_begin[first];
     for (auto i = first; i < last; ++i) {
@@ -100,18 +110,7 @@ ChainObjective::ChainObjective(const Dataset& data, std::vector<std::uint32_t> s
       if (i + 1 == last) observed_[index_.end_offset() + y] += 1;
     }
   }
-  if (kernels_.coded()) {
-    code_offset_.reserve(sequences_.size() + 1);
-    std::uint64_t occurrences = 0;
-    for (const auto s : sequences_) occurrences += data_.sequence_occurrences(s);
-    codes_.reserve(occurrences);
-    for (const auto s : sequences_) {
-      code_offset_.push_back(codes_.size());
-      data_.decode_attributes(s, ids);
-      for (const std::uint32_t a : ids) codes_.push_back(kernels_.code(a));
-    }
-    code_offset_.push_back(codes_.size());
-  }
+  if (kernels_.coded()) code_offset_.push_back(codes_.size());
   const auto cut = reduction_blocks(data_, sequences_);
   blocks_.resize(cut.size());
   for (std::size_t b = 0; b < cut.size(); ++b) {
@@ -145,17 +144,6 @@ SequenceView ChainObjective::view_of(std::size_t n, Workspace& ws) const {
                       codes_.data() + code_offset_[n], data_.sequence_value_data(s)};
 }
 
-void ChainObjective::state_scores(std::span<const double> w, const SequenceView& view, double* out) const {
-  if (kernels_.coded()) kernels_.coded_scores(w, view, out);
-  else kernels_.scores(w, view, out);
-}
-
-void ChainObjective::add_state_expectations(const SequenceView& view, const double* marginals, double* g,
-                                            double* dense) const {
-  if (kernels_.coded()) kernels_.add_coded_expectations(view, marginals, g, dense);
-  else kernels_.add_expectations(view, marginals, g, dense);
-}
-
 void ChainObjective::add_start_end_expectations(std::size_t T, const double* marginals, double* g) const {
   const std::uint32_t L = index_.label_count;
   const double* first = marginals;
@@ -171,7 +159,7 @@ void ChainObjective::run_chain(std::size_t n, std::span<const double> w, const T
   const std::uint32_t L = index_.label_count;
   const SequenceView view = view_of(n, ws);
   const std::size_t T = view.length();
-  state_scores(w, view, ws.scores.data());
+  kernels_.scores(w, view, ws.scores.data());
   chain_log_z_[n] = forward_backward(tables, T, ws);
   const auto row = static_cast<std::ptrdiff_t>(item_offset_[n] * L);
   const auto cells = static_cast<std::ptrdiff_t>(T * L);
@@ -195,7 +183,7 @@ void ChainObjective::sum_block(Block& block, Workspace& ws) const {
     const std::size_t row = item_offset_[n] * L;
     block.log_z += chain_log_z_[n];
     add_pair_marginal_sums(L, T, chain_alpha_.data() + row, chain_next_factor_.data() + row, pair_sums);
-    add_state_expectations(view, chain_marginals_.data() + row, g, block.dense.data());
+    kernels_.add_expectations(view, chain_marginals_.data() + row, g, block.dense.data());
     add_start_end_expectations(T, chain_marginals_.data() + row, g);
   }
   kernels_.gather(block.dense.data(), g);
@@ -213,9 +201,9 @@ void ChainObjective::run_block(Block& block, std::span<const double> w, const Tr
     const SequenceView view = view_of(n, ws);
     const std::size_t T = view.length();
     if (T == 0) continue;
-    state_scores(w, view, ws.scores.data());
+    kernels_.scores(w, view, ws.scores.data());
     block.log_z += forward_backward(tables, T, ws, pair_sums);
-    add_state_expectations(view, ws.marginals.data(), g, block.dense.data());
+    kernels_.add_expectations(view, ws.marginals.data(), g, block.dense.data());
     add_start_end_expectations(T, ws.marginals.data(), g);
   }
   kernels_.gather(block.dense.data(), g);

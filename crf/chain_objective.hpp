@@ -98,10 +98,8 @@ class ChainObjective : public ChainSums {
   void add_start_end_expectations(std::size_t T, const double* marginals, double* g) const;
 
   // Chain n's view for the kernels: its attribute ids (decoded into ws) or, where the kernels
-  // take codes, its codes; and the kernels' calls for either.
+  // take codes, its codes.
   SequenceView view_of(std::size_t n, Workspace& ws) const;
-  void state_scores(std::span<const double> w, const SequenceView& view, double* out) const;
-  void add_state_expectations(const SequenceView& view, const double* marginals, double* g, double* dense) const;
 
   StateKernels kernels_;  // the state scores and expected counts (dense rows for wide attributes)
   // Where kernels_.coded(): every chain's attribute codes, chain n's from code_offset_[n]

@@ -238,18 +238,20 @@ struct StateKernelBodies {
   }
 #endif
 
+  // The bodies for this machine, reading codes where the kernels take them (k.coded_).
   static void pick(StateKernels& k) {
-    k.scores_ = scores_default<false>;
-    k.expectations_ = expectations_default<false>;
-    k.coded_scores_ = scores_default<true>;
-    k.coded_expectations_ = expectations_default<true>;
+    if (k.coded_) pick<true>(k);
+    else pick<false>(k);
+  }
+  template <bool Coded>
+  static void pick(StateKernels& k) {
+    k.scores_ = scores_default<Coded>;
+    k.expectations_ = expectations_default<Coded>;
 #ifdef EXPLICA_CRF_STATE_DISPATCH
     __builtin_cpu_init();
     if (__builtin_cpu_supports("avx2")) {
-      k.scores_ = scores_avx2<false>;
-      k.expectations_ = expectations_avx2<false>;
-      k.coded_scores_ = scores_avx2<true>;
-      k.coded_expectations_ = expectations_avx2<true>;
+      k.scores_ = scores_avx2<Coded>;
+      k.expectations_ = expectations_avx2<Coded>;
     }
 #endif
   }
@@ -325,15 +327,6 @@ std::uint32_t StateKernels::code(std::uint32_t attribute) const {
   const Slot s = slots_[attribute];
   if (s.count == kDense) return kDenseCode | s.first;
   return s.count << kCodeCountShift | s.first;
-}
-
-void StateKernels::coded_scores(std::span<const double> w, const SequenceView& view, double* out) const {
-  coded_scores_(*this, w.data(), view, out);
-}
-
-void StateKernels::add_coded_expectations(const SequenceView& view, const double* marginals, double* g,
-                                          double* dense) const {
-  coded_expectations_(*this, view, marginals, g, dense);
 }
 
 void StateKernels::gather(const double* dense, double* g) const {

@@ -50,22 +50,19 @@ class StateKernels {
   // Copies the state weights of the dense attributes into their rows; call once per weight
   // vector, before scores().
   void set_weights(std::span<const double> w);
+  // Kernel codes: where the weights and the per-attribute slots do not stay in the caches
+  // (CoNLL-2000: 3.6 MB of weights, 2.7 MB of slots, read at random), coded() is true and the
+  // views given to scores() and add_expectations() hold, instead of attribute ids, their codes,
+  // code(id), made once by the caller: a code carries the slot itself (a dense row, or a sparse
+  // attribute's first feature and count), so no slot is read per occurrence.  The sums are the
+  // same additions in the same order either way.
+  bool coded() const { return coded_; }
+  std::uint32_t code(std::uint32_t attribute) const;
   // The state scores of one chain, T x L into `scores`, the bits of compute_state_scores.
   void scores(std::span<const double> w, const SequenceView& view, double* scores) const;
   // Adds a chain's expected state counts (marginals T x L): sparse attributes' into g (indexed by
   // feature), dense ones' into `dense` (dense_size() doubles).
   void add_expectations(const SequenceView& view, const double* marginals, double* g, double* dense) const;
-  // Kernel codes: where the weights and the per-attribute slots do not stay in the caches
-  // (CoNLL-2000: 3.6 MB of weights, 2.7 MB of slots, read at random), the caller replaces a
-  // chain's attribute ids, once, by code(id) and calls the coded_ kernels on views whose
-  // attribute_ids are those codes: a code carries the slot itself (a dense row, or a sparse
-  // attribute's first feature and count), so no slot is read per occurrence.  coded() says
-  // whether they pay and every slot fits one (else code() must not be used).  The sums are the
-  // same additions in the same order: the same bits as scores() and add_expectations().
-  bool coded() const { return coded_; }
-  std::uint32_t code(std::uint32_t attribute) const;
-  void coded_scores(std::span<const double> w, const SequenceView& view, double* scores) const;
-  void add_coded_expectations(const SequenceView& view, const double* marginals, double* g, double* dense) const;
   // g[f] = the dense count of each feature f of a dense attribute (g's other entries untouched).
   void gather(const double* dense, double* g) const;
 
@@ -103,8 +100,6 @@ class StateKernels {
   bool coded_ = false;
   ScoresFunction scores_ = nullptr;
   ExpectationsFunction expectations_ = nullptr;
-  ScoresFunction coded_scores_ = nullptr;
-  ExpectationsFunction coded_expectations_ = nullptr;
 };
 
 }  // namespace explica::crf

@@ -52,7 +52,9 @@ void expect_same_bits(const Dataset& data, const char* what) {
   for (const Mix& mix : kMixes) {
     SCOPED_TRACE(large ? "prefetching, codes" : "plain");
     StateKernels kernels(index, mix.all_dense_bytes, mix.features_per_quad, large ? 0 : StateKernels::kPrefetchBytes);
-    if (large && kernels.dense_attributes() > 0) EXPECT_TRUE(kernels.coded());
+    if (large && kernels.dense_attributes() > 0) {
+      EXPECT_TRUE(kernels.coded());
+    }
     kernels.set_weights(w);
     std::vector<double> g(index.feature_count(), 0.0), dense(kernels.dense_size(), 0.0);
     std::vector<double> g_expected(index.feature_count(), 0.0);
@@ -63,20 +65,17 @@ void expect_same_bits(const Dataset& data, const char* what) {
       const std::size_t T = view.length();
       std::vector<double> expected(T * L), got(T * L);
       compute_state_scores(index, w, view, expected);
-      SequenceView coded_view = view;
+      SequenceView kernel_view = view;
       if (kernels.coded()) {
         codes.clear();
         for (std::size_t k = 0; k < ids.size(); ++k) codes.push_back(kernels.code(ids[k]));
-        coded_view.attribute_ids = codes.data();
-        kernels.coded_scores(w, coded_view, got.data());
-      } else {
-        kernels.scores(w, view, got.data());
+        kernel_view.attribute_ids = codes.data();
       }
+      kernels.scores(w, kernel_view, got.data());
       ASSERT_TRUE(testing::same_bytes(expected, got)) << what << ", " << mix.name << ", sequence " << s;
       std::vector<double> marginals(T * L);
       for (auto& p : marginals) p = rng() % 5 == 0 ? 0.0 : std::uniform_real_distribution<double>(0.0, 1.0)(rng);
-      if (kernels.coded()) kernels.add_coded_expectations(coded_view, marginals.data(), g.data(), dense.data());
-      else kernels.add_expectations(view, marginals.data(), g.data(), dense.data());
+      kernels.add_expectations(kernel_view, marginals.data(), g.data(), dense.data());
       const std::uint64_t origin = view.item_begin.front();
       for (std::size_t t = 0; t < T; ++t)
         for (auto k = view.item_begin[t] - origin; k < view.item_begin[t + 1] - origin; ++k) {
