@@ -38,14 +38,6 @@ typedef std::uint64_t MemoryLanes __attribute__((vector_size(32), aligned(8), ma
 
 template <int V>
 struct StateKernelBodies {
-  // Before a kernel walks a chain: start the loads of every occurrence's weights (or counts) and
-  // labels, independent loads the processor overlaps, where the kernel's own loads wait one after
-  // another.  CoNLL-2000's 453,000 weights (3.6 MB) and 336,000 attribute slots (2.7 MB) are read
-  // at random, beyond the 1 MB L2: without this its loops spent most of their time on cache misses.
-  // Two passes: the first starts every occurrence's slot load and branches on nothing; the second
-  // reads the slots (by then arriving) and starts the loads they point at — every cache line of a
-  // dense row, a sparse attribute's first weights and labels.  (One pass branched on a slot still
-  // in flight: each mispredicted branch threw away the loads started after it.)
   // An occurrence's slot: decoded from its code, or read from the table by attribute id (false
   // for an attribute the features do not cover).
   template <bool Coded>
@@ -60,6 +52,14 @@ struct StateKernelBodies {
     return true;
   }
 
+  // Before a kernel walks a chain: start the loads of every occurrence's weights (or counts) and
+  // labels, independent loads the processor overlaps, where the kernel's own loads wait one after
+  // another.  CoNLL-2000's 453,000 weights (3.6 MB) and 336,000 attribute slots (2.7 MB) are read
+  // at random, beyond the 1 MB L2: without this its loops spent most of their time on cache misses.
+  // Two passes: the first starts every occurrence's slot load and branches on nothing; the second
+  // reads the slots (by then arriving) and starts the loads they point at — every cache line of a
+  // dense row, a sparse attribute's first weights and labels.  With codes there is no slot to
+  // fetch, only the second pass.
   template <bool Coded>
   [[gnu::always_inline]] static inline void prefetch(const StateKernels& k, const SequenceView& view,
                                                      const double* sparse, const double* dense) {
