@@ -79,39 +79,66 @@ Attempt run_detour(const planner::Task& task, std::mt19937_64& rng, const planne
 
 }  // namespace
 
-std::vector<formats::Plan> candidate_plans(const formats::Problem& problem, const CandidatesParameters& parameters) {
+CandidateSet candidate_set(const formats::Problem& problem, const CandidatesParameters& parameters) {
   const planner::Task task = load_problem_task(problem);
-  std::vector<formats::Plan> out;
-  std::set<std::vector<std::string>> seen;
-  std::string first_status;
+  CandidateSet set;
+  std::vector<formats::Plan>& out = set.plans;
+  std::set<std::string> limited;  // searches (configuration names) that stopped at a limit here
+  std::string first_status, log;
   unsigned spent = 0;
   const std::uint64_t identity = identity_hash(problem.problem_id);
-  auto keep = [&](const Attempt& a) {
+  // `search`: the configuration the attempt ran ("ff" for a detour), skipped from now on when it
+  // stopped at a limit.
+  auto keep = [&](const Attempt& a, const std::string& search) {
     ++spent;
     if (first_status.empty()) first_status = planner::to_string(a.result.status);
-    if (a.result.status != planner::SearchStatus::solved || seen.count(a.actions)) return;
-    const auto validation = planner::validate_plan(task, a.actions);
-    if (!validation.valid) return;
-    seen.insert(a.actions);
-    formats::Plan plan;
-    plan.plan_id = problem.problem_id + "/c" + std::to_string(out.size() + 1);
-    plan.problem = problem;
-    plan.planner = a.label;
-    plan.status = "solved";
-    plan.actions = a.actions;
-    plan.cost = static_cast<double>(validation.cost);
-    plan.statistics.expansions = a.result.counters.expansions;
-    plan.statistics.evaluations = a.result.counters.evaluations;
-    plan.statistics.generated = a.result.counters.generated;
-    out.push_back(std::move(plan));
+    std::string outcome;
+    if (a.result.status == planner::SearchStatus::limit) {
+      outcome = "limit " + limit_setting(a.result, parameters.limits);
+      if (limited.insert(search).second)
+        set.warnings.push_back("problem " + problem.problem_id + ": " + a.label + " stopped at " +
+                               limit_setting(a.result, parameters.limits) + "; " + search +
+                               " skipped for the rest of this problem");
+    } else if (a.result.status != planner::SearchStatus::solved) {
+      outcome = planner::to_string(a.result.status);
+    } else if (auto found = std::find_if(out.begin(), out.end(), [&](const formats::Plan& p) { return p.actions == a.actions; });
+               found != out.end()) {
+      outcome = "duplicate of plan " + std::to_string(found - out.begin() + 1);
+    } else if (const auto validation = planner::validate_plan(task, a.actions); !validation.valid) {
+      outcome = "invalid (" + validation.reason + ")";
+    } else {
+      formats::Plan plan;
+      plan.plan_id = problem.problem_id + "/c" + std::to_string(out.size() + 1);
+      plan.problem = problem;
+      plan.planner = a.label;
+      plan.status = "solved";
+      plan.actions = a.actions;
+      plan.cost = static_cast<double>(validation.cost);
+      plan.statistics.expansions = a.result.counters.expansions;
+      plan.statistics.evaluations = a.result.counters.evaluations;
+      plan.statistics.generated = a.result.counters.generated;
+      out.push_back(std::move(plan));
+      outcome = "plan " + std::to_string(out.size());
+    }
+    log += a.label + ": " + outcome + "\n";
   };
   auto done = [&] { return out.size() >= parameters.count || spent >= parameters.attempts; };
+  auto config_name = [](const std::string& search) {
+    planner::PlannerConfig c;
+    c.search = search;
+    return c.name();
+  };
   // Round 0: the searches as they are.  Then rounds of seeded tie-breaking and a detour, until K
   // plans or the attempts are spent; a round that finds nothing new still spends its attempts.
+  // A search that stopped at a limit is not tried again on this problem.
   for (std::uint64_t round = 0; !done(); ++round) {
+    bool tried = false;
     for (std::size_t s = 0; s < parameters.searches.size() && !done(); ++s) {
+      const std::string name = config_name(parameters.searches[s]);
+      if (limited.count(name)) continue;
+      tried = true;
       if (round == 0) {
-        keep(run_search(task, parameters.searches[s], parameters.limits, ""));
+        keep(run_search(task, parameters.searches[s], parameters.limits, ""), name);
         continue;
       }
       std::mt19937_64 rng(derived_seed(parameters.seed, identity + round * parameters.searches.size() + s));
@@ -119,41 +146,50 @@ std::vector<formats::Plan> candidate_plans(const formats::Problem& problem, cons
       for (std::size_t o = 0; o < order.size(); ++o) order[o] = static_cast<planner::OperatorId>(o);
       portable_shuffle(order, rng);
       keep(run_search(task.with_operator_order(order), parameters.searches[s], parameters.limits,
-                      "tie=" + std::to_string(round)));
+                      "tie=" + std::to_string(round)),
+           name);
     }
-    if (round > 0 && parameters.detours && !done()) {
+    if (round > 0 && parameters.detours && !done() && !limited.count("ff")) {
+      tried = true;
       std::mt19937_64 rng(derived_seed(parameters.seed ^ 0xde70u, identity + round));
-      keep(run_detour(task, rng, parameters.limits));
+      keep(run_detour(task, rng, parameters.limits), "ff");
     }
-    if (parameters.searches.empty() && !parameters.detours) break;
+    if (!tried && round > 0) break;  // every search stopped at a limit (or none was given)
   }
-  for (auto& plan : out) plan.problem.attributes.push_back({"candidate_set", problem.problem_id});
+  for (auto& plan : out) {
+    plan.problem.attributes.push_back({"candidate_set", problem.problem_id});
+    plan.problem.attributes.push_back({std::string(kCandidateSearchesAttribute), log});
+  }
   if (out.empty()) {
     formats::Plan none;
     none.plan_id = problem.problem_id + "/c0";
     none.problem = problem;
     none.planner = "candidates";
     none.status = first_status.empty() ? "unsolvable" : first_status;
+    none.problem.attributes.push_back({std::string(kCandidateSearchesAttribute), log});
     out.push_back(std::move(none));
   }
-  return out;
+  return set;
+}
+
+std::vector<formats::Plan> candidate_plans(const formats::Problem& problem, const CandidatesParameters& parameters) {
+  return candidate_set(problem, parameters).plans;
 }
 
 CandidatesSummary candidates(formats::RecordSource<formats::Problem>& problems, formats::RecordSink<formats::Plan>& out,
-                             const CandidatesParameters& parameters) {
+                             const CandidatesParameters& parameters, const CandidateSetDone& on_done) {
   if (parameters.count == 0) throw std::invalid_argument("candidates: count must be at least 1");
   for (const auto& s : parameters.searches)
     if (s != "ff" && s != "gbfs" && s != "astar")
       throw std::invalid_argument("candidates: unknown search '" + s + "' (ff, gbfs or astar)");
   if (parameters.searches.empty() && !parameters.detours)
     throw std::invalid_argument("candidates: no search and no detours: nothing would make a plan");
-  struct Set {
-    std::vector<formats::Plan> plans;
-  };
+  using Set = CandidateSet;
   class FlatteningSink final : public formats::RecordSink<Set> {
    public:
-    FlatteningSink(formats::RecordSink<formats::Plan>& out, const CandidatesParameters& p, CandidatesSummary& summary)
-        : out_(out), parameters_(p), summary_(summary) {}
+    FlatteningSink(formats::RecordSink<formats::Plan>& out, const CandidatesParameters& p, CandidatesSummary& summary,
+                   const CandidateSetDone& on_done)
+        : out_(out), parameters_(p), summary_(summary), on_done_(on_done) {}
     void put(const Set& set) override {
       ++summary_.problems;
       std::uint64_t solved = 0;
@@ -164,6 +200,8 @@ CandidatesSummary candidates(formats::RecordSource<formats::Problem>& problems, 
       summary_.plans += solved;
       if (solved == 0) ++summary_.unsolved;
       if (solved < parameters_.count) ++summary_.short_sets;
+      summary_.limited += set.warnings.size();
+      if (on_done_) on_done_(set, summary_);
     }
     void close() override { out_.close(); }
 
@@ -171,11 +209,12 @@ CandidatesSummary candidates(formats::RecordSource<formats::Problem>& problems, 
     formats::RecordSink<formats::Plan>& out_;
     const CandidatesParameters& parameters_;
     CandidatesSummary& summary_;
+    const CandidateSetDone& on_done_;
   };
   CandidatesSummary summary;
-  FlatteningSink flattened(out, parameters, summary);
+  FlatteningSink flattened(out, parameters, summary, on_done);
   ordered_parallel_map(problems, flattened, parameters.threads,
-                       [&](const formats::Problem& problem) { return Set{candidate_plans(problem, parameters)}; });
+                       [&](const formats::Problem& problem) { return candidate_set(problem, parameters); });
   out.close();
   return summary;
 }

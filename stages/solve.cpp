@@ -1,5 +1,7 @@
 #include "stages/solve.hpp"
 
+#include <fmt/core.h>
+
 #include <stdexcept>
 
 #include "planner/planner.hpp"
@@ -17,9 +19,20 @@ planner::Task load_problem_task(const formats::Problem& problem) {
   }
 }
 
-void record_search_result(const planner::Task& task, const planner::SearchResult& result, bool record_wall_time,
-                          formats::Plan& plan) {
+std::string limit_setting(const planner::SearchResult& result, const planner::SearchLimits& limits) {
+  const std::string& why = result.limit_reached;
+  if (why == "expansions") return "max_expansions = " + std::to_string(limits.max_expansions);
+  if (why == "evaluations") return "max_evaluations = " + std::to_string(limits.max_evaluations);
+  if (why == "memory") return "memory_mb = " + std::to_string(limits.memory_mb);
+  if (why == "time") return fmt::format("time_limit = {:g} s", limits.time_seconds);
+  return "a limit (" + (why.empty() ? std::string("unknown") : why) + ")";
+}
+
+void record_search_result(const planner::Task& task, const planner::SearchResult& result,
+                          const planner::SearchLimits& limits, bool record_wall_time, formats::Plan& plan) {
   plan.status = planner::to_string(result.status);
+  if (result.status == planner::SearchStatus::limit)
+    plan.problem.attributes.push_back({std::string(kSearchLimitAttribute), limit_setting(result, limits)});
   if (result.status == planner::SearchStatus::solved) {
     plan.actions = planner::operator_names(task, result.plan);
     plan.cost = static_cast<double>(result.cost);
@@ -41,7 +54,7 @@ formats::Plan solve_problem(const formats::Problem& problem, const SolveParamete
   plan.planner = config.name();
   const planner::Task task = load_problem_task(problem);
   if (parameters.public_goal) config.goal = task.make_goal(problem.public_goal);
-  record_search_result(task, planner::solve_task(task, config), parameters.record_wall_time, plan);
+  record_search_result(task, planner::solve_task(task, config), config.limits, parameters.record_wall_time, plan);
   return plan;
 }
 

@@ -7,6 +7,7 @@
 // Streams: at most a few records per worker are held at once.
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 #include "formats/record_stream.hpp"
 #include "formats/records.hpp"
@@ -35,8 +36,15 @@ formats::Plan solve_problem(const formats::Problem& problem, const SolveParamete
 // What solve and synthesize share.  The task of a problem record; throws std::runtime_error
 // naming the problem for a PDDL error.
 planner::Task load_problem_task(const formats::Problem& problem);
-// A search's outcome in a Plan record: status, actions and cost when solved, the counters.
-void record_search_result(const planner::Task& task, const planner::SearchResult& result, bool record_wall_time,
-                          formats::Plan& plan);
+// A search's outcome in a Plan record: status, actions and cost when solved, the counters; when
+// the search stopped at a limit, the problem attribute search.limit = limit_setting(...).
+void record_search_result(const planner::Task& task, const planner::SearchResult& result,
+                          const planner::SearchLimits& limits, bool record_wall_time, formats::Plan& plan);
+
+// The limit a search stopped at, as the stage parameter that sets it: "max_expansions = 20000",
+// "max_evaluations = 200000", "memory_mb = 512", "time_limit = 20 s" (the planner's
+// SearchResult::limit_reached, e.g. "expansions"); "a limit (ehc-failed)" for another reason.
+std::string limit_setting(const planner::SearchResult& result, const planner::SearchLimits& limits);
+inline constexpr std::string_view kSearchLimitAttribute = "search.limit";
 
 }  // namespace explica::stages

@@ -22,8 +22,8 @@ formats::Plan synthesize_plan(const formats::Problem& problem, const crf::Model&
   plan.plan_id = problem.problem_id + "/" + plan.planner;
   plan.problem = problem;
   const planner::Task task = load_problem_task(problem);
-  record_search_result(task, synthesize_task(task, problem.public_goal, model, parameters), parameters.record_wall_time,
-                       plan);
+  record_search_result(task, synthesize_task(task, problem.public_goal, model, parameters), parameters.limits,
+                       parameters.record_wall_time, plan);
   return plan;
 }
 

@@ -2,9 +2,9 @@
 // (stages/candidates.hpp has the attempts, the output and what the set is biased towards).
 #include <fmt/core.h>
 
-#include <limits>
 
 #include "pipelines/stage_adapters/adapter_list.hpp"
+#include "pipelines/stage_adapters/problem_progress.hpp"
 #include "stages/candidates.hpp"
 
 namespace explica::pipelines {
@@ -12,13 +12,12 @@ namespace explica::pipelines {
 StageKind candidates_stage_kind() {
   StageKind k;
   k.name = "candidates";
-  k.version = 1;
+  k.version = 2;  // 2: every search call bounded by default; candidates.searches records the attempts
   k.summary =
       "K distinct valid plans per problem (FF, GBFS, A*, seeded tie-breaking, detours), deduplicated, each with its "
       "search and cost; biased towards near-optimal plans of the searches' styles and detours of one kind";
   k.inputs = {{"problems", "Problem"}};
   k.output_type = "Plan";
-  constexpr auto any = std::numeric_limits<std::uint64_t>::max();
   k.parameters = {
       integer_parameter("count", 1, 1000, "4", "K: distinct plans wanted per problem (fewer when the attempts run out)"),
       choice_list_parameter("searches", {}, {"ff", "gbfs", "astar"}, "ff,gbfs,astar",
@@ -27,12 +26,11 @@ StageKind candidates_stage_kind() {
                         "from round 1 on, also a plan made longer by an intermediate subgoal (a seeded atom) first"),
       integer_parameter("attempts", 1, 10000, "16", "search calls per problem at most (each detour counts one)"),
       seed_parameter("1", "seed of the tie-breaking permutations and the detours' subgoals, per problem_id"),
-      integer_parameter("max_expansions", 0, any, "0", "deterministic expansion limit per search call (0 = none)"),
-      integer_parameter("max_evaluations", 0, any, "0", "deterministic evaluation limit per search call (0 = none)"),
-      real_parameter("time_limit", 0, 1e9, "0", "seconds per search call (0 = none; not reproducible)"),
-      integer_parameter("memory_mb", 0, std::uint64_t{1} << 20, "0", "limit in MB of each search's tables (0 = none)"),
-      threads_parameter("0", "workers (0 = one per core; the same bytes for any count)", true),
   };
+  // Each search call bounded (a search stopping at a limit is skipped for that problem, with a
+  // warning naming the problem, the search and the limit): stages/candidates.hpp.
+  for (auto& spec : search_limit_parameters(kCandidateSearchLimits, "per search call")) k.parameters.push_back(spec);
+  k.parameters.push_back(threads_parameter("0", "workers (0 = one per core; the same bytes for any count)", true));
   k.run = [](StageRun& run) {
     auto& p = run.parameters;
     stages::CandidatesParameters s;
@@ -53,17 +51,25 @@ StageKind candidates_stage_kind() {
     p.finish();
     const Endpoint& in = run.input("problems");
     auto source = open_source<formats::Problem>(in);
-    auto sink = progress_sink<formats::Plan>(run, "candidates", std::nullopt);
+    ProblemProgress progress("candidates", expected_records(in));
+    ProblemProgressSource announced(*source, progress);
+    auto sink = open_sink<formats::Plan>(run.output, run.header_parameters);
     stages::CandidatesSummary summary;
     try {
-      summary = stages::candidates(*source, *sink, s);
+      summary = stages::candidates(announced, *sink, s, [&](const stages::CandidateSet& set, const stages::CandidatesSummary&) {
+        bool solved = false;
+        for (const auto& plan : set.plans) solved = solved || plan.status == "solved";
+        progress.finished(solved, set.warnings);
+      });
     } catch (const std::invalid_argument& e) {
       throw cli::InputError(e.what());
     } catch (const std::runtime_error& e) {
       throw cli::InputError(std::string("candidates: ") + e.what());
     }
-    fmt::print(stderr, "[candidates] {} plans for {} problems ({} with fewer than {}, {} with none)\n", summary.plans,
-               summary.problems, summary.short_sets, s.count, summary.unsolved);
+    fmt::print(stderr,
+               "[candidates] {} plans for {} problems ({} with fewer than {}, {} unsolved within the limits; {} "
+               "searches skipped at a limit)\n",
+               summary.plans, summary.problems, summary.short_sets, s.count, summary.unsolved, summary.limited);
   };
   return k;
 }

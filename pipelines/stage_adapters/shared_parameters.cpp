@@ -10,21 +10,35 @@
 
 namespace explica::pipelines {
 
-std::vector<ParameterSpec> search_parameters() {
+// Decision (issue 31): every search a pipeline runs is bounded by default.  The expansion and
+// evaluation limits are deterministic and meant to bind first, so outputs stay byte-identical
+// across machines; the time limit is a safety net (a run it stops depends on the machine's speed,
+// and the stage's warning says so by naming time_limit); memory counts the search's own tables
+// (deterministic too).  0 still means none.
+std::vector<ParameterSpec> search_limit_parameters(const SearchLimitDefaults& d, const std::string& per) {
   constexpr auto any = std::numeric_limits<std::uint64_t>::max();
   return {
+      integer_parameter("max_expansions", 0, any, d.max_expansions, "deterministic expansion limit " + per + " (0 = none)"),
+      integer_parameter("max_evaluations", 0, any, d.max_evaluations,
+                        "deterministic evaluation limit " + per + " (0 = none)"),
+      real_parameter("time_limit", 0, 1e9, d.time_limit,
+                     "seconds " + per + ", a safety net (0 = none; not reproducible when it binds)"),
+      integer_parameter("memory_mb", 0, std::uint64_t{1} << 20, d.memory_mb,
+                        "limit in MB of the search's tables " + per +
+                            ", and apart of grounding's (0 = none for the search; for grounding a quarter of physical "
+                            "memory, at most 4096 MB); at most 1 TB, so that MB -> bytes cannot overflow"),
+  };
+}
+
+std::vector<ParameterSpec> search_parameters() {
+  std::vector<ParameterSpec> specs = {
       choice_parameter("search", {"ff", "gbfs", "astar"}, "ff", "the search"),
       choice_parameter("heuristic", {"ff", "add", "max", "lmcut", "blind"}, "search's default",
                        "the heuristic (ff; lmcut for astar)"),
-      integer_parameter("max_expansions", 0, any, "0", "deterministic expansion limit (0 = none)"),
-      integer_parameter("max_evaluations", 0, any, "0", "deterministic evaluation limit (0 = none)"),
-      real_parameter("time_limit", 0, 1e9, "0", "seconds (0 = none; not reproducible)"),
-      integer_parameter("memory_mb", 0, std::uint64_t{1} << 20, "0",
-                        "limit in MB of the search's tables, and apart of grounding's (0 = none for the search; "
-                        "for grounding a quarter of physical memory, at most 4096 MB); at most 1 TB, so that MB -> "
-                        "bytes cannot overflow"),
-      threads_parameter("0", "workers (0 = one per core)", true),
   };
+  for (auto& spec : search_limit_parameters(kProblemSearchLimits, "per problem")) specs.push_back(std::move(spec));
+  specs.push_back(threads_parameter("0", "workers (0 = one per core)", true));
+  return specs;
 }
 
 planner::SearchLimits search_limits(StageParameters& p) {

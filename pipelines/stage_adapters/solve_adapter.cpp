@@ -1,4 +1,7 @@
+#include <fmt/core.h>
+
 #include "pipelines/stage_adapters/adapter_list.hpp"
+#include "pipelines/stage_adapters/problem_progress.hpp"
 #include "stages/solve.hpp"
 
 namespace explica::pipelines {
@@ -6,7 +9,7 @@ namespace explica::pipelines {
 StageKind solve_stage_kind() {
   StageKind k;
   k.name = "solve";
-  k.version = 1;
+  k.version = 2;  // 2: bounded by default; a plan stopped at a limit names it (search.limit)
   k.summary = "plan every problem (FF, GBFS or A*), one worker per core, output in input order";
   k.inputs = {{"problems", "Problem"}};
   k.output_type = "Plan";
@@ -23,8 +26,11 @@ StageKind solve_stage_kind() {
     p.finish();
     const Endpoint& in = run.input("problems");
     auto source = open_source<formats::Problem>(in);
-    auto sink = progress_sink<formats::Plan>(run, "solve", expected_records(in));
-    stages::solve(*source, *sink, s);
+    ProblemProgress progress("solve", expected_records(in));
+    ProblemProgressSource announced(*source, progress);
+    PlanOutcomeSink sink(open_sink<formats::Plan>(run.output, run.header_parameters), progress);
+    stages::solve(announced, sink, s);
+    fmt::print(stderr, "[solve] {} problems, {} unsolved (within the limits)\n", progress.done(), progress.unsolved());
   };
   return k;
 }
