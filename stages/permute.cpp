@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "formats/content_hash.hpp"
+#include "planner/object_roles.hpp"
 #include "planner/pddl/model.hpp"
 #include "planner/pddl/problem_writer.hpp"
 #include "stages/portable_random.hpp"
@@ -89,25 +90,47 @@ formats::LabeledPlan renamed_copy(const formats::LabeledPlan& source, const plan
 
 }  // namespace
 
-void permute(formats::RecordSource<formats::LabeledPlan>& plans, formats::RecordSink<formats::LabeledPlan>& out,
-             const PermuteParameters& parameters) {
+PermuteSummary permute(formats::RecordSource<formats::LabeledPlan>& plans,
+                       formats::RecordSink<formats::LabeledPlan>& out, const PermuteParameters& parameters) {
+  PermuteSummary summary;
   formats::LabeledPlan source;
   while (plans.next(source)) {
     const auto& problem = source.plan.problem;
     planner::Problem parsed;
+    planner::Domain domain;
     std::set<std::string> constants;
     try {
-      const planner::Domain domain = planner::parse_domain(problem.domain_pddl, problem.domain_name + "/domain.pddl");
+      domain = planner::parse_domain(problem.domain_pddl, problem.domain_name + "/domain.pddl");
       parsed = planner::parse_problem(problem.problem_pddl, problem.problem_id + ".pddl", domain);
       for (const auto& c : domain.constants) constants.insert(c.name);
     } catch (const std::exception& e) {
       throw std::runtime_error("plan " + source.plan.plan_id + ": " + e.what());
     }
     // The parsed objects begin with the domain's constants; the actions name those, so renaming
-    // one would change what the copy means (heavy blocks: h1 is the table's level).
+    // one would change what the copy means (heavy blocks: h1 is the table's level).  Objects are
+    // renamed within their role (planner/object_roles.hpp): their type in a typed domain, the
+    // role inferred from argument positions in an untyped one.
+    const planner::ObjectRoles roles = planner::object_roles(domain, parsed, parameters.roles == PermuteRoles::inferred);
     std::map<std::string, std::vector<std::string>> by_type;
     for (const auto& o : parsed.objects)
-      if (!constants.count(o.name)) by_type[o.type].push_back(o.name);
+      if (!constants.count(o.name))
+        by_type[parameters.roles == PermuteRoles::types ? o.type : roles.role_of.at(o.name)].push_back(o.name);
+    if (summary.roles.empty()) {
+      summary.roles = parameters.roles == PermuteRoles::types ? "renamed within PDDL types"
+                      : roles.inferred ? "renamed within roles inferred from argument positions"
+                                       : "renamed within PDDL types (the domain declares them)";
+      summary.roles += " (" + problem.problem_id + "):";
+      std::size_t shown = 0;
+      for (const auto& [role, names] : by_type) {
+        if (shown++ == 12) {
+          summary.roles += " ...";
+          break;
+        }
+        summary.roles += (shown > 1 ? ", " : " ") + role + " {";
+        for (std::size_t k = 0; k < names.size() && k < 4; ++k) summary.roles += (k ? " " : "") + names[k];
+        summary.roles += names.size() > 4 ? " ... (" + std::to_string(names.size()) + ")}" : "}";
+      }
+    }
 
     if (parameters.keep_original) out.put(source);
     const std::uint64_t available = permutation_count(by_type, parameters.per_plan) - 1;  // minus the identity
@@ -130,6 +153,7 @@ void permute(formats::RecordSource<formats::LabeledPlan>& plans, formats::Record
     }
   }
   out.close();
+  return summary;
 }
 
 }  // namespace explica::stages

@@ -1,13 +1,50 @@
+#include <fmt/core.h>
+
+#include <set>
+#include <string>
+
 #include "pipelines/stage_adapters/adapter_list.hpp"
 #include "pipelines/stage_adapters/selection_input.hpp"
 #include "stages/featurize.hpp"
 
 namespace explica::pipelines {
+namespace {
+
+// Counts the labels of the sequences written (issue 31: state the label space before training):
+// distinct CRF labels and, for the pair scheme, the distinct current labels they pair.
+class LabelCountingSink final : public formats::RecordSink<formats::FeatureSequence> {
+ public:
+  explicit LabelCountingSink(std::unique_ptr<formats::RecordSink<formats::FeatureSequence>> inner)
+      : inner_(std::move(inner)) {}
+  void put(const formats::FeatureSequence& s) override {
+    inner_->put(s);
+    ++sequences_;
+    for (const auto& item : s.items) {
+      if (item.label.empty()) continue;
+      labels_.insert(item.label);
+      current_.insert(item.label.substr(0, item.label.find('>')));
+    }
+  }
+  void close() override { inner_->close(); }
+  std::string describe() const {
+    std::string text = fmt::format("{} sequences, {} distinct labels", sequences_, labels_.size());
+    if (current_.size() != labels_.size())
+      text += fmt::format(" (current>next pairs of {} current labels)", current_.size());
+    return text;
+  }
+
+ private:
+  std::unique_ptr<formats::RecordSink<formats::FeatureSequence>> inner_;
+  std::set<std::string> labels_, current_;
+  std::uint64_t sequences_ = 0;
+};
+
+}  // namespace
 
 StageKind featurize_stage_kind() {
   StageKind k;
   k.name = "featurize";
-  k.version = 2;
+  k.version = 3;  // 3: each sequence records its domain and task set (FeatureSequence v2)
   k.summary = "labeled plans -> CRF feature sequences (one item per action, a_0 = START)";
   k.inputs = {{"plans", "LabeledPlan"}, {kSelectionRole, "CvResult", true}};
   k.parameters_help = "    selection: a cv step's output; featurize then uses the chosen template set (no templates parameter)";
@@ -43,8 +80,9 @@ StageKind featurize_stage_kind() {
     p.finish();
     const Endpoint& in = run.input("plans");
     auto source = open_source<formats::LabeledPlan>(in);
-    auto sink = progress_sink<formats::FeatureSequence>(run, "featurize", expected_records(in));
-    stages::featurize(*source, *sink, s);
+    LabelCountingSink sink(progress_sink<formats::FeatureSequence>(run, "featurize", expected_records(in)));
+    stages::featurize(*source, sink, s);
+    fmt::print(stderr, "[featurize] {}\n", sink.describe());
   };
   return k;
 }

@@ -17,6 +17,14 @@ StageKind train_stage_kind() {
   k.output_type = "CrfModel";
   k.parameters = trainer_parameters();
   k.parameters.push_back(threads_parameter("1", "gradient threads (the same model bytes for any count)", false));
+  // Issue 31: a corpus whose model would not fit is refused before the first iteration, with its
+  // counts and the setting to change (stages/train.hpp says how the estimate is made).
+  k.parameters.push_back(real_parameter("max_minutes", 0, 1e6, "10",
+                                        "refuse a corpus whose training is estimated to take longer (0 = no bound; "
+                                        "estimated from the label, item and attribute counts, stages/train.hpp)"));
+  k.parameters.push_back(real_parameter("max_memory_mb", 0, 1e9, "4096",
+                                        "refuse a corpus whose model and tables are estimated to need more (0 = no "
+                                        "bound)"));
   k.run = [](StageRun& run) {
     if (!run.output.is_file()) throw cli::InputError("train writes a model file, not a stream");
     auto& p = run.parameters;
@@ -28,6 +36,7 @@ StageKind train_stage_kind() {
       throw cli::InputError(std::string("train: ") + e.what());
     }
     options.threads = p.get<unsigned>("threads");
+    const stages::TrainBounds bounds{p.get<double>("max_minutes"), p.get<double>("max_memory_mb")};
     p.finish();
     const auto selection = read_selection(run, "train");
     if (selection && p.has("c2"))
@@ -43,8 +52,11 @@ StageKind train_stage_kind() {
     auto source = open_source<formats::FeatureSequence>(run.input("sequences"));
     stages::TrainResult result;
     try {
-      result = stages::train(*source, options, selection ? &selection->templates : nullptr);
+      result = stages::train(*source, options, selection ? &selection->templates : nullptr, bounds,
+                             [](const stages::TrainingCost& cost) { fmt::print(stderr, "[train] {}\n", cost.describe()); });
     } catch (const std::invalid_argument& e) {
+      throw cli::InputError(std::string("train: ") + e.what());
+    } catch (const stages::TrainingTooLarge& e) {
       throw cli::InputError(std::string("train: ") + e.what());
     }
     auto training = result.report.key_values(options);
