@@ -135,19 +135,24 @@ struct FeatureItem {
   }
 };
 
+// Version 2 (issue 31) adds `attributes`: where the sequence comes from (the plan's domain and
+// task set, stages/domain_identity.hpp), which the train stage records in the model so that a
+// model of another domain is refused.
 struct FeatureSequence {
   static constexpr std::string_view type_name = "FeatureSequence";
-  static constexpr std::uint32_t schema_version = 1;
+  static constexpr std::uint32_t schema_version = 2;
   std::string sequence_id;
   std::string group_id;   // cross-validation folds never split a group
   std::string templates;  // feature templates that made the attributes
   std::vector<FeatureItem> items;
+  std::vector<KeyValue> attributes;  // domain, domain_signature, domain_hash, tasks_hash (empty: unknown)
   template <class Self, class V>
   static void fields(Self& self, V& v) {
     v("sequence_id", self.sequence_id);
     v("group_id", self.group_id);
     v("templates", self.templates);
     v("items", self.items);
+    v("attributes", self.attributes);
   }
 };
 

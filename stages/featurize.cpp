@@ -4,6 +4,7 @@
 #include <mutex>
 #include <vector>
 
+#include "stages/domain_identity.hpp"
 #include "stages/ordered_parallel_map.hpp"
 #include "stages/task_cache.hpp"
 #include "stages/task_set.hpp"
@@ -22,6 +23,8 @@ formats::FeatureSequence featurize_with(const formats::LabeledPlan& plan, PlanFe
   sequence.sequence_id = plan.plan.plan_id;
   sequence.group_id = plan.plan.problem.group_id.empty() ? plan.plan.problem.problem_id : plan.plan.problem.group_id;
   sequence.templates = parameters.templates.spec();
+  sequence.attributes = domain_provenance(
+      domain_identity(plan.plan.problem.domain_pddl, plan.plan.problem.problem_id + "/domain.pddl"), plan.plan.problem);
   try {
     sequence.items = featurizer.featurize(actions);
   } catch (const PlanStepError& e) {

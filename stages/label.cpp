@@ -1,5 +1,7 @@
 #include "stages/label.hpp"
 
+#include "planner/pddl/model.hpp"
+
 #include <list>
 #include <stdexcept>
 #include <utility>
@@ -84,6 +86,15 @@ class CausalHuman final : public PlanLabeler {
     }
     return causal_labels(*task, plan, task_set_of(plan.problem));
   }
+  CausalReading read(const formats::Plan& plan) {
+    std::shared_ptr<const planner::Task> task;
+    try {
+      task = tasks_.get(plan.problem);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument("plan '" + plan.plan_id + "': " + e.what());
+    }
+    return causal_reading(*task, plan, task_set_of(plan.problem));
+  }
 
  private:
   std::string name_{kCausalLabeler};
@@ -123,10 +134,10 @@ class PanelLabeler final : public PlanLabeler {
     const PanelJudgement judgement = panel_judgement(panel_, plan.problem);
     const bool blocks = judgement == PanelJudgement::blocks;
     const bool causal = judgement == PanelJudgement::causal;
-    std::vector<formats::StepLabel> causal_judged;
+    CausalReading causal_read;
     std::vector<std::string> causal_tasks;
     if (causal) {
-      causal_judged = causal_.label(plan);  // one judgement: causal annotators differ by lapses and noise
+      causal_read = causal_.read(plan);  // one reading; each annotator deviates from it (horizon, detours)
       causal_tasks = task_set_of(plan.problem).names;
     }
     const std::uint64_t identity = identity_hash(plan.plan_id);
@@ -135,7 +146,7 @@ class PanelLabeler final : public PlanLabeler {
       const AnnotatorProfile& a = panel_.annotators[k];
       std::vector<formats::StepLabel> labels;
       if (causal) {
-        labels = causal_judged;
+        labels = deviated_labels(causal_read, a.horizon, a.detours, a.switches);
       } else if (blocks) {
         if (!is_exact_judgement(a.judgement))
           throw std::invalid_argument("plan '" + plan.plan_id + "': annotator " + std::to_string(k + 1) +
@@ -265,7 +276,10 @@ LabelSummary label(formats::RecordSource<formats::Plan>& plans, formats::RecordS
           summary_(summary) {}
     bool next(formats::Plan& plan) override {
       while (in_.next(plan)) {
-        if (!parameters_.tasks.empty()) attach_task_set(plan.problem, parameters_.tasks, parameters_.tasks_source);
+        if (!parameters_.tasks.empty()) {
+          attach_task_set(plan.problem, parameters_.tasks, parameters_.tasks_source);
+          check_tasks_against_domain(plan);
+        }
         if (plan.status != "solved") {
           ++summary_.skipped_unsolved;
         } else if (skip_without_labels_ && !labeler_.has_labels_for(plan)) {
@@ -278,6 +292,20 @@ LabelSummary label(formats::RecordSource<formats::Plan>& plans, formats::RecordS
     }
 
    private:
+    // The tasks text against each domain met (stages/task_set.hpp check_task_set): an unknown
+    // predicate, a wrong arity or a $k past the atom's end is an error at the tasks file's line.
+    void check_tasks_against_domain(const formats::Plan& plan) {
+      if (plan.problem.domain_pddl == checked_domain_) return;
+      planner::Domain domain;
+      try {
+        domain = planner::parse_domain(plan.problem.domain_pddl, plan.problem.problem_id + "/domain.pddl");
+      } catch (const std::exception& e) {
+        throw std::invalid_argument("plan " + plan.plan_id + ": " + e.what());
+      }
+      check_task_set(parse_task_set(parameters_.tasks, parameters_.tasks_source), domain);
+      checked_domain_ = plan.problem.domain_pddl;
+    }
+    std::string checked_domain_;
     formats::RecordSource<formats::Plan>& in_;
     const PlanLabeler& labeler_;
     bool skip_without_labels_;

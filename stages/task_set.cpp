@@ -50,6 +50,25 @@ void check_task_name(const std::string& name, const std::string& where) {
 
 bool is_template(const std::string& name) { return name.find('$') != std::string::npos; }
 
+// Every $k of a template name is $1..$9: `$0` (arguments count from 1) and a bare '$' are errors.
+void check_template_name(const std::string& name, const std::string& where) {
+  for (std::size_t i = 0; i < name.size(); ++i) {
+    if (name[i] != '$') continue;
+    if (i + 1 < name.size() && name[i + 1] == '0')
+      throw std::invalid_argument(where + ": task name '" + name + "': $0 names no argument ($1 is the atom's first)");
+    if (i + 1 >= name.size() || name[i + 1] < '1' || name[i + 1] > '9')
+      throw std::invalid_argument(where + ": task name '" + name + "': '$' must be followed by an argument number 1-9");
+  }
+}
+
+// The largest $k of a template name (0 for none).
+std::size_t largest_argument(const std::string& name) {
+  std::size_t k = 0;
+  for (std::size_t i = 0; i + 1 < name.size(); ++i)
+    if (name[i] == '$' && name[i + 1] >= '1' && name[i + 1] <= '9') k = std::max<std::size_t>(k, name[i + 1] - '0');
+  return k;
+}
+
 // Whether pattern `p` matches the atom split into predicate and arguments.
 bool matches(const TaskPattern& p, const std::vector<std::string>& parts) {
   if (parts.empty() || (p.predicate != "*" && p.predicate != parts[0])) return false;
@@ -120,6 +139,7 @@ bool TaskSet::contains(std::string_view task) const { return std::find(names.beg
 TaskSet parse_task_set(std::string_view text, const std::string& source) {
   TaskSet set;
   set.declared = true;
+  set.source = source;
   std::size_t line_number = 0, start = 0;
   bool labels_given = false;
   while (start <= text.size()) {
@@ -145,6 +165,8 @@ TaskSet parse_task_set(std::string_view text, const std::string& source) {
     const std::string rest = trim(line.substr(4));
     const auto colon = rest.find(':');
     const std::string name = trim(rest.substr(0, colon));
+    if (name.empty()) throw std::invalid_argument(where + ": a task line needs a NAME ('task NAME: PREDICATE [ARG ...]')");
+    check_template_name(name, where);
     check_task_name(is_template(name) ? instantiate(name, {"", "X", "X", "X", "X", "X", "X", "X", "X", "X"}) : name,
                     where);
     if (is_template(name)) {
@@ -158,10 +180,39 @@ TaskSet parse_task_set(std::string_view text, const std::string& source) {
     if (colon == std::string::npos) continue;
     const auto pattern = words(lower(rest.substr(colon + 1)));
     if (pattern.empty()) throw std::invalid_argument(where + ": task " + name + ": a predicate must follow ':'");
-    set.patterns.push_back({name, pattern[0], {pattern.begin() + 1, pattern.end()}});
+    set.patterns.push_back({name, pattern[0], {pattern.begin() + 1, pattern.end()}, line_number});
   }
   if (set.names.empty() && set.templates.empty()) throw std::invalid_argument(source + ": declares no task");
   return set;
+}
+
+void check_task_set(const TaskSet& tasks, const planner::Domain& domain) {
+  std::size_t widest = 0;
+  std::string names;
+  for (const auto& p : domain.predicates) {
+    widest = std::max(widest, p.parameter_types.size());
+    names += (names.empty() ? "" : ", ") + p.name + "/" + std::to_string(p.parameter_types.size());
+  }
+  for (const auto& p : tasks.patterns) {
+    const std::string where = tasks.source + ":" + std::to_string(p.line);
+    std::size_t arity = widest;
+    std::string what = "the widest predicate of domain '" + domain.name + "' takes";
+    if (p.predicate != "*") {
+      const planner::PredicateSignature* signature = domain.find_predicate(p.predicate);
+      if (!signature)
+        throw std::invalid_argument(where + ": task " + p.task + ": predicate '" + p.predicate + "' is not one of domain '" +
+                                    domain.name + "' (" + names + ")");
+      arity = signature->parameter_types.size();
+      what = p.predicate + " takes";
+      if (p.args.size() > arity)
+        throw std::invalid_argument(where + ": task " + p.task + ": " + p.predicate + " takes " + std::to_string(arity) +
+                                    " argument(s) in domain '" + domain.name + "', the pattern gives " +
+                                    std::to_string(p.args.size()));
+    }
+    if (const std::size_t k = largest_argument(p.task); k > arity)
+      throw std::invalid_argument(where + ": task " + p.task + ": $" + std::to_string(k) + " is past the atom's end: " +
+                                  what + " " + std::to_string(arity) + " argument(s)");
+  }
 }
 
 TaskSet task_set_of(const formats::Problem& problem) {

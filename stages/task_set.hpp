@@ -37,6 +37,7 @@
 #include <vector>
 
 #include "formats/records.hpp"
+#include "planner/pddl/model.hpp"
 
 namespace explica::stages {
 
@@ -46,6 +47,7 @@ struct TaskPattern {
   std::string task;
   std::string predicate;          // lower case; "*" = any predicate
   std::vector<std::string> args;  // lower case; "*" = any object
+  std::size_t line = 0;           // in the tasks text, for errors
 };
 
 struct TaskSet {
@@ -65,10 +67,20 @@ struct TaskSet {
   void resolve(const std::vector<std::string>& public_goal);
   std::vector<std::string> templates;  // the NAME-$k of template lines, unresolved
   std::vector<std::string> order_;     // every task line's NAME as written, first appearance (for resolve)
+  std::string source;                  // what parse_task_set was told the text is ("domain.tasks")
 };
 
+// Checks a parsed tasks text against the domain its atoms come from (issue 31: such lines used to
+// give all-∅ labels or a task literally named DELIVER-$0): every pattern's predicate is one of the
+// domain's (or '*'), gives at most as many ARGs as the predicate takes, and every $k of a template
+// name is at most that arity (at most the largest arity for '*').  Throws std::invalid_argument
+// "SOURCE:LINE: ..." naming the predicate, the arity and the domain.
+void check_task_set(const TaskSet& tasks, const planner::Domain& domain);
+
 // Parses a tasks text; `source` names it in errors ("domain.tasks:3: ...").  Template tasks are
-// not in `names` until resolve().
+// not in `names` until resolve().  Refused here (no domain needed): a name that is empty, '-',
+// 'START' or has a separator; `$0` or a '$' not followed by a digit 1-9 in a name; a template
+// line without a pattern; a line that is neither a task nor `labels:`.
 TaskSet parse_task_set(std::string_view text, const std::string& source);
 
 // The task set of a problem: its "tasks" attribute, else the defaults above.  Throws

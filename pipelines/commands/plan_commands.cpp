@@ -26,6 +26,7 @@
 #include "planner/planner.hpp"
 #include "planner/validator.hpp"
 #include "pipelines/stage_adapters/adapter_list.hpp"
+#include "stages/domain_identity.hpp"
 #include "stages/explanation.hpp"
 #include "stages/synthesize.hpp"
 
@@ -65,7 +66,22 @@ struct PlanArguments {
   std::size_t memory_limit = 0;
   std::uint64_t max_expansions = 0, max_evaluations = 0;
   bool quiet = false;
+  bool allow_other_domain = false;
 };
+
+// The domain of the task, for the model check (pipelines::check_model_domain): its name and
+// signature from the parsed domain, its text's hash from the file.
+void check_model_domain(const pipelines::ModelInput& model, const planner::Task& task, const std::string& domain_file,
+                        bool allow_other_domain) {
+  std::string text;
+  try {
+    text = formats::read_text_file(domain_file, "PDDL file");
+  } catch (const formats::TextFileError& e) {
+    throw InputError(e.what());
+  }
+  pipelines::check_model_domain(model, stages::domain_identity(task.domain(), text), allow_other_domain,
+                                "--allow-other-domain");
+}
 
 // G for the task (--public-goal, else the problem's goal), a bad atom an input error.
 std::vector<std::string> public_goal_of(const planner::Task& task, const std::vector<std::string>& atoms) {
@@ -111,6 +127,7 @@ int plan(const PlanArguments& a) {
   stages::SynthesizeParameters synthesis;
   if (explicable) {
     model = pipelines::load_model_file(a.model);
+    check_model_domain(*model, task, a.domain, a.allow_other_domain);
     goal = public_goal_of(task, a.public_goal);
     synthesis.objective.mode = stages::parse_explicability_mode(a.mode);
     synthesis.objective.alpha = a.alpha;
@@ -186,6 +203,7 @@ struct ExplainArguments {
   std::vector<std::string> public_goal;
   std::size_t memory_limit = 0;
   bool json = false;
+  bool allow_other_domain = false;
 };
 
 // Validates first (an invalid plan is a negative answer, exit 1, as `explica validate` says it:
@@ -205,7 +223,10 @@ int explain(const ExplainArguments& a) {
   }
   const std::vector<std::string> goal = public_goal_of(task, a.public_goal);
   std::optional<pipelines::ModelInput> model;
-  if (!a.model.empty()) model = pipelines::load_model_file(a.model);
+  if (!a.model.empty()) {
+    model = pipelines::load_model_file(a.model);
+    check_model_domain(*model, task, a.domain, a.allow_other_domain);
+  }
   const planner::PlanValidation v = planner::validate_plan(task, steps);
   if (!v.valid) {
     fmt::print(stderr, "explica: {}: invalid: {}\n", a.plan, v.reason);
@@ -269,6 +290,9 @@ const CommandRegistration registration(20, [](CLI::App& app, int& exit_code) {
   plan_cmd->add_option("--max-evaluations", args->max_evaluations, "deterministic evaluation limit (0 = none)")
       ->check(solve_check("max_evaluations", "--max-evaluations"));
   plan_cmd->add_flag("-q,--quiet", args->quiet, "do not print the plan on stdout");
+  plan_cmd->add_flag("--allow-other-domain", args->allow_other_domain,
+                     "ff-expd: use a model trained on another domain (refused otherwise, exit 2; for domains that "
+                     "share predicates)");
   on_run(plan_cmd, exit_code, [args] { return plan(*args); });
 
   auto paths = std::make_shared<std::array<std::string, 3>>();
@@ -312,6 +336,9 @@ const CommandRegistration registration(20, [](CLI::App& app, int& exit_code) {
                    "limit of grounding's tables in MB (0 = a quarter of physical memory, at most 4096 MB)")
       ->check(solve_check("memory_mb", "--memory-limit"))
       ->capture_default_str();
+  explain_cmd->add_flag("--allow-other-domain", e->allow_other_domain,
+                        "use a model trained on another domain (refused otherwise, exit 2; for domains that share "
+                        "predicates)");
   on_run(explain_cmd, exit_code, [e] { return explain(*e); });
 });
 

@@ -12,6 +12,7 @@
 #include "planner/plan_file.hpp"
 #include "planner/task.hpp"
 #include "planner/validator.hpp"
+#include "stages/domain_identity.hpp"
 #include "stages/featurize.hpp"
 #include "stages/measures/label_measures.hpp"
 #include "stages/score.hpp"
@@ -24,6 +25,7 @@ struct ScoreArguments {
   std::string domain, problem, plan, model;
   std::vector<std::string> public_goal;  // atoms; default: the problem's goal
   bool json = false;
+  bool allow_other_domain = false;
 };
 
 // A PDDL file's text, or an input error with the reason ("is a folder", strerror, too large).
@@ -52,6 +54,8 @@ int score(const ScoreArguments& a) {
     return kExitNegative;
   }
   const pipelines::ModelInput m = pipelines::load_model_file(a.model);
+  pipelines::check_model_domain(m, stages::domain_identity(task.domain(), domain_text), a.allow_other_domain,
+                                "--allow-other-domain");
   const auto scored = stages::score_plan(task, steps, a.public_goal, m.model, m.templates, m.scheme, a.plan);
   const auto& labels = scored.labels;
   const double theta = scored.theta, beta = scored.beta;
@@ -87,6 +91,8 @@ const CommandRegistration registration(45, [](CLI::App& app, int& exit_code) {
   cmd->add_option("--public-goal", a->public_goal,
                   "the goal the human knows, as atoms \"(stored l3)\" (repeatable; default: the problem's goal)");
   cmd->add_flag("--json", a->json, "one JSON line (plan_id, labels, theta, beta) instead of the table");
+  cmd->add_flag("--allow-other-domain", a->allow_other_domain,
+                "use a model trained on another domain (refused otherwise, exit 2; for domains that share predicates)");
   on_run(cmd, exit_code, [a] { return score(*a); });
 });
 

@@ -3,6 +3,7 @@
 // subjects did; the labels land in a JSON Lines file `explica labels import` reads.
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -17,6 +18,7 @@
 #include "pipelines/serve/http_server.hpp"
 #include "pipelines/serve/labeling_service.hpp"
 #include "pipelines/stage_adapters/adapter_list.hpp"
+#include "planner/pddl/model.hpp"
 #include "stages/task_set.hpp"
 
 namespace explica::cli {
@@ -25,7 +27,35 @@ namespace {
 struct ServeArguments {
   std::string plans, labels, listen = "127.0.0.1", tasks, view = "auto", model;
   int port = 8080;
+  bool allow_other_domain = false;
 };
+
+// --tasks FILE checked against the plans' domains (stages::check_task_set: FILE:LINE for an
+// unknown predicate, a wrong arity, a $k past the atom's end) and its templates (NAME-$1)
+// resolved over the plans' public goals in plan order, so that DELIVER-$1 offers DELIVER-BALL1,
+// ... instead of nothing.
+std::vector<std::string> tasks_of_file(const stages::TaskSet& parsed, const std::vector<formats::Plan>& plans) {
+  std::string checked;
+  std::vector<std::string> names = parsed.names;
+  for (const auto& plan : plans) {
+    if (plan.problem.domain_pddl != checked) {
+      try {
+        stages::check_task_set(parsed, planner::parse_domain(plan.problem.domain_pddl, plan.problem.problem_id + "/domain.pddl"));
+      } catch (const planner::PddlError& e) {
+        throw InputError(e.what());
+      } catch (const std::invalid_argument& e) {
+        throw InputError(e.what());
+      }
+      checked = plan.problem.domain_pddl;
+    }
+    if (parsed.templates.empty()) continue;
+    stages::TaskSet resolved = parsed;
+    resolved.resolve(plan.problem.public_goal);
+    for (const auto& t : resolved.names)
+      if (std::find(names.begin(), names.end(), t) == names.end()) names.push_back(t);
+  }
+  return names;
+}
 
 std::vector<std::string> split_tasks(const std::string& text) {
   std::vector<std::string> tasks;
@@ -48,7 +78,7 @@ int serve(const ServeArguments& a) {
   // --tasks FILE (a tasks file, stages/task_set.hpp) or a comma list of names.
   if (!a.tasks.empty() && std::filesystem::is_regular_file(a.tasks)) {
     const auto set = stages::parse_task_set(pipelines::read_tasks_file(a.tasks), a.tasks);
-    options.tasks = set.names;
+    options.tasks = tasks_of_file(set, plans);
     options.label_sets = set.sets;
   } else {
     options.tasks = split_tasks(a.tasks);
@@ -56,6 +86,13 @@ int serve(const ServeArguments& a) {
   options.view = a.view == "generic" ? pipelines::serve::ViewKind::generic : pipelines::serve::ViewKind::automatic;
   if (!a.model.empty()) {
     pipelines::ModelInput m = pipelines::load_model_file(a.model);
+    std::string checked;
+    for (const auto& plan : plans)
+      if (plan.problem.domain_pddl != checked) {
+        pipelines::check_model_domain(m, plan.problem.domain_pddl, plan.problem.problem_id + "/domain.pddl",
+                                      a.allow_other_domain, "--allow-other-domain");
+        checked = plan.problem.domain_pddl;
+      }
     options.model = std::make_shared<const crf::Model>(std::move(m.model));
     options.templates = m.templates;
     options.scheme = m.scheme;
@@ -119,6 +156,8 @@ const CommandRegistration registration(37, [](CLI::App& app, int& exit_code) {
   cmd->add_option("--model", a->model,
                   "CRF model file (a pipeline's model.rec): the explanation shown once a plan is finished gets the "
                   "model's labels, their probabilities and θ, β (without it: the causal links only)");
+  cmd->add_flag("--allow-other-domain", a->allow_other_domain,
+                "--model: use a model trained on another domain than the plans' (refused otherwise, exit 2)");
   cmd->add_option("--view", a->view, "auto (default: rover grid, blocks towers, else atoms) or generic (always atoms)");
   on_run(cmd, exit_code, [a] { return serve(*a); });
 });

@@ -100,7 +100,7 @@ py::dict statistics_dict(const planner::SearchCounters& c) {
 py::dict plan(const PyTask& t, const std::string& search, const std::string& heuristic, const py::object& time_limit,
               const py::object& memory_limit, const py::object& max_expansions, const py::object& max_evaluations,
               const py::object& model, const std::string& mode, double alpha,
-              const std::optional<std::vector<std::string>>& public_goal) {
+              const std::optional<std::vector<std::string>>& public_goal, bool allow_other_domain) {
   planner::SearchLimits limits;
   limits.time_seconds = checked_limit<double>(time_limit, "time_limit");
   limits.memory_mb = checked_limit<std::size_t>(memory_limit, "memory_mb");
@@ -112,6 +112,8 @@ py::dict plan(const PyTask& t, const std::string& search, const std::string& heu
     if (model.is_none()) throw cli::InputError("plan(search='ff-expd') needs model=PATH (a CrfModel file)");
     if (!heuristic.empty()) throw cli::InputError("plan(search='ff-expd') takes no heuristic (h_FF with the CRF term)");
     const auto m = pipelines::load_model_file(py::str(model));
+    pipelines::check_model_domain(m, stages::domain_identity(t.task.domain(), t.domain_text), allow_other_domain,
+                                  "allow_other_domain=True");
     stages::SynthesizeParameters s;
     try {
       s.objective.mode = stages::parse_explicability_mode(mode);
@@ -221,13 +223,15 @@ std::vector<formats::StepLabel> step_labels(const py::iterable& labels) {
 }
 
 py::dict score(const PyTask& t, const py::object& plan, const py::object& model,
-               const std::optional<std::vector<std::string>>& public_goal) {
+               const std::optional<std::vector<std::string>>& public_goal, bool allow_other_domain) {
   const auto steps = plan_steps(plan);
   const std::string plan_id = py::isinstance<py::str>(plan) || py::hasattr(plan, "__fspath__") ? std::string(py::str(plan)) : "plan";
   const auto validation = planner::validate_plan(t.task, steps);
   // explica score exits 1 with "PLAN: reason" for a plan that does not apply.
   if (validation.failing_step) throw cli::InputError(plan_id + ": " + validation.reason);
   const auto m = pipelines::load_model_file(py::str(model));
+  pipelines::check_model_domain(m, stages::domain_identity(t.task.domain(), t.domain_text), allow_other_domain,
+                                "allow_other_domain=True");
   stages::PlanScore s;
   {
     py::gil_scoped_release release;
@@ -287,17 +291,20 @@ void add_planning(py::module_& m) {
   m.def("plan", &plan, py::arg("task"), py::arg("search") = "ff", py::arg("heuristic") = "",
         py::arg("time_limit") = 0, py::arg("memory_limit") = 0, py::arg("max_expansions") = 0,
         py::arg("max_evaluations") = 0, py::arg("model") = py::none(), py::arg("mode") = "theta",
-        py::arg("alpha") = 1.0, py::arg("public_goal") = py::none(),
+        py::arg("alpha") = 1.0, py::arg("public_goal") = py::none(), py::arg("allow_other_domain") = false,
         "Plans the task: search ff, gbfs or astar (explica plan's planner), or ff-expd with model=PATH (the "
         "synthesize stage: FF with the CRF's predicted inexplicable actions, mode theta|beta|both, weight alpha, "
         "public_goal the human's G, default the task's goal).  Returns planner, status (solved, unsolvable, "
-        "limit), actions, cost and statistics.");
+        "limit), actions, cost and statistics.  A model of another domain raises InputError unless "
+        "allow_other_domain=True.");
   m.def("validate", &validate, py::arg("task"), py::arg("plan"),
         "Checks a plan (a list of steps \"(action args)\" or a plan file path) as `explica validate` does: valid, "
         "reason, failing_step, failing_action, failed_precondition, unmet_goals, cost.");
   m.def("score", &score, py::arg("task"), py::arg("plan"), py::arg("model"), py::arg("public_goal") = py::none(),
+        py::arg("allow_other_domain") = false,
         "Labels one plan with a CRF model file and computes θ and β, as `explica score --json`: plan_id, labels "
-        "(current and next per action, entry 0 for a_0), theta, beta.  An invalid plan raises InputError.");
+        "(current and next per action, entry 0 for a_0), theta, beta.  An invalid plan, or a model of another domain "
+        "without allow_other_domain=True, raises InputError.");
   m.def("theta", [](const py::iterable& labels, const std::string& measure) {
           return (*stages::measures::make_explicability_measure(measure))(step_labels(labels));
         },

@@ -3,6 +3,9 @@
 #include <filesystem>
 #include <list>
 #include <mutex>
+#include <set>
+
+#include <fmt/core.h>
 
 #include "crf/model_file.hpp"
 #include "formats/record_file_reader.hpp"
@@ -80,7 +83,48 @@ ModelInput load_model_file(const std::string& path) {
     throw cli::InputError(path + ": " + e.what());
   }
   m.id = formats::RecordFileReader::read_header_and_footer(path).second.content_hash;
+  m.path = path;
+  m.domain = stages::model_domain(training);
   return m;
+}
+
+namespace {
+// Each warning once per process (a stage checks every distinct domain text it meets).
+void warn_once(const std::string& text) {
+  static std::mutex mutex;
+  static std::set<std::string> said;
+  const std::lock_guard lock(mutex);
+  if (said.insert(text).second) fmt::print(stderr, "warning: {}\n", text);
+}
+}  // namespace
+
+void check_model_domain(const ModelInput& model, const stages::DomainIdentity& given, bool allow_other_domain,
+                        const std::string& override_hint) {
+  if (!model.domain) {
+    warn_once(model.path + ": the model records no domain (trained before explica checked it); it is used on domain '" +
+              given.name + "' unchecked");
+    return;
+  }
+  std::string note;
+  if (const auto why = stages::domain_mismatch(*model.domain, given, &note)) {
+    if (!allow_other_domain)
+      throw cli::InputError(model.path + ": " + *why + " (" + override_hint +
+                            " to use it anyway, for domains that share predicates)");
+    warn_once(model.path + ": " + *why + "; used anyway (" + override_hint + ")");
+    return;
+  }
+  if (!note.empty()) warn_once(model.path + ": " + note);
+}
+
+void check_model_domain(const ModelInput& model, const std::string& domain_pddl, const std::string& source,
+                        bool allow_other_domain, const std::string& override_hint) {
+  stages::DomainIdentity given;
+  try {
+    given = stages::domain_identity(domain_pddl, source);
+  } catch (const std::runtime_error& e) {
+    throw cli::InputError(e.what());
+  }
+  check_model_domain(model, given, allow_other_domain, override_hint);
 }
 
 }  // namespace explica::pipelines

@@ -8,6 +8,7 @@
 #include "planner/search/search.hpp"
 #include "crf/trainer.hpp"
 #include "pipelines/runner/progress.hpp"
+#include "stages/domain_identity.hpp"
 #include "stages/label_encoding.hpp"
 #include "stages/plan_features.hpp"
 #include "pipelines/catalog/stage_catalog.hpp"
@@ -45,6 +46,44 @@ struct ModelInput {
   stages::FeatureTemplates templates;
   stages::LabelScheme scheme = stages::LabelScheme::Pair;
   std::string id;
+  std::string path;                               // the file, for messages
+  std::optional<stages::DomainIdentity> domain;   // what it was trained on (nullopt: not recorded)
+};
+// Refuses a model trained on another domain (stages/domain_identity.hpp): cli::InputError (exit
+// 2) "MODEL: the model was trained on domain 'rover', this is domain 'gripper' (OVERRIDE to use
+// it anyway, for domains that share predicates)", unless `allow_other_domain`; `override_hint`
+// names the flag or parameter of the caller.  A model that records no domain, and a same domain
+// with another file text, get a warning on stderr.  Each message is printed once per process.
+void check_model_domain(const ModelInput& model, const stages::DomainIdentity& given, bool allow_other_domain,
+                        const std::string& override_hint);
+// The same for a domain given as PDDL text (a record's domain_pddl).
+void check_model_domain(const ModelInput& model, const std::string& domain_pddl, const std::string& source,
+                        bool allow_other_domain, const std::string& override_hint);
+// A source that checks the domain of every record's problem (cached by text) before passing it
+// on: the score and synthesize stages' inputs.  `problem_of` maps a record to its Problem.
+template <class R, class ProblemOf>
+class ModelDomainCheckedSource final : public formats::RecordSource<R> {
+ public:
+  ModelDomainCheckedSource(formats::RecordSource<R>& inner, const ModelInput& model, bool allow, std::string hint,
+                           ProblemOf problem_of)
+      : inner_(inner), model_(model), allow_(allow), hint_(std::move(hint)), problem_of_(problem_of) {}
+  bool next(R& record) override {
+    if (!inner_.next(record)) return false;
+    const formats::Problem& problem = problem_of_(record);
+    if (problem.domain_pddl != last_) {
+      check_model_domain(model_, problem.domain_pddl, problem.problem_id + "/domain.pddl", allow_, hint_);
+      last_ = problem.domain_pddl;
+    }
+    return true;
+  }
+
+ private:
+  formats::RecordSource<R>& inner_;
+  const ModelInput& model_;
+  bool allow_;
+  std::string hint_;
+  ProblemOf problem_of_;
+  std::string last_;
 };
 // The model input of a step, loaded once per process for each model file: kept (a few, least
 // recently used out) by the file's path, size, modification time and end-marker file hash, so a
@@ -59,6 +98,14 @@ ModelInput load_model_file(const std::string& path);
 // limits (solve, synthesize, explica plan) and the CRF trainer options (train, explica train/cv).
 inline constexpr std::uint64_t kMaxFirstIndex = 1'000'000'000'000'000;  // 10^15
 std::vector<ParameterSpec> search_parameters();
+// The four limits alone, with their defaults (text) and what they bound ("per problem", "per
+// search call"): solve and synthesize bound each problem, candidates each search call.
+struct SearchLimitDefaults {
+  std::string max_expansions, max_evaluations, time_limit, memory_mb;
+};
+inline const SearchLimitDefaults kProblemSearchLimits{"0", "500000", "120", "2048"};
+inline const SearchLimitDefaults kCandidateSearchLimits{"20000", "200000", "30", "1024"};
+std::vector<ParameterSpec> search_limit_parameters(const SearchLimitDefaults& defaults, const std::string& per);
 // The limits of search_parameters() as a step gave them (solve, candidates, synthesize).
 planner::SearchLimits search_limits(StageParameters& parameters);
 std::vector<ParameterSpec> trainer_parameters();

@@ -20,6 +20,8 @@ StageKind score_stage_kind() {
       choice_parameter("predictability", stages::measures::predictability_measure_names(), "eq7",
                        "the measure F_β (eq7-sets: Eq. 7 for set labels, stages/measures/label_measures.hpp)"),
       threads_parameter("0", "workers (0 = one per core; the same bytes for any count)", true),
+      boolean_parameter("allow_other_domain", "false",
+                        "use a model trained on another domain (refused otherwise: stages/domain_identity.hpp)"),
   };
   k.run = [](StageRun& run) {
     auto& p = run.parameters;
@@ -27,6 +29,7 @@ StageKind score_stage_kind() {
     s.explicability = p.get<std::string>("explicability");
     s.predictability = p.get<std::string>("predictability");
     s.threads = p.get<unsigned>("threads");
+    const bool allow_other_domain = p.get<bool>("allow_other_domain");
     p.finish();
     const auto m = load_model_input(run, "score");
     s.templates = m->templates;
@@ -34,8 +37,10 @@ StageKind score_stage_kind() {
     s.model_id = m->id;
     const Endpoint& in = run.input("plans");
     auto source = open_source<formats::LabeledPlan>(in);
+    ModelDomainCheckedSource checked(*source, *m, allow_other_domain, "score's allow_other_domain = true",
+                                     [](const formats::LabeledPlan& l) -> const formats::Problem& { return l.plan.problem; });
     auto sink = progress_sink<formats::Score>(run, "score", expected_records(in));
-    stages::score(*source, m->model, *sink, s);
+    stages::score(checked, m->model, *sink, s);
   };
   return k;
 }

@@ -1,5 +1,8 @@
+#include <fmt/core.h>
+
 #include "crf/model_file.hpp"
 #include "pipelines/stage_adapters/adapter_list.hpp"
+#include "pipelines/stage_adapters/problem_progress.hpp"
 #include "stages/synthesize.hpp"
 #include "stages/train.hpp"
 
@@ -8,7 +11,7 @@ namespace explica::pipelines {
 StageKind synthesize_stage_kind() {
   StageKind k;
   k.name = "synthesize";
-  k.version = 1;
+  k.version = 2;  // 2: bounded by default; a plan stopped at a limit names it (search.limit)
   k.summary = "FF-EXPD: plan every problem for its full goal G' with h = h_FF + α · predicted inexplicable actions";
   k.inputs = {{"problems", "Problem"}, {"model", "CrfModel"}};
   k.output_type = "Plan";
@@ -20,6 +23,8 @@ StageKind synthesize_stage_kind() {
       real_parameter("alpha", 0, 1e6, "1", "weight of the CRF term in plan steps"),
       choice_parameter("explicability", {"eq6"}, "eq6", "the measure F_θ"),
       choice_parameter("predictability", {"eq7"}, "eq7", "the measure F_β"),
+      boolean_parameter("allow_other_domain", "false",
+                        "use a model trained on another domain (refused otherwise: stages/domain_identity.hpp)"),
   };
   for (auto& spec : search_parameters())
     if (spec.name != "search" && spec.name != "heuristic") k.parameters.push_back(spec);
@@ -36,18 +41,25 @@ StageKind synthesize_stage_kind() {
     s.predictability = p.get<std::string>("predictability");
     s.limits = search_limits(p);
     s.threads = p.get<unsigned>("threads");
+    const bool allow_other_domain = p.get<bool>("allow_other_domain");
     p.finish();
     const auto m = load_model_input(run, "synthesize");
     s.templates = m->templates;
     s.scheme = m->scheme;
     const Endpoint& in = run.input("problems");
     auto source = open_source<formats::Problem>(in);
-    auto sink = progress_sink<formats::Plan>(run, "synthesize", expected_records(in));
+    ProblemProgress progress("synthesize", expected_records(in));
+    ModelDomainCheckedSource checked(*source, *m, allow_other_domain, "synthesize's allow_other_domain = true",
+                                     [](const formats::Problem& p) -> const formats::Problem& { return p; });
+    ProblemProgressSource announced(checked, progress);
+    PlanOutcomeSink sink(open_sink<formats::Plan>(run.output, run.header_parameters), progress);
     try {
-      stages::synthesize(*source, m->model, *sink, s);
+      stages::synthesize(announced, m->model, sink, s);
     } catch (const std::invalid_argument& e) {
       throw cli::InputError(std::string("synthesize: ") + e.what());
     }
+    fmt::print(stderr, "[synthesize] {} problems, {} unsolved (within the limits)\n", progress.done(),
+               progress.unsolved());
   };
   return k;
 }
