@@ -34,6 +34,39 @@ namespace explica::stages {
 
 inline constexpr std::string_view kCausalLabeler = "causal";
 
+// What a causal watcher reads from a plan, for the panel's deviations (stages/label_panel.hpp,
+// issue 31): the labels above, and per step a_i (index i - 1) the chain distance of the goal
+// atom its label comes from (0: it serves no atom of G with a task) and whether it is part of a
+// detour.  A step is a detour step when
+//  - it lies inside a loop of states (s_{j-1} == s_k for some j <= i <= k: the plan comes back to
+//    where it was, so nothing between served anything), or
+//  - a later step a_k undoes it before anything used it: a_k deletes every fact a_i added that
+//    was false before a_i and adds back every fact a_i deleted, and no step between them has a
+//    precondition a_i added (then a_k is a detour step too).
+// A move there and straight back is both; a move whose return trip enables a later pick is
+// neither (something used where it went).
+// A step is a switch when the watcher sees the robot turn to another task while the one it was
+// on is unfinished: walking the plan, the active task is the label of the first explained step
+// (not ∅), and stays active until every atom of G belonging to it holds; a later step labeled
+// with other tasks only (none of the active one's) before then is a switch (the active task
+// stays).  Gripper's FF plan picks ball 2 while ball 1 is not delivered yet: a switch.
+struct CausalReading {
+  std::vector<formats::StepLabel> labels;  // causal_labels
+  std::vector<std::size_t> distance;       // per step a_1..a_N
+  std::vector<char> detour;                // per step a_1..a_N
+  std::vector<char> switched;              // per step a_1..a_N
+};
+CausalReading causal_reading(const planner::Task& task, const std::vector<planner::OperatorId>& plan,
+                             const std::vector<std::string>& public_goal, const TaskSet& tasks);
+
+// An annotator who deviates from the causal reading (label_panel.hpp): a step whose chain
+// distance is more than `horizon` (0: no horizon) is ∅ (the watcher does not follow chains that
+// long), with `detours` a detour step is ∅, with `switches` a switch step is ∅ (the watcher
+// expects one task at a time); the next labels are then taken again from the following step's
+// current label (the last step's next stays ∅).
+std::vector<formats::StepLabel> deviated_labels(const CausalReading& reading, std::size_t horizon, bool detours,
+                                                bool switches = false);
+
 // labels[0] is a_0; size = plan.size() + 1.  `plan` must be applicable in `task` (operator ids).
 std::vector<formats::StepLabel> causal_labels(const planner::Task& task, const std::vector<planner::OperatorId>& plan,
                                               const std::vector<std::string>& public_goal, const TaskSet& tasks);
@@ -42,5 +75,6 @@ std::vector<formats::StepLabel> causal_labels(const planner::Task& task, const s
 // given).  Throws std::invalid_argument naming the plan and the first step that does not apply.
 std::vector<formats::StepLabel> causal_labels(const planner::Task& task, const formats::Plan& plan,
                                               const TaskSet& tasks);
+CausalReading causal_reading(const planner::Task& task, const formats::Plan& plan, const TaskSet& tasks);
 
 }  // namespace explica::stages

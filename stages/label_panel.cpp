@@ -62,7 +62,9 @@ double unit(std::mt19937_64& rng) { return double(rng() >> 11) * 0x1.0p-53; }
 PanelParameters parse_panel_parameters(unsigned annotators, std::uint64_t seed, const std::string& noise,
                                        const std::string& lapses, const std::string& distance,
                                        const std::string& next, const std::string& tie_break,
-                                       const std::string& sequences, const std::string& base) {
+                                       const std::string& sequences, const std::string& base,
+                                       const std::string& horizon, const std::string& detours,
+                                       const std::string& switches) {
   if (annotators == 0 || annotators > 64)
     throw std::invalid_argument("panel parameter annotators = " + std::to_string(annotators) + ": allowed 1..64");
   PanelParameters panel;
@@ -75,11 +77,19 @@ PanelParameters parse_panel_parameters(unsigned annotators, std::uint64_t seed, 
   else throw std::invalid_argument("panel parameter base = '" + base + "': allowed auto, causal");
   const auto n = per_annotator("noise", noise, annotators), l = per_annotator("lapses", lapses, annotators),
              d = per_annotator("distance", distance, annotators), x = per_annotator("next", next, annotators),
-             t = per_annotator("tie_break", tie_break, annotators);
+             t = per_annotator("tie_break", tie_break, annotators), h = per_annotator("horizon", horizon, annotators),
+             o = per_annotator("detours", detours, annotators), w = per_annotator("switches", switches, annotators);
   for (unsigned k = 0; k < annotators; ++k) {
     AnnotatorProfile a;
     a.noise = probability("noise", n[k]);
     a.lapses = probability("lapses", l[k]);
+    if (h[k].empty() || h[k].size() > 4 || h[k].find_first_not_of("0123456789") != std::string::npos)
+      throw std::invalid_argument("panel parameter horizon = '" + h[k] + "': a number of causal links 0..9999 (0 = none)");
+    a.horizon = std::stoul(h[k]);
+    if (o[k] == "true") a.detours = true;
+    else if (o[k] != "false") throw std::invalid_argument("panel parameter detours = '" + o[k] + "': allowed true, false");
+    if (w[k] == "true") a.switches = true;
+    else if (w[k] != "false") throw std::invalid_argument("panel parameter switches = '" + w[k] + "': allowed true, false");
     if (d[k] == "grid") a.judgement.distance = rover::RoverDistance::grid;
     else if (d[k] == "straight") a.judgement.distance = rover::RoverDistance::straight_line;
     else throw std::invalid_argument("panel parameter distance = '" + d[k] + "': allowed grid, straight");
@@ -131,7 +141,13 @@ std::vector<std::string> describe_panel(const PanelParameters& panel, const Pane
                               judged.rover));
     }
     if (blocks) parts.push_back(counted("the blocks rule", judged.blocks));
-    if (causal) parts.push_back(counted("causal links", judged.causal));
+    if (causal) {
+      std::string what = "causal links";
+      if (a.horizon) what += fmt::format(" (horizon {})", a.horizon);
+      if (a.detours) what += ", detours ∅";
+      if (a.switches) what += ", task switches ∅";
+      parts.push_back(counted(what, judged.causal));
+    }
     std::string line = fmt::format("{}: noise {:.2f}, lapses {:.2f}", k + 1, a.noise, a.lapses);
     for (std::size_t i = 0; i < parts.size(); ++i) line += (i ? "; " : ", ") + parts[i];
     lines.push_back(std::move(line));

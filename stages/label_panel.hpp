@@ -17,9 +17,21 @@
 //     the exact blocks labeler and only rules 2 and 3; other settings there are an error.
 //     Any other domain (or every plan, with base = causal): the annotators judge with the causal
 //     labeler (stages/causal_labeler.hpp), which has no distance, next guess or tie to vary, so
-//     those rover settings are not used there (the defaults fit every domain); the annotators
-//     differ by rules 2 and 3, the noise drawing from the plan's task set (stages/task_set.hpp)
-//     and noising next labels too.
+//     those rover settings are not used there (the defaults fit every domain).  An action that
+//     serves no atom of G is ∅ for every annotator (the causal labeler's own rule); on top of it
+//     each annotator may deviate as people watching plans do (issue 31; causal_labeler.hpp's
+//     CausalReading):
+//       horizon h  an action whose causal chain to the nearest atom of G has more than h links is
+//                  ∅ (the watcher does not follow long chains: a truck driving off to fetch a
+//                  package it will carry two legs later); 0 = follow every chain;
+//       detours    an action undone before anything used it, or inside a loop of states (there
+//                  and back again), is ∅;
+//       switches   an action that turns to another task while the one the watcher saw started is
+//                  unfinished is ∅ (one task at a time: gripper's FF plan picking ball 2 before
+//                  ball 1 is delivered).
+//     The next labels follow the deviated current labels.  The annotators also differ by rules
+//     2 and 3, the noise drawing from the plan's task set (stages/task_set.hpp) and noising next
+//     labels too.
 //  2. Lapses, probability q per action a_i, i >= 2: the annotator was not watching and repeats
 //     the (current, next) labels it wrote for a_{i-1}.  a_1 is always watched (nothing to repeat).
 //  3. Noise, probability p, drawn independently for the current label of each a_i (i >= 1) and
@@ -55,6 +67,9 @@ struct AnnotatorProfile {
   double noise = 0;   // p
   double lapses = 0;  // q
   rover::RoverJudgement judgement;
+  std::size_t horizon = 0;  // causal judgement: longest chain followed (0 = all)
+  bool detours = false;     // causal judgement: detours are ∅
+  bool switches = false;    // causal judgement: task switches are ∅
 };
 
 enum class PanelTraining { each, majority };
@@ -79,15 +94,19 @@ struct PanelJudgementCounts {
   std::uint64_t rover = 0, blocks = 0, causal = 0;
 };
 
-// From the label stage's text parameters: each of noise, lapses, distance, next, tie_break is one
-// value for all annotators or a comma-separated list, one per annotator (a shorter list repeats).  distance: grid |
+// From the label stage's text parameters: each of noise, lapses, distance, next, tie_break,
+// horizon, detours, switches is one value for all annotators or a comma-separated list, one per annotator
+// (a shorter list repeats).  horizon: a whole number of links (0 = none); detours, switches:
+// true | false.  distance: grid |
 // straight; next: optimal | greedy; tie_break: none | a '>'-separated task order (OBSERVE>COLLECT).
 // sequences: each | majority (the Output rules above); base: auto | causal (PanelBase).  Throws
 // std::invalid_argument naming the parameter and the value.
 PanelParameters parse_panel_parameters(unsigned annotators, std::uint64_t seed, const std::string& noise,
                                        const std::string& lapses, const std::string& distance,
                                        const std::string& next, const std::string& tie_break,
-                                       const std::string& sequences, const std::string& base = "auto");
+                                       const std::string& sequences, const std::string& base = "auto",
+                                       const std::string& horizon = "0", const std::string& detours = "false",
+                                       const std::string& switches = "false");
 
 // The realistic panel the figure pipelines use (and the label stage's defaults): three annotators,
 // seed 1, noise 0.1 each, no lapses, the third judging by straight-line distance, optimal next

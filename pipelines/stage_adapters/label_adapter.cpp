@@ -44,7 +44,8 @@ std::string read_tasks_file(const std::string& path) {
 StageKind label_stage_kind() {
   StageKind k;
   k.name = "label";
-  // Version 1 still: the panel's parameters are new, and every existing labeler writes the same bytes.
+  // Version 1 still: the panel's parameters are new (horizon and detours too, issue 31: off by
+  // default), and every existing labeler writes the same bytes.
   k.version = 1;
   k.summary =
       "label plans: the exact rover ground truth, the blocks simulated human, a panel of simulated annotators, "
@@ -80,6 +81,15 @@ StageKind label_stage_kind() {
       text_parameter("next", "optimal", "for panel: optimal (the exact rule) or greedy next-task guess, per annotator"),
       text_parameter("tie_break", "none",
                      "for panel: none (a tie between tasks is ∅) or a task order such as OBSERVE>COLLECT>STORE"),
+      text_parameter("horizon", "0",
+                     "for panel on the causal judgement: an action more than this many causal links from the "
+                     "nearest goal atom of G is ∅ for the annotator (0 = none; per annotator, comma-separated)"),
+      text_parameter("detours", "false",
+                     "for panel on the causal judgement: true = an action undone before use, or inside a loop of "
+                     "states, is ∅ for the annotator (per annotator, comma-separated)"),
+      text_parameter("switches", "false",
+                     "for panel on the causal judgement: true = an action that turns to another task while the one "
+                     "it was on is unfinished is ∅ for the annotator (one task at a time; per annotator)"),
       choice_parameter("sequences", {"each", "majority"}, "each",
                        "for panel: one record per annotator (each; training sets) or one majority-vote record per "
                        "plan (majority; sets that are scored)"),
@@ -96,14 +106,16 @@ StageKind label_stage_kind() {
     const auto noise = p.get<std::string>("noise"), lapses = p.get<std::string>("lapses"),
                distance = p.get<std::string>("distance"),
                next = p.get<std::string>("next"), tie_break = p.get<std::string>("tie_break"),
-               sequences = p.get<std::string>("sequences"), base = p.get<std::string>("base");
+               sequences = p.get<std::string>("sequences"), base = p.get<std::string>("base"),
+               horizon = p.get<std::string>("horizon"), detours = p.get<std::string>("detours"),
+               switches = p.get<std::string>("switches");
     const std::string tasks_file = p.get<std::string>("tasks_file");
     s.threads = p.get<unsigned>("threads");
     p.finish();
     if (s.labeler == "panel") {
       try {
         s.panel = stages::parse_panel_parameters(annotators, seed, noise, lapses, distance, next, tie_break, sequences,
-                                                 base);
+                                                 base, horizon, detours, switches);
       } catch (const std::invalid_argument& e) {
         throw cli::InputError(std::string("label: ") + e.what());
       }
