@@ -52,6 +52,14 @@ DatasetManifest DatasetManifest::parse(std::string_view text, const std::string&
       if (const auto* identity = e.find("identity")) entry.identity = identity->dump();
       manifest.steps.emplace(id, std::move(entry));
     }
+    manifest.settings = f.strings_or_empty("settings");
+    if (const auto* files = f.find("files")) {
+      if (!files->is_array()) throw JsonFieldError(where + "field 'files' must be a list");
+      for (const auto& file : *files) {
+        const JsonFields<nlohmann::json> ff(file, where + "files: ");
+        manifest.files.push_back({ff.string("step"), ff.string("parameter"), ff.string("path"), ff.string("content_hash")});
+      }
+    }
   } catch (const JsonFieldError& e) {
     throw std::runtime_error(std::string(e.what()) + " (not a dataset manifest)");
   }
@@ -70,6 +78,10 @@ void DatasetManifest::save(const std::filesystem::path& path) const {
     if (!e.file_hash.empty()) s["file_hash"] = e.file_hash;
     if (!e.identity.empty()) s["identity"] = nlohmann::json::parse(e.identity, nullptr, false);
   }
+  j["settings"] = settings;
+  j["files"] = nlohmann::json::array();
+  for (const auto& f : files)
+    j["files"].push_back({{"step", f.step}, {"parameter", f.parameter}, {"path", f.path}, {"content_hash", f.content_hash}});
   write_file_atomically(path, j.dump(2) + "\n");
 }
 

@@ -14,6 +14,7 @@
 #include <map>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace explica::formats {
 
@@ -29,9 +30,17 @@ struct ManifestEntry {
   std::string identity;      // the JSON the run id hashes (status explains a change with it); may be empty
 };
 
+// A file a step read through a *_file or glob parameter (the domain, each problem, a tasks file),
+// with the content hash that joined the step's run id (issue 31: what the run was made from).
+struct ManifestFile {
+  std::string step, parameter, path, content_hash;
+};
+
 struct DatasetManifest {
   std::string pipeline;
   std::map<std::string, ManifestEntry> steps;  // step id -> entry
+  std::vector<std::string> settings;           // the run's --set assignments, in order (optional)
+  std::vector<ManifestFile> files;             // what its steps read, by step then parameter (optional)
 
   static DatasetManifest load(const std::filesystem::path& path);  // empty manifest when absent
   // The manifest in `text`; `source` names it in messages.  Fields have exact JSON types

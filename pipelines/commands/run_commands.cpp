@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <optional>
 
+#include "formats/output_files.hpp"
 #include "pipelines/commands/command_registry.hpp"
 #include "pipelines/runner/pipeline_runner.hpp"
 #include "pipelines/reports/reports.hpp"
@@ -24,6 +25,8 @@ using namespace explica::pipelines;
 struct RunArguments {
   std::vector<std::string> pipelines;
   std::vector<std::string> overrides;
+  std::string set_file;                        // --set-file: overrides read from a file, before --set
+  bool saved_settings = true;                  // status without --set: the folder's settings.txt
   std::vector<std::string> only;
   std::string output_dir;
   std::string cache;
@@ -65,10 +68,22 @@ void check_only(const std::vector<PipelineDefinition>& pipelines, const RunArgum
   if (a.downstream && a.only.empty()) throw InputError("--downstream needs --only STEP");
 }
 
-PipelineDefinition load(const std::string& name, const RunArguments& a) {
+// `reuse_saved`: status without --set or --set-file takes the settings the last run saved in
+// the output folder (OUT/settings.txt), so that it reports on that run, not on the defaults.
+PipelineDefinition load(const std::string& name, const RunArguments& a, bool reuse_saved = false) {
   PipelineDefinition p = load_pipeline(resolve_pipeline_path(name));
   if (!a.output_dir.empty()) p.output_dir = a.output_dir;
-  for (const auto& o : a.overrides) apply_override(p, o);
+  std::vector<std::string> overrides;
+  if (!a.set_file.empty()) overrides = read_settings_file(a.set_file);
+  const std::filesystem::path saved = p.output_dir / kSettingsFileName;
+  if (reuse_saved && a.saved_settings && a.set_file.empty() && a.overrides.empty() && std::filesystem::is_regular_file(saved)) {
+    overrides = read_settings_file(saved);
+    if (!overrides.empty())
+      fmt::print(stderr, "status: with the {} settings of the last run ({}; --no-saved-settings for none)\n",
+                 overrides.size(), saved.string());
+  }
+  overrides.insert(overrides.end(), a.overrides.begin(), a.overrides.end());
+  for (const auto& o : overrides) apply_override(p, o);
   check_pipeline_parameters(p);
   check_report_kinds(p);
   return p;
@@ -122,6 +137,7 @@ int run(const RunArguments& a) {
       fmt::print(stderr, "explica: interrupted; the steps that finished are kept\n");
       return 128 + SIGINT;
     }
+    if (!a.dry_run) formats::replace_file(p.output_dir / kSettingsFileName, settings_file_text(p));
     if (!a.dry_run && a.only.empty()) write_reports(p);
     if (a.dry_run)
       fmt::print(stderr, "pipeline {}: {} would run, {} would be restored from cache, {} up to date\n", p.name, s.ran,
@@ -137,7 +153,7 @@ int run(const RunArguments& a) {
 int status(const RunArguments& a) {
   bool all_fresh = true;
   std::vector<PipelineDefinition> pipelines;
-  for (const auto& name : a.pipelines) pipelines.push_back(load(name, a));
+  for (const auto& name : a.pipelines) pipelines.push_back(load(name, a, /*reuse_saved=*/true));
   check_only(pipelines, a);
   for (const auto& p : pipelines) {
     for (const auto& s : pipeline_status(p, options_of(a))) {
@@ -203,6 +219,9 @@ const CommandRegistration registration(50, [](CLI::App& app, int& exit_code) {
              "seen is restored instead of recomputed; one run per output folder at a time");
   run_cmd->add_option("PIPELINE", a->pipelines, "pipeline name or .toml path")->required();
   run_cmd->add_option("--set", a->overrides, "override a parameter: STEP.PARAMETER=VALUE (repeatable; STEP may hold * to set every matching step)");
+  run_cmd->add_option("--set-file", a->set_file,
+                      "read overrides from FILE, one STEP.PARAMETER=VALUE a line ('#' comments), before the --set ones; "
+                      "every run saves its own as OUT/settings.txt");
   run_cmd->add_option("--only", a->only, "run only these step ids (the other steps' outputs are used as they are)");
   run_cmd->add_flag("--downstream", a->downstream, "with --only: also every step that depends on them, transitively");
   run_cmd->add_option("--out", a->output_dir, "output folder instead of the pipeline's output_dir");
@@ -276,6 +295,9 @@ const CommandRegistration registration(50, [](CLI::App& app, int& exit_code) {
                 "changed: its output differs on disk); exit 1 if any is not fresh");
   status_cmd->add_option("PIPELINE", a->pipelines, "pipeline name or .toml path")->required();
   status_cmd->add_option("--set", a->overrides, "as for run: the status of the run with these overrides");
+  status_cmd->add_option("--set-file", a->set_file, "as for run (default without --set: OUT/settings.txt, the last run's)");
+  status_cmd->add_flag_function("--no-saved-settings", [a](std::int64_t) { a->saved_settings = false; },
+                       "do not take the last run's OUT/settings.txt: the status of a run with the pipeline's defaults");
   status_cmd->add_option("--out", a->output_dir, "as for run");
   status_cmd->add_option("--cache", a->cache, "as for run");
   status_cmd->add_option("--only", a->only, "as for run");

@@ -233,6 +233,7 @@ std::string write_synthesis_report(const ReportContext& c) {
     std::size_t n;
   };
   std::vector<Trial> done;
+  std::size_t paired = 0, differ = 0;  // problems with both plans; those whose two plans differ
   for (const auto& [trial, series] : trials) {
     const auto base_it = series.find("baseline"), expd_it = series.find("expd");
     if (base_it == series.end() || expd_it == series.end()) continue;
@@ -240,6 +241,15 @@ std::string write_synthesis_report(const ReportContext& c) {
     for (const auto& [problem, base] : base_it->second) {
       const auto e = expd_it->second.find(problem);
       if (e == expd_it->second.end() || !(base.theta < keep_below)) continue;
+      // Two plans alike in length, cost and every predicted label are taken as the same plan
+      // (the Score records carry no actions; θ* cannot tell, the panel's draws follow plan_id).
+      ++paired;
+      differ += base.plan_length != e->second.plan_length || base.plan_cost != e->second.plan_cost ||
+                base.predicted.size() != e->second.predicted.size() ||
+                !std::equal(base.predicted.begin(), base.predicted.end(), e->second.predicted.begin(),
+                            [](const formats::StepLabel& a, const formats::StepLabel& b) {
+                              return a.current == b.current && a.next == b.next;
+                            });
       bt.push_back(base.theta_true);
       et.push_back(e->second.theta_true);
       bb.push_back(base.beta_true);
@@ -270,6 +280,9 @@ std::string write_synthesis_report(const ReportContext& c) {
                       number(summarize(all_base_theta).mean), number(summarize(all_expd_theta).mean), p_text(pt.p_value),
                       number(summarize(all_base_len).mean, 1), number(summarize(all_expd_len).mean, 1), 100 * increase);
   }
+  if (paired > 0)
+    md += fmt::format("\n{}'s plan differs from {}'s on {} of {} problems (by length, cost or predicted labels).\n",
+                      expd_name, baseline_name, differ, paired);
   c.write_csv(c.report.id + ".csv", csv);
   md += "\n" + c.plot(c.report.id, fmt::format("set title '{}'\nset xlabel 'trial'\nset ylabel 'ground truth'\n"
                                                "set yrange [0:1.05]\nset style data histograms\nset style fill solid 0.6\n"

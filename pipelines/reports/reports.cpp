@@ -10,6 +10,7 @@
 #include <map>
 #include <sstream>
 
+#include "formats/dataset_manifest.hpp"
 #include "formats/output_files.hpp"
 
 #include "formats/record_file_stream.hpp"
@@ -79,6 +80,36 @@ void check_report_kinds(const PipelineDefinition& pipeline) {
     }
 }
 
+namespace {
+
+// What the run was made from (issue 31): the settings and every file its steps read, with the
+// content hashes that joined their run ids (from the manifest the run just saved).
+std::string provenance_section(const PipelineDefinition& pipeline) {
+  std::ostringstream md;
+  md << "## Provenance\n\nPipeline file `" << pipeline.source.string() << "`";
+  if (pipeline.settings.empty()) {
+    md << ", with its own settings (no `--set`).\n\n";
+  } else {
+    md << ", with these settings (saved in `" << kSettingsFileName << "`; `--set-file` repeats them):\n\n";
+    for (const auto& s : pipeline.settings) md << "- `--set " << s << "`\n";
+    md << "\n";
+  }
+  formats::DatasetManifest manifest;
+  try {
+    manifest = formats::DatasetManifest::load(pipeline.output_dir / "manifest.json");
+  } catch (const std::exception&) {
+    return md.str();  // the run's own manifest: status reports a damaged one
+  }
+  if (manifest.files.empty()) return md.str();
+  md << "Files the steps read (content hash, the one in the step's run id):\n\n| step | parameter | file | content hash |\n|---|---|---|---|\n";
+  for (const auto& f : manifest.files)
+    md << "| " << f.step << " | " << f.parameter << " | `" << f.path << "` | `" << f.content_hash << "` |\n";
+  md << "\n";
+  return md.str();
+}
+
+}  // namespace
+
 fs::path write_reports(const PipelineDefinition& pipeline) {
   const fs::path page = pipeline.output_dir / pipeline.report_page;
   if (pipeline.reports.empty()) return {};
@@ -93,6 +124,7 @@ fs::path write_reports(const PipelineDefinition& pipeline) {
     fmt::print(stderr, "[report {}] {}\n", report.id, report.title);
     md << "## " << report.title << "\n\n" << it->second(ReportContext{pipeline, report, directory}) << "\n";
   }
+  md << provenance_section(pipeline);
   formats::replace_file(page, md.str());
   // The same page as HTML beside it, figures inlined (reports/report_html.cpp).
   fs::path html_page = page;

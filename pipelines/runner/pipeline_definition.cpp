@@ -1,5 +1,7 @@
 #include "pipelines/runner/pipeline_definition.hpp"
 
+#include "formats/text_file.hpp"
+
 #include <toml++/toml.h>
 
 #include <cctype>
@@ -361,9 +363,46 @@ void apply_override(PipelineDefinition& pipeline, const std::string& assignment)
     }
     step.parameters = std::move(parameters);
     found = true;
-    if (id.find('*') == std::string::npos) return;
+    if (id.find('*') == std::string::npos) break;
   }
   if (!found) throw cli::InputError("--set: no step '" + id + "' in pipeline " + pipeline.name);
+  pipeline.settings.push_back(assignment);
+}
+
+std::vector<std::string> read_settings_file(const std::filesystem::path& path) {
+  std::string text;
+  try {
+    text = formats::read_text_file(path.string(), "settings file");
+  } catch (const formats::TextFileError& e) {
+    throw cli::InputError(std::string("--set-file: ") + e.what());
+  }
+  std::vector<std::string> out;
+  std::size_t number = 0, start = 0;
+  while (start < text.size()) {
+    auto end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(start, end - start);
+    start = end + 1;
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const auto first = line.find_first_not_of(" \t");
+    if (first == std::string::npos || line[first] == '#') continue;
+    line = line.substr(first);
+    const auto eq = line.find('='), dot = line.find('.');
+    if (eq == std::string::npos || dot == std::string::npos || dot > eq)
+      throw cli::InputError(path.string() + ":" + std::to_string(number) + ": expected STEP.PARAMETER=VALUE (as --set takes), got '" +
+                            line + "'");
+    out.push_back(line);
+  }
+  return out;
+}
+
+std::string settings_file_text(const PipelineDefinition& pipeline) {
+  std::string text = "# The settings (--set) of the last `explica run " + pipeline.source.string() +
+                     "` into this folder, one a line.\n# Repeat them with: explica run|status PIPELINE --out FOLDER "
+                     "--set-file FOLDER/" + kSettingsFileName + "\n";
+  for (const auto& s : pipeline.settings) text += s + "\n";
+  return text;
 }
 
 }  // namespace explica::pipelines

@@ -65,6 +65,9 @@ struct PipelineDefinition {
   std::string report_page = "report.md";  // in output_dir; NAME-report.md when the folder is another pipeline's
   std::vector<StepDefinition> steps;
   std::vector<ReportDefinition> reports;
+  // Every override applied (apply_override), in order, as given: the run's settings, which the
+  // manifest and report.md record and `--set-file` reads back (issue 31).
+  std::vector<std::string> settings;
 
   const StepDefinition* find(const std::string& id) const;
 };
@@ -77,6 +80,14 @@ PipelineDefinition load_pipeline(const std::filesystem::path& path);
 // "--set step.key=value" overrides; value parsed as TOML/JSON scalar when it looks like one, and
 // checked against the stage's parameters at once.
 void apply_override(PipelineDefinition& pipeline, const std::string& assignment);
+
+// A settings file: one STEP.PARAMETER=VALUE assignment a line, as --set takes them; blank lines
+// and lines starting with '#' are skipped (what `explica run` saves as OUT/settings.txt).
+// Throws cli::InputError "FILE:LINE: ..." for a line without '=' or a file that cannot be read.
+std::vector<std::string> read_settings_file(const std::filesystem::path& path);
+// The text read_settings_file reads: a comment header, then the assignments.
+std::string settings_file_text(const PipelineDefinition& pipeline);
+inline constexpr const char* kSettingsFileName = "settings.txt";
 
 // After the overrides: every step's parameters together (a range's min <= max, ...), since one
 // --set may only make sense with the next.

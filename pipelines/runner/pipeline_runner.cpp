@@ -361,8 +361,34 @@ nlohmann::json shared_threads(const StageKind& kind, nlohmann::json parameters, 
   return parameters;
 }
 
+// What the run was made from (issue 31), beside the steps: the --set assignments and every file
+// a step read through a *_file or glob parameter, with its content hash, taken from the steps'
+// identities (a *_file by the parameter's value, a glob file by its name relative to the
+// pipeline file's folder).
+void record_provenance(formats::DatasetManifest& manifest, const PipelineDefinition& p) {
+  manifest.settings = p.settings;
+  manifest.files.clear();
+  for (const auto& [id, entry] : manifest.steps) {
+    if (!p.find(id) || entry.identity.empty()) continue;
+    const auto identity = nlohmann::json::parse(entry.identity, nullptr, false);
+    if (!identity.is_object() || !identity.contains("files") || !identity["files"].is_object()) continue;
+    for (const auto& [key, hash] : identity["files"].items()) {
+      if (hash.is_string()) {
+        const auto& parameters = identity.contains("parameters") ? identity["parameters"] : nlohmann::json::object();
+        const std::string path = parameters.contains(key) && parameters[key].is_string() ? parameters[key].get<std::string>() : key;
+        manifest.files.push_back({id, key, path, hash.get<std::string>()});
+      } else if (hash.is_array()) {
+        for (const auto& f : hash)
+          if (f.is_array() && f.size() == 2 && f[0].is_string() && f[1].is_string())
+            manifest.files.push_back({id, key, f[0].get<std::string>(), f[1].get<std::string>()});
+      }
+    }
+  }
+}
+
 void save_manifest(Context& ctx) {
   ctx.manifest.pipeline = ctx.p.name;
+  record_provenance(ctx.manifest, ctx.p);
   ctx.manifest.save(manifest_path(ctx.p));
 }
 
