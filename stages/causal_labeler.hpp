@@ -44,7 +44,9 @@ inline constexpr std::string_view kCausalLabeler = "causal";
 //    was false before a_i and adds back every fact a_i deleted, and no step between them has a
 //    precondition a_i added (then a_k is a detour step too).
 // A move there and straight back is both; a move whose return trip enables a later pick is
-// neither (something used where it went).
+// neither (something used where it went).  Decision: both steps of an undone pair are detour
+// steps, so in "pick, drop, pick" all three are (the second pick undoes the drop, and s_1 ==
+// s_3): a watcher sees two wasted actions and cannot tell which of the picks was the useful one.
 // A step is a switch when the watcher sees the robot turn to another task while the one it was
 // on is unfinished: walking the plan, the active task is the label of the first explained step
 // (not ∅), and stays active until every atom of G belonging to it holds; a later step labeled

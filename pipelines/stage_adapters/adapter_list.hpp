@@ -103,8 +103,8 @@ std::vector<ParameterSpec> search_parameters();
 struct SearchLimitDefaults {
   std::string max_expansions, max_evaluations, time_limit, memory_mb;
 };
-inline const SearchLimitDefaults kProblemSearchLimits{"0", "500000", "120", "2048"};
-inline const SearchLimitDefaults kCandidateSearchLimits{"20000", "200000", "30", "1024"};
+inline const SearchLimitDefaults kProblemSearchLimits{"0", "200000", "30", "2048"};
+inline const SearchLimitDefaults kCandidateSearchLimits{"5000", "50000", "10", "1024"};
 std::vector<ParameterSpec> search_limit_parameters(const SearchLimitDefaults& defaults, const std::string& per);
 // The limits of search_parameters() as a step gave them (solve, candidates, synthesize).
 planner::SearchLimits search_limits(StageParameters& parameters);

@@ -181,6 +181,9 @@ TEST_F(PipelineEndToEnd, OwnDomainOnGripper) {
   if (sanitized()) GTEST_SKIP() << "Release only (slow under the sanitizers)";
   run_twice("own-domain", "--set train_permuted.per_plan=3", {"selection.csv", "synthesis.csv"}, "Selection on your domain");
   expect_own_domain_report(out_);
+  // The provenance: the files and their hashes, in the page and in the manifest.
+  EXPECT_NE(slurp(out_ / "report.md").find("prob04.pddl"), std::string::npos);
+  EXPECT_NE(slurp(out_ / "manifest.json").find("\"settings\""), std::string::npos);
   // Every plan of the held-out candidate sets was made by one of explica's searches and is valid.
   formats::RecordFileSource<formats::Plan> plans((out_ / "candidate_plans.rec").string());
   formats::Plan plan;
@@ -192,24 +195,46 @@ TEST_F(PipelineEndToEnd, OwnDomainOnGripper) {
   EXPECT_GE(count, 4u);
 }
 
-TEST_F(PipelineEndToEnd, OwnDomainOnElevatorsAndRoversWithTheirFilesSet) {
+// Every IPC domain shipped with a tasks file (issue 31: typed and untyped, with and without action
+// costs), at a small scale for CI: the template finishes with only the documented settings (the
+// files; here also fewer copies and candidates), its verdicts are computed, FF-EXPD's plans
+// differ from FF's on some held-out problem of some domain, and the untyped domains are permuted
+// within inferred roles.
+TEST_F(PipelineEndToEnd, OwnDomainOnEveryShippedDomain) {
   if (sanitized()) GTEST_SKIP() << "Release only (slow under the sanitizers)";
-  const std::string elevators = std::string(EXPLICA_SOURCE_DIR) + "/datasets/ipc/elevators-opt08-strips";
-  run_twice("own-domain",
-            "--set '*_problems.domain_file=" + elevators + "/domain.pddl' --set 'train_problems.problems=" + elevators +
-                "/p0[1-3].pddl' --set 'test_problems.problems=" + elevators + "/p0[4-5].pddl' --set '*_labeled.tasks_file=" +
-                elevators + "/domain.tasks' --set train_permuted.per_plan=3",
-            {"selection.csv"}, "Selection on your domain");
-  expect_own_domain_report(out_);
-  // Rovers without a tasks file: one task per goal predicate (communicated_soil_data, ...).
-  fs::remove_all(out_);
-  const std::string rovers = std::string(EXPLICA_SOURCE_DIR) + "/datasets/ipc/rovers";
-  const auto run = test::run_explica(
-      "run " + pipeline("own-domain") + " --out " + out_.string() + " --set '*_problems.domain_file=" + rovers +
-      "/domain.pddl' --set 'train_problems.problems=" + rovers + "/p0[1-2].pddl' --set 'test_problems.problems=" + rovers +
-      "/p0[3-4].pddl' --set '*_labeled.tasks_file=' --set train_permuted.per_plan=2 --set candidate_plans.count=4");
-  ASSERT_EQ(run.exit_code, 0) << run.output;
-  expect_own_domain_report(out_);
+  const std::string ipc = std::string(EXPLICA_SOURCE_DIR) + "/datasets/ipc/";
+  struct Domain {
+    std::string folder, train, test;
+    bool untyped;
+  };
+  const std::vector<Domain> domains = {
+      {"logistics00", "probLOGISTICS-4-[01].pddl", "probLOGISTICS-5-?.pddl", true},
+      {"blocks", "probBLOCKS-4-[01].pddl", "probBLOCKS-5-?.pddl", true},
+      {"depot", "p01.pddl", "p0[23].pddl", true},
+      {"rovers", "p0[12].pddl", "p0[3-5].pddl", false},
+      {"elevators-opt08-strips", "p01.pddl", "p0[2-4].pddl", false},
+      {"transport-opt08-strips", "p0[12].pddl", "p0[3-5].pddl", false},
+  };
+  std::size_t differing = 0;
+  for (const auto& d : domains) {
+    fs::remove_all(out_);
+    const std::string f = ipc + d.folder + "/";
+    const auto run = test::run_explica("run " + pipeline("own-domain") + " --out " + out_.string() +
+                                       " --set '*_problems.domain_file=" + f + "domain.pddl' --set 'train_problems.problems=" +
+                                       f + d.train + "' --set 'test_problems.problems=" + f + d.test +
+                                       "' --set '*_labeled.tasks_file=" + f + "domain.tasks' --set train_permuted.per_plan=3"
+                                       " --set candidate_plans.count=4");
+    ASSERT_EQ(run.exit_code, 0) << d.folder << "\n" << run.output;
+    expect_own_domain_report(out_);
+    const std::string page = slurp(out_ / "report.md");
+    EXPECT_NE(page.find("## Provenance"), std::string::npos) << page;
+    EXPECT_NE(page.find("domain.tasks"), std::string::npos) << page;
+    if (d.untyped) EXPECT_NE(run.output.find("roles inferred from argument positions"), std::string::npos) << run.output;
+    const auto at = page.find("FF-EXPD's plan differs from FF's on ");
+    ASSERT_NE(at, std::string::npos) << page;
+    differing += std::stoul(page.substr(at + std::string("FF-EXPD's plan differs from FF's on ").size()));
+  }
+  EXPECT_GT(differing, 0u) << "FF-EXPD made FF's plan on every held-out problem of every domain";
 }
 
 TEST(ScoreCommand, PrintsEveryStepAndThetaBeta) {
