@@ -1,8 +1,5 @@
 #include "formats/dataset_manifest.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <cerrno>
 #include <fstream>
 #include <iterator>
@@ -70,55 +67,7 @@ void DatasetManifest::save(const std::filesystem::path& path) const {
     if (!e.file_hash.empty()) s["file_hash"] = e.file_hash;
     if (!e.identity.empty()) s["identity"] = nlohmann::json::parse(e.identity, nullptr, false);
   }
-  write_file_atomically(path, j.dump(2) + "\n");
-}
-
-namespace {
-
-[[noreturn]] void throw_errno(int error, const std::string& what, const std::filesystem::path& path) {
-  throw std::system_error(error, std::generic_category(), what + " " + path.string());
-}
-
-}  // namespace
-
-void write_file_atomically(const std::filesystem::path& path, std::string_view bytes) {
-  check_output_folder(path);
-  remove_stale_temporaries(path);
-  const auto temporary = temporary_path_for(path);
-  const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-  if (fd < 0) throw_errno(errno, "cannot create", temporary);
-  auto fail = [&](const std::string& what) {
-    const int error = errno;
-    ::unlink(temporary.c_str());
-    throw_errno(error, what, temporary);
-  };
-  std::size_t written = 0;
-  while (written < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      if (n == 0) errno = ENOSPC;
-      const int error = errno;
-      ::close(fd);
-      errno = error;
-      fail("cannot write");
-    }
-    written += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0) {
-    const int error = errno;
-    ::close(fd);
-    errno = error;
-    fail("cannot fsync");
-  }
-  if (::close(fd) != 0) fail("cannot close");
-  if (::rename(temporary.c_str(), path.c_str()) != 0) fail("cannot rename into " + path.string() + " from");
-  const auto dir = path.parent_path();
-  const int dfd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
-  }
+  replace_file(path, j.dump(2) + "\n");
 }
 
 }  // namespace explica::formats

@@ -5,8 +5,8 @@
 // compares it with what a run would be now; `explica run` reruns only the steps whose run id
 // changed or whose output changed on disk — DVC's model, with the hashes the record files carry.
 //
-// Written like a record file (write_file_atomically): a temporary beside it, write, flush,
-// fsync, checked close, rename, fsync of the folder.  On any failure (a full disk) the
+// Written like a record file (formats::replace_file): a temporary beside it, write, fsync,
+// checked close, rename, fsync of the folder.  On any failure (a full disk) the
 // temporary is removed and the old manifest stays as it was, so a failed run never leaves an
 // empty or half manifest that every later `status` would choke on.
 #include <cstdint>
@@ -41,11 +41,5 @@ struct DatasetManifest {
   static DatasetManifest parse(std::string_view text, const std::string& source);
   void save(const std::filesystem::path& path) const;
 };
-
-// Writes `bytes` to `path` as record files are written: TARGET.tmp-PID-N, write, fsync, checked
-// close, rename, fsync of the folder.  Throws std::system_error naming the file; on failure the
-// temporary is removed and `path` is untouched.  Manifests, history logs, the stat cache and
-// run-cache entries all go through it.
-void write_file_atomically(const std::filesystem::path& path, std::string_view bytes);
 
 }  // namespace explica::formats

@@ -333,22 +333,9 @@ void write_labels(std::ostream& out, const std::vector<PlanLabels>& plans, Label
 }
 
 void write_label_file(const std::filesystem::path& path, const std::vector<PlanLabels>& plans, LabelFileFormat format) {
-  check_output_folder(path);
-  remove_stale_temporaries(path);
-  const std::filesystem::path temporary = temporary_path_for(path);
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw LabelFileError(temporary.string(), 0, "cannot open for writing");
-    write_labels(out, plans, format);
-    out.flush();
-    if (!out) {
-      out.close();
-      std::error_code ignored;
-      std::filesystem::remove(temporary, ignored);
-      throw LabelFileError(temporary.string(), 0, "write failed");
-    }
-  }
-  std::filesystem::rename(temporary, path);
+  std::ostringstream text;
+  write_labels(text, plans, format);
+  replace_file(path, text.str());
 }
 
 }  // namespace explica::formats

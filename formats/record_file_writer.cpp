@@ -1,12 +1,8 @@
 #include "formats/record_file_writer.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <cerrno>
 #include <cstring>
 #include <new>
-#include <system_error>
 
 #include "formats/binary_codec.hpp"
 #include "formats/crc32c.hpp"
@@ -21,28 +17,13 @@ void append_u32(std::string& out, std::uint32_t value) {
   out.append(bytes, 4);
 }
 
-[[noreturn]] void throw_errno(const std::string& what, const std::filesystem::path& path) {
-  throw std::system_error(errno, std::generic_category(), what + " " + path.string());
-}
-
-void fsync_directory(const std::filesystem::path& dir) {
-  const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY);
-  if (fd < 0) return;  // some filesystems do not allow it; the rename itself has happened
-  ::fsync(fd);
-  ::close(fd);
-}
-
 }  // namespace
 
 RecordFileWriter::RecordFileWriter(std::filesystem::path path, FileHeader header, RecordFileWriterOptions options)
-    : path_(std::move(path)), options_(options) {
-  check_output_folder(path_);
-  remove_stale_temporaries(path_);
-  temporary_ = temporary_path_for(path_);
-  fd_ = ::open(temporary_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw_errno("cannot create", temporary_);
+    : path_(std::move(path)), output_(path_), options_(options) {
   // A constructor that throws (the header cannot be written: a full disk) runs no destructor, so
-  // it gives back here what it took: the descriptor, the temporary file and the zstd context.
+  // it gives back here what it took: the temporary file (output_'s own destructor) and the zstd
+  // context.
   try {
     cctx_ = ZSTD_createCCtx();
     if (!cctx_) throw std::bad_alloc();
@@ -91,14 +72,7 @@ void RecordFileWriter::flush_frame() {
 
 void RecordFileWriter::write_bytes(std::string_view bytes) {
   file_hasher_.update(bytes);
-  while (!bytes.empty()) {
-    const ssize_t n = ::write(fd_, bytes.data(), bytes.size());
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      throw_errno("cannot write", temporary_);
-    }
-    bytes.remove_prefix(static_cast<std::size_t>(n));
-  }
+  output_.write(bytes);
 }
 
 void RecordFileWriter::write_skippable(std::uint32_t magic, std::string_view tag, const std::string& encoded) {
@@ -118,22 +92,13 @@ FileFooter RecordFileWriter::commit() {
   footer_.content_hash = content_hasher_.hex_digest();
   footer_.file_hash = file_hasher_.hex_digest();
   write_skippable(kFooterFrameMagic, kFooterTag, encode_record(footer_));
-  if (::fsync(fd_) != 0) throw_errno("cannot fsync", temporary_);
-  if (::close(fd_) != 0) {
-    fd_ = -1;
-    throw_errno("cannot close", temporary_);
-  }
-  fd_ = -1;
-  if (::rename(temporary_.c_str(), path_.c_str()) != 0) throw_errno("cannot rename into", path_);
-  fsync_directory(path_.parent_path());
+  output_.commit();
   finished_ = true;
   return footer_;
 }
 
 void RecordFileWriter::abandon() {
-  if (fd_ >= 0) ::close(fd_);
-  fd_ = -1;
-  if (!finished_) ::unlink(temporary_.c_str());
+  output_.abandon();
   finished_ = true;
 }
 

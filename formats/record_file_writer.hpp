@@ -1,6 +1,7 @@
 #pragma once
 // Writes a record file atomically: records go to a temporary file beside the target, which is
-// fsynced and renamed over the target by commit().  A writer destroyed before commit() (an
+// fsynced and renamed over the target by commit() (formats/output_files.hpp's OutputFile: a
+// symbolic link is written through, a character device or FIFO such as /dev/null in place).  A writer destroyed before commit() (an
 // exception, a stage that failed) removes its temporary file; a killed process leaves only a
 // temporary file without an end marker, which no reader accepts, and which the next writer of
 // the same target removes (formats/output_files.hpp).  The target's folder must exist.
@@ -11,6 +12,7 @@
 #include <string_view>
 
 #include "formats/content_hash.hpp"
+#include "formats/output_files.hpp"
 #include "formats/record_file_format.hpp"
 
 namespace explica::formats {
@@ -41,8 +43,7 @@ class RecordFileWriter {
   void write_skippable(std::uint32_t magic, std::string_view tag, const std::string& encoded);
 
   std::filesystem::path path_;
-  std::filesystem::path temporary_;
-  int fd_ = -1;
+  OutputFile output_;
   RecordFileWriterOptions options_;
   ZSTD_CCtx* cctx_ = nullptr;
   std::string frame_;

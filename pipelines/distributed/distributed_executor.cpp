@@ -21,6 +21,7 @@
 #include "distributed_topics.h"
 #include "formats/content_hash.hpp"
 #include "formats/record_file_reader.hpp"
+#include "formats/output_files.hpp"
 #include "formats/record_file_writer.hpp"
 #include "pipelines/dds/dds_error.hpp"
 #include "pipelines/distributed/distributed_topics.hpp"
@@ -558,7 +559,7 @@ struct DistributedStepExecutor::Impl {
       ++next;
       lock.unlock();
       if (step.whole) {
-        write_file_atomically(run.output.location, result.file);
+        formats::replace_file(run.output.location, result.file);
       } else {
         if (!writer) writer.emplace(run.output.location, header_from_json(result.header));
         for_each_frame(result.records, [&](std::string_view p) { writer->append(p); });

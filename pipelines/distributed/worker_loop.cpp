@@ -26,6 +26,7 @@
 #include "distributed_topics.h"
 #include "formats/content_hash.hpp"
 #include "formats/record_file_reader.hpp"
+#include "formats/output_files.hpp"
 #include "pipelines/catalog/stage_catalog.hpp"
 #include "pipelines/dds/dds_error.hpp"
 #include "pipelines/dds/termination_signals.hpp"
@@ -102,7 +103,7 @@ void prepare(Job& job, const fs::path& folder, std::uint64_t n, unsigned threads
       if (in.file_hash.empty()) {  // a side input's `path` is this worker's copy (read, never written, here)
         in.path = folder / fmt::format("{}-{}.rec", n, in.role);
         job.made.push_back(in.path);
-        if (!in.file.empty()) write_file_bytes(in.path, in.file);
+        if (!in.file.empty()) formats::replace_file(in.path, in.file);
         else write_record_file(in.path, header_from_json(in.header), in.records);
         in.file = std::string();
         in.records = std::string();
@@ -217,7 +218,7 @@ class SideInputs {
     std::error_code made;
     fs::create_directories(folder_, made);
     const fs::path path = folder_ / (hash + ".rec");
-    write_file_atomically(path, bytes);
+    formats::replace_file(path, bytes);
     held_.emplace_front(hash, path);
     for (auto it = std::prev(held_.end()); held_.size() > kCapacity && it != held_.begin();) {
       auto victim = it--;

@@ -455,7 +455,7 @@ void register_root(const PipelineDefinition& p, const vs::ObjectStore& store) {
   const fs::path file = store.root() / "roots" / formats::content_hash_hex(folder);
   if (fs::exists(file, ec)) return;
   fs::create_directories(file.parent_path());
-  formats::write_file_atomically(file, folder + "\n");
+  formats::replace_file(file, folder + "\n");
 }
 
 void sweep(const PipelineDefinition& p, const vs::ObjectStore& store) {

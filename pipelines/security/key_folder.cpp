@@ -31,27 +31,13 @@ constexpr std::time_t kClockSkew = 3600;
 
 std::time_t now() { return std::chrono::system_clock::to_time_t(std::chrono::system_clock::now()); }
 
-// Writes `text` to `path` by rename, with `mode` from the start (private keys: 0600).
+// Writes `text` to `path` by rename (formats::replace_file), with `mode` from the start
+// (private keys: 0600).
 void write_file(const fs::path& path, const std::string& text, mode_t mode) {
-  const fs::path temporary = formats::temporary_path_for(path);
-  const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, mode);
-  if (fd < 0) throw SecurityError(fmt::format("cannot write {}: {}", path.string(), std::strerror(errno)));
-  std::size_t done = 0;
-  while (done < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const int error = errno;
-      ::close(fd);
-      ::unlink(temporary.c_str());
-      throw SecurityError(fmt::format("cannot write {}: {}", path.string(), std::strerror(error)));
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0 || ::rename(temporary.c_str(), path.c_str()) != 0) {
-    const int error = errno;
-    ::unlink(temporary.c_str());
-    throw SecurityError(fmt::format("cannot write {}: {}", path.string(), std::strerror(error)));
+  try {
+    formats::replace_file(path, text, mode);
+  } catch (const formats::OutputFileError& e) {
+    throw SecurityError(e.what());
   }
 }
 void write_public(const fs::path& path, const std::string& text) { write_file(path, text, 0644); }

@@ -11,6 +11,7 @@
 
 #include "formats/json_fields.hpp"
 #include "formats/json_lines.hpp"
+#include "formats/output_files.hpp"
 
 namespace explica::pipelines::serve {
 namespace {
@@ -19,22 +20,18 @@ namespace {
   throw std::runtime_error(path.string() + ": " + what + ": " + std::strerror(errno));
 }
 
-void fsync_folder(const std::filesystem::path& path) {
-  const auto folder = path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();
-  const int fd = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd < 0) return;
-  ::fsync(fd);
-  ::close(fd);
-}
-
 }  // namespace
 
 AppendOnlyFile::AppendOnlyFile(const std::filesystem::path& path, std::vector<std::string>& lines) : path_(path) {
   lines.clear();
   std::error_code error;
   const bool existed = std::filesystem::exists(path, error);
+  // Read back, cut and appended to: only a regular file (a link to one is followed) can be a
+  // journal; a FIFO would block the read, a device lose the labels.
   if (existed && std::filesystem::is_directory(path, error))
     throw std::runtime_error(path.string() + ": is a folder, not a file");
+  if (existed && !std::filesystem::is_regular_file(path, error))
+    throw std::runtime_error(path.string() + ": is not a regular file (a labels file or journal must be one)");
   std::uintmax_t keep = 0;
   bool complete_last_line = false;
   if (existed) {
@@ -53,7 +50,7 @@ AppendOnlyFile::AppendOnlyFile(const std::filesystem::path& path, std::vector<st
     if (::ftruncate(fd_, static_cast<off_t>(keep)) != 0 || ::fsync(fd_) != 0) fail("cannot cut a torn last line", path);
   }
   if (complete_last_line) append("");  // the missing newline, so the next line starts clean
-  if (!existed) fsync_folder(path);
+  if (!existed) formats::fsync_folder(path.parent_path());
 }
 
 AppendOnlyFile::~AppendOnlyFile() {

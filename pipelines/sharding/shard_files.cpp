@@ -58,19 +58,6 @@ std::string read_file_bytes(const std::filesystem::path& path) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
-void write_file_bytes(const std::filesystem::path& path, std::string_view bytes) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  out.close();
-  if (!out) throw std::runtime_error("cannot write " + path.string());
-}
-
-void write_file_atomically(const std::filesystem::path& target, std::string_view bytes) {
-  formats::check_output_folder(target);
-  formats::remove_stale_temporaries(target);
-  formats::replace_file(target, bytes);  // the one temporary-and-rename writer (formats/output_files)
-}
-
 void write_record_file(const std::filesystem::path& path, const formats::FileHeader& header, std::string_view frames) {
   formats::RecordFileWriter writer(path, header);
   for_each_frame(frames, [&](std::string_view payload) { writer.append(payload); });

@@ -25,10 +25,6 @@ void append_frame(std::string& frames, std::string_view payload);
 void for_each_frame(std::string_view frames, const std::function<void(std::string_view)>& each);
 
 std::string read_file_bytes(const std::filesystem::path& path);
-void write_file_bytes(const std::filesystem::path& path, std::string_view bytes);
-// Writes `bytes` beside `target` under a temporary name and renames it into place
-// (formats::replace_file, after checking the folder and removing dead writers' temporaries).
-void write_file_atomically(const std::filesystem::path& target, std::string_view bytes);
 
 // A record file of `header` holding the framed records.
 void write_record_file(const std::filesystem::path& path, const formats::FileHeader& header, std::string_view frames);

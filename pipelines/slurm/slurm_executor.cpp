@@ -17,6 +17,7 @@
 
 #include "formats/record_file_reader.hpp"
 #include "formats/record_file_writer.hpp"
+#include "formats/output_files.hpp"
 #include "pipelines/sharding/shard_files.hpp"
 #include "pipelines/sharding/shard_plan.hpp"
 #include "pipelines/slurm/slurm_client.hpp"
@@ -170,8 +171,8 @@ struct SlurmStepExecutor::Impl {
     if (fs::exists(work / "spec.json", ec) && sharding::read_file_bytes(work / "spec.json") != spec_text)
       fs::remove_all(work);
     fs::create_directories(work);
-    sharding::write_file_atomically(work / "spec.json", spec_text);
-    sharding::write_file_atomically(work / "job.sh",
+    formats::replace_file(work / "spec.json", spec_text);
+    formats::replace_file(work / "job.sh",
                                     "#!/bin/sh\n# explica run --slurm: one shard of step " + exec.step_id + "\nexec " +
                                         shell_quoted(options.explica) + " slurm-task " + shell_quoted((work / "spec.json").string()) +
                                         "\n");
@@ -200,7 +201,7 @@ struct SlurmStepExecutor::Impl {
     auto save_state = [&] {
       std::vector<unsigned> attempts;
       for (const auto& s : shards) attempts.push_back(s.attempts);
-      sharding::write_file_atomically(state_path, nlohmann::json{{"jobs", jobs}, {"attempts", attempts}}.dump());
+      formats::replace_file(state_path, nlohmann::json{{"jobs", jobs}, {"attempts", attempts}}.dump());
     };
     std::size_t taken = 0, adopted = 0;
     for (std::size_t k = 0; k < n; ++k)
@@ -383,7 +384,7 @@ struct SlurmStepExecutor::Impl {
       std::string_view payload;
       while (reader.next(payload)) {
       }
-      fs::rename(file, output);
+      formats::install_file(output, [&](const fs::path& temporary) { fs::rename(file, temporary); });
       return;
     }
     std::optional<formats::RecordFileWriter> writer;

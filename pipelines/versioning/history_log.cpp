@@ -9,6 +9,7 @@
 #include "formats/dataset_manifest.hpp"
 #include "formats/json_fields.hpp"
 #include "formats/json_lines.hpp"
+#include "formats/output_files.hpp"
 #include "pipelines/errors/errors.hpp"
 
 namespace explica::pipelines::versioning {
@@ -112,7 +113,7 @@ int HistoryLog::append(Version version) const {
   if (history.missing_newline) text += '\n';
   text += to_json(version).dump() + "\n";
   fs::create_directories(path_.parent_path());
-  formats::write_file_atomically(path_, text);
+  formats::replace_file(path_, text);
   return version.number;
 }
 

@@ -5,7 +5,7 @@
 // count, and the parameter changes since the version before.  `explica log`, `diff`, `checkout`
 // and `gc --keep N` read it; the objects it names are in the content-addressed cache.
 // A run that changes nothing (every step up to date, the same outputs) appends no version.
-// Rewritten whole through write_file_atomically on each append: an interrupted append leaves
+// Rewritten whole through formats::replace_file on each append: an interrupted append leaves
 // the log as it was.  Should a torn last line appear anyway (a crash on a file system that
 // keeps a half rename, a copy cut short), the rule of formats/json_lines.hpp holds: it is
 // dropped with a warning naming the file and the next append leaves it out; damage on any

@@ -24,13 +24,6 @@ namespace fs = std::filesystem;
   throw std::system_error(error, std::generic_category(), what);
 }
 
-void fsync_folder(const fs::path& dir) {
-  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd < 0) return;
-  ::fsync(fd);
-  ::close(fd);
-}
-
 bool valid_hash(const std::string& hash) {
   if (hash.size() != 32) return false;
   for (const char c : hash)
@@ -120,17 +113,12 @@ void ObjectStore::put(const fs::path& file, const std::string& hash) {
   if (contains(hash)) return;
   const fs::path target = object_path(hash);
   fs::create_directories(target.parent_path());
-  const fs::path temporary = formats::temporary_path_for(target);
-  link_or_copy(file, temporary);
-  // Read-only: a link in an output folder is the object itself (see the header).  A hard link
-  // shares the mode with the output path, which is then read-only too; writers replace it by rename.
-  ::chmod(temporary.c_str(), 0444);
-  if (::rename(temporary.c_str(), target.c_str()) != 0) {
-    const int error = errno;
-    ::unlink(temporary.c_str());
-    throw_errno(error, "cannot rename into " + target.string());
-  }
-  fsync_folder(target.parent_path());
+  formats::install_file(target, [&](const fs::path& temporary) {
+    link_or_copy(file, temporary);
+    // Read-only: a link in an output folder is the object itself (see the header).  A hard link
+    // shares the mode with the output path, which is then read-only too; writers replace it by rename.
+    ::chmod(temporary.c_str(), 0444);
+  });
 }
 
 bool ObjectStore::verify(const std::string& hash) const {
@@ -152,14 +140,7 @@ bool ObjectStore::restore(const std::string& hash, const fs::path& target) {
     remove(hash);
     return false;
   }
-  const fs::path temporary = formats::temporary_path_for(target);
-  link_or_copy(object_path(hash), temporary);
-  if (::rename(temporary.c_str(), target.c_str()) != 0) {
-    const int error = errno;
-    ::unlink(temporary.c_str());
-    throw_errno(error, "cannot rename into " + target.string());
-  }
-  fsync_folder(target.parent_path().empty() ? fs::path(".") : target.parent_path());
+  formats::install_file(target, [&](const fs::path& temporary) { link_or_copy(object_path(hash), temporary); });
   return true;
 }
 
@@ -167,22 +148,15 @@ std::uintmax_t ObjectStore::copy_from(const ObjectStore& from, const std::string
   if (contains(hash)) return 0;
   const fs::path target = object_path(hash);
   fs::create_directories(target.parent_path());
-  const fs::path temporary = formats::temporary_path_for(target);
-  link_or_copy(from.object_path(hash), temporary, /*allow_hard_link=*/false);
   std::uintmax_t bytes = 0;
-  const std::string arrived = file_hash(temporary, &bytes);
-  if (arrived != hash) {
-    ::unlink(temporary.c_str());
-    throw std::runtime_error("object " + hash + " from " + from.root().string() + " arrived as " + arrived +
-                             ": damaged at the source or in transit; not stored");
-  }
-  ::chmod(temporary.c_str(), 0444);
-  if (::rename(temporary.c_str(), target.c_str()) != 0) {
-    const int error = errno;
-    ::unlink(temporary.c_str());
-    throw_errno(error, "cannot rename into " + target.string());
-  }
-  fsync_folder(target.parent_path());
+  formats::install_file(target, [&](const fs::path& temporary) {
+    link_or_copy(from.object_path(hash), temporary, /*allow_hard_link=*/false);
+    const std::string arrived = file_hash(temporary, &bytes);
+    if (arrived != hash)
+      throw std::runtime_error("object " + hash + " from " + from.root().string() + " arrived as " + arrived +
+                               ": damaged at the source or in transit; not stored");
+    ::chmod(temporary.c_str(), 0444);
+  });
   return bytes;
 }
 

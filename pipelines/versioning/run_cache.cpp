@@ -8,6 +8,7 @@
 #include "formats/content_hash.hpp"
 #include "formats/dataset_manifest.hpp"
 #include "formats/json_fields.hpp"
+#include "formats/output_files.hpp"
 
 namespace explica::pipelines::versioning {
 namespace {
@@ -69,7 +70,7 @@ std::optional<RunCacheEntry> RunCache::find(const std::string& run_id, const std
 void RunCache::put(const RunCacheEntry& entry) const {
   const fs::path path = entry_path(key(entry.run_id, entry.pipeline, entry.step));
   fs::create_directories(path.parent_path());
-  formats::write_file_atomically(path, to_text(entry));
+  formats::replace_file(path, to_text(entry));
 }
 
 bool RunCache::copy_from(const RunCache& from, const std::string& key) const {

@@ -11,6 +11,7 @@
 
 #include "formats/dataset_manifest.hpp"
 #include "formats/json_fields.hpp"
+#include "formats/output_files.hpp"
 #include "pipelines/versioning/file_hash.hpp"
 
 namespace explica::pipelines::versioning {
@@ -108,7 +109,7 @@ void StatCache::save() {
   for (const auto& [path, e] : entries_) j[path] = {e.size, e.mtime_ns, e.inode, e.device, e.hashed_ns, e.hash};
   try {
     std::filesystem::create_directories(file_.parent_path());
-    formats::write_file_atomically(file_, j.dump() + "\n");
+    formats::replace_file(file_, j.dump() + "\n");
     changed_ = false;
   } catch (const std::exception&) {
     // Only a cache: the next call reads the files again.

@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "formats/dataset_manifest.hpp"
+#include "formats/output_files.hpp"
 #include "formats/record_file_reader.hpp"
 #include "tests/pipelines/command_runner.hpp"
 #include "tests/scratch_directory.hpp"
@@ -144,7 +145,7 @@ TEST_F(FullDisk, AManifestThatCannotBeWrittenLeavesTheOldOneAndNoTemporary) {
   fill();
   for (int k = 0; k < 200; ++k)
     m.steps["step" + std::to_string(k)] = formats::ManifestEntry{"generate", 1, std::string(200, 'r'), "a.rec", "c", 1, 0, "f", ""};
-  EXPECT_THROW(m.save(path), std::system_error);
+  EXPECT_THROW(m.save(path), formats::OutputFileError);
   EXPECT_EQ(slurp(path), before);
   for (const auto& f : fs::directory_iterator(mount_))
     EXPECT_EQ(f.path().filename().string().find(".tmp-"), std::string::npos) << f.path();

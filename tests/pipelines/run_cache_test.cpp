@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "formats/dataset_manifest.hpp"
+#include "formats/output_files.hpp"
 #include "pipelines/versioning/file_hash.hpp"
 #include "pipelines/versioning/object_store.hpp"
 #include "pipelines/versioning/run_cache.hpp"
@@ -28,13 +29,13 @@ namespace vs = pipelines::versioning;
 TEST(ObjectStore, AnObjectIsNotChangedByALaterWriteOfItsOutputPath) {
   test::ScratchDirectory scratch("explica-objects");
   const fs::path output = scratch.path() / "a.rec";
-  formats::write_file_atomically(output, "first bytes");
+  formats::replace_file(output, "first bytes");
   const std::string hash = vs::file_hash(output);
   vs::ObjectStore store(scratch.path() / "cache");
   store.put(output, hash);
   ASSERT_TRUE(store.contains(hash));
   // The next run rewrites the output as every writer does: a new file renamed over the path.
-  formats::write_file_atomically(output, "second bytes");
+  formats::replace_file(output, "second bytes");
   EXPECT_EQ(slurp(store.object_path(hash)), "first bytes");
   EXPECT_TRUE(store.verify(hash));
   struct ::stat st {};
@@ -47,7 +48,7 @@ TEST(ObjectStore, AnObjectIsNotChangedByALaterWriteOfItsOutputPath) {
 TEST(ObjectStore, ARestoreRefusesAndRemovesADamagedObject) {
   test::ScratchDirectory scratch("explica-objects");
   const fs::path output = scratch.path() / "a.rec";
-  formats::write_file_atomically(output, "some bytes");
+  formats::replace_file(output, "some bytes");
   const std::string hash = vs::file_hash(output);
   vs::ObjectStore store(scratch.path() / "cache");
   store.put(output, hash);
@@ -64,7 +65,7 @@ TEST(ObjectStore, ARestoreRefusesAndRemovesADamagedObject) {
 TEST(ObjectStore, ACopyChecksTheHashOnArrivalAndLeavesNoHalfObject) {
   test::ScratchDirectory scratch("explica-objects");
   const fs::path file = scratch.path() / "a.rec";
-  formats::write_file_atomically(file, "payload");
+  formats::replace_file(file, "payload");
   const std::string hash = vs::file_hash(file);
   vs::ObjectStore from(scratch.path() / "from"), to(scratch.path() / "to");
   from.put(file, hash);
@@ -102,11 +103,11 @@ TEST(RunCache, EntriesAreKeyedByRunIdPipelineAndStep) {
 TEST(StatCache, AChangedFileIsHashedAgain) {
   test::ScratchDirectory scratch("explica-statcache");
   const fs::path file = scratch.path() / "a.rec";
-  formats::write_file_atomically(file, "one");
+  formats::replace_file(file, "one");
   vs::StatCache cache(scratch.path() / "stat.json");
   const std::string one = cache.hash(file);
   EXPECT_EQ(one, vs::file_hash(file));
-  formats::write_file_atomically(file, "two, longer");
+  formats::replace_file(file, "two, longer");
   EXPECT_EQ(cache.hash(file), vs::file_hash(file));
   EXPECT_NE(cache.hash(file), one);
   cache.save();
