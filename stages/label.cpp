@@ -78,25 +78,19 @@ class CausalHuman final : public PlanLabeler {
  public:
   const std::string& name() const override { return name_; }
   std::vector<formats::StepLabel> label(const formats::Plan& plan) override {
-    std::shared_ptr<const planner::Task> task;
-    try {
-      task = tasks_.get(plan.problem);
-    } catch (const std::exception& e) {
-      throw std::invalid_argument("plan '" + plan.plan_id + "': " + e.what());
-    }
-    return causal_labels(*task, plan, task_set_of(plan.problem));
+    return causal_labels(*task_of(plan), plan, task_set_of(plan.problem));
   }
-  CausalReading read(const formats::Plan& plan) {
-    std::shared_ptr<const planner::Task> task;
-    try {
-      task = tasks_.get(plan.problem);
-    } catch (const std::exception& e) {
-      throw std::invalid_argument("plan '" + plan.plan_id + "': " + e.what());
-    }
-    return causal_reading(*task, plan, task_set_of(plan.problem));
-  }
+  // What the panel's deviations start from (causal_labeler.hpp).
+  CausalReading read(const formats::Plan& plan) { return causal_reading(*task_of(plan), plan, task_set_of(plan.problem)); }
 
  private:
+  std::shared_ptr<const planner::Task> task_of(const formats::Plan& plan) {
+    try {
+      return tasks_.get(plan.problem);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument("plan '" + plan.plan_id + "': " + e.what());
+    }
+  }
   std::string name_{kCausalLabeler};
   TaskCache tasks_{4};
 };

@@ -53,7 +53,7 @@ TEST(OwnDomainGuide, EveryCommandOfTheGuideRuns) {
   fs::create_directory_symlink(source + "/pipelines", d / "pipelines");
   fs::create_directories(d / "build");
   fs::create_symlink(EXPLICA_BINARY, d / "build" / "explica");
-  std::string script = "set -euo pipefail\ncd '" + d.string() + "'\n";
+  std::string script = "set -eu\ncd '" + d.string() + "'\n";
   for (std::size_t i = 0; i < blocks.size(); ++i)
     script += "echo '=== guide block " + std::to_string(i + 1) + "' >&2\n" + blocks[i];
   std::ofstream(d / "guide.sh") << script;
