@@ -51,16 +51,21 @@ std::vector<formats::KeyValue> domain_provenance(const DomainIdentity& domain, c
           {std::string(kTasksHashKey), tasks}};
 }
 
-std::optional<DomainIdentity> model_domain(const std::vector<formats::KeyValue>& training) {
-  DomainIdentity d;
-  bool found = false;
+std::vector<DomainIdentity> model_domains(const std::vector<formats::KeyValue>& training) {
+  std::vector<DomainIdentity> out;
   for (const auto& kv : training) {
-    if (kv.key == kDomainKey) d.name = kv.value, found = true;
-    else if (kv.key == kDomainSignatureKey) d.signature = kv.value;
-    else if (kv.key == kDomainHashKey) d.text_hash = kv.value;
+    if (kv.key == kDomainKey) out.push_back({kv.value, "", ""});
+    else if (out.empty()) continue;
+    else if (kv.key == kDomainSignatureKey) out.back().signature = kv.value;
+    else if (kv.key == kDomainHashKey) out.back().text_hash = kv.value;
   }
-  if (!found) return std::nullopt;
-  return d;
+  return out;
+}
+
+std::optional<DomainIdentity> model_domain(const std::vector<formats::KeyValue>& training) {
+  const auto all = model_domains(training);
+  if (all.empty()) return std::nullopt;
+  return all.front();
 }
 
 std::optional<std::string> domain_mismatch(const DomainIdentity& trained, const DomainIdentity& given,

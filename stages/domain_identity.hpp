@@ -39,8 +39,11 @@ inline constexpr std::string_view kDomainKey = "domain", kDomainSignatureKey = "
 std::vector<formats::KeyValue> domain_provenance(const DomainIdentity& domain, const formats::Problem& problem);
 
 // The domain recorded in a model's training list (nullopt for a model that records none: trained
-// before issue 31, or from sequences that were not made from plans, e.g. CoNLL text).
+// before issue 31, or from sequences that were not made from plans, e.g. CoNLL text).  A model
+// trained on plans of several domains records each (a "domain" key starts the next one):
+// model_domains lists them all, and a consumer accepts a domain that matches any of them.
 std::optional<DomainIdentity> model_domain(const std::vector<formats::KeyValue>& training);
+std::vector<DomainIdentity> model_domains(const std::vector<formats::KeyValue>& training);
 
 // Why a model of `trained` cannot be used on `given` ("the model was trained on domain 'rover',
 // this task's domain is 'gripper'"), or nullopt when it can.  `note`, when given, receives the

@@ -23,8 +23,10 @@ formats::FeatureSequence featurize_with(const formats::LabeledPlan& plan, PlanFe
   sequence.sequence_id = plan.plan.plan_id;
   sequence.group_id = plan.plan.problem.group_id.empty() ? plan.plan.problem.problem_id : plan.plan.problem.group_id;
   sequence.templates = parameters.templates.spec();
-  sequence.attributes = domain_provenance(
-      domain_identity(plan.plan.problem.domain_pddl, plan.plan.problem.problem_id + "/domain.pddl"), plan.plan.problem);
+  // Plans featurized for scoring (explain, score) may come without their domain's text.
+  if (!plan.plan.problem.domain_pddl.empty())
+    sequence.attributes = domain_provenance(
+        domain_identity(plan.plan.problem.domain_pddl, plan.plan.problem.problem_id + "/domain.pddl"), plan.plan.problem);
   try {
     sequence.items = featurizer.featurize(actions);
   } catch (const PlanStepError& e) {

@@ -39,20 +39,22 @@ class TemplateWatcher final : public formats::RecordSource<formats::FeatureSeque
           start = i + 1;
         }
     }
-    // One domain per model (stages/domain_identity.hpp): the first sequence's, which every
-    // other must share (a sequence that records none, e.g. from CoNLL text, is not compared).
-    if (!s.attributes.empty()) {
-      const auto domain = model_domain(s.attributes);
-      if (domain && !domain_) domain_ = *domain, domain_keys_ = s.attributes;
-      else if (domain && domain_mismatch(*domain_, *domain))
-        throw std::invalid_argument("sequence " + s.sequence_id + " is of domain '" + domain->name +
-                                    "', earlier ones of '" + domain_->name + "': one model per domain");
-    }
+    // The domains of the corpus (stages/domain_identity.hpp), each recorded once, in order of
+    // first appearance (a sequence that records none, e.g. from CoNLL text, adds nothing).
+    if (!s.attributes.empty())
+      if (const auto domain = model_domain(s.attributes)) {
+        const bool known = std::any_of(domains_.begin(), domains_.end(),
+                                       [&](const DomainIdentity& d) { return !domain_mismatch(d, *domain); });
+        if (!known) {
+          domains_.push_back(*domain);
+          domain_keys_.insert(domain_keys_.end(), s.attributes.begin(), s.attributes.end());
+        }
+      }
     return true;
   }
   std::string templates_;
   bool pair_labels_ = false;
-  std::optional<DomainIdentity> domain_;
+  std::vector<DomainIdentity> domains_;
   std::set<std::string> tasks_;
   std::vector<formats::KeyValue> domain_keys_;
 

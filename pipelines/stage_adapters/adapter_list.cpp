@@ -84,7 +84,7 @@ ModelInput load_model_file(const std::string& path) {
   }
   m.id = formats::RecordFileReader::read_header_and_footer(path).second.content_hash;
   m.path = path;
-  m.domain = stages::model_domain(training);
+  m.domains = stages::model_domains(training);
   return m;
 }
 
@@ -100,13 +100,27 @@ void warn_once(const std::string& text) {
 
 void check_model_domain(const ModelInput& model, const stages::DomainIdentity& given, bool allow_other_domain,
                         const std::string& override_hint) {
-  if (!model.domain) {
+  if (model.domains.empty()) {
     warn_once(model.path + ": the model records no domain (trained before explica checked it); it is used on domain '" +
               given.name + "' unchecked");
     return;
   }
   std::string note;
-  if (const auto why = stages::domain_mismatch(*model.domain, given, &note)) {
+  std::optional<std::string> why;
+  for (const auto& trained : model.domains) {
+    std::string this_note;
+    why = stages::domain_mismatch(trained, given, &this_note);
+    if (!why) {
+      note = this_note;
+      break;
+    }
+  }
+  if (why && model.domains.size() > 1) {
+    std::string names;
+    for (const auto& d : model.domains) names += (names.empty() ? "'" : ", '") + d.name + "'";
+    why = "the model was trained on domains " + names + ", this is domain '" + given.name + "'";
+  }
+  if (why) {
     if (!allow_other_domain)
       throw cli::InputError(model.path + ": " + *why + " (" + override_hint +
                             " to use it anyway, for domains that share predicates)");

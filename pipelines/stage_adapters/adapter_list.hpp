@@ -47,7 +47,7 @@ struct ModelInput {
   stages::LabelScheme scheme = stages::LabelScheme::Pair;
   std::string id;
   std::string path;                               // the file, for messages
-  std::optional<stages::DomainIdentity> domain;   // what it was trained on (nullopt: not recorded)
+  std::vector<stages::DomainIdentity> domains;   // what it was trained on (empty: not recorded)
 };
 // Refuses a model trained on another domain (stages/domain_identity.hpp): cli::InputError (exit
 // 2) "MODEL: the model was trained on domain 'rover', this is domain 'gripper' (OVERRIDE to use
