@@ -50,6 +50,7 @@ DatasetManifest DatasetManifest::parse(std::string_view text, const std::string&
       entry.seconds = e.number_or("seconds", 0.0);
       entry.file_hash = e.string_or("file_hash", "");
       if (const auto* identity = e.find("identity")) entry.identity = identity->dump();
+      if (const auto* execution = e.find("execution")) entry.execution = execution->dump();
       manifest.steps.emplace(id, std::move(entry));
     }
   } catch (const JsonFieldError& e) {
@@ -69,6 +70,7 @@ void DatasetManifest::save(const std::filesystem::path& path) const {
          {"seconds", e.seconds}};
     if (!e.file_hash.empty()) s["file_hash"] = e.file_hash;
     if (!e.identity.empty()) s["identity"] = nlohmann::json::parse(e.identity, nullptr, false);
+    if (!e.execution.empty()) s["execution"] = nlohmann::json::parse(e.execution, nullptr, false);
   }
   write_file_atomically(path, j.dump(2) + "\n");
 }

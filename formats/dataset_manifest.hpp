@@ -27,6 +27,8 @@ struct ManifestEntry {
   double seconds = 0;        // how long the run took (informational; not part of any hash)
   std::string file_hash;     // of the output's bytes (the cache's object name); empty in old manifests
   std::string identity;      // the JSON the run id hashes (status explains a change with it); may be empty
+  std::string execution;     // JSON: how the last run was executed (run --slurm: job ids, nodes, attempts,
+                             // elapsed, peak memory; informational, never hashed); may be empty
 };
 
 struct DatasetManifest {

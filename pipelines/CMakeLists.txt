@@ -43,6 +43,7 @@ add_library(explica_pipelines STATIC
   endpoints/output_paths.cpp
   runner/pipeline_definition.cpp
   runner/pipeline_runner.cpp
+  runner/slurm_resources.cpp
   sharding/shard_plan.cpp
   sharding/shard_files.cpp
   reports/reports.cpp

@@ -1,12 +1,16 @@
 // explica run | status | stage | stages: pipelines, dataset versioning, single stages.
 #include <fmt/core.h>
 
+#include <chrono>
+#include <cmath>
 #include <csignal>
 #include <filesystem>
+#include <map>
 #include <optional>
 
 #include "pipelines/commands/command_registry.hpp"
 #include "pipelines/runner/pipeline_runner.hpp"
+#include "pipelines/runner/slurm_resources.hpp"
 #include "pipelines/reports/reports.hpp"
 #include "pipelines/catalog/stage_catalog.hpp"
 #include "pipelines/dds/dds_stream_options.hpp"
@@ -34,6 +38,9 @@ struct RunArguments {
   explica::distributed::DistributedOptions distribution;
   bool slurm = false;                          // --slurm: stale steps submitted as Slurm jobs
   explica::slurm::SlurmOptions slurm_options;
+  std::map<std::string, std::string> slurm_texts;  // --slurm-KEY of runner/slurm_resources.hpp's table, as given
+  std::vector<std::string> slurm_extra;            // --slurm-extra, one sbatch argument each
+  double slurm_poll_seconds = 0;
   bool jobs_given = false;
   std::string slurm_option_given;              // the first --slurm-* option given (an error without --slurm)
   bool downstream = false;
@@ -72,6 +79,21 @@ PipelineDefinition load(const std::string& name, const RunArguments& a) {
   check_pipeline_parameters(p);
   check_report_kinds(p);
   return p;
+}
+
+// The --slurm-KEY flags given, as a [steps.slurm] table the same checks pass.
+SlurmResources slurm_resources_of(const RunArguments& a, const CLI::App& run_cmd) {
+  nlohmann::json table = nlohmann::json::object();
+  for (const auto& key : slurm_resource_keys()) {
+    if (run_cmd.count(key.flag()) == 0) continue;
+    const nlohmann::json value = key.form == SlurmResourceKey::Form::Arguments
+                                     ? nlohmann::json(a.slurm_extra)
+                                     : slurm_resource_value_from_text(key, a.slurm_texts.at(key.key));
+    if (const auto why = slurm_resource_problem(key, value))
+      throw InputError("option " + key.flag() + " = " + shown_value(value) + ": " + *why);
+    table[key.key] = value;
+  }
+  return SlurmResources{}.overridden_by(table);
 }
 
 int run(const RunArguments& a) {
@@ -243,27 +265,47 @@ const CommandRegistration registration(50, [](CLI::App& app, int& exit_code) {
                     "--shard-size records per task); the output folder must be on a file system every node sees; "
                     "outputs are byte-identical to a local run's. SIGINT/SIGTERM cancels every job it submitted "
                     "(exit 130); a failed job fails its step (exit 2) with the job id, Slurm's reason and its log");
-  run_cmd->add_option("--slurm-partition", a->slurm_options.resources.partition, "with --slurm: sbatch --partition");
-  run_cmd->add_option("--slurm-account", a->slurm_options.resources.account, "with --slurm: sbatch --account");
-  run_cmd->add_option("--slurm-time", a->slurm_options.resources.time,
-                      "with --slurm: sbatch --time per job (e.g. 30, 2:00:00, 1-0)");
-  run_cmd->add_option("--slurm-mem", a->slurm_options.resources.mem, "with --slurm: sbatch --mem per job (e.g. 500M, 4G)");
-  run_cmd->add_option("--slurm-cpus", a->slurm_options.resources.cpus,
-                      "with --slurm: sbatch --cpus-per-task (also each stage's threads)")
-      ->check(flag_check(integer_parameter("slurm-cpus", 1, 4096, "cluster default", "CPUs per job"), "--slurm-cpus"));
+  // The resources: one flag per key of the table [steps.slurm] reads too.
+  std::vector<std::string> slurm_flags;
+  for (const auto& key : slurm_resource_keys()) {
+    CLI::Option* o = key.form == SlurmResourceKey::Form::Arguments
+                         ? run_cmd->add_option(key.flag(), a->slurm_extra, key.help)
+                         : run_cmd->add_option(key.flag(), a->slurm_texts[key.key], key.help);
+    if (const ParameterSpec* spec = slurm_resource_number_spec(key))
+      o->check(flag_check(*spec, key.flag()))->type_name(spec->type == ParameterSpec::Type::Integer ? "UINT" : "FLOAT");
+    slurm_flags.push_back(key.flag());
+  }
   run_cmd->add_option("--slurm-retries", a->slurm_options.retries,
-                      "with --slurm: resubmit a failed job (array task) up to N times (default 0)")
+                      "with --slurm: resubmit a failed job (array task) up to N times per run (default 0); a new run "
+                      "starts every shard it submits at attempt 1")
       ->check(flag_check(integer_parameter("slurm-retries", 0, 100, "0", "resubmissions"), "--slurm-retries"));
+  run_cmd->add_option("--slurm-poll", a->slurm_poll_seconds,
+                      fmt::format("with --slurm: ask squeue about every job of the run at most every SECONDS (default "
+                                  "{}; backing off to 6 times that while nothing changes)",
+                                  explica::slurm::kDefaultPoll.count() / 1000))
+      ->check(flag_check(real_parameter("slurm-poll", 0.05, 3600, "10", "seconds"), "--slurm-poll"));
+  run_cmd->add_option("--slurm-max-jobs", a->slurm_options.max_jobs,
+                      fmt::format("with --slurm: at most N tasks of the run in Slurm's queue at once, across steps, "
+                                  "and each array's %N (default {}; 0: no limit of explica's)",
+                                  explica::slurm::kDefaultMaxJobs))
+      ->check(flag_check(integer_parameter("slurm-max-jobs", 0, 1'000'000, "1000", "queued tasks"), "--slurm-max-jobs"));
+  run_cmd->add_flag("--slurm-keep-logs", a->slurm_options.keep_logs,
+                    "with --slurm: keep every task's log after the step succeeded, in OUT/.explica/slurm-logs/STEP-RUNID/ "
+                    "(shard-K.JOB_TASK.txt; the path is in the manifest and explica log)");
+  for (const char* flag : {"--slurm-retries", "--slurm-poll", "--slurm-max-jobs", "--slurm-keep-logs"})
+    slurm_flags.push_back(flag);
   run_cmd->add_option("--shard-size", a->distribution.shard_size,
                       "with --distributed or --slurm: input records per shard (worker shard or array task) of a "
                       "record-wise step (default 50)")
       ->check(flag_check(integer_parameter("shard_size", 1, std::uint64_t{1} << 32, "1", "records"), "--shard-size"));
-  on_run(run_cmd, exit_code, [a, wait_opt, run_cmd] {
+  on_run(run_cmd, exit_code, [a, wait_opt, run_cmd, slurm_flags] {
     a->wait = wait_opt->count() > 0;
     a->jobs_given = run_cmd->count("--jobs") > 0;
-    for (const char* flag : {"--slurm-partition", "--slurm-account", "--slurm-time", "--slurm-mem", "--slurm-cpus",
-                             "--slurm-retries"})
+    for (const auto& flag : slurm_flags)
       if (a->slurm_option_given.empty() && run_cmd->count(flag) > 0) a->slurm_option_given = flag;
+    a->slurm_options.resources = slurm_resources_of(*a, *run_cmd);
+    if (run_cmd->count("--slurm-poll") > 0)
+      a->slurm_options.poll = std::chrono::milliseconds(static_cast<long>(std::lround(a->slurm_poll_seconds * 1000)));
     if (!a->wait_text.empty()) a->distribution.wait_seconds = std::stod(a->wait_text);  // checked above
     return run(*a);
   });

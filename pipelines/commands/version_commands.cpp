@@ -62,6 +62,23 @@ std::string human_bytes(std::uintmax_t n) {
   return fmt::format("{:.1f} GB", n / 1e9);
 }
 
+// How a step that ran was executed, as run --slurm records it (slurm_executor.hpp): one line.
+std::string execution_line(const std::string& id, const nlohmann::json& e) {
+  const auto list = [&](const char* key) {
+    std::string out;
+    if (e.contains(key) && e[key].is_array())
+      for (const auto& v : e[key]) out += (out.empty() ? "" : ",") + (v.is_string() ? v.get<std::string>() : v.dump());
+    return out.empty() ? std::string("?") : out;
+  };
+  const auto number = [&](const char* key) { return e.contains(key) && e[key].is_number() ? e[key].get<double>() : 0.0; };
+  std::string line = fmt::format("{}: job(s) {} on {}; {:.0f} task(s), {:.0f} attempt(s); {:.1f} s", id, list("jobs"),
+                                 list("nodes"), number("tasks"), number("attempts"), number("elapsed_seconds"));
+  if (e.contains("mem") && e["mem"].is_string()) line += "; --mem " + e["mem"].get<std::string>();
+  if (number("peak_memory_mb") > 0) line += fmt::format(", peak {:.0f} MB", number("peak_memory_mb"));
+  if (e.contains("logs") && e["logs"].is_string()) line += "; logs " + e["logs"].get<std::string>();
+  return line;
+}
+
 int log(const VersionArguments& a) {
   const PipelineDefinition p = load(a);
   const auto versions = vs::HistoryLog(p.output_dir, p.name).load();
@@ -81,6 +98,9 @@ int log(const VersionArguments& a) {
     if (!ran_names.empty()) fmt::print("    ran        {}\n", ran_names);
     if (!restored_names.empty()) fmt::print("    restored   {}\n", restored_names);
     for (const auto& c : it->changes) fmt::print("    changed    {}\n", c);
+    for (const auto& [id, s] : it->steps)
+      if (s.execution.is_object() && s.execution.value("executor", "") == "slurm")
+        fmt::print("    slurm      {}\n", execution_line(id, s.execution));
     for (const auto& [id, s] : it->steps)
       fmt::print("    {:<24} {}  {} records\n", id, short_hash(s.file_hash), s.record_count);
   }

@@ -582,9 +582,10 @@ DistributedStepExecutor::DistributedStepExecutor(DistributedOptions options)
 
 DistributedStepExecutor::~DistributedStepExecutor() = default;
 
-void DistributedStepExecutor::execute(const pipelines::StageKind& kind, pipelines::StageRun& run,
+nlohmann::json DistributedStepExecutor::execute(const pipelines::StageKind& kind, pipelines::StageRun& run,
                                       const pipelines::StepExecution& step) {
   impl_->execute(kind, run, step);
+  return nullptr;
 }
 
 }  // namespace explica::distributed

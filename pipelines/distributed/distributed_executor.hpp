@@ -65,7 +65,7 @@ class DistributedStepExecutor final : public pipelines::StepExecutor {
  public:
   explicit DistributedStepExecutor(DistributedOptions options);
   ~DistributedStepExecutor() override;
-  void execute(const pipelines::StageKind& kind, pipelines::StageRun& run, const pipelines::StepExecution& step) override;
+  nlohmann::json execute(const pipelines::StageKind& kind, pipelines::StageRun& run, const pipelines::StepExecution& step) override;
 
   struct Impl;
 

@@ -9,6 +9,7 @@
 #include "pipelines/errors/errors.hpp"
 #include "pipelines/endpoints/output_paths.hpp"
 #include "pipelines/catalog/stage_catalog.hpp"
+#include "pipelines/runner/slurm_resources.hpp"
 
 #ifndef EXPLICA_SOURCE_TREE
 #define EXPLICA_SOURCE_TREE "."
@@ -129,20 +130,20 @@ std::vector<nlohmann::json> expand_foreach(const nlohmann::json& step, const std
   return out;
 }
 
-// [steps.slurm]: the resources of this step's Slurm jobs (pipelines/slurm/); the values are
-// passed to sbatch as they are written (Slurm checks its own formats), cpus is a count.
+// [steps.slurm]: the resources of this step's Slurm jobs (pipelines/slurm/), checked against the
+// one table of keys (runner/slurm_resources.hpp).  A value holding a foreach placeholder ("{mem}")
+// is checked once substituted (step_from_json: the step's line).
 void check_slurm_table(const std::filesystem::path& file, const toml::node& node) {
   const toml::table* t = node.as_table();
   if (!t) throw cli::InputError(where(file, node) + ": slurm must be a table ([steps.slurm])");
-  check_keys(file, *t, "[steps.slurm]", {"partition", "account", "time", "mem", "cpus"});
+  std::set<std::string> keys;
+  for (const auto& k : slurm_resource_keys()) keys.insert(k.key);
+  check_keys(file, *t, "[steps.slurm]", keys);
   for (const auto& [key, value] : *t) {
-    if (key.str() == "cpus") {
-      const auto cpus = value.value<std::int64_t>();
-      if (!value.is_integer() || !cpus || *cpus < 1 || *cpus > 4096)
-        throw cli::InputError(where(file, value) + ": slurm.cpus must be an integer 1..4096");
-    } else if (!value.is_string() || value.value<std::string>()->empty()) {
-      throw cli::InputError(where(file, value) + ": slurm." + std::string(key.str()) + " must be a non-empty string");
-    }
+    const nlohmann::json j = to_json(value);
+    if (j.dump().find('{') != std::string::npos) continue;
+    if (const auto why = slurm_resource_problem(*find_slurm_resource_key(std::string(key.str())), j))
+      throw cli::InputError(where(file, value) + ": slurm." + std::string(key.str()) + " " + *why);
   }
 }
 
@@ -175,6 +176,11 @@ StepDefinition step_from_json(const PipelineDefinition& p, const nlohmann::json&
     throw cli::InputError(location + ": step " + step.id + ": " + e.what());
   }
   step.slurm = j.value("slurm", nlohmann::json());
+  if (step.slurm.is_object())
+    for (const auto& [key, value] : step.slurm.items())
+      if (const SlurmResourceKey* k = find_slurm_resource_key(key))
+        if (const auto why = slurm_resource_problem(*k, value))
+          throw cli::InputError(location + ": step " + step.id + ": slurm." + key + " " + *why);
   const nlohmann::json inputs = j.value("inputs", nlohmann::json::object());
   if (!inputs.is_object()) throw cli::InputError(location + ": step " + step.id + ": inputs must be a table");
   for (const auto& [role, value] : inputs.items()) {

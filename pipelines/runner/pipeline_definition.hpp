@@ -14,7 +14,7 @@
 //   stage = "solve"
 //   inputs = { problems = "problems" }     # role = step id, or "file:PATH" (relative to the .toml)
 //   [steps.slurm]                          # with run --slurm: this step's resources
-//   mem = "4G"                             # (partition, account, time, mem as sbatch takes them; cpus)
+//   mem = "4G"                             # (keys: runner/slurm_resources.hpp)
 //   [[steps]]                              # one step per value: plans_1, plans_2, ...
 //   id = "plans_{level}"
 //   foreach = { level = [1, 2] }
@@ -45,7 +45,7 @@ struct StepDefinition {
   std::map<std::string, std::string> inputs;  // role -> step id or "file:PATH"
   std::string output;
   nlohmann::json parameters;                  // canonical (sorted keys)
-  nlohmann::json slurm;                       // [steps.slurm]: partition, account, time, mem, cpus (run --slurm)
+  nlohmann::json slurm;                       // [steps.slurm]: runner/slurm_resources.hpp's keys (run --slurm)
 };
 
 // A report drawn after the steps ran (pipelines/reports/reports.hpp): tables, plots and a page.

@@ -377,8 +377,15 @@ void execute(Context& ctx, const ResolvedStep& r, StepExecutor& executor, const 
   header["run_id"] = r.run_id;
   run.header_parameters = header.dump();
   fmt::print(stderr, "[{}] running stage {} -> {} ({})\n", r.step->id, r.kind->name, r.output.string(), reason);
+  nlohmann::json previous;  // how the step's last run was executed, for the executor's estimates
+  {
+    std::lock_guard lock(ctx.mutex);
+    if (const auto it = ctx.manifest.steps.find(r.step->id); it != ctx.manifest.steps.end() && !it->second.execution.empty())
+      previous = nlohmann::json::parse(it->second.execution, nullptr, false);
+  }
   const auto start = std::chrono::steady_clock::now();
-  executor.execute(*r.kind, run, StepExecution{ctx.p.name, r.step->id, r.run_id, r.step->slurm});
+  const nlohmann::json execution =
+      executor.execute(*r.kind, run, StepExecution{ctx.p.name, r.step->id, r.run_id, r.step->slurm, previous});
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const auto footer = formats::RecordFileReader::read_header_and_footer(r.output).second;
   // Throughput of the step: records read (every input's footer) and written, per second.
@@ -398,6 +405,7 @@ void execute(Context& ctx, const ResolvedStep& r, StepExecutor& executor, const 
   ctx.stat.record(r.output, fh);
   std::lock_guard lock(ctx.mutex);
   ctx.manifest.steps[r.step->id] = manifest_entry(ctx.p, r, fh, footer.content_hash, footer.record_count, seconds);
+  if (execution.is_object()) ctx.manifest.steps[r.step->id].execution = execution.dump();
   save_manifest(ctx);
 }
 
@@ -426,6 +434,8 @@ int append_version(Context& ctx) {
                                        e.record_count, action,
                                        identity.is_object() && identity.contains("parameters") ? identity["parameters"]
                                                                                                : nlohmann::json::object()};
+    // How it ran, for the version that ran it (up to date and restored steps did not run now).
+    if (action == "ran" && !e.execution.empty()) v.steps[step.id].execution = nlohmann::json::parse(e.execution, nullptr, false);
   }
   const auto versions = log.read().versions;  // its torn-line warning was printed before the steps ran
   if (!versions.empty()) {

@@ -15,19 +15,25 @@ struct StepExecution {
   std::string pipeline;  // pipeline name
   std::string step_id;   // the step's id in the pipeline
   std::string run_id;    // the step's run id (what the cache and the manifest key on)
-  nlohmann::json slurm;  // the step's [steps.slurm] table (resources for pipelines/slurm/), or null
+  nlohmann::json slurm;     // the step's [steps.slurm] table (resources for pipelines/slurm/), or null
+  nlohmann::json previous;  // how the step's last run was executed (its manifest entry's "execution"), or null
 };
 
 class StepExecutor {
  public:
   virtual ~StepExecutor() = default;
-  virtual void execute(const StageKind& kind, StageRun& run, const StepExecution& step) = 0;
+  // Returns how the stage ran, for the manifest and the history beside the step (run --slurm:
+  // job ids, nodes, attempts, elapsed time, peak memory), or null when there is nothing to say.
+  virtual nlohmann::json execute(const StageKind& kind, StageRun& run, const StepExecution& step) = 0;
 };
 
 // Runs the stage in this process: kind.run(run).
 class LocalStepExecutor final : public StepExecutor {
  public:
-  void execute(const StageKind& kind, StageRun& run, const StepExecution&) override { kind.run(run); }
+  nlohmann::json execute(const StageKind& kind, StageRun& run, const StepExecution&) override {
+    kind.run(run);
+    return nullptr;
+  }
 };
 
 }  // namespace explica::pipelines

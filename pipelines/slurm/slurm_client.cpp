@@ -77,7 +77,10 @@ std::map<std::string, TaskState> query_tasks(const std::vector<std::string>& job
   if (job_ids.empty()) return tasks;
   std::string list;
   for (const auto& id : job_ids) list += (list.empty() ? "" : ",") + id;
-  const ProgramResult r = run_program({"squeue", "-h", "-r", "--states=all", "-j", list, "-o", "%i|%T|%r|%N"});
+  // -O: the fields -o has no letter for (restart count, exit code); ":|" ends a field with '|'
+  // and no padding.
+  const ProgramResult r = run_program({"squeue", "-h", "-r", "--states=all", "-j", list, "-O",
+                                       "JobArrayID:|,State:|,Reason:|,NodeList:|,RestartCnt:|,exit_code:|"});
   if (r.status != 0) {
     // Every id purged (older than MinJobAge): squeue refuses the list; each has ended.
     if (r.err.find("Invalid job id") != std::string::npos) return tasks;
@@ -90,12 +93,23 @@ std::map<std::string, TaskState> query_tasks(const std::vector<std::string>& job
     std::size_t start = 0;
     for (;;) {
       const auto bar = line.find('|', start);
-      f.push_back(line.substr(start, bar - start));
+      std::string field = line.substr(start, bar - start);
+      while (!field.empty() && field.back() == ' ') field.pop_back();
+      f.push_back(field);
       if (bar == std::string::npos) break;
       start = bar + 1;
     }
-    if (f.size() < 4 || f[0].empty()) continue;
-    tasks[f[0]] = TaskState{f[1], f[2], f[3]};
+    if (f.size() < 6 || f[0].empty()) continue;
+    TaskState t{f[1], f[2], f[3], 0, ""};
+    if (!f[4].empty() && f[4].find_first_not_of("0123456789") == std::string::npos && f[4].size() < 9)
+      t.restarts = static_cast<unsigned>(std::stoul(f[4]));
+    // squeue prints the wait status (768 for exit 3); scontrol's form is code:signal.
+    if (is_final_state(t.state) && !f[5].empty() && f[5].find_first_not_of("0123456789") == std::string::npos &&
+        f[5].size() < 9) {
+      const unsigned long status = std::stoul(f[5]);
+      t.exit_code = std::to_string(status >> 8) + ":" + std::to_string(status & 0x7f);
+    }
+    tasks[f[0]] = t;
   }
   return tasks;
 }
@@ -116,6 +130,22 @@ std::map<std::string, std::string> show_job(const std::string& id) {
     if (eq != std::string::npos && !fields.count(word.substr(0, eq))) fields[word.substr(0, eq)] = word.substr(eq + 1);
   }
   return fields;
+}
+
+std::size_t max_array_size() {
+  const ProgramResult r = run_program({"scontrol", "show", "config"});
+  std::istringstream lines(r.out);
+  std::string line;
+  while (std::getline(lines, line)) {
+    if (line.rfind("MaxArraySize", 0) != 0) continue;
+    const auto eq = line.find('=');
+    if (eq == std::string::npos) break;
+    const auto digits = line.find_first_of("0123456789", eq);
+    if (digits == std::string::npos) break;
+    const std::string n = line.substr(digits, line.find_first_not_of("0123456789", digits) - digits);
+    if (n.size() < 10 && std::stoul(n) > 0) return std::stoul(n);
+  }
+  return 1001;
 }
 
 void cancel_jobs(const std::vector<std::string>& ids) {

@@ -21,9 +21,11 @@ ProgramResult run_program(const std::vector<std::string>& argv);
 
 // One line of squeue: an array task "JOB_TASK" (or a plain job id), its state and reason.
 struct TaskState {
-  std::string state;   // PENDING, RUNNING, COMPLETED, FAILED, CANCELLED, TIMEOUT, OUT_OF_MEMORY, ...
-  std::string reason;  // squeue's %r
-  std::string node;    // %N
+  std::string state;      // PENDING, RUNNING, COMPLETED, FAILED, CANCELLED, TIMEOUT, OUT_OF_MEMORY, ...
+  std::string reason;     // Slurm's: Priority, Resources, BeginTime, NodeDown, NonZeroExitCode, ...
+  std::string node;       // where it runs or ran; empty while pending
+  unsigned restarts = 0;  // times Slurm requeued it (a node failure, scontrol requeue)
+  std::string exit_code;  // "3:0" (code:signal) once it ended, as scontrol prints it
 };
 
 // The state of every task of these jobs squeue still lists (--states=all, arrays one task a line).
@@ -36,6 +38,10 @@ bool is_final_state(const std::string& state);
 // `scontrol show job ID` as key=value pairs (JobState, Reason, ExitCode, StdOut, NodeList, ...);
 // empty when Slurm no longer knows the job.
 std::map<std::string, std::string> show_job(const std::string& id);
+
+// The cluster's MaxArraySize (`scontrol show config`): array task indices must stay below it.
+// Slurm's default, 1001, when scontrol does not say.
+std::size_t max_array_size();
 
 // scancel of these job ids (whole arrays or tasks); errors are ignored (the job may have ended).
 void cancel_jobs(const std::vector<std::string>& ids);

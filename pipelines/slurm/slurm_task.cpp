@@ -2,6 +2,7 @@
 #include "pipelines/slurm/slurm_task.hpp"
 
 #include <fmt/core.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -115,8 +116,11 @@ void run_slurm_task(const fs::path& spec_path, std::size_t index) {
   run.parameters = pipelines::StageParameters(kind->name, parameters, kind->parameters);
   kind->run(run);
   const auto footer = formats::RecordFileReader::read_header_and_footer(output).second;
-  fmt::print(stderr, "explica slurm-task: {} shard {}/{} done: {} records, content {}\n", spec.stage, index + 1,
-             spec.shards.size(), footer.record_count, footer.content_hash);
+  // The peak is what the coordinator's default --mem for the step's next run is measured from.
+  rusage usage{};
+  ::getrusage(RUSAGE_SELF, &usage);
+  fmt::print(stderr, "explica slurm-task: {} shard {}/{} done: {} records, content {}, peak memory {} kB\n", spec.stage,
+             index + 1, spec.shards.size(), footer.record_count, footer.content_hash, usage.ru_maxrss);
 }
 
 }  // namespace explica::slurm

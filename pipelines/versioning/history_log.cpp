@@ -22,6 +22,8 @@ nlohmann::json to_json(const Version& v) {
     steps[id] = {{"stage", s.stage},         {"stage_version", s.stage_version}, {"run_id", s.run_id},
                  {"output", s.output},       {"file_hash", s.file_hash},         {"content_hash", s.content_hash},
                  {"record_count", s.record_count}, {"action", s.action},         {"parameters", s.parameters}};
+  for (const auto& [id, s] : v.steps)
+    if (s.execution.is_object()) steps[id]["execution"] = s.execution;
   return {{"version", v.number}, {"time", v.time}, {"pipeline", v.pipeline}, {"steps", steps}, {"changes", v.changes}};
 }
 
@@ -39,11 +41,15 @@ Version from_json(const nlohmann::json& j, const std::string& where) {
     const nlohmann::json* parameters = s.find("parameters");
     if (parameters && !parameters->is_object())
       throw formats::JsonFieldError(s.name("parameters") + " must be an object, found " + formats::json_found(*parameters));
+    const nlohmann::json* execution = s.find("execution");
+    if (execution && !execution->is_object())
+      throw formats::JsonFieldError(s.name("execution") + " must be an object, found " + formats::json_found(*execution));
     v.steps[id] = VersionStep{s.string("stage"),       s.int_field("stage_version"),
                               s.string("run_id"),      s.string("output"),
                               s.string("file_hash"),   s.string("content_hash"),
                               s.unsigned_integer("record_count"), s.string("action"),
-                              parameters ? *parameters : nlohmann::json::object()};
+                              parameters ? *parameters : nlohmann::json::object(),
+                              execution ? *execution : nlohmann::json()};
   }
   v.changes = f.strings_or_empty("changes");
   return v;

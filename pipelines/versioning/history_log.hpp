@@ -32,6 +32,7 @@ struct VersionStep {
   std::uint64_t record_count = 0;
   std::string action;        // ran, restored, up to date
   nlohmann::json parameters = nlohmann::json::object();  // the identity's parameters
+  nlohmann::json execution;  // how a step that ran was executed (the manifest's "execution"), or null
 };
 
 struct Version {

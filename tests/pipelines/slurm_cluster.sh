@@ -7,6 +7,15 @@
 #                                root, Slurm or munge missing, no netns; exit 1 on a failure)
 #   slurm_cluster.sh stop DIR    stops every daemon it started and removes every namespace, veth
 #                                and bridge it made (safe to call twice, and after a failed start)
+#   slurm_cluster.sh kill-node DIR nodea|nodeb
+#                                the node dies: every process in its namespace (slurmd, slurmstepd,
+#                                the tasks) is killed with -9
+#   slurm_cluster.sh start-node DIR nodea|nodeb
+#                                the node comes back: its slurmd started again
+# The nodes: nodea has the feature "fast" (for --constraint), nodeb two "gpu" generic resources
+# (gres.conf names /dev/null and /dev/zero as the two: Slurm wants a device file per GPU; with
+# task/none nothing is bound, only counted — enough for --gres/--gpus).
+# MaxArraySize is Slurm's default, 1001, written out: the tests cut arrays at it.
 # Everything lives in DIR (config, spool, state, logs, munge socket); the daemons use only the
 # addresses this script made (10.231.N.1 on the bridge, .2 and .3 in the namespaces, N from the
 # PID so two clusters never share a subnet) and a slurmctld port of their own.  Clients use
@@ -40,7 +49,24 @@ stop() {
 }
 
 if [ "$cmd" = stop ]; then stop "$dir"; exit 0; fi
-[ "$cmd" = start ] || { echo "usage: $0 start|stop DIR" >&2; exit 2; }
+node_namespace() {  # nodea -> its namespace's name
+  [ -f "$dir/names" ] || { echo "no cluster in $dir" >&2; exit 1; }
+  . "$dir/names"
+  case $1 in nodea) echo "$NS_A" ;; nodeb) echo "$NS_B" ;; *) echo "no node $1" >&2; exit 2 ;; esac
+}
+if [ "$cmd" = kill-node ]; then
+  ns=$(node_namespace "${3:-}") || exit $?
+  for p in $(ip netns pids "$ns"); do kill -9 "$p" 2>/dev/null; done
+  rm -f "$dir/slurmd-$3.pid"
+  exit 0
+fi
+if [ "$cmd" = start-node ]; then
+  ns=$(node_namespace "${3:-}") || exit $?
+  export PATH=$PATH:/usr/sbin:/sbin SLURM_CONF="$dir/slurm.conf"
+  nsenter --net="/run/netns/$ns" slurmd -N "$3" || { echo "slurmd $3 did not start" >&2; exit 1; }
+  exit 0
+fi
+[ "$cmd" = start ] || { echo "usage: $0 start|stop|kill-node|start-node DIR [NODE]" >&2; exit 2; }
 
 skip() { echo "skip: $*"; exit 77; }
 [ "$(id -u)" = 0 ] || skip "not root (network namespaces and slurmd need root)"
@@ -113,17 +139,20 @@ JobAcctGatherParams=OverMemoryKill
 ReturnToService=2
 SlurmdTimeout=30
 MinJobAge=600
+MaxArraySize=1001
 KillWait=2
+GresTypes=gpu
 StateSaveLocation=$dir/state
 SlurmdSpoolDir=$dir/spool/%n
 SlurmctldPidFile=$dir/slurmctld.pid
 SlurmdPidFile=$dir/slurmd-%n.pid
 SlurmctldLogFile=$dir/slurmctld.log
 SlurmdLogFile=$dir/slurmd-%n.log
-NodeName=nodea NodeAddr=$NET.2 CPUs=2 RealMemory=2000 State=UNKNOWN
-NodeName=nodeb NodeAddr=$NET.3 CPUs=2 RealMemory=2000 State=UNKNOWN
+NodeName=nodea NodeAddr=$NET.2 CPUs=2 RealMemory=2000 Feature=fast State=UNKNOWN
+NodeName=nodeb NodeAddr=$NET.3 CPUs=2 RealMemory=2000 Gres=gpu:2 State=UNKNOWN
 PartitionName=main Nodes=nodea,nodeb Default=YES MaxTime=INFINITE State=UP
 EOF
+echo "NodeName=nodeb Name=gpu File=/dev/null,/dev/zero" > "$dir/gres.conf"
 echo "export SLURM_CONF=$dir/slurm.conf" > "$dir/env"
 export SLURM_CONF="$dir/slurm.conf"
 
