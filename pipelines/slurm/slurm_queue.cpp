@@ -127,14 +127,9 @@ void RunQueue::give_back_slots(std::size_t n) {
 }
 
 std::size_t RunQueue::max_array_size() {
-  {
-    std::lock_guard lock(mutex_);
-    if (max_array_size_) return *max_array_size_;
-  }
-  const std::size_t n = slurm::max_array_size();
-  std::lock_guard lock(mutex_);
-  max_array_size_ = n;
-  return n;
+  std::lock_guard lock(config_mutex_);  // one scontrol for the run, also when steps ask at once
+  if (!max_array_size_) max_array_size_ = slurm::max_array_size();
+  return *max_array_size_;
 }
 
 std::vector<std::string> RunQueue::cancel_all() { return cancel_watched(nullptr); }

@@ -83,6 +83,7 @@ class RunQueue {
   std::map<std::string, std::filesystem::path> watched_;  // job -> its step's work folder
   QueuePoll last_;
   std::size_t queued_ = 0;
+  std::mutex config_mutex_;
   std::optional<std::size_t> max_array_size_;
   bool nudged_ = false, stop_ = false;
   std::thread poller_;

@@ -189,7 +189,8 @@ void SlurmStep::take_over() {
   // Jobs of earlier coordinators of this run id (a plain id: a state.json of before arrays were cut).
   if (fs::exists(work_ / "state.json", ec)) {
     try {
-      for (const auto& j : nlohmann::json::parse(sharding::read_file_bytes(work_ / "state.json")).at("jobs"))
+      const auto state = nlohmann::json::parse(sharding::read_file_bytes(work_ / "state.json"));
+      for (const auto& j : state.at("jobs"))
         jobs_.push_back(j.is_string() ? Job{j.get<std::string>(), 0}
                                       : Job{j.at("id").get<std::string>(), j.at("offset").get<std::size_t>()});
     } catch (const std::exception&) {
@@ -248,7 +249,6 @@ void SlurmStep::submit_missing() {
   std::map<std::pair<unsigned, std::size_t>, std::vector<std::size_t>> arrays;
   for (const auto k : wanted) arrays[{shards_[k].attempts + 1, k / block}].push_back(k);
   for (const auto& [key, list] : arrays) submit(list, key.first, key.second * block);
-  if (!arrays.empty()) save_state();
 }
 
 void SlurmStep::submit(const std::vector<std::size_t>& shards, unsigned attempt, std::size_t offset) {
@@ -294,6 +294,7 @@ void SlurmStep::submit(const std::vector<std::size_t>& shards, unsigned attempt,
     s.time = time.value_or("");
     ++s.attempts;
   }
+  save_state();  // before anything is said: a coordinator killed from here on is followed by the next
   fmt::print(stderr, "[{}] slurm: job {} submitted: {} array task(s){}{}{}\n", exec_.step_id, job, shards.size(),
              cut_ ? fmt::format(" of up to {} records each", options_.shard_size) : std::string(" (one whole-input job)"),
              offset > 0 ? fmt::format(", shards {} + index", offset) : std::string(),

@@ -16,6 +16,10 @@
 # (gres.conf names /dev/null and /dev/zero as the two: Slurm wants a device file per GPU; with
 # task/none nothing is bound, only counted — enough for --gres/--gpus).
 # MaxArraySize is Slurm's default, 1001, written out: the tests cut arrays at it.
+# Partitions: main (the default) gives each node 2 CPUs, as small clusters look; wide gives it 16
+# (more than the machine has: config_overrides), for the thousands of one-second tasks of the
+# array test, where Slurm's launch latency, not CPU, sets the pace (100 `true` tasks: 20 s on
+# 2 x 2 CPUs, 8.5 s on 2 x 8, on a loaded 2-core machine).
 # Everything lives in DIR (config, spool, state, logs, munge socket); the daemons use only the
 # addresses this script made (10.231.N.1 on the bridge, .2 and .3 in the namespaces, N from the
 # PID so two clusters never share a subnet) and a slurmctld port of their own.  Clients use
@@ -142,15 +146,17 @@ MinJobAge=600
 MaxArraySize=1001
 KillWait=2
 GresTypes=gpu
+SlurmdParameters=config_overrides
 StateSaveLocation=$dir/state
 SlurmdSpoolDir=$dir/spool/%n
 SlurmctldPidFile=$dir/slurmctld.pid
 SlurmdPidFile=$dir/slurmd-%n.pid
 SlurmctldLogFile=$dir/slurmctld.log
 SlurmdLogFile=$dir/slurmd-%n.log
-NodeName=nodea NodeAddr=$NET.2 CPUs=2 RealMemory=2000 Feature=fast State=UNKNOWN
-NodeName=nodeb NodeAddr=$NET.3 CPUs=2 RealMemory=2000 Gres=gpu:2 State=UNKNOWN
-PartitionName=main Nodes=nodea,nodeb Default=YES MaxTime=INFINITE State=UP
+NodeName=nodea NodeAddr=$NET.2 CPUs=16 RealMemory=8000 Feature=fast State=UNKNOWN
+NodeName=nodeb NodeAddr=$NET.3 CPUs=16 RealMemory=8000 Gres=gpu:2 State=UNKNOWN
+PartitionName=main Nodes=nodea,nodeb Default=YES MaxTime=INFINITE MaxCPUsPerNode=2 State=UP
+PartitionName=wide Nodes=nodea,nodeb MaxTime=INFINITE State=UP
 EOF
 echo "NodeName=nodeb Name=gpu File=/dev/null,/dev/zero" > "$dir/gres.conf"
 echo "export SLURM_CONF=$dir/slurm.conf" > "$dir/env"
