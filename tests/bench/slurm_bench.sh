@@ -5,7 +5,8 @@
 #     shows it COMPLETED, polled every 50 ms), and
 #   - the quickstart (small: --set train_problems.count=N) run locally and with --slurm at a few
 #     shard sizes: wall seconds, jobs (array tasks) submitted, and the overhead per task
-#     ((slurm - local) / tasks).
+#     ((slurm - local) / tasks), polling every 0.3 s (--slurm-poll; the default, 10 s, would
+#     measure the interval rather than explica).
 # Not run by ctest.  Usage: tests/bench/slurm_bench.sh [--explica BIN] [--count N]
 # (defaults: build/explica, 200).  The figures are wall-clock on a shared 2-core machine, so
 # they are an upper bound of the latency on an idle one.
@@ -47,7 +48,7 @@ printf '| run | wall s | array tasks | overhead per task s |\n|---|---|---|---|\
 printf '| local | %.2f | 0 | - |\n' "$local_s"
 for shard in 100 25 10; do
   t0=$(now)
-  "$explica" run quickstart "${set_args[@]}" --out "$dir/slurm-$shard" --slurm --shard-size "$shard" 2>"$dir/log-$shard"
+  "$explica" run quickstart "${set_args[@]}" --out "$dir/slurm-$shard" --slurm --shard-size "$shard" --slurm-poll 0.3 2>"$dir/log-$shard"
   s=$(echo "$(now) - $t0" | bc -l)
   tasks=$(grep -o 'submitted: [0-9]* array' "$dir/log-$shard" | awk '{n += $2} END {print n}')
   cmp -s <(grep -o '"content_hash": "[^"]*"' "$dir/local/manifest.json") \

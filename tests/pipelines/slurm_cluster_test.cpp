@@ -34,6 +34,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <regex>
+#include <sstream>
 #include <thread>
 
 #include "tests/child_process.hpp"
@@ -119,6 +120,7 @@ bool queue_empties(std::chrono::seconds limit) {
 class SlurmTest : public ::testing::Test {
  protected:
   void TearDown() override {
+    slurm("scontrol update NodeName=nodea,nodeb State=RESUME");  // after a test that downed one (refused when up)
     slurm("scancel --user=root");
     queue_empties(std::chrono::seconds(10));
   }
@@ -144,6 +146,13 @@ std::size_t count_lines_starting(const std::string& text, const std::string& pre
   for (std::size_t at = 0; (at = text.find(prefix, at)) != std::string::npos; ++at)
     if (at == 0 || text[at - 1] == '\n') ++n;
   return n;
+}
+
+std::vector<std::string> split_lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
 }
 
 nlohmann::json manifest_of(const fs::path& out) { return nlohmann::json::parse(slurp(out / "manifest.json")); }
@@ -422,6 +431,28 @@ TEST_F(SlurmTest, ConstraintGpusGresQosExtraAndTimeReachSbatch) {
   const std::string calls = slurp(dir.path() / "calls.txt");  // no accounting here: scontrol shows no QOS
   for (const char* argument : {" --qos=normal ", " --constraint=fast ", " --gpus=1 ", " --gres=gpu:1 ", " --time=7 "})
     EXPECT_NE(calls.find(argument), std::string::npos) << argument << " in\n" << calls;
+}
+
+// A node that fails under running tasks: Slurm requeues them (no failed attempt of explica's), the
+// progress says so, and the bytes are a local run's.  (Slurm holds a requeued task back for a
+// while — BeginTime — which the test cuts short with StartTime=now.)
+TEST_F(SlurmTest, TasksANodeFailureRequeuedAreShownAsRequeuedAndFinish) {
+  if (sanitized()) GTEST_SKIP() << "Release only (time budget)";
+  ScratchDirectory dir("explica-slurm");
+  const fs::path out = dir.path() / "slurm";
+  ChildProcess run(run_argv(out, {"--only", "train_problems", "--slurm", "--shard-size", "1"}), dir.path() / "run", env());
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (slurm("squeue -h -r -t R -w nodea -o %i").output.empty() && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_EQ(slurm("scontrol update NodeName=nodea State=DOWN Reason=explica-test").exit_code, 0);
+  EXPECT_TRUE(run.wait_for_stderr("requeued", std::chrono::seconds(20))) << run.errors();
+  slurm("scontrol update NodeName=nodea State=RESUME");
+  for (const auto& line : split_lines(slurm("squeue -h -r -t PD -O 'JobArrayID:|,RestartCnt:|'").output))
+    if (line.find("|0|") == std::string::npos && line.find('|') != std::string::npos)
+      slurm("scontrol update JobId=" + line.substr(0, line.find('|')) + " StartTime=now");
+  ASSERT_EQ(run.wait(std::chrono::seconds(90)), 0) << run.errors();
+  EXPECT_EQ(run.errors().find("failed:"), std::string::npos) << run.errors();
+  EXPECT_EQ(content_hashes(out), only(local_hashes(), {"train_problems"}));
 }
 
 // Issue 36: a node killed, Ctrl-C, the node back, a rerun — the rerun followed the old task,
