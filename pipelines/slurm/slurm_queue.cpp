@@ -3,6 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "formats/output_files.hpp"
 #include "pipelines/sharding/shard_files.hpp"
 
 namespace explica::slurm {
@@ -181,7 +182,7 @@ std::set<std::string> cancelled_jobs(const fs::path& work) {
 void note_cancelled(const fs::path& work, const std::vector<std::string>& jobs) {
   std::set<std::string> all = cancelled_jobs(work);
   all.insert(jobs.begin(), jobs.end());
-  sharding::write_file_atomically(work / "cancelled.json", nlohmann::json(all).dump() + "\n");
+  formats::replace_file(work / "cancelled.json", nlohmann::json(all).dump() + "\n");
 }
 
 }  // namespace explica::slurm

@@ -10,6 +10,7 @@
 #include <map>
 #include <optional>
 
+#include "formats/output_files.hpp"
 #include "formats/record_file_reader.hpp"
 #include "formats/record_file_writer.hpp"
 #include "pipelines/sharding/shard_files.hpp"
@@ -140,14 +141,14 @@ void SlurmStep::prepare() {
   if (fs::exists(work_ / "spec.json", ec) && sharding::read_file_bytes(work_ / "spec.json") != spec_text)
     fs::remove_all(work_);
   fs::create_directories(work_);
-  sharding::write_file_atomically(work_ / "spec.json", spec_text);
+  formats::replace_file(work_ / "spec.json", spec_text);
   // $1: the shard of array task 0 (arrays are cut in blocks of MaxArraySize); the sum goes
   // through slurm-task's --shard check.
-  sharding::write_file_atomically(
+  formats::replace_file(
       work_ / "job.sh", "#!/bin/sh\n# explica run --slurm: one shard of step " + exec_.step_id + "; $1: the shard of array task 0\nexec " +
                             shell_quoted(options_.explica) + " slurm-task " + shell_quoted((work_ / "spec.json").string()) +
-                            " --shard \"$(( $1 + ${SLURM_ARRAY_TASK_ID:?not a Slurm array task} ))\"\n");
-  fs::permissions(work_ / "job.sh", fs::perms::owner_all | fs::perms::group_read | fs::perms::others_read);
+                            " --shard \"$(( $1 + ${SLURM_ARRAY_TASK_ID:?not a Slurm array task} ))\"\n",
+      0744);
 
   shards_.assign(spec_.shards.size(), Shard{});
   for (std::size_t k = 0; k < shards_.size(); ++k)
@@ -234,7 +235,7 @@ void SlurmStep::save_state() {
   for (const auto& j : jobs_) jobs.push_back({{"id", j.id}, {"offset", j.offset}});
   std::vector<unsigned> attempts;
   for (const auto& s : shards_) attempts.push_back(s.attempts);
-  sharding::write_file_atomically(work_ / "state.json", nlohmann::json{{"jobs", jobs}, {"attempts", attempts}}.dump());
+  formats::replace_file(work_ / "state.json", nlohmann::json{{"jobs", jobs}, {"attempts", attempts}}.dump());
 }
 
 void SlurmStep::submit_missing() {
@@ -415,7 +416,7 @@ void SlurmStep::write_output() {
     std::string_view payload;
     while (reader.next(payload)) {
     }
-    fs::rename(file, output_);
+    formats::install_file(output_, [&](const fs::path& temporary) { fs::rename(file, temporary); });
     return;
   }
   std::optional<formats::RecordFileWriter> writer;
