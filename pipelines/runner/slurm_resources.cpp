@@ -107,6 +107,11 @@ std::optional<std::string> per_attempt(const nlohmann::json& values, const std::
 
 std::string megabytes_text(std::uint64_t mb) { return fmt::format("{}M", mb); }
 
+std::string retry_factor_help(const std::string& flag, const std::string& what) {
+  return "with --slurm: each retry past the " + flag + " list asks for F times the " + what +
+         " of the attempt before (1..100, default 1)";
+}
+
 }  // namespace
 
 std::string SlurmResourceKey::flag() const {
@@ -130,12 +135,8 @@ const std::vector<SlurmResourceKey>& slurm_resource_keys() {
        "with --slurm: sbatch --mem per job (e.g. 500M, 4G; a comma list gives one per attempt, 2G,8G); default: "
        "computed per step from its last run's measured peak, else from its input's size"},
       {"cpus", Form::Count, "", "with --slurm: sbatch --cpus-per-task (also each stage's threads)"},
-      {"mem_retry_factor", Form::Factor, "",
-       "with --slurm: each retry past the --slurm-mem list asks for F times the memory of the attempt before (1..100, "
-       "default 1)"},
-      {"time_retry_factor", Form::Factor, "",
-       "with --slurm: each retry past the --slurm-time list asks for F times the time of the attempt before (1..100, "
-       "default 1)"},
+      {"mem_retry_factor", Form::Factor, "", retry_factor_help("--slurm-mem", "memory")},
+      {"time_retry_factor", Form::Factor, "", retry_factor_help("--slurm-time", "time")},
       {"extra", Form::Arguments, "",
        "with --slurm: one more sbatch argument, passed as written (repeatable; e.g. --slurm-extra=--exclusive)"},
   };

@@ -67,7 +67,8 @@ QueuePoll RunQueue::wait_for_poll(std::uint64_t& seen) {
 
 void RunQueue::poll_loop() {
   std::chrono::milliseconds interval = base_;
-  std::optional<Clock::time_point> failing_since;
+  bool failing = false;
+  Clock::time_point failing_since{};
   std::unique_lock lock(mutex_);
   while (!stop_) {
     auto deadline = Clock::now() + interval;
@@ -94,14 +95,15 @@ void RunQueue::poll_loop() {
     QueuePoll poll;
     poll.generation = last_.generation + 1;
     if (error.empty()) {
-      failing_since.reset();
+      failing = false;
       poll.jobs.insert(jobs.begin(), jobs.end());
       interval = same_tasks(tasks, last_.tasks) ? std::min(interval * 2, base_ * kMaxBackoff) : base_;
       poll.tasks = std::move(tasks);
     } else {
-      if (!failing_since) failing_since = Clock::now();
+      if (!failing) failing_since = Clock::now();
+      failing = true;
       poll.error = error;
-      poll.failing_for = Clock::now() - *failing_since;
+      poll.failing_for = Clock::now() - failing_since;
       poll.tasks = last_.tasks;  // jobs stays empty: nobody reads a task of a failed poll
       interval = base_;
     }

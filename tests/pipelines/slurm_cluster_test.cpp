@@ -359,26 +359,6 @@ std::string local_content_hash(const fs::path& pipeline, const fs::path& out) {
   return content_hashes(out)["problems"];
 }
 
-// Slurm refuses an array index at or above MaxArraySize (1001 by default): "sbatch: error: ...
-// Invalid job array specification" for 1,002 shards and more, before.  The wide partition gives
-// each node 16 CPUs (slurm_cluster.sh), so 2,500 one-problem tasks take a minute or two.
-TEST_F(SlurmTest, TwoThousandFiveHundredShardsAreCutIntoArraysOfMaxArraySize) {
-  if (sanitized()) GTEST_SKIP() << "Release only (time budget)";
-  ScratchDirectory dir("explica-slurm");
-  ASSERT_NE(slurm("scontrol show config").output.find("MaxArraySize            = 1001"), std::string::npos);
-  const fs::path pipeline = generate_pipeline(dir.path(), "many", 2500);
-  ChildProcess run({EXPLICA_BINARY, "run", pipeline.string(), "--out", (dir.path() / "slurm").string(), "--slurm",
-                    "--shard-size", "1", "--slurm-max-jobs", "0", "--slurm-partition", "wide", "--slurm-poll", "0.5"},
-                   dir.path() / "run", env());
-  ASSERT_EQ(run.wait(std::chrono::seconds(600)), 0) << run.errors();
-  const std::string e = run.errors();
-  EXPECT_NE(e.find("submitted: 1001 array task(s) of up to 1 records each (attempt 1"), std::string::npos) << e;
-  EXPECT_NE(e.find("submitted: 1001 array task(s) of up to 1 records each, shards 1001 + index"), std::string::npos) << e;
-  EXPECT_NE(e.find("submitted: 498 array task(s) of up to 1 records each, shards 2002 + index"), std::string::npos) << e;
-  EXPECT_EQ(count(e, "submitted: "), 3u) << e;
-  EXPECT_EQ(content_hashes(dir.path() / "slurm")["problems"], local_content_hash(pipeline, dir.path() / "local"));
-}
-
 // --slurm-max-jobs 3: 12 tasks trickle in, never more than 3 in the queue (squeue sampled).
 TEST_F(SlurmTest, SlurmMaxJobsBoundsTheTasksInTheQueue) {
   if (sanitized()) GTEST_SKIP() << "Release only (time budget)";
@@ -441,9 +421,11 @@ TEST_F(SlurmTest, TasksANodeFailureRequeuedAreShownAsRequeuedAndFinish) {
   ScratchDirectory dir("explica-slurm");
   const fs::path out = dir.path() / "slurm";
   ChildProcess run(run_argv(out, {"--only", "train_problems", "--slurm", "--shard-size", "1"}), dir.path() / "run", env());
+  ASSERT_TRUE(run.wait_for_stderr("[train_problems] slurm: job ", std::chrono::seconds(60))) << run.errors();
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
   while (slurm("squeue -h -r -t R -w nodea -o %i").output.empty() && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_FALSE(slurm("squeue -h -r -t R -w nodea -o %i").output.empty()) << "no task ran on nodea:\n" << run.errors();
   ASSERT_EQ(slurm("scontrol update NodeName=nodea State=DOWN Reason=explica-test").exit_code, 0);
   EXPECT_TRUE(run.wait_for_stderr("requeued", std::chrono::seconds(20))) << run.errors();
   slurm("scontrol update NodeName=nodea State=RESUME");
@@ -509,6 +491,27 @@ TEST_F(SlurmTest, DdsWorkersAsTheTasksOfOneAllocation) {
   std::smatch m;
   const std::string e = run.errors();
   EXPECT_TRUE(std::regex_search(e, m, std::regex("joined[\\s\\S]*joined"))) << "two workers joined:\n" << e;
+}
+
+// Slurm refuses an array index at or above MaxArraySize (1001 by default): "sbatch: error: ...
+// Invalid job array specification" for 1,002 shards and more, before.  The wide partition gives
+// each node 16 CPUs (slurm_cluster.sh), so 2,500 one-problem tasks take a minute or more.  Last of
+// the binary: slurmctld keeps the 2,500 finished tasks for MinJobAge, which slowed the tests after it.
+TEST_F(SlurmTest, TwoThousandFiveHundredShardsAreCutIntoArraysOfMaxArraySize) {
+  if (sanitized()) GTEST_SKIP() << "Release only (time budget)";
+  ScratchDirectory dir("explica-slurm");
+  ASSERT_NE(slurm("scontrol show config").output.find("MaxArraySize            = 1001"), std::string::npos);
+  const fs::path pipeline = generate_pipeline(dir.path(), "many", 2500);
+  ChildProcess run({EXPLICA_BINARY, "run", pipeline.string(), "--out", (dir.path() / "slurm").string(), "--slurm",
+                    "--shard-size", "1", "--slurm-max-jobs", "0", "--slurm-partition", "wide", "--slurm-poll", "0.5"},
+                   dir.path() / "run", env());
+  ASSERT_EQ(run.wait(std::chrono::seconds(600)), 0) << run.errors();
+  const std::string e = run.errors();
+  EXPECT_NE(e.find("submitted: 1001 array task(s) of up to 1 records each (attempt 1"), std::string::npos) << e;
+  EXPECT_NE(e.find("submitted: 1001 array task(s) of up to 1 records each, shards 1001 + index"), std::string::npos) << e;
+  EXPECT_NE(e.find("submitted: 498 array task(s) of up to 1 records each, shards 2002 + index"), std::string::npos) << e;
+  EXPECT_EQ(count(e, "submitted: "), 3u) << e;
+  EXPECT_EQ(content_hashes(dir.path() / "slurm")["problems"], local_content_hash(pipeline, dir.path() / "local"));
 }
 
 }  // namespace
