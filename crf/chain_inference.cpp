@@ -33,26 +33,40 @@ SequenceView sequence_view(const Dataset& data, std::size_t sequence, std::vecto
 
 TransitionTables make_transition_tables(const FeatureIndex& index, std::span<const double> weights) {
   TransitionTables t;
+  update_transition_tables(t, index, weights);
+  return t;
+}
+
+void update_transition_tables(TransitionTables& t, const FeatureIndex& index, std::span<const double> weights,
+                              double scale, bool exponentials) {
   const std::uint32_t L = index.label_count;
+  const std::size_t LL = std::size_t{L} * L;
   t.labels = L;
   const double* w = weights.data() + index.transition_offset();
-  t.log_transition.assign(w, w + std::size_t{L} * L);
-  t.log_transition_transposed.resize(std::size_t{L} * L);
+  t.log_transition.resize(LL);
+  for (std::size_t k = 0; k < LL; ++k) t.log_transition[k] = scale == 1.0 ? w[k] : w[k] * scale;
+  t.log_transition_transposed.resize(LL);
   for (std::uint32_t i = 0; i < L; ++i)
     for (std::uint32_t j = 0; j < L; ++j) t.log_transition_transposed[j * L + i] = t.log_transition[i * L + j];
-  auto exp_of = [](const std::vector<double>& v) {
-    std::vector<double> e(v.size());
+  const auto exp_of = [](const std::vector<double>& v, std::vector<double>& e) {
+    e.resize(v.size());
     for (std::size_t k = 0; k < v.size(); ++k) e[k] = std::exp(v[k]);
-    return e;
   };
   t.padded_stride = (L + 7) / 8 * 8;
   t.log_transition_padded.assign(std::size_t{L} * t.padded_stride, -std::numeric_limits<double>::infinity());
   for (std::uint32_t i = 0; i < L; ++i)
     std::copy_n(t.log_transition.begin() + std::ptrdiff_t{i} * L, L,
                 t.log_transition_padded.begin() + std::ptrdiff_t{i} * t.padded_stride);
-  t.transition = exp_of(t.log_transition);
-  t.transition_transposed = exp_of(t.log_transition_transposed);
+  const auto scaled = [&](std::size_t offset, std::vector<double>& out) {
+    out.resize(L);
+    for (std::uint32_t j = 0; j < L; ++j) out[j] = scale == 1.0 ? weights[offset + j] : weights[offset + j] * scale;
+  };
+  scaled(index.start_offset(), t.log_start);
+  scaled(index.end_offset(), t.log_end);
   t.quad_stride = (L + 3) / 4 * 4;
+  if (!exponentials) return;
+  exp_of(t.log_transition, t.transition);
+  exp_of(t.log_transition_transposed, t.transition_transposed);
   t.transition_quads.assign(std::size_t{L} * t.quad_stride, 0.0);
   t.transition_transposed_quads.assign(std::size_t{L} * t.quad_stride, 0.0);
   for (std::uint32_t i = 0; i < L; ++i) {
@@ -61,11 +75,8 @@ TransitionTables make_transition_tables(const FeatureIndex& index, std::span<con
     std::copy_n(t.transition_transposed.begin() + std::ptrdiff_t{i} * L, L,
                 t.transition_transposed_quads.begin() + std::ptrdiff_t{i} * t.quad_stride);
   }
-  t.log_start.assign(weights.begin() + index.start_offset(), weights.begin() + index.start_offset() + L);
-  t.log_end.assign(weights.begin() + index.end_offset(), weights.begin() + index.end_offset() + L);
-  t.start = exp_of(t.log_start);
-  t.end = exp_of(t.log_end);
-  return t;
+  exp_of(t.log_start, t.start);
+  exp_of(t.log_end, t.end);
 }
 
 void Workspace::reserve(std::size_t length, std::uint32_t labels) {

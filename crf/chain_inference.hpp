@@ -49,6 +49,12 @@ struct TransitionTables {
 };
 
 TransitionTables make_transition_tables(const FeatureIndex& index, std::span<const double> weights);
+// Refills `tables` (reusing its memory) for weights * scale, for the online trainers, whose
+// weights change after every sequence.  exponentials = false fills only what Viterbi reads
+// (the log tables), not the exp tables forward-backward needs.  Scale 1 gives the bits of
+// make_transition_tables.
+void update_transition_tables(TransitionTables& tables, const FeatureIndex& index, std::span<const double> weights,
+                              double scale = 1.0, bool exponentials = true);
 
 struct Workspace {
   std::vector<double> scores;       // T x L state scores

@@ -85,6 +85,7 @@ std::size_t Dataset::storage_bytes() const {
 }
 
 DatasetBuilder::DatasetBuilder() = default;
+DatasetBuilder::DatasetBuilder(Dataset data) : data_(std::move(data)) {}
 
 void DatasetBuilder::add_item(std::span<const NamedAttribute> attributes, std::string_view label) {
   for (const auto& a : attributes) {

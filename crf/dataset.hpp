@@ -113,6 +113,8 @@ struct Dataset {
 class DatasetBuilder {
  public:
   DatasetBuilder();
+  // Goes on building a finished data set (more sequences after it; its ids stay).
+  explicit DatasetBuilder(Dataset data);
   // Adds one item of the sequence being built.
   void add_item(std::span<const NamedAttribute> attributes, std::string_view label);
   // Ends the sequence being built (no-op when it has no item).

@@ -14,6 +14,45 @@ std::int64_t FeatureIndex::state_feature(std::uint32_t attribute, std::uint32_t 
   return it - feature_label.begin();
 }
 
+namespace {
+
+// Adds the features whose frequency in `sequences` is below min_frequency (CRFsuite's
+// featureset_generate keeps those with minfreq <= freq: a state feature's freq sums its
+// attribute's values, a transition's counts its occurrences) and keeps `disabled` ascending.
+void add_rare_features(const Dataset& data, std::span<const std::uint32_t> sequences, const FeatureIndex& index,
+                       double min_frequency, std::vector<std::uint32_t>& disabled) {
+  const std::uint32_t L = index.label_count;
+  std::vector<double> frequency(index.feature_count(), 0.0);
+  std::vector<std::uint32_t> ids;
+  for (const auto s : sequences) {
+    data.decode_attributes(s, ids);
+    const double* values = data.sequence_value_data(s);
+    const std::uint64_t origin = data.item_begin[data.sequence_begin[s]];
+    for (auto i = data.sequence_begin[s]; i < data.sequence_begin[s + 1]; ++i) {
+      const std::uint32_t y = data.item_labels[i];
+      for (auto k = data.item_begin[i]; k < data.item_begin[i + 1]; ++k) {
+        const auto f = index.state_feature(ids[k - origin], y);
+        if (f >= 0) frequency[static_cast<std::size_t>(f)] += values ? values[k - origin] : 1.0;
+      }
+      if (i > data.sequence_begin[s])
+        frequency[index.transition_offset() + std::size_t{data.item_labels[i - 1]} * L + y] += 1;
+    }
+    if (data.sequence_length(s) > 0) {
+      frequency[index.start_offset() + data.item_labels[data.sequence_begin[s]]] += 1;
+      frequency[index.end_offset() + data.item_labels[data.sequence_begin[s + 1] - 1]] += 1;
+    }
+  }
+  std::vector<char> mask(index.feature_count(), 0);
+  for (const auto f : disabled) mask[f] = 1;
+  for (std::size_t f = 0; f < frequency.size(); ++f)
+    if (frequency[f] < min_frequency) mask[f] = 1;
+  disabled.clear();
+  for (std::size_t f = 0; f < mask.size(); ++f)
+    if (mask[f]) disabled.push_back(static_cast<std::uint32_t>(f));
+}
+
+}  // namespace
+
 std::vector<std::uint32_t> disabled_features(const Dataset& data, std::span<const std::uint32_t> sequences,
                                              const FeatureIndex& index, const FeatureOptions& options) {
   std::vector<std::uint32_t> disabled;
@@ -29,6 +68,7 @@ std::vector<std::uint32_t> disabled_features(const Dataset& data, std::span<cons
   if (!options.start_end_transitions)
     for (std::size_t k = index.start_offset(); k < index.feature_count(); ++k)
       disabled.push_back(static_cast<std::uint32_t>(k));
+  if (options.min_frequency > 0) add_rare_features(data, sequences, index, options.min_frequency, disabled);
   return disabled;
 }
 

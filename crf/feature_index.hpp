@@ -27,6 +27,9 @@ struct FeatureOptions {
   // Every label -> label transition; false: only transitions seen in training, CRFsuite's
   // default (feature.possible_transitions=0).
   bool all_transitions = true;
+  // CRFsuite's feature.minfreq: state features whose summed attribute values, and transitions
+  // whose counts, in the training sequences are below it are held at 0 (0: none is).
+  double min_frequency = 0;
 };
 
 struct FeatureIndex {
@@ -44,8 +47,9 @@ struct FeatureIndex {
   std::int64_t state_feature(std::uint32_t attribute, std::uint32_t label) const;
 };
 
-// Weight ids that `options` switch off (unseen transitions, START/END): training keeps them at
-// 0, so they exist in the layout but contribute nothing.  Ascending.
+// Weight ids that `options` switch off (unseen transitions, START/END, features rarer than
+// min_frequency): training keeps them at 0, so they exist in the layout but contribute nothing.
+// Ascending.
 std::vector<std::uint32_t> disabled_features(const Dataset& data, std::span<const std::uint32_t> sequences,
                                              const FeatureIndex& index, const FeatureOptions& options);
 

@@ -51,6 +51,7 @@ std::string StoppingRules::after_iteration(IterationInfo& info, std::span<const 
     stop_delta = std::abs(info.improvement) < delta_;
   }
   window_[k % period] = f;
+  info.x = x;
   if (on_iteration && !on_iteration(info)) return "callback";
   if (info.gradient_norm / std::max(1.0, std::sqrt(dot(x, x))) <= epsilon_) return "epsilon";
   if (stop_delta) return "delta";

@@ -36,6 +36,7 @@ struct IterationInfo {
   double step = 0;
   int evaluations = 0;        // objective evaluations so far
   std::size_t active = 0;     // non-zero coordinates
+  std::span<const double> x;  // the iterate (valid during the on_iteration call)
 };
 
 struct QuasiNewtonResult {

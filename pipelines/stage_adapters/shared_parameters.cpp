@@ -1,9 +1,11 @@
 // Parameter tables shared by several stages and by the matching CLI flags (solve and synthesize
 // search limits, `explica plan`; train stage, `explica train`/`cv -p`): declared once here.
+#include <algorithm>
 #include <limits>
 #include <stdexcept>
 
 #include "crf/trainer.hpp"
+#include "crf/training_algorithm.hpp"
 
 #include "pipelines/stage_adapters/adapter_list.hpp"
 #include "pipelines/errors/errors.hpp"
@@ -53,17 +55,28 @@ std::vector<ParameterSpec> trainer_parameters() {
     spec.max_excluded = r->max_excluded;
     return spec;
   };
-  return {
-      choice_parameter("algorithm", {"lbfgs", "newton"}, crf::trainer_option_value(defaults, "algorithm"),
-                       "L-BFGS (OWL-QN with c1) or trust-region Newton"),
+  std::vector<std::string> algorithms;
+  for (const auto* a : crf::training_algorithms()) {
+    algorithms.push_back(a->name());
+    for (const auto& alias : a->aliases()) algorithms.push_back(alias);
+  }
+  std::vector<ParameterSpec> specs = {
+      choice_parameter("algorithm", algorithms, crf::trainer_option_value(defaults, "algorithm"),
+                       "the training algorithm (crf/training_algorithm.hpp): L-BFGS (OWL-QN with c1), trust-region "
+                       "Newton, SGD, averaged perceptron, passive-aggressive, AROW"),
       numeric("c1", "L1 weight (switches to OWL-QN)"),
       numeric("c2", "L2 weight: objective = NLL + c2*|w|^2"),
-      numeric("max_iterations", "0 = until a stopping rule fires"),
+      numeric("max_iterations", "0 = until a stopping rule fires (default: lbfgs, newton none; l2sgd 1000; ap, pa, "
+                                "arow 100 epochs)"),
       numeric("num_memories", "L-BFGS memory"),
       numeric("period", "iterations the delta test looks back"),
-      numeric("delta", "stop when (f[k-period]-f[k])/f[k] < delta"),
-      numeric("epsilon", "stop when |g|/max(1,|w|) < epsilon"),
+      numeric("delta", "stop when (f[k-period]-f[k])/f[k] < delta (l2sgd's default 1e-6)"),
+      numeric("epsilon", "stop when |g|/max(1,|w|) < epsilon (ap, pa, arow: the mean loss; default 0)"),
+      choice_parameter("linesearch", {"MoreThuente", "Backtracking", "StrongBacktracking"},
+                       crf::trainer_option_value(defaults, "linesearch"),
+                       "CRFsuite's names, accepted; explica runs its one line search"),
       numeric("max_linesearch", "line-search trials per iteration"),
+      numeric("feature.minfreq", "features rarer than this in training are held at 0"),
       numeric("feature.possible_states", "1: every attribute x label pair"),
       numeric("feature.possible_transitions", "1: every label pair"),
       numeric("feature.start_end", "1: START and END transitions"),
@@ -71,6 +84,15 @@ std::vector<ParameterSpec> trainer_parameters() {
       choice_parameter("preconditioner", {"cholmod", "none"}, crf::trainer_option_value(defaults, "preconditioner"),
                        "newton: the CG preconditioner"),
   };
+  // The options one algorithm declares (crf/training_algorithm.hpp), with its help text.
+  for (const auto* a : crf::training_algorithms())
+    for (const auto& p : a->parameters())
+      if (p.own && !find_parameter(specs, p.name)) {
+        std::string help = std::string(a->name()) + ": " + p.help;
+        std::replace(help.begin(), help.end(), '\n', ' ');
+        specs.push_back(numeric(p.name, help));
+      }
+  return specs;
 }
 
 void set_checked_trainer_option(crf::TrainerOptions& options, const std::string& name, const std::string& value,

@@ -78,7 +78,7 @@ struct Outcome {
   int iterations = 0;
 };
 
-Outcome trained(const Dataset& data, Algorithm algorithm, unsigned threads, int iterations) {
+Outcome trained(const Dataset& data, const char* algorithm, unsigned threads, int iterations) {
   TrainerOptions options;
   options.algorithm = algorithm;
   options.max_iterations = iterations;

@@ -8,6 +8,8 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <string>
+#include <string_view>
 
 #include "crf/model_file.hpp"
 #include "crf/state_kernels.hpp"
@@ -68,14 +70,14 @@ TEST(Train, LearnsStateAndTransitionFeatures) {
 
 // Issue 15 item 9: a model trained on a 2-core laptop and on a 16-core node is the same file,
 // for both trainers (the thread count is not part of a dataset's identity).
-class SameModelForAnyThreadCount : public ::testing::TestWithParam<Algorithm> {};
+class SameModelForAnyThreadCount : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(SameModelForAnyThreadCount, WeightsObjectiveAndFileBytes) {
   // Long enough that 16 threads each get several chains and every block differs.
   const Dataset data = testing::random_dataset(3, 120, 9, 12, 4, true);
   TrainerOptions options;
   options.algorithm = GetParam();
-  options.max_iterations = GetParam() == Algorithm::lbfgs ? 25 : 6;
+  options.max_iterations = std::string_view(GetParam()) == Algorithm::lbfgs ? 25 : 6;
   options.threads = 1;
   TrainingReport reference_report;
   const Model one = train(data, all_sequences(data), options, nullptr, &reference_report);
@@ -102,7 +104,7 @@ TEST_P(SameModelForAnyThreadCount, WeightsObjectiveAndFileBytes) {
 
 INSTANTIATE_TEST_SUITE_P(LbfgsAndNewton, SameModelForAnyThreadCount,
                          ::testing::Values(Algorithm::lbfgs, Algorithm::newton),
-                         [](const auto& info) { return info.param == Algorithm::lbfgs ? "lbfgs" : "newton"; });
+                         [](const auto& param_info) { return std::string(param_info.param); });
 
 // The same where the weights leave the caches and the kernels take codes instead of attribute
 // ids (crf/state_kernels.hpp; CoNLL-2000's case): 1 thread, 2 (the blocks path) and 6 (the
@@ -198,8 +200,10 @@ TEST(TrainerOptions, NonFiniteAndOutOfRangeValuesAreRefusedByName) {
   EXPECT_EQ(option_error("c2", "nan"), "trainer option c2 = nan: must be a finite number >= 0");
   EXPECT_EQ(option_error("c2", "inf"), "trainer option c2 = inf: must be a finite number >= 0");
   EXPECT_EQ(option_error("c1", "-0.5"), "trainer option c1 = -0.5: must be a finite number >= 0");
-  EXPECT_EQ(option_error("epsilon", "0"), "trainer option epsilon = 0: must be a finite number > 0");
-  EXPECT_EQ(option_error("epsilon", "nan"), "trainer option epsilon = nan: must be a finite number > 0");
+  // epsilon 0 is CRFsuite's default of its online trainers (and liblbfgs takes it).
+  EXPECT_EQ(option_error("epsilon", "0"), "accepted");
+  EXPECT_EQ(option_error("epsilon", "-1"), "trainer option epsilon = -1: must be a finite number >= 0");
+  EXPECT_EQ(option_error("epsilon", "nan"), "trainer option epsilon = nan: must be a finite number >= 0");
   EXPECT_EQ(option_error("delta", "-1e-5"), "trainer option delta = -1e-05: must be a finite number >= 0");
   EXPECT_EQ(option_error("max_iterations", "-1"), "trainer option max_iterations = -1: must be between 0 and 2147483647");
   EXPECT_EQ(option_error("max_iterations", "99999999999"), "option max_iterations: '99999999999' is out of range");

@@ -1,0 +1,113 @@
+#pragma once
+// What the online trainers (l2sgd, ap, pa, arow: crf/train_*.cpp) share, so that each of their
+// files holds only its update rule: the seeded order in which they visit the training
+// sequences, one sequence's scores and Viterbi path under the current weights, the features on
+// a label path, and the sparse difference F(x, y) - F(x, y') of two paths (CRFsuite's delta_t).
+//
+// Determinism: the order is a Fisher-Yates shuffle driven by std::mt19937_64 (whose output the
+// standard fixes) with `seed`, reshuffled every epoch, as CRFsuite's dataset_shuffle reshuffles
+// its permutation (with rand(), which differs between C libraries): same data, options and seed,
+// same model bytes.  Online training is sequential by nature; `threads` does not apply.
+#include <cstdint>
+#include <random>
+#include <span>
+#include <vector>
+
+#include "crf/chain_inference.hpp"
+#include "crf/dataset.hpp"
+#include "crf/feature_index.hpp"
+#include "crf/training_algorithm.hpp"
+
+namespace explica::crf {
+
+// The seed parameter every online trainer declares.
+AlgorithmParameter shuffle_seed_parameter();
+
+class SequenceOrder {
+ public:
+  SequenceOrder(std::span<const std::uint32_t> sequences, std::uint64_t seed);
+  void shuffle();
+  std::size_t size() const { return order_.size(); }
+  std::uint32_t operator[](std::size_t i) const { return order_[i]; }
+
+ private:
+  std::vector<std::uint32_t> order_;
+  std::mt19937_64 random_;
+};
+
+// One sequence under weights * scale: its state scores (in workspace().scores), transition
+// tables, Viterbi path and path scores; and the enabled features on a label path.
+class OnlineChain {
+ public:
+  OnlineChain(const Dataset& data, const FeatureIndex& index, std::span<const char> disabled);
+  // exponentials: also the exp tables forward-backward needs (l2sgd), not only Viterbi's.
+  void set(std::uint32_t sequence, std::span<const double> weights, double scale = 1.0, bool exponentials = false);
+  std::size_t length() const { return length_; }
+  std::span<const std::uint32_t> reference() const;  // the sequence's labels
+  // Viterbi labels into `path`; returns their score.
+  double viterbi(std::vector<std::uint32_t>& path);
+  // Score of a label path (state scores, transitions, START and END).
+  double path_score(std::span<const std::uint32_t> path) const;
+  // Labels that differ between the reference and `path`.
+  std::size_t differences(std::span<const std::uint32_t> path) const;
+  // Calls add(feature, value) for each enabled feature on `path`, in item order (the item's
+  // state features in attribute order, then the transition into it; START first, END last).
+  template <class Add>
+  void for_each_feature(std::span<const std::uint32_t> path, Add&& add) const;
+
+  Workspace& workspace() { return ws_; }
+  const TransitionTables& tables() const { return tables_; }
+  const SequenceView& view() const { return view_; }
+  std::span<const char> disabled() const { return disabled_; }
+  const FeatureIndex& index() const { return index_; }
+
+ private:
+  const Dataset& data_;
+  const FeatureIndex& index_;
+  std::span<const char> disabled_;
+  std::uint32_t sequence_ = 0;
+  std::size_t length_ = 0;
+  Workspace ws_;
+  SequenceView view_;
+  TransitionTables tables_;
+};
+
+// delta = weight * (F(x, reference) - F(x, predicted)) over the enabled features, each feature
+// once (CRFsuite's delta_collect and delta_finalize).
+class FeatureDifference {
+ public:
+  explicit FeatureDifference(std::size_t features) : delta_(features, 0.0), used_(features, 0) {}
+  void set(const OnlineChain& chain, std::span<const std::uint32_t> reference, std::span<const std::uint32_t> predicted,
+           double weight = 1.0);
+  const std::vector<std::uint32_t>& features() const { return features_; }
+  double operator[](std::uint32_t feature) const { return delta_[feature]; }
+  double squared_norm() const;
+
+ private:
+  std::vector<double> delta_;
+  std::vector<char> used_;
+  std::vector<std::uint32_t> features_;
+};
+
+template <class Add>
+void OnlineChain::for_each_feature(std::span<const std::uint32_t> path, Add&& add) const {
+  const std::uint32_t L = index_.label_count;
+  const std::size_t attributes = index_.attribute_count();
+  const std::uint64_t origin = view_.item_begin.front();
+  const auto emit = [&](std::size_t f, double v) {
+    if (!disabled_[f]) add(static_cast<std::uint32_t>(f), v);
+  };
+  if (length_ > 0) emit(index_.start_offset() + path[0], 1.0);
+  for (std::size_t t = 0; t < length_; ++t) {
+    for (auto k = view_.item_begin[t] - origin; k < view_.item_begin[t + 1] - origin; ++k) {
+      const std::uint32_t a = view_.attribute_ids[k];
+      if (a >= attributes) continue;
+      const auto f = index_.state_feature(a, path[t]);
+      if (f >= 0) emit(static_cast<std::size_t>(f), view_.values ? view_.values[k] : 1.0);
+    }
+    if (t > 0) emit(index_.transition_offset() + std::size_t{path[t - 1]} * L + path[t], 1.0);
+  }
+  if (length_ > 0) emit(index_.end_offset() + path[length_ - 1], 1.0);
+}
+
+}  // namespace explica::crf

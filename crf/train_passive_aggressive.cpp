@@ -1,0 +1,125 @@
+// Passive-aggressive training (Crammer et al. 2006), CRFsuite's train_passive_aggressive.c
+// behind the trainer interface: every epoch visits the sequences in a seeded shuffled order;
+// where the Viterbi path y' differs from the reference y, the weights move along
+// delta = F(x, y) - F(x, y') by tau, with the cost
+//   cost = score(y') - score(y) + sqrt(wrong labels)   (error_sensitive = 1; else + 1)
+// and tau = cost / ||delta||^2 (type 0, PA), min(c, cost / ||delta||^2) (1, PA-I) or
+// cost / (||delta||^2 + 1 / (2c)) (2, PA-II).  averaging = 1 returns the average of the weights
+// after every sequence (w - ws / u, as CRFsuite keeps it).  Loss: the epoch's summed cost; stops
+// when loss / sequences < epsilon (default 0: never) or after max_iterations epochs (100).
+// A difference of norm 0 (the two paths share every enabled feature) moves nothing.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "crf/online_training.hpp"
+
+namespace explica::crf {
+namespace {
+
+class PassiveAggressiveTrainer final : public TrainingAlgorithm {
+ public:
+  const char* name() const override { return Algorithm::passive_aggressive; }
+  std::vector<std::string> aliases() const override { return {"passive-aggressive"}; }
+  const char* description() const override { return "passive-aggressive (PA, PA-I, PA-II)"; }
+  const std::vector<AlgorithmParameter>& parameters() const override {
+    static const std::vector<AlgorithmParameter> list = {
+        {"type",
+         "The strategy for updating feature weights: {\n"
+         "    0: PA without slack variables,\n"
+         "    1: PA type I,\n"
+         "    2: PA type II\n"
+         "}.\n",
+         1, true, {"type", true, 0, 2}},
+        {"c", "The aggressiveness parameter.", 1, true, {"c", false, 0, std::numeric_limits<double>::max(), true}},
+        {"error_sensitive", "Consider the number of incorrect labels to the cost function.", 1, true,
+         {"error_sensitive", true, 0, 1}},
+        {"averaging", "Compute the average of feature weights (similarly to Averaged Perceptron).", 1, true,
+         {"averaging", true, 0, 1}},
+        {"max_iterations", "The maximum number of iterations.", 100},
+        {"epsilon", "The stopping criterion (the mean loss).", 0},
+        shuffle_seed_parameter(),
+    };
+    return list;
+  }
+  void validate(const TrainerOptions& o) const override {
+    if (o.max_iterations && *o.max_iterations == 0)
+      throw std::invalid_argument("algorithm pa: max_iterations must be at least 1 (its epochs)");
+  }
+
+  TrainingOutcome train(const TrainingProblem& problem, std::vector<double>& w) const override {
+    const std::size_t K = w.size();
+    const std::vector<char> disabled = problem.disabled_mask();
+    OnlineChain chain(problem.data, problem.index, disabled);
+    SequenceOrder order(problem.sequences, static_cast<std::uint64_t>(problem.option("seed")));
+    FeatureDifference delta(K);
+    const int type = static_cast<int>(problem.option("type"));
+    const double c = problem.option("c");
+    const bool error_sensitive = problem.option("error_sensitive") != 0;
+    const bool averaging = problem.option("averaging") != 0;
+    const auto tau_of = [&](double cost, double norm2) {
+      if (type == 1) return std::min(c, cost / norm2);
+      if (type == 2) return cost / (norm2 + 0.5 / c);
+      return cost / norm2;
+    };
+    std::vector<double> ws(K, 0.0), result(w);
+    std::vector<std::uint32_t> path;
+    const int epochs = problem.max_iterations();
+    const double epsilon = problem.epsilon();
+    TrainingOutcome out;
+    double u = 1;
+    for (int epoch = 1; epoch <= epochs; ++epoch) {
+      order.shuffle();
+      double loss = 0;
+      for (std::size_t n = 0; n < order.size(); ++n) {
+        chain.set(order[n], w);
+        const double predicted_score = chain.viterbi(path);
+        const std::size_t d = chain.differences(path);
+        if (d > 0) {
+          const double error = predicted_score - chain.path_score(chain.reference());
+          const double cost = error + (error_sensitive ? std::sqrt(static_cast<double>(d)) : 1.0);
+          delta.set(chain, chain.reference(), path);
+          const double norm2 = delta.squared_norm();
+          if (norm2 > 0) {
+            const double tau = tau_of(cost, norm2);
+            for (const auto f : delta.features()) {
+              w[f] += tau * delta[f];
+              ws[f] += tau * u * delta[f];
+            }
+          }
+          loss += cost;
+        }
+        ++u;
+      }
+      for (std::size_t k = 0; k < K; ++k) result[k] = averaging ? w[k] - ws[k] / u : w[k];
+      out.iterations = epoch;
+      out.objective = loss;
+      TrainingProgress p;
+      p.iteration = epoch;
+      p.objective = loss;
+      p.improvement = std::nan("");
+      p.updates = static_cast<std::uint64_t>(u - 1);
+      if (!problem.report(p, result)) {
+        out.stop_reason = "callback";
+        break;
+      }
+      if (loss / static_cast<double>(order.size()) < epsilon) {
+        out.stop_reason = "epsilon";
+        break;
+      }
+    }
+    if (out.stop_reason.empty()) out.stop_reason = "max_iterations";
+    w = std::move(result);
+    return out;
+  }
+};
+
+}  // namespace
+
+const TrainingAlgorithm& passive_aggressive_trainer() {
+  static const PassiveAggressiveTrainer trainer;
+  return trainer;
+}
+
+}  // namespace explica::crf
