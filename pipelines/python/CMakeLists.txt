@@ -7,6 +7,7 @@ set(EXPLICA_PYTHON_PACKAGE ${PROJECT_BINARY_DIR}/python/explica)
 pybind11_add_module(explica_python MODULE NO_EXTRAS
   module.cpp
   python_json.cpp
+  python_arguments.cpp
   records_bindings.cpp
   planning_bindings.cpp
   crf_bindings.cpp)
@@ -17,4 +18,9 @@ set_target_properties(explica_python PROPERTIES
 target_compile_definitions(explica_python PRIVATE EXPLICA_VERSION_TEXT="${EXPLICA_WRITER_VERSION}")
 target_link_libraries(explica_python PRIVATE explica_pipelines explica_stages explica_planner explica_crf
   explica_formats explica_warnings)
-configure_file(explica/__init__.py ${EXPLICA_PYTHON_PACKAGE}/__init__.py COPYONLY)
+# The pure-Python parts (explica/*.py and its subpackages), copied beside the module.
+file(GLOB_RECURSE EXPLICA_PYTHON_SOURCES CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/explica
+  ${CMAKE_CURRENT_SOURCE_DIR}/explica/*.py)
+foreach(source ${EXPLICA_PYTHON_SOURCES})
+  configure_file(explica/${source} ${EXPLICA_PYTHON_PACKAGE}/${source} COPYONLY)
+endforeach()

@@ -18,6 +18,7 @@
 #include "formats/text_file.hpp"
 #include "pipelines/errors/errors.hpp"
 #include "pipelines/python/bindings.hpp"
+#include "pipelines/python/python_arguments.hpp"
 #include "planner/pddl/sexpr.hpp"
 #include "planner/task.hpp"
 #include "stages/select.hpp"
@@ -68,6 +69,7 @@ PYBIND11_MODULE(_explica, m) {
     }
   });
 
+  python::register_cast_error_translator();
   python::add_records(m);
   python::add_planning(m);
   python::add_crf(m);

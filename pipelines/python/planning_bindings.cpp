@@ -21,6 +21,7 @@
 #include "pipelines/catalog/stage_catalog.hpp"
 #include "pipelines/errors/errors.hpp"
 #include "pipelines/python/bindings.hpp"
+#include "pipelines/python/python_arguments.hpp"
 #include "pipelines/python/python_json.hpp"
 #include "pipelines/runner/pipeline_runner.hpp"
 #include "pipelines/stage_adapters/adapter_list.hpp"
@@ -76,16 +77,36 @@ T checked_limit(const py::object& value, const std::string& name) {
   return json.get<T>();
 }
 
-std::vector<std::string> plan_steps(const py::object& plan) {
+std::vector<std::string> plan_steps(const py::object& plan, const char* function) {
+  const std::string where = argument_name(function, "plan");
   if (py::isinstance<py::str>(plan) || py::hasattr(plan, "__fspath__")) {
-    const std::string path = py::str(plan);
+    const std::string path = path_argument(plan, where);
     try {
       return planner::read_plan_file(path);
     } catch (const std::runtime_error& e) {
       throw cli::InputError(e.what());
     }
   }
-  return plan.cast<std::vector<std::string>>();
+  if (py::isinstance<py::bytes>(plan) || !py::isinstance<py::iterable>(plan))
+    wrong_type(where, "a list of action strings or a plan file path", plan);
+  std::vector<std::string> steps;
+  for (const auto& step : plan) {
+    if (!py::isinstance<py::str>(step))
+      throw py::type_error(where + " must be a list of action strings or a plan file path, but step " +
+                           std::to_string(steps.size()) + " is " + type_name(step));
+    steps.push_back(step.cast<std::string>());
+  }
+  return steps;
+}
+
+const PyTask& task_argument(const py::handle& task, const char* function) {
+  if (!py::isinstance<PyTask>(task)) wrong_type(argument_name(function, "task"), "an explica.Task (load_task, parse_task)", task);
+  return task.cast<const PyTask&>();
+}
+
+std::optional<std::vector<std::string>> goal_argument(const py::handle& goal, const char* function) {
+  if (goal.is_none()) return std::nullopt;
+  return strings_argument(goal, argument_name(function, "public_goal"));
 }
 
 py::dict statistics_dict(const planner::SearchCounters& c) {
@@ -97,10 +118,17 @@ py::dict statistics_dict(const planner::SearchCounters& c) {
   return s;
 }
 
-py::dict plan(const PyTask& t, const std::string& search, const std::string& heuristic, const py::object& time_limit,
-              const py::object& memory_limit, const py::object& max_expansions, const py::object& max_evaluations,
-              const py::object& model, const std::string& mode, double alpha,
-              const std::optional<std::vector<std::string>>& public_goal) {
+py::dict plan(const py::object& task, const py::object& search_object, const py::object& heuristic_object,
+              const py::object& time_limit, const py::object& memory_limit, const py::object& max_expansions,
+              const py::object& max_evaluations, const py::object& model, const py::object& mode_object,
+              const py::object& alpha_object, const py::object& goal_object) {
+  const PyTask& t = task_argument(task, "plan");
+  const std::string search = text_argument(search_object, argument_name("plan", "search"));
+  const std::string heuristic = text_argument(heuristic_object, argument_name("plan", "heuristic"));
+  const std::string mode = text_argument(mode_object, argument_name("plan", "mode"));
+  const double alpha = number_argument(alpha_object, argument_name("plan", "alpha"));
+  const auto public_goal = goal_argument(goal_object, "plan");
+  if (!model.is_none()) path_argument(model, argument_name("plan", "model"));
   planner::SearchLimits limits;
   limits.time_seconds = checked_limit<double>(time_limit, "time_limit");
   limits.memory_mb = checked_limit<std::size_t>(memory_limit, "memory_mb");
@@ -172,8 +200,9 @@ py::dict plan(const PyTask& t, const std::string& search, const std::string& heu
   return out;
 }
 
-py::dict validate(const PyTask& t, const py::object& plan) {
-  const auto steps = plan_steps(plan);
+py::dict validate(const py::object& task, const py::object& plan) {
+  const PyTask& t = task_argument(task, "validate");
+  const auto steps = plan_steps(plan, "validate");
   planner::PlanValidation v;
   {
     py::gil_scoped_release release;
@@ -192,37 +221,46 @@ py::dict validate(const PyTask& t, const py::object& plan) {
 
 // Labels from Python: a list of {"current": [...], "next": [...]} (a record's StepLabel) or of
 // (current, next) pairs, each a task name, '' or None for ∅, or a list of task names.
-std::vector<std::string> label_set(const py::handle& value) {
+std::vector<std::string> label_set(const py::handle& value, const std::string& where) {
   if (value.is_none()) return {};
   if (py::isinstance<py::str>(value)) {
     const auto s = value.cast<std::string>();
     return s.empty() ? std::vector<std::string>{} : std::vector<std::string>{s};
   }
-  return value.cast<std::vector<std::string>>();
+  if (!py::isinstance<py::iterable>(value)) wrong_type(where, "a task name, '' or None (the empty set), or a list of task names", value);
+  return strings_argument(value, where);
 }
 
-std::vector<formats::StepLabel> step_labels(const py::iterable& labels) {
+std::vector<formats::StepLabel> step_labels(const py::handle& labels, const char* function) {
+  const std::string where = argument_name(function, "labels");
+  if (py::isinstance<py::str>(labels) || py::isinstance<py::dict>(labels) || !py::isinstance<py::iterable>(labels))
+    wrong_type(where, "a list of labels ({'current': ..., 'next': ...} or (current, next) pairs)", labels);
   std::vector<formats::StepLabel> out;
   for (const auto& l : labels) {
     formats::StepLabel s;
+    const std::string here = where + "[" + std::to_string(out.size()) + "]";
     if (py::isinstance<py::dict>(l)) {
-      const auto d = l.cast<py::dict>();
-      if (d.contains("current")) s.current = label_set(d["current"]);
-      if (d.contains("next")) s.next = label_set(d["next"]);
+      const auto d = py::reinterpret_borrow<py::dict>(l);
+      if (d.contains("current")) s.current = label_set(d["current"], here + "['current']");
+      if (d.contains("next")) s.next = label_set(d["next"], here + "['next']");
     } else {
-      const auto pair = l.cast<py::sequence>();
-      if (pair.size() != 2) throw py::value_error("a label is {'current': ..., 'next': ...} or a (current, next) pair");
-      s.current = label_set(pair[0]);
-      s.next = label_set(pair[1]);
+      if (!py::isinstance<py::sequence>(l) || py::isinstance<py::str>(l) || py::len(l) != 2)
+        throw py::type_error(here + " must be {'current': ..., 'next': ...} or a (current, next) pair, not " + type_name(l));
+      const auto pair = py::reinterpret_borrow<py::sequence>(l);
+      s.current = label_set(pair[0], here + "[0]");
+      s.next = label_set(pair[1], here + "[1]");
     }
     out.push_back(std::move(s));
   }
   return out;
 }
 
-py::dict score(const PyTask& t, const py::object& plan, const py::object& model,
-               const std::optional<std::vector<std::string>>& public_goal) {
-  const auto steps = plan_steps(plan);
+py::dict score(const py::object& task, const py::object& plan, const py::object& model_object,
+               const py::object& goal_object) {
+  const PyTask& t = task_argument(task, "score");
+  const auto steps = plan_steps(plan, "score");
+  const auto model = py::str(path_argument(model_object, argument_name("score", "model")));
+  const auto public_goal = goal_argument(goal_object, "score");
   const std::string plan_id = py::isinstance<py::str>(plan) || py::hasattr(plan, "__fspath__") ? std::string(py::str(plan)) : "plan";
   const auto validation = planner::validate_plan(t.task, steps);
   // explica score exits 1 with "PLAN: reason" for a plan that does not apply.
@@ -244,10 +282,16 @@ py::dict score(const PyTask& t, const py::object& plan, const py::object& model,
   return out;
 }
 
-void run_stage(const std::string& kind, const std::map<std::string, std::string>& inputs, const std::string& output,
+void run_stage(const py::object& kind_object, const py::object& inputs_object, const py::object& output_object,
                const py::object& parameters) {
+  const std::string kind = text_argument(kind_object, argument_name("run_stage", "kind"));
+  const std::string output = path_argument(output_object, argument_name("run_stage", "output"));
+  std::map<std::string, std::string> inputs;
+  for (const auto& [role, file] : dict_argument(inputs_object, argument_name("run_stage", "inputs")))
+    inputs[text_argument(role, argument_name("run_stage", "inputs") + " key")] =
+        path_argument(file, argument_name("run_stage", "inputs") + " value");
   formats::Json given = parameters.is_none() ? formats::Json::object() : from_python(parameters, "parameters");
-  if (!given.is_object()) throw py::value_error("parameters must be a dict");
+  if (!given.is_object()) wrong_type(argument_name("run_stage", "parameters"), "a dict", parameters);
   const nlohmann::json p = given;
   py::gil_scoped_release release;
   pipelines::run_single_stage(kind, inputs, output, p);
@@ -269,17 +313,24 @@ void add_planning(py::module_& m) {
         return "<explica.Task " + t.task.domain_name() + "/" + t.task.problem_name() + ": " +
                std::to_string(t.task.num_facts()) + " facts, " + std::to_string(t.task.num_operators()) + " operators>";
       });
-  m.def("load_task", [](const py::object& domain, const py::object& problem, std::size_t memory_limit) {
-          return load_task(py::str(domain), py::str(problem), memory_limit);
+  m.def("load_task", [](const py::object& domain, const py::object& problem, const py::object& memory_limit) {
+          return load_task(path_argument(domain, argument_name("load_task", "domain")),
+                           path_argument(problem, argument_name("load_task", "problem")),
+                           static_cast<std::size_t>(integer_argument(memory_limit, argument_name("load_task", "memory_limit"),
+                                                                     0, std::int64_t{1} << 20)));
         },
         py::arg("domain"), py::arg("problem"), py::arg("memory_limit") = 0,
         "Reads and grounds a PDDL domain and problem file as `explica plan` does; a PDDL error raises PddlError "
         "with FILE:LINE:COLUMN; grounding past memory_limit MB (0: the CLI's default) raises LimitError.");
   m.def("parse_task",
-        [](std::string domain_text, std::string problem_text, std::string domain_name, std::string problem_name,
-           std::size_t memory_limit) {
-          return parse_task(std::move(domain_text), std::move(domain_name), std::move(problem_text),
-                            std::move(problem_name), memory_limit);
+        [](const py::object& domain_text, const py::object& problem_text, const py::object& domain_name,
+           const py::object& problem_name, const py::object& memory_limit) {
+          return parse_task(text_argument(domain_text, argument_name("parse_task", "domain_text")),
+                            text_argument(domain_name, argument_name("parse_task", "domain_name")),
+                            text_argument(problem_text, argument_name("parse_task", "problem_text")),
+                            text_argument(problem_name, argument_name("parse_task", "problem_name")),
+                            static_cast<std::size_t>(integer_argument(memory_limit, argument_name("parse_task", "memory_limit"),
+                                                                      0, std::int64_t{1} << 20)));
         },
         py::arg("domain_text"), py::arg("problem_text"), py::arg("domain_name") = "domain.pddl",
         py::arg("problem_name") = "problem.pddl", py::arg("memory_limit") = 0,
@@ -298,12 +349,14 @@ void add_planning(py::module_& m) {
   m.def("score", &score, py::arg("task"), py::arg("plan"), py::arg("model"), py::arg("public_goal") = py::none(),
         "Labels one plan with a CRF model file and computes θ and β, as `explica score --json`: plan_id, labels "
         "(current and next per action, entry 0 for a_0), theta, beta.  An invalid plan raises InputError.");
-  m.def("theta", [](const py::iterable& labels, const std::string& measure) {
-          return (*stages::measures::make_explicability_measure(measure))(step_labels(labels));
+  m.def("theta", [](const py::object& labels, const py::object& measure) {
+          const auto steps = step_labels(labels, "theta");
+          return (*stages::measures::make_explicability_measure(text_argument(measure, argument_name("theta", "measure"))))(steps);
         },
         py::arg("labels"), py::arg("measure") = "eq6", "Explicability θ of a label sequence (entry 0 for a_0)");
-  m.def("beta", [](const py::iterable& labels, const std::string& measure) {
-          return (*stages::measures::make_predictability_measure(measure))(step_labels(labels));
+  m.def("beta", [](const py::object& labels, const py::object& measure) {
+          const auto steps = step_labels(labels, "beta");
+          return (*stages::measures::make_predictability_measure(text_argument(measure, argument_name("beta", "measure"))))(steps);
         },
         py::arg("labels"), py::arg("measure") = "eq7", "Predictability β of a label sequence (eq7 or eq7-sets)");
   m.def("run_stage", &run_stage, py::arg("kind"), py::arg("inputs"), py::arg("output"),

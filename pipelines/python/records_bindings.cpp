@@ -15,6 +15,7 @@
 #include "formats/record_registry.hpp"
 #include "formats/records.hpp"
 #include "pipelines/python/bindings.hpp"
+#include "pipelines/python/python_arguments.hpp"
 #include "pipelines/python/python_json.hpp"
 #include "pipelines/runner/lineage.hpp"
 
@@ -196,7 +197,7 @@ class RecordWriter {
   void append(const py::handle& record) {
     if (!writer_) throw py::value_error("the writer is closed");
     const auto json = from_python(record, "record");
-    if (!json.is_object()) throw py::value_error("a " + type_ + " record is a dict");
+    if (!json.is_object()) wrong_type(argument_name("RecordWriter.append", "record"), "a dict", record);
     try {
       writer_->append(encode_(json));
     } catch (const formats::DecodeError& e) {
@@ -243,24 +244,36 @@ void add_records(py::module_& m) {
       .def("__iter__", [](RecordIterator& self) -> RecordIterator& { return self; })
       .def("__next__", &RecordIterator::next)
       .def_property_readonly("record_type", &RecordIterator::record_type);
-  m.def("read", [](const py::object& path) { return RecordIterator(py::str(path)); }, py::arg("path"),
+  m.def("read", [](const py::object& path) { return RecordIterator(path_argument(path, argument_name("read", "path"))); },
+        py::arg("path"),
         "Iterates the records of a record file as dicts with the field names of `explica records cat`; "
         "a damaged file raises RecordFileError with the CLI's message (frame, file offset, record).");
-  m.def("header", [](const py::object& path) { return to_python(pipelines::versioning::describe_record_file(std::string(py::str(path)))); },
+  m.def("header", [](const py::object& path) { return to_python(pipelines::versioning::describe_record_file(path_argument(path, argument_name("header", "path")))); },
         py::arg("path"),
         "The header and end marker as a dict, as `explica records stat --json` prints them: record type, schema "
         "version and hash, writer, record count, content hash, parameters and, for a pipeline's output, made_by.");
-  m.def("_columns", [](const py::object& path, const std::string& per) { return columns(py::str(path), per); },
+  m.def("_columns", [](const py::object& path, const py::object& per) {
+          return columns(path_argument(path, argument_name("to_dataframe", "path")),
+                         text_argument(per, argument_name("to_dataframe", "per")));
+        },
         py::arg("path"), py::arg("per") = "record");
   py::class_<RecordWriter>(m, "RecordWriter",
                            "Writes Problem, Plan or LabeledPlan records (dicts with the fields of `records cat`) to "
                            "a record file, atomically: the file exists, complete, once close() returned.")
-      .def(py::init([](const py::object& path, const std::string& type, const py::object& parameters) {
-             return std::make_unique<RecordWriter>(py::str(path), type, parameters);
+      .def(py::init([](const py::object& path, const py::object& type, const py::object& parameters) {
+             if (!parameters.is_none() && !py::isinstance<py::dict>(parameters))
+               wrong_type(argument_name("RecordWriter", "parameters"), "a dict", parameters);
+             return std::make_unique<RecordWriter>(path_argument(path, argument_name("RecordWriter", "path")),
+                                                   text_argument(type, argument_name("RecordWriter", "record_type")),
+                                                   parameters);
            }),
            py::arg("path"), py::arg("record_type"), py::arg("parameters") = py::none())
       .def("append", &RecordWriter::append, py::arg("record"))
-      .def("extend", [](RecordWriter& w, const py::iterable& records) { for (const auto& r : records) w.append(r); })
+      .def("extend", [](RecordWriter& w, const py::object& records) {
+        if (py::isinstance<py::str>(records) || py::isinstance<py::dict>(records) || !py::isinstance<py::iterable>(records))
+          wrong_type(argument_name("RecordWriter.extend", "records"), "an iterable of record dicts", records);
+        for (const auto& r : records) w.append(r);
+      })
       .def("close", &RecordWriter::close, "Commits the file; returns record_count and content_hash")
       .def("abandon", &RecordWriter::abandon, "Removes the unfinished file; the target is left as it was")
       .def("__enter__", [](RecordWriter& w) -> RecordWriter& { return w; })

@@ -35,8 +35,8 @@ def test_crfsuite_text_and_attribute_dicts_give_explica_trains_bytes(tmp_path):
             attrs = []
             if isinstance(item, dict):
                 for k, v in item.items():
-                    if isinstance(v, str):
-                        attrs.append(f"{k}={v}")
+                    if isinstance(v, str):  # python-crfsuite's spelling name:value (':' escaped in CRFsuite text)
+                        attrs.append(f"{k}\\:{v}")
                     elif isinstance(v, dict):
                         attrs += [f"{k}\\:{kk}:{vv}" if vv != 1.0 else f"{k}\\:{kk}" for kk, vv in v.items()]
                     else:

@@ -1,7 +1,9 @@
 """explica from Python: records as dicts and pandas DataFrames, the planner, the CRF and the
 measures theta and beta in-process, on the code the `explica` command runs (docs/python.md).
 
-The compiled part is explica._explica (pipelines/python/*.cpp); this file adds what needs pandas.
+The compiled part is explica._explica (pipelines/python/*.cpp); this file adds what needs pandas,
+explica/_crf.py the CRF's python-crfsuite shape; explica.pycrfsuite and explica.sklearn_crfsuite
+are drop-ins for python-crfsuite and sklearn-crfsuite scripts.
 
     import explica
     df = explica.to_dataframe("out/quickstart/scores.rec")           # one row per plan
@@ -12,10 +14,13 @@ The compiled part is explica._explica (pipelines/python/*.cpp); this file adds w
 """
 from ._explica import *  # noqa: F401,F403  (read, header, RecordWriter, Task, plan, ..., Trainer, Tagger)
 from ._explica import __version__, _columns  # noqa: F401
+from ._crf import Attribute, CRFSuiteError, ItemSequence, ParsedDump, Tagger  # noqa: F401
+from ._crf import ExplicaTrainer as Trainer  # noqa: F401
 
 __all__ = [
     "read", "header", "to_dataframe", "write", "RecordWriter", "load_task", "parse_task", "Task", "plan",
     "validate", "score", "score_file", "theta", "beta", "run_stage", "stages", "Trainer", "Tagger",
+    "ItemSequence", "Attribute", "CRFSuiteError", "ParsedDump",
     "InputError", "RecordFileError", "PddlError", "LimitError", "TrainingError",
 ]
 
@@ -33,7 +38,7 @@ def to_dataframe(path, per="record", columns=None):
     """
     import pandas as pd
 
-    _, data = _columns(str(path), per)
+    _, data = _columns(path, per)
     frame = pd.DataFrame(data)
     if columns is not None:
         frame = frame[list(columns)]

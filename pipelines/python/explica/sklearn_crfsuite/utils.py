@@ -1,0 +1,2 @@
+"""sklearn-crfsuite's utils."""
+from .metrics import flatten  # noqa: F401
