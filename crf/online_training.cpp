@@ -1,10 +1,26 @@
 #include "crf/online_training.hpp"
 
+#include <stdexcept>
+#include <string>
+
 namespace explica::crf {
 
 AlgorithmParameter shuffle_seed_parameter() {
   return {"seed", "The seed of the order in which every epoch visits the sequences (explica's; CRFsuite uses rand()).",
           0, true, {"seed", true, 0, 4294967295.0}, false};
+}
+
+std::vector<AlgorithmParameter> with_epoch_parameters(std::vector<AlgorithmParameter> own, const char* epsilon_help) {
+  own.push_back({"max_iterations", "The maximum number of iterations.", 100});
+  own.push_back({"epsilon", epsilon_help, 0});
+  own.push_back(shuffle_seed_parameter());
+  return own;
+}
+
+void require_epochs(const TrainerOptions& options, const char* algorithm) {
+  if (options.max_iterations && *options.max_iterations == 0)
+    throw std::invalid_argument(std::string("algorithm ") + algorithm +
+                                ": max_iterations must be at least 1 (its epochs; its epsilon test may never stop it)");
 }
 
 SequenceOrder::SequenceOrder(std::span<const std::uint32_t> sequences, std::uint64_t seed)

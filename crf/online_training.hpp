@@ -9,6 +9,7 @@
 // its permutation (with rand(), which differs between C libraries): same data, options and seed,
 // same model bytes.  Online training is sequential by nature; `threads` does not apply.
 #include <cstdint>
+#include <limits>
 #include <random>
 #include <span>
 #include <vector>
@@ -22,6 +23,11 @@ namespace explica::crf {
 
 // The seed parameter every online trainer declares.
 AlgorithmParameter shuffle_seed_parameter();
+// `own` followed by max_iterations (default 100 epochs), epsilon (default 0) and seed: the
+// parameter list of the perceptron-like trainers (ap, pa, arow), CRFsuite's order.
+std::vector<AlgorithmParameter> with_epoch_parameters(std::vector<AlgorithmParameter> own, const char* epsilon_help);
+// Refuses max_iterations=0 for an algorithm whose epsilon test may never fire.
+void require_epochs(const TrainerOptions& options, const char* algorithm);
 
 class SequenceOrder {
  public:
@@ -88,6 +94,42 @@ class FeatureDifference {
   std::vector<char> used_;
   std::vector<std::uint32_t> features_;
 };
+
+// The epoch loop of the perceptron-like trainers (ap, pa, arow), as CRFsuite's: each epoch
+// shuffles the order, calls visit(sequence) for every sequence (it returns the sequence's loss),
+// then reports result() (the model so far) and stops when loss / sequences < epsilon (<= when
+// `inclusive`, AROW's test), after max_iterations epochs, or when the callback asks.
+template <class Visit, class Result>
+TrainingOutcome run_epochs(const TrainingProblem& problem, SequenceOrder& order, bool inclusive, Visit&& visit,
+                           Result&& result) {
+  const int epochs = problem.max_iterations();
+  const double epsilon = problem.epsilon();
+  TrainingOutcome out;
+  std::uint64_t seen = 0;
+  for (int epoch = 1; epoch <= epochs; ++epoch) {
+    order.shuffle();
+    double loss = 0;
+    for (std::size_t n = 0; n < order.size(); ++n, ++seen) loss += visit(order[n]);
+    out.iterations = epoch;
+    out.objective = loss;
+    TrainingProgress p;
+    p.iteration = epoch;
+    p.objective = loss;
+    p.improvement = std::numeric_limits<double>::quiet_NaN();
+    p.updates = seen;
+    if (!problem.report(p, result())) {
+      out.stop_reason = "callback";
+      return out;
+    }
+    const double mean = loss / static_cast<double>(order.size());
+    if (inclusive ? mean <= epsilon : mean < epsilon) {
+      out.stop_reason = "epsilon";
+      return out;
+    }
+  }
+  out.stop_reason = "max_iterations";
+  return out;
+}
 
 template <class Add>
 void OnlineChain::for_each_feature(std::span<const std::uint32_t> path, Add&& add) const {

@@ -22,19 +22,13 @@ class ArowTrainer final : public TrainingAlgorithm {
   const char* description() const override { return "adaptive regularization of weight vectors (AROW)"; }
   const std::vector<AlgorithmParameter>& parameters() const override {
     constexpr double any = std::numeric_limits<double>::max();
-    static const std::vector<AlgorithmParameter> list = {
+    static const std::vector<AlgorithmParameter> list = with_epoch_parameters({
         {"variance", "The initial variance of every feature weight.", 1, true, {"variance", false, 0, any, true}},
         {"gamma", "Tradeoff parameter.", 1, true, {"gamma", false, 0, any, true}},
-        {"max_iterations", "The maximum number of iterations.", 100},
-        {"epsilon", "The stopping criterion (the mean loss).", 0},
-        shuffle_seed_parameter(),
-    };
+    }, "The stopping criterion (the mean loss).");
     return list;
   }
-  void validate(const TrainerOptions& o) const override {
-    if (o.max_iterations && *o.max_iterations == 0)
-      throw std::invalid_argument("algorithm arow: max_iterations must be at least 1 (its epochs)");
-  }
+  void validate(const TrainerOptions& o) const override { require_epochs(o, name()); }
 
   TrainingOutcome train(const TrainingProblem& problem, std::vector<double>& mean) const override {
     const std::size_t K = mean.size();
@@ -45,48 +39,24 @@ class ArowTrainer final : public TrainingAlgorithm {
     const double gamma = problem.option("gamma");
     std::vector<double> cov(K, problem.option("variance"));
     std::vector<std::uint32_t> path;
-    const int epochs = problem.max_iterations();
-    const double epsilon = problem.epsilon();
-    TrainingOutcome out;
-    std::uint64_t seen = 0;
-    for (int epoch = 1; epoch <= epochs; ++epoch) {
-      order.shuffle();
-      double loss = 0;
-      for (std::size_t n = 0; n < order.size(); ++n, ++seen) {
-        chain.set(order[n], mean);
-        const double predicted_score = chain.viterbi(path);
-        const std::size_t d = chain.differences(path);
-        if (d == 0) continue;
-        const double cost = predicted_score - chain.path_score(chain.reference()) + static_cast<double>(d);
-        delta.set(chain, chain.reference(), path);
-        double frac = gamma;
-        for (const auto f : delta.features()) frac += delta[f] * delta[f] * cov[f];
-        const double alpha = cost / frac;
-        for (const auto f : delta.features()) {
-          const double prod = delta[f] * delta[f];
-          mean[f] += alpha * cov[f] * delta[f];
-          cov[f] = 1.0 / (1.0 / cov[f] + prod / gamma);
-        }
-        loss += cost;
+    const auto visit = [&](std::uint32_t s) {
+      chain.set(s, mean);
+      const double predicted_score = chain.viterbi(path);
+      const std::size_t d = chain.differences(path);
+      if (d == 0) return 0.0;
+      const double cost = predicted_score - chain.path_score(chain.reference()) + static_cast<double>(d);
+      delta.set(chain, chain.reference(), path);
+      double frac = gamma;
+      for (const auto f : delta.features()) frac += delta[f] * delta[f] * cov[f];
+      const double alpha = cost / frac;
+      for (const auto f : delta.features()) {
+        const double prod = delta[f] * delta[f];
+        mean[f] += alpha * cov[f] * delta[f];
+        cov[f] = 1.0 / (1.0 / cov[f] + prod / gamma);
       }
-      out.iterations = epoch;
-      out.objective = loss;
-      TrainingProgress p;
-      p.iteration = epoch;
-      p.objective = loss;
-      p.improvement = std::nan("");
-      p.updates = seen;
-      if (!problem.report(p, mean)) {
-        out.stop_reason = "callback";
-        break;
-      }
-      if (loss / static_cast<double>(order.size()) <= epsilon) {
-        out.stop_reason = "epsilon";
-        break;
-      }
-    }
-    if (out.stop_reason.empty()) out.stop_reason = "max_iterations";
-    return out;
+      return cost;
+    };
+    return run_epochs(problem, order, true, visit, [&]() -> const std::vector<double>& { return mean; });
   }
 };
 

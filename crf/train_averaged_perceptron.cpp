@@ -19,17 +19,11 @@ class AveragedPerceptronTrainer final : public TrainingAlgorithm {
   std::vector<std::string> aliases() const override { return {"averaged-perceptron"}; }
   const char* description() const override { return "averaged perceptron"; }
   const std::vector<AlgorithmParameter>& parameters() const override {
-    static const std::vector<AlgorithmParameter> list = {
-        {"max_iterations", "The maximum number of iterations.", 100},
-        {"epsilon", "The stopping criterion (the ratio of incorrect label predictions).", 0},
-        shuffle_seed_parameter(),
-    };
+    static const std::vector<AlgorithmParameter> list =
+        with_epoch_parameters({}, "The stopping criterion (the ratio of incorrect label predictions).");
     return list;
   }
-  void validate(const TrainerOptions& o) const override {
-    if (o.max_iterations && *o.max_iterations == 0)
-      throw std::invalid_argument("algorithm ap: max_iterations must be at least 1 (its epochs)");
-  }
+  void validate(const TrainerOptions& o) const override { require_epochs(o, name()); }
 
   TrainingOutcome train(const TrainingProblem& problem, std::vector<double>& w) const override {
     const std::size_t K = w.size();
@@ -38,48 +32,31 @@ class AveragedPerceptronTrainer final : public TrainingAlgorithm {
     SequenceOrder order(problem.sequences, static_cast<std::uint64_t>(problem.option("seed")));
     std::vector<double> ws(K, 0.0), average(w);
     std::vector<std::uint32_t> path;
-    const int epochs = problem.max_iterations();
-    const double epsilon = problem.epsilon();
-    TrainingOutcome out;
     double c = 1;
-    for (int epoch = 1; epoch <= epochs; ++epoch) {
-      order.shuffle();
+    const auto visit = [&](std::uint32_t s) {
+      chain.set(s, w);
+      chain.viterbi(path);
+      const std::size_t d = chain.differences(path);
       double loss = 0;
-      for (std::size_t n = 0; n < order.size(); ++n) {
-        chain.set(order[n], w);
-        chain.viterbi(path);
-        const std::size_t d = chain.differences(path);
-        if (d > 0) {
-          const auto update = [&](double sign) {
-            return [&, sign](std::uint32_t f, double v) {
-              w[f] += sign * v;
-              ws[f] += sign * c * v;
-            };
+      if (d > 0) {
+        const auto update = [&](double sign) {
+          return [&, sign](std::uint32_t f, double v) {
+            w[f] += sign * v;
+            ws[f] += sign * c * v;
           };
-          chain.for_each_feature(chain.reference(), update(1.0));
-          chain.for_each_feature(path, update(-1.0));
-          loss += static_cast<double>(d) / static_cast<double>(chain.length());
-        }
-        ++c;
+        };
+        chain.for_each_feature(chain.reference(), update(1.0));
+        chain.for_each_feature(path, update(-1.0));
+        loss = static_cast<double>(d) / static_cast<double>(chain.length());
       }
+      ++c;
+      return loss;
+    };
+    const auto result = [&]() -> const std::vector<double>& {
       for (std::size_t k = 0; k < K; ++k) average[k] = w[k] - ws[k] / c;
-      out.iterations = epoch;
-      out.objective = loss;
-      TrainingProgress p;
-      p.iteration = epoch;
-      p.objective = loss;
-      p.improvement = std::nan("");
-      p.updates = static_cast<std::uint64_t>(c - 1);
-      if (!problem.report(p, average)) {
-        out.stop_reason = "callback";
-        break;
-      }
-      if (loss / static_cast<double>(order.size()) < epsilon) {
-        out.stop_reason = "epsilon";
-        break;
-      }
-    }
-    if (out.stop_reason.empty()) out.stop_reason = "max_iterations";
+      return average;
+    };
+    TrainingOutcome out = run_epochs(problem, order, false, visit, result);
     w = std::move(average);
     return out;
   }

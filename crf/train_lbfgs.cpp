@@ -63,14 +63,7 @@ class LbfgsTrainer final : public TrainingAlgorithm {
     qn.max_line_search = options.max_line_search;
     int evaluations = 0;
     const auto progress = [&](const IterationInfo& info) {
-      TrainingProgress p;
-      p.iteration = info.iteration;
-      p.objective = info.objective;
-      p.improvement = info.improvement;
-      p.gradient_norm = info.gradient_norm;
-      p.evaluations = info.evaluations;
-      p.active_features = info.active;
-      p.step = info.step;
+      TrainingProgress p = batch_progress(info);
       p.line_search_trials = info.evaluations - evaluations;
       evaluations = info.evaluations;
       return problem.report(p, info.x);

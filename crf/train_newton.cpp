@@ -73,14 +73,7 @@ class NewtonTrainer final : public TrainingAlgorithm {
     tr.epsilon = problem.epsilon();
     tr.cg_tolerance = options.cg_tolerance;
     const auto progress = [&](const IterationInfo& info) {
-      TrainingProgress p;
-      p.iteration = info.iteration;
-      p.objective = info.objective;
-      p.improvement = info.improvement;
-      p.gradient_norm = info.gradient_norm;
-      p.evaluations = info.evaluations;
-      p.active_features = info.active;
-      p.step = info.step;
+      TrainingProgress p = batch_progress(info);
       return problem.report(p, info.x);
     };
     const TrustRegionResult r = minimize_trust_region_newton(tr_problem, w, tr, progress);

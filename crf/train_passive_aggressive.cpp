@@ -24,7 +24,7 @@ class PassiveAggressiveTrainer final : public TrainingAlgorithm {
   std::vector<std::string> aliases() const override { return {"passive-aggressive"}; }
   const char* description() const override { return "passive-aggressive (PA, PA-I, PA-II)"; }
   const std::vector<AlgorithmParameter>& parameters() const override {
-    static const std::vector<AlgorithmParameter> list = {
+    static const std::vector<AlgorithmParameter> list = with_epoch_parameters({
         {"type",
          "The strategy for updating feature weights: {\n"
          "    0: PA without slack variables,\n"
@@ -37,16 +37,10 @@ class PassiveAggressiveTrainer final : public TrainingAlgorithm {
          {"error_sensitive", true, 0, 1}},
         {"averaging", "Compute the average of feature weights (similarly to Averaged Perceptron).", 1, true,
          {"averaging", true, 0, 1}},
-        {"max_iterations", "The maximum number of iterations.", 100},
-        {"epsilon", "The stopping criterion (the mean loss).", 0},
-        shuffle_seed_parameter(),
-    };
+    }, "The stopping criterion (the mean loss).");
     return list;
   }
-  void validate(const TrainerOptions& o) const override {
-    if (o.max_iterations && *o.max_iterations == 0)
-      throw std::invalid_argument("algorithm pa: max_iterations must be at least 1 (its epochs)");
-  }
+  void validate(const TrainerOptions& o) const override { require_epochs(o, name()); }
 
   TrainingOutcome train(const TrainingProblem& problem, std::vector<double>& w) const override {
     const std::size_t K = w.size();
@@ -65,51 +59,33 @@ class PassiveAggressiveTrainer final : public TrainingAlgorithm {
     };
     std::vector<double> ws(K, 0.0), result(w);
     std::vector<std::uint32_t> path;
-    const int epochs = problem.max_iterations();
-    const double epsilon = problem.epsilon();
-    TrainingOutcome out;
     double u = 1;
-    for (int epoch = 1; epoch <= epochs; ++epoch) {
-      order.shuffle();
-      double loss = 0;
-      for (std::size_t n = 0; n < order.size(); ++n) {
-        chain.set(order[n], w);
-        const double predicted_score = chain.viterbi(path);
-        const std::size_t d = chain.differences(path);
-        if (d > 0) {
-          const double error = predicted_score - chain.path_score(chain.reference());
-          const double cost = error + (error_sensitive ? std::sqrt(static_cast<double>(d)) : 1.0);
-          delta.set(chain, chain.reference(), path);
-          const double norm2 = delta.squared_norm();
-          if (norm2 > 0) {
-            const double tau = tau_of(cost, norm2);
-            for (const auto f : delta.features()) {
-              w[f] += tau * delta[f];
-              ws[f] += tau * u * delta[f];
-            }
+    const auto visit = [&](std::uint32_t s) {
+      chain.set(s, w);
+      const double predicted_score = chain.viterbi(path);
+      const std::size_t d = chain.differences(path);
+      double cost = 0;
+      if (d > 0) {
+        const double error = predicted_score - chain.path_score(chain.reference());
+        cost = error + (error_sensitive ? std::sqrt(static_cast<double>(d)) : 1.0);
+        delta.set(chain, chain.reference(), path);
+        const double norm2 = delta.squared_norm();
+        if (norm2 > 0) {
+          const double tau = tau_of(cost, norm2);
+          for (const auto f : delta.features()) {
+            w[f] += tau * delta[f];
+            ws[f] += tau * u * delta[f];
           }
-          loss += cost;
         }
-        ++u;
       }
+      ++u;
+      return cost;
+    };
+    const auto weights = [&]() -> const std::vector<double>& {
       for (std::size_t k = 0; k < K; ++k) result[k] = averaging ? w[k] - ws[k] / u : w[k];
-      out.iterations = epoch;
-      out.objective = loss;
-      TrainingProgress p;
-      p.iteration = epoch;
-      p.objective = loss;
-      p.improvement = std::nan("");
-      p.updates = static_cast<std::uint64_t>(u - 1);
-      if (!problem.report(p, result)) {
-        out.stop_reason = "callback";
-        break;
-      }
-      if (loss / static_cast<double>(order.size()) < epsilon) {
-        out.stop_reason = "epsilon";
-        break;
-      }
-    }
-    if (out.stop_reason.empty()) out.stop_reason = "max_iterations";
+      return result;
+    };
+    TrainingOutcome out = run_epochs(problem, order, false, visit, weights);
     w = std::move(result);
     return out;
   }

@@ -22,6 +22,7 @@
 
 #include "crf/dataset.hpp"
 #include "crf/feature_index.hpp"
+#include "crf/quasi_newton.hpp"
 #include "crf/trainer.hpp"
 #include "formats/records.hpp"
 
@@ -105,6 +106,20 @@ const std::vector<const TrainingAlgorithm*>& training_algorithms();
 const TrainingAlgorithm* find_training_algorithm(std::string_view name);
 // Names and aliases, "lbfgs | newton | l2sgd | ap (averaged-perceptron) | ...", for messages.
 std::string training_algorithm_names();
+
+// A batch optimiser's iteration (crf/quasi_newton.hpp's IterationInfo, which TRON shares) as
+// TrainingProgress, for lbfgs and newton.
+inline TrainingProgress batch_progress(const IterationInfo& info) {
+  TrainingProgress p;
+  p.iteration = info.iteration;
+  p.objective = info.objective;
+  p.improvement = info.improvement;
+  p.gradient_norm = info.gradient_norm;
+  p.evaluations = info.evaluations;
+  p.active_features = info.active;
+  p.step = info.step;
+  return p;
+}
 
 // The model-file list lbfgs and newton write (their options, the feature options, the outcome).
 std::vector<formats::KeyValue> batch_key_values(const TrainerOptions& options, const TrainingReport& report);

@@ -25,6 +25,33 @@ inline ::testing::AssertionResult same_bytes(std::span<const double> a, std::spa
   return ::testing::AssertionSuccess();
 }
 
+// Label = the attribute's letter, except that an "x" item is labelled X after an "a" and Y
+// otherwise: only the transition weights can tell X from Y.
+inline Dataset learnable_dataset(std::uint32_t seed, std::size_t sequences) {
+  std::mt19937 rng(seed);
+  DatasetBuilder builder;
+  const std::vector<std::string> letters{"a", "b", "c"};
+  for (std::size_t s = 0; s < sequences; ++s) {
+    std::string previous = "a";
+    const std::size_t length = 2 + rng() % 6;
+    for (std::size_t t = 0; t < length; ++t) {
+      std::string label, attribute;
+      if (t > 0 && rng() % 3 == 0) {
+        attribute = "x";
+        label = previous == "a" ? "X" : "Y";
+      } else {
+        label = letters[rng() % 3];
+        attribute = "is_" + label;
+      }
+      std::vector<NamedAttribute> item{{attribute, 1.0}, {"bias", 1.0}};
+      builder.add_item(item, label);
+      previous = label;
+    }
+    builder.end_sequence("s" + std::to_string(s), "g" + std::to_string(s % 7));
+  }
+  return builder.finish();
+}
+
 inline Dataset random_dataset(std::uint32_t seed, std::size_t sequences, std::size_t max_length,
                               std::size_t attributes, std::size_t labels, bool real_values) {
   std::mt19937 rng(seed);

@@ -9,35 +9,12 @@
 
 #include "crf/trainer.hpp"
 #include "crf/training_algorithm.hpp"
+#include "crf_test_support.hpp"
 
 namespace explica::crf {
 namespace {
 
-// As trainer_test.cpp's: "x" items are X after an "a" and Y otherwise (only transitions tell).
-Dataset learnable(std::uint32_t seed, std::size_t sequences) {
-  std::mt19937 rng(seed);
-  DatasetBuilder builder;
-  const std::vector<std::string> letters{"a", "b", "c"};
-  for (std::size_t s = 0; s < sequences; ++s) {
-    std::string previous = "a";
-    const std::size_t length = 2 + rng() % 6;
-    for (std::size_t t = 0; t < length; ++t) {
-      std::string label, attribute;
-      if (t > 0 && rng() % 3 == 0) {
-        attribute = "x";
-        label = previous == "a" ? "X" : "Y";
-      } else {
-        label = letters[rng() % 3];
-        attribute = "is_" + label;
-      }
-      std::vector<NamedAttribute> item{{attribute, 1.0}, {"bias", 1.0}};
-      builder.add_item(item, label);
-      previous = label;
-    }
-    builder.end_sequence("s" + std::to_string(s), "0");
-  }
-  return builder.finish();
-}
+Dataset learnable(std::uint32_t seed, std::size_t sequences) { return testing::learnable_dataset(seed, sequences); }
 
 double accuracy(const Model& model, const Dataset& data, std::span<const std::uint32_t> sequences) {
   std::size_t correct = 0, total = 0;
@@ -105,7 +82,9 @@ TEST_P(OnlineTrainer, ReportsEveryEpochWithHoldoutScores) {
   const std::string name = GetParam();
   ASSERT_FALSE(epochs.empty());
   for (std::size_t k = 0; k < epochs.size(); ++k) EXPECT_EQ(epochs[k], static_cast<int>(k) + 1);
-  if (name == "ap" || name == "pa") EXPECT_EQ(epochs.size(), 4u);
+  if (name == "ap" || name == "pa") {
+    EXPECT_EQ(epochs.size(), 4u);
+  }
   options.holdout = {train_part[0]};
   EXPECT_THROW(train(data, train_part, options), std::invalid_argument);
 }
