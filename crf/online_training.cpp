@@ -6,8 +6,8 @@
 namespace explica::crf {
 
 AlgorithmParameter shuffle_seed_parameter() {
-  return {"seed", "The seed of the order in which every epoch visits the sequences (explica's; CRFsuite uses rand()).",
-          0, true, {"seed", true, 0, 4294967295.0}, false};
+  return {"shuffle_seed", "The seed of the order in which every epoch visits the sequences (explica's; CRFsuite uses rand()).",
+          0, true, {"shuffle_seed", true, 0, 4294967295.0}, false};
 }
 
 std::vector<AlgorithmParameter> with_epoch_parameters(std::vector<AlgorithmParameter> own, const char* epsilon_help) {

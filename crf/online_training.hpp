@@ -5,7 +5,7 @@
 // a label path, and the sparse difference F(x, y) - F(x, y') of two paths (CRFsuite's delta_t).
 //
 // Determinism: the order is a Fisher-Yates shuffle driven by std::mt19937_64 (whose output the
-// standard fixes) with `seed`, reshuffled every epoch, as CRFsuite's dataset_shuffle reshuffles
+// standard fixes) with `shuffle_seed`, reshuffled every epoch, as CRFsuite's dataset_shuffle reshuffles
 // its permutation (with rand(), which differs between C libraries): same data, options and seed,
 // same model bytes.  Online training is sequential by nature; `threads` does not apply.
 #include <cstdint>

@@ -34,7 +34,7 @@ class ArowTrainer final : public TrainingAlgorithm {
     const std::size_t K = mean.size();
     const std::vector<char> disabled = problem.disabled_mask();
     OnlineChain chain(problem.data, problem.index, disabled);
-    SequenceOrder order(problem.sequences, static_cast<std::uint64_t>(problem.option("seed")));
+    SequenceOrder order(problem.sequences, static_cast<std::uint64_t>(problem.option("shuffle_seed")));
     FeatureDifference delta(K);
     const double gamma = problem.option("gamma");
     std::vector<double> cov(K, problem.option("variance"));

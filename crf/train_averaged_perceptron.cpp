@@ -29,7 +29,7 @@ class AveragedPerceptronTrainer final : public TrainingAlgorithm {
     const std::size_t K = w.size();
     const std::vector<char> disabled = problem.disabled_mask();
     OnlineChain chain(problem.data, problem.index, disabled);
-    SequenceOrder order(problem.sequences, static_cast<std::uint64_t>(problem.option("seed")));
+    SequenceOrder order(problem.sequences, static_cast<std::uint64_t>(problem.option("shuffle_seed")));
     std::vector<double> ws(K, 0.0), average(w);
     std::vector<std::uint32_t> path;
     double c = 1;

@@ -117,7 +117,7 @@ class L2SgdTrainer final : public TrainingAlgorithm {
   TrainingOutcome train(const TrainingProblem& problem, std::vector<double>& w) const override {
     const std::vector<char> disabled = problem.disabled_mask();
     SgdStep sgd(problem, disabled);
-    SequenceOrder order(problem.sequences, static_cast<std::uint64_t>(problem.option("seed")));
+    SequenceOrder order(problem.sequences, static_cast<std::uint64_t>(problem.option("shuffle_seed")));
     const double N = static_cast<double>(order.size());
     const double lambda = 2.0 * problem.options.c2 / std::max(1.0, N);
     const std::vector<double> start = w;

@@ -46,7 +46,7 @@ class PassiveAggressiveTrainer final : public TrainingAlgorithm {
     const std::size_t K = w.size();
     const std::vector<char> disabled = problem.disabled_mask();
     OnlineChain chain(problem.data, problem.index, disabled);
-    SequenceOrder order(problem.sequences, static_cast<std::uint64_t>(problem.option("seed")));
+    SequenceOrder order(problem.sequences, static_cast<std::uint64_t>(problem.option("shuffle_seed")));
     FeatureDifference delta(K);
     const int type = static_cast<int>(problem.option("type"));
     const double c = problem.option("c");

@@ -421,7 +421,8 @@ void set_trainer_option(TrainerOptions& options, const std::string& name, const 
     if (!a) throw std::invalid_argument("option algorithm: " + training_algorithm_names() + " (got '" + value + "')");
     o.algorithm = a->name();
   } else if (const auto* p = own_parameter(name)) {
-    o.algorithm_options[name] = p->range.integer ? parse_number<int>(name, value) : parse_number<double>(name, value);
+    o.algorithm_options[name] =
+        p->range.integer ? static_cast<double>(parse_number<long long>(name, value)) : parse_number<double>(name, value);
   } else {
     std::string known = "c1 c2 num_memories max_iterations period delta epsilon linesearch max_linesearch feature.minfreq "
                         "feature.possible_states feature.possible_transitions feature.start_end algorithm cg_tolerance "

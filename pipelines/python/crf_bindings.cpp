@@ -263,7 +263,7 @@ class Trainer {
   }
 
   // CRFsuite's parameter names of the selected algorithm (python-crfsuite's params()); all:
-  // explica's too (feature.start_end, seed, threads, newton's).
+  // explica's too (feature.start_end, shuffle_seed, threads, newton's).
   std::vector<std::string> parameters(bool all) const {
     std::vector<std::string> out = {"feature.minfreq", "feature.possible_states", "feature.possible_transitions"};
     if (all) out.push_back("feature.start_end");

@@ -48,7 +48,7 @@ TEST_P(OnlineTrainer, LearnsIsDeterministicAndKeepsDisabledFeaturesAtZero) {
   // Same seed, same weights; another seed, other weights.
   const Model again = train(data, train_part, options);
   EXPECT_EQ(again.weights(), model.weights());
-  set_trainer_option(options, "seed", "7");
+  set_trainer_option(options, "shuffle_seed", "7");
   const Model reseeded = train(data, train_part, options);
   EXPECT_NE(reseeded.weights(), model.weights());
 }

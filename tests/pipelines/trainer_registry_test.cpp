@@ -10,8 +10,8 @@
 
 #include "crf/training_algorithm.hpp"
 #include "pipelines/stage_adapters/adapter_list.hpp"
-#include "child_process.hpp"
-#include "scratch_directory.hpp"
+#include "tests/child_process.hpp"
+#include "tests/scratch_directory.hpp"
 
 namespace explica {
 namespace {

@@ -613,7 +613,7 @@ class Tagger:
 
 class ExplicaTrainer(Trainer):
     """explica.Trainer: explica's feature set (START/END, every transition), params() with
-    explica's parameters too (feature.start_end, seed, threads, newton's), quiet by default, and
+    explica's parameters too (feature.start_end, shuffle_seed, threads, newton's), quiet by default, and
     train() returning what the training did.  explica.pycrfsuite.Trainer is python-crfsuite's."""
 
     def __init__(self, algorithm="lbfgs", params=None, verbose=False, threads=1):
