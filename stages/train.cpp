@@ -85,7 +85,7 @@ TrainingCost estimate_training(const crf::Dataset& data, const crf::TrainerOptio
   for (std::size_t s = 0; s < c.sequences; ++s) longest = std::max(longest, data.sequence_length(s));
   const double threads = std::max(1u, options.threads);
   c.memory_mb = (c.features * (2.0 * options.memory + 4) + threads * (4.0 * longest * L + L * L)) * 8 / (1024 * 1024);
-  c.iterations = options.max_iterations > 0 ? options.max_iterations : 100;
+  c.iterations = options.max_iterations.value_or(0) > 0 ? *options.max_iterations : 100;
   const double per_attribute = A > 0 ? std::min(L, state / A) : 0;
   const double work = 3.0 * static_cast<double>(c.items) * L * L + static_cast<double>(c.occurrences) * per_attribute;
   c.minutes = work * c.iterations / (5e8 * threads) / 60;
