@@ -1,14 +1,21 @@
 #include "crf/conll2000_chunking.hpp"
 
-#include <fstream>
+#include <memory>
 #include <sstream>
+
+#include "formats/text_file.hpp"
 
 namespace explica::crf {
 
 void read_conll2000(const std::filesystem::path& path,
                     const std::function<void(const std::vector<ConllToken>&)>& on_sentence) {
-  std::ifstream in(path);
-  if (!in) throw DataFormatError(path.string() + ": cannot open");
+  std::unique_ptr<formats::InputFile> file;
+  try {
+    file = std::make_unique<formats::InputFile>(path.string(), "CoNLL-2000 file");
+  } catch (const formats::TextFileError& e) {  // "FILE: reason"
+    throw DataFormatError(e.what());
+  }
+  std::istream& in = file->stream();
   std::vector<ConllToken> sentence;
   std::string line;
   std::size_t line_number = 0;

@@ -4,8 +4,10 @@
 #include <cmath>
 #include <fmt/core.h>
 #include <fstream>
+#include <memory>
 
 #include "formats/bounded_text.hpp"
+#include "formats/text_file.hpp"
 
 namespace explica::crf {
 
@@ -100,11 +102,13 @@ void read_crfsuite_text(std::istream& in, const std::string& source_name,
 
 void read_crfsuite_file(const std::filesystem::path& path,
                         const std::function<void(const std::vector<TextItem>&)>& on_sequence, CrfsuiteTextRules rules) {
-  std::error_code error;
-  if (std::filesystem::is_directory(path, error)) throw DataFormatError(path.string() + ": is a folder, not a data file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw DataFormatError(path.string() + ": cannot open");
-  read_crfsuite_text(in, path.string(), on_sequence, rules);
+  std::unique_ptr<formats::InputFile> file;
+  try {
+    file = std::make_unique<formats::InputFile>(path.string(), "CRFsuite data file");
+  } catch (const formats::TextFileError& e) {  // "FILE: reason"
+    throw DataFormatError(e.what());
+  }
+  read_crfsuite_text(file->stream(), path.string(), on_sequence, rules);
 }
 
 void add_crfsuite_file(DatasetBuilder& builder, const std::filesystem::path& path) {

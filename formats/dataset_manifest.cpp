@@ -13,20 +13,24 @@
 #include "formats/bounded_text.hpp"
 #include "formats/json_fields.hpp"
 #include "formats/output_files.hpp"
+#include "formats/text_file.hpp"
 
 namespace explica::formats {
 
 DatasetManifest DatasetManifest::load(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) return DatasetManifest{};
+  // No manifest yet (nothing has run): an empty one.  Anything else that is there is read
+  // through the one reader (regular files only, text_file.hpp).
+  std::error_code missing;
+  if (!std::filesystem::exists(std::filesystem::symlink_status(path, missing))) return DatasetManifest{};
   // A manifest lists one entry a step: a few hundred bytes each.  Bound what a damaged or
   // hostile one can make the parser hold.
   constexpr std::size_t kMaxManifestBytes = 64u << 20;
-  std::error_code size_error;
-  const auto size = std::filesystem::file_size(path, size_error);
-  if (!size_error && size > kMaxManifestBytes)
-    throw std::runtime_error(path.string() + ": not a dataset manifest: larger than 64 MiB");
-  const std::string text{std::istreambuf_iterator<char>(in), {}};
+  std::string text;
+  try {
+    text = read_text_file(path.string(), "dataset manifest", kMaxManifestBytes);
+  } catch (const TextFileError& e) {
+    throw std::runtime_error(e.what());
+  }
   return parse(text, path.string());
 }
 

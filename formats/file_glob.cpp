@@ -8,6 +8,8 @@
 #include <cstring>
 #include <system_error>
 
+#include "formats/text_file.hpp"
+
 namespace explica::formats {
 
 namespace {
@@ -26,7 +28,7 @@ int on_error(const char* folder, int error) {
 
 }  // namespace
 
-std::vector<std::filesystem::path> expand_file_glob(const std::string& pattern) {
+FileGlobMatch match_file_glob(const std::string& pattern, const char* what) {
   ::glob_t found{};
   failed_folder.clear();
   failed_errno = 0;
@@ -39,12 +41,16 @@ std::vector<std::filesystem::path> expand_file_glob(const std::string& pattern) 
     throw FileGlobError(pattern + ": cannot read " + failed_folder + ": " + std::strerror(failed_errno));
   if (rc == GLOB_NOSPACE) throw FileGlobError(pattern + ": out of memory while matching");
   std::sort(names.begin(), names.end());  // std::string compares bytes
-  std::vector<std::filesystem::path> files;
+  FileGlobMatch match;
   for (auto& n : names) {
-    std::error_code ec;
-    if (std::filesystem::is_regular_file(n, ec)) files.emplace_back(std::move(n));
+    if (const auto why = unreadable_entry(n, what)) match.skipped.push_back({n, why->reason, why->folder});
+    else match.files.emplace_back(std::move(n));
   }
-  return files;
+  return match;
+}
+
+std::vector<std::filesystem::path> expand_file_glob(const std::string& pattern) {
+  return match_file_glob(pattern).files;
 }
 
 }  // namespace explica::formats

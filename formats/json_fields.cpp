@@ -94,7 +94,7 @@ J parse_checked(std::string_view text, const std::string& where, std::size_t max
   try {
     return J::parse(text);
   } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for 1E999
-    throw JsonFieldError(where + "not JSON: " + e.what());
+    throw JsonFieldError(where + "not JSON: " + json_error_text(e));
   }
 }
 
@@ -114,6 +114,18 @@ std::string describe(const J& v) {
 }
 
 }  // namespace
+
+std::string json_error_text(const nlohmann::json::exception& e) {
+  std::string m = e.what();
+  if (m.rfind("[json.exception.", 0) == 0)
+    if (const auto close = m.find("] "); close != std::string::npos) m.erase(0, close + 2);
+  for (const char* prefix : {"parse error at ", "parse error: "})
+    if (m.rfind(prefix, 0) == 0) {
+      m.erase(0, std::char_traits<char>::length(prefix));
+      break;
+    }
+  return m;
+}
 
 std::size_t first_invalid_utf8(std::string_view text) {
   for (std::size_t i = 0; i < text.size();) {

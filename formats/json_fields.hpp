@@ -40,11 +40,16 @@ std::size_t first_invalid_utf8(std::string_view text);
 
 // Parses one JSON text (a file, a line, a request body).  Refuses, with `where` first in the
 // message: ill-formed UTF-8 ("field 'annotator': not valid UTF-8 (byte 15 is 0xFF)"), nesting
-// deeper than max_depth, and anything nlohmann does not parse (its message, which after the
-// UTF-8 check holds no byte that cannot be shown or dumped).
+// deeper than max_depth, and anything nlohmann does not parse: "WHERE not JSON: line 3, column
+// 7: syntax error while parsing object - ..." (json_error_text of its exception: the place and
+// the reason, never its bare "[json.exception.parse_error.101] ..." form).
 nlohmann::json parse_json_text(std::string_view text, const std::string& where, std::size_t max_depth = 64);
 nlohmann::ordered_json parse_ordered_json_text(std::string_view text, const std::string& where,
                                                std::size_t max_depth = 64);
+
+// An nlohmann exception's message without its "[json.exception.KIND.N] " tag and, for a parse
+// error, as "line L, column C: REASON".  For readers that add their file's name before it.
+std::string json_error_text(const nlohmann::json::exception& e);
 
 namespace json_fields_detail {
 std::string found(const nlohmann::json& value);

@@ -3,6 +3,7 @@
 #include <charconv>
 #include <fstream>
 #include <istream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <set>
@@ -11,6 +12,7 @@
 #include "formats/bounded_text.hpp"
 #include "formats/json_fields.hpp"
 #include "formats/output_files.hpp"
+#include "formats/text_file.hpp"
 
 namespace explica::formats {
 namespace {
@@ -285,11 +287,13 @@ std::vector<PlanLabels> read_labels(std::istream& in, LabelFileFormat format, co
 
 std::vector<PlanLabels> read_label_file(const std::filesystem::path& path, LabelFileFormat format,
                                         const std::set<std::string>* tasks) {
-  std::error_code error;
-  if (std::filesystem::is_directory(path, error)) throw LabelFileError(path.string(), 0, "is a folder, not a label file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw LabelFileError(path.string(), 0, "cannot open for reading");
-  return read_labels(in, format, path.string(), tasks);
+  std::unique_ptr<InputFile> file;
+  try {
+    file = std::make_unique<InputFile>(path.string(), "label file");
+  } catch (const TextFileError& e) {  // "FILE: reason" already
+    throw LabelFileError(e.what());
+  }
+  return read_labels(file->stream(), format, path.string(), tasks);
 }
 
 std::vector<PlanLabels> read_label_file(const std::filesystem::path& path, const std::set<std::string>* tasks) {

@@ -56,6 +56,8 @@ class LabelFileError : public std::runtime_error {
  public:
   LabelFileError(const std::string& source, std::size_t line, const std::string& message)
       : std::runtime_error(source + ":" + std::to_string(line) + ": " + message) {}
+  // A file that could not be opened: "FILE: reason" (formats/text_file.hpp's message).
+  explicit LabelFileError(const std::string& message) : std::runtime_error(message) {}
 };
 
 // "jsonl"/"json" or "csv"; throws std::invalid_argument otherwise.

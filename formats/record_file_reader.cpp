@@ -6,6 +6,7 @@
 
 #include "formats/binary_codec.hpp"
 #include "formats/crc32c.hpp"
+#include "formats/text_file.hpp"
 
 namespace explica::formats {
 namespace {
@@ -47,12 +48,16 @@ std::string decode_control_frame(std::string_view content, std::string_view tag,
 
 RecordFileReader::RecordFileReader(std::filesystem::path path)
     : path_(std::move(path)), path_string_(path_.string()) {
-  file_ = std::fopen(path_.c_str(), "rb");
-  if (!file_) throw RecordFileError(path_string_, RecordFilePlace{}, std::string("cannot open: ") + std::strerror(errno));
+  // The one reader of a user's files (text_file.hpp): a regular file, or an error saying what it
+  // is (a FIFO would otherwise block here, or be read as a stream of no known size).
+  try {
+    InputFile input(path_string_, "record file");
+    file_size_ = input.size();
+    file_ = input.release_to_stdio();
+  } catch (const TextFileError& e) {
+    throw RecordFileError(path_string_, RecordFilePlace{}, e.reason());
+  }
   dctx_ = ZSTD_createDCtx();
-  std::error_code size_error;
-  file_size_ = std::filesystem::file_size(path_, size_error);
-  if (size_error) file_size_ = 0;  // e.g. a pipe: read in whole chunks
   try {
     read_header_frame();
   } catch (...) {

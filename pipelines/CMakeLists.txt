@@ -28,6 +28,7 @@ set(EXPLICA_SERVE_SOURCES
   serve/agreement.cpp
   serve/annotators.cpp
   serve/api_requests.cpp
+  serve/http_connections.cpp
   serve/http_server.cpp
   serve/label_journal.cpp
   serve/labeling_service.cpp
@@ -40,6 +41,7 @@ add_library(explica_pipelines STATIC
   endpoints/dds_endpoints.cpp
   catalog/stage_catalog.cpp
   catalog/parameter_spec.cpp
+  catalog/environment.cpp
   endpoints/output_paths.cpp
   runner/pipeline_definition.cpp
   runner/pipeline_runner.cpp

@@ -10,6 +10,7 @@
 #include <set>
 
 #include "formats/bounded_text.hpp"
+#include "formats/json_fields.hpp"
 #include "formats/json_view.hpp"
 #include "planner/pddl/model.hpp"
 #include "planner/plan_file.hpp"
@@ -61,7 +62,8 @@ std::map<std::string, ManifestEntry> read_manifest(const SourceFile& manifest) {
   try {
     j = formats::Json::parse(manifest.text);
   } catch (const nlohmann::json::parse_error& e) {
-    throw ImportError(at_line(name, line_of_offset(manifest.text, e.byte > 0 ? e.byte - 1 : 0)) + ": not JSON: " + e.what());
+    throw ImportError(at_line(name, line_of_offset(manifest.text, e.byte > 0 ? e.byte - 1 : 0)) + ": not JSON: " +
+                      formats::json_error_text(e));
   }
   auto fail = [&](std::size_t line, const std::string& what) -> ImportError { return ImportError(at_line(name, line) + ": " + what); };
   if (!j.is_object() || !j.contains("problems") || !j["problems"].is_array())

@@ -164,6 +164,21 @@ TaskSet parse_task_set(std::string_view text, const std::string& source) {
   return set;
 }
 
+TaskSet parse_task_names(std::string_view list, const std::string& source) {
+  TaskSet set;
+  set.declared = true;
+  std::size_t start = 0;
+  while (start <= list.size()) {
+    const auto comma = list.find(',', start);
+    const std::string name =
+        trim(std::string(list.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
+    start = comma == std::string_view::npos ? list.size() + 1 : comma + 1;
+    check_task_name(name, source);
+    if (!set.contains(name)) set.names.push_back(name);
+  }
+  return set;
+}
+
 TaskSet task_set_of(const formats::Problem& problem) {
   for (const auto& kv : problem.attributes)
     if (kv.key == kTasksAttribute) {

@@ -71,6 +71,12 @@ struct TaskSet {
 // not in `names` until resolve().
 TaskSet parse_task_set(std::string_view text, const std::string& source);
 
+// A comma-separated list of task names ("COLLECT,STORE": `explica serve --tasks`), each name
+// trimmed of surrounding spaces and checked by the same rule as a tasks file's (not empty, "-" or
+// "START", no '+', '>', '|', ',' or space inside); a name given twice counts once.  Throws
+// std::invalid_argument "SOURCE: task name 'A B' is ...".
+TaskSet parse_task_names(std::string_view list, const std::string& source);
+
 // The task set of a problem: its "tasks" attribute, else the defaults above.  Throws
 // std::invalid_argument naming the problem for a bad attribute.
 TaskSet task_set_of(const formats::Problem& problem);

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "pipelines/catalog/environment.hpp"
 #include "pipelines/errors/errors.hpp"
 
 namespace explica::cli {
@@ -38,8 +39,12 @@ void install_all_commands(CLI::App& app, int& exit_code);
 std::string unknown_command_message(const CLI::App& app);
 
 // Helper for the usual case: a subcommand whose callback runs `action` and keeps its exit code.
+// The environment variables explica reads are checked first, as flags are (catalog/environment.hpp).
 inline void on_run(CLI::App* sub, int& exit_code, CommandAction action) {
-  sub->callback([&exit_code, action = std::move(action)] { exit_code = action(); });
+  sub->callback([&exit_code, action = std::move(action)] {
+    pipelines::check_environment();
+    exit_code = action();
+  });
 }
 
 }  // namespace explica::cli

@@ -30,17 +30,19 @@ namespace fs = std::filesystem;
 struct ImportProblemsArguments {
   std::string domain, dir, manifest, id_from = "file", output;
   std::vector<std::string> problems;
+  bool skip_unreadable = false;
 };
 
 struct ImportPlansArguments {
   std::string problems, dir, output;
   std::vector<std::string> plans;
+  bool skip_unreadable = false;
 };
 
 int import_problems(const ImportProblemsArguments& a) {
   std::vector<fs::path> files(a.problems.begin(), a.problems.end());
   if (!a.dir.empty()) {
-    const auto in_dir = pipelines::problem_files_in_folder(a.dir, a.domain);
+    const auto in_dir = pipelines::problem_files_in_folder(a.dir, a.domain, a.skip_unreadable);
     if (in_dir.empty()) throw InputError("--dir " + a.dir + ": no *.pddl file but the domain");
     files.insert(files.end(), in_dir.begin(), in_dir.end());
   }
@@ -65,7 +67,7 @@ int import_problems(const ImportProblemsArguments& a) {
 int import_plans(const ImportPlansArguments& a) {
   std::vector<fs::path> files(a.plans.begin(), a.plans.end());
   if (!a.dir.empty()) {
-    const auto in_dir = pipelines::plan_files_in_folder(a.dir);
+    const auto in_dir = pipelines::plan_files_in_folder(a.dir, a.skip_unreadable);
     if (in_dir.empty()) throw InputError("--dir " + a.dir + ": no *.plan or *.soln file");
     files.insert(files.end(), in_dir.begin(), in_dir.end());
   }
@@ -102,7 +104,11 @@ const CommandRegistration registration(22, [](CLI::App& app, int& exit_code) {
       "public goal: the problem's goal, or the subset a --manifest gives.  Exit 0, or 2 with FILE:LINE for bad input.");
   problems_cmd->add_option("DOMAIN", pa->domain, "PDDL domain file")->required();
   problems_cmd->add_option("PROBLEM", pa->problems, "PDDL problem files, in this order");
-  problems_cmd->add_option("--dir", pa->dir, "also every *.pddl in this folder but DOMAIN, in name order");
+  problems_cmd->add_option("--dir", pa->dir,
+                           "also every *.pddl in this folder but DOMAIN, in name order; what it leaves out is said on "
+                           "stderr, and a *.pddl entry it cannot read (a FIFO, a symbolic link loop, ...) is an error");
+  problems_cmd->add_flag("--skip-unreadable", pa->skip_unreadable,
+                         "with --dir: leave out (and name on stderr) *.pddl entries that are not readable regular files");
   problems_cmd->add_option("--manifest", pa->manifest,
                            "observer manifest (JSON): {\"problems\": [{\"problem_id\": \"prob01\", \"public_goal\": "
                            "[\"(at ball1 roomb)\"], \"group_id\": \"...\"}]}; the rest of the goal is hidden");
@@ -123,7 +129,11 @@ const CommandRegistration registration(22, [](CLI::App& app, int& exit_code) {
   plans_cmd->add_option("PROBLEMS", pl->problems, "record file of Problem records (from `explica import problems`)")
       ->required();
   plans_cmd->add_option("PLAN", pl->plans, "plan files, one (action args...) per line; ';' comments, '; cost = N'");
-  plans_cmd->add_option("--dir", pl->dir, "also every *.plan and *.soln in this folder, in name order");
+  plans_cmd->add_option("--dir", pl->dir,
+                        "also every *.plan and *.soln in this folder, in name order; what it leaves out is said on "
+                        "stderr, and a plan entry it cannot read (a FIFO, a symbolic link loop, ...) is an error");
+  plans_cmd->add_flag("--skip-unreadable", pl->skip_unreadable,
+                      "with --dir: leave out (and name on stderr) plan entries that are not readable regular files");
   plans_cmd->add_option("-o,--output", pl->output, "output record file of Plan records")
       ->required()
       ->check(pipelines::output_folder_exists("-o"));

@@ -25,14 +25,26 @@ namespace {
 struct ServeArguments {
   std::string plans, labels, listen = "127.0.0.1", tasks, view = "auto", model;
   int port = 8080;
+  std::size_t max_connections = pipelines::serve::ServerLimits{}.max_connections;
+  std::size_t max_per_address = pipelines::serve::ServerLimits{}.max_connections_per_address;
 };
 
-std::vector<std::string> split_tasks(const std::string& text) {
-  std::vector<std::string> tasks;
-  std::stringstream in(text);
-  for (std::string t; std::getline(in, t, ',');)
-    if (!t.empty()) tasks.push_back(t);
-  return tasks;
+// --tasks: a tasks file or a comma list of task names.  Decided: the value is a file when it
+// names something that exists, holds a '/' or ends in ".tasks" — so a path that does not exist is
+// "cannot read: No such file or directory", never a task named "/missing/path" — and is read and
+// checked as the label stage reads a tasks_file; anything else is a list of names, each checked
+// by the tasks file's task-name rule (stages/task_set.hpp: no START, no spaces or commas inside).
+stages::TaskSet serve_tasks(const std::string& value) {
+  std::error_code ec;
+  const bool file = std::filesystem::exists(std::filesystem::symlink_status(value, ec)) ||
+                    value.find('/') != std::string::npos ||
+                    (value.size() > 6 && value.compare(value.size() - 6, 6, ".tasks") == 0);
+  if (file) return stages::parse_task_set(pipelines::read_tasks_file(value), value);
+  try {
+    return stages::parse_task_names(value, "--tasks");
+  } catch (const std::invalid_argument& e) {
+    throw InputError(e.what());
+  }
 }
 
 int serve(const ServeArguments& a) {
@@ -45,13 +57,10 @@ int serve(const ServeArguments& a) {
   }
   pipelines::serve::ServiceOptions options;
   options.labels = a.labels;
-  // --tasks FILE (a tasks file, stages/task_set.hpp) or a comma list of names.
-  if (!a.tasks.empty() && std::filesystem::is_regular_file(a.tasks)) {
-    const auto set = stages::parse_task_set(pipelines::read_tasks_file(a.tasks), a.tasks);
+  if (!a.tasks.empty()) {
+    const auto set = serve_tasks(a.tasks);
     options.tasks = set.names;
     options.label_sets = set.sets;
-  } else {
-    options.tasks = split_tasks(a.tasks);
   }
   options.view = a.view == "generic" ? pipelines::serve::ViewKind::generic : pipelines::serve::ViewKind::automatic;
   if (!a.model.empty()) {
@@ -59,6 +68,18 @@ int serve(const ServeArguments& a) {
     options.model = std::make_shared<const crf::Model>(std::move(m.model));
     options.templates = m.templates;
     options.scheme = m.scheme;
+  }
+  // The socket first: a port in use or an address not of this machine fails before the label
+  // file and its journal are created (the service makes them).
+  pipelines::serve::ServerLimits limits;
+  limits.max_connections = a.max_connections;
+  limits.max_connections_per_address = a.max_per_address;
+  pipelines::serve::LabelServer server(limits);
+  int port = 0;
+  try {
+    port = server.bind(a.listen, a.port);
+  } catch (const std::runtime_error& e) {
+    throw InputError(std::string("--listen/--port: ") + e.what());
   }
   std::unique_ptr<pipelines::serve::LabelingService> service;
   try {
@@ -69,13 +90,7 @@ int serve(const ServeArguments& a) {
     throw InputError(e.what());
   }
   for (const auto& warning : service->warnings()) fmt::print(stderr, "warning: {}\n", warning);
-  pipelines::serve::LabelServer server(*service);
-  int port = 0;
-  try {
-    port = server.bind(a.listen, a.port);
-  } catch (const std::runtime_error& e) {
-    throw InputError(std::string("--listen/--port: ") + e.what());
-  }
+  server.serve(*service);
   dds::TerminationSignalScope signals;
   std::atomic<bool> done{false};
   std::thread watcher([&] {
@@ -113,9 +128,21 @@ const CommandRegistration registration(37, [](CLI::App& app, int& exit_code) {
                   "address to bind (default 127.0.0.1: this machine only; 0.0.0.0 for every interface — plain "
                   "HTTP, so only on a network you trust)");
   cmd->add_option("--tasks", a->tasks,
-                  "a tasks file (docs/own-domain.md) or task names, comma-separated, replacing the plans' own task "
+                  "a tasks file (docs/own-domain.md; a value that exists, holds a '/' or ends in .tasks is one) or "
+                  "task names, comma-separated (not START, no spaces), replacing the plans' own task "
                   "sets (default: rover and heavy-blocks theirs, any other plan its declared task set, else one "
                   "task per goal predicate)");
+  cmd->add_option("--max-connections", a->max_connections,
+                  "connections served at once, a thread each (default 512; more wait their turn)")
+      ->check(pipelines::flag_check(
+          pipelines::integer_parameter("max-connections", 1, 4096, "512", "connections served at once"),
+          "--max-connections"));
+  cmd->add_option("--max-connections-per-address", a->max_per_address,
+                  "connections at once from one client address (default 64; more are answered 503), so one slow "
+                  "or hostile client cannot hold every thread")
+      ->check(pipelines::flag_check(
+          pipelines::integer_parameter("max-connections-per-address", 1, 4096, "64", "connections per address"),
+          "--max-connections-per-address"));
   cmd->add_option("--model", a->model,
                   "CRF model file (a pipeline's model.rec): the explanation shown once a plan is finished gets the "
                   "model's labels, their probabilities and θ, β (without it: the causal links only)");

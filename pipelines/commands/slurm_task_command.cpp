@@ -1,8 +1,8 @@
 // explica slurm-task SPEC [--shard K]: what one job of `explica run --slurm` runs on a node
 // (pipelines/slurm/slurm_task.hpp).  Hidden from --help: users never call it themselves.
-#include <cstdlib>
 #include <memory>
 
+#include "pipelines/catalog/environment.hpp"
 #include "pipelines/catalog/parameter_spec.hpp"
 #include "pipelines/commands/command_registry.hpp"
 #include "pipelines/slurm/slurm_task.hpp"
@@ -23,9 +23,10 @@ const CommandRegistration registration(66, [](CLI::App& app, int& exit_code) {
   on_run(cmd, exit_code, [spec, shard] {
     long k = *shard;
     if (k < 0) {
-      const char* task = std::getenv("SLURM_ARRAY_TASK_ID");
+      // Checked as --shard is (catalog/environment.hpp): "abc" is an error, never shard 0.
+      const auto task = pipelines::environment_integer("SLURM_ARRAY_TASK_ID");
       if (!task) throw InputError("slurm-task: no --shard and no $SLURM_ARRAY_TASK_ID (run it as a Slurm array task)");
-      k = std::atol(task);
+      k = static_cast<long>(*task);
     }
     slurm::run_slurm_task(*spec, static_cast<std::size_t>(k));
     return kExitOk;

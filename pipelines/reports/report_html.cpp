@@ -9,6 +9,7 @@
 #include <sstream>
 #include <vector>
 
+#include "formats/text_file.hpp"
 #include "pipelines/reports/report_kinds.hpp"
 
 namespace explica::pipelines {
@@ -60,11 +61,12 @@ std::string inline_markup(const std::string& raw) {
 }
 
 std::string svg_of(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) return {};
-  std::ostringstream s;
-  s << in.rdbuf();
-  std::string svg = s.str();
+  std::string svg;
+  try {  // a plot the report wrote: none (or not a file) leaves the figure out
+    svg = formats::read_text_file(file.string(), "SVG plot");
+  } catch (const formats::TextFileError&) {
+    return {};
+  }
   const auto start = svg.find("<svg");
   return start == std::string::npos ? std::string() : svg.substr(start);
 }

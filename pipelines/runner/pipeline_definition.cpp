@@ -6,6 +6,7 @@
 #include <functional>
 #include <set>
 
+#include "formats/text_file.hpp"
 #include "pipelines/errors/errors.hpp"
 #include "pipelines/endpoints/output_paths.hpp"
 #include "pipelines/catalog/stage_catalog.hpp"
@@ -223,15 +224,17 @@ PipelineDefinition load_pipeline_at_depth(const std::filesystem::path& path, int
   if (depth > kMaxIncludeDepth)
     throw cli::InputError(path.string() + ": includes nest deeper than " + std::to_string(kMaxIncludeDepth) +
                           " (an include cycle?)");
-  if (!std::filesystem::is_regular_file(path)) throw cli::InputError(path.string() + ": no such pipeline file");
-  std::error_code size_error;
-  const auto size = std::filesystem::file_size(path, size_error);
-  if (!size_error && size > kMaxPipelineFileBytes)
-    throw cli::InputError(path.string() + ": " + std::to_string(size) + " bytes; a pipeline file has at most " +
-                          std::to_string(kMaxPipelineFileBytes));
+  std::error_code missing;
+  if (!std::filesystem::exists(path, missing)) throw cli::InputError(path.string() + ": no such pipeline file");
+  std::string text;  // through the one reader: a folder or a FIFO is refused, the size bounded
+  try {
+    text = formats::read_text_file(path.string(), "pipeline file", kMaxPipelineFileBytes);
+  } catch (const formats::TextFileError& e) {
+    throw cli::InputError(e.what());
+  }
   toml::table table;
   try {
-    table = toml::parse_file(path.string());
+    table = toml::parse(text, path.string());
   } catch (const toml::parse_error& e) {
     throw cli::InputError(path.string() + ":" + std::to_string(e.source().begin.line) + ":" +
                           std::to_string(e.source().begin.column) + ": " + std::string(e.description()));

@@ -57,6 +57,18 @@ std::string content_hash_of(const fs::path& file) {
   return formats::RecordFileReader::read_header_and_footer(file).second.content_hash;
 }
 
+// The content hash of a file a step's parameter names (a `*_file` or a glob's match), for its
+// run id: streamed through the one reader, so a FIFO or a folder is an error naming the step.
+std::string hash_of_step_file(const std::string& step, const std::string& key, const fs::path& file) {
+  std::error_code ec;
+  if (!fs::exists(file, ec)) throw cli::InputError("step " + step + ": " + key + " " + file.string() + ": no such file");
+  try {
+    return vs::file_hash(file);
+  } catch (const std::exception& e) {
+    throw cli::InputError("step " + step + ": " + key + " " + e.what());
+  }
+}
+
 std::string safe_content_hash(const fs::path& file) {
   try {
     return content_hash_of(file);
@@ -102,13 +114,7 @@ ResolvedStep resolve(const PipelineDefinition& p, const StepDefinition& step,
     if (value.get<std::string>().empty()) continue;
     fs::path file = value.get<std::string>();
     if (file.is_relative()) file = p.source.parent_path() / file;
-    std::error_code ec;
-    if (!fs::is_regular_file(file, ec))
-      throw cli::InputError("step " + step.id + ": " + key + " " + file.string() + " is not a file");
-    std::ifstream in(file, std::ios::binary);
-    if (!in) throw cli::InputError("step " + step.id + ": cannot read " + key + " " + file.string());
-    const std::string bytes{std::istreambuf_iterator<char>(in), {}};
-    files[key] = formats::content_hash_hex(bytes);
+    files[key] = hash_of_step_file(step.id, key, file);
     value = file.string();
   }
   // A glob parameter (ParameterSpec::file_glob: import_problems' `problems`) names a set of files:
@@ -134,11 +140,8 @@ ResolvedStep resolve(const PipelineDefinition& p, const StepDefinition& step,
                             (base.empty() ? std::string(".") : base.string()) + ")");
     nlohmann::json set = nlohmann::json::array();
     for (const auto& file : matched) {
-      std::ifstream in(file, std::ios::binary);
-      if (!in) throw cli::InputError("step " + step.id + ": cannot read " + key + " file " + file.string());
-      const std::string bytes{std::istreambuf_iterator<char>(in), {}};
       const fs::path relative = file.lexically_relative(base);
-      set.push_back({relative.empty() ? file.string() : relative.string(), formats::content_hash_hex(bytes)});
+      set.push_back({relative.empty() ? file.string() : relative.string(), hash_of_step_file(step.id, key, file)});
     }
     files[key] = std::move(set);
     value = pattern.string();

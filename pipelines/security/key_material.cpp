@@ -17,6 +17,8 @@
 #include <sstream>
 #include <system_error>
 
+#include "formats/text_file.hpp"
+
 namespace explica::security {
 
 struct PrivateKey {
@@ -219,13 +221,14 @@ std::string read_key_file(const std::filesystem::path& path, const std::string& 
     throw SecurityError(fmt::format("{} {} is missing", what, path.string()));
   if (!std::filesystem::is_regular_file(status))
     throw SecurityError(fmt::format("{} {} is unreadable: not a regular file", what, path.string()));
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SecurityError(fmt::format("{} {} is unreadable: {}", what, path.string(), std::strerror(errno)));
-  std::stringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw SecurityError(fmt::format("{} {} is unreadable: {}", what, path.string(), std::strerror(errno)));
-  if (text.str().empty()) throw SecurityError(fmt::format("{} {} is empty", what, path.string()));
-  return text.str();
+  std::string text;
+  try {  // the one reader (formats/text_file.hpp); a key or certificate is a few KB
+    text = formats::read_text_file(path.string(), "key file", std::size_t{1} << 20);
+  } catch (const formats::TextFileError& e) {
+    throw SecurityError(fmt::format("{} {} is unreadable: {}", what, path.string(), e.reason()));
+  }
+  if (text.empty()) throw SecurityError(fmt::format("{} {} is empty", what, path.string()));
+  return text;
 }
 
 CertificatePtr load_certificate(const std::filesystem::path& path, const std::string& what) {

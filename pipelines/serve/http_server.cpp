@@ -4,6 +4,7 @@
 #include <httplib.h>
 
 #include "pipelines/serve/api_requests.hpp"
+#include "pipelines/serve/http_connections.hpp"
 #include "pipelines/serve/page_assets.hpp"
 
 namespace explica::pipelines::serve {
@@ -20,10 +21,19 @@ void send_error(httplib::Response& res, int status, const std::string& message) 
 
 }  // namespace
 
-LabelServer::LabelServer(LabelingService& service) : service_(service), server_(std::make_unique<httplib::Server>()) {
+LabelServer::LabelServer(ServerLimits limits) : server_(std::make_unique<GuardedServer>(limits)) { add_routes(); }
+
+LabelServer::LabelServer(LabelingService& service, ServerLimits limits) : LabelServer(limits) { serve(service); }
+
+void LabelServer::serve(LabelingService& service) { service_ = &service; }
+
+void LabelServer::add_routes() {
   auto& s = *server_;
-  LabelingService* svc = &service_;
+  const ServerLimits& limits = server_->limits();
   s.set_payload_max_length(1 << 20);  // a label is a few hundred bytes
+  s.set_keep_alive_max_count(limits.keep_alive_max_requests);
+  s.set_keep_alive_timeout(std::chrono::duration_cast<std::chrono::seconds>(limits.keep_alive_timeout).count());
+  s.set_read_timeout(limits.read_timeout);
   auto page = [](const httplib::Request& req, httplib::Response& res) {
     const PageAsset* asset = page_asset(req.path);
     if (!asset) return send_error(res, 404, "no such page: " + req.path);
@@ -36,9 +46,11 @@ LabelServer::LabelServer(LabelingService& service) : service_(service), server_(
   s.Get("/style.css", page);
   // Every /api/ request goes to the service's request handler (api_requests.hpp), which also
   // answers 404 for a route it does not know.
-  auto api = [svc](const httplib::Request& req, httplib::Response& res) {
-    const ApiReply reply = handle_api_request(*svc, {req.method, req.path, req.get_header_value("Authorization"), req.body});
+  auto api = [this](const httplib::Request& req, httplib::Response& res) {
     res.set_header("Cache-Control", "no-store");
+    if (!service_) return send_error(res, 503, "starting");
+    const ApiReply reply =
+        handle_api_request(*service_, {req.method, req.path, req.get_header_value("Authorization"), req.body});
     res.status = reply.status;
     res.set_content(reply.body, reply.content_type.c_str());
   };
@@ -62,6 +74,9 @@ int LabelServer::bind(const std::string& host, int port) {
 }
 
 void LabelServer::run() { server_->listen_after_bind(); }
-void LabelServer::stop() { server_->stop(); }
+void LabelServer::stop() {
+  server_->stop_connections();
+  server_->stop();
+}
 
 }  // namespace explica::pipelines::serve

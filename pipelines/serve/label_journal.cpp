@@ -6,11 +6,11 @@
 
 #include <cerrno>
 #include <cstring>
-#include <fstream>
 #include <stdexcept>
 
 #include "formats/json_fields.hpp"
 #include "formats/json_lines.hpp"
+#include "formats/text_file.hpp"
 
 namespace explica::pipelines::serve {
 namespace {
@@ -32,15 +32,19 @@ void fsync_folder(const std::filesystem::path& path) {
 AppendOnlyFile::AppendOnlyFile(const std::filesystem::path& path, std::vector<std::string>& lines) : path_(path) {
   lines.clear();
   std::error_code error;
-  const bool existed = std::filesystem::exists(path, error);
-  if (existed && std::filesystem::is_directory(path, error))
-    throw std::runtime_error(path.string() + ": is a folder, not a file");
+  const bool existed = std::filesystem::exists(std::filesystem::symlink_status(path, error));
   std::uintmax_t keep = 0;
   bool complete_last_line = false;
   if (existed) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw std::runtime_error(path.string() + ": cannot open for reading");
-    const std::string text{std::istreambuf_iterator<char>(in), {}};
+    // Through the one reader (formats/text_file.hpp): a folder or a FIFO is refused before the
+    // open for appending below could block on it.  Decided: 1 GiB at most, a few hundred
+    // thousand finished plans of labels.
+    std::string text;
+    try {
+      text = formats::read_text_file(path.string(), "label file", std::size_t{1} << 30);
+    } catch (const formats::TextFileError& e) {
+      throw std::runtime_error(e.what());
+    }
     formats::JsonLinesText split = formats::split_json_lines(text);
     warning_ = formats::torn_line_warning(path.string(), split);  // before the lines move out
     lines = std::move(split.lines);

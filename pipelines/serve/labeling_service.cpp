@@ -3,6 +3,7 @@
 
 #include "formats/json_fields.hpp"
 #include "formats/label_files.hpp"
+#include "formats/text_file.hpp"
 #include "planner/validator.hpp"
 #include "stages/explanation.hpp"
 #include "stages/solve.hpp"
@@ -48,7 +49,15 @@ LabelingService::LabelingService(std::vector<formats::Plan> plans, ServiceOption
   }
   if (plans_.empty()) throw std::invalid_argument("no solved plans to label");
 
+  // Both files checked before either is created: a label file that is a FIFO or a folder leaves
+  // no journal behind.
   const auto journal_path = journal_path_for(options_.labels);
+  for (const auto& path : {options_.labels, journal_path}) {
+    std::error_code missing;
+    if (!std::filesystem::exists(std::filesystem::symlink_status(path, missing))) continue;
+    if (const auto why = formats::unreadable_entry(path.string(), "label file"))
+      throw std::runtime_error(path.string() + ": " + why->reason);
+  }
   std::vector<std::string> lines;
   journal_ = std::make_unique<AppendOnlyFile>(journal_path, lines);
   if (!journal_->warning().empty()) warnings_.push_back(journal_->warning());

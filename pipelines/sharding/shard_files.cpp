@@ -9,6 +9,7 @@
 
 #include "formats/output_files.hpp"
 #include "formats/record_file_writer.hpp"
+#include "formats/text_file.hpp"
 
 namespace explica::sharding {
 
@@ -53,9 +54,9 @@ void for_each_frame(std::string_view frames, const std::function<void(std::strin
 }
 
 std::string read_file_bytes(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read " + path.string());
-  return std::string(std::istreambuf_iterator<char>(in), {});
+  // The one reader (formats/text_file.hpp): regular files only.  Decided: 4 GiB at most, above
+  // any shard's records (the runner cuts shards far smaller).
+  return formats::read_text_file(path.string(), "file", std::size_t{4} << 30);
 }
 
 void write_file_bytes(const std::filesystem::path& path, std::string_view bytes) {

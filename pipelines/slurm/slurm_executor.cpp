@@ -15,6 +15,7 @@
 #include <set>
 #include <thread>
 
+#include "formats/json_fields.hpp"
 #include "formats/record_file_reader.hpp"
 #include "formats/record_file_writer.hpp"
 #include "pipelines/sharding/shard_files.hpp"
@@ -189,11 +190,14 @@ struct SlurmStepExecutor::Impl {
     std::vector<std::string> jobs;
     if (fs::exists(state_path, ec)) {
       try {
-        const auto state = nlohmann::json::parse(sharding::read_file_bytes(state_path));
+        const auto state = formats::parse_json_text(sharding::read_file_bytes(state_path), state_path.string() + ": ");
         jobs = state.at("jobs").get<std::vector<std::string>>();
         const auto attempts = state.at("attempts").get<std::vector<unsigned>>();
         for (std::size_t k = 0; k < n && k < attempts.size(); ++k) shards[k].attempts = attempts[k];
-      } catch (const std::exception&) {
+      } catch (const std::exception& e) {  // said, naming the file, then as if there were none
+        const auto* json = dynamic_cast<const nlohmann::json::exception*>(&e);
+        fmt::print(stderr, "warning: {}{}; starting without the earlier coordinator's jobs\n",
+                   json ? state_path.string() + ": " : std::string(), json ? formats::json_error_text(*json) : e.what());
         jobs.clear();
       }
     }

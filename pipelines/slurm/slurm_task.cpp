@@ -8,8 +8,11 @@
 #include <random>
 #include <stdexcept>
 
+#include "formats/json_fields.hpp"
 #include "formats/record_file_reader.hpp"
 #include "formats/record_file_writer.hpp"
+#include "formats/text_file.hpp"
+#include "pipelines/catalog/environment.hpp"
 #include "pipelines/catalog/stage_catalog.hpp"
 #include "pipelines/sharding/shard_files.hpp"
 
@@ -38,6 +41,20 @@ TaskSpec task_spec_from_json(const nlohmann::json& j) {
   for (const auto& s : j.at("shards"))
     spec.shards.push_back({s.at("parameters"), s.at("first").get<std::uint64_t>(), s.at("count").get<std::uint64_t>()});
   return spec;
+}
+
+TaskSpec parse_task_spec(std::string_view text, const std::string& source) {
+  nlohmann::json j;
+  try {
+    j = formats::parse_json_text(text, source + ": ");
+  } catch (const formats::JsonFieldError& e) {
+    throw std::runtime_error(e.what());
+  }
+  try {
+    return task_spec_from_json(j);
+  } catch (const nlohmann::json::exception& e) {  // a missing field or one of the wrong type
+    throw std::runtime_error(source + ": not a Slurm task spec: " + formats::json_error_text(e));
+  }
 }
 
 fs::path shard_file(const fs::path& work, std::size_t shard) { return work / fmt::format("shard-{}.rec", shard); }
@@ -74,7 +91,14 @@ fs::path scratch_folder() {
 }  // namespace
 
 void run_slurm_task(const fs::path& spec_path, std::size_t index) {
-  const TaskSpec spec = task_spec_from_json(nlohmann::json::parse(sharding::read_file_bytes(spec_path)));
+  // Through the one reader (formats/text_file.hpp); every fault names the file.
+  std::string text;
+  try {
+    text = formats::read_text_file(spec_path.string(), "Slurm task spec");
+  } catch (const formats::TextFileError& e) {
+    throw std::runtime_error(e.what());
+  }
+  const TaskSpec spec = parse_task_spec(text, spec_path.string());
   if (index >= spec.shards.size())
     throw std::runtime_error(fmt::format("{}: shard {} of {}", spec_path.string(), index, spec.shards.size()));
   const fs::path work = spec_path.parent_path();
@@ -108,10 +132,10 @@ void run_slurm_task(const fs::path& spec_path, std::size_t index) {
   // `threads` is no part of a run's identity (the runner's -j changes it too): the allocation's
   // CPUs are what this task may use.
   nlohmann::json parameters = shard.parameters;
-  const char* cpus = std::getenv("SLURM_CPUS_PER_TASK");
-  if (spec.use_allocation_threads && cpus && std::atoi(cpus) > 0)
+  const auto cpus = pipelines::environment_integer("SLURM_CPUS_PER_TASK");  // checked: [1, 65536]
+  if (spec.use_allocation_threads && cpus)
     for (const auto& p : kind->parameters)
-      if (p.name == "threads") parameters["threads"] = std::atoi(cpus);
+      if (p.name == "threads") parameters["threads"] = *cpus;
   run.parameters = pipelines::StageParameters(kind->name, parameters, kind->parameters);
   kind->run(run);
   const auto footer = formats::RecordFileReader::read_header_and_footer(output).second;

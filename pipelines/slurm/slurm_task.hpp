@@ -14,6 +14,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace explica::slurm {
@@ -34,6 +35,9 @@ struct TaskSpec {
 
 nlohmann::json to_json(const TaskSpec& spec);
 TaskSpec task_spec_from_json(const nlohmann::json& j);
+// A spec file's text; every fault a std::runtime_error naming `source` ("spec.json: not JSON:
+// line 3, column 1: ...", "spec.json: not a Slurm task spec: field 'shards': ...").
+TaskSpec parse_task_spec(std::string_view text, const std::string& source);
 
 std::filesystem::path shard_file(const std::filesystem::path& work, std::size_t shard);
 

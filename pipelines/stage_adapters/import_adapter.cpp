@@ -15,6 +15,17 @@ void require(const formats::Json& values, const std::string& stage, const std::s
     throw cli::InputError("stage " + stage + " needs parameter '" + key + "' (" + what + ")");
 }
 
+// Not part of the run id (identity false): when the step succeeds either way its output is the
+// same, the records of the readable files, which are all the runner hashes.
+ParameterSpec skip_unreadable_parameter() {
+  ParameterSpec spec = boolean_parameter(
+      "skip_unreadable", "false",
+      "leave out, and name on stderr, matches that are not readable regular files (FIFOs, symbolic link loops, ...) "
+      "instead of failing on them");
+  spec.identity = false;
+  return spec;
+}
+
 }  // namespace
 
 StageKind import_problems_stage_kind() {
@@ -32,6 +43,7 @@ StageKind import_problems_stage_kind() {
       text_parameter("manifest_file", "", "observer manifest: the public goal G of some problems (stages/import.hpp)"),
       choice_parameter("problem_id", {"file", "name"}, "file",
                        "file: the file name without extension; name: the problem's (problem NAME)"),
+      skip_unreadable_parameter(),
   };
   k.check_combination = [](const formats::Json& values) {
     require(values, "import_problems", "domain_file", "the PDDL domain file");
@@ -43,9 +55,10 @@ StageKind import_problems_stage_kind() {
     const std::string pattern = p.require<std::string>("problems");
     const std::string manifest = p.get<std::string>("manifest_file");
     const std::string id_from = p.get<std::string>("problem_id");
+    const bool skip_unreadable = p.get<bool>("skip_unreadable");
     p.finish();
     // Every file read and checked before the output is opened: a bad one leaves no output.
-    const auto problems = import_problem_files(domain, problem_files_of_glob(pattern, domain), manifest, id_from);
+    const auto problems = import_problem_files(domain, problem_files_of_glob(pattern, domain, skip_unreadable), manifest, id_from);
     auto sink = open_sink<formats::Problem>(run.output, run.header_parameters);
     for (const auto& problem : problems) sink->put(problem);
     sink->close();
@@ -65,6 +78,7 @@ StageKind import_plans_stage_kind() {
       file_glob_parameter("plans", "(required)",
                           "glob of the plan files, relative to the pipeline file's folder; every file's name and "
                           "content enter the run id"),
+      skip_unreadable_parameter(),
   };
   k.check_combination = [](const formats::Json& values) {
     require(values, "import_plans", "plans", "a glob such as \"plans/*.plan\"");
@@ -72,11 +86,12 @@ StageKind import_plans_stage_kind() {
   k.run = [](StageRun& run) {
     auto& p = run.parameters;
     const std::string pattern = p.require<std::string>("plans");
+    const bool skip_unreadable = p.get<bool>("skip_unreadable");
     p.finish();
     std::vector<formats::Problem> problems;
     auto source = open_source<formats::Problem>(run.input("problems"));
     for (formats::Problem problem; source->next(problem);) problems.push_back(problem);
-    const auto plans = import_plan_files(problems, files_of_glob(pattern, "plans"));
+    const auto plans = import_plan_files(problems, files_of_glob(pattern, "plans", skip_unreadable));
     auto sink = open_sink<formats::Plan>(run.output, run.header_parameters);
     for (const auto& plan : plans) sink->put(plan);
     sink->close();

@@ -23,45 +23,86 @@ bool same_file(const fs::path& a, const fs::path& b) {
   return !ec && same;
 }
 
-std::vector<fs::path> sorted_files_in(const fs::path& folder, bool (*take)(const fs::path&)) {
+bool by_name(const fs::path& a, const fs::path& b) { return a.string() < b.string(); }
+
+// The skip lines on stderr, then the error for the first entry that is not a folder, unless
+// skip_unreadable.
+void report_skipped(const std::string& where, std::vector<formats::SkippedEntry> skipped, bool skip_unreadable) {
+  std::sort(skipped.begin(), skipped.end(), [](const auto& a, const auto& b) { return by_name(a.path, b.path); });
+  for (const auto& s : skipped) fmt::print(stderr, "{}: skipped {}: {}\n", where, s.path.string(), s.reason);
+  if (skip_unreadable) return;
+  for (const auto& s : skipped)
+    if (!s.folder)
+      throw cli::InputError(s.path.string() + ": " + s.reason + " (--skip-unreadable leaves such entries out)");
+}
+
+// The entries of `folder` that `take` names, sorted; the others said in one line.
+std::vector<fs::path> sorted_files_in(const fs::path& folder, bool (*take)(const fs::path&), const char* what,
+                                      const char* pattern, bool skip_unreadable) {
+  const std::string where = "--dir " + folder.string();
   std::error_code ec;
-  if (!fs::is_directory(folder, ec)) throw cli::InputError("--dir " + folder.string() + ": not a folder");
+  if (!fs::is_directory(folder, ec)) throw cli::InputError(where + ": not a folder");
   std::vector<fs::path> files;
-  for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec))
-    if (it->is_regular_file(ec) && take(it->path())) files.push_back(it->path());
-  if (ec) throw cli::InputError("--dir " + folder.string() + ": cannot read: " + ec.message());
-  std::sort(files.begin(), files.end(), [](const fs::path& a, const fs::path& b) { return a.string() < b.string(); });
+  std::vector<formats::SkippedEntry> skipped;
+  std::vector<std::string> others;
+  for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+    const fs::path& entry = it->path();
+    if (!take(entry)) {
+      std::error_code type_error;
+      others.push_back(entry.filename().string() + (it->is_directory(type_error) ? "/" : ""));
+    } else if (const auto why = formats::unreadable_entry(entry.string(), what)) {
+      skipped.push_back({entry, why->reason, why->folder});
+    } else {
+      files.push_back(entry);
+    }
+  }
+  if (ec) throw cli::InputError(where + ": cannot read: " + ec.message());
+  std::sort(files.begin(), files.end(), by_name);
+  if (!others.empty()) {  // decided: one line, at most 10 names, for entries the walk never meant to read
+    std::sort(others.begin(), others.end());
+    std::string names;
+    for (std::size_t k = 0; k < others.size() && k < 10; ++k) names += (k ? ", " : "") + others[k];
+    if (others.size() > 10) names += fmt::format(", ... ({} more)", others.size() - 10);
+    fmt::print(stderr, "{}: left out {} {} not named {}: {}\n", where, others.size(),
+               others.size() == 1 ? "entry" : "entries", pattern, names);
+  }
+  report_skipped(where, std::move(skipped), skip_unreadable);
   return files;
 }
 
 }  // namespace
 
-std::vector<fs::path> files_of_glob(const std::string& pattern, const std::string& what) {
-  std::vector<fs::path> files;
+std::vector<fs::path> files_of_glob(const std::string& pattern, const std::string& what, bool skip_unreadable) {
+  formats::FileGlobMatch match;
   try {
-    files = formats::expand_file_glob(pattern);
+    match = formats::match_file_glob(pattern, what == "plans" ? "plan file" : "PDDL problem file");
   } catch (const formats::FileGlobError& e) {
     throw cli::InputError(what + ": " + e.what());
   }
-  if (files.empty()) throw cli::InputError(what + " '" + pattern + "' matches no file");
-  return files;
+  report_skipped(what + " '" + pattern + "'", std::move(match.skipped), skip_unreadable);
+  if (match.files.empty()) throw cli::InputError(what + " '" + pattern + "' matches no file");
+  return match.files;
 }
 
-std::vector<fs::path> problem_files_of_glob(const std::string& pattern, const fs::path& domain) {
-  std::vector<fs::path> files = files_of_glob(pattern, "problems");
+std::vector<fs::path> problem_files_of_glob(const std::string& pattern, const fs::path& domain, bool skip_unreadable) {
+  std::vector<fs::path> files = files_of_glob(pattern, "problems", skip_unreadable);
   files.erase(std::remove_if(files.begin(), files.end(), [&](const fs::path& f) { return same_file(f, domain); }), files.end());
   if (files.empty()) throw cli::InputError("problems '" + pattern + "' matches only the domain file");
   return files;
 }
 
-std::vector<fs::path> problem_files_in_folder(const fs::path& folder, const fs::path& domain) {
-  auto files = sorted_files_in(folder, [](const fs::path& f) { return f.extension() == ".pddl"; });
+std::vector<fs::path> problem_files_in_folder(const fs::path& folder, const fs::path& domain, bool skip_unreadable) {
+  auto files = sorted_files_in(
+      folder, [](const fs::path& f) { return f.extension() == ".pddl"; }, "PDDL problem file", "*.pddl",
+      skip_unreadable);
   files.erase(std::remove_if(files.begin(), files.end(), [&](const fs::path& f) { return same_file(f, domain); }), files.end());
   return files;
 }
 
-std::vector<fs::path> plan_files_in_folder(const fs::path& folder) {
-  return sorted_files_in(folder, [](const fs::path& f) { return stages::is_plan_file_name(f.filename().string()); });
+std::vector<fs::path> plan_files_in_folder(const fs::path& folder, bool skip_unreadable) {
+  return sorted_files_in(
+      folder, [](const fs::path& f) { return stages::is_plan_file_name(f.filename().string()); }, "plan file",
+      "*.plan or *.soln", skip_unreadable);
 }
 
 stages::SourceFile read_source_file(const fs::path& path, const char* what) {

@@ -9,7 +9,8 @@
 
 namespace explica::pipelines::versioning {
 
-// Empty when the file does not exist; throws std::system_error when it cannot be read.
+// Empty when the file does not exist; throws formats::TextFileError ("FILE: is a FIFO (named
+// pipe), not a regular file", "FILE: cannot read: ...") or std::system_error when it cannot be read.
 std::string file_hash(const std::filesystem::path& path, std::uintmax_t* bytes = nullptr);
 
 }  // namespace explica::pipelines::versioning

@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "formats/dataset_manifest.hpp"
+#include "formats/text_file.hpp"
 #include "pipelines/versioning/history_log.hpp"
 #include "pipelines/versioning/object_store.hpp"
 #include "pipelines/versioning/run_cache.hpp"
@@ -50,9 +51,13 @@ GcReport collect_garbage(const fs::path& cache, const fs::path& output_dir, cons
   std::error_code ec;
   if (fs::is_directory(cache / "roots", ec))
     for (const auto& root : fs::directory_iterator(cache / "roots", ec)) {
-      std::ifstream in(root.path());
       std::string folder;
-      std::getline(in, folder);
+      try {  // a root names one output folder on its first line; anything else there is no root
+        folder = formats::read_text_file(root.path().string(), "cache root", 1 << 16);
+      } catch (const formats::TextFileError&) {
+        continue;
+      }
+      folder = folder.substr(0, folder.find('\n'));
       if (folder.empty() || normal(folder) == target) continue;
       keep_folder(folder, false, pipeline, keep, hashes);
     }

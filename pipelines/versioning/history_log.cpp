@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "formats/dataset_manifest.hpp"
+#include "formats/text_file.hpp"
 #include "formats/json_fields.hpp"
 #include "formats/json_lines.hpp"
 #include "pipelines/errors/errors.hpp"
@@ -51,13 +52,12 @@ Version from_json(const nlohmann::json& j, const std::string& where) {
 
 std::string read_all(const fs::path& path) {
   std::error_code error;
-  if (fs::is_directory(path, error)) throw cli::InputError(path.string() + ": is a folder, not a history log");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    if (fs::exists(path, error)) throw cli::InputError(path.string() + ": cannot open for reading");
-    return {};  // no history yet
+  if (!fs::exists(fs::symlink_status(path, error))) return {};  // no history yet
+  try {  // the one reader (formats/text_file.hpp): a folder or a FIFO is refused, 1 GiB at most
+    return formats::read_text_file(path.string(), "history log", std::size_t{1} << 30);
+  } catch (const formats::TextFileError& e) {
+    throw cli::InputError(e.what());
   }
-  return {std::istreambuf_iterator<char>(in), {}};
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 
 #include "formats/content_hash.hpp"
 #include "formats/dataset_manifest.hpp"
+#include "formats/text_file.hpp"
 #include "formats/json_fields.hpp"
 
 namespace explica::pipelines::versioning {
@@ -37,9 +38,12 @@ fs::path RunCache::entry_path(const std::string& key) const {
 
 std::optional<RunCacheEntry> RunCache::load(const std::string& key) const {
   if (key.size() != 32) return std::nullopt;
-  std::ifstream in(entry_path(key));
-  if (!in) return std::nullopt;
-  const std::string text{std::istreambuf_iterator<char>(in), {}};
+  std::string text;
+  try {  // only a cache: missing, a FIFO or too large is as if absent (the step reruns)
+    text = formats::read_text_file(entry_path(key).string(), "run cache entry", std::size_t{1} << 20);
+  } catch (const formats::TextFileError&) {
+    return std::nullopt;
+  }
   try {
     const RunCacheEntry e = parse_entry(text, entry_path(key).string());
     if (RunCache::key(e.run_id, e.pipeline, e.step) != key) return std::nullopt;

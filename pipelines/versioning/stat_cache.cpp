@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "formats/dataset_manifest.hpp"
+#include "formats/text_file.hpp"
 #include "formats/json_fields.hpp"
 #include "pipelines/versioning/file_hash.hpp"
 
@@ -31,9 +32,12 @@ std::string key_of(const std::filesystem::path& path) {
 }  // namespace
 
 StatCache::StatCache(std::filesystem::path file) : file_(std::move(file)) {
-  std::ifstream in(file_);
-  if (!in) return;
-  const std::string text{std::istreambuf_iterator<char>(in), {}};
+  std::string text;
+  try {  // only a cache: missing, a FIFO or too large is as if empty (every file is hashed again)
+    text = formats::read_text_file(file_.string(), "stat cache");
+  } catch (const formats::TextFileError&) {
+    return;
+  }
   entries_ = parse(text, file_.string());
 }
 
