@@ -212,8 +212,13 @@ std::filesystem::path resolve_pipeline_path(const std::string& name) {
     candidates.push_back(base / name);
     candidates.push_back(base / (name + ".toml"));
   }
-  for (const auto& c : candidates)
-    if (fs::is_regular_file(c)) return c;
+  // Anything there but a folder is the pipeline: a FIFO or a device is then refused by the reader
+  // with what it is, not reported as missing.
+  for (const auto& c : candidates) {
+    std::error_code ec;
+    const auto status = fs::status(c, ec);
+    if (fs::exists(status) && !fs::is_directory(status)) return c;
+  }
   throw cli::InputError("no pipeline '" + name + "' (looked for " + name + "[.toml] here, in pipelines/ and in " +
                         EXPLICA_SOURCE_TREE "/pipelines)");
 }

@@ -19,7 +19,10 @@ set(explica_fuzz_targets
   stage_parameters_fuzz:explica_pipelines
   serve_request_fuzz:explica_pipelines
   versioning_json_fuzz:explica_pipelines
-  key_folder_fuzz:explica_pipelines)
+  key_folder_fuzz:explica_pipelines
+  tasks_file_fuzz:explica_pipelines
+  import_plans_fuzz:explica_stages
+  slurm_spec_fuzz:explica_slurm)
 
 if(EXPLICA_FUZZ)
   add_custom_target(fuzzers)

@@ -58,7 +58,7 @@ std::vector<formats::Plan> rover_plans(const fs::path& folder) {
 // A LabelServer on 127.0.0.1, any free port, in a thread.
 class RunningServer {
  public:
-  explicit RunningServer(LabelingService& service) : server_(service) {
+  explicit RunningServer(LabelingService& service, ServerLimits limits = {}) : server_(service, limits) {
     port_ = server_.bind("127.0.0.1", 0);
     thread_ = std::thread([this] { server_.run(); });
   }
@@ -178,10 +178,11 @@ TEST_F(ServeTest, ALabelThatIsNotADomainTaskIsRefusedWithAMessage) {
 // `explica serve` as a process: label, SIGKILL, restart, resume, finish, import.
 class ServeProcess {
  public:
-  ServeProcess(const fs::path& folder, const std::string& plans, const std::string& labels, int port = 0)
+  ServeProcess(const fs::path& folder, const std::string& plans, const std::string& labels, int port = 0,
+               const std::string& options = "")
       : err_(folder / ("serve-" + std::to_string(++starts_) + ".err")) {
     const std::string command = std::string(EXPLICA_BINARY) + " serve --plans " + plans + " --labels " + labels +
-                                " --port " + std::to_string(port) + " 2>" + err_.string();
+                                " --port " + std::to_string(port) + " " + options + " 2>" + err_.string();
     const char* argv[] = {"/bin/sh", "-c", nullptr, nullptr};
     const std::string exec = "exec " + command;
     argv[2] = exec.c_str();
@@ -593,6 +594,169 @@ TEST_P(ServeSignals, EndsWithinTheDeadlineWhileAClientTricklesARequest) {
 
 INSTANTIATE_TEST_SUITE_P(Signals, ServeSignals, ::testing::Values(SIGTERM, SIGINT),
                          [](const auto& param_info) { return std::string(param_info.param == SIGTERM ? "Sigterm" : "Sigint"); });
+
+// Issue 33: what `explica serve` checks before it starts, and that a slow client cannot starve
+// the others.
+
+// A client socket from `source` (127.0.0.x) to 127.0.0.1:port; -1 when it cannot connect.
+int connect_from(const char* source, int port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in local{};
+  local.sin_family = AF_INET;
+  ::inet_pton(AF_INET, source, &local.sin_addr);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(static_cast<std::uint16_t>(port));
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (fd < 0 || ::bind(fd, reinterpret_cast<sockaddr*>(&local), sizeof local) != 0 ||
+      ::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) {
+    if (fd >= 0) ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+// Half-open requests: each connection sends a request line and headers that never end, one byte
+// every 200 ms (inside any read timeout), until stop().
+class Slowloris {
+ public:
+  Slowloris(int port, int connections, const char* source = "127.0.0.1") {
+    for (int k = 0; k < connections; ++k) {
+      const int fd = connect_from(source, port);
+      EXPECT_GE(fd, 0) << "connection " << k;
+      if (fd < 0) continue;
+      const std::string start = "GET /api/health HTTP/1.1\r\nHost: x\r\n";
+      [[maybe_unused]] ssize_t n = ::send(fd, start.data(), start.size(), MSG_NOSIGNAL);
+      fds_.push_back(fd);
+    }
+    thread_ = std::thread([this] {
+      while (!stop_) {
+        for (const int fd : fds_) [[maybe_unused]] ssize_t n = ::send(fd, "X", 1, MSG_NOSIGNAL);
+        std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      }
+    });
+  }
+  ~Slowloris() {
+    stop_ = true;
+    thread_.join();
+    for (const int fd : fds_) ::close(fd);
+  }
+  const std::vector<int>& sockets() const { return fds_; }
+
+ private:
+  std::vector<int> fds_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+// GET /api/health from `source` on a fresh connection; the status and the seconds it took (-1: none).
+std::pair<int, double> health(int port, const char* source = "127.0.0.1") {
+  const auto start = std::chrono::steady_clock::now();
+  const int fd = connect_from(source, port);
+  if (fd < 0) return {-1, 0};
+  timeval limit{5, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &limit, sizeof limit);
+  const std::string request = "GET /api/health HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n";
+  [[maybe_unused]] ssize_t sent = ::send(fd, request.data(), request.size(), MSG_NOSIGNAL);
+  char buffer[512] = {};
+  const ssize_t n = ::recv(fd, buffer, sizeof buffer - 1, 0);
+  ::close(fd);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  int status = -1;
+  if (n > 12 && std::string(buffer, 9) == "HTTP/1.1 ") status = std::atoi(buffer + 9);
+  return {status, seconds};
+}
+
+TEST_F(ServeTest, SixteenSlowlorisConnectionsDoNotStarveASecondClient) {
+  rover_plans(scratch.path());
+  ServeProcess serve(scratch.path(), (scratch.path() / "plans.rec").string(), options().labels.string());
+  ASSERT_GT(serve.port(), 0);
+  Slowloris slow(serve.port(), 20);  // more than cpp-httplib's 8 pooled threads, and than 16
+  ASSERT_EQ(slow.sockets().size(), 20u);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // every one of them is inside its request
+  for (int k = 0; k < 3; ++k) {
+    const auto [status, seconds] = health(serve.port());
+    EXPECT_EQ(status, 200) << serve.errors();
+    EXPECT_LT(seconds, 1.0) << "GET /api/health took " << seconds << " s beside 20 half-open requests";
+  }
+}
+
+TEST_F(ServeTest, OneAddressGetsAtMostItsShareOfConnections) {
+  rover_plans(scratch.path());
+  ServeProcess serve(scratch.path(), (scratch.path() / "plans.rec").string(), options().labels.string(), 0,
+                     "--max-connections-per-address 8");
+  ASSERT_GT(serve.port(), 0);
+  Slowloris slow(serve.port(), 8, "127.0.0.2");
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const auto [refused, refused_seconds] = health(serve.port(), "127.0.0.2");  // the ninth from that address
+  EXPECT_EQ(refused, 503);
+  EXPECT_LT(refused_seconds, 1.0);
+  const auto [status, seconds] = health(serve.port(), "127.0.0.1");  // another address: served at once
+  EXPECT_EQ(status, 200);
+  EXPECT_LT(seconds, 1.0);
+}
+
+TEST_F(ServeTest, ARequestThatTricklesPastItsDeadlineIsClosed) {
+  LabelingService service(rover_plans(scratch.path()), options());
+  ServerLimits limits;
+  limits.request_deadline = std::chrono::milliseconds(1000);
+  RunningServer server(service, limits);
+  Slowloris slow(server.port(), 1);
+  const int fd = slow.sockets().at(0);
+  timeval limit{4, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &limit, sizeof limit);
+  const auto start = std::chrono::steady_clock::now();
+  // Whatever the server answers a half request (cpp-httplib: 400), the connection then ends.
+  std::string answer;
+  char buffer[256];
+  ssize_t n;
+  while ((n = ::recv(fd, buffer, sizeof buffer, 0)) > 0) answer.append(buffer, static_cast<std::size_t>(n));
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(n, 0) << "still open after " << seconds << " s; answered: " << answer;
+  EXPECT_GT(seconds, 0.5);
+  EXPECT_LT(seconds, 3.0);
+}
+
+TEST_F(ServeTest, TasksAreCheckedAndNothingIsCreatedBeforeTheSocketIsBound) {
+  rover_plans(scratch.path());
+  const std::string plans = (scratch.path() / "plans.rec").string();
+  const fs::path labels = scratch.path() / "labels.jsonl";
+  auto serve = [&](const std::string& options) {
+    return test::run_shell("timeout 20 " + std::string(EXPLICA_BINARY) + " serve --plans " + plans + " --labels " +
+                           labels.string() + " " + options + " 2>&1");
+  };
+  const auto missing = serve("--port 0 --tasks /missing/path");
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.output.find("/missing/path: cannot read: No such file or directory"), std::string::npos)
+      << missing.output;
+  const auto start = serve("--port 0 --tasks START");
+  EXPECT_EQ(start.exit_code, 2);
+  EXPECT_NE(start.output.find("--tasks: task name 'START' is empty, '-', 'START' or contains"), std::string::npos)
+      << start.output;
+  const auto spaced = serve("--port 0 --tasks 'A B,C'");
+  EXPECT_EQ(spaced.exit_code, 2);
+  EXPECT_NE(spaced.output.find("task name 'A B'"), std::string::npos) << spaced.output;
+  // A port in use and an address not of this machine: exit 2, and no label file or journal.
+  const int taken = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::bind(taken, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+  ASSERT_EQ(::listen(taken, 1), 0);
+  socklen_t length = sizeof address;
+  ::getsockname(taken, reinterpret_cast<sockaddr*>(&address), &length);
+  const auto in_use = serve("--port " + std::to_string(ntohs(address.sin_port)));
+  ::close(taken);
+  EXPECT_EQ(in_use.exit_code, 2);
+  EXPECT_NE(in_use.output.find("--listen/--port: cannot listen on 127.0.0.1:"), std::string::npos) << in_use.output;
+  const auto elsewhere = serve("--port 0 --listen 192.0.2.1");  // TEST-NET-1: no address of this machine
+  EXPECT_EQ(elsewhere.exit_code, 2) << elsewhere.output;
+  EXPECT_FALSE(fs::exists(labels));
+  EXPECT_FALSE(fs::exists(journal_path_for(labels)));
+  // The names a tasks file allows, given on the command line, are taken.
+  ServeProcess ok(scratch.path(), plans, labels.string(), 0, "--tasks COLLECT,STORE,OBSERVE");
+  EXPECT_GT(ok.port(), 0) << ok.errors();
+}
 
 }  // namespace
 }  // namespace explica::pipelines::serve
