@@ -3,6 +3,7 @@
 #include <memory>
 #include <sstream>
 
+#include "formats/bounded_text.hpp"
 #include "formats/text_file.hpp"
 
 namespace explica::crf {
@@ -19,8 +20,12 @@ void read_conll2000(const std::filesystem::path& path,
   std::vector<ConllToken> sentence;
   std::string line;
   std::size_t line_number = 0;
-  while (std::getline(in, line)) {
+  // Lines bounded as CRFsuite text's are (4 MiB): a CoNLL line is one token.
+  constexpr std::size_t kMaxLineBytes = std::size_t{4} << 20;
+  for (formats::LineRead r; (r = formats::read_bounded_line(in, line, kMaxLineBytes)) != formats::LineRead::end;) {
     ++line_number;
+    if (r == formats::LineRead::too_long)
+      throw DataFormatError(path.string() + ":" + std::to_string(line_number) + ": line longer than 4 MiB");
     if (line.empty()) {
       if (!sentence.empty()) on_sentence(sentence);
       sentence.clear();
