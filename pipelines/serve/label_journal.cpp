@@ -10,6 +10,7 @@
 
 #include "formats/json_fields.hpp"
 #include "formats/json_lines.hpp"
+#include "formats/output_files.hpp"
 #include "formats/text_file.hpp"
 
 namespace explica::pipelines::serve {
@@ -19,19 +20,14 @@ namespace {
   throw std::runtime_error(path.string() + ": " + what + ": " + std::strerror(errno));
 }
 
-void fsync_folder(const std::filesystem::path& path) {
-  const auto folder = path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();
-  const int fd = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd < 0) return;
-  ::fsync(fd);
-  ::close(fd);
-}
-
 }  // namespace
 
 AppendOnlyFile::AppendOnlyFile(const std::filesystem::path& path, std::vector<std::string>& lines) : path_(path) {
   lines.clear();
   std::error_code error;
+  // Read back, cut and appended to: only a regular file (a link to one is followed) can be a
+  // journal; a FIFO would block the read, a device lose the labels.  The reader below refuses
+  // anything else with what it is (a dangling link counts as there: "cannot read").
   const bool existed = std::filesystem::exists(std::filesystem::symlink_status(path, error));
   std::uintmax_t keep = 0;
   bool complete_last_line = false;
@@ -57,7 +53,7 @@ AppendOnlyFile::AppendOnlyFile(const std::filesystem::path& path, std::vector<st
     if (::ftruncate(fd_, static_cast<off_t>(keep)) != 0 || ::fsync(fd_) != 0) fail("cannot cut a torn last line", path);
   }
   if (complete_last_line) append("");  // the missing newline, so the next line starts clean
-  if (!existed) fsync_folder(path);
+  if (!existed) formats::fsync_folder(path.parent_path());
 }
 
 AppendOnlyFile::~AppendOnlyFile() {
