@@ -132,17 +132,17 @@ const CommandRegistration registration(37, [](CLI::App& app, int& exit_code) {
                   "task names, comma-separated (not START, no spaces), replacing the plans' own task "
                   "sets (default: rover and heavy-blocks theirs, any other plan its declared task set, else one "
                   "task per goal predicate)");
-  cmd->add_option("--max-connections", a->max_connections,
-                  "connections served at once, a thread each (default 512; more wait their turn)")
-      ->check(pipelines::flag_check(
-          pipelines::integer_parameter("max-connections", 1, 4096, "512", "connections served at once"),
-          "--max-connections"));
-  cmd->add_option("--max-connections-per-address", a->max_per_address,
-                  "connections at once from one client address (default 64; more are answered 503), so one slow "
-                  "or hostile client cannot hold every thread")
-      ->check(pipelines::flag_check(
-          pipelines::integer_parameter("max-connections-per-address", 1, 4096, "64", "connections per address"),
-          "--max-connections-per-address"));
+  // The connection limits (pipelines/serve/http_server.hpp's ServerLimits), 1-4096 each.
+  auto limit_flag = [cmd](const std::string& flag, std::size_t& value, std::size_t fallback, const std::string& help) {
+    cmd->add_option("--" + flag, value, help + " (default " + std::to_string(fallback) + ")")
+        ->check(pipelines::flag_check(pipelines::integer_parameter(flag, 1, 4096, std::to_string(fallback), help),
+                                      "--" + flag));
+  };
+  limit_flag("max-connections", a->max_connections, a->max_connections,
+             "connections served at once, a thread each; more wait their turn");
+  limit_flag("max-connections-per-address", a->max_per_address, a->max_per_address,
+             "connections at once from one client address, more are answered 503, so one slow or hostile client "
+             "cannot hold every thread");
   cmd->add_option("--model", a->model,
                   "CRF model file (a pipeline's model.rec): the explanation shown once a plan is finished gets the "
                   "model's labels, their probabilities and θ, β (without it: the causal links only)");
