@@ -6,12 +6,12 @@
 
 #include <cerrno>
 #include <cstring>
-#include <fstream>
 #include <stdexcept>
 
 #include "formats/json_fields.hpp"
 #include "formats/json_lines.hpp"
 #include "formats/output_files.hpp"
+#include "formats/text_file.hpp"
 
 namespace explica::pipelines::serve {
 namespace {
@@ -25,19 +25,22 @@ namespace {
 AppendOnlyFile::AppendOnlyFile(const std::filesystem::path& path, std::vector<std::string>& lines) : path_(path) {
   lines.clear();
   std::error_code error;
-  const bool existed = std::filesystem::exists(path, error);
   // Read back, cut and appended to: only a regular file (a link to one is followed) can be a
-  // journal; a FIFO would block the read, a device lose the labels.
-  if (existed && std::filesystem::is_directory(path, error))
-    throw std::runtime_error(path.string() + ": is a folder, not a file");
-  if (existed && !std::filesystem::is_regular_file(path, error))
-    throw std::runtime_error(path.string() + ": is not a regular file (a labels file or journal must be one)");
+  // journal; a FIFO would block the read, a device lose the labels.  The reader below refuses
+  // anything else with what it is (a dangling link counts as there: "cannot read").
+  const bool existed = std::filesystem::exists(std::filesystem::symlink_status(path, error));
   std::uintmax_t keep = 0;
   bool complete_last_line = false;
   if (existed) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw std::runtime_error(path.string() + ": cannot open for reading");
-    const std::string text{std::istreambuf_iterator<char>(in), {}};
+    // Through the one reader (formats/text_file.hpp): a folder or a FIFO is refused before the
+    // open for appending below could block on it.  Decided: 1 GiB at most, a few hundred
+    // thousand finished plans of labels.
+    std::string text;
+    try {
+      text = formats::read_text_file(path.string(), "label file", std::size_t{1} << 30);
+    } catch (const formats::TextFileError& e) {
+      throw std::runtime_error(e.what());
+    }
     formats::JsonLinesText split = formats::split_json_lines(text);
     warning_ = formats::torn_line_warning(path.string(), split);  // before the lines move out
     lines = std::move(split.lines);

@@ -10,6 +10,7 @@
 #include <map>
 #include <optional>
 
+#include "formats/json_fields.hpp"
 #include "formats/output_files.hpp"
 #include "formats/record_file_reader.hpp"
 #include "formats/record_file_writer.hpp"
@@ -190,11 +191,16 @@ void SlurmStep::take_over() {
   // Jobs of earlier coordinators of this run id (a plain id: a state.json of before arrays were cut).
   if (fs::exists(work_ / "state.json", ec)) {
     try {
-      const auto state = nlohmann::json::parse(sharding::read_file_bytes(work_ / "state.json"));
+      const fs::path state_path = work_ / "state.json";
+      const auto state = formats::parse_json_text(sharding::read_file_bytes(state_path), state_path.string() + ": ");
       for (const auto& j : state.at("jobs"))
         jobs_.push_back(j.is_string() ? Job{j.get<std::string>(), 0}
                                       : Job{j.at("id").get<std::string>(), j.at("offset").get<std::size_t>()});
-    } catch (const std::exception&) {
+    } catch (const std::exception& e) {  // said, naming the file, then as if there were none
+      const auto* json = dynamic_cast<const nlohmann::json::exception*>(&e);
+      fmt::print(stderr, "warning: {}{}; starting without the earlier coordinator's jobs\n",
+                 json ? (work_ / "state.json").string() + ": " : std::string(),
+                 json ? formats::json_error_text(*json) : e.what());
       jobs_.clear();
     }
   }
