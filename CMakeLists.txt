@@ -38,19 +38,29 @@ endif()
 
 include(cmake/dependencies.cmake)
 
-# The Python module links the static libraries below into one shared object, so their code must
-# be position-independent; -fno-semantic-interposition keeps GCC inlining and calling them
-# directly as it does in the executable.  Only when the module is built (cmake/dependencies.cmake).
-if(EXPLICA_BUILD_PYTHON)
-  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
-  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-    add_compile_options($<$<COMPILE_LANGUAGE:CXX,C>:-fno-semantic-interposition>)
-  endif()
+# Position-independent code always (issue 34): the Python module links the static libraries below
+# into one shared object, so their code must be PIC; when only a build that found pybind11 turned
+# it on, `tests/run` (which installs pybind11) after `pipelines/run` (which does not) changed every
+# compile line and recompiled every object.  Decision: PIC for every build, so both README
+# commands share one set of objects; -fno-semantic-interposition keeps GCC inlining and calling
+# the libraries' functions directly, as in a non-PIC executable (Debian's GCC builds PIE anyway).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options($<$<COMPILE_LANGUAGE:CXX,C>:-fno-semantic-interposition>)
 endif()
 
 add_library(explica_warnings INTERFACE)
 target_compile_options(explica_warnings INTERFACE
   $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wno-missing-field-initializers>)
+# The Release build (pipelines/run's and tests/run's, which share build/, and CI's) is warning-free
+# and stays so: -Werror there.  On in both commands' builds, since a flag only tests/run set would
+# change every compile line and rebuild what pipelines/run built.  The toolchain is Debian 12's
+# GCC (README); with another compiler whose new warnings stop a build, configure with
+# -DEXPLICA_WERROR=OFF.  Not in the sanitized clang build (its warnings differ; it is not Release).
+option(EXPLICA_WERROR "Release builds: turn warnings of explica's own code into errors" ON)
+if(EXPLICA_WERROR AND CMAKE_BUILD_TYPE STREQUAL "Release")
+  target_compile_options(explica_warnings INTERFACE $<$<COMPILE_LANGUAGE:CXX>:-Werror>)
+endif()
 
 # The version every writer stamps into its record files (never a timestamp: same inputs, same bytes).
 set(EXPLICA_WRITER_VERSION "explica ${PROJECT_VERSION}")

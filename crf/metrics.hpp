@@ -9,7 +9,9 @@
 
 namespace explica::crf {
 
-struct LabelScore {
+// Counts and precision/recall/F1 of one label (item level) or of conlleval's chunks: one type,
+// since both are the same three counts read the same way.
+struct PrecisionRecall {
   std::size_t gold = 0, predicted = 0, correct = 0;
   double precision() const { return predicted ? double(correct) / double(predicted) : 0.0; }
   double recall() const { return gold ? double(correct) / double(gold) : 0.0; }
@@ -18,16 +20,8 @@ struct LabelScore {
     return p + r > 0 ? 2 * p * r / (p + r) : 0.0;
   }
 };
-
-struct ChunkScore {
-  std::size_t gold = 0, predicted = 0, correct = 0;
-  double precision() const { return predicted ? double(correct) / double(predicted) : 0.0; }
-  double recall() const { return gold ? double(correct) / double(gold) : 0.0; }
-  double f1() const {
-    const double p = precision(), r = recall();
-    return p + r > 0 ? 2 * p * r / (p + r) : 0.0;
-  }
-};
+using LabelScore = PrecisionRecall;
+using ChunkScore = PrecisionRecall;
 
 class TaggingEvaluator {
  public:

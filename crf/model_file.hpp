@@ -2,7 +2,7 @@
 // CRF models on disk: one CrfModel record in the project's record-file format (versioned by
 // schema, framed with CRC32C, content-hashed; formats/record_file_format.hpp).  A corrupt or
 // inconsistent file throws (formats::RecordFileError / ModelFileError); it never loads as a
-// different model.  `explica records verify|cat` read it once add_record_type<CrfModel>() ran.
+// different model.  `explica records verify|cat` read it (stages/record_types.hpp lists both versions).
 #include <cstdint>
 #include <filesystem>
 #include <stdexcept>

@@ -1,72 +1,57 @@
 #include "formats/record_registry.hpp"
 
-#include <map>
-#include <memory>
-#include <mutex>
-
-#include "formats/records.hpp"
+#include <algorithm>
 
 namespace explica::formats {
-namespace {
 
-struct Registry {
-  std::mutex mutex;
-  // name -> schema version -> type: a build can still read the older versions it keeps.
-  std::map<std::string, std::map<std::uint32_t, std::unique_ptr<RecordTypeInfo>>, std::less<>> types;
-};
-
-Registry& registry() {
-  static Registry* r = [] {
-    auto* created = new Registry;
-    auto add = [created]<class R>(R*) {
-      auto info = std::make_unique<RecordTypeInfo>(RecordTypeInfo{
-          std::string(R::type_name), R::schema_version, schema_hash<R>(), schema_text<R>(),
-          [](std::string_view payload) { return to_json(decode_record<R>(payload)); }});
-      const std::uint32_t version = info->schema_version;
-      created->types[info->name].emplace(version, std::move(info));
-    };
-    add(static_cast<Problem*>(nullptr));
-    add(static_cast<Plan*>(nullptr));
-    add(static_cast<LabeledPlan*>(nullptr));
-    add(static_cast<FeatureSequence*>(nullptr));
-    add(static_cast<Score*>(nullptr));
-    add(static_cast<CvResult*>(nullptr));
-    return created;
-  }();
-  return *r;
+FileHeader RecordTypeInfo::header(std::string parameters_json) const {
+  FileHeader h;
+  h.record_type = name;
+  h.schema_version = schema_version;
+  h.schema_hash = schema_hash;
+  h.schema_text = schema_text;
+  h.writer_version = writer_version();
+  h.parameters = std::move(parameters_json);
+  return h;
 }
 
-}  // namespace
-
-void add_record_type_info(RecordTypeInfo info) {
-  auto& r = registry();
-  std::lock_guard lock(r.mutex);
+void RecordTypeRegistry::add(RecordTypeInfo info) {
   auto name = info.name;
   const std::uint32_t version = info.schema_version;
-  r.types[name][version] = std::make_unique<RecordTypeInfo>(std::move(info));
+  if (std::find(order_.begin(), order_.end(), name) == order_.end()) order_.push_back(name);
+  types_[name][version] = std::make_unique<RecordTypeInfo>(std::move(info));
 }
 
-const RecordTypeInfo* find_record_type(std::string_view name) {
-  auto& r = registry();
-  std::lock_guard lock(r.mutex);
-  const auto it = r.types.find(name);
-  return it == r.types.end() || it->second.empty() ? nullptr : it->second.rbegin()->second.get();
+const RecordTypeInfo* RecordTypeRegistry::find(std::string_view name) const {
+  const auto it = types_.find(name);
+  return it == types_.end() || it->second.empty() ? nullptr : it->second.rbegin()->second.get();
 }
 
-const RecordTypeInfo* find_record_type(std::string_view name, std::uint32_t schema_version) {
-  auto& r = registry();
-  std::lock_guard lock(r.mutex);
-  const auto it = r.types.find(name);
-  if (it == r.types.end()) return nullptr;
+const RecordTypeInfo* RecordTypeRegistry::find(std::string_view name, std::uint32_t schema_version) const {
+  const auto it = types_.find(name);
+  if (it == types_.end()) return nullptr;
   const auto version = it->second.find(schema_version);
   return version == it->second.end() ? nullptr : version->second.get();
 }
 
-const RecordTypeInfo& known_record_type(const RecordFileReader& reader) {
+std::vector<const RecordTypeInfo*> RecordTypeRegistry::all() const {
+  std::vector<const RecordTypeInfo*> out;
+  for (const auto& [name, versions] : types_)
+    for (const auto& [version, info] : versions) out.push_back(info.get());
+  return out;
+}
+
+std::vector<const RecordTypeInfo*> RecordTypeRegistry::newest_in_order() const {
+  std::vector<const RecordTypeInfo*> out;
+  for (const auto& name : order_) out.push_back(find(name));
+  return out;
+}
+
+const RecordTypeInfo& RecordTypeRegistry::known(const RecordFileReader& reader) const {
   const auto& header = reader.header();
-  const auto* newest = find_record_type(header.record_type);
+  const auto* newest = find(header.record_type);
   if (!newest) reader.fail("unknown record type '" + header.record_type + "'", false);
-  const auto* info = find_record_type(header.record_type, header.schema_version);
+  const auto* info = find(header.record_type, header.schema_version);
   if (!info)
     reader.fail("unknown schema version " + std::to_string(header.schema_version) + " of " + newest->name +
                     " (this build reads version " + std::to_string(newest->schema_version) + ")",
@@ -84,15 +69,6 @@ bool JsonRecordReader::next(Json& json) {
     reader_.fail(std::string("does not decode as ") + info_.name + ": " + e.what());
   }
   return true;
-}
-
-std::vector<const RecordTypeInfo*> record_types() {
-  auto& r = registry();
-  std::lock_guard lock(r.mutex);
-  std::vector<const RecordTypeInfo*> out;
-  for (const auto& [name, versions] : r.types)
-    for (const auto& [version, info] : versions) out.push_back(info.get());
-  return out;
 }
 
 }  // namespace explica::formats

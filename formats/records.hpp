@@ -1,7 +1,9 @@
 #pragma once
 // The typed records that stages exchange.  Each top-level type has a schema version; change a
 // type's fields and you must bump its version (the schema hash changes either way, and readers
-// refuse a file whose hash they do not know).
+// refuse a file whose hash they do not know).  A new top-level type joins the one list of
+// stages/record_types.hpp; the optional traits (made_by_users, action_labels, action_names) are
+// formats/record_registry.hpp's.
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -27,6 +29,7 @@ struct KeyValue {
 struct Problem {
   static constexpr std::string_view type_name = "Problem";
   static constexpr std::uint32_t schema_version = 1;
+  static constexpr bool made_by_users = true;  // (these traits: formats/record_registry.hpp)
   std::string problem_id;                // unique within a corpus
   std::string group_id;                  // source problem: name permutations share it (grouped CV)
   std::string domain_name;
@@ -68,6 +71,8 @@ struct SearchStatistics {
 struct Plan {
   static constexpr std::string_view type_name = "Plan";
   static constexpr std::uint32_t schema_version = 1;
+  static constexpr bool made_by_users = true;
+  static constexpr std::string_view action_names = "/actions";
   std::string plan_id;
   Problem problem;                   // carried along so that later stages need no join
   std::string planner;               // configuration that made it, e.g. "ff", "astar-lmcut"
@@ -102,6 +107,9 @@ struct StepLabel {
 struct LabeledPlan {
   static constexpr std::string_view type_name = "LabeledPlan";
   static constexpr std::uint32_t schema_version = 1;
+  static constexpr bool made_by_users = true;
+  static constexpr std::string_view action_labels = "/labels";
+  static constexpr std::string_view action_names = "/plan/actions";
   Plan plan;
   std::vector<StepLabel> labels;  // entry 0 is a_0 (START); size = actions + 1
   std::string labeler;            // who labeled: "rover-oracle", "blocks-uniform-cost", "human:<file>"
@@ -154,6 +162,7 @@ struct FeatureSequence {
 struct Score {
   static constexpr std::string_view type_name = "Score";
   static constexpr std::uint32_t schema_version = 1;
+  static constexpr std::string_view action_labels = "/predicted";
   std::string plan_id;
   std::string group_id;
   std::string candidate_set;  // plans competing for selection share it

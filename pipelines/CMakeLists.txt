@@ -92,7 +92,11 @@ target_link_libraries(explica_pipelines PUBLIC explica_stages explica_formats CL
 # walk their options (tests/pipelines/numeric_flags_test.cpp): objects are always linked whole,
 # so the static registrations are never dropped as a static library's unused members would be.
 file(GLOB EXPLICA_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*_command*.cpp)
+# The CoNLL-2000 loader of `explica crf conll2000`, also compiled into the CRF benchmark (tests/bench).
+add_library(explica_conll2000 STATIC commands/conll2000_chunking.cpp)
+target_link_libraries(explica_conll2000 PUBLIC explica_crf PRIVATE explica_warnings)
 add_library(explica_commands OBJECT ${EXPLICA_COMMAND_SOURCES})
+target_link_libraries(explica_commands PUBLIC explica_conll2000)
 target_link_libraries(explica_commands PUBLIC explica_pipelines explica_stages explica_planner explica_crf
   explica_formats PRIVATE explica_warnings)
 add_executable(explica main.cpp)

@@ -225,14 +225,6 @@ class ImportedLabels final : public PlanLabeler {
 
 }  // namespace
 
-std::vector<formats::LabeledPlan> PlanLabeler::label_records(formats::Plan plan) {
-  std::vector<formats::LabeledPlan> records(1);
-  records[0].labels = label(plan);
-  records[0].plan = std::move(plan);
-  records[0].labeler = name();
-  return records;
-}
-
 std::unique_ptr<PlanLabeler> make_plan_labeler(const LabelParameters& parameters) {
   const std::string& name = parameters.labeler;
   if (name == "rover-oracle") return std::make_unique<RoverOracle>();

@@ -32,6 +32,7 @@
 #include "formats/records.hpp"
 #include "stages/label_panel.hpp"
 #include "stages/measures/panel_truth.hpp"
+#include "stages/plan_labeler.hpp"
 
 namespace explica::stages {
 
@@ -56,20 +57,7 @@ struct LabelSummary {
   PanelJudgementCounts judged;               // a panel's plans by the rule that judged them
 };
 
-// One labeler, reusable across plans (the rover and blocks labelers cache the exact distances of
-// the last few layouts, so memory does not grow with the corpus).  The score stage uses it for the ground truth θ*, β*.
-class PlanLabeler {
- public:
-  virtual ~PlanLabeler() = default;
-  virtual const std::string& name() const = 0;  // what LabeledPlan.labeler records
-  // labels[0] is a_0; size = plan.actions.size() + 1.  Throws std::invalid_argument.
-  virtual std::vector<formats::StepLabel> label(const formats::Plan& plan) = 0;
-  // False when an import has no labels for this plan.
-  virtual bool has_labels_for(const formats::Plan&) const { return true; }
-  // The records written for one plan: one, {plan, label(plan), name()}, except for a panel.
-  virtual std::vector<formats::LabeledPlan> label_records(formats::Plan plan);
-};
-
+// The labelers implement stages/plan_labeler.hpp's PlanLabeler.
 // Throws std::invalid_argument for an unknown labeler name.
 std::unique_ptr<PlanLabeler> make_plan_labeler(const LabelParameters& parameters);
 std::vector<std::string> plan_labeler_names();  // "rover-oracle", ..., "causal", "panel", "import:<source>"

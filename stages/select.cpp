@@ -7,7 +7,6 @@
 #include <stdexcept>
 
 #include "formats/content_hash.hpp"
-#include "formats/record_registry.hpp"
 #include "stages/portable_random.hpp"
 
 namespace explica::stages {
@@ -68,10 +67,6 @@ bool wants(const SelectParameters& p, const char* method) {
 }
 
 }  // namespace
-
-void register_selection_record() {
-  if (!formats::find_record_type(Selection::type_name)) formats::add_record_type<Selection>();
-}
 
 std::vector<Selection> select_from_set(const std::vector<formats::Score>& candidates,
                                        const SelectParameters& parameters) {

@@ -57,9 +57,6 @@ struct Selection {
   }
 };
 
-// Makes `explica records cat` and DDS readers know Selection (idempotent).
-void register_selection_record();
-
 struct SelectParameters {
   std::vector<std::string> by = {"theta"};                  // each "theta" or "beta"
   std::vector<std::string> methods = {"expd", "oracle", "rand"};

@@ -197,6 +197,12 @@ ParameterSpec file_glob_parameter(std::string name, std::string default_text, st
   return s;
 }
 
+ParameterSpec file_parameter(std::string name, std::string default_text, std::string help) {
+  ParameterSpec s = text_parameter(std::move(name), std::move(default_text), std::move(help));
+  s.names_file = true;
+  return s;
+}
+
 ParameterSpec seed_parameter(std::string default_text, std::string help) {
   return integer_parameter("seed", 0, std::numeric_limits<std::uint64_t>::max(), std::move(default_text),
                            std::move(help));

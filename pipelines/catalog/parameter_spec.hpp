@@ -55,6 +55,10 @@ struct ParameterSpec {
   // file's folder, and every matched file's name and content hash join the run id, as a
   // `*_file` parameter's content does (pipelines/runner/pipeline_runner.cpp).
   bool file_glob = false;
+  // A path to one of the user's files (Text; built by file_parameter): in a pipeline, relative to
+  // the pipeline file's folder, and the file's content hash joins the run id (the runner); a
+  // step given one runs in the coordinator's process, where the file is (sharding/shard_plan.cpp).
+  bool names_file = false;
 
   // What the value must be, as the message ends: "an integer in [0, 10000000]".
   std::string allowed() const;
@@ -73,6 +77,7 @@ ParameterSpec choice_list_parameter(std::string name, std::vector<std::string> c
                                     std::string default_text, std::string help);
 ParameterSpec text_parameter(std::string name, std::string default_text, std::string help);
 ParameterSpec file_glob_parameter(std::string name, std::string default_text, std::string help);
+ParameterSpec file_parameter(std::string name, std::string default_text, std::string help);
 // The usual ones.
 ParameterSpec seed_parameter(std::string default_text = "1", std::string help = "seed: same seed, same bytes");
 ParameterSpec threads_parameter(std::string default_text, std::string help, bool zero_is_auto);

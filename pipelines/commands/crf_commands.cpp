@@ -8,7 +8,6 @@
 #include <string>
 #include <vector>
 
-#include "crf/conll2000_chunking.hpp"
 #include "crf/cross_validation.hpp"
 #include "crf/crfsuite_text.hpp"
 #include "crf/feature_sequence_data.hpp"
@@ -16,7 +15,7 @@
 #include "crf/model_file.hpp"
 #include "crf/trainer.hpp"
 #include "formats/record_file_stream.hpp"
-#include "formats/record_registry.hpp"
+#include "pipelines/commands/conll2000_chunking.hpp"
 #include "pipelines/commands/command_registry.hpp"
 #include "pipelines/endpoints/output_paths.hpp"
 #include "pipelines/catalog/parameter_spec.hpp"
@@ -272,8 +271,8 @@ int run_dump(const std::string& path) {
 int run_conll2000(const std::string& path) {
   std::string out;
   try {
-    crf::read_conll2000(path, [&](const std::vector<crf::ConllToken>& sentence) {
-      for (const auto& item : crf::conll2000_items(sentence)) {
+    read_conll2000(path, [&](const std::vector<ConllToken>& sentence) {
+      for (const auto& item : conll2000_items(sentence)) {
         out += crf::format_crfsuite_item(item.label, item.attributes());
         out += '\n';
       }
@@ -296,8 +295,6 @@ constexpr const char* kParameterHelp =
     "for newton cg_tolerance (0.1) and preconditioner (cholmod | none)";
 
 const CommandRegistration registration(30, [](CLI::App& app, int& exit_code) {
-  formats::add_record_type<crf::CrfModel>();
-  formats::add_record_type<crf::CrfModelVersion1>();  // models written before schema 2 still verify and cat
 
   auto train_args = std::make_shared<TrainArguments>();
   auto* train = app.add_subcommand(

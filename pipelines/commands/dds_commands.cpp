@@ -10,7 +10,7 @@
 
 #include "formats/record_file_reader.hpp"
 #include "formats/record_file_writer.hpp"
-#include "formats/record_registry.hpp"
+#include "stages/record_types.hpp"
 #include "pipelines/commands/command_registry.hpp"
 #include "pipelines/endpoints/output_paths.hpp"
 #include "pipelines/catalog/parameter_spec.hpp"
@@ -57,7 +57,7 @@ dds::DdsStreamOptions options_from(const DdsArguments& arguments) {
 
 // Refuses a stream (or file) whose type or schema this build cannot decode.
 void check_known_schema(const formats::FileHeader& header, const std::string& where) {
-  const auto* info = formats::find_record_type(header.record_type);
+  const auto* info = stages::record_types().find(header.record_type);
   if (!info) throw InputError(where + ": unknown record type '" + header.record_type + "'");
   if (info->schema_version != header.schema_version || info->schema_hash != header.schema_hash)
     throw InputError(fmt::format("{}: {} schema version {} hash {:016x} is not this build's (version {} hash {:016x})",
@@ -106,7 +106,7 @@ int receive(const std::string& output, const DdsArguments& arguments) {
   formats::FileHeader header = reader.header();
   check_known_schema(header, "DDS topic '" + arguments.topic + "'");
   // The schema text is this build's (equal hash = equal text); the rest is the sender's.
-  header.schema_text = formats::find_record_type(header.record_type)->schema_text;
+  header.schema_text = stages::record_types().find(header.record_type)->schema_text;
   // The writer commits by rename only after the end marker verified; any failure before
   // leaves no output file.
   formats::RecordFileWriter file(output, header);

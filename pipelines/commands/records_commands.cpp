@@ -5,7 +5,7 @@
 #include <string>
 
 #include "formats/record_file_reader.hpp"
-#include "formats/record_registry.hpp"
+#include "stages/record_types.hpp"
 #include "pipelines/commands/command_registry.hpp"
 #include "pipelines/runner/lineage.hpp"
 
@@ -18,7 +18,7 @@ using formats::RecordFileReader;
 int cat(const std::string& path) {
   RecordFileReader reader(path);
   std::ios::sync_with_stdio(false);
-  formats::for_each_json_record(reader, [](const formats::Json& json) { std::cout << json.dump() << '\n'; });
+  formats::for_each_json_record(stages::record_types(), reader, [](const formats::Json& json) { std::cout << json.dump() << '\n'; });
   std::cout.flush();
   return kExitOk;
 }
@@ -26,7 +26,7 @@ int cat(const std::string& path) {
 int verify(const std::string& path) {
   try {
     RecordFileReader reader(path);
-    formats::for_each_json_record(reader, [](const formats::Json&) {});
+    formats::for_each_json_record(stages::record_types(), reader, [](const formats::Json&) {});
     fmt::print("{}: ok, {} {} records, content {}\n", path, reader.footer().record_count,
                reader.header().record_type, reader.footer().content_hash);
     return kExitOk;
@@ -58,11 +58,11 @@ int stat(const std::string& path, bool as_json) {
 
 int schema(const std::string& type) {
   if (type.empty()) {
-    for (const auto* info : formats::record_types())
+    for (const auto* info : stages::record_types().all())
       fmt::print("{:<18} version {}  hash {:016x}\n", info->name, info->schema_version, info->schema_hash);
     return kExitOk;
   }
-  const auto* info = formats::find_record_type(type);
+  const auto* info = stages::record_types().find(type);
   if (!info) throw InputError("unknown record type '" + type + "' (explica records schema lists them)");
   fmt::print("{}", info->schema_text);
   return kExitOk;

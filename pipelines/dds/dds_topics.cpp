@@ -52,27 +52,30 @@ void set_process_participant_properties(ParticipantProperties properties) {
 }
 const ParticipantProperties& process_participant_properties() { return process_properties(); }
 
-Participant::Participant(std::uint32_t domain_id, const ParticipantProperties& extra) {
+dds_entity_t create_participant_entity(std::uint32_t domain_id, const dds_qos_t* base, const ParticipantProperties& extra) {
   if (domain_id > kMaxDomainId)
     throw DdsTransportError(fmt::format("DDS domain id {} is out of range 0..{}", domain_id, kMaxDomainId));
   ensure_cyclone_config();
-  dds_qos_t* qos = dds_create_qos();
+  Qos qos;
+  if (base) dds_copy_qos(qos.get(), base);
   bool secure = false;
   for (const ParticipantProperties* list : {&process_participant_properties(), &extra})
     for (const auto& [name, value] : *list) {
-      dds_qset_prop(qos, name.c_str(), value.c_str());
+      dds_qset_prop(qos.get(), name.c_str(), value.c_str());
       secure = secure || name.rfind("dds.sec.", 0) == 0;
     }
-  const dds_entity_t handle = dds_create_participant(domain_id, qos, nullptr);
-  dds_delete_qos(qos);
+  const dds_entity_t handle = dds_create_participant(domain_id, qos.get(), nullptr);
   // The security plugins log their reason (expired, revoked, no grant, ...) through Cyclone's
   // tracing, on stderr with explica's config; the files were checked before (--secure).
-  handle_ = checked(handle, fmt::format("creating a {}participant on domain {} (config {}){}", secure ? "secure " : "",
-                                        domain_id,
-                                        std::getenv("CYCLONEDDS_URI") ? std::getenv("CYCLONEDDS_URI") : "default",
-                                        secure ? "; the DDS Security plugins refused it (their reason is logged above)"
-                                               : ""));
+  return checked(handle, fmt::format("creating a {}participant on domain {} (config {}){}", secure ? "secure " : "",
+                                     domain_id,
+                                     std::getenv("CYCLONEDDS_URI") ? std::getenv("CYCLONEDDS_URI") : "default",
+                                     secure ? "; the DDS Security plugins refused it (their reason is logged above)"
+                                            : ""));
 }
+
+Participant::Participant(std::uint32_t domain_id, const ParticipantProperties& extra)
+    : handle_(create_participant_entity(domain_id, nullptr, extra)) {}
 
 Participant::~Participant() {
   if (handle_ > 0) dds_delete(handle_);
@@ -92,22 +95,8 @@ StreamTopics create_stream_topics(dds_entity_t participant, const std::string& t
 
 namespace {
 
-
-// dds_write blocks at most this long when the history cache is full, then the writer loop
-// checks for signals and vanished readers and tries again.
-constexpr dds_duration_t kMaxBlockingTime = DDS_MSECS(500);
-
-void set_data_qos(const Qos& qos) {
-  dds_qset_reliability(qos.get(), DDS_RELIABILITY_RELIABLE, kMaxBlockingTime);
-  dds_qset_durability(qos.get(), DDS_DURABILITY_VOLATILE);
-  dds_qset_history(qos.get(), DDS_HISTORY_KEEP_ALL, 0);
-}
-
-void set_control_qos(const Qos& qos) {
-  dds_qset_reliability(qos.get(), DDS_RELIABILITY_RELIABLE, kMaxBlockingTime);
-  dds_qset_durability(qos.get(), DDS_DURABILITY_TRANSIENT_LOCAL);
-  dds_qset_history(qos.get(), DDS_HISTORY_KEEP_ALL, 0);
-}
+void set_data_qos(const Qos& qos) { set_reliable(qos, Durability::Volatile, 0, kStreamMaxBlocking); }
+void set_control_qos(const Qos& qos) { set_reliable(qos, Durability::TransientLocal, 0, kStreamMaxBlocking); }
 
 std::string topic_name(dds_entity_t topic) {
   char name[256] = "";

@@ -29,6 +29,11 @@ using ParticipantProperties = std::vector<std::pair<std::string, std::string>>;
 void set_process_participant_properties(ParticipantProperties properties);
 const ParticipantProperties& process_participant_properties();
 
+// Creates a participant on `domain_id` (checked) with explica's Cyclone config: `base`'s QoS (or
+// none), then the process's properties, then `extra`.  Every participant explica makes, record
+// streams' and distributed runs' alike, is created here.
+dds_entity_t create_participant_entity(std::uint32_t domain_id, const dds_qos_t* base, const ParticipantProperties& extra);
+
 // Owns a participant; deleting it deletes every entity created under it.
 class Participant {
  public:

@@ -19,24 +19,8 @@ namespace explica::distributed {
 
 using dds::checked;
 
-DistributedParticipant::DistributedParticipant(std::uint32_t domain_id, const Qos& participant_qos) {
-  if (domain_id > dds::kMaxDomainId)
-    throw dds::DdsTransportError(fmt::format("DDS domain id {} is out of range 0..{}", domain_id, dds::kMaxDomainId));
-  dds::ensure_cyclone_config();
-  const char* uri = std::getenv("CYCLONEDDS_URI");
-  // DDS Security (--secure, pipelines/security/): the process's participant properties.
-  Qos qos;
-  dds_copy_qos(qos.get(), participant_qos.get());
-  bool secure = false;
-  for (const auto& [name, value] : dds::process_participant_properties()) {
-    dds_qset_prop(qos.get(), name.c_str(), value.c_str());
-    secure = true;
-  }
-  handle_ = checked(dds_create_participant(domain_id, qos.get(), nullptr),
-                    fmt::format("creating a {}participant on domain {} (config {}){}", secure ? "secure " : "",
-                                domain_id, uri ? uri : "default",
-                                secure ? "; the DDS Security plugins refused it (their reason is logged above)" : ""));
-}
+DistributedParticipant::DistributedParticipant(std::uint32_t domain_id, const Qos& participant_qos)
+    : handle_(dds::create_participant_entity(domain_id, participant_qos.get(), {})) {}
 
 DistributedParticipant::~DistributedParticipant() { close(); }
 
@@ -93,13 +77,9 @@ DistributedTopics create_topics(dds_entity_t pp) {
 
 namespace {
 
-constexpr dds_duration_t kMaxBlocking = DDS_SECS(10);
-
-void durable(const Qos& q) {
-  dds_qset_reliability(q.get(), DDS_RELIABILITY_RELIABLE, kMaxBlocking);
-  dds_qset_durability(q.get(), DDS_DURABILITY_TRANSIENT_LOCAL);
-  dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, 1);
-}
+// Peers, work and side inputs (distributed_topics.hpp says why each is so).
+void durable(const Qos& q) { dds::set_reliable(q, dds::Durability::TransientLocal, 1, dds::kDistributedMaxBlocking); }
+void results(const Qos& q) { dds::set_reliable(q, dds::Durability::Volatile, 0, dds::kDistributedMaxBlocking); }
 
 }  // namespace
 
@@ -131,17 +111,13 @@ dds_entity_t create_work_reader(dds_entity_t pp, dds_entity_t topic) {
 
 dds_entity_t create_result_writer(dds_entity_t pp, dds_entity_t topic) {
   Qos q;
-  dds_qset_reliability(q.get(), DDS_RELIABILITY_RELIABLE, kMaxBlocking);
-  dds_qset_durability(q.get(), DDS_DURABILITY_VOLATILE);
-  dds_qset_history(q.get(), DDS_HISTORY_KEEP_ALL, 0);
+  results(q);
   return checked(dds_create_writer(pp, topic, q.get(), nullptr), "creating the result writer");
 }
 
 dds_entity_t create_result_reader(dds_entity_t pp, dds_entity_t topic) {
   Qos q;
-  dds_qset_reliability(q.get(), DDS_RELIABILITY_RELIABLE, kMaxBlocking);
-  dds_qset_durability(q.get(), DDS_DURABILITY_VOLATILE);
-  dds_qset_history(q.get(), DDS_HISTORY_KEEP_ALL, 0);
+  results(q);
   return checked(dds_create_reader(pp, topic, q.get(), nullptr), "creating the result reader");
 }
 

@@ -7,7 +7,7 @@
 
 #include "formats/content_hash.hpp"
 #include "formats/record_file_stream.hpp"
-#include "formats/record_registry.hpp"
+#include "stages/record_types.hpp"
 #include "pipelines/catalog/stage_catalog.hpp"
 
 namespace explica::distributed {
@@ -20,7 +20,7 @@ BuildIdentity this_build() {
     return b;
   }
   std::string text;
-  for (const auto* type : formats::record_types())
+  for (const auto* type : stages::record_types().all())
     text += fmt::format("record {} {} {:016x}\n", type->name, type->schema_version, type->schema_hash);
   for (const auto* kind : pipelines::stage_kinds()) text += fmt::format("stage {} {}\n", kind->name, kind->version);
   b.schema = formats::content_hash_hex(text).substr(0, 16);

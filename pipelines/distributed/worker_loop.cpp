@@ -251,6 +251,449 @@ struct PeerInfo {
   std::string describe() const { return fmt::format("{} {} (host {}, pid {})", role, name, host, pid); }
 };
 
+// The directory shard files live in: memory when it can (/dev/shm, unless TMPDIR says where), since
+// the record file writer fsyncs every file, which on a busy disk cost more than a small shard's work.
+fs::path scratch_base() {
+  const char* tmpdir = std::getenv("TMPDIR");
+  std::error_code shm_error;
+  return (!tmpdir || !*tmpdir) && fs::is_directory("/dev/shm", shm_error) && ::access("/dev/shm", W_OK) == 0
+             ? fs::path("/dev/shm")
+             : fs::temp_directory_path();
+}
+
+// Makes this worker's scratch folder (for its whole life, removed however it ends) and removes the
+// folders of workers that died with their reaper (both killed) on this host.
+void make_scratch(const fs::path& base, const fs::path& scratch) {
+  std::error_code made;
+  fs::create_directories(scratch, made);
+  start_scratch_reaper(scratch);
+  std::error_code sweep_error;
+  for (const auto& entry : fs::directory_iterator(base, sweep_error)) {
+    const std::string name = entry.path().filename().string();
+    long pid = 0;
+    if (std::sscanf(name.c_str(), "explica-worker-%ld-", &pid) != 1 || pid <= 0) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
+    std::error_code ignored;
+    fs::remove_all(entry.path(), ignored);
+  }
+}
+
+void attach_read_condition(dds_entity_t waitset, dds_entity_t reader) {
+  checked(dds_waitset_attach(waitset, checked(dds_create_readcondition(reader, DDS_ANY_STATE), "a read condition"), 0),
+          "attaching to a waitset");
+}
+
+// A worker's life: joining (the constructor: scratch folder, DDS entities, announcement), serving
+// (run(): one pass of the loop after another, each taking what DDS brought and handing shards on),
+// leaving (leave(): on SIGINT/SIGTERM).  A shard passes through four named states, each a
+// container of its own:
+//   waiting_   received, its side inputs not all held yet (the loop's thread only)
+//   ready_     its input files written and its stage run made, for the stage thread
+//   running_   the one the stage thread runs (running_busy_ says whether there is one)
+//   finished_  run, its result not published yet
+// ready_, running_ and finished_ are shared with the stage thread under stage_mutex_.
+class Worker {
+ public:
+  explicit Worker(const WorkerOptions& options);
+  int run();
+
+ private:
+  enum class Life { Serving, Leaving };
+  struct Done {
+    Job job;
+    double seconds = 0;
+  };
+  struct Asked {
+    std::string coordinator;
+    std::uint32_t attempt = 0;
+    std::chrono::steady_clock::time_point at;
+  };
+
+  // One pass of the loop, in this order.
+  void take_peers();
+  void take_work();
+  void take_side_inputs();
+  void publish_finished();
+  void request_side_inputs();
+  void hand_ready_shards();
+  int leave(int signal_number);
+
+  void stage_thread_loop(std::stop_token stop);
+  std::set<std::string> side_inputs_in_use();
+  template <class Gone>
+  std::size_t drop(const Gone& gone);
+  void ask(const std::string& hash, const std::string& coordinator, std::uint32_t attempt);
+  [[noreturn]] void exit_now();
+
+  const WorkerOptions& options_;
+  const PeerIdentity me_;
+  const BuildIdentity build_;
+  const std::string who_;
+  const fs::path base_, scratch_;
+  Qos participant_qos_;
+  std::unique_ptr<DistributedParticipant> participant_;
+  DistributedTopics topics_;
+  dds_entity_t peer_writer_ = 0, peer_reader_ = 0, work_reader_ = 0, result_writer_ = 0;
+  dds_entity_t side_request_writer_ = 0, side_input_reader_ = 0, waitset_ = 0, shard_done_ = 0;
+  explica_distributed_Peer announce_{};
+
+  std::map<std::string, PeerInfo> coordinators_;  // peer_id -> who
+  std::set<std::string> refused_;                  // coordinators told once
+  std::deque<Job> waiting_;
+  std::mutex stage_mutex_;
+  std::condition_variable_any stage_wanted_;
+  std::deque<Job> ready_;
+  std::deque<Done> finished_;
+  Job running_;  // written by the stage thread under the mutex only
+  bool running_busy_ = false;
+  Life life_ = Life::Serving;
+  SideInputs side_inputs_;
+  std::map<std::string, Asked> asked_;  // side inputs asked for and not received, by hash
+  const fs::path shard_folder_;
+  std::uint64_t prepared_ = 0;  // shards prepared: their files' numbers
+  void* samples_[16] = {};
+  dds_sample_info_t infos_[16];
+  // One stage thread for the worker's life (a thread made per shard cost a clone, a stack and
+  // its page faults each time).  It runs stages only: the loop writes a shard's inputs before it
+  // is ready and, once it is done, reads its output and publishes the result, on another core
+  // while the next shard runs; the stage thread takes the next ready shard itself.  When the loop
+  // handed each shard to the stage thread and published its result first, and the stage thread
+  // wrote the inputs and read the output, a shard's end and the next one's start waited for the
+  // loop to wake from its waitset, for dds_write (0.4-0.6 ms for a 5.6 KB result on loopback) and
+  // for the shard's files (0.5 ms): about 1.7 ms per shard, 10 % of a 1.3 s solve step of 80
+  // shards with one worker.  The last member, so destroyed first on any way out: a jthread asks
+  // it to stop and joins it.
+  std::jthread stage_thread_;
+};
+
+Worker::Worker(const WorkerOptions& options)
+    : options_(options),
+      me_(this_process(options.name)),
+      build_(this_build()),
+      who_(me_.describe("worker")),
+      base_(scratch_base()),
+      scratch_(base_ / fmt::format("explica-worker-{}-{:08x}", me_.pid, std::random_device{}())),
+      side_inputs_(scratch_ / "side-inputs"),
+      shard_folder_(scratch_ / "shard") {
+  // Made now, so that it exists (and is cleaned) for the worker's whole life; before the DDS
+  // participant, while this process has no other thread (the reaper is forked).
+  make_scratch(base_, scratch_);
+  participant_ = create_participant(options.domain_id, participant_qos_);
+  const dds_entity_t pp = participant_->handle();
+  topics_ = create_topics(pp);
+  peer_writer_ = create_peer_writer(pp, topics_.peers, options.lease);
+  peer_reader_ = create_peer_reader(pp, topics_.peers);
+  work_reader_ = create_work_reader(pp, topics_.work);
+  result_writer_ = create_result_writer(pp, topics_.results);
+  side_request_writer_ = create_side_writer(pp, topics_.side_requests);
+  side_input_reader_ = create_side_reader(pp, topics_.side_inputs);
+  waitset_ = checked(dds_create_waitset(pp), "creating a waitset");
+  attach_read_condition(waitset_, peer_reader_);
+  attach_read_condition(waitset_, work_reader_);
+  attach_read_condition(waitset_, side_input_reader_);
+  // The stage thread wakes the loop the moment a shard is done (its result leaves at once).
+  shard_done_ = checked(dds_create_guardcondition(pp), "creating a guard condition");
+  checked(dds_waitset_attach(waitset_, shard_done_, 0), "attaching to a waitset");
+
+  announce_.peer_id = const_cast<char*>(me_.peer_id.c_str());
+  announce_.role = const_cast<char*>("worker");
+  announce_.name = const_cast<char*>(me_.name.c_str());
+  announce_.host = const_cast<char*>(me_.host.c_str());
+  announce_.pid = static_cast<std::int32_t>(me_.pid);
+  announce_.threads = options.threads;
+  announce_.explica_version = const_cast<char*>(build_.explica_version.c_str());
+  announce_.schema = const_cast<char*>(build_.schema.c_str());
+  checked(dds_write(peer_writer_, &announce_), "announcing the worker");
+  fmt::print(stderr, "explica {}: joined DDS domain {} ({}, schema {}, {}, lease {} ms); waiting for work\n", who_,
+             options.domain_id, build_.explica_version, build_.schema,
+             options.threads ? fmt::format("{} thread(s)", options.threads) : std::string("threads: one per core"),
+             options.lease.count());
+  stage_thread_ = std::jthread([this](std::stop_token stop) { stage_thread_loop(stop); });
+}
+
+int Worker::run() {
+  for (;;) {
+    if (const int s = dds::termination_signal(); s != 0) return leave(s);
+    take_peers();
+    take_work();
+    take_side_inputs();
+    publish_finished();
+    request_side_inputs();
+    hand_ready_shards();
+    dds_waitset_wait(waitset_, nullptr, 0, DDS_MSECS(100));
+  }
+}
+
+void Worker::stage_thread_loop(std::stop_token stop) {
+  for (;;) {
+    {
+      std::unique_lock lock(stage_mutex_);
+      running_busy_ = false;
+      if (!stage_wanted_.wait(lock, stop, [&] { return !ready_.empty() && life_ == Life::Serving; })) return;
+      running_ = std::move(ready_.front());
+      ready_.pop_front();
+      running_busy_ = true;
+    }
+    const auto started = std::chrono::steady_clock::now();
+    run_stage(running_);
+    {
+      const std::lock_guard lock(stage_mutex_);
+      finished_.push_back(
+          {std::move(running_), std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()});
+    }
+    dds_set_guardcondition(shard_done_, true);
+  }
+}
+
+std::set<std::string> Worker::side_inputs_in_use() {
+  std::set<std::string> hashes;
+  const std::lock_guard lock(stage_mutex_);
+  for (const auto* jobs : {&waiting_, &ready_})
+    for (const auto& j : *jobs)
+      for (const auto& in : j.inputs) hashes.insert(in.file_hash);
+  if (running_busy_)
+    for (const auto& in : running_.inputs) hashes.insert(in.file_hash);
+  return hashes;
+}
+
+// Drops the shards `gone` says, whether waiting for a side input or ready (their files go); how many.
+template <class Gone>
+std::size_t Worker::drop(const Gone& gone) {
+  std::vector<Job> dropped;
+  {
+    const std::lock_guard lock(stage_mutex_);
+    for (auto* jobs : {&waiting_, &ready_})
+      for (auto it = jobs->begin(); it != jobs->end();)
+        if (gone(*it)) {
+          dropped.push_back(std::move(*it));
+          it = jobs->erase(it);
+        } else {
+          ++it;
+        }
+  }
+  for (const auto& job : dropped)
+    for (const auto& path : job.made) {
+      std::error_code ignored;
+      fs::remove(path, ignored);
+    }
+  return dropped.size();
+}
+
+void Worker::ask(const std::string& hash, const std::string& coordinator, std::uint32_t attempt) {
+  explica_distributed_SideInputRequest r{};
+  r.worker = const_cast<char*>(me_.peer_id.c_str());
+  r.file_hash = const_cast<char*>(hash.c_str());
+  r.coordinator = const_cast<char*>(coordinator.c_str());
+  r.attempt = attempt;
+  checked(dds_write(side_request_writer_, &r), "asking for a side input");
+  asked_[hash] = Asked{coordinator, attempt, std::chrono::steady_clock::now()};
+}
+
+// Coordinators: who they are, whether they are compatible, whether they are gone.
+void Worker::take_peers() {
+  for (;;) {
+    samples_[0] = nullptr;
+    const dds_return_t n = checked(dds_take(peer_reader_, samples_, infos_, 16, 16), "taking peers");
+    if (n == 0) break;
+    for (dds_return_t i = 0; i < n; ++i) {
+      const auto& p = *static_cast<const explica_distributed_Peer*>(samples_[i]);
+      const std::string id = p.peer_id;
+      if (infos_[i].valid_data && infos_[i].instance_state == DDS_IST_ALIVE) {
+        if (std::string(p.role) != "coordinator" || coordinators_.count(id)) continue;
+        PeerInfo info{p.role, p.name, p.host, p.pid, {p.explica_version, p.schema}};
+        const std::string why = incompatibility(build_, info.build);
+        if (!why.empty()) {
+          fmt::print(stderr,
+                     "explica {}: refusing work from {}: it runs another explica or schema version ({}); start a "
+                     "worker of the coordinator's build\n",
+                     who_, info.describe(), why);
+          refused_.insert(id);
+        } else {
+          fmt::print(stderr, "explica {}: found {}\n", who_, info.describe());
+        }
+        coordinators_[id] = info;
+      } else if (infos_[i].instance_state != DDS_IST_ALIVE) {
+        const auto it = coordinators_.find(id);
+        if (it == coordinators_.end()) continue;
+        const auto dropped = drop([&](const Job& j) { return j.coordinator == id; });
+        fmt::print(stderr, "explica {}: {} {}; dropped its {} queued shard(s)\n", who_, it->second.describe(),
+                   infos_[i].instance_state == DDS_IST_NOT_ALIVE_DISPOSED ? "finished" : "is gone (lease expired)",
+                   dropped);
+        coordinators_.erase(it);
+      }
+    }
+    dds_return_loan(peer_reader_, samples_, n);
+  }
+}
+
+// Work addressed to this worker; a sample for another worker means the shard was reassigned.
+void Worker::take_work() {
+  for (;;) {
+    samples_[0] = nullptr;
+    const dds_return_t n = checked(dds_take(work_reader_, samples_, infos_, 16, 16), "taking work");
+    if (n == 0) break;
+    for (dds_return_t i = 0; i < n; ++i) {
+      const auto& w = *static_cast<const explica_distributed_WorkItem*>(samples_[i]);
+      const std::string work_id = w.work_id;
+      if (!infos_[i].valid_data || infos_[i].instance_state != DDS_IST_ALIVE || std::string(w.worker) != me_.peer_id) {
+        drop([&](const Job& j) { return j.work_id == work_id; });
+        continue;
+      }
+      const std::string why = incompatibility(build_, BuildIdentity{w.explica_version, w.schema});
+      if (!why.empty()) {
+        if (refused_.insert(w.coordinator).second)
+          fmt::print(stderr, "explica {}: refusing work from coordinator {}: another explica or schema version ({})\n",
+                     who_, w.coordinator, why);
+        continue;
+      }
+      // A shard seen again (rediscovery after a cut link, or handed back to this worker) runs
+      // again: outputs are deterministic and the coordinator takes a shard's result once.
+      bool known = false;
+      {
+        const std::lock_guard lock(stage_mutex_);
+        known = running_busy_ && running_.work_id == work_id;
+        for (const auto* jobs : {&waiting_, &ready_})
+          for (const auto& j : *jobs) known = known || j.work_id == work_id;
+      }
+      if (!known) waiting_.push_back(job_from(w));
+    }
+    dds_return_loan(work_reader_, samples_, n);
+  }
+}
+
+// Side inputs: kept when they are what their hash says (any coordinator's: this worker is likely
+// to need them), and the request that asked for them withdrawn.
+void Worker::take_side_inputs() {
+  for (;;) {
+    samples_[0] = nullptr;
+    const dds_return_t n = checked(dds_take(side_input_reader_, samples_, infos_, 16, 16), "taking side inputs");
+    if (n == 0) break;
+    const std::set<std::string> used = side_inputs_in_use();
+    for (dds_return_t i = 0; i < n; ++i) {
+      if (!infos_[i].valid_data) continue;
+      const auto& side = *static_cast<const explica_distributed_SideInput*>(samples_[i]);
+      const std::string hash = side.file_hash;
+      const std::string_view bytes(reinterpret_cast<const char*>(side.file._buffer), side.file._length);
+      if (!side_inputs_.keep(hash, bytes, used)) {
+        fmt::print(stderr, "explica {}: dropped side input {}: its bytes do not have that hash\n", who_, hash);
+        continue;
+      }
+      if (const auto it = asked_.find(hash); it != asked_.end()) {
+        explica_distributed_SideInputRequest key{};
+        key.worker = const_cast<char*>(me_.peer_id.c_str());
+        key.file_hash = const_cast<char*>(hash.c_str());
+        key.coordinator = const_cast<char*>(it->second.coordinator.c_str());
+        dds_dispose(side_request_writer_, &key);
+        asked_.erase(it);
+        fmt::print(stderr, "explica {}: received side input {} ({} bytes), kept for later shards\n", who_, hash,
+                   bytes.size());
+      }
+    }
+    dds_return_loan(side_input_reader_, samples_, n);
+  }
+}
+
+// The results of the finished shards, published; their files go.
+void Worker::publish_finished() {
+  dds_set_guardcondition(shard_done_, false);
+  std::deque<Done> results;
+  {
+    const std::lock_guard lock(stage_mutex_);
+    results.swap(finished_);
+  }
+  for (const Done& d : results) {
+    const Outcome outcome = collect(d.job);
+    explica_distributed_ShardResult r{};
+    r.work_id = const_cast<char*>(d.job.work_id.c_str());
+    r.worker = const_cast<char*>(me_.peer_id.c_str());
+    const std::string error =
+        outcome.error.empty() ? "" : fmt::format("{}: step {} shard {}: {}", who_, d.job.step, d.job.shard, outcome.error);
+    r.error = const_cast<char*>(error.c_str());
+    r.record_count = outcome.record_count;
+    r.header = const_cast<char*>(outcome.header.c_str());
+    r.records = octets(outcome.records);
+    r.file = octets(outcome.file);
+    checked(dds_write(result_writer_, &r), "publishing a shard's result");
+    if (!error.empty()) fmt::print(stderr, "explica {}\n", error);
+    else
+      fmt::print(stderr, "explica {}: step {} shard {}/{} done ({} records out, {:.4f} s)\n", who_, d.job.step,
+                 d.job.shard + 1, d.job.shard_count, outcome.record_count, d.seconds);
+  }
+}
+
+// The side inputs the waiting shards lack, asked for as soon as a shard naming them arrives (again
+// after kSideInputRetry without an answer), so the answer is on its way while earlier shards run.
+void Worker::request_side_inputs() {
+  for (const auto& job : waiting_)
+    for (const auto& in : job.inputs) {
+      if (in.file_hash.empty() || side_inputs_.find(in.file_hash)) continue;
+      const auto it = asked_.find(in.file_hash);
+      if (it == asked_.end()) ask(in.file_hash, job.coordinator, 0);
+      else if (std::chrono::steady_clock::now() - it->second.at >= kSideInputRetry)
+        ask(in.file_hash, job.coordinator, it->second.attempt + 1);
+    }
+}
+
+// Shards go to the stage thread in the order they arrived, with their input files written, once
+// this worker holds their side inputs.
+void Worker::hand_ready_shards() {
+  while (!waiting_.empty()) {
+    Job& next = waiting_.front();
+    const bool held = std::all_of(next.inputs.begin(), next.inputs.end(), [&](Input& in) {
+      if (in.file_hash.empty()) return true;
+      const fs::path* path = side_inputs_.find(in.file_hash);
+      if (path) in.path = *path;
+      return path != nullptr;
+    });
+    if (!held) break;
+    prepare(next, shard_folder_, prepared_++, options_.threads);
+    {
+      const std::lock_guard lock(stage_mutex_);
+      ready_.push_back(std::move(next));
+      waiting_.pop_front();
+    }
+    stage_wanted_.notify_one();  // at once: the stage thread need not wait for the next one's files
+  }
+}
+
+// Removes the scratch folder and ends the process at once, exit 0.
+void Worker::exit_now() {
+  std::error_code ignored;
+  fs::remove_all(scratch_, ignored);
+  std::fflush(stderr);
+  ::_exit(0);
+}
+
+int Worker::leave(int signal_number) {
+  // Hand back: deleting the participant unregisters this worker at once.
+  std::size_t unfinished = 0;
+  {
+    const std::lock_guard lock(stage_mutex_);
+    life_ = Life::Leaving;  // the stage thread starts no other shard
+    // Results not yet published go back too: publishing may block with the link down.
+    unfinished = waiting_.size() + ready_.size() + (running_busy_ ? 1 : 0) + finished_.size();
+    ready_.clear();
+  }
+  fmt::print(stderr, "explica {}: {}, leaving; {} unfinished shard(s) go back to the coordinator\n", who_,
+             signal_number == SIGINT ? "SIGINT" : "SIGTERM", unfinished);
+  announce_.leaving = true;
+  dds_write(peer_writer_, &announce_);
+  dds_wait_for_acks(peer_writer_, DDS_MSECS(500));
+  // Bounded: with the link down Cyclone's teardown never returns (close_within); what the
+  // coordinator needs was said above or will be learnt from the lease, and nothing else is
+  // left to do but remove the scratch folder.
+  if (!participant_->close_within(kParticipantCloseLimit)) {
+    fmt::print(stderr, "explica {}: DDS did not let go of the network within {} ms (a cut link?); leaving without it\n",
+               who_, kParticipantCloseLimit.count());
+    exit_now();
+  }
+  // A running stage cannot be interrupted; it only writes into the scratch folder, removed here.
+  if (const std::lock_guard lock(stage_mutex_); running_busy_) exit_now();
+  std::error_code ignored;
+  fs::remove_all(scratch_, ignored);
+  return 0;
+}
+
 }  // namespace
 
 int run_worker(const WorkerOptions& options) {
@@ -262,365 +705,8 @@ int run_worker(const WorkerOptions& options) {
   // the heap instead, they are reused shard after shard; the worker's peak memory is a shard's.
   ::mallopt(M_MMAP_THRESHOLD, 64 << 20);
   ::mallopt(M_TRIM_THRESHOLD, 256 << 20);
-  const PeerIdentity me = this_process(options.name);
-  const BuildIdentity build = this_build();
-  const std::string who = me.describe("worker");
-  std::random_device rd;
-  // Shard files live in memory when they can (/dev/shm, unless TMPDIR says where): the record
-  // file writer fsyncs every file, which on a busy disk cost more than a small shard's work.
-  const char* tmpdir = std::getenv("TMPDIR");
-  std::error_code shm_error;
-  const fs::path base = (!tmpdir || !*tmpdir) && fs::is_directory("/dev/shm", shm_error) && ::access("/dev/shm", W_OK) == 0
-                            ? fs::path("/dev/shm")
-                            : fs::temp_directory_path();
-  const fs::path scratch = base / fmt::format("explica-worker-{}-{:08x}", me.pid, rd());
-  // Made now, so that it exists (and is cleaned) for the worker's whole life.
-  std::error_code made;
-  fs::create_directories(scratch, made);
-  start_scratch_reaper(scratch);
-  // Folders of workers that died with their reaper (both killed) go when the next one starts here.
-  std::error_code sweep_error;
-  for (const auto& entry : fs::directory_iterator(base, sweep_error)) {
-    const std::string name = entry.path().filename().string();
-    long pid = 0;
-    if (std::sscanf(name.c_str(), "explica-worker-%ld-", &pid) != 1 || pid <= 0) continue;
-    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
-    std::error_code ignored;
-    fs::remove_all(entry.path(), ignored);
-  }
-  Qos participant_qos;
-  auto participant = create_participant(options.domain_id, participant_qos);
-  const dds_entity_t pp = participant->handle();
-  const DistributedTopics topics = create_topics(pp);
-  const dds_entity_t peer_writer = create_peer_writer(pp, topics.peers, options.lease);
-  const dds_entity_t peer_reader = create_peer_reader(pp, topics.peers);
-  const dds_entity_t work_reader = create_work_reader(pp, topics.work);
-  const dds_entity_t result_writer = create_result_writer(pp, topics.results);
-  const dds_entity_t side_request_writer = create_side_writer(pp, topics.side_requests);
-  const dds_entity_t side_input_reader = create_side_reader(pp, topics.side_inputs);
-  const dds_entity_t waitset = checked(dds_create_waitset(pp), "creating a waitset");
-  checked(dds_waitset_attach(waitset, checked(dds_create_readcondition(peer_reader, DDS_ANY_STATE), "a read condition"), 0),
-          "attaching to a waitset");
-  checked(dds_waitset_attach(waitset, checked(dds_create_readcondition(work_reader, DDS_ANY_STATE), "a read condition"), 0),
-          "attaching to a waitset");
-  checked(dds_waitset_attach(waitset, checked(dds_create_readcondition(side_input_reader, DDS_ANY_STATE), "a read condition"), 0),
-          "attaching to a waitset");
-  // The stage thread wakes the loop the moment a shard is done (its result leaves at once).
-  const dds_entity_t shard_done = checked(dds_create_guardcondition(pp), "creating a guard condition");
-  checked(dds_waitset_attach(waitset, shard_done, 0), "attaching to a waitset");
-
-  explica_distributed_Peer announce{};
-  announce.peer_id = const_cast<char*>(me.peer_id.c_str());
-  announce.role = const_cast<char*>("worker");
-  announce.name = const_cast<char*>(me.name.c_str());
-  announce.host = const_cast<char*>(me.host.c_str());
-  announce.pid = static_cast<std::int32_t>(me.pid);
-  announce.threads = options.threads;
-  announce.explica_version = const_cast<char*>(build.explica_version.c_str());
-  announce.schema = const_cast<char*>(build.schema.c_str());
-  checked(dds_write(peer_writer, &announce), "announcing the worker");
-  fmt::print(stderr, "explica {}: joined DDS domain {} ({}, schema {}, {}, lease {} ms); waiting for work\n", who,
-             options.domain_id, build.explica_version, build.schema,
-             options.threads ? fmt::format("{} thread(s)", options.threads) : std::string("threads: one per core"),
-             options.lease.count());
-
-  std::map<std::string, PeerInfo> coordinators;  // peer_id -> who
-  std::set<std::string> refused;                  // coordinators told once
-  std::deque<Job> queue;  // shards received whose side inputs this worker does not hold yet
-  // Shared with the stage thread (stage_mutex): the shards ready to run (side inputs held), in
-  // the order they arrived, the one running, and those run whose results are not published yet.
-  struct Done {
-    Job job;
-    double seconds = 0;
-  };
-  std::mutex stage_mutex;
-  std::condition_variable_any stage_wanted;
-  std::deque<Job> ready;
-  std::deque<Done> finished;
-  Job current;  // written by the stage thread under the mutex only
-  bool busy = false, leaving = false;
-  SideInputs side_inputs(scratch / "side-inputs");
-  struct Asked {
-    std::string coordinator;
-    std::uint32_t attempt = 0;
-    std::chrono::steady_clock::time_point at;
-  };
-  std::map<std::string, Asked> asked;  // side inputs asked for and not received, by hash
-  const auto in_use = [&] {
-    std::set<std::string> hashes;
-    const std::lock_guard lock(stage_mutex);
-    for (const auto* jobs : {&queue, &ready})
-      for (const auto& j : *jobs)
-        for (const auto& in : j.inputs) hashes.insert(in.file_hash);
-    if (busy)
-      for (const auto& in : current.inputs) hashes.insert(in.file_hash);
-    return hashes;
-  };
-  // Drops the shards `gone` says, whether waiting for a side input or ready (their files go);
-  // how many.
-  const auto drop = [&](const auto& gone) {
-    std::vector<Job> dropped;
-    {
-      const std::lock_guard lock(stage_mutex);
-      for (auto* jobs : {&queue, &ready})
-        for (auto it = jobs->begin(); it != jobs->end();)
-          if (gone(*it)) {
-            dropped.push_back(std::move(*it));
-            it = jobs->erase(it);
-          } else {
-            ++it;
-          }
-    }
-    for (const auto& job : dropped)
-      for (const auto& path : job.made) {
-        std::error_code ignored;
-        fs::remove(path, ignored);
-      }
-    return dropped.size();
-  };
-  const auto ask = [&](const std::string& hash, const std::string& coordinator, std::uint32_t attempt) {
-    explica_distributed_SideInputRequest r{};
-    r.worker = const_cast<char*>(me.peer_id.c_str());
-    r.file_hash = const_cast<char*>(hash.c_str());
-    r.coordinator = const_cast<char*>(coordinator.c_str());
-    r.attempt = attempt;
-    checked(dds_write(side_request_writer, &r), "asking for a side input");
-    asked[hash] = Asked{coordinator, attempt, std::chrono::steady_clock::now()};
-  };
-
-  // One stage thread for the worker's life (a thread made per shard cost a clone, a stack and
-  // its page faults each time).  It runs stages only: the loop below writes a shard's inputs
-  // before it is ready and, once it is done, reads its output and publishes the result, on
-  // another core while the next shard runs; the stage thread takes the next ready shard itself.
-  // When the loop handed each shard to the stage thread and published its result first, and the
-  // stage thread wrote the inputs and read the output, a shard's end and the next one's start
-  // waited for the loop to wake from its waitset, for dds_write (0.4-0.6 ms for a 5.6 KB result
-  // on loopback) and for the shard's files (0.5 ms): about 1.7 ms per shard, 10 % of a 1.3 s
-  // solve step of 80 shards with one worker.  Destroyed first on any way out of this function:
-  // a jthread asks it to stop and joins it.
-  const fs::path shard_folder = scratch / "shard";
-  std::uint64_t prepared = 0;  // shards prepared: their files' numbers
-  std::jthread stage_thread([&](std::stop_token stop) {
-    for (;;) {
-      {
-        std::unique_lock lock(stage_mutex);
-        busy = false;
-        if (!stage_wanted.wait(lock, stop, [&] { return !ready.empty() && !leaving; })) return;
-        current = std::move(ready.front());
-        ready.pop_front();
-        busy = true;
-      }
-      const auto started = std::chrono::steady_clock::now();
-      run_stage(current);
-      {
-        const std::lock_guard lock(stage_mutex);
-        finished.push_back(
-            {std::move(current), std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()});
-      }
-      dds_set_guardcondition(shard_done, true);
-    }
-  });
-  const auto publish_finished = [&] {
-    dds_set_guardcondition(shard_done, false);
-    std::deque<Done> results;
-    {
-      const std::lock_guard lock(stage_mutex);
-      results.swap(finished);
-    }
-    for (const Done& d : results) {
-      const Outcome outcome = collect(d.job);
-      explica_distributed_ShardResult r{};
-      r.work_id = const_cast<char*>(d.job.work_id.c_str());
-      r.worker = const_cast<char*>(me.peer_id.c_str());
-      const std::string error = outcome.error.empty()
-                                    ? ""
-                                    : fmt::format("{}: step {} shard {}: {}", who, d.job.step, d.job.shard, outcome.error);
-      r.error = const_cast<char*>(error.c_str());
-      r.record_count = outcome.record_count;
-      r.header = const_cast<char*>(outcome.header.c_str());
-      r.records = octets(outcome.records);
-      r.file = octets(outcome.file);
-      checked(dds_write(result_writer, &r), "publishing a shard's result");
-      if (!error.empty()) fmt::print(stderr, "explica {}\n", error);
-      else
-        fmt::print(stderr, "explica {}: step {} shard {}/{} done ({} records out, {:.4f} s)\n", who, d.job.step,
-                   d.job.shard + 1, d.job.shard_count, outcome.record_count, d.seconds);
-    }
-  };
-
-  const auto finish = [&](int signal_number) {
-    // Hand back: deleting the participant unregisters this worker at once.
-    std::size_t unfinished = 0;
-    {
-      const std::lock_guard lock(stage_mutex);
-      leaving = true;  // the stage thread starts no other shard
-      // Results not yet published go back too: publishing may block with the link down.
-      unfinished = queue.size() + ready.size() + (busy ? 1 : 0) + finished.size();
-      ready.clear();
-    }
-    fmt::print(stderr, "explica {}: {}, leaving; {} unfinished shard(s) go back to the coordinator\n", who,
-               signal_number == SIGINT ? "SIGINT" : "SIGTERM", unfinished);
-    announce.leaving = true;
-    dds_write(peer_writer, &announce);
-    dds_wait_for_acks(peer_writer, DDS_MSECS(500));
-    // Bounded: with the link down Cyclone's teardown never returns (close_within); what the
-    // coordinator needs was said above or will be learnt from the lease, and nothing else is
-    // left to do but remove the scratch folder.
-    if (!participant->close_within(kParticipantCloseLimit)) {
-      fmt::print(stderr,
-                 "explica {}: DDS did not let go of the network within {} ms (a cut link?); leaving without it\n",
-                 who, kParticipantCloseLimit.count());
-      std::error_code ignored;
-      fs::remove_all(scratch, ignored);
-      std::fflush(stderr);
-      ::_exit(0);
-    }
-    if (const std::lock_guard lock(stage_mutex); busy) {
-      // The stage cannot be interrupted; it only writes into the scratch folder, removed here.
-      std::error_code ignored;
-      fs::remove_all(scratch, ignored);
-      std::fflush(stderr);
-      ::_exit(0);
-    }
-    std::error_code ignored;
-    fs::remove_all(scratch, ignored);
-    return 0;
-  };
-
-  void* samples[16] = {};
-  dds_sample_info_t infos[16];
-  for (;;) {
-    if (const int s = dds::termination_signal(); s != 0) return finish(s);
-
-    // Coordinators: who they are, whether they are compatible, whether they are gone.
-    for (;;) {
-      samples[0] = nullptr;
-      const dds_return_t n = checked(dds_take(peer_reader, samples, infos, 16, 16), "taking peers");
-      if (n == 0) break;
-      for (dds_return_t i = 0; i < n; ++i) {
-        const auto& p = *static_cast<const explica_distributed_Peer*>(samples[i]);
-        const std::string id = p.peer_id;
-        if (infos[i].valid_data && infos[i].instance_state == DDS_IST_ALIVE) {
-          if (std::string(p.role) != "coordinator" || coordinators.count(id)) continue;
-          PeerInfo info{p.role, p.name, p.host, p.pid, {p.explica_version, p.schema}};
-          const std::string why = incompatibility(build, info.build);
-          if (!why.empty()) {
-            fmt::print(stderr,
-                       "explica {}: refusing work from {}: it runs another explica or schema version ({}); start a "
-                       "worker of the coordinator's build\n",
-                       who, info.describe(), why);
-            refused.insert(id);
-          } else {
-            fmt::print(stderr, "explica {}: found {}\n", who, info.describe());
-          }
-          coordinators[id] = info;
-        } else if (infos[i].instance_state != DDS_IST_ALIVE) {
-          const auto it = coordinators.find(id);
-          if (it == coordinators.end()) continue;
-          const auto dropped = drop([&](const Job& j) { return j.coordinator == id; });
-          fmt::print(stderr, "explica {}: {} {}; dropped its {} queued shard(s)\n", who, it->second.describe(),
-                     infos[i].instance_state == DDS_IST_NOT_ALIVE_DISPOSED ? "finished" : "is gone (lease expired)",
-                     dropped);
-          coordinators.erase(it);
-        }
-      }
-      dds_return_loan(peer_reader, samples, n);
-    }
-
-    // Work addressed to this worker; a sample for another worker means the shard was reassigned.
-    for (;;) {
-      samples[0] = nullptr;
-      const dds_return_t n = checked(dds_take(work_reader, samples, infos, 16, 16), "taking work");
-      if (n == 0) break;
-      for (dds_return_t i = 0; i < n; ++i) {
-        const auto& w = *static_cast<const explica_distributed_WorkItem*>(samples[i]);
-        const std::string work_id = w.work_id;
-        if (!infos[i].valid_data || infos[i].instance_state != DDS_IST_ALIVE || std::string(w.worker) != me.peer_id) {
-          drop([&](const Job& j) { return j.work_id == work_id; });
-          continue;
-        }
-        const std::string why = incompatibility(build, BuildIdentity{w.explica_version, w.schema});
-        if (!why.empty()) {
-          if (refused.insert(w.coordinator).second)
-            fmt::print(stderr, "explica {}: refusing work from coordinator {}: another explica or schema version ({})\n",
-                       who, w.coordinator, why);
-          continue;
-        }
-        // A shard seen again (rediscovery after a cut link, or handed back to this worker) runs
-        // again: outputs are deterministic and the coordinator takes a shard's result once.
-        bool known = false;
-        {
-          const std::lock_guard lock(stage_mutex);
-          known = busy && current.work_id == work_id;
-          for (const auto* jobs : {&queue, &ready})
-            for (const auto& j : *jobs) known = known || j.work_id == work_id;
-        }
-        if (!known) queue.push_back(job_from(w));
-      }
-      dds_return_loan(work_reader, samples, n);
-    }
-
-    // Side inputs: kept when they are what their hash says (any coordinator's: this worker is
-    // likely to need them), and the request that asked for them withdrawn.
-    for (;;) {
-      samples[0] = nullptr;
-      const dds_return_t n = checked(dds_take(side_input_reader, samples, infos, 16, 16), "taking side inputs");
-      if (n == 0) break;
-      const std::set<std::string> used = in_use();
-      for (dds_return_t i = 0; i < n; ++i) {
-        if (!infos[i].valid_data) continue;
-        const auto& side = *static_cast<const explica_distributed_SideInput*>(samples[i]);
-        const std::string hash = side.file_hash;
-        const std::string_view bytes(reinterpret_cast<const char*>(side.file._buffer), side.file._length);
-        if (!side_inputs.keep(hash, bytes, used)) {
-          fmt::print(stderr, "explica {}: dropped side input {}: its bytes do not have that hash\n", who, hash);
-          continue;
-        }
-        if (const auto it = asked.find(hash); it != asked.end()) {
-          explica_distributed_SideInputRequest key{};
-          key.worker = const_cast<char*>(me.peer_id.c_str());
-          key.file_hash = const_cast<char*>(hash.c_str());
-          key.coordinator = const_cast<char*>(it->second.coordinator.c_str());
-          dds_dispose(side_request_writer, &key);
-          asked.erase(it);
-          fmt::print(stderr, "explica {}: received side input {} ({} bytes), kept for later shards\n", who, hash,
-                     bytes.size());
-        }
-      }
-      dds_return_loan(side_input_reader, samples, n);
-    }
-
-    publish_finished();
-    // Shards go to the stage thread in the order they arrived, with their input files written,
-    // once this worker holds their side inputs.  Those it lacks it asks for as soon as a shard naming them arrives (again after
-    // kSideInputRetry without an answer), so the answer is on its way while earlier shards run.
-    for (const auto& job : queue)
-      for (const auto& in : job.inputs) {
-        if (in.file_hash.empty() || side_inputs.find(in.file_hash)) continue;
-        const auto it = asked.find(in.file_hash);
-        if (it == asked.end()) ask(in.file_hash, job.coordinator, 0);
-        else if (std::chrono::steady_clock::now() - it->second.at >= kSideInputRetry)
-          ask(in.file_hash, job.coordinator, it->second.attempt + 1);
-      }
-    while (!queue.empty()) {
-      Job& next = queue.front();
-      const bool held = std::all_of(next.inputs.begin(), next.inputs.end(), [&](Input& in) {
-        if (in.file_hash.empty()) return true;
-        const fs::path* path = side_inputs.find(in.file_hash);
-        if (path) in.path = *path;
-        return path != nullptr;
-      });
-      if (!held) break;
-      prepare(next, shard_folder, prepared++, options.threads);
-      {
-        const std::lock_guard lock(stage_mutex);
-        ready.push_back(std::move(next));
-        queue.pop_front();
-      }
-      stage_wanted.notify_one();  // at once: the stage thread need not wait for the next one's files
-    }
-    dds_waitset_wait(waitset, nullptr, 0, DDS_MSECS(100));
-  }
+  Worker worker(options);
+  return worker.run();
 }
 
 }  // namespace explica::distributed

@@ -5,11 +5,10 @@
 #include <cmath>
 #include <cstdlib>
 
-#include "formats/records.hpp"
 #include "formats/number_text.hpp"
 #include "pipelines/dds/dds_record_stream.hpp"
 #include "pipelines/endpoints/endpoint.hpp"
-#include "stages/select.hpp"
+#include "stages/record_types.hpp"
 
 namespace explica::pipelines {
 namespace {
@@ -81,15 +80,11 @@ std::unique_ptr<formats::RecordSink<R>> open_dds_sink(const std::string& locatio
   return std::make_unique<dds::DdsRecordSink<R>>(parse_options(location), parameters);
 }
 
+// One explicit instantiation per record type, from the one list (stages/record_types.hpp).
 #define EXPLICA_DDS_ENDPOINTS(R)                                                              \
   template std::unique_ptr<formats::RecordSource<R>> open_dds_source<R>(const std::string&); \
   template std::unique_ptr<formats::RecordSink<R>> open_dds_sink<R>(const std::string&, const std::string&);
-EXPLICA_DDS_ENDPOINTS(formats::Problem)
-EXPLICA_DDS_ENDPOINTS(formats::Plan)
-EXPLICA_DDS_ENDPOINTS(formats::LabeledPlan)
-EXPLICA_DDS_ENDPOINTS(formats::FeatureSequence)
-EXPLICA_DDS_ENDPOINTS(formats::Score)
-EXPLICA_DDS_ENDPOINTS(formats::CvResult)
-EXPLICA_DDS_ENDPOINTS(stages::Selection)
+EXPLICA_RECORD_TYPES(EXPLICA_DDS_ENDPOINTS)
+#undef EXPLICA_DDS_ENDPOINTS
 
 }  // namespace explica::pipelines

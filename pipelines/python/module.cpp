@@ -1,5 +1,5 @@
-// The Python module explica's entry point: the exceptions, the record types the `explica` binary
-// knows (CrfModel, Selection), and the parts of bindings.hpp.
+// The Python module explica's entry point: the exceptions and the parts of bindings.hpp (the record
+// types are stages/record_types.hpp's, as the `explica` binary's).
 //
 // Exceptions (each message is the one the CLI prints after "explica: "):
 //   InputError(ValueError)     bad input or usage: what exits 2 on the command line
@@ -14,13 +14,11 @@
 #include "crf/trainer.hpp"
 #include "formats/binary_codec.hpp"
 #include "formats/record_file_format.hpp"
-#include "formats/record_registry.hpp"
 #include "formats/text_file.hpp"
 #include "pipelines/errors/errors.hpp"
 #include "pipelines/python/bindings.hpp"
 #include "planner/pddl/sexpr.hpp"
 #include "planner/task.hpp"
-#include "stages/select.hpp"
 
 namespace py = pybind11;
 using namespace explica;
@@ -28,10 +26,6 @@ using namespace explica;
 PYBIND11_MODULE(_explica, m) {
   m.doc() = "explica: plan explicability and predictability (Zhang et al., ICRA 2017) from Python";
   m.attr("__version__") = EXPLICA_VERSION_TEXT;
-
-  formats::add_record_type<crf::CrfModel>();
-  formats::add_record_type<crf::CrfModelVersion1>();
-  stages::register_selection_record();
 
   static py::exception<cli::InputError> input_error(m, "InputError", PyExc_ValueError);
   static py::exception<formats::RecordFileError> record_file_error(m, "RecordFileError", input_error.ptr());

@@ -13,10 +13,10 @@
 
 #include "formats/record_file_stream.hpp"
 #include "formats/record_registry.hpp"
-#include "formats/records.hpp"
 #include "pipelines/python/bindings.hpp"
 #include "pipelines/python/python_json.hpp"
 #include "pipelines/runner/lineage.hpp"
+#include "stages/record_types.hpp"
 
 namespace explica::python {
 namespace {
@@ -27,7 +27,7 @@ class RecordIterator {
  public:
   explicit RecordIterator(const std::string& path)
       : reader_(std::make_unique<formats::RecordFileReader>(path)),
-        records_(std::make_unique<formats::JsonRecordReader>(*reader_)) {}
+        records_(std::make_unique<formats::JsonRecordReader>(stages::record_types(), *reader_)) {}
   py::object next() {
     if (!records_) throw py::stop_iteration();
     formats::Json json;
@@ -72,6 +72,14 @@ struct Columns {
   py::list& column(const std::string& name) { return values[at(name)]; }
 };
 
+// "A", "A and B", "A, B and C".
+std::string english_list(const std::vector<std::string>& names) {
+  std::string out;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    out += (i == 0 ? "" : i + 1 == names.size() ? " and " : ", ") + names[i];
+  return out;
+}
+
 void flatten(const formats::Json& object, const std::string& prefix, std::vector<std::pair<std::string, const formats::Json*>>& out) {
   for (const auto& [key, value] : object.items()) {
     if (value.is_object())
@@ -90,29 +98,24 @@ py::object label_text(const formats::Json& set) {
   return py::str(text);
 }
 
-// Where a record type keeps its per-action arrays.
-struct ActionArrays {
-  const char* labels = nullptr;   // array of StepLabel, entry 0 for a_0
-  const char* actions = nullptr;  // array of ground actions a_1..a_N
-};
-
-std::optional<ActionArrays> action_arrays(const std::string& type) {
-  if (type == "LabeledPlan") return ActionArrays{"/labels", "/plan/actions"};
-  if (type == "Score") return ActionArrays{"/predicted", nullptr};
-  if (type == "Plan") return ActionArrays{nullptr, "/actions"};
-  return std::nullopt;
+// The record types with per-action arrays (RecordTypeInfo::action_labels, action_names), in the
+// list's order: "LabeledPlan, Score and Plan".
+std::string types_with_actions() {
+  std::vector<std::string> names;
+  for (const auto* info : stages::record_types().newest_in_order())
+    if (!info->action_labels.empty() || !info->action_names.empty()) names.push_back(info->name);
+  return english_list(names);
 }
 
 py::tuple columns(const std::string& path, const std::string& per) {
   if (per != "record" && per != "action") throw py::value_error("per must be 'record' or 'action', not '" + per + "'");
   formats::RecordFileReader reader(path);
-  formats::JsonRecordReader records(reader);
+  formats::JsonRecordReader records(stages::record_types(), reader);
   const std::string type = reader.header().record_type;
-  std::optional<ActionArrays> arrays;
-  if (per == "action") {
-    arrays = action_arrays(type);
-    if (!arrays) throw py::value_error("per='action' reads LabeledPlan, Score and Plan records, not " + type);
-  }
+  const formats::RecordTypeInfo& info = records.type();
+  const bool per_action = per == "action";
+  if (per_action && info.action_labels.empty() && info.action_names.empty())
+    throw py::value_error("per='action' reads " + types_with_actions() + " records, not " + type);
   Columns c;
   formats::Json json;
   std::vector<std::pair<std::string, const formats::Json*>> fields;
@@ -126,15 +129,15 @@ py::tuple columns(const std::string& path, const std::string& per) {
     if (!more) break;
     fields.clear();
     flatten(json, "", fields);
-    if (!arrays) {
+    if (!per_action) {
       for (const auto& [name, value] : fields) c.column(name).append(to_python(*value));
       continue;
     }
     row.clear();
     for (const auto& [name, value] : fields)
       if (!value->is_array()) row.emplace_back(c.at(name), to_python(*value));
-    const formats::Json* labels = arrays->labels ? &json.at(formats::Json::json_pointer(arrays->labels)) : nullptr;
-    const formats::Json* actions = arrays->actions ? &json.at(formats::Json::json_pointer(arrays->actions)) : nullptr;
+    const formats::Json* labels = info.action_labels.empty() ? nullptr : &json.at(formats::Json::json_pointer(info.action_labels));
+    const formats::Json* actions = info.action_names.empty() ? nullptr : &json.at(formats::Json::json_pointer(info.action_names));
     // Plans without labels have the rows a_1..a_N; labeled ones a_0..a_N.
     const std::size_t first = labels ? 0 : 1;
     const std::size_t last = labels ? labels->size() : actions->size() + 1;
@@ -169,6 +172,15 @@ void check_known_fields(const formats::Json& given, const formats::Json& decoded
   }
 }
 
+// The record types people may write themselves (RecordTypeInfo::made_by_users), in the list's
+// order: "Problem, Plan and LabeledPlan".
+std::string types_made_by_users() {
+  std::vector<std::string> names;
+  for (const auto* info : stages::record_types().newest_in_order())
+    if (info->made_by_users) names.push_back(info->name);
+  return english_list(names);
+}
+
 // RecordWriter(path, record_type, parameters=None): records as dicts (the field names of `records
 // cat`; absent fields keep their defaults), written atomically by the writer every stage uses.
 class RecordWriter {
@@ -182,15 +194,11 @@ class RecordWriter {
     }
     // Canonical JSON (sorted keys), as the runner stamps its headers.
     const std::string text = nlohmann::json(header_parameters).dump();
-    if (type == "Problem") {
-      open<formats::Problem>(path, text);
-    } else if (type == "Plan") {
-      open<formats::Plan>(path, text);
-    } else if (type == "LabeledPlan") {
-      open<formats::LabeledPlan>(path, text);
-    } else {
-      throw py::value_error("RecordWriter writes Problem, Plan and LabeledPlan records, not '" + type + "'");
-    }
+    const formats::RecordTypeInfo* info = stages::record_types().find(type);
+    if (!info || !info->made_by_users)
+      throw py::value_error("RecordWriter writes " + types_made_by_users() + " records, not '" + type + "'");
+    writer_ = std::make_unique<formats::RecordFileWriter>(path, info->header(text));
+    info_ = info;
   }
 
   void append(const py::handle& record) {
@@ -198,7 +206,9 @@ class RecordWriter {
     const auto json = from_python(record, "record");
     if (!json.is_object()) throw py::value_error("a " + type_ + " record is a dict");
     try {
-      writer_->append(encode_(json));
+      const std::string payload = info_->json_to_payload(json);
+      check_known_fields(json, info_->payload_to_json(payload), "");
+      writer_->append(payload);
     } catch (const formats::DecodeError& e) {
       throw py::value_error("record " + std::to_string(writer_->records_written()) + ": " + e.what());
     } catch (const py::value_error& e) {
@@ -221,19 +231,9 @@ class RecordWriter {
   }
 
  private:
-  template <class R>
-  void open(const std::string& path, const std::string& parameters) {
-    writer_ = std::make_unique<formats::RecordFileWriter>(path, formats::header_for<R>(parameters));
-    encode_ = [buffer = std::string()](const formats::Json& json) mutable -> std::string {
-      const R record = formats::from_json<R>(json);
-      check_known_fields(json, formats::to_json(record), "");
-      formats::encode_record(record, buffer);
-      return buffer;
-    };
-  }
   std::string type_;
+  const formats::RecordTypeInfo* info_ = nullptr;
   std::unique_ptr<formats::RecordFileWriter> writer_;
-  std::function<std::string(const formats::Json&)> encode_;
 };
 
 }  // namespace

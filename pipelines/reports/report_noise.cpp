@@ -26,11 +26,10 @@ struct Cell {
   std::vector<double> theta_ratio, beta_ratio, theta_dev, beta_dev;
   std::vector<double> expd[2], rand[2], oracle[2];  // [theta, beta] per candidate set
 };
+using Cells = std::map<std::string, std::map<double, Cell>>;  // features -> noise -> data
 
-}  // namespace
-
-std::string write_noise_report(const ReportContext& c) {
-  std::map<std::string, std::map<double, Cell>> cells;  // features -> noise -> data
+Cells read_cells(const ReportContext& c) {
+  Cells cells;
   for (const auto& [label, step] : c.report.inputs) {
     const auto a = label.find('/'), b = label.rfind('/');
     if (a == std::string::npos || a == b)
@@ -61,19 +60,22 @@ std::string write_noise_report(const ReportContext& c) {
       }
     }
   }
-  const std::string header =
-      "features,noise,plans,theta_ratio,theta_ratio_sd,beta_ratio,beta_ratio_sd,theta_dev,beta_dev,sets,"
-      "theta_expd_over_oracle,beta_expd_over_oracle,theta_p_expd_vs_rand,beta_p_expd_vs_rand\n";
-  std::string csv = header;
-  std::string md =
-      "Per label-noise level p of the panel (every annotator's labels replaced by a random task or ∅ with probability "
-      "p; the panel otherwise as in the figures): Fig. 3's ratio on one test set (mean ± sd over plans; dev = mean "
-      "abs(ratio − 1)) and Fig. 4's EXPD-SELECT / ORACLE-SELECT of the chosen plan's ground truth (p: paired t-test EXPD "
-      "vs RAND over the candidate sets).\n\n"
-      "| features | noise | plans | θ/θ* | dev θ | β/β* | dev β | sets | EXPD/ORACLE θ* | p θ | EXPD/ORACLE β* | p β |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  return cells;
+}
+
+constexpr const char* kNoiseHeader =
+    "features,noise,plans,theta_ratio,theta_ratio_sd,beta_ratio,beta_ratio_sd,theta_dev,beta_dev,sets,"
+    "theta_expd_over_oracle,beta_expd_over_oracle,theta_p_expd_vs_rand,beta_p_expd_vs_rand\n";
+
+// The table: its CSV, its Markdown rows, each feature set's CSV rows and the plot's y range.
+struct NoiseTable {
+  std::string csv = kNoiseHeader, md;
   std::map<std::string, std::string> rows;
   std::vector<double> low, high;
+};
+
+NoiseTable noise_table(const Cells& cells) {
+  NoiseTable t;
   for (const auto& [features, by_noise] : cells)
     for (const auto& [noise, cell] : by_noise) {
       const auto tr = summarize(cell.theta_ratio), br = summarize(cell.beta_ratio);
@@ -83,33 +85,37 @@ std::string write_noise_report(const ReportContext& c) {
           ratio[m] = summarize(cell.expd[m]).mean / summarize(cell.oracle[m]).mean;
           p[m] = paired_t_test(cell.expd[m], cell.rand[m]).p_value;
         }
-      low.insert(low.end(), {tr.mean - tr.sd, br.mean - br.sd, ratio[0], ratio[1]});
-      high.insert(high.end(), {tr.mean + tr.sd, br.mean + br.sd, ratio[0], ratio[1]});
+      t.low.insert(t.low.end(), {tr.mean - tr.sd, br.mean - br.sd, ratio[0], ratio[1]});
+      t.high.insert(t.high.end(), {tr.mean + tr.sd, br.mean + br.sd, ratio[0], ratio[1]});
       const std::string row =
           fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", features, noise, tr.n, tr.mean, tr.sd, br.mean, br.sd,
                       summarize(cell.theta_dev).mean, summarize(cell.beta_dev).mean, cell.expd[0].size(), ratio[0],
                       ratio[1], p[0], p[1]);
-      csv += row;
-      rows[features] += row;
-      md += fmt::format("| {} | {:.0f} % | {} | {} ± {} | {} | {} ± {} | {} | {} | {} | {} | {} | {} |\n", features,
-                        100 * noise, tr.n, number_text(tr.mean), number_text(tr.sd),
-                        number_text(summarize(cell.theta_dev).mean), number_text(br.mean), number_text(br.sd),
-                        number_text(summarize(cell.beta_dev).mean), cell.expd[0].size(), number_text(ratio[0]),
-                        p_text(p[0]), number_text(ratio[1]), p_text(p[1]));
+      t.csv += row;
+      t.rows[features] += row;
+      t.md += fmt::format("| {} | {:.0f} % | {} | {} ± {} | {} | {} ± {} | {} | {} | {} | {} | {} | {} |\n", features,
+                          100 * noise, tr.n, number_text(tr.mean), number_text(tr.sd),
+                          number_text(summarize(cell.theta_dev).mean), number_text(br.mean), number_text(br.sd),
+                          number_text(summarize(cell.beta_dev).mean), cell.expd[0].size(), number_text(ratio[0]),
+                          p_text(p[0]), number_text(ratio[1]), p_text(p[1]));
     }
-  c.write_csv(c.report.id + ".csv", csv);
+  return t;
+}
+
+// The two plots (ratio and EXPD/ORACLE against noise), writing each feature set's CSV.
+std::string noise_plots(const ReportContext& c, const NoiseTable& t) {
   const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e"};
   std::string ratio_plot = fmt::format("set title 'Fig. 3 under label noise: θ_{{CRF}}/θ* and β_{{CRF}}/β*'\n"
                                        "set xlabel 'label noise p of every annotator'\nset ylabel 'predicted / ground truth'\n"
                                        "{}\nset xrange [-0.03:0.33]\nplot ",
-                                       yrange_covering(low, high, 0.5, 1.5));
+                                       yrange_covering(t.low, t.high, 0.5, 1.5));
   std::string select_plot = "set title 'Fig. 4 under label noise: EXPD-SELECT / ORACLE-SELECT'\n"
                             "set xlabel 'label noise p of every annotator'\nset ylabel 'EXPD / ORACLE (ground truth)'\n"
                             "set yrange [0:1.1]\nset xrange [-0.03:0.33]\nplot ";
   int k = 0;
-  for (const auto& [features, text] : rows) {
+  for (const auto& [features, text] : t.rows) {
     const std::string data = c.report.id + "-" + features + ".csv";
-    c.write_csv(data, header + text);
+    c.write_csv(data, kNoiseHeader + text);
     const double dx = (k == 0 ? -0.004 : 0.004);
     const int pt = k == 0 ? 7 : 6, dt = k == 0 ? 1 : 2;
     ratio_plot += fmt::format("{}'{}' using ($2{:+.3f}):4:5 with yerrorlines lw 2 pt {} dt {} lc rgb '{}' title 'θ ratio ({})', "
@@ -123,10 +129,11 @@ std::string write_noise_report(const ReportContext& c) {
     ++k;
   }
   ratio_plot += ", 1 with lines lc 'black' dt 3 notitle";
-  md += "\n" + c.plot(c.report.id + "-ratio", ratio_plot);
-  md += "\n" + c.plot(c.report.id + "-select", select_plot);
+  return "\n" + c.plot(c.report.id + "-ratio", ratio_plot) + "\n" + c.plot(c.report.id + "-select", select_plot);
+}
 
-  // Beyond the paper: what noise does, and which features bear it better.
+// Beyond the paper: what noise does, and which features bear it better.
+std::vector<Claim> noise_claims(Cells& cells) {
   std::vector<Claim> claims;
   for (const auto& [features, by_noise] : cells) {
     if (by_noise.size() < 2) continue;
@@ -164,7 +171,26 @@ std::string write_noise_report(const ReportContext& c) {
                                   "the levels p = {}",
                                   t.n, summarize(paper_dev).mean, summarize(ours_dev).mean, p_text(t.p_value))});
   }
-  md += claims_markdown(claims, "Beyond the paper, checked on this run");
+  return claims;
+}
+
+}  // namespace
+
+// Sections: the table (noise_table), the plots, the claims.
+std::string write_noise_report(const ReportContext& c) {
+  Cells cells = read_cells(c);
+  const NoiseTable t = noise_table(cells);
+  std::string md =
+      "Per label-noise level p of the panel (every annotator's labels replaced by a random task or ∅ with probability "
+      "p; the panel otherwise as in the figures): Fig. 3's ratio on one test set (mean ± sd over plans; dev = mean "
+      "abs(ratio − 1)) and Fig. 4's EXPD-SELECT / ORACLE-SELECT of the chosen plan's ground truth (p: paired t-test EXPD "
+      "vs RAND over the candidate sets).\n\n"
+      "| features | noise | plans | θ/θ* | dev θ | β/β* | dev β | sets | EXPD/ORACLE θ* | p θ | EXPD/ORACLE β* | p β |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  md += t.md;
+  c.write_csv(c.report.id + ".csv", t.csv);
+  md += noise_plots(c, t);
+  md += claims_markdown(noise_claims(cells), "Beyond the paper, checked on this run");
   md += "\nThe paper has no noise experiment; its claims are checked in the figure pipelines' reports.\n";
   return md;
 }

@@ -92,12 +92,13 @@ ResolvedStep resolve(const PipelineDefinition& p, const StepDefinition& step,
     if (hash.empty()) r.missing_inputs.push_back(is_file ? source : source);
     inputs[role] = hash;
   }
-  // Parameters naming a file ("labels_file") are inputs too: their content joins the run id, and
+  // Parameters naming a file (ParameterSpec::names_file: "labels_file") are inputs too: their content joins the run id, and
   // the stage gets the path resolved against the pipeline's folder.
   r.parameters = step.parameters;
   nlohmann::json files = nlohmann::json::object();
   for (auto& [key, value] : r.parameters.items()) {
-    if (key.size() < 5 || key.compare(key.size() - 5, 5, "_file") != 0 || !value.is_string()) continue;
+    const ParameterSpec* spec = find_parameter(r.kind->parameters, key);
+    if (!spec || !spec->names_file || !value.is_string()) continue;
     // An empty value is no file (`--set '*_labeled.tasks_file='` takes a template's file away).
     if (value.get<std::string>().empty()) continue;
     fs::path file = value.get<std::string>();

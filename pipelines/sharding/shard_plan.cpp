@@ -2,7 +2,7 @@
 #include "pipelines/sharding/shard_plan.hpp"
 
 #include <algorithm>
-#include <map>
+#include <stdexcept>
 
 #include "formats/record_file_reader.hpp"
 #include "pipelines/catalog/stage_parameters.hpp"
@@ -10,18 +10,20 @@
 namespace explica::sharding {
 
 ShardPlan plan_step(const pipelines::StageKind& kind, const pipelines::StageRun& run) {
-  for (const auto& [key, value] : run.parameters.values().items())
-    if (key.size() > 5 && key.compare(key.size() - 5, 5, "_file") == 0) return {StepPlacement::Coordinator, ""};
-  // A glob of the user's files (import_problems, import_plans) names files only this host has.
+  // A parameter naming one of the user's files (ParameterSpec::names_file: labels_file,
+  // manifest_file, ...) or a glob of them (file_glob: import_problems, import_plans) names files
+  // only this host has.
   for (const auto& spec : kind.parameters)
-    if (spec.file_glob && run.parameters.values().contains(spec.name)) return {StepPlacement::Coordinator, ""};
-  static const std::map<std::string, std::string> record_wise = {
-      {"generate", ""},        {"solve", "problems"}, {"candidates", "problems"}, {"label", "plans"},          {"permute", "plans"},
-      {"featurize", "plans"},  {"score", "plans"},    {"synthesize", "problems"},
-  };
-  const auto it = record_wise.find(kind.name);
-  if (it == record_wise.end()) return {StepPlacement::WholeInput, ""};
-  return {StepPlacement::RecordWise, it->second};
+    if ((spec.names_file || spec.file_glob) && run.parameters.values().contains(spec.name))
+      return {StepPlacement::Coordinator, ""};
+  using Kind = pipelines::StageSharding::Kind;
+  switch (kind.sharding.kind) {
+    case Kind::InputRecords: return {StepPlacement::RecordWise, kind.sharding.role};
+    case Kind::GeneratedCount: return {StepPlacement::RecordWise, ""};
+    case Kind::Whole: return {StepPlacement::WholeInput, ""};
+    case Kind::Undeclared: break;
+  }
+  throw std::logic_error(*pipelines::stage_kind_defect(kind));  // the catalog refuses such a kind
 }
 
 std::vector<ShardRange> cut_step(const pipelines::StageKind& kind, const pipelines::StageRun& run, const ShardPlan& plan,

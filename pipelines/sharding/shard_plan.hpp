@@ -1,23 +1,24 @@
 #pragma once
 // How a step is cut into shards, for `explica worker`s over DDS (pipelines/distributed/) and for
-// Slurm array tasks (pipelines/slurm/) alike — the decisions, per stage kind:
+// Slurm array tasks (pipelines/slurm/) alike.  Each stage kind declares it on its StageKind
+// (StageKind::sharding, catalog/stage_catalog.hpp; the catalog refuses a kind that does not):
 //
-//   record-wise  generate, solve, label, permute, featurize, score, synthesize: each output record
-//                depends on one input record only (and on whole side inputs such as the model),
-//                and every seed is derived from the record itself, never from its position in a
-//                batch: generate draws problem i from (seed, first_index + i), permute seeds from
-//                (seed, plan_id), label/featurize/score/synthesize are pure per record, solve
-//                is a deterministic search per problem.  So the step's output is the
-//                concatenation, in input order, of the shards' outputs: shard k gets input
-//                records [kR, (k+1)R) of the sharded role (generate: problems
-//                first_index + kR ... of count min(R, rest)).  A worker may set such a shard's
-//                `threads` to its own --threads (these stages' outputs do not depend on it).
-//   whole-input  train, select (it groups scores by candidate set across records), and every
-//                stage kind not listed here (cv, evaluate, kinds added later): one shard, every
-//                input shipped whole, the step's own parameters untouched (train's result may
-//                depend on its thread count).
-//   coordinator  a step with a parameter naming a file (`*_file`: labels_file, manifest_file):
-//                without a shared file system a DDS worker cannot read it, so it runs in the
+//   input_records(ROLE)  generate (generated_count), solve, candidates, label, permute, featurize,
+//                score, synthesize: each output record depends on one input record only (and on
+//                whole side inputs such as the model), and every seed is derived from the record
+//                itself, never from its position in a batch: generate draws problem i from
+//                (seed, first_index + i), permute seeds from (seed, plan_id), label/featurize/
+//                score/synthesize are pure per record, solve is a deterministic search per
+//                problem.  So the step's output is the concatenation, in input order, of the
+//                shards' outputs: shard k gets input records [kR, (k+1)R) of ROLE (generate:
+//                problems first_index + kR ... of count min(R, rest)).  A worker may set such a
+//                shard's `threads` to its own --threads (these stages' outputs do not depend on it).
+//   whole        train, select (it groups scores by candidate set across records), cv, import_*:
+//                one shard, every input shipped whole, the step's own parameters untouched
+//                (train's result may depend on its thread count).
+//   coordinator  a step given a parameter naming the user's files (ParameterSpec::names_file:
+//                labels_file, manifest_file, tasks_file, domain_file; or file_glob): without a
+//                shared file system a DDS worker cannot read them, so it runs in the
 //                coordinator's process, as a local run would.  (Slurm assumes a shared file
 //                system: there it is one whole-input job.)
 #include <nlohmann/json.hpp>

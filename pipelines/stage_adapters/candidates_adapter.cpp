@@ -18,6 +18,7 @@ StageKind candidates_stage_kind() {
       "search and cost; biased towards near-optimal plans of the searches' styles and detours of one kind";
   k.inputs = {{"problems", "Problem"}};
   k.output_type = "Plan";
+  k.sharding = StageSharding::input_records("problems");  // a search per problem
   constexpr auto any = std::numeric_limits<std::uint64_t>::max();
   k.parameters = {
       integer_parameter("count", 1, 1000, "4", "K: distinct plans wanted per problem (fewer when the attempts run out)"),

@@ -52,6 +52,7 @@ StageKind cv_stage_kind() {
               "writes CvResult records, one per candidate, the chosen one selected";
   k.inputs = {{"sequences", "FeatureSequence", true}, {"plans", "LabeledPlan", true}};
   k.output_type = "CvResult";
+  k.sharding = StageSharding::whole();  // folds over every sequence
   k.parameters_help =
       "    exactly one input: sequences (one template set; `templates` and `label_scheme` then do not apply)\n"
       "    or plans (featurized with each template set of `templates`).  Folds never split a group_id (a\n"

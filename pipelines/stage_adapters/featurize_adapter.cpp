@@ -12,6 +12,7 @@ StageKind featurize_stage_kind() {
   k.inputs = {{"plans", "LabeledPlan"}, {kSelectionRole, "CvResult", true}};
   k.parameters_help = "    selection: a cv step's output; featurize then uses the chosen template set (no templates parameter)";
   k.output_type = "FeatureSequence";
+  k.sharding = StageSharding::input_records("plans");  // pure per plan
   k.parameters = {
       choice_list_parameter("templates", {"paper", "ours"},
                             {"action", "action_args", "state", "added", "deleted", "lifted", "goal_progress",

@@ -51,6 +51,7 @@ StageKind generate_stage_kind() {
   k.summary = "random problems of a built-in domain (rover, heavy blocks), drawn by seed; no input";
   k.inputs = {};
   k.output_type = "Problem";
+  k.sharding = StageSharding::generated_count();  // problem i from (seed, first_index + i)
   k.parameters = {
       choice_parameter("domain", {"rover", "blocks"}, "rover", "the built-in domain"),
       integer_parameter("count", 0, kMaxCount, "100", "number of problems"),
@@ -74,7 +75,7 @@ StageKind generate_stage_kind() {
       integer_parameter("min_heavy", 0, 1000, "1", "blocks: fewest heavy blocks"),
       integer_parameter("max_heavy", 0, 1000, "2", "blocks: most heavy blocks"),
       integer_parameter("heavy_lift_cost", 1, 1'000'000, "4", "blocks: cost of lifting a heavy block (light: 1)"),
-      text_parameter("manifest_file", "", "the committed blocks sets (datasets/blocks/manifest.json) instead"),
+      file_parameter("manifest_file", "", "the committed blocks sets (datasets/blocks/manifest.json) instead"),
       choice_parameter("split", {"train", "test"}, "all", "with manifest_file: only this split"),
   };
   // The generators' own range checks (min <= max, at most 8 resources, ...), before any work.

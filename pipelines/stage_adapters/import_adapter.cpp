@@ -24,12 +24,13 @@ StageKind import_problems_stage_kind() {
   k.summary = "PDDL problem files of one domain as Problem records, each parsed, checked and grounded first; no input";
   k.inputs = {};
   k.output_type = "Problem";
+  k.sharding = StageSharding::whole();  // reads the user's files (and so runs in the coordinator)
   k.parameters = {
-      text_parameter("domain_file", "(required)", "the PDDL domain, relative to the pipeline file's folder"),
+      file_parameter("domain_file", "(required)", "the PDDL domain, relative to the pipeline file's folder"),
       file_glob_parameter("problems", "(required)",
                           "glob of the problem files, relative to the pipeline file's folder (the domain file is "
                           "left out when it matches); every file's name and content enter the run id"),
-      text_parameter("manifest_file", "", "observer manifest: the public goal G of some problems (stages/import.hpp)"),
+      file_parameter("manifest_file", "", "observer manifest: the public goal G of some problems (stages/import.hpp)"),
       choice_parameter("problem_id", {"file", "name"}, "file",
                        "file: the file name without extension; name: the problem's (problem NAME)"),
   };
@@ -61,6 +62,7 @@ StageKind import_plans_stage_kind() {
               "Plan records";
   k.inputs = {{"problems", "Problem"}};
   k.output_type = "Plan";
+  k.sharding = StageSharding::whole();  // reads the user's plan files (so runs in the coordinator)
   k.parameters = {
       file_glob_parameter("plans", "(required)",
                           "glob of the plan files, relative to the pipeline file's folder; every file's name and "

@@ -51,6 +51,7 @@ StageKind label_stage_kind() {
       "imported human labels, or none";
   k.inputs = {{"plans", "Plan"}};
   k.output_type = "LabeledPlan";
+  k.sharding = StageSharding::input_records("plans");  // pure per plan
   // The panel's defaults are the realistic panel the figure pipelines use: three annotators, 10 %
   // label noise, the third judging by straight-line distance (rules: stages/label_panel.hpp).
   k.parameters = {
@@ -60,14 +61,14 @@ StageKind label_stage_kind() {
                        "who labels the plans (rover-oracle = the exact labeler; rover-multilabel = sets where a move "
                        "serves two tasks; causal = any domain, from the plan's causal links to the public goal; "
                        "panel = simulated annotators)"),
-      text_parameter("tasks_file", "",
+      file_parameter("tasks_file", "",
                      "a tasks file (stages/task_set.hpp: `task NAME: PREDICATE [ARG ...]` lines) attached to every "
                      "plan: the task set of the labeler and of every later stage (default: each problem's own "
                      "'tasks' attribute, else one task per goal predicate)"),
       choice_parameter("base", {"auto", "causal"}, "auto",
                        "for panel: whose judgement the annotators deviate from (auto = the rover/blocks labeler on "
                        "those domains, the causal labeler on any other; causal = the causal labeler always)"),
-      text_parameter("labels_file", "", "for import: a JSON Lines (.jsonl) or CSV (.csv) label file"),
+      file_parameter("labels_file", "", "for import: a JSON Lines (.jsonl) or CSV (.csv) label file"),
       boolean_parameter("skip_unlabeled", "false", "for import: skip plans the file has no labels for"),
       integer_parameter("annotators", 1, 64, "3", "for panel: number of simulated annotators"),
       seed_parameter("1", "for panel: annotator k's seed is derived from it; draws per plan from its plan_id"),

@@ -13,6 +13,7 @@ StageKind permute_stage_kind() {
   k.summary = "k object-name permutations per labeled plan (within types; labels unchanged; group kept)";
   k.inputs = {{"plans", "LabeledPlan"}};
   k.output_type = "LabeledPlan";
+  k.sharding = StageSharding::input_records("plans");  // seeds from (seed, plan_id)
   k.parameters = {
       integer_parameter("per_plan", 0, 10'000, "10", "k: permutations per plan"),
       seed_parameter(),

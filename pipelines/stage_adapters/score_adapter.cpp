@@ -14,6 +14,7 @@ StageKind score_stage_kind() {
   k.summary = "label plans with a CRF model: predicted labels, θ, β, and θ*, β* from the plans' own labels";
   k.inputs = {{"plans", "LabeledPlan"}, {"model", "CrfModel"}};
   k.output_type = "Score";
+  k.sharding = StageSharding::input_records("plans");  // pure per plan; the model whole
   k.parameters_help = "    (templates and label scheme come from the model file)";
   k.parameters = {
       choice_parameter("explicability", {"eq6"}, "eq6", "the measure F_θ"),

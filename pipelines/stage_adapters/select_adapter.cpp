@@ -20,13 +20,13 @@ std::vector<std::string> comma_list(const std::string& text) {
 }  // namespace
 
 StageKind select_stage_kind() {
-  stages::register_selection_record();
   StageKind k;
   k.name = "select";
   k.version = 1;
   k.summary = "choose one plan per candidate set: EXPD-SELECT (predicted θ/β), ORACLE-SELECT (θ*/β*), RAND-SELECT";
   k.inputs = {{"scores", "Score"}};
   k.output_type = "Selection";
+  k.sharding = StageSharding::whole();  // groups scores by candidate set across records
   k.parameters = {
       choice_list_parameter("by", {}, {"theta", "beta"}, "theta", "what expd and oracle maximise"),
       choice_list_parameter("methods", {}, {"expd", "oracle", "rand"}, "expd,oracle,rand", "the selection methods"),

@@ -10,6 +10,7 @@ StageKind solve_stage_kind() {
   k.summary = "plan every problem (FF, GBFS or A*), one worker per core, output in input order";
   k.inputs = {{"problems", "Problem"}};
   k.output_type = "Plan";
+  k.sharding = StageSharding::input_records("problems");  // a deterministic search per problem
   k.parameters = search_parameters();
   k.parameters.push_back(boolean_parameter("public_goal", "false", "plan for the human's goal G instead of G'"));
   k.run = [](StageRun& run) {

@@ -14,7 +14,10 @@ namespace {
 std::map<std::string, StageKind>& catalog() {
   static std::map<std::string, StageKind>* kinds = [] {
     auto* created = new std::map<std::string, StageKind>;
-    for (auto& kind : builtin_stage_kinds()) created->emplace(kind.name, std::move(kind));
+    for (auto& kind : builtin_stage_kinds()) {
+      if (const auto defect = stage_kind_defect(kind)) throw std::logic_error(*defect);
+      created->emplace(kind.name, std::move(kind));
+    }
     return created;
   }();
   return *kinds;
@@ -29,6 +32,7 @@ std::vector<StageKind> builtin_stage_kinds() {
 }
 
 void add_stage_kind(StageKind kind) {
+  if (const auto defect = stage_kind_defect(kind)) throw std::logic_error(*defect);
   auto name = kind.name;
   catalog()[name] = std::move(kind);
 }

@@ -12,6 +12,7 @@ StageKind synthesize_stage_kind() {
   k.summary = "FF-EXPD: plan every problem for its full goal G' with h = h_FF + α · predicted inexplicable actions";
   k.inputs = {{"problems", "Problem"}, {"model", "CrfModel"}};
   k.output_type = "Plan";
+  k.sharding = StageSharding::input_records("problems");  // FF-EXPD per problem; the model whole
   k.parameters_help =
       "    (h = 1000·h_FF + round(1000·α·penalty), penalty = N(1−θ), (N+1)(1−β) or their mean; α = 0 is FF)\n"
       "    (templates and label scheme come from the model file)";

@@ -15,6 +15,7 @@ StageKind train_stage_kind() {
   k.inputs = {{"sequences", "FeatureSequence"}, {kSelectionRole, "CvResult", true}};
   k.parameters_help = "    selection: a cv step's output; train then uses the chosen candidate's c2 (no c2 parameter)";
   k.output_type = "CrfModel";
+  k.sharding = StageSharding::whole();  // one model of every sequence (may depend on threads)
   k.parameters = trainer_parameters();
   k.parameters.push_back(threads_parameter("1", "gradient threads (the same model bytes for any count)", false));
   k.run = [](StageRun& run) {

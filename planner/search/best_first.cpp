@@ -54,7 +54,8 @@ class NodeTable final : public PathSource {
   std::size_t bytes() const { return nodes.capacity() * sizeof(Node); }
 };
 
-void finish(SearchResult& r, const Task& task, const NodeTable& table, StateId goal, detail::LimitGuard& guard) {
+// A solved search's result: the path to `goal` in `table` (GBFS's nodes or A*'s), its cost and counters.
+void finish(SearchResult& r, const Task& task, const PathSource& table, StateId goal, detail::LimitGuard& guard) {
   r.status = SearchStatus::solved;
   table.append_path(goal, r.plan);
   r.cost = 0;
@@ -349,12 +350,7 @@ bool astar_with(const Task& task, Evaluator& evaluator, detail::LimitGuard& guar
     if (node.closed || f - h != node.g) continue;  // stale entry
     registry.get(id, state);
     if (task.is_goal(state)) {
-      result.status = SearchStatus::solved;
-      table.append_path(id, result.plan);
-      result.cost = 0;
-      for (OperatorId o : result.plan) result.cost += task.op(o).cost;
-      result.counters = guard.counters;
-      result.counters.wall_seconds = guard.elapsed();
+      finish(result, task, table, id, guard);
       record_memory(memory, registry, bytes());
       return true;
     }

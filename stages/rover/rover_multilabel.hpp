@@ -25,7 +25,7 @@
 #include <vector>
 
 #include "formats/records.hpp"
-#include "stages/label.hpp"
+#include "stages/plan_labeler.hpp"
 #include "stages/rover/rover_layout.hpp"
 #include "stages/rover/rover_solver.hpp"
 
@@ -38,7 +38,7 @@ std::vector<formats::StepLabel> label_rover_plan_with_sets(const RoverLayout& la
                                                            const std::vector<std::string>& actions,
                                                            RoverDistanceCache& cache);
 
-// The label stage's labeler of that name (plans must carry the "rover.layout" attribute).
+// The label stage's labeler of that name (stages/label.hpp) (plans must carry the "rover.layout" attribute).
 std::unique_ptr<PlanLabeler> make_multilabel_rover_labeler();
 
 }  // namespace explica::stages::rover

@@ -8,6 +8,8 @@ foreach(source ${bench_sources})
     explica_formats benchmark::benchmark CLI11::CLI11 fmt::fmt explica_warnings)
   target_compile_definitions(${name} PRIVATE EXPLICA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+# crf_bench reads CoNLL-2000 with the loader of `explica crf conll2000`.
+target_link_libraries(crf_bench PRIVATE explica_conll2000)
 # planner_bench also times whole `explica plan` processes (start-up included).
 target_compile_definitions(planner_bench PRIVATE EXPLICA_BINARY="$<TARGET_FILE:explica>")
 add_dependencies(planner_bench explica)

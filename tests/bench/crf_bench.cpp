@@ -38,7 +38,7 @@
 
 #include "crf/chain_hessian.hpp"
 #include "crf/chain_objective.hpp"
-#include "crf/conll2000_chunking.hpp"
+#include "pipelines/commands/conll2000_chunking.hpp"
 #include "crf/metrics.hpp"
 #include "crf/model_file.hpp"
 #include "crf/sparse_fisher_preconditioner.hpp"
@@ -46,6 +46,10 @@
 #include "tests/bench/bench_command_line.hpp"
 
 using namespace explica::crf;
+using explica::cli::ConllToken;
+using explica::cli::conll2000_items;
+using explica::cli::read_conll2000;
+using explica::cli::read_conll2000_dataset;
 
 namespace {
 

@@ -233,9 +233,11 @@ TEST(ViterbiStep, EqualsThePlainScanBitForBit) {
           }
           const double expected = best + scores[j];
           EXPECT_EQ(back[j], label) << "L " << L << " trial " << trial << " j " << j;
-          if (std::isnan(expected)) EXPECT_TRUE(std::isnan(next[j]));
-          else
+          if (std::isnan(expected)) {
+            EXPECT_TRUE(std::isnan(next[j]));
+          } else {
             EXPECT_EQ(next[j], expected) << "L " << L << " trial " << trial << " j " << j;
+          }
         }
       }
     }

@@ -110,16 +110,26 @@ TEST(Schema, HashesAreStableAndDistinct) {
   EXPECT_NE(text.find("sequence<StepLabel> labels;"), std::string::npos);
 }
 
-TEST(Registry, KnowsTheBuiltInTypes) {
-  for (const char* name : {"Problem", "Plan", "LabeledPlan", "FeatureSequence", "Score"}) {
-    const auto* info = find_record_type(name);
+TEST(Registry, DecodesTheTypesAddedToIt) {
+  // Which types explica has is stages/record_types.hpp's list (tested in
+  // tests/pipelines/extension_points_test.cpp); this layer's registry knows what it is given.
+  RecordTypeRegistry registry;
+  registry.add<Problem>();
+  registry.add<Plan>();
+  for (const char* name : {"Problem", "Plan"}) {
+    const auto* info = registry.find(name);
     ASSERT_NE(info, nullptr) << name;
     EXPECT_EQ(info->schema_version, 1u);
   }
-  const auto* plan = find_record_type("Plan");
+  EXPECT_EQ(registry.find("Score"), nullptr);
+  const auto* plan = registry.find("Plan");
   const Json j = plan->payload_to_json(encode_record(test::sample_plan(2)));
   EXPECT_EQ(j["plan_id"], "plan-2");
   EXPECT_EQ(j["problem"]["problem_id"], "rover-2");
+  EXPECT_EQ(plan->payload_to_json(plan->json_to_payload(j)), j);
+  EXPECT_TRUE(plan->made_by_users);
+  EXPECT_EQ(plan->action_names, "/actions");
+  EXPECT_EQ(plan->action_labels, "");
 }
 
 struct VersionedV1 {
@@ -138,15 +148,18 @@ struct VersionedV2 {
 };
 
 TEST(Registry, KeepsOlderSchemaVersionsBesideTheNewest) {
-  add_record_type<VersionedV2>();
-  add_record_type<VersionedV1>();  // registration order does not decide which is newest
-  ASSERT_NE(find_record_type("RegistryTestVersioned"), nullptr);
-  EXPECT_EQ(find_record_type("RegistryTestVersioned")->schema_version, 2u);
-  const auto* old = find_record_type("RegistryTestVersioned", 1);
+  RecordTypeRegistry registry;
+  registry.add<VersionedV2>();
+  registry.add<VersionedV1>();  // registration order does not decide which is newest
+  ASSERT_NE(registry.find("RegistryTestVersioned"), nullptr);
+  EXPECT_EQ(registry.find("RegistryTestVersioned")->schema_version, 2u);
+  const auto* old = registry.find("RegistryTestVersioned", 1);
   ASSERT_NE(old, nullptr);
   EXPECT_EQ(old->payload_to_json(encode_record(VersionedV1{"kept"}))["text"], "kept");
-  EXPECT_EQ(find_record_type("RegistryTestVersioned", 3), nullptr);
-  EXPECT_EQ(find_record_type("NoSuchType", 1), nullptr);
+  EXPECT_EQ(registry.find("RegistryTestVersioned", 3), nullptr);
+  EXPECT_EQ(registry.find("NoSuchType", 1), nullptr);
+  ASSERT_EQ(registry.newest_in_order().size(), 1u);
+  EXPECT_EQ(registry.newest_in_order()[0]->schema_version, 2u);
 }
 
 }  // namespace

@@ -173,13 +173,14 @@ TEST_F(RecordFileDamageTest, CutFileSaysWhereItEndsAndWhichRecordsAreLost) {
     } else if (length < layout.header_end) {
       EXPECT_NE(what.find(ends + " inside the header frame"), std::string::npos) << what;
     } else if (length >= layout.footer_begin) {
-      if (length == layout.footer_begin)
+      if (length == layout.footer_begin) {
         EXPECT_NE(what.find(ends + " after frame " + std::to_string(layout.frames.size() - 1) +
                             ": missing end marker (records >= 30 lost"),
                   std::string::npos)
             << what;
-      else
+      } else {
         EXPECT_NE(what.find(ends + " inside the end marker"), std::string::npos) << what;
+      }
     } else {
       std::size_t k = 0;
       while (layout.frames[k].end <= length) ++k;

@@ -2,33 +2,24 @@
 // header names, as `explica records verify` does; and the same bytes decoded directly as the
 // payload of every record type in the registry (formats/record_registry.hpp), so that the
 // payload decoders are reached without the fuzzer having to forge framing CRCs and hashes.
-// The registry holds the built-in types plus those other layers add: CrfModel (both schema
-// versions) and Selection, as the explica binary registers them.  RecordFileError (file,
+// The registry is the explica binary's, every type of stages/record_types.hpp (CrfModel in both
+// schema versions, Selection).  RecordFileError (file,
 // record, byte offset) and DecodeError are the expected answers to a broken input.
 #include <cstdint>
 #include <string>
 #include <string_view>
 
-#include "crf/model_file.hpp"
 #include "formats/binary_codec.hpp"
 #include "formats/record_file_reader.hpp"
-#include "formats/record_registry.hpp"
-#include "stages/select.hpp"
+#include "stages/record_types.hpp"
 #include "tests/fuzz/fuzz_support.hpp"
 
 namespace {
 
-bool register_types() {
-  explica::formats::add_record_type<explica::crf::CrfModel>();
-  explica::formats::add_record_type<explica::crf::CrfModelVersion1>();
-  explica::stages::register_selection_record();
-  return true;
-}
-
 void read_file(const std::filesystem::path& path) {
   using namespace explica::formats;
   RecordFileReader reader(path);
-  const RecordTypeInfo* info = find_record_type(reader.header().record_type, reader.header().schema_version);
+  const RecordTypeInfo* info = explica::stages::record_types().find(reader.header().record_type, reader.header().schema_version);
   std::string_view payload;
   while (reader.next(payload)) {
     if (!info || info->schema_hash != reader.header().schema_hash) continue;  // verify refuses; framing still read
@@ -45,8 +36,6 @@ void read_file(const std::filesystem::path& path) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace explica::formats;
-  static const bool registered = register_types();
-  (void)registered;
   static explica::fuzz::ScratchFile scratch("record.rec");
   const std::string_view bytes = explica::fuzz::as_text(data, size);
   try {
@@ -61,7 +50,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } catch (const std::exception& e) {
     explica::fuzz::other_exception(e);
   }
-  for (const RecordTypeInfo* info : record_types()) {
+  for (const RecordTypeInfo* info : explica::stages::record_types().all()) {
     try {
       (void)info->payload_to_json(bytes);
     } catch (const DecodeError&) {

@@ -222,8 +222,9 @@ TEST_F(DdsSecurity, PlainDdsperfReceivesNoSampleOfASecureDdsperf) {
   if (secure_code != 0) {
     std::istringstream lines(secure_log);
     for (std::string line; std::getline(lines, line);)
-      if (line.find("error") != std::string::npos)
+      if (line.find("error") != std::string::npos) {
         EXPECT_NE(line.find("failed to match"), std::string::npos) << "exit " << secure_code << ":\n" << secure_log;
+      }
   }
   EXPECT_NE(plain_code, 0) << plain.output();
   EXPECT_EQ(plain.output().find("total"), std::string::npos) << plain.output();

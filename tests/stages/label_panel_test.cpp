@@ -93,7 +93,9 @@ TEST(LabelPanel, EachDeviationChangesSomeLabelsAndOnlyItsOwn) {
       // The greedy guess changes next labels only; a current label is the same task.
       EXPECT_EQ(exact[k].labels[i].current, greedy[k].labels[i].current);
       // A tie preference only fills in what would have been ∅.
-      if (!exact[k].labels[i].current.empty()) EXPECT_EQ(exact[k].labels[i].current, ties[k].labels[i].current);
+      if (!exact[k].labels[i].current.empty()) {
+        EXPECT_EQ(exact[k].labels[i].current, ties[k].labels[i].current);
+      }
       empty_exact += exact[k].labels[i].current.empty() + exact[k].labels[i].next.empty();
       empty_ties += ties[k].labels[i].current.empty() + ties[k].labels[i].next.empty();
     }

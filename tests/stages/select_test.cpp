@@ -5,7 +5,7 @@
 
 #include "formats/binary_codec.hpp"
 #include "formats/memory_stream.hpp"
-#include "formats/record_registry.hpp"
+#include "stages/record_types.hpp"
 #include "stages/select.hpp"
 
 namespace explica::stages {
@@ -177,9 +177,7 @@ TEST(Select, RejectsMissingSetsAndBadParameters) {
 }
 
 TEST(Select, SelectionIsARegisteredRecordType) {
-  register_selection_record();
-  register_selection_record();
-  const auto* info = formats::find_record_type("Selection");
+  const auto* info = record_types().find("Selection");
   ASSERT_NE(info, nullptr);
   Selection s;
   s.candidate_set = "g";

@@ -1,9 +1,13 @@
-#include "crf/conll2000_chunking.hpp"
+// CoNLL-2000 files as CRF items (see conll2000_chunking.hpp).
+#include "pipelines/commands/conll2000_chunking.hpp"
 
 #include <fstream>
 #include <sstream>
 
-namespace explica::crf {
+namespace explica::cli {
+
+using crf::DataFormatError;
+using crf::DatasetBuilder;
 
 void read_conll2000(const std::filesystem::path& path,
                     const std::function<void(const std::vector<ConllToken>&)>& on_sentence) {
@@ -75,4 +79,4 @@ Dataset read_conll2000_dataset(const std::filesystem::path& path, std::size_t ma
   return builder.finish();
 }
 
-}  // namespace explica::crf
+}  // namespace explica::cli

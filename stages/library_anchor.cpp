@@ -1,1 +1,0 @@
-namespace explica::stages { int stages_library_anchor = 0; }
