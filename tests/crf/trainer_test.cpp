@@ -102,7 +102,7 @@ TEST_P(SameModelForAnyThreadCount, WeightsObjectiveAndFileBytes) {
 
 INSTANTIATE_TEST_SUITE_P(LbfgsAndNewton, SameModelForAnyThreadCount,
                          ::testing::Values(Algorithm::lbfgs, Algorithm::newton),
-                         [](const auto& info) { return info.param == Algorithm::lbfgs ? "lbfgs" : "newton"; });
+                         [](const auto& param_info) { return param_info.param == Algorithm::lbfgs ? "lbfgs" : "newton"; });
 
 // The same where the weights leave the caches and the kernels take codes instead of attribute
 // ids (crf/state_kernels.hpp; CoNLL-2000's case): 1 thread, 2 (the blocks path) and 6 (the
