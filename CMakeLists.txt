@@ -57,9 +57,14 @@ target_compile_options(explica_warnings INTERFACE
 # change every compile line and rebuild what pipelines/run built.  The toolchain is Debian 12's
 # GCC (README); with another compiler whose new warnings stop a build, configure with
 # -DEXPLICA_WERROR=OFF.  Not in the sanitized clang build (its warnings differ; it is not Release).
+# With -Werror, GCC's -Wmaybe-uninitialized is off: it depends on what the optimiser inlined, so it
+# comes and goes with unrelated changes, and its false positives on std::optional (GCC bug 80635:
+# slurm_executor.cpp's squeue_failing_since, at -O2) stopped a fresh clone's first build at its
+# last steps.  -Wuninitialized (-Wall), which needs no guess, stays an error.
 option(EXPLICA_WERROR "Release builds: turn warnings of explica's own code into errors" ON)
 if(EXPLICA_WERROR AND CMAKE_BUILD_TYPE STREQUAL "Release")
-  target_compile_options(explica_warnings INTERFACE $<$<COMPILE_LANGUAGE:CXX>:-Werror>)
+  target_compile_options(explica_warnings INTERFACE
+    $<$<COMPILE_LANGUAGE:CXX>:-Werror $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>>)
 endif()
 
 # The version every writer stamps into its record files (never a timestamp: same inputs, same bytes).
