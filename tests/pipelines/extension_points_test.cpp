@@ -187,7 +187,8 @@ TEST(ExtensionPoints, ExplicaStagesListsEveryStageKind) {
 
 TEST(ExtensionPoints, TheGuideNamesFilesAndNamesThatExist) {
   // docs/extending.md walks through the one place to touch for each extension: each `path` it
-  // names in backticks exists, and each `path: NAME` pair has NAME in that file.
+  // names in backticks exists (but templates such as stages/NAME.hpp), and each `path: NAME`
+  // pair has NAME in that file.
   const fs::path top = EXPLICA_SOURCE_DIR;
   const std::string guide = slurp(top / "docs/extending.md");
   ASSERT_FALSE(guide.empty());
@@ -196,6 +197,7 @@ TEST(ExtensionPoints, TheGuideNamesFilesAndNamesThatExist) {
   const std::regex path(R"(`((?:formats|planner|crf|stages|pipelines|tests|docs)/[A-Za-z0-9_./-]+\.(?:hpp|cpp|md|txt|py))(?::\s*([A-Za-z_][A-Za-z0-9_:]*))?`)");
   std::size_t named = 0;
   for (auto it = std::sregex_iterator(guide.begin(), guide.end(), path); it != std::sregex_iterator(); ++it) {
+    if ((*it)[1].str().find("NAME") != std::string::npos) continue;  // a template: stages/NAME.hpp
     const fs::path file = top / (*it)[1].str();
     ++named;
     ASSERT_TRUE(fs::is_regular_file(file)) << file;
