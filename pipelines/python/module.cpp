@@ -17,6 +17,7 @@
 #include "formats/text_file.hpp"
 #include "pipelines/errors/errors.hpp"
 #include "pipelines/python/bindings.hpp"
+#include "pipelines/python/python_arguments.hpp"
 #include "planner/pddl/sexpr.hpp"
 #include "planner/task.hpp"
 
@@ -62,6 +63,7 @@ PYBIND11_MODULE(_explica, m) {
     }
   });
 
+  python::register_cast_error_translator();
   python::add_records(m);
   python::add_planning(m);
   python::add_crf(m);
