@@ -18,6 +18,7 @@ StageKind permute_stage_kind() {
               "labels unchanged; group kept)";
   k.inputs = {{"plans", "LabeledPlan"}};
   k.output_type = "LabeledPlan";
+  k.sharding = StageSharding::input_records("plans");  // seeds from (seed, plan_id)
   k.parameters = {
       integer_parameter("per_plan", 0, 10'000, "10", "k: permutations per plan"),
       seed_parameter(),

@@ -1,4 +1,5 @@
-#include "crf/conll2000_chunking.hpp"
+// CoNLL-2000 files as CRF items (see conll2000_chunking.hpp).
+#include "pipelines/commands/conll2000_chunking.hpp"
 
 #include <memory>
 #include <sstream>
@@ -6,7 +7,10 @@
 #include "formats/bounded_text.hpp"
 #include "formats/text_file.hpp"
 
-namespace explica::crf {
+namespace explica::cli {
+
+using crf::DataFormatError;
+using crf::DatasetBuilder;
 
 void read_conll2000(const std::filesystem::path& path,
                     const std::function<void(const std::vector<ConllToken>&)>& on_sentence) {
@@ -87,4 +91,4 @@ Dataset read_conll2000_dataset(const std::filesystem::path& path, std::size_t ma
   return builder.finish();
 }
 
-}  // namespace explica::crf
+}  // namespace explica::cli
