@@ -1,6 +1,6 @@
 // Eager best-first searches: GBFS (optionally with a preferred-operator open list) and A*.
 // A* keeps its memory small (issue 17): states packed by at-most-one groups in the registry,
-// 20 bytes of search information per state in fixed chunks, and a bucket open list of 4-byte ids.
+// 16 bytes of search information per state in fixed chunks, and a bucket open list of 4-byte ids.
 #include <algorithm>
 #include <deque>
 #include <functional>
@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <queue>
+#include <type_traits>
 
 #include "planner/search/astar_memory.hpp"
 #include "planner/search/search.hpp"
@@ -223,22 +224,43 @@ class ChunkedVector {
   std::size_t size_ = 0;
 };
 
-// A*'s per-state search information, indexed by StateId: 20 bytes with 32-bit costs (Fast
-// Downward keeps 20 too).  h is the evaluation at insertion (never recomputed on reopening).
+// A*'s per-state search information, indexed by StateId: 12 bytes with 32-bit costs (Fast
+// Downward keeps 16 in SearchNodeInfo, plus its heuristic cache; issue 32 item 3).  h is the
+// evaluation at insertion (never recomputed on reopening); the two flags take h's top bits, so
+// 32-bit h values stay below 2^30 (a larger one reruns the search with 64-bit costs).  Not kept:
+// the depth of a path (EvaluationContext::depth), counted along the parents once per expansion,
+// a few dozen steps against LM-cut's work per child; and the operator that reached the state,
+// found again when a path is read (AstarNodes::via): the first operator in successor order
+// leading from the parent to the state at the cost g(state) - g(parent), which is the one the
+// search recorded (a later one of the same cost never replaces it), so plans are unchanged.
 template <class Cost>
 struct AstarNode {
-  StateId parent = kNoState;
-  OperatorId via = kNoOperator;
+  using Bits = std::make_unsigned_t<Cost>;
+  static constexpr int kFlagShift = static_cast<int>(sizeof(Cost) * 8) - 2;
+  static constexpr std::int64_t kMaxH = (std::int64_t{1} << kFlagShift) - 1;
+  StateId parent = kNoState;  // kNoState at the root
   Cost g = 0;
-  Cost h = 0;
-  std::uint32_t depth : 30 = 0;
-  std::uint32_t closed : 1 = 0;
-  std::uint32_t dead : 1 = 0;
+  Bits h_and_flags = 0;
+
+  std::int64_t h() const { return static_cast<std::int64_t>(h_and_flags & static_cast<Bits>(kMaxH)); }
+  void set_h(std::int64_t h) { h_and_flags = (h_and_flags & ~static_cast<Bits>(kMaxH)) | static_cast<Bits>(h); }
+  bool closed() const { return (h_and_flags >> kFlagShift) & 1u; }
+  bool dead() const { return (h_and_flags >> (kFlagShift + 1)) & 1u; }
+  void set_closed(bool on) { set_bit(kFlagShift, on); }
+  void set_dead(bool on) { set_bit(kFlagShift + 1, on); }
+
+ private:
+  void set_bit(int bit, bool on) {
+    const Bits mask = static_cast<Bits>(Bits{1} << bit);
+    h_and_flags = on ? (h_and_flags | mask) : (h_and_flags & static_cast<Bits>(~mask));
+  }
 };
 
 template <class Cost>
 class AstarNodes final : public PathSource {
  public:
+  AstarNodes(const Task& task, const StateRegistry& registry, const SuccessorGenerator& successors)
+      : task_(task), registry_(registry), successors_(successors) {}
   ChunkedVector<AstarNode<Cost>> nodes;
   // Evaluator data by StateId, only as far as the last state that got any (most evaluators keep none).
   std::vector<std::shared_ptr<const NodeData>> data;
@@ -254,11 +276,39 @@ class AstarNodes final : public PathSource {
   }
   void append_path(std::int64_t node, std::vector<OperatorId>& out) const override {
     std::size_t first = out.size();
-    for (auto n = static_cast<std::size_t>(node); nodes[n].via != kNoOperator; n = static_cast<std::size_t>(nodes[n].parent))
-      out.push_back(nodes[n].via);
+    for (auto n = static_cast<StateId>(node); nodes[static_cast<std::size_t>(n)].parent != kNoState;
+         n = nodes[static_cast<std::size_t>(n)].parent)
+      out.push_back(via(n));
     std::reverse(out.begin() + static_cast<long>(first), out.end());
   }
+  std::uint32_t depth(StateId id) const {
+    std::uint32_t d = 0;
+    for (auto n = id; nodes[static_cast<std::size_t>(n)].parent != kNoState; n = nodes[static_cast<std::size_t>(n)].parent) ++d;
+    return d;
+  }
+  // The operator that reached `id` from its parent (see AstarNode).
+  OperatorId via(StateId id) const {
+    const AstarNode<Cost>& n = nodes[static_cast<std::size_t>(id)];
+    const std::int64_t cost = static_cast<std::int64_t>(n.g) - nodes[static_cast<std::size_t>(n.parent)].g;
+    registry_.get(n.parent, before_);
+    registry_.get(id, after_);
+    successors_.applicable(before_, ops_);
+    for (OperatorId o : ops_) {
+      if (task_.op(o).cost != cost) continue;
+      next_ = before_;
+      task_.apply_in_place(o, next_);
+      if (next_ == after_) return o;
+    }
+    return kNoOperator;  // unreachable: the search reached `id` from its parent
+  }
   std::size_t bytes() const { return nodes.bytes() + data.capacity() * sizeof(data[0]); }
+
+ private:
+  const Task& task_;
+  const StateRegistry& registry_;
+  const SuccessorGenerator& successors_;
+  mutable State before_, after_, next_;
+  mutable std::vector<OperatorId> ops_;
 };
 
 // A*'s open list: one FIFO of state ids per (f, h) bucket, buckets in ascending (f, h).  Popping
@@ -309,9 +359,10 @@ template <class Cost>
 bool astar_with(const Task& task, Evaluator& evaluator, detail::LimitGuard& guard, SearchResult& result,
                 AstarMemory& memory) {
   constexpr std::int64_t kMaxCost = std::numeric_limits<Cost>::max();
+  constexpr std::int64_t kMaxH = AstarNode<Cost>::kMaxH;
   auto registry = StateRegistry(std::make_shared<const StatePacker>(task));
   SuccessorGenerator successors(task);
-  AstarNodes<Cost> table;
+  AstarNodes<Cost> table(task, registry, successors);
   std::vector<OperatorId> applicable;
   BucketOpenList open;
   Evaluation eval;
@@ -338,15 +389,15 @@ bool astar_with(const Task& task, Evaluator& evaluator, detail::LimitGuard& guar
   evaluate(state, kNoState, kNoOperator, 0, 0);
   result.initial_h = eval.value;
   if (eval.value >= kInfiniteCost) return done(SearchStatus::unsolvable);
-  if (eval.value > kMaxCost) return false;
-  table[root].h = static_cast<Cost>(eval.value);
+  if (eval.value > kMaxH) return false;
+  table[root].set_h(eval.value);
   table.set_data(root, std::move(eval.data));
   open.push(eval.value, eval.value, root);
   while (!open.empty()) {
     std::int64_t f = 0, h = 0;
     const StateId id = open.pop(f, h);
     AstarNode<Cost>& node = table[id];
-    if (node.closed || f - h != node.g) continue;  // stale entry
+    if (node.closed() || f - h != node.g) continue;  // stale entry
     registry.get(id, state);
     if (task.is_goal(state)) {
       result.status = SearchStatus::solved;
@@ -362,10 +413,10 @@ bool astar_with(const Task& task, Evaluator& evaluator, detail::LimitGuard& guar
       result.limit_reached = *why;
       return done(SearchStatus::limit);
     }
-    node.closed = 1;
+    node.set_closed(true);
     ++guard.counters.expansions;
     const std::int64_t g = node.g;
-    const std::uint32_t depth = node.depth;
+    const std::uint32_t depth = table.depth(id);
     successors.applicable(state, applicable);
     for (OperatorId o : applicable) {
       next = state;
@@ -378,22 +429,20 @@ bool astar_with(const Task& task, Evaluator& evaluator, detail::LimitGuard& guar
         table.nodes.emplace_back();
         evaluate(next, id, o, child_g, depth + 1);
         AstarNode<Cost>& child = table[child_id];
-        child.dead = eval.value >= kInfiniteCost;
-        if (!child.dead && eval.value > kMaxCost) return false;
-        child.h = child.dead ? 0 : static_cast<Cost>(eval.value);
+        child.set_dead(eval.value >= kInfiniteCost);
+        if (!child.dead() && eval.value > kMaxH) return false;
+        child.set_h(child.dead() ? 0 : eval.value);
         table.set_data(child_id, std::move(eval.data));
       } else {
         AstarNode<Cost>& child = table[child_id];
-        if (child.dead || child_g >= child.g) continue;
-        child.closed = 0;  // reopen: the heuristic need not be consistent
+        if (child.dead() || child_g >= child.g) continue;
+        child.set_closed(false);  // reopen: the heuristic need not be consistent
       }
       AstarNode<Cost>& child = table[child_id];
-      if (child.dead) continue;
+      if (child.dead()) continue;
       child.parent = id;
-      child.via = o;
       child.g = static_cast<Cost>(child_g);
-      child.depth = depth + 1;
-      open.push(child_g + child.h, child.h, child_id);
+      open.push(child_g + child.h(), child.h(), child_id);
     }
   }
   return done(SearchStatus::unsolvable);
