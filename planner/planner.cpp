@@ -2,43 +2,43 @@
 
 #include <stdexcept>
 
+#include "planner/search/registry.hpp"
+
 namespace explica::planner {
 
 namespace {
-std::string default_heuristic(const std::string& search) { return search == "astar" ? "lmcut" : "ff"; }
+
+const SearchEntry& search_of(const std::string& name) {
+  const SearchEntry* s = find_search(name);
+  if (!s) throw std::invalid_argument("unknown search '" + name + "' (expected " + spelled_list(search_names()) + ")");
+  return *s;
+}
+
 }  // namespace
 
 std::string PlannerConfig::name() const {
-  const std::string h = heuristic.empty() ? default_heuristic(search) : heuristic;
-  if (search == "ff" && h == "ff") return "ff";
-  return search + "-" + h;
+  const SearchEntry* s = find_search(search);
+  const std::string h = !heuristic.empty() ? heuristic : s ? std::string(s->default_heuristic) : std::string();
+  std::string out = search == "ff" && h == "ff" ? "ff" : search + "-" + h;
+  if (s && s->ff_techniques) {
+    if (!techniques.goal_agenda) out += "-no-agenda";
+    if (!techniques.added_goal_deletion) out += "-no-goal-deletion";
+  }
+  return out;
 }
 
 SearchResult solve_task(const Task& task, const PlannerConfig& config) {
-  if (config.search != "ff" && config.search != "gbfs" && config.search != "astar")
-    throw std::invalid_argument("unknown search '" + config.search + "' (expected ff, gbfs or astar)");
-  const std::string h = config.heuristic.empty() ? default_heuristic(config.search) : config.heuristic;
+  const SearchEntry& search = search_of(config.search);
+  const std::string h = config.heuristic.empty() ? std::string(search.default_heuristic) : config.heuristic;
+  if (!find_heuristic(h))
+    throw std::invalid_argument("unknown heuristic '" + h + "' (expected " + spelled_list(heuristic_names()) + ")");
   if (config.goal) {
     PlannerConfig own_goal = config;
     own_goal.goal.reset();
     return solve_task(task.with_goal(*config.goal), own_goal);
   }
-  auto evaluator = config.search == "ff" && h == "ff" && task.unit_cost()
-                       ? std::make_unique<FfEvaluator>(task, std::nullopt, FfEvaluator::Extraction::layered)
-                       : make_evaluator(h, task);
-  if (config.search == "ff") {
-    EhcOptions o;
-    o.limits = config.limits;
-    return enforced_hill_climbing(task, *evaluator, o);
-  }
-  if (config.search == "gbfs") {
-    GbfsOptions o;
-    o.limits = config.limits;
-    return greedy_best_first(task, *evaluator, o);
-  }
-  AstarOptions o;
-  o.limits = config.limits;
-  return astar(task, *evaluator, o);
+  auto evaluator = search.evaluator ? search.evaluator(task, h) : make_evaluator(h, task);
+  return search.run(task, *evaluator, config.limits, config.techniques);
 }
 
 }  // namespace explica::planner

@@ -1,9 +1,7 @@
 #pragma once
-// One call for the standard configurations (what `explica plan` and the solve stage run):
-//   "ff"     FF: enforced hill climbing with h_FF and helpful actions, best-first fallback
-//   "gbfs"   Fast Downward's eager GBFS with h_FF and preferred operators
-//   "astar"  A* with LM-cut: cost-optimal
-// The heuristic can be replaced (ff, add, max, lmcut, blind); "" takes the search's default.
+// One call for the standard configurations (what `explica plan` and the solve stage run): a
+// search of search/registry.hpp (ff, gbfs, astar) with a heuristic of it (ff, add, max, lmcut,
+// blind); "" takes the search's default.
 #include <optional>
 #include <string>
 
@@ -12,12 +10,14 @@
 namespace explica::planner {
 
 struct PlannerConfig {
-  std::string search = "ff";  // ff | gbfs | astar
-  std::string heuristic;      // "" = ff for ff/gbfs, lmcut for astar
+  std::string search = "ff";  // a name of search_registry()
+  std::string heuristic;      // a name of heuristic_registry(); "" = the search's default
   SearchLimits limits;
+  FfTechniques techniques;    // for the searches whose entry says ff_techniques (ff)
   std::optional<Goal> goal;   // plan for this goal instead of the task's
 
-  // Stable name of the configuration, e.g. "ff", "gbfs-ff", "astar-lmcut" (used in plan ids).
+  // Stable name of the configuration, e.g. "ff", "gbfs-ff", "astar-lmcut", "ff-no-agenda" (used in
+  // plan ids).
   std::string name() const;
 };
 

@@ -143,8 +143,9 @@ CandidatesSummary candidates(formats::RecordSource<formats::Problem>& problems, 
                              const CandidatesParameters& parameters) {
   if (parameters.count == 0) throw std::invalid_argument("candidates: count must be at least 1");
   for (const auto& s : parameters.searches)
-    if (s != "ff" && s != "gbfs" && s != "astar")
-      throw std::invalid_argument("candidates: unknown search '" + s + "' (ff, gbfs or astar)");
+    if (!planner::find_search(s))
+      throw std::invalid_argument("candidates: unknown search '" + s + "' (" +
+                                  planner::spelled_list(planner::search_names()) + ")");
   if (parameters.searches.empty() && !parameters.detours)
     throw std::invalid_argument("candidates: no search and no detours: nothing would make a plan");
   struct Set {

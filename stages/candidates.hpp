@@ -38,13 +38,14 @@
 
 #include "formats/record_stream.hpp"
 #include "formats/records.hpp"
+#include "planner/search/registry.hpp"
 #include "planner/search/search.hpp"
 
 namespace explica::stages {
 
 struct CandidatesParameters {
   unsigned count = 4;                                     // K
-  std::vector<std::string> searches = {"ff", "gbfs", "astar"};
+  std::vector<std::string> searches = planner::search_names();  // every search of the registry
   bool detours = true;
   unsigned attempts = 16;                                 // searches tried per problem at most
   std::uint64_t seed = 1;

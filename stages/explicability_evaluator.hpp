@@ -118,6 +118,12 @@ class ExplicabilityEvaluator final : public planner::Evaluator {
   void evaluate(const planner::EvaluationContext& context, planner::Evaluation& out) override;
   bool provides_preferred() const override { return true; }
   std::string name() const override { return "ff-expd"; }
+  // FF's goal agenda and added-goal deletion (planner/search/goal_agenda.hpp) work on h_FF's part:
+  // within an agenda stage h_FF and the relaxed suffix of π̄ aim at the stage's goals, so the CRF
+  // sees the prefix and a relaxed plan to those goals, not to all of G' (the paper is silent; EHC
+  // compares values only within a stage, and the last stage is G' itself, as without an agenda).
+  bool set_goal(const planner::Goal* goal) override { return ff_.set_goal(goal); }
+  const planner::RelaxedPlan* relaxed_plan() const override { return ff_.relaxed_plan(); }
 
   const PredictedExplicability& last() const { return last_; }
 

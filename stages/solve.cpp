@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "planner/planner.hpp"
+#include "planner/search/registry.hpp"
 #include "planner/validator.hpp"  // operator_names
 #include "stages/ordered_parallel_map.hpp"
 
@@ -35,6 +36,7 @@ formats::Plan solve_problem(const formats::Problem& problem, const SolveParamete
   config.search = parameters.search;
   config.heuristic = parameters.heuristic;
   config.limits = parameters.limits;
+  config.techniques = parameters.techniques;
   formats::Plan plan;
   plan.plan_id = problem.problem_id + "/" + config.name();
   plan.problem = problem;
@@ -47,8 +49,9 @@ formats::Plan solve_problem(const formats::Problem& problem, const SolveParamete
 
 void solve(formats::RecordSource<formats::Problem>& problems, formats::RecordSink<formats::Plan>& plans,
            const SolveParameters& parameters) {
-  if (parameters.search != "ff" && parameters.search != "gbfs" && parameters.search != "astar")
-    throw std::invalid_argument("unknown search '" + parameters.search + "' (expected ff, gbfs or astar)");
+  if (!planner::find_search(parameters.search))
+    throw std::invalid_argument("unknown search '" + parameters.search + "' (expected " +
+                                planner::spelled_list(planner::search_names()) + ")");
   ordered_parallel_map(problems, plans, parameters.threads,
                        [&](const formats::Problem& problem) { return solve_problem(problem, parameters); });
   plans.close();

@@ -16,9 +16,10 @@
 namespace explica::stages {
 
 struct SolveParameters {
-  std::string search = "ff";          // ff | gbfs | astar
+  std::string search = "ff";          // a search of planner/search/registry.hpp
   std::string heuristic;              // "" = the search's default (ff; lmcut for astar)
   planner::SearchLimits limits;       // per problem
+  planner::FfTechniques techniques;   // ff: goal agenda, added-goal deletion
   unsigned threads = 0;               // 0 = hardware threads
   bool record_wall_time = false;
   bool public_goal = false;           // plan for Problem.public_goal (the human's G) instead of the PDDL goal

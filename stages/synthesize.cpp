@@ -45,6 +45,7 @@ planner::SearchResult synthesize_task(const planner::Task& task, const std::vect
   ExplicabilityEvaluator evaluator(task, public_goal, m, parameters.objective, parameters.incremental);
   planner::EhcOptions options;
   options.limits = parameters.limits;
+  options.techniques = parameters.techniques;
   return planner::enforced_hill_climbing(task, evaluator, options);
 }
 

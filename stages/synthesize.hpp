@@ -4,10 +4,11 @@
 // once by the caller and shared read-only.
 //
 // Each plan reaches the robot's full goal G' (the PDDL goal, hidden goals included); the CRF's
-// featurizer sees the public goal G (Problem.public_goal), as the human does.  Search: FF's
-// enforced hill climbing over helpful actions with the best-first fallback when it fails, driven
-// by stages/explicability_evaluator.hpp (h = kValueScale·h_FF + kValueScale·α·penalty).  With
-// α = 0 the plan is exactly FF's (planner::solve_task with search "ff").
+// featurizer sees the public goal G (Problem.public_goal), as the human does.  Search: FF 2.3's
+// enforced hill climbing (goal agenda, helpful actions, added-goal deletion, the best-first
+// fallback when it fails: planner::enforced_hill_climbing), driven by
+// stages/explicability_evaluator.hpp (h = kValueScale·h_FF + kValueScale·α·penalty).  With α = 0
+// the plan is exactly FF's (planner::solve_task with search "ff" and the same techniques).
 //
 // Plan.planner = "ff-expd-<mode>-a<α>" (e.g. "ff-expd-theta-a1"), plan_id = problem_id + "/" +
 // planner.  wall_seconds stays 0 unless record_wall_time is set, so output bytes depend only on
@@ -30,6 +31,7 @@ struct SynthesizeParameters {
   std::string explicability = "eq6";
   std::string predictability = "eq7";
   planner::SearchLimits limits;         // per problem
+  planner::FfTechniques techniques;     // FF's goal agenda and added-goal deletion, as for --search ff
   unsigned threads = 0;                 // 0 = hardware threads
   bool record_wall_time = false;
   bool incremental = true;              // false: recompute the CRF on the whole π̄ per node (slow; for checks)

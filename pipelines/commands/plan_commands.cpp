@@ -24,9 +24,11 @@
 #include "pipelines/catalog/stage_catalog.hpp"
 #include "planner/plan_file.hpp"
 #include "planner/planner.hpp"
+#include "planner/search/registry.hpp"
 #include "planner/validator.hpp"
 #include "pipelines/stage_adapters/adapter_list.hpp"
 #include "stages/explanation.hpp"
+#include "stages/search_catalog.hpp"
 #include "stages/synthesize.hpp"
 
 namespace explica::cli {
@@ -56,6 +58,22 @@ int limit_reached(const GroundingLimitReached& e) {
   return kExitNegative;
 }
 
+// The searches that need --model ("ff-expd").
+std::string model_searches() {
+  std::vector<std::string> names;
+  for (const auto& c : stages::search_choices())
+    if (c.needs_model) names.push_back(c.name);
+  return planner::spelled_list(names);
+}
+
+// "ff for ff, ff for gbfs, lmcut for astar".
+std::string default_heuristics() {
+  std::string out;
+  for (const auto& s : planner::search_registry())
+    out += (out.empty() ? "" : ", ") + std::string(s.default_heuristic) + " for " + std::string(s.name);
+  return out;
+}
+
 struct PlanArguments {
   std::string domain, problem, output, search = "ff", heuristic;
   std::string model, mode = "theta";   // ff-expd
@@ -65,6 +83,7 @@ struct PlanArguments {
   std::size_t memory_limit = 0;
   std::uint64_t max_expansions = 0, max_evaluations = 0;
   bool quiet = false;
+  bool no_goal_agenda = false, no_added_goal_deletion = false;
 };
 
 // G for the task (--public-goal, else the problem's goal), a bad atom an input error.
@@ -87,13 +106,16 @@ std::string measured(const planner::Task& task, const planner::SearchResult& r, 
 
 int plan(const PlanArguments& a) {
   const auto start = std::chrono::steady_clock::now();
-  const bool explicable = a.search == "ff-expd";
+  const stages::SearchChoice* choice = stages::find_search_choice(a.search);
+  const bool explicable = choice && choice->needs_model;
   if (!explicable && (!a.model.empty() || !a.public_goal.empty()))
-    throw InputError("--model and --public-goal are for --search ff-expd (explicable planning)");
+    throw InputError("--model and --public-goal are for --search " + model_searches() + " (explicable planning)");
   if (explicable && a.model.empty())
-    throw InputError("--search ff-expd needs --model MODEL (a model file the train stage wrote, e.g. out/quickstart/model.rec)");
+    throw InputError("--search " + a.search +
+                     " needs --model MODEL (a model file the train stage wrote, e.g. out/quickstart/model.rec)");
   if (explicable && !a.heuristic.empty())
-    throw InputError("--heuristic: ff-expd's heuristic is h_FF plus the CRF term (stages/explicability_evaluator.hpp); drop --heuristic");
+    throw InputError("--heuristic: " + a.search +
+                     "'s heuristic is h_FF plus the CRF term (stages/explicability_evaluator.hpp); drop --heuristic");
   planner::Task task;
   try {
     task = load(a.domain, a.problem, a.memory_limit);
@@ -104,6 +126,7 @@ int plan(const PlanArguments& a) {
   config.search = explicable ? "ff" : a.search;
   config.heuristic = a.heuristic;
   config.limits = {a.time_limit, a.memory_limit, a.max_expansions, a.max_evaluations};
+  config.techniques = {!a.no_goal_agenda, !a.no_added_goal_deletion};
   std::string name;
   planner::SearchResult r, plain;
   std::optional<pipelines::ModelInput> model;
@@ -117,6 +140,7 @@ int plan(const PlanArguments& a) {
     synthesis.templates = model->templates;
     synthesis.scheme = model->scheme;
     synthesis.limits = config.limits;
+    synthesis.techniques = config.techniques;
     name = synthesis.planner_name();
   } else {
     name = config.name();
@@ -221,6 +245,14 @@ int explain(const ExplainArguments& a) {
   return kExitOk;
 }
 
+// --search's help: every search of stages/search_catalog.hpp with its summary.
+std::string search_help() {
+  std::string out;
+  for (const auto& c : stages::search_choices())
+    out += (out.empty() ? "" : "; ") + c.name + ": " + c.summary + (c.needs_model ? " (needs --model; θ and β of its plan and of plain FF's on stderr)" : "");
+  return out;
+}
+
 // `explica plan`'s limits are the solve stage's: one table (stage_adapters/shared_parameters.cpp).
 CLI::Validator solve_check(const std::string& parameter, const std::string& flag) {
   return pipelines::flag_check(pipelines::stage_parameter("solve", parameter), flag);
@@ -234,13 +266,15 @@ const CommandRegistration registration(20, [](CLI::App& app, int& exit_code) {
       "Exit 0 solved, 1 unsolvable or a limit reached, 2 bad input.");
   plan_cmd->add_option("DOMAIN", args->domain, "PDDL domain file")->required();
   plan_cmd->add_option("PROBLEM", args->problem, "PDDL problem file")->required();
-  plan_cmd->add_option("--search", args->search,
-                       "ff: enforced hill climbing + helpful actions, best-first fallback (FF); "
-                       "gbfs: greedy best-first with preferred operators; astar: A*, optimal with lmcut; "
-                       "ff-expd: FF-EXPD (paper Alg. 1, the synthesize stage) with --model: FF steered towards plans "
-                       "the model predicts a watcher can explain; θ and β of its plan and of plain FF's on stderr")
-      ->check(CLI::IsMember({"ff", "gbfs", "astar", "ff-expd"}))
+  plan_cmd->add_option("--search", args->search, search_help())
+      ->check(CLI::IsMember(stages::search_choice_names()))
       ->capture_default_str();
+  plan_cmd->add_flag("--no-goal-agenda", args->no_goal_agenda,
+                     "ff, ff-expd: plan for the whole goal at once, not FF 2.3's goal agenda entry by entry "
+                     "(stage parameter goal_agenda)");
+  plan_cmd->add_flag("--no-added-goal-deletion", args->no_added_goal_deletion,
+                     "ff, ff-expd: keep states whose relaxed plan deletes the goal just added (stage parameter "
+                     "added_goal_deletion)");
   plan_cmd->add_option("--model", args->model,
                        "ff-expd: CRF model file (a pipeline's model.rec, or explica train); its feature templates and "
                        "label scheme come with it");
@@ -253,8 +287,9 @@ const CommandRegistration registration(20, [](CLI::App& app, int& exit_code) {
   plan_cmd->add_option("--alpha", args->alpha, "ff-expd: weight of the CRF term in plan steps (0 = plain FF)")
       ->check(pipelines::flag_check(pipelines::stage_parameter("synthesize", "alpha"), "--alpha"))
       ->capture_default_str();
-  plan_cmd->add_option("--heuristic", args->heuristic, "ff, add, max, lmcut or blind (default: ff; lmcut for astar)")
-      ->check(CLI::IsMember({"ff", "add", "max", "lmcut", "blind"}));
+  plan_cmd->add_option("--heuristic", args->heuristic,
+                       planner::spelled_list(planner::heuristic_names()) + " (default: the search's: " + default_heuristics() + ")")
+      ->check(CLI::IsMember(planner::heuristic_names()));
   plan_cmd->add_option("-o,--output", args->output, "write the plan to this file (sas_plan format) instead of stdout")
       ->check(pipelines::output_folder_exists("-o"));
   plan_cmd->add_option("--time-limit", args->time_limit, "search time limit in seconds (0 = none)")

@@ -1,7 +1,8 @@
 // Planning and scoring from Python, on the code paths of the `explica` commands:
 //   load_task / parse_task     planner::load_task (explica plan's reader: file:line errors)
-//   plan                       planner::solve_task (explica plan) for ff, gbfs, astar;
-//                              stages::synthesize_plan (the synthesize stage) for ff-expd
+//   plan                       planner::solve_task (explica plan) for the planner's searches
+//                              (planner/search/registry.hpp); stages::synthesize_plan (the
+//                              synthesize stage) for ff-expd (stages/search_catalog.hpp)
 //   validate                   planner::validate_plan (explica validate)
 //   score                      stages::score_plan (explica score --json)
 //   theta, beta                the measures of stages/measures/label_measures.hpp
@@ -26,8 +27,10 @@
 #include "pipelines/stage_adapters/adapter_list.hpp"
 #include "planner/plan_file.hpp"
 #include "planner/planner.hpp"
+#include "planner/search/registry.hpp"
 #include "planner/task.hpp"
 #include "planner/validator.hpp"
+#include "stages/search_catalog.hpp"
 #include "stages/measures/label_measures.hpp"
 #include "stages/score.hpp"
 #include "stages/synthesize.hpp"
@@ -107,7 +110,8 @@ py::dict plan(const PyTask& t, const std::string& search, const std::string& heu
   limits.max_expansions = checked_limit<std::uint64_t>(max_expansions, "max_expansions");
   limits.max_evaluations = checked_limit<std::uint64_t>(max_evaluations, "max_evaluations");
   py::dict out;
-  if (search == "ff-expd") {
+  const stages::SearchChoice* choice = stages::find_search_choice(search);
+  if (choice && choice->needs_model) {
     // The synthesize stage's one-problem call, with the parameters its adapter reads.
     if (model.is_none()) throw cli::InputError("plan(search='ff-expd') needs model=PATH (a CrfModel file)");
     if (!heuristic.empty()) throw cli::InputError("plan(search='ff-expd') takes no heuristic (h_FF with the CRF term)");
@@ -284,14 +288,17 @@ void add_planning(py::module_& m) {
         py::arg("domain_text"), py::arg("problem_text"), py::arg("domain_name") = "domain.pddl",
         py::arg("problem_name") = "problem.pddl", py::arg("memory_limit") = 0,
         "The same from PDDL texts; the names are what error messages call the texts.");
+  // The search names come from the one list (stages/search_catalog.hpp); pybind11 keeps the pointer.
+  static const std::string plan_doc =
+      "Plans the task: search " + planner::spelled_list(planner::search_names()) +
+      " (explica plan's planner, heuristic " + planner::spelled_list(planner::heuristic_names()) +
+      "), or ff-expd with model=PATH (the synthesize stage: FF with the CRF's predicted inexplicable actions, mode "
+      "theta|beta|both, weight alpha, public_goal the human's G, default the task's goal).  Returns planner, status "
+      "(solved, unsolvable, limit), actions, cost and statistics.";
   m.def("plan", &plan, py::arg("task"), py::arg("search") = "ff", py::arg("heuristic") = "",
         py::arg("time_limit") = 0, py::arg("memory_limit") = 0, py::arg("max_expansions") = 0,
         py::arg("max_evaluations") = 0, py::arg("model") = py::none(), py::arg("mode") = "theta",
-        py::arg("alpha") = 1.0, py::arg("public_goal") = py::none(),
-        "Plans the task: search ff, gbfs or astar (explica plan's planner), or ff-expd with model=PATH (the "
-        "synthesize stage: FF with the CRF's predicted inexplicable actions, mode theta|beta|both, weight alpha, "
-        "public_goal the human's G, default the task's goal).  Returns planner, status (solved, unsolvable, "
-        "limit), actions, cost and statistics.");
+        py::arg("alpha") = 1.0, py::arg("public_goal") = py::none(), plan_doc.c_str());
   m.def("validate", &validate, py::arg("task"), py::arg("plan"),
         "Checks a plan (a list of steps \"(action args)\" or a plan file path) as `explica validate` does: valid, "
         "reason, failing_step, failing_action, failed_precondition, unmet_goals, cost.");

@@ -61,6 +61,8 @@ inline constexpr std::uint64_t kMaxFirstIndex = 1'000'000'000'000'000;  // 10^15
 std::vector<ParameterSpec> search_parameters();
 // The limits of search_parameters() as a step gave them (solve, candidates, synthesize).
 planner::SearchLimits search_limits(StageParameters& parameters);
+// The FF techniques of search_parameters() (goal_agenda, added_goal_deletion: solve, synthesize).
+planner::FfTechniques ff_techniques(StageParameters& parameters);
 std::vector<ParameterSpec> trainer_parameters();
 // Sets one CRF trainer option from text (crf::set_trainer_option's names) after the train
 // stage's table checked the value (type, range, nan); `where` starts the message of the

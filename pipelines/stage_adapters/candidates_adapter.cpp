@@ -5,14 +5,24 @@
 #include <limits>
 
 #include "pipelines/stage_adapters/adapter_list.hpp"
+#include "planner/search/registry.hpp"
 #include "stages/candidates.hpp"
 
 namespace explica::pipelines {
 
+namespace {
+// "ff,gbfs,astar": every search of the planner's registry, the default.
+std::string all_searches() {
+  std::string out;
+  for (const auto& s : planner::search_names()) out += (out.empty() ? "" : ",") + s;
+  return out;
+}
+}  // namespace
+
 StageKind candidates_stage_kind() {
   StageKind k;
   k.name = "candidates";
-  k.version = 1;
+  k.version = 2;  // 2: ff is FF 2.3's (goal agenda, added-goal deletion, loop cutting)
   k.summary =
       "K distinct valid plans per problem (FF, GBFS, A*, seeded tie-breaking, detours), deduplicated, each with its "
       "search and cost; biased towards near-optimal plans of the searches' styles and detours of one kind";
@@ -21,7 +31,7 @@ StageKind candidates_stage_kind() {
   constexpr auto any = std::numeric_limits<std::uint64_t>::max();
   k.parameters = {
       integer_parameter("count", 1, 1000, "4", "K: distinct plans wanted per problem (fewer when the attempts run out)"),
-      choice_list_parameter("searches", {}, {"ff", "gbfs", "astar"}, "ff,gbfs,astar",
+      choice_list_parameter("searches", {}, planner::search_names(), all_searches(),
                             "the searches, in the order each round tries them"),
       boolean_parameter("detours", "true",
                         "from round 1 on, also a plan made longer by an intermediate subgoal (a seeded atom) first"),

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "crf/trainer.hpp"
+#include "planner/search/registry.hpp"
 
 #include "pipelines/stage_adapters/adapter_list.hpp"
 #include "pipelines/errors/errors.hpp"
@@ -13,9 +14,12 @@ namespace explica::pipelines {
 std::vector<ParameterSpec> search_parameters() {
   constexpr auto any = std::numeric_limits<std::uint64_t>::max();
   return {
-      choice_parameter("search", {"ff", "gbfs", "astar"}, "ff", "the search"),
-      choice_parameter("heuristic", {"ff", "add", "max", "lmcut", "blind"}, "search's default",
+      choice_parameter("search", planner::search_names(), "ff", "the search (planner/search/registry.hpp)"),
+      choice_parameter("heuristic", planner::heuristic_names(), "search's default",
                        "the heuristic (ff; lmcut for astar)"),
+      boolean_parameter("goal_agenda", "true", "ff: FF 2.3's goal agenda, one climb per entry (false: the whole goal at once)"),
+      boolean_parameter("added_goal_deletion", "true",
+                        "ff: prune a state whose relaxed plan deletes the goal its last action added"),
       integer_parameter("max_expansions", 0, any, "0", "deterministic expansion limit (0 = none)"),
       integer_parameter("max_evaluations", 0, any, "0", "deterministic evaluation limit (0 = none)"),
       real_parameter("time_limit", 0, 1e9, "0", "seconds (0 = none; not reproducible)"),
@@ -25,6 +29,13 @@ std::vector<ParameterSpec> search_parameters() {
                         "bytes cannot overflow"),
       threads_parameter("0", "workers (0 = one per core)", true),
   };
+}
+
+planner::FfTechniques ff_techniques(StageParameters& p) {
+  planner::FfTechniques t;
+  t.goal_agenda = p.get<bool>("goal_agenda");
+  t.added_goal_deletion = p.get<bool>("added_goal_deletion");
+  return t;
 }
 
 planner::SearchLimits search_limits(StageParameters& p) {

@@ -6,7 +6,7 @@ namespace explica::pipelines {
 StageKind solve_stage_kind() {
   StageKind k;
   k.name = "solve";
-  k.version = 1;
+  k.version = 2;  // 2: FF 2.3's goal agenda, added-goal deletion and loop cutting in ff
   k.summary = "plan every problem (FF, GBFS or A*), one worker per core, output in input order";
   k.inputs = {{"problems", "Problem"}};
   k.output_type = "Plan";
@@ -18,6 +18,7 @@ StageKind solve_stage_kind() {
     s.search = p.get<std::string>("search");
     s.heuristic = p.optional<std::string>("heuristic").value_or("");
     s.limits = search_limits(p);
+    s.techniques = ff_techniques(p);
     s.threads = p.get<unsigned>("threads");
     s.public_goal = p.get<bool>("public_goal");
     p.finish();

@@ -8,7 +8,7 @@ namespace explica::pipelines {
 StageKind synthesize_stage_kind() {
   StageKind k;
   k.name = "synthesize";
-  k.version = 1;
+  k.version = 2;  // 2: FF 2.3's goal agenda, added-goal deletion and loop cutting
   k.summary = "FF-EXPD: plan every problem for its full goal G' with h = h_FF + α · predicted inexplicable actions";
   k.inputs = {{"problems", "Problem"}, {"model", "CrfModel"}};
   k.output_type = "Plan";
@@ -35,6 +35,7 @@ StageKind synthesize_stage_kind() {
     s.explicability = p.get<std::string>("explicability");
     s.predictability = p.get<std::string>("predictability");
     s.limits = search_limits(p);
+    s.techniques = ff_techniques(p);
     s.threads = p.get<unsigned>("threads");
     p.finish();
     const auto m = load_model_input(run, "synthesize");

@@ -153,23 +153,28 @@ std::int64_t RelaxedExploration::h_ff_layered(const State& s, const Goal* goal, 
   if (goals_at_layer_.size() < static_cast<std::size_t>(top) + 1) goals_at_layer_.resize(static_cast<std::size_t>(top) + 1);
   for (auto& l : goals_at_layer_) l.clear();
   true_at_.assign(task_.num_facts(), -1);
+  // needed_ is FF's goal mark: every goal and selected precondition, at every layer (layer 0 too:
+  // the helpful actions' order counts the marked facts an action deletes).
   auto add_goal = [&](FactId f) {
     auto fi = static_cast<std::size_t>(f);
-    std::int64_t l = layer(f);
-    if (l == 0 || needed_[fi]) return;
+    if (needed_[fi]) return;
     needed_[fi] = 1;
-    goals_at_layer_[static_cast<std::size_t>(l)].push_back(f);
+    goals_at_layer_[static_cast<std::size_t>(layer(f))].push_back(f);
   };
   for (FactId f : g.facts) add_goal(f);
   chosen_.clear();
   for (std::int64_t i = top; i >= 1; --i) {
     for (std::size_t k = 0; k < goals_at_layer_[static_cast<std::size_t>(i)].size(); ++k) {
       FactId f = goals_at_layer_[static_cast<std::size_t>(i)][k];
-      const std::int64_t marked = true_at_[static_cast<std::size_t>(f)];
-      if (marked == i || marked == i + 1) continue;  // added by an operator already chosen
+      // FF 2.3 (relax.c, achieve_goals) skips a goal added by an operator already chosen at this
+      // layer only; the JAIR paper's marks at layers i and i - 1 are not what FF 2.3 runs.
+      if (true_at_[static_cast<std::size_t>(f)] == i) continue;
       OperatorId best = kNoOperator;
       std::int64_t best_difficulty = kInfiniteCost;
-      for (OperatorId o : achievers_[static_cast<std::size_t>(f)]) {
+      // Ties go to the highest operator id: FF 2.3's first in its (reversed) action order.
+      const auto& achievers = achievers_[static_cast<std::size_t>(f)];
+      for (auto it = achievers.rbegin(); it != achievers.rend(); ++it) {
+        const OperatorId o = *it;
         if (op_unsatisfied_[static_cast<std::size_t>(o)] != 0 || op_layer(o) != i - 1) continue;
         std::int64_t difficulty = 0;
         for (FactId p : task_.op(o).pre) difficulty += layer(p);
@@ -179,7 +184,7 @@ std::int64_t RelaxedExploration::h_ff_layered(const State& s, const Goal* goal, 
       op_marked_[static_cast<std::size_t>(best)] = 1;
       chosen_.emplace_back(i - 1, best);
       for (FactId p : task_.op(best).pre)
-        if (true_at_[static_cast<std::size_t>(p)] != i - 1 && true_at_[static_cast<std::size_t>(p)] != i) add_goal(p);
+        if (true_at_[static_cast<std::size_t>(p)] != i) add_goal(p);
       for (FactId a : task_.op(best).add) true_at_[static_cast<std::size_t>(a)] = i;
     }
   }
@@ -189,16 +194,37 @@ std::int64_t RelaxedExploration::h_ff_layered(const State& s, const Goal* goal, 
     op_marked_[static_cast<std::size_t>(o)] = 0;
   }
   plan.cost = static_cast<std::int64_t>(plan.operators.size());
-  if (want_helpful && top >= 1) {
-    for (FactId f : goals_at_layer_[1])
-      for (OperatorId a : achievers_[static_cast<std::size_t>(f)])
-        if (op_unsatisfied_[static_cast<std::size_t>(a)] == 0 && op_layer(a) == 0 && task_.applicable(a, s)) plan.helpful.push_back(a);
-    std::sort(plan.helpful.begin(), plan.helpful.end());
-    plan.helpful.erase(std::unique(plan.helpful.begin(), plan.helpful.end()), plan.helpful.end());
-  }
-  for (std::int64_t i = 1; i <= top; ++i)
+  if (want_helpful && top >= 1) collect_helpful_in_ff_order(s, plan);
+  for (std::int64_t i = 0; i <= top; ++i)
     for (FactId f : goals_at_layer_[static_cast<std::size_t>(i)]) needed_[static_cast<std::size_t>(f)] = 0;
   return plan.cost;
+}
+
+void RelaxedExploration::collect_helpful_in_ff_order(const State& s, RelaxedPlan& plan) {
+  // The layer-0 achievers of the layer-1 goals, in the order the goals come and, per goal, in
+  // descending operator id: FF 2.3 keeps its actions in a list built by prepending, the reverse
+  // of the order it instantiates them in, which is explica's id order...
+  auto op_layer = [&](OperatorId o) { return op_accumulated_[static_cast<std::size_t>(o)]; };
+  for (FactId f : goals_at_layer_[1])
+    for (auto it = achievers_[static_cast<std::size_t>(f)].rbegin(); it != achievers_[static_cast<std::size_t>(f)].rend(); ++it)
+      if (const OperatorId a = *it; op_unsatisfied_[static_cast<std::size_t>(a)] == 0 && op_layer(a) == 0 && !op_marked_[static_cast<std::size_t>(a)] &&
+          task_.applicable(a, s)) {
+        op_marked_[static_cast<std::size_t>(a)] = 1;
+        plan.helpful.push_back(a);
+      }
+  // ...then FF 2.3's order (relax.c, collect_H_info): fewer deleted goal marks first, and among
+  // equals the later-collected first (FF's "prefer down under goals to upper goals").
+  helpful_order_.clear();
+  for (std::size_t k = plan.helpful.size(); k-- > 0;) {
+    const OperatorId a = plan.helpful[k];
+    op_marked_[static_cast<std::size_t>(a)] = 0;
+    std::int64_t deleted = 0;
+    for (FactId d : task_.op(a).del) deleted += needed_[static_cast<std::size_t>(d)];
+    helpful_order_.emplace_back(deleted, a);
+  }
+  std::stable_sort(helpful_order_.begin(), helpful_order_.end(),
+                   [](const auto& x, const auto& y) { return x.first < y.first; });
+  for (std::size_t k = 0; k < helpful_order_.size(); ++k) plan.helpful[k] = helpful_order_[k].second;
 }
 
 }  // namespace explica::planner

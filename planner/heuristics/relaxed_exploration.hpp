@@ -18,7 +18,7 @@ inline constexpr std::int64_t kInfiniteCost = std::numeric_limits<std::int64_t>:
 struct RelaxedPlan {
   std::int64_t cost = 0;              // sum of operator costs: the h_FF value
   std::vector<OperatorId> operators;  // every precondition is achieved earlier or true in the state
-  std::vector<OperatorId> helpful;    // FF's helpful actions, ascending
+  std::vector<OperatorId> helpful;    // FF's helpful actions: ascending (h_ff), FF 2.3's order (h_ff_layered)
 };
 
 class RelaxedExploration {
@@ -34,9 +34,11 @@ class RelaxedExploration {
   std::int64_t h_ff(const State& s, const Goal* goal, RelaxedPlan* plan, bool want_helpful = true);
 
   // FF 2.3's own relaxed plan: unit-cost planning-graph layers, each goal achieved at its first
-  // layer by the achiever of least difficulty (sum of precondition layers), facts added by chosen
-  // operators marked true at that layer and the one below; helpful actions = operators applicable in
-  // `s` that add a subgoal at layer 1.  Ignores action costs (plan->cost counts operators).
+  // layer by the achiever of least difficulty (sum of precondition layers), a goal skipped when an
+  // operator chosen at its layer adds it; helpful actions = operators applicable in `s` that add a
+  // subgoal at layer 1, in FF 2.3's order (fewest deleted goals and subgoals first; enforced hill
+  // climbing tries them in this order).  Goals are taken in the goal's order.  Ignores action
+  // costs (plan->cost counts operators).
   std::int64_t h_ff_layered(const State& s, const Goal* goal, RelaxedPlan* plan, bool want_helpful = true);
 
   // Cost of a fact after the last call (kInfiniteCost when not reached before the search stopped).
@@ -52,6 +54,7 @@ class RelaxedExploration {
   // The start both relaxed-plan extractions share: an empty plan, then the exploration towards
   // the goal; false (plan cost infinite) when the goal is relaxed-unreachable.
   bool start_relaxed_plan(const State& s, const Goal& goal, Combine combine, bool unit_cost, RelaxedPlan& plan);
+  void collect_helpful_in_ff_order(const State& s, RelaxedPlan& plan);
 
   const Task& task_;
   std::vector<std::vector<OperatorId>> precondition_of_, achievers_;
@@ -63,7 +66,7 @@ class RelaxedExploration {
   std::vector<std::pair<std::int64_t, FactId>> heap_;
   std::vector<std::vector<FactId>> goals_at_layer_;
   std::vector<std::int64_t> true_at_;  // layer i: marked true at layers i and i - 1 (FF's TRUE marks)
-  std::vector<std::pair<std::int64_t, OperatorId>> chosen_;
+  std::vector<std::pair<std::int64_t, OperatorId>> chosen_, helpful_order_;
 };
 
 }  // namespace explica::planner

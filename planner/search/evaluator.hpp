@@ -89,6 +89,17 @@ class Evaluator {
   virtual void evaluate(const EvaluationContext& context, Evaluation& out) = 0;
   virtual bool provides_preferred() const { return false; }
   virtual std::string name() const = 0;
+  // FF's goal agenda (goal_agenda.hpp): enforced hill climbing evaluates towards one entry's goals
+  // at a time.  An evaluator that can aim at another goal returns true and evaluates towards
+  // `goal` until the next call; nullptr returns it to its own goal.  `goal` outlives that time.
+  // An evaluator that returns false is searched with the whole goal (no agenda).
+  virtual bool set_goal(const Goal* goal) {
+    (void)goal;
+    return false;
+  }
+  // The relaxed plan of the latest evaluation, for FF's added-goal deletion; nullptr when the
+  // evaluator has none (then no state is pruned).
+  virtual const RelaxedPlan* relaxed_plan() const { return nullptr; }
 };
 
 // h_FF with FF's helpful actions as preferred operators.  last_relaxed_plan() is the relaxed
@@ -103,11 +114,14 @@ class FfEvaluator : public Evaluator {
   void evaluate(const EvaluationContext& context, Evaluation& out) override;
   bool provides_preferred() const override { return true; }
   std::string name() const override { return "ff"; }
+  bool set_goal(const Goal* goal) override;
+  const RelaxedPlan* relaxed_plan() const override { return &plan_; }
   const RelaxedPlan& last_relaxed_plan() const { return plan_; }
 
  private:
   RelaxedExploration exploration_;
   std::optional<Goal> goal_;
+  const Goal* aim_ = nullptr;  // set_goal's goal; nullptr: goal_ (nullopt: the task's)
   Extraction extraction_;
   RelaxedPlan plan_;
 };
@@ -117,10 +131,12 @@ class AddEvaluator : public Evaluator {
   explicit AddEvaluator(const Task& task, std::optional<Goal> goal = std::nullopt);
   void evaluate(const EvaluationContext& context, Evaluation& out) override;
   std::string name() const override { return "add"; }
+  bool set_goal(const Goal* goal) override;
 
  private:
   RelaxedExploration exploration_;
   std::optional<Goal> goal_;
+  const Goal* aim_ = nullptr;
 };
 
 class MaxEvaluator : public Evaluator {
@@ -128,10 +144,12 @@ class MaxEvaluator : public Evaluator {
   explicit MaxEvaluator(const Task& task, std::optional<Goal> goal = std::nullopt);
   void evaluate(const EvaluationContext& context, Evaluation& out) override;
   std::string name() const override { return "max"; }
+  bool set_goal(const Goal* goal) override;
 
  private:
   RelaxedExploration exploration_;
   std::optional<Goal> goal_;
+  const Goal* aim_ = nullptr;
 };
 
 class LmCutEvaluator : public Evaluator {
@@ -140,10 +158,12 @@ class LmCutEvaluator : public Evaluator {
   ~LmCutEvaluator() override;
   void evaluate(const EvaluationContext& context, Evaluation& out) override;
   std::string name() const override { return "lmcut"; }
+  bool set_goal(const Goal* goal) override;
 
  private:
   std::unique_ptr<class LmCut> lmcut_;
   std::optional<Goal> goal_;
+  const Goal* aim_ = nullptr;
 };
 
 // 0 at goal states, else the smallest operator cost (admissible, uninformed): "blind" search.
@@ -157,7 +177,7 @@ class BlindEvaluator : public Evaluator {
   std::int64_t min_cost_ = 0;
 };
 
-// Makes one of the evaluators above by name: ff, add, max, lmcut, blind.  Throws
+// Makes a heuristic of planner/search/registry.hpp by name (ff, add, max, lmcut, blind).  Throws
 // std::invalid_argument for an unknown name.
 std::unique_ptr<Evaluator> make_evaluator(const std::string& name, const Task& task,
                                           std::optional<Goal> goal = std::nullopt);

@@ -1,7 +1,8 @@
 #pragma once
 // Search algorithms over a grounded Task, each driven by any Evaluator (evaluator.hpp):
-//   enforced_hill_climbing  FF's EHC: breadth-first search on plateaus over helpful actions, with
-//                           a complete best-first fallback when it gets stuck;
+//   enforced_hill_climbing  FF 2.3's EHC: breadth-first search on plateaus over helpful actions,
+//                           per goal agenda entry, with added-goal deletion and a complete
+//                           best-first fallback when it gets stuck;
 //   greedy_best_first       eager GBFS; with preferred operators, FD's dual open list with boosting;
 //   astar                   A* (f = g + h, ties to lower h, then FIFO), reopening closed nodes;
 //                           cost-optimal with an admissible evaluator such as LM-cut.
@@ -44,15 +45,25 @@ struct SearchResult {
   std::int64_t initial_h = 0;
 };
 
+// FF 2.3's two goal-handling techniques (Hoffmann & Nebel 2001, §8), both on as in FF 2.3:
+// `explica plan --no-goal-agenda / --no-added-goal-deletion`, stage parameters goal_agenda and
+// added_goal_deletion (solve, candidates, synthesize).
+struct FfTechniques {
+  bool goal_agenda = true;          // goal_agenda.hpp: one climb per agenda entry
+  bool added_goal_deletion = true;  // prune a state whose relaxed plan deletes the goal just added
+};
+
 struct EhcOptions {
   SearchLimits limits;
+  FfTechniques techniques;
   bool helpful_actions_only = true;  // FF: expand only helpful actions during EHC
   bool fallback = true;              // FF: complete best-first search when EHC fails
   // One breadth-first search evaluating more states than this counts as EHC failing (0: never, as
-  // in FF 2.3).  The default keeps FF's behaviour on ordinary plateaus and bounds the huge ones
-  // (FF 2.3 spent 146,624 evaluations on one plateau of blocks 9-0), after which the complete
-  // best-first fallback is far quicker.  Deterministic.
-  std::uint64_t max_plateau_evaluations = 100000;
+  // in FF 2.3).  The default keeps FF's behaviour on ordinary plateaus and on blocks 9-0's
+  // (146,624 evaluations in FF 2.3, 146,642 here: the same 30-step plan) and bounds the huge ones
+  // (blocks 15-0, which FF 2.3 does not solve in 300 s), after which the complete best-first
+  // fallback is far quicker.  Deterministic.
+  std::uint64_t max_plateau_evaluations = 200000;
 };
 
 struct GbfsOptions {
