@@ -20,3 +20,6 @@ add_dependencies(train_bench explica)
 # crfsuite_export: FeatureSequence records as CRFsuite text, to train CRFsuite on the same corpus.
 add_executable(crfsuite_export crfsuite_export.cpp)
 target_link_libraries(crfsuite_export PRIVATE explica_crf explica_formats CLI11::CLI11 fmt::fmt explica_warnings)
+# ff_length_bench runs `explica plan` and FF 2.3 side by side (plan length, issue 32).
+target_compile_definitions(ff_length_bench PRIVATE EXPLICA_BINARY="$<TARGET_FILE:explica>")
+add_dependencies(ff_length_bench explica)

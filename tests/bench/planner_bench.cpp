@@ -29,6 +29,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <string>
@@ -100,25 +101,52 @@ double cpu_seconds() {
          static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) / 1e6;
 }
 
-// Wall seconds of one `explica plan DOMAIN PROBLEM -o /dev/null` process; negative if it failed.
-double process_wall_seconds(const std::string& domain, const std::string& problem) {
+// One whole `explica plan DOMAIN PROBLEM ARGS... -o PLAN` process, the plan written into a
+// scratch folder (never -o /dev/null: an output is replaced by a rename, and as root that
+// replaced the device).  Its wall and CPU seconds and peak RSS (the child's ru_maxrss).
+struct ProcessRun {
+  bool ok = false;
+  double wall = 0, cpu = 0, peak_rss_mb = 0;
+};
+
+// The scratch folder of the plan files, removed at exit.
+struct Scratch {
+  std::string dir = (std::filesystem::temp_directory_path() / ("planner_bench-" + std::to_string(::getpid()))).string();
+  Scratch() { std::filesystem::create_directories(dir); }
+  ~Scratch() {
+    std::error_code ignored;
+    std::filesystem::remove_all(dir, ignored);
+  }
+};
+
+ProcessRun run_explica_plan(const std::string& domain, const std::string& problem, const std::vector<std::string>& extra) {
+  static const Scratch scratch_folder;
+  const std::string& scratch = scratch_folder.dir;
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
   posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
-  std::vector<std::string> args = {EXPLICA_BINARY, "plan", domain, problem, "-o", "/dev/null"};
+  std::vector<std::string> args = {EXPLICA_BINARY, "plan", domain, problem, "-o", scratch + "/plan"};
+  args.insert(args.end(), extra.begin(), extra.end());
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
+  ProcessRun run;
   const auto start = std::chrono::steady_clock::now();
   pid_t pid = 0;
   const int spawned = posix_spawn(&pid, EXPLICA_BINARY, &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
-  if (spawned != 0) return -1;
+  if (spawned != 0) return run;
   int status = 0;
-  waitpid(pid, &status, 0);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? wall : -1;
+  rusage usage{};
+  wait4(pid, &status, 0, &usage);
+  run.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  run.cpu = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+            static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) / 1e6;
+  run.peak_rss_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;
+  run.ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  std::filesystem::remove(scratch + "/plan");
+  return run;
 }
 
 }  // namespace
@@ -235,8 +263,10 @@ int main(int argc, char** argv) {
     for (const auto& d : domains()) {
       if (!only_domain.empty() && d.name != only_domain) continue;
       std::vector<double> walls;
-      for (int run = 0; run < process_runs; ++run)
-        walls.push_back(process_wall_seconds(ipc + d.dir + "/domain.pddl", ipc + d.dir + "/" + d.problems.front()));
+      for (int run = 0; run < process_runs; ++run) {
+        const ProcessRun r = run_explica_plan(ipc + d.dir + "/domain.pddl", ipc + d.dir + "/" + d.problems.front(), {});
+        walls.push_back(r.ok ? r.wall : -1);
+      }
       std::sort(walls.begin(), walls.end());
       if (walls.front() < 0) {
         fmt::print("  {:<10} {:<22} FAILED (explica plan did not exit 0)\n", d.name, d.problems.front());
