@@ -106,6 +106,9 @@ class Reader {
     while (!at_end()) {
       char c = peek();
       if (c == '(' || c == ')' || c == ';' || is_space(c)) break;
+      // A variable starts a new token: no PDDL name holds '?', and published domains write
+      // "(aircraft?a)" (IPC 2002 Zenotravel), which FF and Fast Downward read as (aircraft ?a).
+      if (c == '?' && !e.atom.empty()) break;
       check_byte(c);
       if (e.atom.size() >= kMaxPddlTokenLength)
         throw PddlError({file_, e.line, e.column}, "name longer than " + std::to_string(kMaxPddlTokenLength) + " characters");

@@ -224,7 +224,13 @@ int main(int argc, char** argv) {
   fmt::print("FF 2.3: {}\nexplica: {} plan DOMAIN PROBLEM -o PLAN --time-limit {}\n\n", ff, EXPLICA_BINARY, time_limit);
   std::map<std::string, DomainFigures> figures;
   for (const auto& t : tasks) {
-    planner::Task task = planner::load_task_files(t.domain, t.problem);
+    planner::Task task;
+    try {
+      task = planner::load_task_files(t.domain, t.problem);
+    } catch (const std::exception& e) {
+      fmt::print("  {:<44} explica cannot read it: {}\n", t.label, e.what());
+      continue;
+    }
     const fs::path plan_file = scratch / "explica.plan", out_file = scratch / "out.txt";
     fs::remove(plan_file);
     Run ours = run_process({EXPLICA_BINARY, "plan", t.domain, t.problem, "-o", plan_file.string(), "--time-limit",

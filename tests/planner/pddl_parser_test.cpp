@@ -47,6 +47,15 @@ TEST(PddlParser, ReadsCaseInsensitiveNamesConstantsAndComments) {
   EXPECT_EQ(t.static_facts(), std::vector<std::string>{"(door hall kitchen)"});
 }
 
+TEST(PddlParser, AVariableRightAfterANameStartsANewToken) {
+  // IPC 2002 Zenotravel writes "(aircraft?a)"; FF 2.3 and Fast Downward read (aircraft ?a).
+  std::string domain = kDomain;
+  domain.replace(domain.find("(door ?a ?b) (not"), std::string("(door ?a ?b)").size(), "(door?a ?b)");
+  Domain d = parse_domain(domain, "d.pddl");
+  ASSERT_EQ(d.actions.size(), 1u);
+  EXPECT_EQ(d.actions[0].precondition.size(), 3u);
+}
+
 TEST(PddlParser, UndeclaredTypesWithoutTypesSectionLoadAsObjectWithWarning) {
   const char* domain = "(define (domain d) (:predicates (at ?x)) (:action a :parameters (?x - loc) :precondition (at ?x) :effect (not (at ?x))))";
   Domain d = parse_domain(domain, "d.pddl");
