@@ -6,6 +6,7 @@
 
 #include "crf/trainer.hpp"
 #include "crf/training_algorithm.hpp"
+#include "planner/search/registry.hpp"
 
 #include "pipelines/stage_adapters/adapter_list.hpp"
 #include "pipelines/errors/errors.hpp"
@@ -34,13 +35,23 @@ std::vector<ParameterSpec> search_limit_parameters(const SearchLimitDefaults& d,
 
 std::vector<ParameterSpec> search_parameters() {
   std::vector<ParameterSpec> specs = {
-      choice_parameter("search", {"ff", "gbfs", "astar"}, "ff", "the search"),
-      choice_parameter("heuristic", {"ff", "add", "max", "lmcut", "blind"}, "search's default",
+      choice_parameter("search", planner::search_names(), "ff", "the search (planner/search/registry.hpp)"),
+      choice_parameter("heuristic", planner::heuristic_names(), "search's default",
                        "the heuristic (ff; lmcut for astar)"),
+      boolean_parameter("goal_agenda", "true", "ff: FF 2.3's goal agenda, one climb per entry (false: the whole goal at once)"),
+      boolean_parameter("added_goal_deletion", "true",
+                        "ff: prune a state whose relaxed plan deletes the goal its last action added"),
   };
   for (auto& spec : search_limit_parameters(kProblemSearchLimits, "per problem")) specs.push_back(std::move(spec));
   specs.push_back(threads_parameter("0", "workers (0 = one per core)", true));
   return specs;
+}
+
+planner::FfTechniques ff_techniques(StageParameters& p) {
+  planner::FfTechniques t;
+  t.goal_agenda = p.get<bool>("goal_agenda");
+  t.added_goal_deletion = p.get<bool>("added_goal_deletion");
+  return t;
 }
 
 planner::SearchLimits search_limits(StageParameters& p) {

@@ -11,7 +11,7 @@ namespace explica::pipelines {
 StageKind synthesize_stage_kind() {
   StageKind k;
   k.name = "synthesize";
-  k.version = 2;  // 2: bounded by default; a plan stopped at a limit names it (search.limit)
+  k.version = 2;  // 2: bounded by default; a plan stopped at a limit names it (search.limit); FF 2.3's goal agenda, added-goal deletion and loop cutting
   k.summary = "FF-EXPD: plan every problem for its full goal G' with h = h_FF + α · predicted inexplicable actions";
   k.inputs = {{"problems", "Problem"}, {"model", "CrfModel"}};
   k.output_type = "Plan";
@@ -41,6 +41,7 @@ StageKind synthesize_stage_kind() {
     s.explicability = p.get<std::string>("explicability");
     s.predictability = p.get<std::string>("predictability");
     s.limits = search_limits(p);
+    s.techniques = ff_techniques(p);
     s.threads = p.get<unsigned>("threads");
     const bool allow_other_domain = p.get<bool>("allow_other_domain");
     p.finish();
