@@ -31,6 +31,7 @@ set(EXPLICA_SERVE_SOURCES
   serve/http_server.cpp
   serve/label_journal.cpp
   serve/labeling_service.cpp
+  serve/plan_order.cpp
   serve/plan_views.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/serve/page_assets_data.cpp)
 file(GLOB EXPLICA_ADAPTER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stage_adapters/*.cpp)
@@ -67,6 +68,7 @@ add_library(explica_pipelines STATIC
   security/secure_participant.cpp
   reports/report_model_selection.cpp
   reports/report_label_sets.cpp
+  reports/report_label_budget.cpp
   ${EXPLICA_ADAPTER_SOURCES}
   ${EXPLICA_SERVE_SOURCES}
 )

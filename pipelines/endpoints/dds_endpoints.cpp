@@ -10,6 +10,7 @@
 #include "pipelines/dds/dds_record_stream.hpp"
 #include "pipelines/endpoints/endpoint.hpp"
 #include "stages/select.hpp"
+#include "stages/select_for_labeling.hpp"
 
 namespace explica::pipelines {
 namespace {
@@ -91,5 +92,6 @@ EXPLICA_DDS_ENDPOINTS(formats::FeatureSequence)
 EXPLICA_DDS_ENDPOINTS(formats::Score)
 EXPLICA_DDS_ENDPOINTS(formats::CvResult)
 EXPLICA_DDS_ENDPOINTS(stages::Selection)
+EXPLICA_DDS_ENDPOINTS(stages::LabelBudgetPoint)
 
 }  // namespace explica::pipelines

@@ -46,5 +46,8 @@ std::string write_model_selection_report(const ReportContext& context);
 // Multi-label actions: the share of ∅, one-task and set labels in LabeledPlan (truth) or Score
 // (predicted) inputs, and the most frequent sets; report_label_sets.cpp.
 std::string write_label_sets_report(const ReportContext& context);
+// Labels needed to reach a target error, uncertainty order against random (inputs "DOMAIN":
+// select_for_labeling steps, LabelBudgetPoint records); report_label_budget.cpp.
+std::string write_label_budget_report(const ReportContext& context);
 
 }  // namespace explica::pipelines

@@ -34,6 +34,7 @@ const std::map<std::string, ReportWriter>& report_kinds() {
       {"noise", write_noise_report},
       {"model_selection", write_model_selection_report},
       {"label_sets", write_label_sets_report},
+      {"label_budget", write_label_budget_report},
   };
   return kinds;
 }

@@ -72,6 +72,11 @@ void AppendOnlyFile::append(const std::string& line) {
 formats::Json journal_line(const JournalEvent& e) {
   formats::Json j;
   j["event"] = e.event;
+  if (e.event == "model") {
+    if (e.details.is_object())
+      for (const auto& [key, value] : e.details.items()) j[key] = value;
+    return j;
+  }
   j["annotator"] = e.annotator;
   if (e.event == "join") j["token_digest"] = e.token_digest;
   if (e.event != "join") j["plan_id"] = e.plan_id;
@@ -80,6 +85,8 @@ formats::Json journal_line(const JournalEvent& e) {
     j["current"] = e.current;
     j["next"] = e.next;
   }
+  if (e.event == "assign" && e.details.is_object())
+    for (const auto& [key, value] : e.details.items()) j[key] = value;
   return j;
 }
 
@@ -90,8 +97,21 @@ JournalEvent parse_journal_line(const std::string& line, const std::string& sour
     const auto j = formats::parse_ordered_json_text(line, where);
     const formats::JsonFields<formats::Json> f(j, where);
     e.event = f.string("event");
+    if (e.event == "model") {
+      e.details = formats::Json::object();
+      for (const auto& [key, value] : j.items())
+        if (key != "event") e.details[key] = value;
+      if (e.details.contains("version")) f.unsigned_integer("version");
+      return e;
+    }
     e.annotator = f.string("annotator");
-    if (e.event == "join") {
+    if (e.event == "assign") {
+      e.plan_id = f.string("plan_id");
+      e.details = formats::Json::object();
+      for (const auto& [key, value] : j.items())
+        if (key != "event" && key != "annotator" && key != "plan_id") e.details[key] = value;
+      if (e.details.contains("model_version")) f.unsigned_integer("model_version");
+    } else if (e.event == "join") {
       e.token_digest = f.string("token_digest");
     } else if (e.event == "label" || e.event == "finish") {
       e.plan_id = f.string("plan_id");

@@ -14,6 +14,14 @@
 //   {"event":"finish","annotator":"ann","plan_id":"p1"}
 // Replaying it rebuilds the server's whole state: annotators, every step label (the last one
 // given for a step wins) and which plans each annotator finished.
+// With --order uncertainty or random (plan_order.hpp) two more events say why each plan went to
+// whom, and which model chose it (never written in the default file order):
+//   {"event":"assign","annotator":"ann","plan_id":"p7","order":"uncertainty","strategy":"entropy",
+//    "score":0.41,"uncertainty":0.52,"density":0.79,"model_version":2}
+//   {"event":"model","version":2,"sequences":10,"plans":10}   (a retraining finished; or
+//   {"event":"model","error":"..."} when it failed and the version before stays in use)
+// An assign event is written before the page is told the plan, so a restart gives the annotator
+// the same plan again.
 //
 // The label file (LABELS.jsonl) is the exact JSON Lines format `explica labels import` reads
 // (formats/label_files.hpp): one line per finished plan, appended when an annotator finishes
@@ -52,10 +60,13 @@ class AppendOnlyFile {
 };
 
 struct JournalEvent {
-  std::string event;  // join | label | finish
+  std::string event;  // join | label | finish | assign | model
   std::string annotator, token_digest, plan_id;
   std::size_t step = 0;
   std::vector<std::string> current, next;
+  // assign: the reason's fields after plan_id (order, strategy, score, ...); model: every field
+  // after "event".  An object, kept in its order; null for the other events.
+  formats::Json details;
 };
 
 formats::Json journal_line(const JournalEvent& e);

@@ -1,6 +1,8 @@
 // The labeling rules and state of `explica serve` (labeling_service.hpp).
 #include "pipelines/serve/labeling_service.hpp"
 
+#include <algorithm>
+
 #include "formats/json_fields.hpp"
 #include "formats/label_files.hpp"
 #include "planner/validator.hpp"
@@ -31,7 +33,8 @@ std::filesystem::path journal_path_for(const std::filesystem::path& labels) {
 
 LabelingService::LabelingService(std::vector<formats::Plan> plans, ServiceOptions options)
     : options_(std::move(options)) {
-  for (const auto& plan : plans) {
+  std::vector<formats::Plan> solved;  // for another order than file, which featurizes them
+  for (auto& plan : plans) {
     if (plan.status != "solved") continue;
     if (index_.count(plan.plan_id)) throw std::invalid_argument("plan_id '" + plan.plan_id + "' appears twice");
     PlanEntry e;
@@ -45,8 +48,13 @@ LabelingService::LabelingService(std::vector<formats::Plan> plans, ServiceOption
     e.actions = plan.actions;
     index_[e.plan_id] = plans_.size();
     plans_.push_back(std::move(e));
+    if (options_.order.kind != OrderKind::file) solved.push_back(std::move(plan));
   }
   if (plans_.empty()) throw std::invalid_argument("no solved plans to label");
+  given_count_.assign(plans_.size(), 0);
+  if (options_.order.kind != OrderKind::file)
+    order_ = std::make_unique<PlanOrder>(solved, options_.order, options_.model, options_.templates, options_.scheme,
+                                         [this](const ModelVersion& v) { journal_model(v); });
 
   const auto journal_path = journal_path_for(options_.labels);
   std::vector<std::string> lines;
@@ -56,7 +64,7 @@ LabelingService::LabelingService(std::vector<formats::Plan> plans, ServiceOption
   for (std::size_t k = 0; k < lines.size(); ++k) {
     if (lines[k].empty()) continue;
     const JournalEvent e = parse_journal_line(lines[k], journal_path.string(), k + 1);
-    if (e.event != "join" && !index_.count(e.plan_id))
+    if (e.event != "join" && e.event != "model" && !index_.count(e.plan_id))
       throw std::invalid_argument(journal_path.string() + ":" + std::to_string(k + 1) + ": plan '" + e.plan_id +
                                   "' is not among the plans served: this journal belongs to another plan file");
     apply(e);
@@ -81,6 +89,67 @@ LabelingService::LabelingService(std::vector<formats::Plan> plans, ServiceOption
       label_file_->append(label_file_line(e.annotator, entry(e.plan_id)));
       in_label_file_.insert(e.plan_id);
     }
+  if (order_) order_->start(last_model_version_);
+}
+
+LabelingService::~LabelingService() { order_.reset(); }  // its thread stops before the members it writes
+
+void LabelingService::journal_model(const ModelVersion& v) {
+  std::lock_guard lock(mutex_);
+  JournalEvent e{"model", "", "", "", 0, {}, {}, Json::object()};
+  if (v.error.empty()) {
+    e.details = {{"version", v.version}, {"sequences", v.sequences}, {"plans", v.plans}};
+    last_model_version_ = std::max(last_model_version_, v.version);
+  } else {
+    e.details = {{"error", v.error}};
+  }
+  try {
+    journal_->append(journal_line(e).dump(-1, ' ', false, Json::error_handler_t::replace));
+  } catch (const std::runtime_error&) {
+    // The journal cannot be written: the next request that writes fails and says so (500);
+    // this note is what is lost, never a label.
+  }
+}
+
+std::vector<formats::StepLabel> LabelingService::step_labels(const std::string& annotator,
+                                                             const std::string& plan_id) const {
+  std::vector<formats::StepLabel> labels;
+  for (const auto& s : annotations_.at(plan_id).at(annotator)) labels.push_back({s.current, s.next});
+  return labels;
+}
+
+bool LabelingService::given_to(const std::string& annotator, std::size_t index) const {
+  const auto it = given_.find(annotator);
+  return it != given_.end() && std::find(it->second.begin(), it->second.end(), index) != it->second.end();
+}
+
+void LabelingService::require_given(const std::string& annotator, std::size_t index) const {
+  if (!order_ || given_to(annotator, index)) return;
+  throw ServiceError(409, "plan " + std::to_string(index + 1) + " was not given to you: with --order " +
+                              order_kind_name(options_.order.kind) + " the server chooses each annotator's next plan");
+}
+
+std::size_t LabelingService::assign_next(const std::string& annotator) {
+  auto& mine = given_[annotator];
+  for (const std::size_t k : mine)
+    if (!finished(annotator, plans_[k].plan_id)) return k;
+  std::vector<char> eligible(plans_.size(), 0);
+  for (std::size_t k = 0; k < plans_.size(); ++k)
+    eligible[k] = given_count_[k] < options_.order.overlap && !given_to(annotator, k);
+  const auto choice = order_->choose(eligible);
+  if (!choice) return plans_.size();
+  JournalEvent e{"assign", annotator, "", plans_[choice->plan].plan_id, 0, {}, {}, Json::object()};
+  if (options_.order.kind == OrderKind::random) {
+    e.details = {{"order", "random"}, {"strategy", "random"}, {"position", static_cast<std::uint64_t>(choice->score)},
+                 {"seed", options_.order.seed}};
+  } else {
+    e.details = {{"order", order_kind_name(options_.order.kind)}, {"strategy", choice->strategy},
+                 {"score", choice->score}, {"uncertainty", choice->uncertainty}, {"density", choice->density},
+                 {"model_version", choice->model_version}};
+  }
+  journal_->append(journal_line(e).dump());
+  apply(e);
+  return choice->plan;
 }
 
 const LabelingService::PlanEntry& LabelingService::entry(const std::string& plan_id) const {
@@ -98,7 +167,20 @@ void LabelingService::apply(const JournalEvent& e) {
     if (e.step >= steps.size()) return;
     steps[e.step] = StepEntry{true, e.current, e.next};
   } else if (e.event == "finish") {
+    if (order_ && !finished(e.annotator, e.plan_id)) {
+      const auto a = annotations_.find(e.plan_id);
+      if (a != annotations_.end() && a->second.count(e.annotator)) order_->add_labels(index_.at(e.plan_id), step_labels(e.annotator, e.plan_id));
+    }
     finished_[e.annotator].insert(e.plan_id);
+  } else if (e.event == "assign") {
+    const std::size_t k = index_.at(e.plan_id);
+    if (!given_to(e.annotator, k)) {
+      given_[e.annotator].push_back(k);
+      ++given_count_[k];
+    }
+  } else if (e.event == "model") {
+    if (e.details.is_object() && e.details.contains("version"))
+      last_model_version_ = std::max(last_model_version_, e.details.at("version").get<std::uint64_t>());
   }
 }
 
@@ -167,8 +249,28 @@ std::string LabelingService::authenticate(const std::string& token) const {
   return *who;
 }
 
-Json LabelingService::session(const std::string& annotator) const {
+Json LabelingService::session(const std::string& annotator) {
   std::lock_guard lock(mutex_);
+  if (order_) {
+    const std::size_t plan = assign_next(annotator);
+    std::size_t step = 0, done = 0;
+    for (const std::size_t k : given_[annotator]) done += finished(annotator, plans_[k].plan_id);
+    if (plan < plans_.size()) {
+      const auto a = annotations_.find(plans_[plan].plan_id);
+      if (a != annotations_.end() && a->second.count(annotator)) {
+        const auto& steps = a->second.at(annotator);
+        while (step < steps.size() && steps[step].given) ++step;
+        if (step == steps.size()) step = steps.size() - 1;
+      }
+    }
+    return {{"annotator", annotator},
+            {"plans", plans_.size()},
+            {"finished", done},
+            {"position", {{"plan", plan}, {"step", step}}},
+            {"agreement", agreement_json(agreement_of(annotator, annotations_))},
+            {"order", order_kind_name(options_.order.kind)},
+            {"given", given_[annotator].size()}};
+  }
   std::size_t plan = plans_.size(), step = 0, done = 0;
   for (std::size_t k = 0; k < plans_.size(); ++k) {
     if (finished(annotator, plans_[k].plan_id)) {
@@ -196,6 +298,7 @@ std::string LabelingService::plan(const std::string& annotator, std::size_t inde
   if (index >= plans_.size())
     throw ServiceError(404, "plan " + std::to_string(index + 1) + " does not exist (there are " +
                                 std::to_string(plans_.size()) + ")");
+  require_given(annotator, index);
   const PlanEntry& p = plans_[index];
   Json labels = Json::array();
   Agreement a;
@@ -211,6 +314,11 @@ std::string LabelingService::plan(const std::string& annotator, std::size_t inde
                {"finished", finished(annotator, p.plan_id)},
                {"labels", std::move(labels)},
                {"plan_agreement", agreement_json(a)}};
+  if (order_) {  // the page says "plan k" of the annotator's own sequence
+    const auto& mine = given_.at(annotator);
+    const auto at = std::find(mine.begin(), mine.end(), index) - mine.begin();
+    head["order"] = {{"kind", order_kind_name(options_.order.kind)}, {"position", at + 1}};
+  }
   std::string text = head.dump();
   text.pop_back();  // '}'
   return text + ",\"view\":" + p.view + "}";
@@ -224,6 +332,7 @@ Json LabelingService::label(const std::string& annotator, const std::string& pla
     throw ServiceError(400, "step " + std::to_string(step) + " is past the plan's end (steps 0.." +
                                 std::to_string(p.steps - 1) + ")");
   if (finished(annotator, plan_id)) throw ServiceError(409, "plan '" + plan_id + "' is finished: its labels are final");
+  require_given(annotator, index_.at(plan_id));
   auto check = [&](const std::vector<std::string>& label, const char* which) {
     std::set<std::string> seen;
     for (const auto& task : label) {
@@ -253,7 +362,8 @@ Json LabelingService::label(const std::string& annotator, const std::string& pla
 Json LabelingService::finish(const std::string& annotator, const std::string& plan_id) {
   std::lock_guard lock(mutex_);
   const PlanEntry& p = entry(plan_id);
-  const std::size_t next_index = index_.at(plan_id) + 1;
+  std::size_t next_index = index_.at(plan_id) + 1;
+  require_given(annotator, index_.at(plan_id));
   if (!finished(annotator, plan_id)) {
     const auto a = annotations_.find(plan_id);
     for (std::size_t i = 0; i < p.steps; ++i)
@@ -267,6 +377,7 @@ Json LabelingService::finish(const std::string& annotator, const std::string& pl
       in_label_file_.insert(plan_id);
     }
   }
+  if (order_) next_index = assign_next(annotator);
   return {{"finished", true}, {"plan_id", plan_id}, {"next_plan", next_index}};
 }
 
@@ -274,7 +385,13 @@ Json LabelingService::summary(const std::string& annotator) const {
   std::lock_guard lock(mutex_);
   Json rows = Json::array();
   std::size_t done = 0;
-  for (std::size_t k = 0; k < plans_.size(); ++k) {
+  std::vector<std::size_t> shown;  // file order: every plan; another: the annotator's, as given
+  if (!order_) {
+    for (std::size_t k = 0; k < plans_.size(); ++k) shown.push_back(k);
+  } else if (const auto it = given_.find(annotator); it != given_.end()) {
+    shown = it->second;
+  }
+  for (const std::size_t k : shown) {
     const auto& p = plans_[k];
     std::size_t labeled = 0, others = 0;
     Agreement a;

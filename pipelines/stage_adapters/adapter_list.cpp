@@ -13,7 +13,7 @@ namespace explica::pipelines {
 std::vector<StageKindFactory> adapter_factories() {
   return {generate_stage_kind, import_problems_stage_kind, import_plans_stage_kind, solve_stage_kind, candidates_stage_kind,
           label_stage_kind, permute_stage_kind, featurize_stage_kind, train_stage_kind, cv_stage_kind, score_stage_kind,
-          select_stage_kind, synthesize_stage_kind};
+          select_stage_kind, synthesize_stage_kind, select_for_labeling_stage_kind};
 }
 
 std::optional<std::uint64_t> expected_records(const Endpoint& input) {
@@ -80,6 +80,7 @@ ModelInput load_model_file(const std::string& path) {
     throw cli::InputError(path + ": " + e.what());
   }
   m.id = formats::RecordFileReader::read_header_and_footer(path).second.content_hash;
+  m.training = std::move(training);
   return m;
 }
 

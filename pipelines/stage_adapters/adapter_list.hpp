@@ -26,6 +26,7 @@ StageKind featurize_stage_kind();
 StageKind train_stage_kind();
 StageKind score_stage_kind();
 StageKind select_stage_kind();
+StageKind select_for_labeling_stage_kind();
 StageKind synthesize_stage_kind();
 StageKind cv_stage_kind();
 StageKind import_problems_stage_kind();
@@ -45,6 +46,7 @@ struct ModelInput {
   stages::FeatureTemplates templates;
   stages::LabelScheme scheme = stages::LabelScheme::Pair;
   std::string id;
+  std::vector<formats::KeyValue> training;  // the file's training list: trainer options, provenance
 };
 // The model input of a step, loaded once per process for each model file: kept (a few, least
 // recently used out) by the file's path, size, modification time and end-marker file hash, so a

@@ -2,7 +2,8 @@
 // puppeteer-core.  One annotator labels a whole rover plan with the keyboard only; the page is
 // reloaded mid-plan and must resume at the same action; the server is SIGKILLed mid-plan and
 // restarted, the page reloaded again, and labeling finishes; the finished plan is then explained
-// (one row per action, issue 22) until Enter moves on.  Then `explica labels import` and
+// (one row per action, issue 22) until Enter moves on.  With --order uncertainty (issue 37) two
+// annotators at once get different plans and the journal says why.  Then `explica labels import` and
 // `explica measure` on the label file must give exactly the labels that were typed.  Also writes
 // PNG screenshots of the rover, blocks and generic views and prints the load time of a plan of
 // about 200 actions (reported, not asserted).
@@ -187,6 +188,50 @@ try {
     await p.keyboard.press('Enter');
     await p.waitForSelector('#labeling:not([hidden])');
     return p;
+  }
+
+  // --order uncertainty (issue 37): two annotators at once get different plans, each the one the
+  // model is least sure of; one labels hers with the keyboard and finishes; no plan is left for
+  // her (the other is his), so the summary follows; the journal says why each plan was chosen and
+  // a retraining from her labels (--retrain-every 1) lands as model version 1.
+  {
+    run('stage', 'label', '--in', 'plans=rover-plans.rec', '-o', 'oracle.rec', '-p', 'labeler=rover-oracle', '-p', 'threads=1');
+    run('stage', 'featurize', '--in', 'plans=oracle.rec', '-o', 'features.rec', '-p', 'templates=paper', '-p', 'threads=1');
+    run('stage', 'train', '--in', 'sequences=features.rec', '-o', 'model.rec');
+    const s = await serve(['--plans', 'rover-plans.rec', '--labels', 'active.jsonl', '--model', 'model.rec',
+      '--order', 'uncertainty', '--retrain-every', '1', '--port', '0']);
+    const pa = await joinedPage(s, 'erin'), pb = await joinedPage(s, 'fred');
+    const titleOf = (p) => p.$eval('#plan-title', (e) => e.textContent);
+    const [ta, tb] = [await titleOf(pa), await titleOf(pb)];
+    check(ta.startsWith('Plan 1 · uncertainty order — ') && tb.startsWith('Plan 1 · uncertainty order — '), 'titles: ' + ta + ' / ' + tb);
+    const idOf = (t) => t.split(' — ')[1].split(' (')[0];
+    check(idOf(ta) !== idOf(tb), 'two annotators at once got the same plan ' + idOf(ta));
+    check((await pa.$eval('#progress', (e) => e.textContent)).includes('plan 1 · uncertainty order'), 'progress names the order');
+    const n = Number(/(\d+) actions/.exec(ta)[1]);
+    for (let i = 0; i <= n; ++i) {
+      if (i > 0) await pa.keyboard.press('1');
+      await pa.keyboard.press('0');
+      await pa.waitForFunction((k) => document.getElementById('status').textContent.startsWith('saved step ' + k), {}, i);
+    }
+    await pa.keyboard.press('Enter');  // finish
+    await pa.waitForSelector('#explanation:not([hidden])');
+    await pa.keyboard.press('Enter');  // no plan left for erin: the summary
+    await pa.waitForSelector('#summary:not([hidden])');
+    const rows = await pa.$$eval('#summary tbody tr', (trs) => trs.length);
+    check(rows === 1, 'erin\'s summary lists the one plan given to her, not ' + rows);
+    const journalLines = () => fs.readFileSync(path.join(work, 'active.jsonl.journal'), 'utf8').trim().split('\n').map((l) => JSON.parse(l));
+    const assigns = journalLines().filter((e) => e.event === 'assign');
+    check(assigns.length === 2 && assigns.every((e) => e.order === 'uncertainty' && e.strategy === 'entropy' && e.model_version === 0 && typeof e.score === 'number'),
+      'assign lines: ' + JSON.stringify(assigns));
+    let model = null;
+    for (let k = 0; k < 100 && !model; ++k) {
+      model = journalLines().find((e) => e.event === 'model');
+      if (!model) await new Promise((r) => setTimeout(r, 100));
+    }
+    check(model && model.version === 1 && model.sequences === 1, 'a retraining from erin\'s labels: ' + JSON.stringify(model));
+    await pa.close();
+    await pb.close();
+    await kill9(s);
   }
 
   // Screenshots of the blocks and the generic views (a person must be able to label from them).

@@ -43,8 +43,15 @@ function show(section) {
 
 function rate(a) { return a && a.rate !== null ? Math.round(100 * a.rate) + ' %' : '—'; }
 
+// "plan k of n" in the file order; with --order uncertainty|random the server chooses each plan
+// (plan.order: its kind and the plan's position among this annotator's), so "plan k · ORDER order".
+function planNumber() {
+  const o = app.plan && app.plan.order;
+  return o ? o.position + ' · ' + o.kind + ' order' : Math.min(app.index + 1, app.plans) + ' of ' + app.plans;
+}
+
 function progressLine() {
-  $('progress').textContent = app.annotator + ' · plan ' + Math.min(app.index + 1, app.plans) + ' of ' + app.plans +
+  $('progress').textContent = app.annotator + ' · plan ' + planNumber() +
     ' · agreement with others so far: ' + rate(app.agreement) +
     (app.agreement && app.agreement.compared ? ' (' + app.agreement.compared + ' steps)' : '');
 }
@@ -195,7 +202,7 @@ function labelText(l) {
 
 function render() {
   const v = app.plan.view, i = app.step, N = v.actions.length;
-  $('plan-title').textContent = 'Plan ' + (app.index + 1) + ' of ' + app.plans + ' — ' + v.plan_id + ' (' + v.domain + ', ' + N + ' actions)' + (app.finished ? ' · finished' : '');
+  $('plan-title').textContent = 'Plan ' + planNumber() + ' — ' + v.plan_id + ' (' + v.domain + ', ' + N + ' actions)' + (app.finished ? ' · finished' : '');
   $('step-line').textContent = i === 0 ? 'Start (a₀): before the first action. What do you expect first?' : 'Action ' + i + ' of ' + N;
   $('action').textContent = i === 0 ? '(start)' : v.actions[i - 1];
   $('goal').textContent = 'Goal: ' + (v.public_goal.length ? v.public_goal.join(' ') : '—');
