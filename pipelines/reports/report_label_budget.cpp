@@ -6,9 +6,13 @@
 // uncertainty order should need at most).
 //
 // Decisions where the issue is silent:
-//  - Labels needed = the labeled actions of the first round whose error is at or below the
-//    target.  A repetition that never gets there (max_rounds cut the loop short) counts the whole
-//    pool's actions, a lower bound, and the table says how many did not reach it.
+//  - Labels needed = the labeled actions of the first round from which the error stays at or
+//    below the target in every later round: the curves are noisy (a plan-level θ over a hundred
+//    test plans moves by a few hundredths from round to round), and a curve that dips under the
+//    target once and comes back up has not reached it.  The first round at or below it (the
+//    optimistic reading) is in the CSV beside it.  A repetition that does not end at or below the
+//    target (max_rounds cut the loop short) counts the whole pool's actions, a lower bound, and
+//    the table says how many did not reach it.
 //  - "Uncertainty beats random": the paired t-test over repetitions of the labels needed is
 //    significant (p < 0.05) with uncertainty lower.  The goal (at most half) holds when that is
 //    so and the mean labels needed by uncertainty is at most `goal` x random's.
@@ -78,7 +82,8 @@ Domain read_domain(const ReportContext& c, const std::string& step) {
 
 // Labels needed per repetition (labeled actions), and how many repetitions reached the target.
 struct Needed {
-  std::vector<double> actions;
+  std::vector<double> actions;        // from which it stays at or below the target
+  std::vector<double> first_actions;  // the first round at or below it
   std::size_t reached = 0;
 };
 
@@ -90,15 +95,19 @@ Needed labels_needed(const Domain& d, const std::string& strategy, const Metric&
     const auto all = d.all.find(repetition);
     if (all == d.all.end() || std::isnan(m.of(all->second))) continue;
     const double goal = (1 + target) * m.of(all->second);
-    double needed = static_cast<double>(d.pool_actions);
+    double needed = static_cast<double>(d.pool_actions), first = needed;
     bool reached = false;
+    for (auto p = rounds.rbegin(); p != rounds.rend() && m.of(*p) <= goal; ++p) {
+      needed = static_cast<double>(p->labeled_actions);
+      reached = true;
+    }
     for (const auto& p : rounds)
       if (m.of(p) <= goal) {
-        needed = static_cast<double>(p.labeled_actions);
-        reached = true;
+        first = static_cast<double>(p.labeled_actions);
         break;
       }
     n.actions.push_back(needed);
+    n.first_actions.push_back(first);
     n.reached += reached;
   }
   return n;
@@ -188,10 +197,13 @@ std::string write_label_budget_report(const ReportContext& c) {
       "pick the plans the model is least sure of, reveal their labels, retrain\" (uncertainty, the order of `explica "
       "serve --order uncertainty`) against plans in random order, on the same labels and seed sets, paired over "
       "repetitions.  **Target** error: that of the model trained on the whole pool (\"all\"), + {:.0f} %, per "
-      "repetition; **labels needed**: the labeled actions (a_0 included) of the first round at or below it, mean ± sd "
-      "over repetitions; p: paired t-test over repetitions, uncertainty vs random.\n\n",
+      "repetition; **labels needed**: the labeled actions (a_0 included) from which the error stays at or below it "
+      "(the first round at or below it, an optimistic reading of a noisy curve, is in the CSV), mean ± sd over "
+      "repetitions; p: paired t-test over repetitions, uncertainty vs random.\n\n",
       100 * target);
-  std::string csv = "domain,metric,strategy,repetitions,reached,labels_needed_mean,labels_needed_sd,target_mean\n";
+  std::string csv =
+      "domain,metric,strategy,repetitions,reached,labels_needed_mean,labels_needed_sd,first_below_mean,first_below_sd,"
+      "target_mean\n";
   std::vector<Claim> claims;
   for (const auto& [domain, step] : c.report.inputs) {
     const Domain d = read_domain(c, step);
@@ -217,9 +229,9 @@ std::string write_label_budget_report(const ReportContext& c) {
       const Needed u = labels_needed(d, "uncertainty", m, target), r = labels_needed(d, "random", m, target);
       for (const auto& [name, n] : {std::pair<const char*, const Needed*>{"uncertainty", &u}, {"random", &r}}) {
         if (n->actions.empty()) continue;
-        const auto s = summarize(n->actions);
-        csv += fmt::format("{},{},{},{},{},{},{},{}\n", domain, m.name, name, s.n, n->reached, s.mean, s.sd,
-                           summarize(targets).mean);
+        const auto s = summarize(n->actions), f = summarize(n->first_actions);
+        csv += fmt::format("{},{},{},{},{},{},{},{},{},{}\n", domain, m.name, name, s.n, n->reached, s.mean, s.sd, f.mean,
+                           f.sd, summarize(targets).mean);
       }
       if (u.actions.empty() || r.actions.empty()) continue;
       const auto t = paired_t_test(u.actions, r.actions);

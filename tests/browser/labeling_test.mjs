@@ -178,9 +178,11 @@ try {
   check(measured === measuredWant, `measure differs: ${measured} vs ${measuredWant}`);
   console.log(`labeled ${N + 1} steps of ${plan.plan_id} with the keyboard, through a reload and a SIGKILL: ${labelingSeconds.toFixed(1)} s; measure: ${measured.trim()}`);
 
-  // A new page on server `s`, joined as `annotator`, showing the first plan.
-  async function joinedPage(s, annotator) {
-    const p = await browser.newPage();
+  // A new page on server `s`, joined as `annotator`, showing the first plan; `context` (a browser
+  // context of its own) for a second annotator of the same server, whose page must not share
+  // the first one's stored token.
+  async function joinedPage(s, annotator, context = browser) {
+    const p = await context.newPage();
     await p.setViewport({ width: 1280, height: 860 });
     await p.goto(`http://127.0.0.1:${s.port}/`);
     await p.waitForSelector('#annotator-id', { visible: true });
@@ -200,7 +202,8 @@ try {
     run('stage', 'train', '--in', 'sequences=features.rec', '-o', 'model.rec');
     const s = await serve(['--plans', 'rover-plans.rec', '--labels', 'active.jsonl', '--model', 'model.rec',
       '--order', 'uncertainty', '--retrain-every', '1', '--port', '0']);
-    const pa = await joinedPage(s, 'erin'), pb = await joinedPage(s, 'fred');
+    const fredContext = await browser.createBrowserContext();
+    const pa = await joinedPage(s, 'erin'), pb = await joinedPage(s, 'fred', fredContext);
     const titleOf = (p) => p.$eval('#plan-title', (e) => e.textContent);
     const [ta, tb] = [await titleOf(pa), await titleOf(pb)];
     check(ta.startsWith('Plan 1 · uncertainty order — ') && tb.startsWith('Plan 1 · uncertainty order — '), 'titles: ' + ta + ' / ' + tb);
@@ -230,7 +233,7 @@ try {
     }
     check(model && model.version === 1 && model.sequences === 1, 'a retraining from erin\'s labels: ' + JSON.stringify(model));
     await pa.close();
-    await pb.close();
+    await fredContext.close();
     await kill9(s);
   }
 

@@ -53,8 +53,9 @@ TEST(LabelBudgetPipeline, TheSimulatedStudyReportsLabelsNeededPerOrderWithPaired
       EXPECT_EQ(p.chosen.empty(), p.round == 0) << domain;
       for (const auto& kv : p.chosen) {
         EXPECT_EQ(kv.value.rfind(p.strategy == "uncertainty" ? "score=" : "position=", 0), 0u) << kv.value;
-        if (p.strategy == "uncertainty" && p.repetition == 0)
+        if (p.strategy == "uncertainty" && p.repetition == 0) {
           EXPECT_TRUE(chosen_in_repetition0.insert(kv.key).second) << domain << ": " << kv.key << " chosen twice";
+        }
       }
       EXPECT_GE(p.accuracy, 0.0);
       EXPECT_LE(p.accuracy, 1.0);
@@ -79,8 +80,9 @@ TEST(LabelBudgetPipeline, TheSimulatedStudyReportsLabelsNeededPerOrderWithPaired
   EXPECT_EQ(page.find("blocks: the goal — the target |β_CRF − β*|"), std::string::npos) << "blocks has no β";
   EXPECT_NE(page.find("paired t-test over 2 repetitions p = "), std::string::npos) << page;
   EXPECT_EQ(page.find("**By construction:**"), std::string::npos) << "the shipped features do not compute the rule";
-  if (fs::exists(out / "report" / "label-budget-rover-error.svg"))
+  if (fs::exists(out / "report" / "label-budget-rover-error.svg")) {
     EXPECT_NE(page.find("![Labels needed"), std::string::npos);
+  }
   const std::string table = test::slurp(out / "report" / "label-budget.csv");
   EXPECT_NE(table.find("rover,theta_error,uncertainty,2,"), std::string::npos) << table;
   const auto second = test::run_explica("run " + args);

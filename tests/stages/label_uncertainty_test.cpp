@@ -109,8 +109,11 @@ TEST(LabelUncertainty, TheDensityWeightPutsATypicalPlanBeforeAnEquallyUncertainO
   EXPECT_NE(weighted.front().sequence, 0u) << "with the density weight a typical plan comes first";
   EXPECT_EQ(weighted.back().sequence, 0u);
   // Equal scores keep the pool's order.
-  for (std::size_t k = 1; k + 1 < plain.size(); ++k)
-    if (plain[k].score == plain[k + 1].score) EXPECT_LT(plain[k].sequence, plain[k + 1].sequence);
+  for (std::size_t k = 1; k + 1 < plain.size(); ++k) {
+    if (plain[k].score == plain[k + 1].score) {
+      EXPECT_LT(plain[k].sequence, plain[k + 1].sequence);
+    }
+  }
 }
 
 }  // namespace
