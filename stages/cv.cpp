@@ -5,21 +5,18 @@
 #include "stages/cv.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <charconv>
 #include <cmath>
-#include <exception>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <set>
 #include <stdexcept>
-#include <thread>
 
 #include "crf/cross_validation.hpp"
 #include "crf/feature_sequence_data.hpp"
 #include "stages/featurize.hpp"
 #include "stages/measures/label_measures.hpp"
+#include "stages/parallel_jobs.hpp"
 
 namespace explica::stages {
 namespace {
@@ -135,40 +132,6 @@ formats::MeanSd spread(const std::vector<formats::CvFold>& folds, double formats
   return {m.mean, m.sd};  // NaN in, NaN out: an undefined figure stays undefined
 }
 
-// Runs `count` jobs on `threads` workers; the first failure (by job index) is rethrown.
-template <class Job>
-void run_jobs(std::size_t count, unsigned threads, Job job,
-              const std::function<void(std::size_t, std::size_t)>& on_done) {
-  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
-  threads = static_cast<unsigned>(std::min<std::size_t>(threads, count));
-  std::vector<std::exception_ptr> errors(count);
-  std::atomic<std::size_t> next{0};
-  std::mutex progress;
-  std::size_t done = 0;
-  auto worker = [&] {
-    for (std::size_t k; (k = next.fetch_add(1)) < count;) {
-      try {
-        job(k);
-      } catch (...) {
-        errors[k] = std::current_exception();
-      }
-      if (on_done) {
-        std::lock_guard lock(progress);
-        on_done(++done, count);
-      }
-    }
-  };
-  if (threads <= 1) {
-    worker();
-  } else {
-    std::vector<std::thread> pool;
-    for (unsigned t = 0; t < threads; ++t) pool.emplace_back(worker);
-    for (auto& t : pool) t.join();
-  }
-  for (auto& e : errors)
-    if (e) std::rethrow_exception(e);
-}
-
 bool better(const formats::CvResult& a, const formats::CvResult& b, const std::string& criterion) {
   const double x = criterion == "accuracy" ? a.accuracy.mean
                    : criterion == "theta_error" ? a.theta_error.mean : a.beta_error.mean;
@@ -216,7 +179,7 @@ std::vector<formats::CvResult> cross_validate_corpora(const std::vector<Corpus>&
     }
   }
   const std::size_t per_corpus = p.c2_grid.size();
-  run_jobs(results.size() * p.folds, p.threads, [&](std::size_t job) {
+  for_each_job(results.size() * p.folds, p.threads, [&](std::size_t job) {
     const std::size_t candidate = job / p.folds;
     const auto fold = static_cast<std::uint32_t>(job % p.folds);
     const std::size_t c = candidate / per_corpus;

@@ -2,16 +2,14 @@
 #include "stages/label_uncertainty.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <exception>
 #include <limits>
 #include <map>
 #include <numeric>
 #include <random>
 #include <stdexcept>
-#include <thread>
 
+#include "stages/parallel_jobs.hpp"
 #include "stages/portable_random.hpp"
 
 namespace explica::stages {
@@ -61,32 +59,6 @@ double cosine(const PlanVector& a, const PlanVector& b) {
     else dot += (i++)->second * (j++)->second;
   }
   return dot / (a.norm * b.norm);
-}
-
-// Runs job(k) for k in [0, count) on `threads` workers; each job writes only its own slot.
-template <class Job>
-void for_each_index(std::size_t count, unsigned threads, Job job) {
-  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
-  threads = static_cast<unsigned>(std::min<std::size_t>(threads, count));
-  if (threads <= 1) {
-    for (std::size_t k = 0; k < count; ++k) job(k);
-    return;
-  }
-  std::atomic<std::size_t> next{0};
-  std::vector<std::exception_ptr> errors(threads);
-  std::vector<std::thread> pool;
-  for (unsigned t = 0; t < threads; ++t)
-    pool.emplace_back([&, t] {
-      try {
-        for (std::size_t k; (k = next.fetch_add(1)) < count;) job(k);
-      } catch (...) {
-        errors[t] = std::current_exception();
-        next = count;
-      }
-    });
-  for (auto& t : pool) t.join();
-  for (auto& e : errors)
-    if (e) std::rethrow_exception(e);
 }
 
 }  // namespace
@@ -203,7 +175,7 @@ std::vector<RankedPlan> rank_by_uncertainty(const crf::Model& model, const crf::
   if (!density.empty() && density.size() != pool.sequence_count())
     throw std::invalid_argument("rank_by_uncertainty: one density per pool sequence expected");
   std::vector<RankedPlan> ranked(candidates.size());
-  for_each_index(candidates.size(), threads, [&](std::size_t k) {
+  for_each_job(candidates.size(), threads, [&](std::size_t k) {
     RankedPlan& r = ranked[k];
     r.sequence = candidates[k];
     r.uncertainty = sequence_uncertainty(model, model.encode(pool, r.sequence), measure);

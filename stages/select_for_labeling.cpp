@@ -3,17 +3,14 @@
 #include "stages/select_for_labeling.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <charconv>
 #include <cmath>
-#include <exception>
 #include <functional>
 #include <map>
 #include <numeric>
 #include <random>
 #include <set>
 #include <stdexcept>
-#include <thread>
 
 #include "formats/memory_stream.hpp"
 #include "formats/record_registry.hpp"
@@ -21,6 +18,7 @@
 #include "stages/label_panel.hpp"
 #include "stages/measures/label_measures.hpp"
 #include "stages/measures/panel_truth.hpp"
+#include "stages/parallel_jobs.hpp"
 #include "stages/portable_random.hpp"
 
 namespace explica::stages {
@@ -316,28 +314,7 @@ std::vector<LabelBudgetPoint> simulate_label_budget(formats::RecordSource<format
     for (const auto& s : p.strategies) jobs.push_back({r, s});
   }
   std::vector<std::vector<LabelBudgetPoint>> results(jobs.size());
-  std::vector<std::exception_ptr> errors(jobs.size());
-  unsigned threads = p.threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : p.threads;
-  threads = static_cast<unsigned>(std::min<std::size_t>(threads, jobs.size()));
-  std::atomic<std::size_t> next{0};
-  auto worker = [&] {
-    for (std::size_t k; (k = next.fetch_add(1)) < jobs.size();) {
-      try {
-        results[k] = simulation.run(jobs[k]);
-      } catch (...) {
-        errors[k] = std::current_exception();
-      }
-    }
-  };
-  if (threads <= 1) {
-    worker();
-  } else {
-    std::vector<std::thread> pool_threads;
-    for (unsigned t = 0; t < threads; ++t) pool_threads.emplace_back(worker);
-    for (auto& t : pool_threads) t.join();
-  }
-  for (auto& e : errors)
-    if (e) std::rethrow_exception(e);
+  for_each_job(jobs.size(), p.threads, [&](std::size_t k) { results[k] = simulation.run(jobs[k]); });
   std::vector<LabelBudgetPoint> out;
   for (auto& r : results) out.insert(out.end(), std::make_move_iterator(r.begin()), std::make_move_iterator(r.end()));
   return out;

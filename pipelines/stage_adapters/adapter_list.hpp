@@ -75,6 +75,9 @@ void set_checked_trainer_option(crf::TrainerOptions& options, const std::string&
 // `explica serve --tasks`.
 std::string read_tasks_file(const std::string& path);
 
+// A choice list parameter's value ("expd,oracle,rand") as its items, empty items dropped.
+std::vector<std::string> comma_list(const std::string& text);
+
 // Record count of a file input, for progress (nullopt for a stream).
 std::optional<std::uint64_t> expected_records(const Endpoint& input);
 

@@ -10,25 +10,12 @@
 namespace explica::pipelines {
 namespace {
 
-std::vector<std::string> comma_items(const std::string& text) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  while (start <= text.size()) {
-    const auto comma = text.find(',', start);
-    std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    if (!item.empty()) out.push_back(std::move(item));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return out;
-}
-
 stages::LabelBudgetParameters read_parameters(StageParameters& p) {
   stages::LabelBudgetParameters s;
   try {
     for (const auto& spec : trainer_parameters())
       if (p.has(spec.name)) crf::set_trainer_option(s.trainer, spec.name, p.get<std::string>(spec.name));
-    s.strategies = comma_items(p.get<std::string>("strategies"));
+    s.strategies = comma_list(p.get<std::string>("strategies"));
     s.measure = stages::parse_uncertainty_measure(p.get<std::string>("measure"));
     s.density_beta = p.get<double>("density");
     s.density_reference = p.get<std::size_t>("density_reference");

@@ -95,6 +95,19 @@ std::vector<ParameterSpec> trainer_parameters() {
   return specs;
 }
 
+std::vector<std::string> comma_list(const std::string& text) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const auto comma = text.find(',', start);
+    std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    if (!item.empty()) out.push_back(std::move(item));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
 void set_checked_trainer_option(crf::TrainerOptions& options, const std::string& name, const std::string& value,
                                 const std::string& where) {
   static const auto specs = trainer_parameters();
