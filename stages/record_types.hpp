@@ -18,6 +18,7 @@
 #include "formats/record_registry.hpp"
 #include "formats/records.hpp"
 #include "stages/select.hpp"
+#include "stages/select_for_labeling.hpp"
 
 // X(TYPE) for each record type, at the schema version this build writes.
 #define EXPLICA_RECORD_TYPES(X)          \
@@ -28,7 +29,8 @@
   X(::explica::formats::Score)           \
   X(::explica::formats::CvResult)        \
   X(::explica::crf::CrfModel)            \
-  X(::explica::stages::Selection)
+  X(::explica::stages::Selection)        \
+  X(::explica::stages::LabelBudgetPoint)
 
 // X(TYPE) for each older schema version this build still reads (`records cat|verify`, the
 // Python module; crf/model_file.cpp upgrades it), never writes.

@@ -27,6 +27,7 @@ StageKind featurize_stage_kind();
 StageKind train_stage_kind();
 StageKind score_stage_kind();
 StageKind select_stage_kind();
+StageKind select_for_labeling_stage_kind();
 StageKind synthesize_stage_kind();
 StageKind cv_stage_kind();
 StageKind import_problems_stage_kind();
@@ -48,6 +49,7 @@ struct ModelInput {
   std::string id;
   std::string path;                               // the file, for messages
   std::vector<stages::DomainIdentity> domains;   // what it was trained on (empty: not recorded)
+  std::vector<formats::KeyValue> training;  // the file's training list: trainer options, provenance
 };
 // Refuses a model trained on another domain (stages/domain_identity.hpp): cli::InputError (exit
 // 2) "MODEL: the model was trained on domain 'rover', this is domain 'gripper' (OVERRIDE to use
@@ -121,6 +123,9 @@ void set_checked_trainer_option(crf::TrainerOptions& options, const std::string&
 // does not parse or cannot be read.  The label stage's tasks_file, `labels import --tasks`,
 // `explica serve --tasks`.
 std::string read_tasks_file(const std::string& path);
+
+// A choice list parameter's value ("expd,oracle,rand") as its items, empty items dropped.
+std::vector<std::string> comma_list(const std::string& text);
 
 // Record count of a file input, for progress (nullopt for a stream).
 std::optional<std::uint64_t> expected_records(const Endpoint& input);
