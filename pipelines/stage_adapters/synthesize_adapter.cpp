@@ -52,7 +52,7 @@ StageKind synthesize_stage_kind() {
     auto source = open_source<formats::Problem>(in);
     ProblemProgress progress("synthesize", expected_records(in));
     ModelDomainCheckedSource checked(*source, *m, allow_other_domain, "synthesize's allow_other_domain = true",
-                                     [](const formats::Problem& p) -> const formats::Problem& { return p; });
+                                     [](const formats::Problem& problem) -> const formats::Problem& { return problem; });
     ProblemProgressSource announced(checked, progress);
     PlanOutcomeSink sink(open_sink<formats::Plan>(run.output, run.header_parameters), progress);
     try {

@@ -221,12 +221,12 @@ int main(int argc, char** argv) {
   app.footer(fmt::format(
       "Any other --OPTION VALUE is a trainer option (crf/trainer.hpp set_trainer_option), applied in order; "
       "defaults are CRFsuite's: --algorithm lbfgs|newton (lbfgs), --c1 {:g}, --c2 {:g}, --num_memories {}, "
-      "--max_iterations {} (0: until a stopping rule fires), --period {}, --delta {:g}, --epsilon {:g}, "
+      "--max_iterations {} (0: until a stopping rule fires), --period {}, --delta {}, --epsilon {}, "
       "--max_linesearch {}, --feature.possible_states {:d}, --feature.possible_transitions {:d}, "
       "--feature.start_end {:d}, --cg_tolerance {:g} and --preconditioner cholmod|none (cholmod) for newton. "
       "CRFsuite's feature set: --feature.possible_transitions 0 --feature.start_end 0.",
-      defaults.c1, defaults.c2, defaults.memory, defaults.max_iterations, defaults.period, defaults.delta,
-      defaults.epsilon, defaults.max_line_search, defaults.features.all_state_pairs,
+      defaults.c1, defaults.c2, defaults.memory, trainer_option_value(defaults, "max_iterations"), defaults.period,
+      trainer_option_value(defaults, "delta"), trainer_option_value(defaults, "epsilon"), defaults.max_line_search, defaults.features.all_state_pairs,
       defaults.features.all_transitions, defaults.features.start_end_transitions, defaults.cg_tolerance));
   app.allow_extras();
   if (const auto code = explica::bench::parse_command_line(app, argc, argv)) return *code;

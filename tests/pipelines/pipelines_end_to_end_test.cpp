@@ -229,7 +229,9 @@ TEST_F(PipelineEndToEnd, OwnDomainOnEveryShippedDomain) {
     const std::string page = slurp(out_ / "report.md");
     EXPECT_NE(page.find("## Provenance"), std::string::npos) << page;
     EXPECT_NE(page.find("domain.tasks"), std::string::npos) << page;
-    if (d.untyped) EXPECT_NE(run.output.find("roles inferred from argument positions"), std::string::npos) << run.output;
+    if (d.untyped) {
+      EXPECT_NE(run.output.find("roles inferred from argument positions"), std::string::npos) << run.output;
+    }
     const auto at = page.find("FF-EXPD's plan differs from FF's on ");
     ASSERT_NE(at, std::string::npos) << page;
     differing += std::stoul(page.substr(at + std::string("FF-EXPD's plan differs from FF's on ").size()));
