@@ -46,6 +46,7 @@ StageKind select_for_labeling_stage_kind() {
               "random ones) -> retrain; writes LabelBudgetPoint records (error and accuracy per labeled actions)";
   k.inputs = {{"pool", "LabeledPlan"}, {"test", "LabeledPlan"}};
   k.output_type = "LabelBudgetPoint";
+  k.sharding = StageSharding::whole();  // rounds of train-pick-label over the whole pool, repetitions inside
   k.parameters_help =
       "    pool: plans labeled by a simulated panel (label stage, labeler=panel); each plan's labels are revealed\n"
       "    only when it is chosen, one annotator's (labels=annotator) or the record's own (labels=record).\n"

@@ -70,7 +70,9 @@ run('generate', '--count', '2', '--seed', '11', '--first-index', '3', '--max-hid
 run('stage', 'solve', '--in', 'problems=rover-problems.rec', '-o', 'rover-plans.rec', '-p', 'search=ff', '-p', 'threads=1');
 run('generate', '--domain', 'blocks', '--count', '1', '--seed', '3', '--tower-height', '3', '--extra-blocks', '2', '-o', 'blocks-problems.rec');
 run('stage', 'solve', '--in', 'problems=blocks-problems.rec', '-o', 'blocks-plans.rec', '-p', 'search=ff', '-p', 'threads=1');
-run('generate', '--count', '1', '--seed', '1', '--grid', '12x12', '--observations', '8-8', '--resources', '8-8', '--storage', '8-8', '--hidden', '3-3', '-o', 'long-problems.rec');
+// Seed 3: seed 1's 12x12 task is one FF 2.3's enforced hill-climbing cannot climb within solve's default
+// limits (FF 2.3 itself was still on a plateau at 120 s); seed 3's plan has 209 actions.
+run('generate', '--count', '1', '--seed', '3', '--grid', '12x12', '--observations', '8-8', '--resources', '8-8', '--storage', '8-8', '--hidden', '3-3', '-o', 'long-problems.rec');
 run('stage', 'solve', '--in', 'problems=long-problems.rec', '-o', 'long-plans.rec', '-p', 'search=ff', '-p', 'threads=1');
 const roverPlans = run('records', 'cat', 'rover-plans.rec').trim().split('\n').map((l) => JSON.parse(l));
 const plan = roverPlans[0];

@@ -70,7 +70,8 @@ TEST(OutputTargets, ARecordFileReachesTheReaderOfAFifo) {
   const fs::path fifo = scratch.path() / "problems.fifo";
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
   auto copy = std::async(std::launch::async, [&] {
-    return run_shell("cat " + fifo.string() + " > " + (scratch.path() / "copy.rec").string());
+    // Bounded: if explica died before opening the FIFO, cat would wait for a writer forever.
+    return run_shell("timeout 60 cat " + fifo.string() + " > " + (scratch.path() / "copy.rec").string());
   });
   const auto result = run_explica("generate --count 3 --seed 1 -o " + fifo.string());
   EXPECT_EQ(result.exit_code, 0) << result.output;
