@@ -95,6 +95,33 @@ class FeatureDifference {
   std::vector<std::uint32_t> features_;
 };
 
+// CRFsuite's averaging trick (ap, and pa with averaging): the weights w and ws, the sum of
+// step * every update, so that the average of w over every step so far is w - ws / step without
+// a pass over w per step.  add() computes w += scale * value, ws += (scale * step) * value: the
+// same operations, in the same order, as the trainers wrote by hand before, so models keep
+// their bytes.
+class AveragedWeights {
+ public:
+  explicit AveragedWeights(std::vector<double>& w) : w_(w), ws_(w.size(), 0.0), average_(w) {}
+  void add(std::uint32_t feature, double scale, double value) {
+    w_[feature] += scale * value;
+    ws_[feature] += scale * step_ * value;
+  }
+  void next_step() { ++step_; }
+  // The average (or, with `averaged` false, w itself), in a vector owned by this object.
+  const std::vector<double>& result(bool averaged = true) {
+    for (std::size_t k = 0; k < w_.size(); ++k) average_[k] = averaged ? w_[k] - ws_[k] / step_ : w_[k];
+    return average_;
+  }
+  // Moves the last result() into the trainer's weights (the model returned).
+  void finish() { w_ = std::move(average_); }
+
+ private:
+  std::vector<double>& w_;
+  std::vector<double> ws_, average_;
+  double step_ = 1;
+};
+
 // The epoch loop of the perceptron-like trainers (ap, pa, arow), as CRFsuite's: each epoch
 // shuffles the order, calls visit(sequence) for every sequence (it returns the sequence's loss),
 // then reports result() (the model so far) and stops when loss / sequences < epsilon (<= when

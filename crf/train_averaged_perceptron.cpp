@@ -26,38 +26,27 @@ class AveragedPerceptronTrainer final : public TrainingAlgorithm {
   void validate(const TrainerOptions& o) const override { require_epochs(o, name()); }
 
   TrainingOutcome train(const TrainingProblem& problem, std::vector<double>& w) const override {
-    const std::size_t K = w.size();
     const std::vector<char> disabled = problem.disabled_mask();
     OnlineChain chain(problem.data, problem.index, disabled);
     SequenceOrder order(problem.sequences, static_cast<std::uint64_t>(problem.option("shuffle_seed")));
-    std::vector<double> ws(K, 0.0), average(w);
+    AveragedWeights weights(w);
     std::vector<std::uint32_t> path;
-    double c = 1;
     const auto visit = [&](std::uint32_t s) {
       chain.set(s, w);
       chain.viterbi(path);
       const std::size_t d = chain.differences(path);
       double loss = 0;
       if (d > 0) {
-        const auto update = [&](double sign) {
-          return [&, sign](std::uint32_t f, double v) {
-            w[f] += sign * v;
-            ws[f] += sign * c * v;
-          };
-        };
-        chain.for_each_feature(chain.reference(), update(1.0));
-        chain.for_each_feature(path, update(-1.0));
+        chain.for_each_feature(chain.reference(), [&](std::uint32_t f, double v) { weights.add(f, 1.0, v); });
+        chain.for_each_feature(path, [&](std::uint32_t f, double v) { weights.add(f, -1.0, v); });
         loss = static_cast<double>(d) / static_cast<double>(chain.length());
       }
-      ++c;
+      weights.next_step();
       return loss;
     };
-    const auto result = [&]() -> const std::vector<double>& {
-      for (std::size_t k = 0; k < K; ++k) average[k] = w[k] - ws[k] / c;
-      return average;
-    };
-    TrainingOutcome out = run_epochs(problem, order, false, visit, result);
-    w = std::move(average);
+    TrainingOutcome out =
+        run_epochs(problem, order, false, visit, [&]() -> const std::vector<double>& { return weights.result(); });
+    weights.finish();
     return out;
   }
 };

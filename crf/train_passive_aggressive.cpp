@@ -57,9 +57,8 @@ class PassiveAggressiveTrainer final : public TrainingAlgorithm {
       if (type == 2) return cost / (norm2 + 0.5 / c);
       return cost / norm2;
     };
-    std::vector<double> ws(K, 0.0), result(w);
+    AveragedWeights weights(w);
     std::vector<std::uint32_t> path;
-    double u = 1;
     const auto visit = [&](std::uint32_t s) {
       chain.set(s, w);
       const double predicted_score = chain.viterbi(path);
@@ -72,21 +71,15 @@ class PassiveAggressiveTrainer final : public TrainingAlgorithm {
         const double norm2 = delta.squared_norm();
         if (norm2 > 0) {
           const double tau = tau_of(cost, norm2);
-          for (const auto f : delta.features()) {
-            w[f] += tau * delta[f];
-            ws[f] += tau * u * delta[f];
-          }
+          for (const auto f : delta.features()) weights.add(f, tau, delta[f]);
         }
       }
-      ++u;
+      weights.next_step();
       return cost;
     };
-    const auto weights = [&]() -> const std::vector<double>& {
-      for (std::size_t k = 0; k < K; ++k) result[k] = averaging ? w[k] - ws[k] / u : w[k];
-      return result;
-    };
-    TrainingOutcome out = run_epochs(problem, order, false, visit, weights);
-    w = std::move(result);
+    TrainingOutcome out = run_epochs(problem, order, false, visit,
+                                     [&]() -> const std::vector<double>& { return weights.result(averaging); });
+    weights.finish();
     return out;
   }
 };
