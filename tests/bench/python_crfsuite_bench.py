@@ -6,6 +6,13 @@ then each online algorithm (l2sgd, ap, pa, arow) with CRFsuite's defaults on bot
 
     PYTHONPATH=build/python /usr/bin/python3 tests/bench/python_crfsuite_bench.py --data DIR \
         [--pycrfsuite SRC --crfsuite SRC --liblbfgs SRC] [--algorithms lbfgs,l2sgd,ap,pa,arow]
+        [--seeds N] [--explica-only]
+
+--seeds N also trains explica's online algorithms with shuffle_seed 1 .. N-1 (the pair above
+uses explica's default, 0) and prints the F1 of each and their mean and sd: python-crfsuite's
+order is CRFsuite's rand() sequence, one fixed sample, so a gap of a few tenths on one explica
+order says little until the spread over orders is known.  --explica-only skips python-crfsuite
+(for the seed spread alone).
 
 DIR holds CoNLL-2000's train.txt and test.txt.  python-crfsuite is imported when installed;
 else it is built from source (cython3, the C compiler) into a folder under /tmp from the three
@@ -87,12 +94,14 @@ def main():
     parser.add_argument("--liblbfgs")
     parser.add_argument("--build-dir")
     parser.add_argument("--algorithms", default="lbfgs,l2sgd,ap,pa,arow")
+    parser.add_argument("--seeds", type=int, default=1)
+    parser.add_argument("--explica-only", action="store_true")
     args = parser.parse_args()
     crf_data.SAMPLE = pathlib.Path(args.data)
     train, test = crf_data.read_sentences("train.txt"), crf_data.read_sentences("test.txt")
     X, y = [crf_data.sent2features(s) for s in train], [crf_data.sent2labels(s) for s in train]
     X_test, y_test = [crf_data.sent2features(s) for s in test], [crf_data.sent2labels(s) for s in test]
-    reference, how = python_crfsuite(args)
+    reference, how = (None, "skipped (--explica-only)") if args.explica_only else python_crfsuite(args)
     import explica.pycrfsuite as ours
     print(f"python-crfsuite: {how}; data: {len(X)} training sentences, {len(X_test)} test sentences")
     params = {"lbfgs": {"c1": 0.1, "c2": 0.1, "max_iterations": 100}}
@@ -101,12 +110,28 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         for algorithm in args.algorithms.split(","):
             p = params.get(algorithm, {})
-            a = run(reference, algorithm, p, X, y, X_test, y_test, os.path.join(tmp, "ref"))
             b = run(ours, algorithm, p, X, y, X_test, y_test, os.path.join(tmp, "ours"))
-            for tool, r in (("python-crfsuite", a), ("explica", b)):
+            if reference is not None:
+                a = run(reference, algorithm, p, X, y, X_test, y_test, os.path.join(tmp, "ref"))
+                rows = (("python-crfsuite", a), ("explica", b))
+            else:
+                a, rows = None, (("explica", b),)
+            for tool, r in rows:
                 print(f"{algorithm:<10} {tool:<16} {r['iterations']:>10} {r['train']:>8.1f} {r['tag']:>6.2f} "
                       f"{r['f1']:>8.2f} {r['accuracy']:>9.2f} {r['size'] / 1e6:>8.1f}", end="")
-                print(f"  {b['train'] / a['train']:.2f}x train, F1 {b['f1'] - a['f1']:+.2f}" if tool == "explica" else "")
+                print(f"  {b['train'] / a['train']:.2f}x train, F1 {b['f1'] - a['f1']:+.2f}" if tool == "explica" and a else "")
+            if algorithm != "lbfgs" and args.seeds > 1:
+                f1s = [b["f1"]]
+                for seed in range(1, args.seeds):
+                    r = run(ours, algorithm, dict(p, shuffle_seed=seed), X, y, X_test, y_test, os.path.join(tmp, "ours"))
+                    f1s.append(r["f1"])
+                    print(f"{algorithm:<10} {'explica seed ' + str(seed):<16} {r['iterations']:>10} {r['train']:>8.1f} "
+                          f"{r['tag']:>6.2f} {r['f1']:>8.2f} {r['accuracy']:>9.2f}")
+                mean = sum(f1s) / len(f1s)
+                sd = (sum((f - mean) ** 2 for f in f1s) / (len(f1s) - 1)) ** 0.5
+                gap = f", mean - python-crfsuite {mean - a['f1']:+.2f}" if a else ""
+                print(f"{algorithm:<10} explica over {len(f1s)} orders: F1 {mean:.2f} ± {sd:.2f} "
+                      f"({min(f1s):.2f} .. {max(f1s):.2f}){gap}")
             sys.stdout.flush()
 
 
