@@ -12,7 +12,8 @@ then each online algorithm (l2sgd, ap, pa, arow) with CRFsuite's defaults on bot
 uses explica's default, 0) and prints the F1 of each and their mean and sd: python-crfsuite's
 order is CRFsuite's rand() sequence, one fixed sample, so a gap of a few tenths on one explica
 order says little until the spread over orders is known.  --explica-only skips python-crfsuite
-(for the seed spread alone).
+(for the seed spread alone).  With python-crfsuite, each further order of it is the C library's
+srand(1 + seed) before its training (CRFsuite shuffles with rand()).
 
 DIR holds CoNLL-2000's train.txt and test.txt.  python-crfsuite is imported when installed;
 else it is built from source (cython3, the C compiler) into a folder under /tmp from the three
@@ -20,6 +21,7 @@ source trees given (python-crfsuite, and its submodules crfsuite and liblbfgs; a
 repository is read at HEAD with `git archive`).  Run it once, with nice; never in the tests.
 """
 import argparse
+import ctypes
 import importlib
 import os
 import pathlib
@@ -28,6 +30,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import types
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "python"))
 import crf_data  # noqa: E402  (the tutorial's features and conlleval's chunk F1)
@@ -121,17 +124,35 @@ def main():
                       f"{r['f1']:>8.2f} {r['accuracy']:>9.2f} {r['size'] / 1e6:>8.1f}", end="")
                 print(f"  {b['train'] / a['train']:.2f}x train, F1 {b['f1'] - a['f1']:+.2f}" if tool == "explica" and a else "")
             if algorithm != "lbfgs" and args.seeds > 1:
-                f1s = [b["f1"]]
+                # explica.pycrfsuite's Trainer lists only python-crfsuite's parameters; the same
+                # class with explica's own (shuffle_seed) let through, the rest unchanged.
+                seeded = types.SimpleNamespace(Trainer=type("SeededTrainer", (ours.Trainer,), {"_all_parameters": True}),
+                                               Tagger=ours.Tagger)
+                f1s, ref_f1s = [b["f1"]], ([a["f1"]] if a else [])
+                libc = ctypes.CDLL(None)
                 for seed in range(1, args.seeds):
-                    r = run(ours, algorithm, dict(p, shuffle_seed=seed), X, y, X_test, y_test, os.path.join(tmp, "ours"))
+                    r = run(seeded, algorithm, dict(p, shuffle_seed=seed), X, y, X_test, y_test, os.path.join(tmp, "ours"))
                     f1s.append(r["f1"])
                     print(f"{algorithm:<10} {'explica seed ' + str(seed):<16} {r['iterations']:>10} {r['train']:>8.1f} "
                           f"{r['tag']:>6.2f} {r['f1']:>8.2f} {r['accuracy']:>9.2f}")
-                mean = sum(f1s) / len(f1s)
-                sd = (sum((f - mean) ** 2 for f in f1s) / (len(f1s) - 1)) ** 0.5
-                gap = f", mean - python-crfsuite {mean - a['f1']:+.2f}" if a else ""
-                print(f"{algorithm:<10} explica over {len(f1s)} orders: F1 {mean:.2f} ± {sd:.2f} "
-                      f"({min(f1s):.2f} .. {max(f1s):.2f}){gap}")
+                    if a:
+                        # CRFsuite shuffles with the C library's rand(): another order is srand(1 + seed)
+                        # (rand()'s state is the process's, so the pair above depends on what ran before).
+                        libc.srand(1 + seed)
+                        r = run(reference, algorithm, p, X, y, X_test, y_test, os.path.join(tmp, "ref"))
+                        ref_f1s.append(r["f1"])
+                        print(f"{algorithm:<10} {'crfsuite srand ' + str(1 + seed):<16} {r['iterations']:>10} "
+                              f"{r['train']:>8.1f} {r['tag']:>6.2f} {r['f1']:>8.2f} {r['accuracy']:>9.2f}")
+                for tool, values in (("explica", f1s), ("python-crfsuite", ref_f1s)):
+                    if len(values) < 2:
+                        continue
+                    mean = sum(values) / len(values)
+                    sd = (sum((f - mean) ** 2 for f in values) / (len(values) - 1)) ** 0.5
+                    print(f"{algorithm:<10} {tool} over {len(values)} orders: F1 {mean:.2f} ± {sd:.2f} "
+                          f"({min(values):.2f} .. {max(values):.2f})")
+                if len(ref_f1s) > 1:
+                    print(f"{algorithm:<10} mean F1 explica - python-crfsuite: "
+                          f"{sum(f1s) / len(f1s) - sum(ref_f1s) / len(ref_f1s):+.2f}")
             sys.stdout.flush()
 
 
