@@ -7,7 +7,7 @@
 
 #include "crf/dataset.hpp"
 #include "crf/feature_index.hpp"
-#include "crf/trainer.hpp"
+#include "crf/trainer_options.hpp"
 
 namespace explica::crf {
 

@@ -23,7 +23,7 @@
 #include "crf/dataset.hpp"
 #include "crf/feature_index.hpp"
 #include "crf/quasi_newton.hpp"
-#include "crf/trainer.hpp"
+#include "crf/trainer_options.hpp"
 #include "formats/records.hpp"
 
 namespace explica::crf {
