@@ -93,29 +93,73 @@ target_link_libraries(explica_pipelines PUBLIC explica_stages explica_formats CL
   tomlplusplus::tomlplusplus PkgConfig::HTTPLIB PRIVATE explica_warnings)
 
 # One file per command family; each registers itself (command_registry.hpp), so the list is a glob.
-# An object library, so that the tests can install the very same commands into a CLI::App and
+# Object libraries, so that the tests can install the very same commands into a CLI::App and
 # walk their options (tests/pipelines/numeric_flags_test.cpp): objects are always linked whole,
 # so the static registrations are never dropped as a static library's unused members would be.
+# plan_commands.cpp (plan, validate, explain) is its own: the planning front links it alone.
 file(GLOB EXPLICA_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*_command*.cpp)
+list(REMOVE_ITEM EXPLICA_COMMAND_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/commands/plan_commands.cpp)
 # The CoNLL-2000 loader of `explica crf conll2000`, also compiled into the CRF benchmark (tests/bench).
 add_library(explica_conll2000 STATIC commands/conll2000_chunking.cpp)
 target_link_libraries(explica_conll2000 PUBLIC explica_crf PRIVATE explica_warnings)
+add_library(explica_plan_commands OBJECT commands/plan_commands.cpp)
+target_link_libraries(explica_plan_commands PUBLIC explica_pipelines explica_stages explica_planner explica_crf
+  explica_formats PRIVATE explica_warnings)
 add_library(explica_commands OBJECT ${EXPLICA_COMMAND_SOURCES})
 target_link_libraries(explica_commands PUBLIC explica_conll2000)
 target_link_libraries(explica_commands PUBLIC explica_pipelines explica_stages explica_planner explica_crf
   explica_formats PRIVATE explica_warnings)
-add_executable(explica main.cpp)
-target_compile_definitions(explica PRIVATE EXPLICA_VERSION_TEXT="${EXPLICA_WRITER_VERSION}")
-target_link_libraries(explica PRIVATE explica_commands explica_pipelines explica_stages explica_planner explica_crf
-  explica_formats explica_warnings)
-# The binary lands at the top of the build tree: build/explica.
-set_target_properties(explica PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+# Two executables from main.cpp (issue 32):
+#   explica-full  every command: the commands above with the runner, DDS, Slurm, serve, OpenSSL,
+#                 SuiteSparse (35 shared libraries: ~15 ms and ~10 MB per process to load them);
+#   explica       the planning front, what users run: plan, validate and explain in-process; any
+#                 other command it hands to explica-full beside it by execv with the same
+#                 arguments (same process id, signals and exit code).  It is linked statically
+#                 from the static libraries' files (not their targets, whose usage requirements
+#                 would add every shared library of the runner), so it holds only the object files
+#                 those three commands reach (the planner, the CRF's tagger, the model reader),
+#                 with libstdc++, glibc, zstd and xxhash from Debian's static archives and fmt's
+#                 entry points from its headers (front_fmt.cpp).  A planning benchmark's process is
+#                 then a planner's, as FF's and Fast Downward's: a small task in 3.5 MB of RSS and
+#                 ~1 ms (the dynamic binary: 15.4 MB, 18 ms).  Sanitizers cannot link statically:
+#                 the Sanitize build links it dynamically (EXPLICA_STATIC_FRONT=OFF).
+add_executable(explica-full main.cpp)
+target_compile_definitions(explica-full PRIVATE EXPLICA_VERSION_TEXT="${EXPLICA_WRITER_VERSION}")
+target_link_libraries(explica-full PRIVATE explica_commands explica_plan_commands explica_pipelines explica_stages
+  explica_planner explica_crf explica_formats explica_warnings)
+if(CMAKE_BUILD_TYPE STREQUAL "Sanitize")
+  set(explica_static_front_default OFF)
+else()
+  set(explica_static_front_default ON)
+endif()
+option(EXPLICA_STATIC_FRONT "link the planning front `explica` statically" ${explica_static_front_default})
+find_library(EXPLICA_ZSTD_ARCHIVE NAMES libzstd.a REQUIRED)
+find_library(EXPLICA_XXHASH_ARCHIVE NAMES libxxhash.a REQUIRED)
+# main.cpp and front_fmt.cpp compiled with the libraries' usage requirements (include folders,
+# definitions), which an object library does not pass on to the link.
+add_library(explica_front_objects OBJECT main.cpp front_fmt.cpp)
+target_compile_definitions(explica_front_objects PRIVATE EXPLICA_VERSION_TEXT="${EXPLICA_WRITER_VERSION}"
+  EXPLICA_PLANNING_FRONT=1)
+target_link_libraries(explica_front_objects PRIVATE explica_pipelines explica_warnings)
+add_executable(explica $<TARGET_OBJECTS:explica_front_objects> $<TARGET_OBJECTS:explica_plan_commands>)
+target_link_libraries(explica PRIVATE
+  -Wl,--start-group $<TARGET_FILE:explica_pipelines> $<TARGET_FILE:explica_stages> $<TARGET_FILE:explica_crf>
+  $<TARGET_FILE:explica_planner> $<TARGET_FILE:explica_formats> -Wl,--end-group
+  ${EXPLICA_ZSTD_ARCHIVE} ${EXPLICA_XXHASH_ARCHIVE} Threads::Threads)
+if(EXPLICA_STATIC_FRONT)
+  target_link_options(explica PRIVATE -static)
+else()
+  target_link_options(explica PRIVATE -Wl,--as-needed)
+endif()
+add_dependencies(explica explica-full explica_pipelines explica_stages explica_crf explica_planner explica_formats)
+# Both land at the top of the build tree: build/explica, build/explica-full.
+set_target_properties(explica explica-full PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 add_subdirectory(dds)
 target_link_libraries(explica_pipelines PUBLIC explica_dds)
 # distributed/  run --distributed (coordinator StepExecutor) and explica worker, over DDS
 add_subdirectory(distributed)
 target_link_libraries(explica_commands PUBLIC explica_distributed)
-target_link_libraries(explica PRIVATE explica_distributed)
+target_link_libraries(explica-full PRIVATE explica_distributed)
 # slurm/  run --slurm (coordinator StepExecutor: sbatch/squeue/scancel) and explica slurm-task
 add_subdirectory(slurm)
 target_link_libraries(explica_commands PUBLIC explica_slurm)

@@ -130,11 +130,4 @@ TrainResult train(formats::RecordSource<formats::FeatureSequence>& sequences, co
   return result;
 }
 
-std::string provenance_value(const std::vector<formats::KeyValue>& training, const std::string& key,
-                             const std::string& fallback) {
-  for (const auto& kv : training)
-    if (kv.key == key) return kv.value;
-  return fallback;
-}
-
 }  // namespace explica::stages

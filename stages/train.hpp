@@ -63,7 +63,13 @@ TrainResult train(formats::RecordSource<formats::FeatureSequence>& sequences, co
                   const std::function<void(const TrainingCost&)>& on_estimate = {});
 
 // Reads back the provenance keys ("templates", "label_scheme") of a model's training list.
-std::string provenance_value(const std::vector<formats::KeyValue>& training, const std::string& key,
-                             const std::string& fallback);
+// Inline: the planning front of `explica` (pipelines/main.cpp) reads models without linking the
+// trainers (train.cpp's object pulls in every training algorithm and SuiteSparse).
+inline std::string provenance_value(const std::vector<formats::KeyValue>& training, const std::string& key,
+                                    const std::string& fallback) {
+  for (const auto& kv : training)
+    if (kv.key == key) return kv.value;
+  return fallback;
+}
 
 }  // namespace explica::stages

@@ -51,7 +51,7 @@ explica_layer_tests(formats explica_formats)
 explica_layer_tests(planner explica_planner explica_formats)
 explica_layer_tests(crf explica_crf explica_formats)
 explica_layer_tests(stages explica_stages explica_planner explica_crf explica_formats)
-explica_layer_tests(pipelines explica_commands explica_pipelines explica_stages explica_planner explica_crf explica_formats)
+explica_layer_tests(pipelines explica_commands explica_plan_commands explica_pipelines explica_stages explica_planner explica_crf explica_formats)
 
 # Benchmarks are never run by ctest; the sanitized build of tests/run leaves them out
 # (-DEXPLICA_BENCHMARKS=OFF: figures under ASan mean nothing), the Release build compiles them.

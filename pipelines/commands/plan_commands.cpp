@@ -21,12 +21,12 @@
 #include "formats/text_file.hpp"
 #include "pipelines/commands/command_registry.hpp"
 #include "pipelines/endpoints/output_paths.hpp"
-#include "pipelines/catalog/stage_catalog.hpp"
 #include "planner/plan_file.hpp"
 #include "planner/planner.hpp"
 #include "planner/search/registry.hpp"
 #include "planner/validator.hpp"
-#include "pipelines/stage_adapters/adapter_list.hpp"
+#include "pipelines/stage_adapters/model_input.hpp"
+#include "pipelines/stage_adapters/search_parameters.hpp"
 #include "stages/domain_identity.hpp"
 #include "stages/explanation.hpp"
 #include "stages/search_catalog.hpp"
@@ -274,9 +274,15 @@ std::string search_help() {
   return out;
 }
 
-// `explica plan`'s limits are the solve stage's: one table (stage_adapters/shared_parameters.cpp).
+// `explica plan`'s limits are the solve stage's, and --mode and --alpha synthesize's: one table
+// each (stage_adapters/search_parameters.cpp).
 CLI::Validator solve_check(const std::string& parameter, const std::string& flag) {
-  return pipelines::flag_check(pipelines::stage_parameter("solve", parameter), flag);
+  static const std::vector<pipelines::ParameterSpec> specs = pipelines::search_parameters();
+  return pipelines::flag_check(pipelines::parameter_named(specs, parameter), flag);
+}
+CLI::Validator objective_check(const std::string& parameter, const std::string& flag) {
+  static const std::vector<pipelines::ParameterSpec> specs = pipelines::explicable_objective_parameters();
+  return pipelines::flag_check(pipelines::parameter_named(specs, parameter), flag);
 }
 
 const CommandRegistration registration(20, [](CLI::App& app, int& exit_code) {
@@ -303,10 +309,10 @@ const CommandRegistration registration(20, [](CLI::App& app, int& exit_code) {
                        "ff-expd: the goal G the watcher knows, atoms of the problem's goal \"(at ball1 roomb)\" "
                        "(repeatable; default: the whole goal)");
   plan_cmd->add_option("--mode", args->mode, "ff-expd: what the CRF term penalises (theta, beta or both)")
-      ->check(pipelines::flag_check(pipelines::stage_parameter("synthesize", "mode"), "--mode"))
+      ->check(objective_check("mode", "--mode"))
       ->capture_default_str();
   plan_cmd->add_option("--alpha", args->alpha, "ff-expd: weight of the CRF term in plan steps (0 = plain FF)")
-      ->check(pipelines::flag_check(pipelines::stage_parameter("synthesize", "alpha"), "--alpha"))
+      ->check(objective_check("alpha", "--alpha"))
       ->capture_default_str();
   plan_cmd->add_option("--heuristic", args->heuristic,
                        planner::spelled_list(planner::heuristic_names()) + " (default: the search's: " + default_heuristics() + ")")

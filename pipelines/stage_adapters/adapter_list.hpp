@@ -12,6 +12,8 @@
 #include "stages/label_encoding.hpp"
 #include "stages/plan_features.hpp"
 #include "pipelines/catalog/stage_catalog.hpp"
+#include "pipelines/stage_adapters/model_input.hpp"
+#include "pipelines/stage_adapters/search_parameters.hpp"
 
 namespace explica::pipelines {
 
@@ -40,78 +42,20 @@ std::unique_ptr<formats::RecordSink<R>> progress_sink(const StageRun& run, const
   return std::make_unique<ProgressSink<R>>(open_sink<R>(run.output, run.header_parameters), label, expected);
 }
 
-// A stage's model input: the CRF and how its training sequences were made (templates, label
-// scheme), which scoring and FF-EXPD must repeat; `id` is the model file's content hash.
-struct ModelInput {
-  crf::Model model;
-  stages::FeatureTemplates templates;
-  stages::LabelScheme scheme = stages::LabelScheme::Pair;
-  std::string id;
-  std::string path;                               // the file, for messages
-  std::vector<stages::DomainIdentity> domains;   // what it was trained on (empty: not recorded)
-  std::vector<formats::KeyValue> training;  // the file's training list: trainer options, provenance
-};
-// Refuses a model trained on another domain (stages/domain_identity.hpp): cli::InputError (exit
-// 2) "MODEL: the model was trained on domain 'rover', this is domain 'gripper' (OVERRIDE to use
-// it anyway, for domains that share predicates)", unless `allow_other_domain`; `override_hint`
-// names the flag or parameter of the caller.  A model that records no domain, and a same domain
-// with another file text, get a warning on stderr.  Each message is printed once per process.
-void check_model_domain(const ModelInput& model, const stages::DomainIdentity& given, bool allow_other_domain,
-                        const std::string& override_hint);
-// The same for a domain given as PDDL text (a record's domain_pddl).
-void check_model_domain(const ModelInput& model, const std::string& domain_pddl, const std::string& source,
-                        bool allow_other_domain, const std::string& override_hint);
-// A source that checks the domain of every record's problem (cached by text) before passing it
-// on: the score and synthesize stages' inputs.  `problem_of` maps a record to its Problem.
-template <class R, class ProblemOf>
-class ModelDomainCheckedSource final : public formats::RecordSource<R> {
- public:
-  ModelDomainCheckedSource(formats::RecordSource<R>& inner, const ModelInput& model, bool allow, std::string hint,
-                           ProblemOf problem_of)
-      : inner_(inner), model_(model), allow_(allow), hint_(std::move(hint)), problem_of_(problem_of) {}
-  bool next(R& record) override {
-    if (!inner_.next(record)) return false;
-    const formats::Problem& problem = problem_of_(record);
-    if (problem.domain_pddl != last_) {
-      check_model_domain(model_, problem.domain_pddl, problem.problem_id + "/domain.pddl", allow_, hint_);
-      last_ = problem.domain_pddl;
-    }
-    return true;
-  }
-
- private:
-  formats::RecordSource<R>& inner_;
-  const ModelInput& model_;
-  bool allow_;
-  std::string hint_;
-  ProblemOf problem_of_;
-  std::string last_;
-};
 // The model input of a step, loaded once per process for each model file: kept (a few, least
 // recently used out) by the file's path, size, modification time and end-marker file hash, so a
 // distributed worker running shard after shard with the same model (its copy kept by content
 // hash, pipelines/distributed/worker_loop.cpp) parses it once, as a local run does.
 std::shared_ptr<const ModelInput> load_model_input(const StageRun& run, const std::string& stage);
-// The same from a model file named on a command line (explica score, plan --search ff-expd,
-// explain, serve --model, the Python module): bad provenance is a cli::InputError naming the file.
-ModelInput load_model_file(const std::string& path);
+// (load_model_file, the same from a model file named on a command line: model_input.hpp.)
 
-// Parameter tables that stages and CLI flags share (shared_parameters.cpp): the search and its
-// limits (solve, synthesize, explica plan) and the CRF trainer options (train, explica train/cv).
 inline constexpr std::uint64_t kMaxFirstIndex = 1'000'000'000'000'000;  // 10^15
-std::vector<ParameterSpec> search_parameters();
-// The four limits alone, with their defaults (text) and what they bound ("per problem", "per
-// search call"): solve and synthesize bound each problem, candidates each search call.
-struct SearchLimitDefaults {
-  std::string max_expansions, max_evaluations, time_limit, memory_mb;
-};
-inline const SearchLimitDefaults kProblemSearchLimits{"0", "200000", "30", "2048"};
-inline const SearchLimitDefaults kCandidateSearchLimits{"5000", "50000", "10", "1024"};
-std::vector<ParameterSpec> search_limit_parameters(const SearchLimitDefaults& defaults, const std::string& per);
 // The limits of search_parameters() as a step gave them (solve, candidates, synthesize).
 planner::SearchLimits search_limits(StageParameters& parameters);
 // The FF techniques of search_parameters() (goal_agenda, added_goal_deletion: solve, synthesize).
 planner::FfTechniques ff_techniques(StageParameters& parameters);
+// The CRF trainer options (train, explica train/cv), shared by stage and flags
+// (shared_parameters.cpp); the search tables are search_parameters.hpp's.
 std::vector<ParameterSpec> trainer_parameters();
 // Sets one CRF trainer option from text (crf::set_trainer_option's names) after the train
 // stage's table checked the value (type, range, nan); `where` starts the message of the

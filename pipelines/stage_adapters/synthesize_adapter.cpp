@@ -19,14 +19,13 @@ StageKind synthesize_stage_kind() {
   k.parameters_help =
       "    (h = 1000·h_FF + round(1000·α·penalty), penalty = N(1−θ), (N+1)(1−β) or their mean; α = 0 is FF)\n"
       "    (templates and label scheme come from the model file)";
-  k.parameters = {
-      choice_parameter("mode", {"theta", "beta", "both"}, "theta", "what the CRF term penalises"),
-      real_parameter("alpha", 0, 1e6, "1", "weight of the CRF term in plan steps"),
+  k.parameters = explicable_objective_parameters();  // mode, alpha
+  k.parameters.insert(k.parameters.end(), {
       choice_parameter("explicability", {"eq6"}, "eq6", "the measure F_θ"),
       choice_parameter("predictability", {"eq7"}, "eq7", "the measure F_β"),
       boolean_parameter("allow_other_domain", "false",
                         "use a model trained on another domain (refused otherwise: stages/domain_identity.hpp)"),
-  };
+  });
   for (auto& spec : search_parameters())
     if (spec.name != "search" && spec.name != "heuristic") k.parameters.push_back(spec);
   k.run = [](StageRun& run) {
