@@ -22,7 +22,7 @@ std::string all_searches() {
 StageKind candidates_stage_kind() {
   StageKind k;
   k.name = "candidates";
-  k.version = 2;  // 2: every search call bounded by default; candidates.searches records the attempts; ff is FF 2.3's (goal agenda, added-goal deletion, loop cutting)
+  k.version = 3;  // 2: every search call bounded by default; candidates.searches records the attempts; ff is FF 2.3's (goal agenda, added-goal deletion, loop cutting); 3: astar searches the relevant part of the task and LM-cut keeps tied supporters
   k.summary =
       "K distinct valid plans per problem (FF, GBFS, A*, seeded tie-breaking, detours), deduplicated, each with its "
       "search and cost; biased towards near-optimal plans of the searches' styles and detours of one kind";

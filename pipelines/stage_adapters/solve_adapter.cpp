@@ -9,7 +9,7 @@ namespace explica::pipelines {
 StageKind solve_stage_kind() {
   StageKind k;
   k.name = "solve";
-  k.version = 2;  // 2: bounded by default; a plan stopped at a limit names it (search.limit); ff is FF 2.3's (goal agenda, added-goal deletion, loop cutting)
+  k.version = 3;  // 2: bounded by default; a plan stopped at a limit names it (search.limit); ff is FF 2.3's (goal agenda, added-goal deletion, loop cutting); 3: astar searches the relevant part of the task and LM-cut keeps tied supporters (other optimal plans, fewer expansions)
   k.summary = "plan every problem (FF, GBFS or A*), one worker per core, output in input order";
   k.inputs = {{"problems", "Problem"}};
   k.output_type = "Plan";

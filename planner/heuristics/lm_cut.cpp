@@ -143,9 +143,13 @@ void LmCut::set_supporter(std::int32_t op, std::int32_t prop) {
   first_supported_[at(prop)] = op;
 }
 
+// Keeps the current supporter unless a precondition costs strictly more (Fast Downward's
+// update_h_max_supporter): which of several equally costly preconditions supports an operator
+// decides the later cuts, and so h (blocks 12-0: 171,366 expansions with the first costliest in
+// precondition order, as FD's tie-breaking gives fewer).
 void LmCut::set_supporter_to_costliest(std::int32_t op) {
-  std::int64_t best = -1;
-  std::int32_t costliest = -1;
+  std::int32_t costliest = supporter_[at(op)];
+  std::int64_t best = costliest >= 0 ? prop_cost_[at(costliest)] : -1;
   for (auto p : preconditions(op)) {
     const std::int64_t c = prop_cost_[at(p)];
     if (c > best) best = c, costliest = p;

@@ -11,6 +11,7 @@
 #include <type_traits>
 
 #include "planner/search/astar_memory.hpp"
+#include "planner/relevance.hpp"
 #include "planner/search/search.hpp"
 #include "planner/search/search_limits_guard.hpp"
 #include "planner/state_registry.hpp"
@@ -225,10 +226,11 @@ class ChunkedVector {
   std::size_t size_ = 0;
 };
 
-// A*'s per-state search information, indexed by StateId: 12 bytes with 32-bit costs (Fast
-// Downward keeps 16 in SearchNodeInfo, plus its heuristic cache; issue 32 item 3).  h is the
-// evaluation at insertion (never recomputed on reopening); the two flags take h's top bits, so
-// 32-bit h values stay below 2^30 (a larger one reruns the search with 64-bit costs).  Not kept:
+// A*'s per-state search information, indexed by StateId: 8 bytes with 16-bit costs, 12 with
+// 32-bit ones (Fast Downward keeps 16 in SearchNodeInfo, plus its heuristic cache; issue 32 item
+// 3).  h is the evaluation at insertion (never recomputed on reopening); the two flags take h's
+// top bits, so 16-bit h values stay below 2^14 and 32-bit ones below 2^30 (a larger one reruns
+// the search with wider costs).  Not kept:
 // the depth of a path (EvaluationContext::depth), counted along the parents once per expansion,
 // a few dozen steps against LM-cut's work per child; and the operator that reached the state,
 // found again when a path is read (AstarNodes::via): the first operator in successor order
@@ -260,8 +262,9 @@ struct AstarNode {
 template <class Cost>
 class AstarNodes final : public PathSource {
  public:
-  AstarNodes(const Task& task, const StateRegistry& registry, const SuccessorGenerator& successors)
-      : task_(task), registry_(registry), successors_(successors) {}
+  AstarNodes(const Task& task, const StateRegistry& registry, const SuccessorGenerator& successors,
+             const Relevance* relevance)
+      : task_(task), registry_(registry), successors_(successors), relevance_(relevance) {}
   ChunkedVector<AstarNode<Cost>> nodes;
   // Evaluator data by StateId, only as far as the last state that got any (most evaluators keep none).
   std::vector<std::shared_ptr<const NodeData>> data;
@@ -296,8 +299,10 @@ class AstarNodes final : public PathSource {
     successors_.applicable(before_, ops_);
     for (OperatorId o : ops_) {
       if (task_.op(o).cost != cost) continue;
+      if (relevance_ && !relevance_->operators[static_cast<std::size_t>(o)]) continue;
       next_ = before_;
       task_.apply_in_place(o, next_);
+      if (relevance_) relevance_->project(next_);
       if (next_ == after_) return o;
     }
     return kNoOperator;  // unreachable: the search reached `id` from its parent
@@ -308,6 +313,7 @@ class AstarNodes final : public PathSource {
   const Task& task_;
   const StateRegistry& registry_;
   const SuccessorGenerator& successors_;
+  const Relevance* relevance_;  // null: the whole task is searched
   mutable State before_, after_, next_;
   mutable std::vector<OperatorId> ops_;
 };
@@ -363,11 +369,17 @@ bool astar_with(const Task& task, Evaluator& evaluator, detail::LimitGuard& guar
   constexpr std::int64_t kMaxH = AstarNode<Cost>::kMaxH;
   auto registry = StateRegistry(std::make_shared<const StatePacker>(task));
   SuccessorGenerator successors(task);
-  AstarNodes<Cost> table(task, registry, successors);
+  // The relevant part of the task (relevance.hpp), when anything is irrelevant: the search is the
+  // projection's, the same optimal cost with fewer states.
+  const Relevance relevant = relevance(task);
+  const Relevance* prune =
+      relevant.everything() && relevant.relevant_facts == task.num_facts() ? nullptr : &relevant;
+  AstarNodes<Cost> table(task, registry, successors, prune);
   std::vector<OperatorId> applicable;
   BucketOpenList open;
   Evaluation eval;
   State state = task.initial_state(), next;
+  if (prune) prune->project(state);
   auto bytes = [&] { return registry.memory_bytes() + table.bytes() + open.bytes(); };
   auto done = [&](SearchStatus status) {
     result.status = status;
@@ -415,8 +427,10 @@ bool astar_with(const Task& task, Evaluator& evaluator, detail::LimitGuard& guar
     const std::uint32_t depth = table.depth(id);
     successors.applicable(state, applicable);
     for (OperatorId o : applicable) {
+      if (prune && !prune->operators[static_cast<std::size_t>(o)]) continue;
       next = state;
       task.apply_in_place(o, next);
+      if (prune) prune->project(next);
       ++guard.counters.generated;
       const std::int64_t child_g = g + task.op(o).cost;
       if (child_g > kMaxCost) return false;
@@ -449,8 +463,12 @@ bool astar_with(const Task& task, Evaluator& evaluator, detail::LimitGuard& guar
 SearchResult astar(const Task& task, Evaluator& evaluator, const AstarOptions& options, AstarMemory& memory) {
   detail::LimitGuard guard(options.limits);
   SearchResult result;
+  // 16-bit g and h first (8-byte nodes; IPC tasks' costs fit), then 32, then 64: a g or h that
+  // does not fit reruns the same search with wider costs (same expansions, same plan).
+  if (astar_with<std::int16_t>(task, evaluator, guard, result, memory)) return result;
+  guard.counters = {};
+  result = {};
   if (astar_with<std::int32_t>(task, evaluator, guard, result, memory)) return result;
-  // Costs beyond 32 bits: the same search again with 64-bit g and h (same expansions, same plan).
   guard.counters = {};
   result = {};
   astar_with<std::int64_t>(task, evaluator, guard, result, memory);

@@ -9,11 +9,14 @@
 #include <queue>
 #include <stdexcept>
 
+#include "planner/heuristics/lm_cut.hpp"
 #include "planner/planner.hpp"
+#include "planner/relevance.hpp"
 #include "planner/search/astar_memory.hpp"
 #include "planner/state_packer.hpp"
 #include "planner/state_registry.hpp"
 #include "planner/successor_generator.hpp"
+#include "planner/validator.hpp"
 #include "planner_test_support.hpp"
 
 namespace explica::planner {
@@ -119,13 +122,14 @@ TEST(StatePacker, PerFactLayoutKeepsAnyState) {
   EXPECT_EQ(back, s);
 }
 
-// Plain A*: what planner::astar did before packing, for comparison.
+// Plain A*: what planner::astar did before packing, for comparison; with `relevant`, on the
+// relevant part of the task as planner::astar searches it (planner/relevance.hpp).
 struct PlainResult {
   std::vector<OperatorId> plan;
   std::uint64_t expansions = 0, evaluations = 0, generated = 0;
 };
 
-PlainResult plain_astar(const Task& task, Evaluator& evaluator) {
+PlainResult plain_astar(const Task& task, Evaluator& evaluator, const Relevance* relevant = nullptr) {
   struct Node {
     std::int64_t parent = -1, g = 0, h = 0;
     OperatorId via = kNoOperator;
@@ -153,6 +157,7 @@ PlainResult plain_astar(const Task& task, Evaluator& evaluator) {
     return e.value;
   };
   states.push_back(task.initial_state());
+  if (relevant) relevant->project(states[0]);
   ids[states[0].words()] = 0;
   nodes.push_back({-1, 0, evaluate(states[0])});
   open.push({nodes[0].h, nodes[0].h, seq++, 0, 0});
@@ -169,7 +174,9 @@ PlainResult plain_astar(const Task& task, Evaluator& evaluator) {
     ++out.expansions;
     successors.applicable(states[top.id], ops);
     for (OperatorId o : ops) {
+      if (relevant && !relevant->operators[static_cast<std::size_t>(o)]) continue;
       State next = task.successor(o, states[top.id]);
+      if (relevant) relevant->project(next);
       ++out.generated;
       const std::int64_t g = nodes[top.id].g + task.op(o).cost;
       auto [it, fresh] = ids.emplace(next.words(), static_cast<std::int64_t>(nodes.size()));
@@ -194,7 +201,8 @@ class SameSearch : public ::testing::TestWithParam<TaskCase> {};
 TEST_P(SameSearch, AstarExpandsWhatPlainAstarExpands) {
   Task task = load_ipc(GetParam().dir, GetParam().file);
   LmCutEvaluator reference_h(task), packed_h(task);
-  const PlainResult expected = plain_astar(task, reference_h);
+  const Relevance relevant = relevance(task);
+  const PlainResult expected = plain_astar(task, reference_h, &relevant);
   AstarMemory memory;
   const SearchResult r = astar(task, packed_h, {}, memory);
   ASSERT_EQ(r.status, SearchStatus::solved);
@@ -204,6 +212,40 @@ TEST_P(SameSearch, AstarExpandsWhatPlainAstarExpands) {
   EXPECT_EQ(r.counters.generated, expected.generated);
   EXPECT_EQ(memory.states, expected.evaluations);  // every registered state is evaluated once
   EXPECT_GT(memory.registry_bytes, 0u);
+}
+
+// The relevant part (planner/relevance.hpp) on rovers p05 is Fast Downward's: its translator keeps
+// 111 of the 144 operators; the communicate_* operators whose only change is a data point the goal
+// does not ask for are dropped.  Searching it gives the optimal cost the whole task has.
+TEST(Relevance, RoversKeepsFastDownwardsOperatorsAndTheOptimalCost) {
+  Task task = load_ipc("rovers", "p05.pddl");
+  const Relevance relevant = relevance(task);
+  EXPECT_EQ(task.num_operators(), 144u);
+  EXPECT_EQ(relevant.relevant_operators, 111u);
+  for (std::size_t o = 0; o < task.num_operators(); ++o) {
+    if (!relevant.operators[o]) {
+      EXPECT_EQ(task.op(static_cast<OperatorId>(o)).name.rfind("(communicate_", 0), 0u);
+    }
+  }
+  Task small = load_ipc("rovers", "p03.pddl");
+  const Relevance small_relevant = relevance(small);
+  ASSERT_FALSE(small_relevant.everything());
+  LmCutEvaluator whole_h(small), pruned_h(small);
+  const PlainResult whole = plain_astar(small, whole_h);
+  const SearchResult pruned = astar(small, pruned_h);
+  ASSERT_EQ(pruned.status, SearchStatus::solved);
+  EXPECT_EQ(pruned.cost, static_cast<std::int64_t>(whole.plan.size()));  // unit costs
+  EXPECT_LE(pruned.counters.evaluations, whole.evaluations);
+  EXPECT_TRUE(validate_plan(small, operator_names(small, pruned.plan)).valid);
+}
+
+// LM-cut keeps an operator's supporter when another precondition only ties it (Fast Downward's
+// update_h_max_supporter): blocks 12-0's initial h is then FD's 22 (the first costliest
+// precondition gave 21, and A* 2.8x FD's expansions).
+TEST(LmCutTieBreaking, BlocksTwelveInitialHIsFastDownwards) {
+  Task task = load_ipc("blocks", "probBLOCKS-12-0.pddl");
+  LmCut h(task);
+  EXPECT_EQ(h.value(task.initial_state(), nullptr), 22);
 }
 
 INSTANTIATE_TEST_SUITE_P(Ipc, SameSearch,
