@@ -22,6 +22,7 @@ RelaxedExploration::RelaxedExploration(const Task& task)
     for (FactId f : op.pre) precondition_of_[static_cast<std::size_t>(f)].push_back(o);
     for (FactId f : op.add) achievers_[static_cast<std::size_t>(f)].push_back(o);
     if (op.pre.empty()) without_preconditions_.push_back(o);
+    precondition_count_.push_back(static_cast<std::int32_t>(op.pre.size()));
   }
 }
 
@@ -44,14 +45,23 @@ bool RelaxedExploration::explore(const State& s, const Goal& goal, Combine combi
   std::fill(supporter_.begin(), supporter_.end(), kNoOperator);
   std::fill(settled_.begin(), settled_.end(), 0);
   std::fill(op_accumulated_.begin(), op_accumulated_.end(), 0);
-  for (std::size_t o = 0; o < op_unsatisfied_.size(); ++o)
-    op_unsatisfied_[o] = static_cast<std::int32_t>(task_.op(static_cast<OperatorId>(o)).pre.size());
-  heap_.clear();
+  std::copy(precondition_count_.begin(), precondition_count_.end(), op_unsatisfied_.begin());
   std::size_t open_goals = 0;
   for (FactId g : goal.facts) {
     if (!goal_mark_[static_cast<std::size_t>(g)]) ++open_goals;
     goal_mark_[static_cast<std::size_t>(g)] = 1;
   }
+  if (combine == Combine::max && unit_cost)
+    explore_layers(s, open_goals);
+  else
+    explore_costs(s, combine, unit_cost, open_goals);
+  for (FactId g : goal.facts) goal_mark_[static_cast<std::size_t>(g)] = 0;
+  return open_goals == 0;
+}
+
+// Dijkstra over facts by cost (h_max, h_add), a binary heap.
+void RelaxedExploration::explore_costs(const State& s, Combine combine, bool unit_cost, std::size_t& open_goals) {
+  heap_.clear();
   for_each_fact(s, [&](FactId f) {
     fact_cost_[static_cast<std::size_t>(f)] = 0;
     heap_.emplace_back(0, f);
@@ -72,8 +82,45 @@ bool RelaxedExploration::explore(const State& s, const Goal& goal, Combine combi
       if (--op_unsatisfied_[oi] == 0) trigger(o, op_accumulated_[oi], unit_cost);
     }
   }
-  for (FactId g : goal.facts) goal_mark_[static_cast<std::size_t>(g)] = 0;
-  return open_goals == 0;
+}
+
+// FF's relaxed planning graph (h_max with unit costs): breadth first, one layer after the other,
+// no heap.  What h_ff_layered reads is the same as the heap's: the first layer of every fact up to
+// the goal's last layer, and the operators of the layers below it (all settled before the search
+// stops at the last goal), whatever order the facts of one layer are taken in.
+void RelaxedExploration::explore_layers(const State& s, std::size_t& open_goals) {
+  layer_.clear();
+  next_layer_.clear();
+  for_each_fact(s, [&](FactId f) {
+    fact_cost_[static_cast<std::size_t>(f)] = 0;
+    layer_.push_back(f);
+  });
+  auto reach = [&](OperatorId o, std::int64_t cost) {
+    for (FactId f : task_.op(o).add) {
+      auto& c = fact_cost_[static_cast<std::size_t>(f)];
+      if (cost < c) {
+        c = cost;
+        supporter_[static_cast<std::size_t>(f)] = o;
+        next_layer_.push_back(f);
+      }
+    }
+  };
+  for (OperatorId o : without_preconditions_) reach(o, 1);
+  for (std::int64_t c = 0; !layer_.empty() && open_goals > 0; ++c) {
+    for (std::size_t k = 0; k < layer_.size() && open_goals > 0; ++k) {
+      const auto fi = static_cast<std::size_t>(layer_[k]);
+      if (settled_[fi] || fact_cost_[fi] != c) continue;
+      settled_[fi] = 1;
+      if (goal_mark_[fi]) --open_goals;
+      for (OperatorId o : precondition_of_[fi]) {
+        auto oi = static_cast<std::size_t>(o);
+        op_accumulated_[oi] = c;  // facts come in ascending layers: the last precondition is the costliest
+        if (--op_unsatisfied_[oi] == 0) reach(o, c + 1);
+      }
+    }
+    layer_.swap(next_layer_);
+    next_layer_.clear();
+  }
 }
 
 std::int64_t RelaxedExploration::h_max(const State& s, const Goal* goal) {

@@ -49,6 +49,8 @@ class RelaxedExploration {
   // Dijkstra-style exploration; stops once every goal fact is settled.  Returns false when some
   // goal fact is unreachable.
   bool explore(const State& s, const Goal& goal, Combine combine, bool unit_cost = false);
+  void explore_costs(const State& s, Combine combine, bool unit_cost, std::size_t& open_goals);
+  void explore_layers(const State& s, std::size_t& open_goals);
   void trigger(OperatorId o, std::int64_t precondition_cost, bool unit_cost);
   void collect(FactId f, const State& s, RelaxedPlan& plan);
   // The start both relaxed-plan extractions share: an empty plan, then the exploration towards
@@ -59,6 +61,8 @@ class RelaxedExploration {
   const Task& task_;
   std::vector<std::vector<OperatorId>> precondition_of_, achievers_;
   std::vector<OperatorId> without_preconditions_;
+  std::vector<std::int32_t> precondition_count_;  // by operator: op.pre.size(), copied into op_unsatisfied_
+  std::vector<FactId> layer_, next_layer_;         // explore_layers' current and next layer
   std::vector<std::int64_t> fact_cost_, op_accumulated_;
   std::vector<OperatorId> supporter_;
   std::vector<std::int32_t> op_unsatisfied_;
