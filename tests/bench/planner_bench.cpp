@@ -23,7 +23,8 @@
 #include <fcntl.h>
 #include <fmt/core.h>
 #include <malloc.h>
-#include <spawn.h>
+#include <sys/ptrace.h>
+#include <unistd.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 
@@ -80,6 +81,32 @@ const std::map<std::string, int> kOptimal = {
 constexpr double kFdBlocks10PeakMb = 34;
 constexpr double kFdBlocks10ExpansionsPerSecond = 248336 / 38.8;
 
+// Fast Downward's A* LM-cut on every task of the optimal set (issue 32 item 3): the search
+// process `downward --search "astar(lmcut())" < output.sas` of the minimal build of the same
+// commit, after its translator; peak RSS (GNU time's maximum resident set size, the whole
+// process), expansions, and wall seconds measured at load ~2-3 (so upper bounds).  The
+// translator is a Python process of its own before it (not counted here: the comparison is
+// with FD's search process alone, the stricter one).
+struct FdAnchor {
+  double seconds, peak_rss_mb;
+  std::uint64_t expansions;
+};
+const std::map<std::string, FdAnchor> kFdAstar = {
+    {"blocks/probBLOCKS-4-0.pddl", {0.01, 4776 / 1024.0, 7}},     {"blocks/probBLOCKS-5-0.pddl", {0.01, 4864 / 1024.0, 21}},
+    {"blocks/probBLOCKS-6-0.pddl", {0.01, 5048 / 1024.0, 17}},    {"blocks/probBLOCKS-7-0.pddl", {0.01, 4992 / 1024.0, 71}},
+    {"blocks/probBLOCKS-8-0.pddl", {0.02, 4976 / 1024.0, 153}},   {"blocks/probBLOCKS-9-0.pddl", {0.83, 6252 / 1024.0, 13430}},
+    {"blocks/probBLOCKS-10-0.pddl", {20.98, 31032 / 1024.0, 248336}},
+    {"blocks/probBLOCKS-11-0.pddl", {9.38, 12100 / 1024.0, 65767}},
+    {"blocks/probBLOCKS-12-0.pddl", {12.82, 12096 / 1024.0, 61800}},
+    {"rovers/p01.pddl", {0.01, 4800 / 1024.0, 30}},               {"rovers/p02.pddl", {0.01, 4904 / 1024.0, 10}},
+    {"rovers/p03.pddl", {0.02, 4940 / 1024.0, 38}},               {"rovers/p04.pddl", {0.01, 4800 / 1024.0, 9}},
+    {"rovers/p05.pddl", {2.41, 16336 / 1024.0, 71532}},           {"gripper/prob01.pddl", {0.02, 4748 / 1024.0, 107}},
+    {"gripper/prob02.pddl", {0.02, 4876 / 1024.0, 1338}},         {"gripper/prob03.pddl", {0.08, 5424 / 1024.0, 10537}},
+    {"gripper/prob04.pddl", {0.55, 7564 / 1024.0, 66176}},        {"gripper/prob05.pddl", {4.02, 19556 / 1024.0, 372615}},
+    {"gripper/prob06.pddl", {24.14, 102408 / 1024.0, 1975750}},   {"elevators/p01.pddl", {0.06, 5388 / 1024.0, 460}},
+    {"elevators/p02.pddl", {0.02, 5068 / 1024.0, 56}},            {"elevators/p03.pddl", {0.67, 6472 / 1024.0, 4225}},
+    {"elevators/p04.pddl", {1.32, 7464 / 1024.0, 4880}},          {"elevators/p05.pddl", {9.02, 19196 / 1024.0, 44196}}};
+
 // Returns freed memory to the system and restarts the peak-RSS count at the current RSS (Linux 4.0+:
 // writing 5 to /proc/self/clear_refs resets the high-water mark that ru_maxrss reports).
 void reset_peak_rss() {
@@ -103,7 +130,7 @@ double cpu_seconds() {
 
 // One whole `explica plan DOMAIN PROBLEM ARGS... -o PLAN` process, the plan written into a
 // scratch folder (never -o /dev/null: an output is replaced by a rename, and as root that
-// replaced the device).  Its wall and CPU seconds and peak RSS (the child's ru_maxrss).
+// replaced the device).  Its wall and CPU seconds and peak RSS (its own VmHWM, vmhwm_mb).
 struct ProcessRun {
   bool ok = false;
   double wall = 0, cpu = 0, peak_rss_mb = 0;
@@ -119,13 +146,20 @@ struct Scratch {
   }
 };
 
+// The child's own peak RSS: VmHWM of /proc/PID/status, read while ptrace holds it at its exit.
+// Not the child's ru_maxrss, which also counts the address space it left at exec: a child of
+// posix_spawn (vfork) reports this benchmark's own peak there, and one of fork its copy of it.
+double vmhwm_mb(pid_t pid) {
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;  // kB
+  return 0;
+}
+
 ProcessRun run_explica_plan(const std::string& domain, const std::string& problem, const std::vector<std::string>& extra) {
   static const Scratch scratch_folder;
   const std::string& scratch = scratch_folder.dir;
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
   std::vector<std::string> args = {EXPLICA_BINARY, "plan", domain, problem, "-o", scratch + "/plan"};
   args.insert(args.end(), extra.begin(), extra.end());
   std::vector<char*> argv;
@@ -133,23 +167,65 @@ ProcessRun run_explica_plan(const std::string& domain, const std::string& proble
   argv.push_back(nullptr);
   ProcessRun run;
   const auto start = std::chrono::steady_clock::now();
-  pid_t pid = 0;
-  const int spawned = posix_spawn(&pid, EXPLICA_BINARY, &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (spawned != 0) return run;
+  const pid_t pid = ::fork();
+  if (pid < 0) return run;
+  if (pid == 0) {
+    const int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(null, 1);
+    ::dup2(null, 2);
+    ::ptrace(PTRACE_TRACEME, 0, nullptr, nullptr);
+    ::execv(EXPLICA_BINARY, argv.data());
+    ::_exit(127);
+  }
   int status = 0;
+  ::waitpid(pid, &status, 0);  // stopped at its exec
+  if (!WIFSTOPPED(status)) return run;
+  ::ptrace(PTRACE_SETOPTIONS, pid, nullptr, reinterpret_cast<void*>(PTRACE_O_TRACEEXIT | PTRACE_O_EXITKILL));
+  ::ptrace(PTRACE_CONT, pid, nullptr, nullptr);
   rusage usage{};
-  wait4(pid, &status, 0, &usage);
+  for (;;) {
+    if (::wait4(pid, &status, 0, &usage) < 0) return run;
+    if (WIFEXITED(status) || WIFSIGNALED(status)) break;
+    if (WIFSTOPPED(status) && status >> 8 == (SIGTRAP | (PTRACE_EVENT_EXIT << 8))) {
+      run.peak_rss_mb = vmhwm_mb(pid);
+      ::ptrace(PTRACE_CONT, pid, nullptr, nullptr);
+    } else if (WIFSTOPPED(status)) {
+      ::ptrace(PTRACE_CONT, pid, nullptr, reinterpret_cast<void*>(static_cast<long>(WSTOPSIG(status))));
+    }
+  }
   run.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   run.cpu = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
             static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) / 1e6;
-  run.peak_rss_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;
   run.ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
   std::filesystem::remove(scratch + "/plan");
   return run;
 }
 
 }  // namespace
+
+// The A* task as a whole `explica plan --search astar` process against Fast Downward's search
+// process (kFdAstar): CPU seconds, peak RSS and their ratios; the RSS ratio is issue 32's goal
+// (<= 1 on every task of the optimal set), collected for the summary.
+void print_astar_process_row(const std::string& dir, const std::string& problem, const std::string& key,
+                             std::uint64_t expansions, double time_limit, std::vector<double>& rss_ratios) {
+  const ProcessRun run = run_explica_plan(dir + "/domain.pddl", dir + "/" + problem,
+                                          {"--search", "astar", "--time-limit", fmt::format("{}", time_limit)});
+  const auto fd = kFdAstar.find(key);
+  if (!run.ok) {
+    fmt::print("       process: FAILED (explica plan --search astar did not exit 0)\n");
+    return;
+  }
+  fmt::print("       process: cpu {:.2f} s, peak RSS {:.1f} MB", run.cpu, run.peak_rss_mb);
+  if (fd != kFdAstar.end()) {
+    const double ratio = run.peak_rss_mb / fd->second.peak_rss_mb;
+    rss_ratios.push_back(ratio);
+    fmt::print("; FD: {:.2f} s, {:.1f} MB, {} expansions -> RSS {:.2f}x (goal <= 1), time {:.2f}x, expansions {:.2f}x",
+               fd->second.seconds, fd->second.peak_rss_mb, fd->second.expansions, ratio,
+               fd->second.seconds > 0 ? run.cpu / fd->second.seconds : 0.0,
+               static_cast<double>(expansions) / static_cast<double>(fd->second.expansions));
+  }
+  fmt::print("\n");
+}
 
 int main(int argc, char** argv) {
   double time_limit = 60;
@@ -194,6 +270,7 @@ int main(int argc, char** argv) {
   fmt::print("{:<6} {:<10} {:<22} {:>8} {:>9} {:>10} {:>11} {:>11} {:>6} {:>6} {:>8} {:>6}\n", "config", "domain", "task",
              "status", "wall s", "expansions", "evaluations", "eval/s", "length", "cost", "optimal", "valid");
   std::map<std::pair<std::string, std::string>, std::pair<int, int>> coverage;
+  std::vector<double> fd_rss_ratios;  // A* process peak RSS / FD's, per task with an anchor
   for (std::string config : {"ff", "gbfs", "astar"}) {
     if (!only_config.empty() && config != only_config) continue;
     for (const auto& d : domains()) {
@@ -243,6 +320,7 @@ int main(int argc, char** argv) {
             fmt::print("; vs FD: peak RSS {:.2f}x (goal <= 1), expansions/s {:.2f}x (goal >= 1.5)", rss / kFdBlocks10PeakMb,
                        exp_s / kFdBlocks10ExpansionsPerSecond);
           fmt::print("\n");
+          print_astar_process_row(ipc + d.dir, p, d.name + "/" + p, r.counters.expansions, time_limit, fd_rss_ratios);
         }
         std::fflush(stdout);
       }
@@ -256,6 +334,12 @@ int main(int argc, char** argv) {
       fmt::print("  {:<6} {:<10} {:>2}/{:<2}   anchor {}\n", config, d.name, it->second.first, it->second.second,
                  d.anchor_coverage.at(config));
     }
+  if (!fd_rss_ratios.empty()) {
+    const auto worst = std::max_element(fd_rss_ratios.begin(), fd_rss_ratios.end());
+    fmt::print("\nA* processes against Fast Downward's search process: peak RSS ratio at most {:.2f} over {} tasks "
+               "(goal <= 1 on every task): {}\n",
+               *worst, fd_rss_ratios.size(), *worst <= 1.0 ? "met" : "NOT met");
+  }
   if (process_runs > 0) {
     fmt::print("\nWhole `explica plan` processes (default FF configuration), {} runs each: wall s median / min "
                "(goal < 0.05; FF 2.3 0.06-0.2, Fast Downward 0.35)\n",
