@@ -10,6 +10,7 @@ Relevance relevance(const Task& task) {
   const std::size_t num_ops = task.num_operators();
   r.operators.assign(num_ops, 0);
   r.fact_mask = State(task.num_facts());
+  r.fact_count = task.num_facts();
   std::vector<char> relevant_fact(task.num_facts(), 0);
   // Operators by the facts they change, so that each newly relevant fact wakes only its own.  An
   // add of a fact the operator requires (rovers' communicate_*: (available ?r) deleted and added

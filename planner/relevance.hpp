@@ -21,8 +21,11 @@ namespace explica::planner {
 struct Relevance {
   std::vector<char> operators;  // by OperatorId: 1 when relevant
   State fact_mask;              // the relevant facts' bits
-  std::size_t relevant_operators = 0, relevant_facts = 0;
+  std::size_t relevant_operators = 0, relevant_facts = 0, fact_count = 0;
   bool everything() const { return relevant_operators == operators.size(); }
+  // Nothing to prune: every operator and every fact is relevant (blocks, gripper).
+  bool prunes_nothing() const { return everything() && relevant_facts == fact_count; }
+  bool keeps(OperatorId o) const { return operators[static_cast<std::size_t>(o)] != 0; }
   // Clears the irrelevant facts of `s` (a state of the task).
   void project(State& s) const {
     auto& w = s.words();

@@ -299,7 +299,7 @@ class AstarNodes final : public PathSource {
     successors_.applicable(before_, ops_);
     for (OperatorId o : ops_) {
       if (task_.op(o).cost != cost) continue;
-      if (relevance_ && !relevance_->operators[static_cast<std::size_t>(o)]) continue;
+      if (relevance_ && !relevance_->keeps(o)) continue;
       next_ = before_;
       task_.apply_in_place(o, next_);
       if (relevance_) relevance_->project(next_);
@@ -363,17 +363,12 @@ void record_memory(AstarMemory& m, const StateRegistry& registry, std::size_t se
 // A* with costs of type Cost; returns false (and leaves `result` alone) when a g or h value does
 // not fit Cost, so that the caller reruns with 64-bit costs.
 template <class Cost>
-bool astar_with(const Task& task, Evaluator& evaluator, detail::LimitGuard& guard, SearchResult& result,
-                AstarMemory& memory) {
+bool astar_with(const Task& task, Evaluator& evaluator, const Relevance* prune, detail::LimitGuard& guard,
+                SearchResult& result, AstarMemory& memory) {
   constexpr std::int64_t kMaxCost = std::numeric_limits<Cost>::max();
   constexpr std::int64_t kMaxH = AstarNode<Cost>::kMaxH;
   auto registry = StateRegistry(std::make_shared<const StatePacker>(task));
   SuccessorGenerator successors(task);
-  // The relevant part of the task (relevance.hpp), when anything is irrelevant: the search is the
-  // projection's, the same optimal cost with fewer states.
-  const Relevance relevant = relevance(task);
-  const Relevance* prune =
-      relevant.everything() && relevant.relevant_facts == task.num_facts() ? nullptr : &relevant;
   AstarNodes<Cost> table(task, registry, successors, prune);
   std::vector<OperatorId> applicable;
   BucketOpenList open;
@@ -427,7 +422,7 @@ bool astar_with(const Task& task, Evaluator& evaluator, detail::LimitGuard& guar
     const std::uint32_t depth = table.depth(id);
     successors.applicable(state, applicable);
     for (OperatorId o : applicable) {
-      if (prune && !prune->operators[static_cast<std::size_t>(o)]) continue;
+      if (prune && !prune->keeps(o)) continue;
       next = state;
       task.apply_in_place(o, next);
       if (prune) prune->project(next);
@@ -462,16 +457,19 @@ bool astar_with(const Task& task, Evaluator& evaluator, detail::LimitGuard& guar
 
 SearchResult astar(const Task& task, Evaluator& evaluator, const AstarOptions& options, AstarMemory& memory) {
   detail::LimitGuard guard(options.limits);
-  SearchResult result;
+  // The relevant part of the task (relevance.hpp), when anything is irrelevant: the search is the
+  // projection's, the same optimal cost with fewer states.  Once for every attempt below.
+  const Relevance relevant = relevance(task);
+  const Relevance* prune = relevant.prunes_nothing() ? nullptr : &relevant;
   // 16-bit g and h first (8-byte nodes; IPC tasks' costs fit), then 32, then 64: a g or h that
   // does not fit reruns the same search with wider costs (same expansions, same plan).
-  if (astar_with<std::int16_t>(task, evaluator, guard, result, memory)) return result;
-  guard.counters = {};
-  result = {};
-  if (astar_with<std::int32_t>(task, evaluator, guard, result, memory)) return result;
-  guard.counters = {};
-  result = {};
-  astar_with<std::int64_t>(task, evaluator, guard, result, memory);
+  SearchResult result;
+  auto attempt = [&](auto run) {
+    guard.counters = {};
+    result = {};
+    return run(task, evaluator, prune, guard, result, memory);
+  };
+  if (!attempt(astar_with<std::int16_t>) && !attempt(astar_with<std::int32_t>)) attempt(astar_with<std::int64_t>);
   return result;
 }
 
